@@ -1,0 +1,61 @@
+"""Input checks shared by every parameter dataclass (one helper, plain messages)."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+
+from reorient.errors import InvalidParameterError
+
+
+def finite(field: str, value: float) -> float:
+    """Return ``value`` as float, raising if it is NaN or infinite."""
+    v = float(value)
+    if not math.isfinite(v):
+        raise InvalidParameterError(field, value, "a finite number")
+    return v
+
+
+def positive(field: str, value: float) -> float:
+    """Return ``value`` as float, raising unless it is finite and > 0."""
+    v = finite(field, value)
+    if v <= 0.0:
+        raise InvalidParameterError(field, value, "> 0")
+    return v
+
+
+def nonnegative(field: str, value: float) -> float:
+    """Return ``value`` as float, raising unless it is finite and >= 0."""
+    v = finite(field, value)
+    if v < 0.0:
+        raise InvalidParameterError(field, value, ">= 0")
+    return v
+
+
+def in_interval(field: str, value: float, lo: float, hi: float, *, closed_lo: bool = True,
+                closed_hi: bool = True) -> float:
+    """Return ``value`` as float, raising unless it lies in the stated interval."""
+    v = finite(field, value)
+    ok_lo = v >= lo if closed_lo else v > lo
+    ok_hi = v <= hi if closed_hi else v < hi
+    if not (ok_lo and ok_hi):
+        lb = "[" if closed_lo else "("
+        hb = "]" if closed_hi else ")"
+        raise InvalidParameterError(field, value, f"in {lb}{lo}, {hi}{hb}")
+    return v
+
+
+def spd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
+    """Return ``value`` as a read-only symmetric positive-definite ``n x n`` array."""
+    a = np.array(value, dtype=float)
+    if a.shape != (n, n):
+        raise InvalidParameterError(field, value, f"a {n}x{n} matrix")
+    if not np.all(np.isfinite(a)):
+        raise InvalidParameterError(field, value, "finite")
+    if not np.allclose(a, a.T, rtol=1e-12, atol=1e-14 * max(1.0, float(np.abs(a).max()))):
+        raise InvalidParameterError(field, value, "symmetric")
+    if np.linalg.eigvalsh(a).min() <= 0.0:
+        raise InvalidParameterError(field, value, "positive definite")
+    a.setflags(write=False)
+    return a

@@ -1,0 +1,1 @@
+"""Closed forms: holonomy, integrals of the momentum constraint, the motor template."""

@@ -1,0 +1,1 @@
+"""Trajectories and controllers: callables u = controller(t, x)."""

@@ -1,0 +1,1 @@
+"""Sizing an appendage and its motor from a task; parameter sweeps."""

@@ -1,0 +1,37 @@
+"""Typed exceptions raised by ``reorient``.
+
+Every error names the offending field and the bound it violated, so a message
+can be shown to a user as one line.
+"""
+
+from __future__ import annotations
+
+
+class ReorientError(Exception):
+    """Base class of every error this package raises on purpose."""
+
+
+class InvalidParameterError(ReorientError, ValueError):
+    """A parameter is NaN, of the wrong shape, or outside its physical bound."""
+
+    def __init__(self, field: str, value: object, bound: str) -> None:
+        self.field = field
+        self.value = value
+        self.bound = bound
+        super().__init__(f"{field} = {value!r} is invalid: must be {bound}")
+
+
+class UnrealizableError(InvalidParameterError):
+    """A dimensionless parameter set that no positive physical system has (seed 002, eqs. 52-53)."""
+
+
+class SingularityError(ReorientError, ArithmeticError):
+    """A map is evaluated at a configuration where it is singular (e.g. ZYX Euler angles at pitch ±pi/2)."""
+
+
+class InfeasibleError(ReorientError):
+    """A task or a constrained problem has no solution within the stated limits."""
+
+
+class NotApplicableError(ReorientError, ValueError):
+    """A closed form is asked for outside the case it holds in (e.g. eq. (8) with r != 0)."""

@@ -1,0 +1,1 @@
+"""Physics of each system: parameters (frozen dataclasses) and kinematics/dynamics kernels."""

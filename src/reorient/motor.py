@@ -1,0 +1,101 @@
+"""DC motor + gearbox: the actuator model every motor-driven simulation uses.
+
+The linear torque-speed line of a DC motor at full voltage, seen at the gearbox
+output, is ``tau = tau_s (1 - omega / omega_0)`` with stall torque ``tau_s`` and
+no-load speed ``omega_0`` (seed 002, sec. I: the template's acceleration phase
+``theta_b'' = (4P / (omega_m I_d)) (1 - theta_b' / (xi omega_m))``). Driving the
+voltage in ``[-V, V]`` gives the four-quadrant band
+``tau_s (-1 - omega/omega_0) <= tau <= tau_s (1 - omega/omega_0)``, and an
+amplifier current limit caps ``|tau| <= beta tau_s`` (seed 002, eq. 16).
+Peak mechanical power is ``P = tau_s omega_0 / 4`` at half the no-load speed.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient._validate import in_interval, positive
+
+
+@dataclass(frozen=True)
+class Motor:
+    """A DC motor behind a gearbox.
+
+    Attributes
+    ----------
+    stall_torque
+        Stall torque at the motor shaft (N m).
+    no_load_speed
+        No-load speed at the motor shaft (rad/s).
+    gear_ratio
+        Reduction ``G`` (motor turns per output turn), >= ... any positive value.
+    current_limit
+        ``beta``: the amplifier limits torque to ``beta`` times stall torque, in (0, 1].
+    """
+
+    stall_torque: float
+    no_load_speed: float
+    gear_ratio: float = 1.0
+    current_limit: float = 1.0
+
+    def __post_init__(self) -> None:
+        positive("stall_torque", self.stall_torque)
+        positive("no_load_speed", self.no_load_speed)
+        positive("gear_ratio", self.gear_ratio)
+        in_interval("current_limit", self.current_limit, 0.0, 1.0, closed_lo=False)
+
+    @classmethod
+    def from_output(cls, stall_torque: float, no_load_speed: float,
+                    current_limit: float = 1.0) -> Motor:
+        """A motor described directly by its output stall torque and no-load speed."""
+        return cls(stall_torque, no_load_speed, 1.0, current_limit)
+
+    @classmethod
+    def from_power(cls, peak_power: float, no_load_speed: float,
+                   current_limit: float = 1.0) -> Motor:
+        """Output-side motor with peak power ``P`` (W) and no-load speed (rad/s): ``tau_s = 4P/omega_0``."""
+        P = positive("peak_power", peak_power)
+        w0 = positive("no_load_speed", no_load_speed)
+        return cls(4.0 * P / w0, w0, 1.0, current_limit)
+
+    @property
+    def output_stall_torque(self) -> float:
+        """``G tau_s`` (N m)."""
+        return self.stall_torque * self.gear_ratio
+
+    @property
+    def output_no_load_speed(self) -> float:
+        """``omega_0 / G`` (rad/s)."""
+        return self.no_load_speed / self.gear_ratio
+
+    @property
+    def peak_power(self) -> float:
+        """``tau_s omega_0 / 4`` (W), unchanged by an ideal gearbox."""
+        return self.stall_torque * self.no_load_speed / 4.0
+
+    @property
+    def torque_limit(self) -> float:
+        """Current-limited output torque ``beta G tau_s`` (N m)."""
+        return self.current_limit * self.output_stall_torque
+
+    def torque_bounds(self, speed: np.ndarray | float) -> tuple[np.ndarray, np.ndarray]:
+        """Lowest and highest output torque available at output ``speed`` (rad/s).
+
+        ``max(-beta tau_s, -tau_s (1 + w/w0)) <= tau <= min(beta tau_s, tau_s (1 - w/w0))``.
+        """
+        w = np.asarray(speed, dtype=float) / self.output_no_load_speed
+        ts = self.output_stall_torque
+        hi = np.minimum(self.torque_limit, ts * (1.0 - w))
+        lo = np.maximum(-self.torque_limit, -ts * (1.0 + w))
+        return lo, hi
+
+    def saturate(self, torque: np.ndarray | float, speed: np.ndarray | float) -> np.ndarray:
+        """Clip a commanded output torque to what the motor can give at ``speed``.
+
+        Beyond the no-load speed the band is empty on the driving side; the
+        result is then the bound nearest to zero effort (the back-EMF limit).
+        """
+        lo, hi = self.torque_bounds(speed)
+        return np.clip(torque, lo, np.maximum(hi, lo))

@@ -1,0 +1,45 @@
+"""Time histories of a :class:`~reorient.sim.core.Trajectory`."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import matplotlib
+
+matplotlib.use("Agg", force=False)
+import matplotlib.pyplot as plt  # noqa: E402
+
+
+def plot_trajectory(traj: Any, names: Sequence[str] | None = None, ax: Any = None,
+                    deg: bool = True) -> Any:
+    """Plot the named states of ``traj`` against time; returns the axes.
+
+    Angles (states not ending in ``_dot``) are shown in degrees when ``deg``.
+    """
+    import numpy as np
+
+    names = list(names) if names is not None else [n for n in traj.state_names
+                                                    if not n.endswith("_dot")]
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.5))
+    for n in names:
+        y = traj.state(n)
+        ax.plot(traj.t, np.degrees(y) if deg else y, label=n)
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("angle (deg)" if deg else "value (SI)")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return ax
+
+
+def save(fig_or_ax: Any, path: str | Path) -> Path:
+    """Save a figure (or the figure of an axes) to ``path``, creating folders; returns the path."""
+    p = Path(path)
+    p.parent.mkdir(parents=True, exist_ok=True)
+    fig = fig_or_ax.figure if hasattr(fig_or_ax, "figure") and fig_or_ax.figure else fig_or_ax
+    fig.tight_layout()
+    fig.savefig(p, dpi=120)
+    plt.close(fig)
+    return p

@@ -1,0 +1,1 @@
+"""Built-in scenarios and the functions that run them."""
