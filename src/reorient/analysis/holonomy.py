@@ -1,0 +1,90 @@
+"""Holonomy of the planar body-appendage system and the closed-form body rotation.
+
+Seed 001 sec. 2.3: the momentum constraint (1),
+``M00(q) theta_dot + M01(q) q_dot = h0``, read as a Pfaffian form in ``(theta, q, t)``,
+``omega = M00 dtheta + M01 dq - h0 dt``, is integrable iff ``omega ^ d omega = 0``. Since
+``M01`` depends on ``q`` only, ``d omega = M00'(q) dq ^ dtheta`` and
+``omega ^ d omega = -h0 M00'(q) dt ^ dq ^ dtheta``, with ``M00' = -2 mu r l sin q``. So the
+constraint is nonholonomic exactly when ``h0 != 0`` and ``r l != 0`` (a tail off the CoM).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient._validate import finite, positive
+from reorient.errors import NotApplicableError
+from reorient.models.planar import PlanarTwoBody, unwrapped_half_angle_arctan
+
+ArrayLike = np.ndarray | float
+
+
+@dataclass(frozen=True)
+class Holonomy:
+    """Classification of the momentum constraint with its reason."""
+
+    holonomic: bool
+    reason: str
+
+    def __bool__(self) -> bool:
+        return self.holonomic
+
+
+def classify(model: PlanarTwoBody, h0: float = 0.0) -> Holonomy:
+    """Holonomic or not, and why (seed 001 sec. 2.3, conclusions list)."""
+    h0 = finite("h0", h0)
+    if model.appendage_length == 0.0:
+        return Holonomy(True, "reaction wheel (l = 0): the inertia matrix is constant, so the "
+                              "constraint integrates for any h0")
+    if model.hinge_offset == 0.0:
+        return Holonomy(True, "appendage hinged at the body CoM (r = 0): the inertia matrix is "
+                              "constant, so the constraint integrates for any h0 (eq. (8))")
+    if h0 == 0.0:
+        return Holonomy(True, "zero angular momentum: dtheta = A(q) dq is exact (eq. (7)); "
+                              "each theta corresponds to one q")
+    return Holonomy(False, "tail off the CoM (r, l != 0) with h0 != 0: time enters the "
+                           "constraint and the whole (theta, q) space is reachable")
+
+
+def is_holonomic(model: PlanarTwoBody, h0: float = 0.0) -> bool:
+    """``True`` unless a tail (``l != 0``) hinged off the CoM (``r != 0``) carries ``h0 != 0``."""
+    return classify(model, h0).holonomic
+
+
+def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float = 0.0,
+                  duration: float | None = None) -> np.ndarray:
+    """Body rotation ``theta1 - theta0`` (rad) while the appendage sweeps ``q0 -> q1``.
+
+    ``h0 = 0``: seed 001 eq. (7),
+    ``theta - theta0 = -(q - q0)/2 - (A/C) [F(q) - F(q0)]``, ``F(q) = arctan((B/C) tan(q/2))``,
+    ``A = d11 - d00``, ``B = d00 + d11 - 2 mu r l``, ``C = sqrt((d00 + d11)^2 - (2 mu r l)^2)``;
+    ``F`` is taken on its continuous branch, so sweeps beyond a half turn and wheels spinning
+    many turns are exact (the printed arctan form jumps by ``pi A / C`` at each ``q = ±pi``).
+
+    ``h0 != 0``: only where the inertia is constant (``r l = 0``), seed 001 eq. (8) generalised
+    to ``r != 0, l = 0``: ``(d00 + d11)(theta - theta0) + d11 (q - q0) = h0 * duration``.
+    Otherwise the constraint is nonholonomic and the rotation depends on the whole path:
+    :class:`NotApplicableError`.
+    """
+    h0 = finite("h0", h0)
+    q0 = np.asarray(q0, dtype=float)
+    q1 = np.asarray(q1, dtype=float)
+    d00, d11, k = model.d00, model.d11, model.coupling
+    if h0 != 0.0:
+        if k != 0.0:
+            raise NotApplicableError(
+                f"h0 = {h0:g} with a tail hinged off the CoM (r = {model.hinge_offset:g} m, "
+                f"l = {model.appendage_length:g} m): the constraint is nonholonomic "
+                "(seed 001 sec. 2.3) and no closed form applies; integrate it instead")
+        if duration is None:
+            raise NotApplicableError("h0 != 0: the body rotation depends on the sweep's "
+                                     "duration; pass duration (s)")
+        T = positive("duration", duration)
+        return (h0 * T - d11 * (q1 - q0)) / (d00 + d11)
+    A = d11 - d00
+    B = d00 + d11 - 2.0 * k
+    C = np.sqrt((d00 + d11) ** 2 - (2.0 * k) ** 2)
+    F = unwrapped_half_angle_arctan
+    return -(q1 - q0) / 2.0 - A / C * (F(B / C, q1) - F(B / C, q0))

@@ -1,0 +1,80 @@
+"""The built-in default job of ``make demo`` / ``reorient demo``.
+
+The seed 001 quadruped (m0 = 30 kg, I0 = 2 kg m^2, m1 = 1.5 kg, I1 = 0, l = r = 0.4 m)
+swings its tail through a smooth rest-to-rest stroke at zero angular momentum. The body
+rotation is measured in a full simulation and compared with the closed form (seed 001 eq. (7)).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from reorient.analysis.holonomy import body_rotation
+from reorient.models.planar import PlanarTwoBody
+from reorient.models.presets import machairas_quadruped
+from reorient.sim.core import Trajectory, simulate
+
+#: default tail stroke (rad) and its duration (s)
+STROKE = (np.radians(-60.0), np.radians(60.0))
+DURATION = 0.3
+
+
+def _minimum_jerk(q0: float, q1: float, T: float, t: float) -> tuple[float, float, float]:
+    """Rest-to-rest quintic ``q0 + (q1 - q0)(10 s^3 - 15 s^4 + 6 s^5)``, held after ``T``."""
+    s = min(max(t / T, 0.0), 1.0)
+    dq = q1 - q0
+    pos = q0 + dq * (10 * s**3 - 15 * s**4 + 6 * s**5)
+    vel = dq * (30 * s**2 - 60 * s**3 + 30 * s**4) / T
+    acc = dq * (60 * s - 180 * s**2 + 120 * s**3) / T**2
+    return pos, vel, acc
+
+
+@dataclass(frozen=True)
+class PlanarDemo:
+    """What the demo measured."""
+
+    model: PlanarTwoBody
+    trajectory: Trajectory
+    simulated_rotation: float
+    closed_form_rotation: float
+    momentum_drift: float
+
+    def summary(self) -> str:
+        d = np.degrees
+        return "\n".join([
+            "seed 001 quadruped: m0 = 30 kg, I0 = 2 kg m^2, m1 = 1.5 kg, I1 = 0, l = r = 0.4 m",
+            f"tail stroke {d(STROKE[0]):+.1f} -> {d(STROKE[1]):+.1f} deg in {DURATION:g} s, "
+            "from rest, zero momentum",
+            f"  body rotation, simulation (RK4, dt = 1 ms): {d(self.simulated_rotation):+.9f} deg",
+            f"  body rotation, closed form (eq. 7):         {d(self.closed_form_rotation):+.9f} deg",
+            f"  difference: {abs(self.simulated_rotation - self.closed_form_rotation):.2e} rad; "
+            f"momentum drift {self.momentum_drift:.2e} kg m^2/s",
+        ])
+
+
+def planar_demo(out_dir: str | Path | None = "out") -> PlanarDemo:
+    """Run the tail-stroke demo; write ``planar_demo.png`` into ``out_dir`` (None: no figure)."""
+    model = machairas_quadruped()
+    q0, q1 = STROKE
+
+    def tail_servo(t: float, x: np.ndarray) -> float:
+        # exact inverse dynamics of the reduced model (seed 001 eq. (9)) plus PD on q
+        q_d, qd_d, qdd_d = _minimum_jerk(q0, q1, DURATION, t)
+        D, C, G = model.reduced_tail_dynamics(x[1], x[3], model.momentum(x))
+        acc = qdd_d + 40.0 * (qd_d - x[3]) + 400.0 * (q_d - x[1])
+        return float(D * acc + C * x[3] + G)
+
+    traj = simulate(model, tail_servo, [0.0, q0, 0.0, 0.0], DURATION + 0.05)
+    th, q = traj.state("theta"), traj.state("q")
+    result = PlanarDemo(model, traj, float(th[-1] - th[0]),
+                        float(body_rotation(model, q[0], q[-1])), traj.momentum_drift())
+    if out_dir is not None:
+        from reorient.plot.trajectory import plot_trajectory, save
+
+        ax = plot_trajectory(traj, names=["theta", "q"])
+        ax.set_title("seed 001 quadruped: tail stroke at zero momentum")
+        save(ax, Path(out_dir) / "planar_demo.png")
+    return result

@@ -1,0 +1,376 @@
+"""Planar body + one appendage (tail or reaction wheel), every geometry of seed 001 Table 1.
+
+Coordinates (seed 001, sec. 2.1): ``theta`` is the absolute pitch of the body, ``q`` the
+relative hinge angle of the appendage; state ``x = [theta, q, theta_dot, q_dot]``.
+``tau`` is the torque the body exerts on the appendage (generalised force ``+tau`` on
+``q``, zero on ``theta``).
+
+Geometry used by :meth:`PlanarTwoBody.positions`: the body axis ``e(theta)`` points from
+the body CoM to the hinge, at distance ``r``; the appendage CoM sits at ``l`` from the hinge
+along ``e(theta + q)``. So ``q = 0`` is the appendage stretched straight out, away from the
+body CoM, and the CoM-to-CoM distance is ``sqrt(r^2 + l^2 + 2 r l cos q)``.
+
+Only the masses' combination ``mu = m0 m1 / (m0 + m1)`` enters the dynamics (seed 001
+prints ``m1 m2 / (m1 + m2)``; the bodies are numbered 0 and 1). With
+``d00 = I0 + mu r^2``, ``d11 = I1 + mu l^2``, ``d10 = mu r l cos q``, ``s10 = mu r l sin q``
+the Lagrangian is ``T = 1/2 [theta_dot, q_dot] M(q) [theta_dot, q_dot]^T`` with::
+
+    M(q) = [[d00 + d11 + 2 d10, d11 + d10],
+            [d11 + d10,         d11      ]]
+
+and the equations of motion (seed 001, eqs. (2)-(6))::
+
+    M(q) [theta_dd, q_dd] + [-s10 (q_dot^2 + 2 q_dot theta_dot), s10 theta_dot^2] = [0, tau].
+
+Seed 002 (Libby et al.) writes the same system in ``(theta_b, theta_t)`` (absolute tail
+angle, eqs. (63)-(64)) and ``(theta_b, theta_r)`` (eq. (65)) with body/tail inertias
+``I_b, I_t``, reduced mass ``m_r`` and pivot distances ``l_b`` (body CoM to pivot) and
+``l_t`` (pivot to tail CoM). The mapping is::
+
+    I_b = I0, I_t = I1, m_r = mu, l_b = r, l_t = l,
+    theta_b = theta, theta_r = q + pi, theta_t = theta_b + theta_r,
+    tau_002 = -tau_001  (seed 002's tau acts +on the body, seed 001's +on the appendage).
+
+Seed 002 measures ``theta_r`` between the pivot-to-body-CoM and pivot-to-tail-CoM rays, so
+``theta_r = 0`` folds the tail onto the body (hence ``-cos theta_r`` there, ``+cos q`` here).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import ClassVar
+
+import numpy as np
+
+from reorient._validate import finite, nonnegative, positive
+from reorient.errors import InvalidParameterError, SingularityError, UnrealizableError
+
+ArrayLike = np.ndarray | float
+
+
+@dataclass(frozen=True)
+class PlanarTwoBody:
+    """Body + appendage in the plane (seed 001 sec. 2; seed 002 sec. III-IV).
+
+    Attributes (SI)
+    ---------------
+    body_mass
+        ``m0`` (kg), > 0.
+    body_inertia
+        ``I0`` about the body CoM (kg m^2), > 0.
+    appendage_mass
+        ``m1`` (kg), > 0.
+    appendage_inertia
+        ``I1`` about the appendage CoM (kg m^2), >= 0 (0 = point-mass tail).
+    hinge_offset
+        ``r``, body CoM to joint (m), >= 0.
+    appendage_length
+        ``l``, joint to appendage CoM (m), >= 0 (0 = reaction wheel).
+    """
+
+    body_mass: float
+    body_inertia: float
+    appendage_mass: float
+    appendage_inertia: float
+    hinge_offset: float
+    appendage_length: float
+
+    state_names: ClassVar[tuple[str, ...]] = ("theta", "q", "theta_dot", "q_dot")
+    input_names: ClassVar[tuple[str, ...]] = ("tau",)
+
+    def __post_init__(self) -> None:
+        positive("body_mass", self.body_mass)
+        positive("body_inertia", self.body_inertia)
+        positive("appendage_mass", self.appendage_mass)
+        nonnegative("appendage_inertia", self.appendage_inertia)
+        nonnegative("hinge_offset", self.hinge_offset)
+        nonnegative("appendage_length", self.appendage_length)
+        if self.appendage_inertia == 0.0 and self.appendage_length == 0.0:
+            raise InvalidParameterError(
+                "appendage_inertia", self.appendage_inertia,
+                "> 0 when appendage_length = 0 (a point mass on the hinge cannot be driven)")
+
+    # -- named constructors: the five cases of seed 001 Table 1 ------------------------------
+    @classmethod
+    def point_mass_tail(cls, m0: float, I0: float, m1: float, r: float, l: float) -> PlanarTwoBody:
+        """Tail hinged at ``r`` from the body CoM, ``I1 = 0`` (Table 1, eq. (3))."""
+        return cls(m0, I0, m1, 0.0, r, l)
+
+    @classmethod
+    def tail_at_com(cls, m0: float, I0: float, m1: float, l: float) -> PlanarTwoBody:
+        """Point-mass tail hinged at the body CoM, ``I1 = r = 0`` (Table 1, eq. (4))."""
+        return cls(m0, I0, m1, 0.0, 0.0, l)
+
+    @classmethod
+    def offset_wheel(cls, m0: float, I0: float, m1: float, I1: float, r: float) -> PlanarTwoBody:
+        """Reaction wheel hinged at ``r`` from the body CoM, ``l = 0`` (Table 1, eq. (5))."""
+        return cls(m0, I0, m1, I1, r, 0.0)
+
+    @classmethod
+    def beanie(cls, m0: float, I0: float, m1: float, I1: float) -> PlanarTwoBody:
+        """Reaction wheel at the body CoM, ``l = r = 0``: "Elroy's beanie" (Table 1, eq. (6))."""
+        return cls(m0, I0, m1, I1, 0.0, 0.0)
+
+    # -- derived constants --------------------------------------------------------------------
+    @property
+    def total_mass(self) -> float:
+        return self.body_mass + self.appendage_mass
+
+    @property
+    def mu(self) -> float:
+        """Effective (reduced) mass ``m0 m1 / (m0 + m1)`` (seed 001 sec. 2.1, seed 002 eq. (50))."""
+        return self.body_mass * self.appendage_mass / self.total_mass
+
+    @property
+    def d00(self) -> float:
+        """``I0 + mu r^2``: body inertia about the hinge-referred point (seed 001 Appendix)."""
+        return self.body_inertia + self.mu * self.hinge_offset**2
+
+    @property
+    def d11(self) -> float:
+        """``I1 + mu l^2``: appendage inertia term (seed 001 Appendix)."""
+        return self.appendage_inertia + self.mu * self.appendage_length**2
+
+    @property
+    def coupling(self) -> float:
+        """``mu r l``: amplitude of the configuration-dependent inertia."""
+        return self.mu * self.hinge_offset * self.appendage_length
+
+    @property
+    def xi(self) -> float:
+        """Seed 002 ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1)."""
+        return self.d11 / (self.d00 + self.d11)
+
+    @property
+    def eta(self) -> float:
+        """Seed 002 ``eta = m_r l_b l_t / (I_t + m_r l_t^2)`` (0 for a wheel or a CoM hinge)."""
+        return self.coupling / self.d11
+
+    def dimensionless(self) -> DimensionlessTail:
+        """The seed 002 dimensionless pair ``(xi_t, eta)`` of this system."""
+        return DimensionlessTail(self.xi, self.eta)
+
+    # -- kinematics ---------------------------------------------------------------------------
+    def positions(self, theta: ArrayLike, q: ArrayLike) -> dict[str, np.ndarray]:
+        """Body CoM, hinge and appendage CoM relative to the system CoM, each ``(..., 2)`` (m)."""
+        theta = np.asarray(theta, dtype=float)
+        q = np.asarray(q, dtype=float)
+        e_body = np.stack([np.cos(theta), np.sin(theta)], axis=-1)
+        e_app = np.stack([np.cos(theta + q), np.sin(theta + q)], axis=-1)
+        d = self.hinge_offset * e_body + self.appendage_length * e_app  # body CoM -> appendage CoM
+        body = -self.appendage_mass / self.total_mass * d
+        return {"body": body, "hinge": body + self.hinge_offset * e_body,
+                "appendage": body + d}
+
+    # -- dynamics kernels (seed 001 Table 1) --------------------------------------------------
+    def mass_matrix(self, q: ArrayLike) -> np.ndarray:
+        """``M(q)``, shape ``(..., 2, 2)``, coordinates ``(theta, q)`` (seed 001 eq. (2))."""
+        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
+        m01 = self.d11 + d10
+        m00 = self.d00 + self.d11 + 2.0 * d10
+        m11 = np.broadcast_to(self.d11, np.shape(d10))
+        return np.stack([np.stack([m00, m01], -1), np.stack([m01, m11], -1)], -2)
+
+    def bias(self, q: ArrayLike, theta_dot: ArrayLike, q_dot: ArrayLike) -> np.ndarray:
+        """Velocity terms ``c`` with ``M a + c = [0, tau]``, shape ``(..., 2)`` (seed 001 eq. (2))."""
+        s10 = self.coupling * np.sin(np.asarray(q, dtype=float))
+        return np.stack([-s10 * (q_dot**2 + 2.0 * q_dot * theta_dot), s10 * theta_dot**2], -1)
+
+    def forward_dynamics(self, x: np.ndarray, tau: ArrayLike) -> np.ndarray:
+        """``x_dot = f(x, tau)`` for ``x = [theta, q, theta_dot, q_dot]`` (batched over ``...``).
+
+        Solves seed 001 eq. (2) in closed form; ``det M = d00 d11 - d10^2 > 0``.
+        """
+        x = np.asarray(x, dtype=float)
+        tau = np.asarray(tau, dtype=float)
+        if tau.shape[-1:] == (1,) and tau.ndim == x.ndim:
+            tau = tau[..., 0]
+        q, wb, wq = x[..., 1], x[..., 2], x[..., 3]
+        d10 = self.coupling * np.cos(q)
+        s10 = self.coupling * np.sin(q)
+        m00 = self.d00 + self.d11 + 2.0 * d10
+        m01 = self.d11 + d10
+        r0 = s10 * (wq**2 + 2.0 * wq * wb)  # right-hand side, first row
+        r1 = tau - s10 * wb**2
+        det = self.d00 * self.d11 - d10**2
+        acc_b = (self.d11 * r0 - m01 * r1) / det
+        acc_q = (m00 * r1 - m01 * r0) / det
+        return np.stack([wb, wq, acc_b, acc_q], -1)
+
+    def momentum(self, x: np.ndarray) -> np.ndarray:
+        """Angular momentum about the system CoM (seed 001 eq. (1)) (kg m^2/s)."""
+        x = np.asarray(x, dtype=float)
+        q, wb, wq = x[..., 1], x[..., 2], x[..., 3]
+        d10 = self.coupling * np.cos(q)
+        return (self.d00 + self.d11 + 2.0 * d10) * wb + (self.d11 + d10) * wq
+
+    def locked_inertia(self, q: ArrayLike) -> np.ndarray:
+        """Inertia of the system locked at shape ``q``: ``d00 + d11 + 2 d10`` (kg m^2)."""
+        return self.d00 + self.d11 + 2.0 * self.coupling * np.cos(np.asarray(q, dtype=float))
+
+    def connection(self, q: ArrayLike) -> np.ndarray:
+        """``dtheta/dq`` at zero momentum: ``-(d11 + d10) / (d00 + d11 + 2 d10)`` (from eq. (1))."""
+        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
+        return -(self.d11 + d10) / (self.d00 + self.d11 + 2.0 * d10)
+
+    def body_rate(self, q: ArrayLike, q_dot: ArrayLike, h0: ArrayLike = 0.0) -> np.ndarray:
+        """``theta_dot`` from eq. (1) solved for the body rate: ``(h0 - (d11 + d10) q_dot) / M00``."""
+        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
+        return (h0 - (self.d11 + d10) * np.asarray(q_dot)) / (self.d00 + self.d11 + 2.0 * d10)
+
+    # -- reduced dynamics (seed 001 sec. 3 and Appendix) --------------------------------------
+    def reduced_tail_dynamics(self, q: ArrayLike, q_dot: ArrayLike, h0: ArrayLike = 0.0
+                              ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(D, C, G)`` of seed 001 eq. (9): ``D(q) q_dd + C(q, q_dot) q_dot + G(q, h0^2) = tau``.
+
+        Appendix (verified as printed): with ``S = d00 + d11 + 2 d10``,
+        ``D = (d00 d11 - d10^2) / S``, ``C = (d00 + d10)(d11 + d10) s10 q_dot / S^2``,
+        ``G = s10 h0^2 / S^2``. The terms linear in ``h0`` cancel exactly.
+        """
+        q = np.asarray(q, dtype=float)
+        d10 = self.coupling * np.cos(q)
+        s10 = self.coupling * np.sin(q)
+        S = self.d00 + self.d11 + 2.0 * d10
+        D = (self.d00 * self.d11 - d10**2) / S
+        C = (self.d00 + d10) * (self.d11 + d10) * s10 * np.asarray(q_dot) / S**2
+        G = s10 * np.asarray(h0) ** 2 / S**2
+        return D, C, G
+
+    def reduced_body_dynamics(self, q: ArrayLike, q_dot: ArrayLike, theta_dot: ArrayLike
+                              ) -> tuple[np.ndarray, np.ndarray]:
+        """``(D*, C*)`` of seed 001 eq. (11): ``D*(q) theta_dd + C*(q, q_dot, theta_dot) = tau``.
+
+        Appendix (verified as printed): ``D* = d11 + d10 - d11 S / (d11 + d10)``,
+        ``C* = d11 s10 (q_dot^2 + 2 q_dot theta_dot) / (d11 + d10) + s10 theta_dot^2``.
+        Raises :class:`SingularityError` where ``d11 + d10 = 0`` (the appendage's motion
+        exerts no torque on the body, possible only when ``mu r l > d11``).
+        """
+        q = np.asarray(q, dtype=float)
+        d10 = self.coupling * np.cos(q)
+        s10 = self.coupling * np.sin(q)
+        n = self.d11 + d10
+        if np.any(np.abs(n) <= 1e-12 * (self.d11 + self.coupling)):
+            raise SingularityError(f"D*(q) is singular at q = {q!r}: d11 + mu r l cos q = 0, "
+                                   "the appendage cannot accelerate the body there")
+        S = self.d00 + self.d11 + 2.0 * d10
+        qd = np.asarray(q_dot)
+        wb = np.asarray(theta_dot)
+        D_star = n - self.d11 * S / n
+        C_star = self.d11 * s10 * (qd**2 + 2.0 * qd * wb) / n + s10 * wb**2
+        return D_star, C_star
+
+    # -- seed 002 forms (eqs. (63)-(65)) ------------------------------------------------------
+    def to_seed002(self, x: np.ndarray, coords: str = "br") -> np.ndarray:
+        """Map ``[theta, q, theta_dot, q_dot]`` to seed 002 ``[theta_b, theta_r, ...]`` ("br")
+        or ``[theta_b, theta_t, ...]`` ("bt"), with ``theta_r = q + pi``."""
+        x = np.asarray(x, dtype=float)
+        th, q, wb, wq = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
+        if coords == "br":
+            return np.stack([th, q + np.pi, wb, wq], -1)
+        if coords == "bt":
+            return np.stack([th, th + q + np.pi, wb, wb + wq], -1)
+        raise InvalidParameterError("coords", coords, "'br' or 'bt'")
+
+    def from_seed002(self, y: np.ndarray, coords: str = "br") -> np.ndarray:
+        """Inverse of :meth:`to_seed002`."""
+        y = np.asarray(y, dtype=float)
+        if coords == "br":
+            return np.stack([y[..., 0], y[..., 1] - np.pi, y[..., 2], y[..., 3]], -1)
+        if coords == "bt":
+            return np.stack([y[..., 0], y[..., 1] - y[..., 0] - np.pi, y[..., 2],
+                             y[..., 3] - y[..., 2]], -1)
+        raise InvalidParameterError("coords", coords, "'br' or 'bt'")
+
+    def seed002_dynamics(self, y: np.ndarray, tau002: ArrayLike, coords: str = "bt") -> np.ndarray:
+        """``y_dot`` from seed 002's own equations, in its parameters and torque sign.
+
+        ``coords="bt"``: eqs. (63)-(64), ``y = [theta_b, theta_t, rates]``,
+        ``M = [[I_b + m_r l_b^2, -m_r l_b l_t cos theta_r], [., I_t + m_r l_t^2]]``,
+        ``c = [m_r l_b l_t sin theta_r theta_t_dot^2, -m_r l_b l_t sin theta_r theta_b_dot^2]``,
+        right-hand side ``[1, -1] tau``. ``coords="br"``: eq. (65), right-hand side ``[0, -1] tau``.
+        """
+        y = np.asarray(y, dtype=float)
+        tau = np.asarray(tau002, dtype=float)
+        Ib, It, mr = self.body_inertia, self.appendage_inertia, self.mu
+        lb, lt = self.hinge_offset, self.appendage_length
+        k = mr * lb * lt
+        if coords == "bt":
+            th_r = y[..., 1] - y[..., 0]
+            wb, wt = y[..., 2], y[..., 3]
+            m00 = np.broadcast_to(Ib + mr * lb**2, th_r.shape)
+            m01 = -k * np.cos(th_r)
+            m11 = np.broadcast_to(It + mr * lt**2, th_r.shape)
+            r0 = tau - k * np.sin(th_r) * wt**2
+            r1 = -tau + k * np.sin(th_r) * wb**2
+        elif coords == "br":
+            th_r = y[..., 1]
+            wb, wr = y[..., 2], y[..., 3]
+            m11 = np.broadcast_to(It + mr * lt**2, th_r.shape)
+            m01 = m11 - k * np.cos(th_r)
+            m00 = Ib + It + mr * (lt**2 + lb**2 - 2.0 * lb * lt * np.cos(th_r))
+            r0 = -k * np.sin(th_r) * (2.0 * wb * wr + wr**2)
+            r1 = -tau + k * np.sin(th_r) * wb**2
+        else:
+            raise InvalidParameterError("coords", coords, "'br' or 'bt'")
+        det = m00 * m11 - m01**2
+        a0 = (m11 * r0 - m01 * r1) / det
+        a1 = (m00 * r1 - m01 * r0) / det
+        return np.stack([y[..., 2], y[..., 3], a0, a1], -1)
+
+
+@dataclass(frozen=True)
+class DimensionlessTail:
+    """Seed 002's dimensionless tail ``(xi_t, eta)`` (sec. III), realizability enforced.
+
+    A pair is realizable by positive physical parameters iff ``0 < xi < 1``, ``eta >= 0`` and
+    ``eta^2 < (1 - xi) / xi`` (eq. (52)); eq. (53), ``2 xi eta < 1``, then follows, since
+    ``2 xi eta < 2 sqrt(xi (1 - xi)) <= 1``. (``eta = 0`` is the wheel / CoM-hinge limit.)
+    """
+
+    xi: float
+    eta: float
+
+    def __post_init__(self) -> None:
+        xi = finite("xi", self.xi)
+        eta = finite("eta", self.eta)
+        if not 0.0 < xi < 1.0:
+            raise UnrealizableError("xi", self.xi, "in (0, 1) (seed 002 sec. III-A)")
+        if eta < 0.0:
+            raise UnrealizableError("eta", self.eta, ">= 0 (seed 002 sec. III-A)")
+        bound = np.sqrt((1.0 - xi) / xi)
+        if eta >= bound:
+            raise UnrealizableError("eta", self.eta,
+                                    f"< sqrt((1 - xi)/xi) = {bound:.6g} for xi = {xi:g} "
+                                    "(seed 002 eq. (52))")
+
+    def connection(self, theta_r: ArrayLike) -> np.ndarray:
+        """``A(theta_r) = xi (1 - eta cos theta_r) / (1 - 2 xi eta cos theta_r)`` = -dtheta_b/dtheta_r."""
+        c = np.cos(np.asarray(theta_r, dtype=float))
+        return self.xi * (1.0 - self.eta * c) / (1.0 - 2.0 * self.xi * self.eta * c)
+
+    def body_stroke(self, theta_r1: ArrayLike, theta_r2: ArrayLike) -> np.ndarray:
+        """Body rotation over a tail sweep, seed 002 eq. (57), branch-cut free.
+
+        ``dtheta_b = -(theta_r2 - theta_r1)/2 + (1 - 2 xi)/sqrt(1 - (2 xi eta)^2) (R2 - R1)`` with
+        ``R(th) = arctan(k tan(th/2))``, ``k = sqrt((1 + 2 xi eta)/(1 - 2 xi eta))``, taken on its
+        continuous branch (:func:`unwrapped_half_angle_arctan`) so long sweeps are exact.
+        """
+        p = 2.0 * self.xi * self.eta
+        k = np.sqrt((1.0 + p) / (1.0 - p))
+        R = unwrapped_half_angle_arctan
+        t1 = np.asarray(theta_r1, dtype=float)
+        t2 = np.asarray(theta_r2, dtype=float)
+        return -(t2 - t1) / 2.0 + (1.0 - 2.0 * self.xi) / np.sqrt(1.0 - p**2) * (R(k, t2) - R(k, t1))
+
+
+def unwrapped_half_angle_arctan(k: ArrayLike, angle: ArrayLike) -> np.ndarray:
+    """``arctan(k tan(angle/2))`` continued continuously through ``angle = ±pi, ±3pi, ...``.
+
+    The printed closed forms (seed 001 eq. (7), seed 002 eq. (57)) jump by ``pi`` wherever
+    ``tan(angle/2)`` passes a pole; adding ``n pi`` on the ``n``-th branch gives the
+    increasing antiderivative, with ``F(angle + 2 pi) = F(angle) + pi``.
+    """
+    u = np.asarray(angle, dtype=float) / 2.0
+    n = np.floor((u + np.pi / 2.0) / np.pi)
+    u_red = u - n * np.pi  # in [-pi/2, pi/2): cos >= 0, so atan2 equals arctan(k tan u)
+    return np.arctan2(np.asarray(k) * np.sin(u_red), np.cos(u_red)) + n * np.pi
