@@ -74,7 +74,9 @@ def planar_demo(out_dir: str | Path | None = "out") -> PlanarDemo:
     if out_dir is not None:
         from reorient.plot.trajectory import plot_trajectory, save
 
-        ax = plot_trajectory(traj, names=["theta", "q"])
+        closed_form = th[0] + body_rotation(model, q[0], q)
+        ax = plot_trajectory(traj, names=["theta", "q"],
+                             overlays={"theta, closed form (eq. 7)": closed_form})
         ax.set_title("seed 001 quadruped: tail stroke at zero momentum")
         save(ax, Path(out_dir) / "planar_demo.png")
     return result

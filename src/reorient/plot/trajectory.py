@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 from typing import Any
 
@@ -13,10 +13,11 @@ import matplotlib.pyplot as plt
 
 
 def plot_trajectory(traj: Any, names: Sequence[str] | None = None, ax: Any = None,
-                    deg: bool = True) -> Any:
+                    deg: bool = True, overlays: Mapping[str, Any] | None = None) -> Any:
     """Plot the named states of ``traj`` against time; returns the axes.
 
-    Angles (states not ending in ``_dot``) are shown in degrees when ``deg``.
+    Angles (states not ending in ``_dot``) are shown in degrees when ``deg``. ``overlays``
+    maps a label to a series over ``traj.t`` drawn dashed (e.g. a closed-form prediction).
     """
     import numpy as np
 
@@ -27,6 +28,8 @@ def plot_trajectory(traj: Any, names: Sequence[str] | None = None, ax: Any = Non
     for n in names:
         y = traj.state(n)
         ax.plot(traj.t, np.degrees(y) if deg else y, label=n)
+    for label, y in (overlays or {}).items():
+        ax.plot(traj.t, np.degrees(y) if deg else y, "--", color="k", lw=1, label=label)
     ax.set_xlabel("t (s)")
     ax.set_ylabel("angle (deg)" if deg else "value (SI)")
     ax.grid(True, alpha=0.3)
