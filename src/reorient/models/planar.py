@@ -38,6 +38,7 @@ Seed 002 measures ``theta_r`` between the pivot-to-body-CoM and pivot-to-tail-Co
 from __future__ import annotations
 
 from dataclasses import dataclass
+from functools import cached_property
 from typing import ClassVar
 
 import numpy as np
@@ -112,36 +113,36 @@ class PlanarTwoBody:
         return cls(m0, I0, m1, I1, 0.0, 0.0)
 
     # -- derived constants --------------------------------------------------------------------
-    @property
+    @cached_property
     def total_mass(self) -> float:
         return self.body_mass + self.appendage_mass
 
-    @property
+    @cached_property
     def mu(self) -> float:
         """Effective (reduced) mass ``m0 m1 / (m0 + m1)`` (seed 001 sec. 2.1, seed 002 eq. (50))."""
         return self.body_mass * self.appendage_mass / self.total_mass
 
-    @property
+    @cached_property
     def d00(self) -> float:
         """``I0 + mu r^2``: body inertia about the hinge-referred point (seed 001 Appendix)."""
         return self.body_inertia + self.mu * self.hinge_offset**2
 
-    @property
+    @cached_property
     def d11(self) -> float:
         """``I1 + mu l^2``: appendage inertia term (seed 001 Appendix)."""
         return self.appendage_inertia + self.mu * self.appendage_length**2
 
-    @property
+    @cached_property
     def coupling(self) -> float:
         """``mu r l``: amplitude of the configuration-dependent inertia."""
         return self.mu * self.hinge_offset * self.appendage_length
 
-    @property
+    @cached_property
     def xi(self) -> float:
         """Seed 002 ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1)."""
         return self.d11 / (self.d00 + self.d11)
 
-    @property
+    @cached_property
     def eta(self) -> float:
         """Seed 002 ``eta = m_r l_b l_t / (I_t + m_r l_t^2)`` (0 for a wheel or a CoM hinge)."""
         return self.coupling / self.d11
@@ -195,6 +196,8 @@ class PlanarTwoBody:
         det = self.d00 * self.d11 - d10**2
         acc_b = (self.d11 * r0 - m01 * r1) / det
         acc_q = (m00 * r1 - m01 * r0) / det
+        if x.ndim == 1:  # one state: skip np.stack's overhead on the simulation hot path
+            return np.array((wb, wq, acc_b, acc_q))
         return np.stack([wb, wq, acc_b, acc_q], -1)
 
     def momentum(self, x: np.ndarray) -> np.ndarray:

@@ -188,12 +188,18 @@ class _Plant:
         return self._normalize(x) if self._normalize is not None else x
 
 
+def rk4_step(rhs: Callable[[float, np.ndarray], np.ndarray], t: float, x: np.ndarray,
+             h: float) -> np.ndarray:
+    """One classical Runge-Kutta step of ``x_dot = rhs(t, x)`` (``x`` may carry batch axes)."""
+    k1 = rhs(t, x)
+    k2 = rhs(t + h / 2, x + h / 2 * k1)
+    k3 = rhs(t + h / 2, x + h / 2 * k2)
+    k4 = rhs(t + h, x + h * k3)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def _rk4_step(plant: _Plant, t: float, x: np.ndarray, h: float) -> np.ndarray:
-    k1 = plant.rhs(t, x)
-    k2 = plant.rhs(t + h / 2, x + h / 2 * k1)
-    k3 = plant.rhs(t + h / 2, x + h / 2 * k2)
-    k4 = plant.rhs(t + h, x + h * k3)
-    return plant.normalize(x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+    return plant.normalize(rk4_step(plant.rhs, t, x, h))
 
 
 def _crosses(g0: float, g1: float, direction: float) -> bool:
