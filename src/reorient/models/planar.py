@@ -37,6 +37,7 @@ Seed 002 measures ``theta_r`` between the pivot-to-body-CoM and pivot-to-tail-Co
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 from functools import cached_property
 from typing import ClassVar
@@ -186,9 +187,15 @@ class PlanarTwoBody:
         tau = np.asarray(tau, dtype=float)
         if tau.shape[-1:] == (1,) and tau.ndim == x.ndim:
             tau = tau[..., 0]
-        q, wb, wq = x[..., 1], x[..., 2], x[..., 3]
-        d10 = self.coupling * np.cos(q)
-        s10 = self.coupling * np.sin(q)
+        single = x.ndim == 1  # one state: Python floats and math are ~10x faster than 0-d numpy
+        if single:
+            q, wb, wq = float(x[1]), float(x[2]), float(x[3])
+            tau, cos, sin = float(tau), math.cos, math.sin
+        else:
+            q, wb, wq = x[..., 1], x[..., 2], x[..., 3]
+            cos, sin = np.cos, np.sin
+        d10 = self.coupling * cos(q)
+        s10 = self.coupling * sin(q)
         m00 = self.d00 + self.d11 + 2.0 * d10
         m01 = self.d11 + d10
         r0 = s10 * (wq**2 + 2.0 * wq * wb)  # right-hand side, first row
@@ -196,7 +203,7 @@ class PlanarTwoBody:
         det = self.d00 * self.d11 - d10**2
         acc_b = (self.d11 * r0 - m01 * r1) / det
         acc_q = (m00 * r1 - m01 * r0) / det
-        if x.ndim == 1:  # one state: skip np.stack's overhead on the simulation hot path
+        if single:
             return np.array((wb, wq, acc_b, acc_q))
         return np.stack([wb, wq, acc_b, acc_q], -1)
 

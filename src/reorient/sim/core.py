@@ -151,6 +151,8 @@ class Trajectory:
 
 
 def _as_input(u: np.ndarray | float, nu: int) -> np.ndarray:
+    if nu == 1 and isinstance(u, float | int):  # fast path for scalar controllers
+        return np.array((float(u),))
     arr = np.atleast_1d(np.asarray(u, dtype=float))
     if arr.shape != (nu,):
         raise InvalidParameterError("controller output", arr.shape, f"shape ({nu},)")
