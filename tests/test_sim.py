@@ -116,3 +116,11 @@ def test_trajectory_table():
     assert df["tau"].iloc[10] == pytest.approx(chirp(df["t"].iloc[10], None))
     with pytest.raises(KeyError, match="no state 'phi'"):
         traj.state("phi")
+
+
+@pytest.mark.filterwarnings("ignore::RuntimeWarning")
+def test_diverging_run_ends_as_failed_not_with_an_exception():
+    model = machairas_quadruped()
+    traj = simulate(model, lambda t, x: 1e200 * (1 + x[3] ** 2), [0, 0, 0, 0], 0.1)
+    assert traj.status is Status.FAILED
+    assert np.all(np.isfinite(traj.x))

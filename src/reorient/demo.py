@@ -13,6 +13,7 @@ from pathlib import Path
 import numpy as np
 
 from reorient.analysis.holonomy import body_rotation
+from reorient.control import Quintic, TailAngleController
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.sim.core import Trajectory, simulate
@@ -20,16 +21,6 @@ from reorient.sim.core import Trajectory, simulate
 #: default tail stroke (rad) and its duration (s)
 STROKE = (np.radians(-60.0), np.radians(60.0))
 DURATION = 0.3
-
-
-def _minimum_jerk(q0: float, q1: float, T: float, t: float) -> tuple[float, float, float]:
-    """Rest-to-rest quintic ``q0 + (q1 - q0)(10 s^3 - 15 s^4 + 6 s^5)``, held after ``T``."""
-    s = min(max(t / T, 0.0), 1.0)
-    dq = q1 - q0
-    pos = q0 + dq * (10 * s**3 - 15 * s**4 + 6 * s**5)
-    vel = dq * (30 * s**2 - 60 * s**3 + 30 * s**4) / T
-    acc = dq * (60 * s - 180 * s**2 + 120 * s**3) / T**2
-    return pos, vel, acc
 
 
 @dataclass(frozen=True)
@@ -60,14 +51,10 @@ def planar_demo(out_dir: str | Path | None = "out") -> PlanarDemo:
     model = machairas_quadruped()
     q0, q1 = STROKE
 
-    def tail_servo(t: float, x: np.ndarray) -> float:
-        # exact inverse dynamics of the reduced model (seed 001 eq. (9)) plus PD on q
-        q_d, qd_d, qdd_d = _minimum_jerk(q0, q1, DURATION, t)
-        D, C, G = model.reduced_tail_dynamics(x[1], x[3], model.momentum(x))
-        acc = qdd_d + 40.0 * (qd_d - x[3]) + 400.0 * (q_d - x[1])
-        return float(D * acc + C * x[3] + G)
+    # exact inverse dynamics of the reduced model (seed 001 eqs. (9)-(10)) tracking a quintic
+    servo = TailAngleController(model, Quintic.rest_to_rest(DURATION, q0, q1), kp=400.0, kv=40.0)
 
-    traj = simulate(model, tail_servo, [0.0, q0, 0.0, 0.0], DURATION + 0.05)
+    traj = simulate(model, servo, [0.0, q0, 0.0, 0.0], DURATION + 0.05)
     th, q = traj.state("theta"), traj.state("q")
     result = PlanarDemo(model, traj, float(th[-1] - th[0]),
                         float(body_rotation(model, q[0], q[-1])), traj.momentum_drift())

@@ -1,1 +1,34 @@
 """Trajectories and controllers: callables u = controller(t, x)."""
+
+from reorient.control.feedback import BodyAngleController, TailAngleController
+from reorient.control.motor_limits import (
+    MotorLimited,
+    MotorPeaks,
+    SaturationReport,
+    motor_peaks,
+    motor_power,
+)
+from reorient.control.quintic import Quintic
+from reorient.control.switched import (
+    BodyPD,
+    EventSwitchedBangBang,
+    TimeSwitchedBangBang,
+    body_at_rest,
+    saturated_pd,
+)
+
+__all__ = [
+    "BodyAngleController",
+    "BodyPD",
+    "EventSwitchedBangBang",
+    "MotorLimited",
+    "MotorPeaks",
+    "Quintic",
+    "SaturationReport",
+    "TailAngleController",
+    "TimeSwitchedBangBang",
+    "body_at_rest",
+    "motor_peaks",
+    "motor_power",
+    "saturated_pd",
+]

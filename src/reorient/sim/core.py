@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from reorient._validate import positive
-from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.errors import InfeasibleError, InvalidParameterError, ReorientError
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -247,7 +247,12 @@ def _run_rk4(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
     for k in range(n_steps):
         h = min(dt, t_final - t) if k == n_steps - 1 else dt
         plant.sample(t, x)
-        x1 = _rk4_step(plant, t, x, h)
+        try:
+            x1 = _rk4_step(plant, t, x, h)
+        except (OverflowError, ZeroDivisionError, ValueError) as exc:
+            if isinstance(exc, ReorientError):  # a typed error is the user's to see
+                raise
+            return ts, xs, Status.FAILED, records  # float math blew up inside the step
         if not np.all(np.isfinite(x1)):
             return ts, xs, Status.FAILED, records
         g1 = [ev.function(t + h, x1) for ev in events]

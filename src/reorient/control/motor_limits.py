@@ -1,0 +1,110 @@
+"""A motor's torque-speed limits around any controller, and what a run asks of the motor.
+
+:class:`MotorLimited` clips a controller's torque to the band the
+:class:`~reorient.motor.Motor` allows at the current joint speed (the relative
+rate ``q_dot`` of the appendage, the motor's output shaft) and can replay a
+finished run to report when, for how long and by how much the request exceeded
+the band. :func:`motor_peaks` gives the peak torque, speed and mechanical power
+``P = tau q_dot`` of a run (seed 001, sec. 5: the quantities that size a motor).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient.motor import Motor
+from reorient.sim.core import Controller, Trajectory
+
+from ._planar import Q_DOT
+
+#: relative tolerance below which a request counts as inside the band
+SATURATION_RTOL = 1e-12
+
+
+@dataclass(frozen=True)
+class SaturationReport:
+    """How a run's torque requests met the motor band.
+
+    Attributes
+    ----------
+    saturated
+        Per-sample flag: the request lay outside the band and was clipped.
+    requested, applied
+        Torque asked by the inner controller and given by the motor (N m).
+    duration
+        Time spent saturated (s), counting each sample over the step that follows it.
+    fraction
+        ``duration`` over the run's length.
+    peak_excess
+        Largest ``|requested - applied|`` (N m); 0 if never saturated.
+    """
+
+    saturated: np.ndarray
+    requested: np.ndarray
+    applied: np.ndarray
+    duration: float
+    fraction: float
+    peak_excess: float
+
+    @property
+    def ever(self) -> bool:
+        """True if the motor limited the torque at any sample."""
+        return bool(self.saturated.any())
+
+
+@dataclass(frozen=True)
+class MotorLimited:
+    """``controller`` whose output torque is clipped to ``motor``'s band at speed ``x[speed_index]``.
+
+    The model must have a single input (the joint torque at the motor output).
+    ``speed_index`` defaults to 3, ``q_dot`` in the planar state
+    ``[theta, q, theta_dot, q_dot]``.
+    """
+
+    controller: Controller
+    motor: Motor
+    speed_index: int = Q_DOT
+
+    def requested(self, t: float, x: np.ndarray) -> float:
+        """The inner controller's torque before the motor limits it (N m)."""
+        return float(np.asarray(self.controller(t, x), dtype=float).reshape(-1)[0])
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        return np.atleast_1d(self.motor.saturate(self.requested(t, x), x[self.speed_index]))
+
+    def saturation(self, traj: Trajectory) -> SaturationReport:
+        """Replay ``traj`` (a run of this controller) and report the saturation."""
+        requested = np.array([self.requested(t, x) for t, x in zip(traj.t, traj.x, strict=True)])
+        applied = np.asarray(self.motor.saturate(requested, traj.x[:, self.speed_index]))
+        excess = np.abs(requested - applied)
+        scale = max(self.motor.torque_limit, float(np.max(np.abs(requested), initial=0.0)))
+        saturated = excess > SATURATION_RTOL * scale
+        span = np.diff(traj.t, append=traj.t[-1])
+        duration = float(np.sum(span[saturated]))
+        length = float(traj.t[-1] - traj.t[0])
+        return SaturationReport(saturated, requested, applied, duration,
+                                duration / length if length > 0 else 0.0,
+                                float(np.max(excess, initial=0.0)))
+
+
+@dataclass(frozen=True)
+class MotorPeaks:
+    """Peak demands of a run at the motor output (SI: N m, rad/s, W)."""
+
+    peak_torque: float
+    peak_speed: float
+    peak_power: float
+
+
+def motor_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
+    """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample."""
+    return traj.u[:, traj.input_names.index(torque)] * traj.state(speed)
+
+
+def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> MotorPeaks:
+    """Largest ``|tau|``, ``|q_dot|`` and ``|tau q_dot|`` over the samples of ``traj``."""
+    tau = traj.u[:, traj.input_names.index(torque)]
+    return MotorPeaks(float(np.max(np.abs(tau))), float(np.max(np.abs(traj.state(speed)))),
+                      float(np.max(np.abs(motor_power(traj, torque, speed)))))
