@@ -30,6 +30,26 @@ def demo(out: Path) -> None:
     click.echo(f"figure: {out / 'planar_demo.png'}")
 
 
+@cli.command()
+@click.option("--study", "-s", "studies", type=int, multiple=True,
+              help="study number 1-5 (repeatable; default: all five)")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path),
+              default=Path("out/studies"), show_default=True, help="folder for CSV + PNG")
+def studies(studies: tuple[int, ...], out: Path) -> None:
+    """Reproduce seed 001's simulation studies (sec. 5): peak motor torque, speed, power."""
+    import pandas as pd
+
+    from reorient.studies import save_machairas
+
+    for path in save_machairas(out, studies or (1, 2, 3, 4, 5)):
+        if path.suffix == ".csv":
+            table = pd.read_csv(path)
+            click.echo(f"{path.stem}:")
+            cols = [c for c in table.columns[:4]]
+            click.echo(table[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+        click.echo(f"wrote {path}")
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status (0 ok, 2 bad input or usage)."""
     try:
