@@ -60,6 +60,32 @@ class Motor:
         w0 = positive("no_load_speed", no_load_speed)
         return cls(4.0 * P / w0, w0, 1.0, current_limit)
 
+    @classmethod
+    def from_datasheet(cls, voltage: float, resistance: float, torque_constant: float,
+                       gear_ratio: float = 1.0, max_current: float | None = None) -> Motor:
+        """A motor from its electrical datasheet values (SI units).
+
+        Armature at steady state: ``V = R i + k omega`` and ``tau = k i`` (``k`` is the torque
+        constant in N m/A, equal to the back-EMF constant in V s/rad), so the torque-speed line
+        is ``tau = (k V / R)(1 - k omega / V)``: stall torque ``k V / R`` and no-load speed
+        ``V / k`` at the shaft. An amplifier current limit ``max_current`` (A) gives
+        ``beta = max_current R / V`` (capped at 1).
+        """
+        V = positive("voltage", voltage)
+        R = positive("resistance", resistance)
+        k = positive("torque_constant", torque_constant)
+        beta = 1.0 if max_current is None else min(1.0, positive("max_current", max_current) * R / V)
+        return cls(k * V / R, V / k, gear_ratio, beta)
+
+    def with_gear_ratio(self, gear_ratio: float) -> Motor:
+        """The same motor behind another gearbox (reduction ``gear_ratio``)."""
+        return Motor(self.stall_torque, self.no_load_speed, gear_ratio, self.current_limit)
+
+    def gear_ratio_for(self, output_no_load_speed: float) -> float:
+        """Reduction that puts the output no-load speed at ``output_no_load_speed`` (rad/s),
+        e.g. the optimum of :func:`reorient.analysis.template.optimal_no_load_speed`."""
+        return self.no_load_speed / positive("output_no_load_speed", output_no_load_speed)
+
     @property
     def output_stall_torque(self) -> float:
         """``G tau_s`` (N m)."""

@@ -1,0 +1,78 @@
+"""Anchoring the template to real appendages: effective inertia ``I_d`` and ``xi``.
+
+Writing the angular momentum with absolute rates, ``H = H_b theta_b_dot + H_t theta_t_dot``,
+the joint torque ``tau`` (on the appendage) gives ``H_b theta_b_dd = -tau`` and
+``H_t theta_t_dd = tau`` wherever ``H_b, H_t`` do not depend on the shape, and at zero
+momentum ``theta_b_dot = -xi theta_r_dot`` with ``xi = H_t / (H_b + H_t)``. So the template
+of seed 002 sec. I has ``I_d = H_b`` and this ``xi``.
+
+* Planar body + tail or wheel (seed 001 eq. (1)): ``H_b = d00 + d10``, ``H_t = d11 + d10``,
+  evaluated where ``d10 = mu r l cos q = 0`` (``q = pi/2``): ``I_d = I0 + mu r^2`` and
+  ``xi = xi_t`` of seed 002 (the ``eta`` term vanishes there).
+* Over a finite tail stroke ``q0 -> q1`` the shape dependence (``eta != 0``) matters:
+  :func:`stroke_anchor` uses the stroke-averaged connection, ``xi = |Delta theta| / |Delta q|``
+  (``Delta theta`` from seed 001 eq. (7)), and the stroke-averaged body inertia
+  ``I_d = mean(-D*(q))`` of the reduced body dynamics (seed 001 eq. (11): ``D* theta_dd + C* =
+  tau``, ``-D* = d00`` where ``d10 = 0``).
+* Assemblage of limbs (seed 002 eqs. (78)-(84)): ``(H_b, H_t)`` at ``theta_r = pi/2`` from
+  :meth:`~reorient.models.limbs.LimbAssemblage.momentum_coefficients`; exact when (79) holds.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+from scipy.integrate import quad
+
+from reorient._validate import finite
+from reorient.analysis.holonomy import body_rotation
+from reorient.errors import InvalidParameterError, NotApplicableError
+from reorient.models.limbs import LimbAssemblage
+from reorient.models.planar import PlanarTwoBody
+
+
+@dataclass(frozen=True)
+class TemplateAnchor:
+    """Template parameters of an appendage.
+
+    Attributes
+    ----------
+    effective_inertia
+        ``I_d`` (kg m^2): body-side inertia the joint torque accelerates.
+    xi
+        Body rotation per unit appendage stroke at zero momentum (dimensionless, in (0, 1)).
+    eta
+        Seed 002's shape-dependence measure (0 when the connection is constant).
+    """
+
+    effective_inertia: float
+    xi: float
+    eta: float
+
+
+def anchor(model: PlanarTwoBody | LimbAssemblage) -> TemplateAnchor:
+    """``(I_d, xi, eta)`` of a planar tail/wheel or a limb assemblage (module docstring)."""
+    if isinstance(model, PlanarTwoBody):
+        return TemplateAnchor(model.d00, model.xi, model.eta)
+    if isinstance(model, LimbAssemblage):
+        h_b, _ = model.momentum_coefficients(np.pi / 2.0)
+        return TemplateAnchor(float(h_b), model.xi, model.eta)
+    raise NotApplicableError(f"no template anchor for {type(model).__name__}; "
+                             "expected PlanarTwoBody or LimbAssemblage")
+
+
+def stroke_anchor(model: PlanarTwoBody, q0: float, q1: float) -> TemplateAnchor:
+    """Template parameters of a planar tail averaged over the stroke ``q0 -> q1`` (rad).
+
+    ``xi = |body_rotation(q0, q1)| / |q1 - q0|`` (seed 001 eq. (7)) and
+    ``I_d = (1 / |q1 - q0|) |integral_{q0}^{q1} -D*(q) dq|`` (seed 001 eq. (11)). The
+    stroke must avoid the singularity ``d11 + mu r l cos q = 0`` of ``D*``.
+    """
+    a, b = finite("q0", q0), finite("q1", q1)
+    if a == b:
+        raise InvalidParameterError("q1", q1, f"!= q0 = {q0}")
+    xi = abs(float(body_rotation(model, a, b))) / abs(b - a)
+    inertia, _ = quad(lambda q: -float(model.reduced_body_dynamics(q, 0.0, 0.0)[0]), a, b,
+                      epsabs=0.0, epsrel=1e-12)
+    return TemplateAnchor(abs(inertia) / abs(b - a), xi, model.eta)

@@ -1,0 +1,153 @@
+"""One task, several appendages: tail vs reaction wheels vs limbs (seed 002 sec. I and V).
+
+Each appendage is reduced to its template anchor ``(I_d, xi)``
+(:mod:`reorient.analysis.anchors`) and the optimally geared motor of seed 002 sec. I-A then
+gives the power, no-load speed and torque the task needs, and the time a common power budget
+buys. The default bodies are seed 001's quadruped (sec. 5: ``m0 = 30 kg``, ``I0 = 2 kg m^2``,
+``m1 = 1.5 kg``, ``l = r = 0.4 m``) with the same mass budget and size spent four ways.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.optimize import brentq
+
+from reorient._validate import finite, positive
+from reorient.analysis.anchors import TemplateAnchor, anchor, stroke_anchor
+from reorient.analysis.holonomy import body_rotation
+from reorient.analysis.template import (
+    check_beta,
+    minimum_time,
+    optimal_no_load_speed,
+    required_power,
+)
+from reorient.errors import InfeasibleError
+from reorient.models.limbs import LimbAssemblage
+from reorient.models.planar import PlanarTwoBody
+from reorient.motor import Motor
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+#: largest symmetric tail sweep searched (rad): just short of folding onto the body
+MAX_TAIL_SWEEP = 2.0 * np.pi - 1e-6
+
+
+@dataclass(frozen=True)
+class AppendageRow:
+    """Requirements of one appendage for the task (SI).
+
+    ``stroke`` is the appendage sweep the task needs (rad); ``peak_power`` (W),
+    ``no_load_speed`` (rad/s, joint side) and ``peak_torque`` (N m, ``beta`` times stall) of
+    the optimally geared motor; ``time_at_budget`` (s) is the fastest turn with the common
+    power budget.
+    """
+
+    name: str
+    appendage_mass: float
+    xi: float
+    effective_inertia: float
+    stroke: float
+    peak_power: float
+    no_load_speed: float
+    peak_torque: float
+    time_at_budget: float
+
+
+@dataclass(frozen=True)
+class AppendageComparison:
+    """Rows of :class:`AppendageRow` for ``rotation`` (rad) in ``duration`` (s)."""
+
+    rotation: float
+    duration: float
+    beta: float
+    power_budget: float
+    rows: tuple[AppendageRow, ...]
+
+    def to_pandas(self) -> pd.DataFrame:
+        import pandas as pd
+
+        return pd.DataFrame([vars(r) for r in self.rows]).set_index("name")
+
+
+def symmetric_tail_sweep(model: PlanarTwoBody, rotation: float) -> float:
+    """Sweep ``s`` (rad) of a tail moving ``s/2 -> -s/2`` about the straight-out pose that
+    turns the body by ``|rotation|`` at zero momentum (seed 001 eq. (7))."""
+    need = abs(finite("rotation", rotation))
+
+    def excess(s: float) -> float:
+        return float(body_rotation(model, s / 2.0, -s / 2.0)) - need
+
+    if excess(MAX_TAIL_SWEEP) < 0.0:
+        raise InfeasibleError(f"the tail turns the body by at most "
+                              f"{excess(MAX_TAIL_SWEEP) + need:.6g} rad at zero momentum; "
+                              f"{need:.6g} rad asked")
+    return float(brentq(excess, 1e-12, MAX_TAIL_SWEEP, xtol=1e-13))
+
+
+def quadruped_appendages(body_mass: float = 30.0, body_inertia: float = 2.0,
+                         appendage_mass: float = 1.5, size: float = 0.4,
+                         hinge_offset: float = 0.4
+                         ) -> dict[str, PlanarTwoBody | LimbAssemblage]:
+    """Four ways to spend ``appendage_mass`` (kg) of size ``size`` (m) on seed 001's body.
+
+    * ``tail``: point mass at ``l = size`` hinged ``r = hinge_offset`` behind the CoM (seed 001
+      sec. 5, the preset :func:`reorient.models.presets.machairas_quadruped`);
+    * ``wheel_offset`` / ``wheel_com``: a thin ring of radius ``size`` (``I1 = m1 size^2``) at
+      the hinge or at the body CoM (seed 001 Table 1, eqs. (5), (6));
+    * ``legs``: four identical in-phase legs (uniform rods of length ``size``, CoM at
+      ``size/2``, ``I = m L^2 / 12``) pivoted at ``+-hinge_offset``, so (79) holds.
+    """
+    m0, I0 = positive("body_mass", body_mass), positive("body_inertia", body_inertia)
+    m1, L = positive("appendage_mass", appendage_mass), positive("size", size)
+    r = positive("hinge_offset", hinge_offset)
+    leg = m1 / 4.0
+    return {
+        "tail": PlanarTwoBody.point_mass_tail(m0, I0, m1, r, L),
+        "wheel_offset": PlanarTwoBody.offset_wheel(m0, I0, m1, m1 * L * L, r),
+        "wheel_com": PlanarTwoBody.beanie(m0, I0, m1, m1 * L * L),
+        "legs": LimbAssemblage(m0, I0, [r, r, -r, -r], [L / 2] * 4, [1.0] * 4, [leg] * 4,
+                               [leg * L * L / 12.0] * 4),
+    }
+
+
+def compare_appendages(rotation: float, duration: float,
+                       appendages: dict[str, PlanarTwoBody | LimbAssemblage] | None = None,
+                       beta: float = 1.0, power_budget: float | None = None
+                       ) -> AppendageComparison:
+    """Requirements of each appendage for turning the body by ``rotation`` in ``duration``.
+
+    Tails (``r l != 0``) use the stroke-averaged anchor over the symmetric sweep of
+    :func:`symmetric_tail_sweep`; wheels and limbs have a constant connection
+    (:func:`~reorient.analysis.anchors.anchor`). ``power_budget`` (W) defaults to the smallest
+    required power among the appendages.
+    """
+    th = finite("rotation", rotation)
+    tf = positive("duration", duration)
+    beta = check_beta(beta)
+    models = quadruped_appendages() if appendages is None else appendages
+    anchors: dict[str, tuple[TemplateAnchor, float]] = {}
+    for name, model in models.items():
+        if isinstance(model, PlanarTwoBody) and model.coupling != 0.0:
+            s = symmetric_tail_sweep(model, th)
+            anchors[name] = (stroke_anchor(model, s / 2.0, -s / 2.0), s)
+        else:
+            a = anchor(model)
+            anchors[name] = (a, abs(th) / a.xi)
+    powers = {n: float(required_power(a.effective_inertia, th, tf, a.xi, beta))
+              for n, (a, _) in anchors.items()}
+    budget = min(powers.values()) if power_budget is None else positive("power_budget",
+                                                                        power_budget)
+    rows = []
+    for name, (a, stroke) in anchors.items():
+        w = float(optimal_no_load_speed(th, tf, a.xi, beta))
+        mass = models[name].appendage_mass if isinstance(models[name], PlanarTwoBody) else \
+            float(np.sum(models[name].limb_masses))
+        rows.append(AppendageRow(name, mass, a.xi, a.effective_inertia, stroke, powers[name], w,
+                                 Motor.from_power(powers[name], w, beta).torque_limit,
+                                 float(minimum_time(a.effective_inertia, th, budget, a.xi,
+                                                    beta))))
+    return AppendageComparison(th, tf, beta, budget, tuple(rows))

@@ -1,0 +1,375 @@
+"""Sizing a tail and its motor from a task (seed 001 sec. 4; seed 002 sec. I-A).
+
+Criteria of seed 001 sec. 4: (a) the largest body rotation at zero momentum with the tail
+stroke bounded, ``q in [q_min, q_max]`` (:func:`min_tail_mass` inverts it for the mass);
+(b) the largest initial body rate the tail can reject in a time window
+(:func:`max_rejectable_rate` with the body held still by an ideal actuator,
+:func:`max_rejectable_rate_with_motor` through a motor). :func:`design` combines (a) with
+the optimally geared motor of the template (seed 002) and checks the result on the
+nonlinear model.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.integrate import quad
+from scipy.optimize import brentq
+
+from reorient._validate import finite, in_interval, nonnegative, positive
+from reorient.analysis.anchors import stroke_anchor
+from reorient.analysis.holonomy import body_rotation
+from reorient.analysis.template import (
+    check_beta,
+    optimal_gearing,
+    optimal_no_load_speed,
+    plan,
+    required_power,
+)
+from reorient.analysis.template_sim import bang_bang
+from reorient.control.switched import body_at_rest
+from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.models.planar import PlanarTwoBody
+from reorient.motor import Motor
+from reorient.sim.batch import rollout_batch
+from reorient.sim.core import joint_limit, simulate
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+ArrayLike = np.ndarray | float
+
+#: default factor on the minimum tail mass: slack so the tail stops short of its stop
+MASS_MARGIN = 1.1
+#: rate-nulling gain of :func:`max_rejectable_rate_with_motor`, in units of 1/window
+RATE_GAIN = 1000.0
+#: RK4 steps per window in :func:`max_rejectable_rate_with_motor`
+REJECT_STEPS = 2000
+#: trial rates per refinement grid in :func:`max_rejectable_rate_with_motor`
+REJECT_GRID = 33
+#: residual body rate (fraction of the initial one) that counts as rejected
+REJECT_TOL = 1e-3
+#: grid points on which the connection is scanned for sign changes inside a stroke
+CONNECTION_GRID = 257
+#: log-spaced trial masses (fractions of ``mass_max``) that bracket the minimum tail mass
+MASS_GRID = np.geomspace(1e-6, 1.0, 121)
+
+
+def tail_model(mass: float, body_mass: float, body_inertia: float, length: float,
+               hinge_offset: float = 0.0, radius_of_gyration: float = 0.0) -> PlanarTwoBody:
+    """Body + tail of ``mass`` (kg) with CoM at ``length`` from the hinge and inertia
+    ``mass * radius_of_gyration^2`` about its CoM, hinged ``hinge_offset`` from the body CoM."""
+    k = nonnegative("radius_of_gyration", radius_of_gyration)
+    return PlanarTwoBody(body_mass, body_inertia, mass, mass * k * k, hinge_offset, length)
+
+
+def _check_stroke(q_min: float, q_max: float) -> tuple[float, float]:
+    lo, hi = finite("q_min", q_min), finite("q_max", q_max)
+    if not lo < hi:
+        raise InvalidParameterError("q_max", q_max, f"> q_min = {q_min}")
+    return lo, hi
+
+
+def stroke_rotation(model: PlanarTwoBody, q_min: float, q_max: float) -> float:
+    """Largest body rotation magnitude (rad) any sweep inside ``[q_min, q_max]`` gives at zero
+    momentum: ``max Phi - min Phi`` over the endpoints and the zeros of the connection, with
+    ``Phi(q) = body_rotation(model, q_min, q)`` (seed 001 eq. (7))."""
+    lo, hi = _check_stroke(q_min, q_max)
+    grid = np.linspace(lo, hi, CONNECTION_GRID)
+    A = model.connection(grid)
+    roots = [brentq(model.connection, a, b) for a, b, fa, fb
+             in zip(grid[:-1], grid[1:], A[:-1], A[1:], strict=True) if fa * fb < 0.0]
+    phi = body_rotation(model, lo, np.array([lo, hi, *roots]))
+    return float(np.max(phi) - np.min(phi))
+
+
+def _min_tail_mass(rotation: float, body_mass: float, body_inertia: float, length: float,
+                   hinge_offset: float, q_min: float, q_max: float, radius_of_gyration: float,
+                   mass_max: float | None) -> float:
+    need = abs(finite("rotation", rotation))
+    if need == 0.0:
+        raise InvalidParameterError("rotation", rotation, "nonzero")
+    m_max = positive("mass_max", body_mass if mass_max is None else mass_max)
+
+    def reach(m: float) -> float:
+        model = tail_model(m, body_mass, body_inertia, length, hinge_offset, radius_of_gyration)
+        return stroke_rotation(model, q_min, q_max)
+
+    masses = MASS_GRID * m_max
+    reached = np.array([reach(m) for m in masses])
+    enough = np.flatnonzero(reached >= need)
+    if enough.size == 0:
+        best = float(reached.max())
+        raise InfeasibleError(
+            f"no tail up to mass_max = {m_max:g} kg turns the body by {need:.6g} rad "
+            f"({np.degrees(need):.4g} deg) with q in [{q_min:g}, {q_max:g}]: the best "
+            f"achievable rotation is {best:.6g} rad ({np.degrees(best):.4g} deg) at "
+            f"{masses[int(reached.argmax())]:.6g} kg")
+    i = int(enough[0])
+    if i == 0:
+        return float(brentq(lambda m: reach(m) - need, masses[0] * 1e-6, masses[0], xtol=1e-15,
+                            rtol=1e-13))
+    return float(brentq(lambda m: reach(m) - need, masses[i - 1], masses[i], xtol=1e-15,
+                        rtol=1e-13))
+
+
+def min_tail_mass(rotation: ArrayLike, body_mass: ArrayLike, body_inertia: ArrayLike,
+                  length: ArrayLike, hinge_offset: ArrayLike = 0.0,
+                  q_min: ArrayLike = -np.pi / 2, q_max: ArrayLike = np.pi / 2,
+                  radius_of_gyration: ArrayLike = 0.0, mass_max: float | None = None
+                  ) -> np.ndarray:
+    """Smallest tail mass (kg) that turns the body by ``rotation`` at zero momentum (seed 001 sec. 4).
+
+    Parameters (all broadcast)
+    --------------------------
+    rotation
+        Required body rotation (rad); its sign only picks the sweep direction.
+    body_mass, body_inertia
+        ``m0`` (kg) and ``I0`` about the body CoM (kg m^2).
+    length
+        ``l``, hinge to tail CoM (m).
+    hinge_offset
+        ``r``, body CoM to hinge (m).
+    q_min, q_max
+        Mechanical stroke of the tail (rad), seed 001 convention (``q = 0`` straight out).
+    radius_of_gyration
+        Tail inertia about its CoM is ``m1 k^2`` (m); 0 for a point mass.
+    mass_max
+        Heaviest tail considered (kg); default the body mass.
+
+    The rotation a tail of mass ``m1`` reaches is :func:`stroke_rotation` (the closed form of
+    eq. (7), :func:`reorient.analysis.holonomy.body_rotation`); the smallest ``m1`` reaching the
+    requirement is bracketed on a log grid and refined with Brent's method. Raises
+    :class:`InfeasibleError` (with the best achievable rotation) when no mass up to
+    ``mass_max`` suffices.
+    """
+    return np.vectorize(_min_tail_mass, otypes=[float], excluded={"mass_max"})(
+        rotation, body_mass, body_inertia, length, hinge_offset, q_min, q_max,
+        radius_of_gyration, mass_max=mass_max)
+
+
+def max_rejectable_rate(model: PlanarTwoBody, window: float, q_min: float = -np.pi / 2,
+                        q_max: float = np.pi / 2) -> float:
+    """Largest initial body rate (rad/s) the tail can hold off for ``window`` seconds (seed 001
+    sec. 4, criterion (b)).
+
+    The body spins at ``omega_0`` with the tail locked at ``q_min``, so ``h0 = M00(q_min)
+    omega_0``; an ideal actuator moves all of it into the tail at once and then keeps the body
+    still (``theta_dot = 0``), so by eq. (1) ``M01(q) q_dot = h0`` and sweeping to ``q_max``
+    takes ``T = integral_{q_min}^{q_max} M01 dq / h0``. Requiring ``T >= window``::
+
+        omega_0,max = integral M01(q) dq / (M00(q_min) window),
+
+    which for ``r = 0`` (eq. (8)) is ``xi (q_max - q_min) / window``: the criterion with the
+    body attitude held fixed. If the body may turn while it is braked, a finite motor can do
+    better (see :func:`max_rejectable_rate_with_motor`). Needs ``M01 > 0`` on the stroke
+    (otherwise the tail cannot hold the body there): :class:`InfeasibleError`.
+    """
+    T = positive("window", window)
+    lo, hi = _check_stroke(q_min, q_max)
+    grid = np.linspace(lo, hi, CONNECTION_GRID)
+    if np.any(model.mass_matrix(grid)[..., 0, 1] <= 0.0):
+        raise InfeasibleError(f"the tail's coupling inertia M01(q) changes sign in "
+                              f"[{q_min:g}, {q_max:g}]: it cannot hold the body still there")
+    swept, _ = quad(lambda q: float(model.mass_matrix(q)[0, 1]), lo, hi, epsabs=0.0,
+                    epsrel=1e-12)
+    return swept / (float(model.locked_inertia(lo)) * T)
+
+
+def max_rejectable_rate_with_motor(model: PlanarTwoBody, motor: Motor, window: float,
+                                   q_min: float = -np.pi / 2, q_max: float = np.pi / 2
+                                   ) -> float:
+    """Largest initial body rate (rad/s) a tail driven by ``motor`` rejects within ``window`` (s).
+
+    The body spins at ``omega_0`` with the tail at rest at ``q_min`` (``h0 = M00(q_min)
+    omega_0``). A rate-nulling law asks ``theta_dd = -lambda theta_dot``
+    (``lambda = RATE_GAIN / window``) through the reduced body dynamics
+    ``tau = D*(q) theta_dd + C*`` (seed 001 eq. (11)), clipped to the motor's band at the joint
+    speed: full braking first, then the tail carries the momentum with the body still. The
+    rate counts as rejected when the tail stays inside ``[q_min, q_max]`` over the window and
+    ``|theta_dot(window)| <= REJECT_TOL omega_0``.
+
+    Unlike :func:`max_rejectable_rate` the body turns while it is braked, which spares tail
+    stroke, so a slow motor can be limited by the braking time rather than the stroke. Found
+    on batched RK4 rollouts (:func:`reorient.sim.batch.rollout_batch`): a grid of trial rates
+    brackets the largest rejected one (growing until one fails), and nested grids refine it
+    to ``(1/(REJECT_GRID - 1))^3`` of the first bracket.
+    """
+    T = positive("window", window)
+    lo_q, hi_q = _check_stroke(q_min, q_max)
+    lam = RATE_GAIN / T
+
+    def control(t: float, X: np.ndarray) -> np.ndarray:
+        D, C = model.reduced_body_dynamics(X[:, 1], X[:, 3], X[:, 2])
+        return motor.saturate(D * (-lam * X[:, 2]) + C, X[:, 3])
+
+    def rejected(rates: np.ndarray) -> np.ndarray:
+        X0 = np.zeros((len(rates), 4))
+        X0[:, 1], X0[:, 2] = lo_q, rates
+        x = rollout_batch(model, control, X0, T, T / REJECT_STEPS).x
+        inside = (x[:, :, 1].min(axis=0) >= lo_q - 1e-12) & (x[:, :, 1].max(axis=0) <= hi_q)
+        return inside & (np.abs(x[-1, :, 2]) <= REJECT_TOL * rates)
+
+    a, b = 0.0, max_rejectable_rate(model, T, lo_q, hi_q)
+    while rejected(np.array([b]))[0]:
+        a, b = b, 2.0 * b
+    for _ in range(3):
+        rates = np.linspace(a, b, REJECT_GRID)[1:]
+        ok = rejected(rates)
+        n = len(ok) if ok.all() else int(np.argmin(ok))  # trials below the first failure pass
+        a, b = (rates[n - 1] if n else a), rates[min(n, len(ok) - 1)]
+    return float(a)
+
+
+@dataclass(frozen=True)
+class DesignReport:
+    """A tail and motor sized for the task ``rotation`` in ``duration``.
+
+    Attributes (SI)
+    ---------------
+    rotation, duration
+        The task (rad, s).
+    beta
+        Current limit of the motor amplifier (fraction of stall torque).
+    model
+        The chosen body + tail (:class:`PlanarTwoBody`).
+    min_tail_mass
+        Smallest tail mass meeting the stroke limits (kg); ``model.appendage_mass`` is this
+        times the mass margin.
+    q_start, q_end
+        Tail angle at the start and end of the manoeuvre at zero momentum (rad, eq. (7)).
+    xi, effective_inertia
+        Template anchor of the tail averaged over that sweep (``I_d`` in kg m^2).
+    peak_power
+        Motor peak power ``P`` (W), optimally geared (seed 002 sec. I-A).
+    no_load_speed, stall_torque
+        Joint-side no-load speed (rad/s) and stall torque ``4 P / omega_m`` (N m).
+    peak_torque
+        Largest torque the manoeuvre uses, ``beta`` times stall (N m).
+    peak_speed
+        Largest joint speed the template predicts, at the switch (rad/s).
+    gear_ratio
+        Motor-shaft no-load speed over ``no_load_speed`` (NaN when no motor speed was given).
+    switch_time, switch_angle, kd_over_kp
+        Template switching time (s), body angle at the switch (rad, eq. (33)) and PD ratio (s).
+    predicted_time
+        Template halting time (s): equals ``duration`` by construction.
+    simulated_time, simulated_rotation, simulated_stroke
+        Nonlinear model driven by the switched controller through the motor: halting time (s),
+        body rotation (rad) and tail sweep (rad); NaN unless ``verify``.
+    """
+
+    rotation: float
+    duration: float
+    beta: float
+    model: PlanarTwoBody
+    min_tail_mass: float
+    q_start: float
+    q_end: float
+    xi: float
+    effective_inertia: float
+    peak_power: float
+    no_load_speed: float
+    stall_torque: float
+    peak_torque: float
+    peak_speed: float
+    gear_ratio: float
+    switch_time: float
+    switch_angle: float
+    kd_over_kp: float
+    predicted_time: float
+    simulated_time: float
+    simulated_rotation: float
+    simulated_stroke: float
+
+    @property
+    def motor(self) -> Motor:
+        """The joint-side motor (gear ratio folded in) the design asks for."""
+        return Motor.from_power(self.peak_power, self.no_load_speed, self.beta)
+
+    def to_pandas(self) -> pd.DataFrame:
+        """One row per quantity: ``quantity``, ``value``, ``unit``."""
+        import pandas as pd
+
+        m = self.model
+        rows = [("rotation", self.rotation, "rad"), ("duration", self.duration, "s"),
+                ("beta", self.beta, "-"), ("body_mass", m.body_mass, "kg"),
+                ("body_inertia", m.body_inertia, "kg m^2"),
+                ("tail_mass", m.appendage_mass, "kg"), ("min_tail_mass", self.min_tail_mass, "kg"),
+                ("tail_inertia", m.appendage_inertia, "kg m^2"),
+                ("tail_length", m.appendage_length, "m"), ("hinge_offset", m.hinge_offset, "m"),
+                ("q_start", self.q_start, "rad"), ("q_end", self.q_end, "rad"),
+                ("xi", self.xi, "-"),
+                ("effective_inertia", self.effective_inertia, "kg m^2"),
+                ("peak_power", self.peak_power, "W"),
+                ("no_load_speed", self.no_load_speed, "rad/s"),
+                ("stall_torque", self.stall_torque, "N m"),
+                ("peak_torque", self.peak_torque, "N m"),
+                ("peak_speed", self.peak_speed, "rad/s"), ("gear_ratio", self.gear_ratio, "-"),
+                ("switch_time", self.switch_time, "s"), ("switch_angle", self.switch_angle, "rad"),
+                ("kd_over_kp", self.kd_over_kp, "s"),
+                ("predicted_time", self.predicted_time, "s"),
+                ("simulated_time", self.simulated_time, "s"),
+                ("simulated_rotation", self.simulated_rotation, "rad"),
+                ("simulated_stroke", self.simulated_stroke, "rad")]
+        return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
+
+
+def design(rotation: float, duration: float, body_mass: float, body_inertia: float,
+           length: float, hinge_offset: float = 0.0, q_min: float = -np.pi / 2,
+           q_max: float = np.pi / 2, beta: float = 1.0, radius_of_gyration: float = 0.0,
+           mass_margin: float = MASS_MARGIN, motor_no_load_speed: float | None = None,
+           verify: bool = True) -> DesignReport:
+    """Size a tail and its motor to turn the body by ``rotation`` (rad) in ``duration`` (s).
+
+    1. Tail mass: :func:`min_tail_mass` for the stroke ``[q_min, q_max]``, times
+       ``mass_margin >= 1``.
+    2. The tail sweeps from the stroke end ``q_start`` to the ``q_end`` where eq. (7) gives
+       the rotation; template anchor averaged over that sweep
+       (:func:`~reorient.analysis.anchors.stroke_anchor`); motor from the optimal gearing
+       (:func:`~reorient.analysis.template.required_power`,
+       :func:`~reorient.analysis.template.optimal_no_load_speed`) at current limit ``beta``.
+    3. Gear ratio ``motor_no_load_speed / omega_m*`` if the motor's shaft no-load speed
+       (rad/s) is given.
+    4. ``verify``: simulate the nonlinear tail (seed 001 eq. (2)) from the stroke end, driven
+       by the time-switched controller through the motor, with the stroke as terminal events.
+
+    Geometry arguments as in :func:`min_tail_mass`.
+    """
+    th = finite("rotation", rotation)
+    tf = positive("duration", duration)
+    beta = check_beta(beta)
+    margin = in_interval("mass_margin", mass_margin, 1.0, np.inf, closed_hi=False)
+    q_lo, q_hi = _check_stroke(q_min, q_max)
+    m_min = float(min_tail_mass(th, body_mass, body_inertia, length, hinge_offset, q_lo, q_hi,
+                                radius_of_gyration))
+    model = tail_model(m_min * margin, body_mass, body_inertia, length, hinge_offset,
+                       radius_of_gyration)
+    # the body turns against the tail (negative connection): +rotation sweeps q downward
+    q_start, q_far = (q_hi, q_lo) if th > 0.0 else (q_lo, q_hi)
+    q_end = float(brentq(lambda q: float(body_rotation(model, q_start, q)) - th, q_start, q_far,
+                         xtol=1e-14))
+    anc = stroke_anchor(model, q_start, q_end)
+    xi, I_d = anc.xi, anc.effective_inertia
+    P = float(required_power(I_d, th, tf, xi, beta))
+    w_m = float(optimal_no_load_speed(th, tf, xi, beta))
+    p = plan(I_d, th, P, w_m, xi, beta)
+    g = optimal_gearing(beta)
+    peak_speed = g.rate_switch * p.gamma * abs(th) / xi
+    gear = np.nan if motor_no_load_speed is None else \
+        positive("motor_no_load_speed", motor_no_load_speed) / w_m
+    direction = 1.0 if th > 0.0 else -1.0
+    motor = Motor.from_power(P, w_m, beta)
+    sim_t = sim_th = sim_q = np.nan
+    if verify:
+        traj = simulate(model, bang_bang(motor, t_switch=p.t_switch, direction=direction),
+                        [0.0, q_start, 0.0, 0.0], 3.0 * tf, dt=tf / 200.0, integrator="adaptive",
+                        events=(body_at_rest(direction), joint_limit(1, q_lo, q_hi)))
+        sim_t = float(traj.t[-1])
+        sim_th = float(traj.final_state[0])
+        sim_q = float(traj.final_state[1] - q_start)
+    return DesignReport(th, tf, beta, model, m_min, q_start, q_end, xi, I_d, P, w_m,
+                        motor.output_stall_torque, motor.torque_limit, peak_speed, gear,
+                        p.t_switch, p.theta_switch, p.kd_over_kp, p.t_halt, sim_t, sim_th, sim_q)
