@@ -1,0 +1,102 @@
+"""Computed-torque joint control for the wheeled biped (seed 003), with motor limits.
+
+One law serves stance and flight: ``tau = M (q_dd_ref + kd (q_d_ref - q_d) + kp (q_ref - q)) + h``
+with the joint-space ``(M, h)`` of the model at hand (prescribed base: the seed's ``M`` and
+``C + G a``; flight: the base-eliminated :meth:`FlightModel.reduced_dynamics`), then each
+torque clipped to its motor's torque-speed band (:meth:`reorient.motor.Motor.saturate`,
+at the joint's relative speed).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient._validate import positive
+from reorient.errors import InvalidParameterError
+from reorient.models.biped import BaseMotion, FlightModel, WheeledBipedSagittal
+from reorient.motor import Motor
+
+#: ``t -> (q_ref, q_dot_ref, q_ddot_ref)``, each (3,)
+JointReference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
+
+
+def computed_torque(mass: np.ndarray, bias: np.ndarray, q: np.ndarray, q_dot: np.ndarray,
+                    reference: tuple[np.ndarray, np.ndarray, np.ndarray], kp: float,
+                    kd: float) -> np.ndarray:
+    """``tau = M (q_dd_r + kd (q_d_r - q_d) + kp (q_r - q)) + h`` (N m)."""
+    q_r, qd_r, qdd_r = reference
+    return mass @ (qdd_r + kd * (qd_r - q_dot) + kp * (q_r - q)) + bias
+
+
+def saturate(motors: Sequence[Motor], tau: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
+    """Clip each joint torque to its motor's band at the joint speed."""
+    return np.array([float(m.saturate(t, w)) for m, t, w in zip(motors, tau, q_dot, strict=True)])
+
+
+def _gains(kp: float, kd: float, motors: Sequence[Motor]) -> None:
+    positive("kp", kp)
+    positive("kd", kd)
+    if len(motors) != 3:
+        raise InvalidParameterError("motors", motors, "three Motor (wheel, knee, hip)")
+
+
+@dataclass(frozen=True)
+class StanceController:
+    """Hold the link pitches (torso included) while the base moves as prescribed.
+
+    The reference keeps the absolute pitches ``posture = (phi1, phi2, phi3)`` fixed, so
+    ``q_ref = (phi1 - theta0(t), phi2 - phi1, phi3 - phi2)``: the wheel motor counter-turns
+    the rolling wheel. Returns the input of :class:`reorient.models.biped.StanceModel`:
+    the saturated torques followed by the base motion at ``t`` (how time reaches the model).
+    """
+
+    biped: WheeledBipedSagittal
+    base: BaseMotion
+    motors: tuple[Motor, Motor, Motor]
+    posture: tuple[float, float, float]
+    kp: float = 400.0
+    kd: float = 40.0
+
+    def __post_init__(self) -> None:
+        _gains(self.kp, self.kd, self.motors)
+
+    def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        theta0, theta0_dot, a = self.base(t)
+        phi = np.asarray(self.posture, dtype=float)
+        q_r = np.diff(np.concatenate([[theta0], phi]))
+        return q_r, np.array([-theta0_dot, 0.0, 0.0]), np.array([-a[2], 0.0, 0.0])
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        theta0, theta0_dot, a = self.base(t)
+        q, q_dot = x[:3], x[3:]
+        # M and C + G a at the measured state
+        mass, bias = self.biped.joint_terms(q, q_dot, theta0, theta0_dot, a)
+        tau = computed_torque(mass, bias, q, q_dot, self.reference(t), self.kp, self.kd)
+        return np.concatenate([saturate(self.motors, tau, q_dot), a, [theta0, theta0_dot]])
+
+
+@dataclass(frozen=True)
+class FlightController:
+    """Track joint references in flight (base free), torques limited by the motors."""
+
+    model: FlightModel
+    reference: JointReference
+    motors: tuple[Motor, Motor, Motor]
+    kp: float = 400.0
+    kd: float = 40.0
+
+    def __post_init__(self) -> None:
+        _gains(self.kp, self.kd, self.motors)
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        mass, bias = self.model.reduced_dynamics(x)
+        q, q_dot = x[3:6], x[9:]
+        tau = computed_torque(mass, bias, q, q_dot, self.reference(t), self.kp, self.kd)
+        return saturate(self.motors, tau, q_dot)
+
+
+__all__ = ["FlightController", "JointReference", "StanceController", "computed_torque",
+           "saturate"]
