@@ -39,3 +39,34 @@ def test_unknown_study_is_one_line(capsys):
     assert main(["studies", "-s", "9"]) == 2
     err = capsys.readouterr().err
     assert err == "error: study = 9 is invalid: must be one of (1, 2, 3, 4, 5)\n"
+
+
+def test_design_command_prints_the_report(capsys):
+    assert main(["design", "--angle-deg", "10", "--duration", "0.2"]) == 0
+    out = capsys.readouterr().out
+    assert "min_tail_mass" in out and "gear_ratio" in out
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["design", "--beta", "2"], "error: beta = 2.0 is invalid: must be in (0.0, 1.0]"),
+    (["design", "--angle-deg", "200"], "error: no tail up to mass_max"),
+    (["design", "--duration", "-1"], "error: duration = -1.0 is invalid"),
+])
+def test_design_bad_input_is_one_line(argv, match, capsys):
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(match)
+    assert err.count("\n") == 1
+
+
+def test_compare_command(capsys):
+    assert main(["compare"]) == 0
+    out = capsys.readouterr().out
+    assert "tail" in out and "wheel_com" in out and "legs" in out
+
+
+def test_biped_command(tmp_path, capsys):
+    assert main(["biped", "--flight-time", "0.3", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    assert "combined" in out
+    assert (tmp_path / "biped_flight.png").exists()

@@ -45,9 +45,73 @@ def studies(studies: tuple[int, ...], out: Path) -> None:
         if path.suffix == ".csv":
             table = pd.read_csv(path)
             click.echo(f"{path.stem}:")
-            cols = [c for c in table.columns[:4]]
-            click.echo(table[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+            click.echo(table[list(table.columns[:4])].to_string(
+                index=False, float_format=lambda v: f"{v:.4g}"))
         click.echo(f"wrote {path}")
+
+
+def _table(df: object) -> str:
+    return df.to_string(float_format=lambda v: f"{v:.4g}")  # type: ignore[attr-defined]
+
+
+@cli.command(name="design")
+@click.option("--angle-deg", type=float, default=10.0, show_default=True,
+              help="required body rotation (deg)")
+@click.option("--duration", type=float, default=0.2, show_default=True, help="time allowed (s)")
+@click.option("--body-mass", type=float, default=30.0, show_default=True, help="kg")
+@click.option("--body-inertia", type=float, default=2.0, show_default=True, help="kg m^2")
+@click.option("--length", type=float, default=0.4, show_default=True,
+              help="hinge to tail CoM (m)")
+@click.option("--hinge-offset", type=float, default=0.4, show_default=True,
+              help="body CoM to hinge (m)")
+@click.option("--q-min-deg", type=float, default=-90.0, show_default=True, help="tail stop (deg)")
+@click.option("--q-max-deg", type=float, default=90.0, show_default=True, help="tail stop (deg)")
+@click.option("--beta", type=float, default=1.0, show_default=True,
+              help="current limit as a fraction of stall torque")
+def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia: float,
+               length: float, hinge_offset: float, q_min_deg: float, q_max_deg: float,
+               beta: float) -> None:
+    """Size a tail and its motor for a task (seed 001 sec. 4, seed 002 sec. I)."""
+    import math
+
+    from reorient.design import design
+
+    report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
+                    hinge_offset, math.radians(q_min_deg), math.radians(q_max_deg), beta=beta)
+    click.echo(_table(report.to_pandas()))
+
+
+@cli.command()
+@click.option("--angle-deg", type=float, default=10.0, show_default=True, help="body rotation (deg)")
+@click.option("--duration", type=float, default=0.2, show_default=True, help="time allowed (s)")
+@click.option("--beta", type=float, default=1.0, show_default=True, help="current limit fraction")
+def compare(angle_deg: float, duration: float, beta: float) -> None:
+    """Tail vs reaction wheels vs legs on the seed 001 quadruped, same mass budget."""
+    import math
+
+    from reorient.design import compare_appendages
+
+    click.echo(_table(compare_appendages(math.radians(angle_deg), duration, beta=beta).to_pandas()))
+
+
+@cli.command()
+@click.option("--flight-time", type=float, default=0.4, show_default=True, help="s")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
+              show_default=True, help="folder for figures")
+def biped(flight_time: float, out: Path) -> None:
+    """Wheeled biped (seed 003): stance braking with motor limits; flight pitch correction."""
+    from reorient.analysis.biped_uses import flight_correction, stance_demo
+    from reorient.plot.trajectory import save
+
+    stance = stance_demo()
+    sat = ", ".join(f"{100 * float(f):.3g}%" for f in stance.saturated_fraction)
+    click.echo(f"stance (base brakes from speed): max torso error {stance.max_torso_error:.4g} rad; "
+               f"time each motor (wheel, knee, hip) saturates: {sat}")
+    flight = flight_correction(flight_time)
+    cols = ["strategy", "flight_time", "correction_deg"]
+    click.echo(flight.to_pandas()[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
+    click.echo(f"figures: {save(stance.plot(), out / 'biped_stance.png')}, "
+               f"{save(flight.plot(), out / 'biped_flight.png')}")
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -38,9 +38,14 @@ def plot_trajectory(traj: Any, names: Sequence[str] | None = None, ax: Any = Non
 
 
 def save(fig_or_ax: Any, path: str | Path) -> Path:
-    """Save a figure (or the figure of an axes) to ``path``, creating folders; returns the path."""
+    """Save a figure (or the figure of an axes, or of an array of axes) to ``path``, creating
+    folders; returns the path."""
+    import numpy as np
+
     p = Path(path)
     p.parent.mkdir(parents=True, exist_ok=True)
+    if isinstance(fig_or_ax, np.ndarray):
+        fig_or_ax = fig_or_ax.flat[0]
     fig = fig_or_ax.figure if hasattr(fig_or_ax, "figure") and fig_or_ax.figure else fig_or_ax
     fig.tight_layout()
     fig.savefig(p, dpi=120)
