@@ -1,1 +1,5 @@
 """Built-in scenarios and the functions that run them."""
+
+from reorient.scenarios.fall import FallResult, FallRun, falling
+
+__all__ = ["FallResult", "FallRun", "falling"]

@@ -1,0 +1,377 @@
+"""3-D body + one-DOF tail + four reaction wheels: the reduced model ``theta_dot = J phi_dot``.
+
+Seed 000 (Chu et al., appendix, sec. I). Geometry in the body frame ``{B}`` (origin at the
+body's own CoM), read from the seed's closed paths (eqs. 6-9):
+
+* tail hinge ``P = [-l_B, 0, 0]`` (the seed's ``pi_PB^B = [l_B, 0, 0]``), tail joint about body
+  ``x``, tail CoM at ``P + Rot_x(phi_T) [0, 0, l_T]``;
+* wheel shaft points ``S_i = -pi_{S_i B}^B = (±a/2, ±b/2, -d)`` and wheel CoMs
+  ``W_i = S_i ± [0, c, 0]`` (outboard), i.e. ``W_1 = [a/2, b/2+c, -d]``,
+  ``W_2 = [a/2, -b/2-c, -d]``, ``W_3 = [-a/2, b/2+c, -d]``, ``W_4 = [-a/2, -b/2-c, -d]``;
+  each wheel spins about body ``y`` (``R_{W_i}^B = Rot_y(phi_i)``).
+
+Every CoM is measured from the system CoM ``O`` (eq. 5): ``rho_k = p_k - p_c`` with
+``p_c = sum m_k p_k / m_r`` and ``m_r = m_B + m_T + 4 m_W`` (eq. 10).
+
+The kinetic energy is ``T = 1/2 xi^T M(phi) xi`` with ``xi = [omega^B, phi_dot]`` and the
+locked inertia
+
+    M = sum_k m_k Jv_k^T Jv_k + Jw_k^T I_k^B Jw_k,
+    Jv_k = [-[rho_k x], d rho_k / d phi],   Jw_k = [I_3, S_k],
+
+where ``S_k`` selects the joint that spins body ``k`` about its axis. Its blocks are
+``A = M[:3, :3]``, ``B = M[:3, 3:]`` of eq. (11), ``H^B = A omega + B phi_dot``, and the
+joint-joint block ``C = M[3:, 3:]`` (used for the motors' accelerations).
+
+**How the wheels' own inertia enters A.** The seed's ``A`` (eq. 11) has ``I_B^B`` and the
+point-mass terms only: its wheel term ``sum I_Wi^B omega_Wi^B`` is evaluated with
+``omega_Wi = [0, phi_1_dot, 0]``, dropping the body rate that every wheel shares. Here the
+wheel's angular velocity is ``omega^B + e_y phi_dot_i``, so each wheel adds
+``Rot_y(phi_i) I_W Rot_y(phi_i)^T`` to ``A`` (``= I_W`` for an axisymmetric wheel,
+``(I_W)_xx = (I_W)_zz``) and ``(I_W)_yy e_y`` to ``B``; ``body_inertia`` is the body alone.
+The optional ``tail_inertia`` (about the tail CoM, tail frame) enters the same way with
+``Rot_x(phi_T)`` and ``e_x``.
+
+Errata of the printed matrices are in ``docs/errata.md`` (seed 000).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from reorient._validate import finite, nonnegative, positive, spd_matrix
+from reorient.errors import InvalidParameterError
+from reorient.motor import Motor
+from reorient.rotations import euler_rate_map, euler_to_matrix, rot_x, rot_y, skew
+
+#: number of reaction wheels (seed 000, Fig. 1)
+N_WHEELS = 4
+#: joint names used by the generated URDF and by :class:`HybridTailWheel` (independent wheels)
+WHEEL_JOINTS = ("wheel_1", "wheel_2", "wheel_3", "wheel_4")
+TAIL_JOINT = "tail"
+#: sign of (x, y) of the wheel CoMs W_1..W_4 (seed 000, eq. 8: pi_{S_i B}^B, pi_{S_i W_i}^{W_i})
+_WHEEL_SIGNS = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
+_EX = np.array([1.0, 0.0, 0.0])
+_EY = np.array([0.0, 1.0, 0.0])
+
+
+def _psd_matrix(name: str, value: object) -> np.ndarray:
+    m = np.array(value, dtype=float)
+    if m.shape != (3, 3) or not np.all(np.isfinite(m)):
+        raise InvalidParameterError(name, value, "a finite 3x3 matrix")
+    if not np.allclose(m, m.T, rtol=1e-12, atol=1e-15) or np.linalg.eigvalsh(m).min() < -1e-15:
+        raise InvalidParameterError(name, value, "symmetric positive semi-definite")
+    m.setflags(write=False)
+    return m
+
+
+@dataclass(frozen=True, eq=False)
+class HybridParams:
+    """Parameters of the hybrid tail + reaction-wheel robot (seed 000, Table I and Fig. 1).
+
+    Attributes
+    ----------
+    body_mass
+        ``m_B`` (kg), the body alone.
+    body_inertia
+        ``I_B^B`` (kg m^2), 3x3 about the body CoM in body axes, the body alone (SPD).
+    tail_mass
+        ``m_T`` (kg), a point mass at distance ``l_T`` from the hinge by default.
+    wheel_mass
+        ``m_W`` (kg) of each of the four identical wheels.
+    wheel_inertia
+        ``I_W`` (kg m^2): ``[(I_W)_xx, (I_W)_yy, (I_W)_zz]`` about the wheel CoM in wheel axes
+        (a 3-vector or a diagonal 3x3); the spin axis is ``y``.
+    l_B
+        Hinge offset (m): the hinge ``P`` is at ``[-l_B, 0, 0]`` from the body CoM.
+    l_T
+        Tail length (m): hinge to tail CoM.
+    a, b
+        Wheel shaft spacing along body ``x`` and ``y`` (m): shafts at ``(±a/2, ±b/2, -d)``.
+    c
+        Outboard offset of each wheel from its shaft point along body ``y`` (m).
+    d
+        Depth of the wheel plane below the body CoM (m).
+    tail_inertia
+        Tail inertia about its CoM in tail axes (kg m^2), PSD; zero for a point mass.
+    tail_limits
+        Mechanical stops of the tail joint ``(lower, upper)`` (rad).
+    tail_motor, wheel_motor
+        Tail motor and the motor of *each* wheel (output side, after the gearbox).
+    """
+
+    body_mass: float
+    body_inertia: np.ndarray
+    tail_mass: float
+    wheel_mass: float
+    wheel_inertia: np.ndarray
+    l_B: float
+    l_T: float
+    a: float
+    b: float
+    c: float
+    d: float
+    tail_inertia: np.ndarray = field(default_factory=lambda: np.zeros((3, 3)))
+    tail_limits: tuple[float, float] = (-2.0 * np.pi / 3.0, 2.0 * np.pi / 3.0)
+    tail_motor: Motor = field(default_factory=lambda: Motor.from_output(0.6, 25.0))
+    wheel_motor: Motor = field(default_factory=lambda: Motor.from_output(0.1, 600.0))
+
+    def __post_init__(self) -> None:
+        positive("body_mass", self.body_mass)
+        object.__setattr__(self, "body_inertia", spd_matrix("body_inertia", self.body_inertia))
+        positive("tail_mass", self.tail_mass)
+        positive("wheel_mass", self.wheel_mass)
+        w = np.array(self.wheel_inertia, dtype=float)
+        if w.shape == (3, 3):
+            if np.any(w != np.diag(np.diag(w))):
+                raise InvalidParameterError("wheel_inertia", self.wheel_inertia, "diagonal")
+            w = np.diag(w).copy()
+        if w.shape != (3,):
+            raise InvalidParameterError("wheel_inertia", self.wheel_inertia,
+                                        "3 principal moments or a diagonal 3x3")
+        for k, name in enumerate(("xx", "yy", "zz")):
+            positive(f"wheel_inertia.{name}", w[k])
+        w.setflags(write=False)
+        object.__setattr__(self, "wheel_inertia", w)
+        nonnegative("l_B", self.l_B)
+        positive("l_T", self.l_T)
+        for name in ("a", "b", "c", "d"):
+            finite(name, getattr(self, name))
+        object.__setattr__(self, "tail_inertia", _psd_matrix("tail_inertia", self.tail_inertia))
+        lo, hi = (finite("tail_limits.lower", self.tail_limits[0]),
+                  finite("tail_limits.upper", self.tail_limits[1]))
+        if not lo < 0.0 < hi:
+            raise InvalidParameterError("tail_limits", self.tail_limits, "lower < 0 < upper")
+        object.__setattr__(self, "tail_limits", (lo, hi))
+        for name in ("tail_motor", "wheel_motor"):
+            if not isinstance(getattr(self, name), Motor):
+                raise InvalidParameterError(name, getattr(self, name), "a reorient.motor.Motor")
+
+    @property
+    def total_mass(self) -> float:
+        """``m_r = m_B + m_T + 4 m_W`` (kg), seed 000 eq. (10)."""
+        return self.body_mass + self.tail_mass + N_WHEELS * self.wheel_mass
+
+    @classmethod
+    def default(cls) -> HybridParams:
+        """A palm-sized falling robot of the kind in seed 000 (the appendix gives no numbers).
+
+        Magnitudes: a 1.2 kg body of 0.20 x 0.15 x 0.06 m (uniform box,
+        ``I = m (w^2 + h^2) / 12``); a 0.15 kg tail at 0.25 m behind a hinge 0.10 m aft of the
+        body CoM (tail-to-body mass ~0.1, length ~1.2 body lengths, as in seed 002's tailed
+        robots); four 80 g, 50 mm-radius wheels (thin disc: ``I_yy = m r^2/2``,
+        ``I_xx = I_zz = m r^2/4``) under the body. Motors: a geared tail servo of 0.6 N m stall
+        and 25 rad/s no-load (~4 W peak) and one 0.1 N m / 600 rad/s (~15 W) brushless
+        motor per wheel, figures typical of hobby-grade actuators of that size.
+        """
+        m_B, (lx, ly, lz) = 1.2, (0.20, 0.15, 0.06)
+        I_B = m_B / 12.0 * np.diag([ly**2 + lz**2, lx**2 + lz**2, lx**2 + ly**2])
+        m_W, r_W = 0.08, 0.05
+        I_W = np.array([m_W * r_W**2 / 4, m_W * r_W**2 / 2, m_W * r_W**2 / 4])
+        return cls(body_mass=m_B, body_inertia=I_B, tail_mass=0.15, wheel_mass=m_W,
+                   wheel_inertia=I_W, l_B=0.10, l_T=0.25, a=0.12, b=0.10, c=0.02, d=0.03)
+
+
+def wheel_positions(p: HybridParams) -> np.ndarray:
+    """CoMs ``W_i`` of the four wheels in the body frame (m), shape (4, 3) (seed 000, eq. 8)."""
+    xy = _WHEEL_SIGNS * np.array([p.a / 2, p.b / 2 + p.c])
+    return np.column_stack([xy, np.full(N_WHEELS, -p.d)])
+
+
+def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndarray]:
+    """Tail CoM ``P + Rot_x(phi_T) [0, 0, l_T]`` in the body frame and its derivative in phi_T.
+
+    ``= [-l_B, -l_T sin phi_T, l_T cos phi_T]`` (seed 000, eqs. 6-7).
+    """
+    s, c = np.sin(phi_tail), np.cos(phi_tail)
+    return (np.array([-p.l_B, -p.l_T * s, p.l_T * c]),
+            np.array([0.0, -p.l_T * c, -p.l_T * s]))
+
+
+def _num(x: float) -> str:
+    """Shortest text that reads back as the same double (URDF wants plain numbers)."""
+    return repr(float(x))
+
+
+@dataclass(frozen=True, eq=False)
+class BodyKinematics:
+    """Per-body data of the locked system at one configuration, bodies ordered
+    ``[body, wheel_1..4, tail]``, joints ordered ``[phi_w1..w4, phi_T]``.
+
+    ``rho`` (6, 3): CoMs from the system CoM in body axes (seed 000, eqs. 5-10);
+    ``drho`` (6, 3, 5): their derivatives in the joint angles; ``inertias`` (6, 3, 3): each
+    body's inertia about its CoM in body axes; ``spin`` (6, 3, 5): joint rate to body angular
+    velocity relative to the base.
+    """
+
+    masses: np.ndarray
+    rho: np.ndarray
+    drho: np.ndarray
+    inertias: np.ndarray
+    spin: np.ndarray
+
+
+def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> BodyKinematics:
+    """CoM positions from the system CoM and their joint derivatives (seed 000, eqs. 5-10).
+
+    ``rho_B = (m_T (pi_PB - pi_PT) + sum m_W (pi_SiB - pi_SiWi)) / m_r`` (eq. 10) and
+    ``rho_k = rho_B + p_k`` for every other body.
+    """
+    n = N_WHEELS + 1
+    masses = np.concatenate([[p.body_mass], np.full(N_WHEELS, p.wheel_mass), [p.tail_mass]])
+    pos = np.zeros((n + 1, 3))
+    dpos = np.zeros((n + 1, 3, n))  # d p_k / d phi_j
+    pos[1:1 + N_WHEELS] = wheel_positions(p)
+    pos[-1], dpos[-1, :, -1] = tail_position(p, phi_tail)
+    inertias = np.zeros((n + 1, 3, 3))
+    spin = np.zeros((n + 1, 3, n))
+    inertias[0] = p.body_inertia
+    Rw = rot_y(np.asarray(phi_wheels, dtype=float))
+    inertias[1:1 + N_WHEELS] = Rw @ np.diag(p.wheel_inertia) @ np.swapaxes(Rw, -1, -2)
+    for i in range(N_WHEELS):
+        spin[1 + i, :, i] = _EY
+    Rt = rot_x(phi_tail)
+    inertias[-1] = Rt @ p.tail_inertia @ Rt.T
+    spin[-1, :, -1] = _EX
+    rho = pos - masses @ pos / masses.sum()
+    drho = dpos - np.einsum("k,kij->ij", masses, dpos) / masses.sum()
+    return BodyKinematics(masses, rho, drho, inertias, spin)
+
+
+def locked_inertia(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> np.ndarray:
+    """Locked inertia ``M`` (8x8) in ``xi = [omega^B, phi_dot_w1..w4, phi_dot_T]`` (module doc).
+
+    ``M[:3, :3] = A`` and ``M[:3, 3:] = B`` of seed 000 eq. (11), with the wheel-inertia term
+    the seed drops (module docstring) and the corrected tail column of ``B`` (errata).
+    """
+    k = body_kinematics(p, phi_wheels, phi_tail)
+    Jv = np.concatenate([-skew(k.rho), k.drho], axis=2)
+    Jw = np.concatenate([np.broadcast_to(np.eye(3), (len(k.masses), 3, 3)), k.spin], axis=2)
+    return (np.einsum("k,kai,kaj->ij", k.masses, Jv, Jv)
+            + np.einsum("kai,kab,kbj->ij", Jw, k.inertias, Jw))
+
+
+class HybridTailWheel:
+    """Reduced model of the hybrid robot (seed 000, eqs. 11-13).
+
+    With ``independent_wheels=False`` (the seed's case) the appendage coordinates are
+    ``phi = [phi_1, phi_2] = [wheel angle, tail angle]`` and the four wheels turn together;
+    with ``independent_wheels=True`` they are ``phi = [phi_w1, phi_w2, phi_w3, phi_w4, phi_T]``.
+    The coupled model is the independent one restricted by ``phi_w = S phi``
+    (:attr:`coupling`).
+    """
+
+    def __init__(self, params: HybridParams, independent_wheels: bool = False) -> None:
+        if not isinstance(params, HybridParams):
+            raise InvalidParameterError("params", params, "a HybridParams")
+        self.params = params
+        self.independent_wheels = bool(independent_wheels)
+        n = N_WHEELS + 1
+        S = np.eye(n) if independent_wheels else np.zeros((n, 2))
+        if not independent_wheels:
+            S[:N_WHEELS, 0] = 1.0
+            S[N_WHEELS, 1] = 1.0
+        S.setflags(write=False)
+        #: map from this model's ``phi`` to ``[phi_w1..w4, phi_T]``
+        self.coupling = S
+        self.appendage_names = ((*WHEEL_JOINTS, TAIL_JOINT) if independent_wheels
+                                else ("wheel", TAIL_JOINT))
+
+    @property
+    def n_appendages(self) -> int:
+        return self.coupling.shape[1]
+
+    def _phi(self, phi: np.ndarray) -> np.ndarray:
+        arr = np.asarray(phi, dtype=float)
+        if arr.shape != (self.n_appendages,):
+            raise InvalidParameterError("phi", phi, f"shape ({self.n_appendages},): "
+                                        f"{', '.join(self.appendage_names)}")
+        return self.coupling @ arr
+
+    def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
+        """Locked inertia ``[[A, B], [B^T, C]]`` in ``[omega^B, phi_dot]`` (3 + n square)."""
+        full = self._phi(phi)
+        M = locked_inertia(self.params, full[:N_WHEELS], full[N_WHEELS])
+        T = np.zeros((3 + N_WHEELS + 1, 3 + self.n_appendages))
+        T[:3, :3] = np.eye(3)
+        T[3:, 3:] = self.coupling
+        return T.T @ M @ T
+
+    def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` about the system CoM (seed 000, eq. 11)."""
+        M = self.mass_matrix(phi)
+        return M[:3, :3], M[:3, 3:]
+
+    def joint_inertia(self, phi: np.ndarray) -> np.ndarray:
+        """Joint-space inertia with the body free and momentum conserved, ``C - B^T A^-1 B``."""
+        M = self.mass_matrix(phi)
+        return M[3:, 3:] - M[3:, :3] @ np.linalg.solve(M[:3, :3], M[:3, 3:])
+
+    @staticmethod
+    def euler_rate_map(theta: np.ndarray) -> np.ndarray:
+        """``Q(theta)``, ``omega^B = Q theta_dot`` (seed 000, eq. 13); raises near pitch ±pi/2."""
+        return euler_rate_map(theta)
+
+    def jacobian(self, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (seed 000, eq. 13)."""
+        A, B = self.momentum_matrices(phi)
+        return -np.linalg.solve(A @ euler_rate_map(theta), B)
+
+    def body_rate(self, R: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
+                  h_world: np.ndarray | None = None) -> np.ndarray:
+        """``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000 eq. 12 with momentum ``h^O``)."""
+        A, B = self.momentum_matrices(phi)
+        h_body = np.zeros(3) if h_world is None else np.asarray(R, float).T @ h_world
+        return np.linalg.solve(A, h_body - B @ np.asarray(phi_dot, dtype=float))
+
+    def euler_rates(self, theta: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
+                    h_world: np.ndarray | None = None) -> np.ndarray:
+        """``theta_dot = Q^-1 omega^B = J phi_dot + (A Q)^-1 R^T h^O``."""
+        omega = self.body_rate(euler_to_matrix(theta), phi, phi_dot, h_world)
+        return np.linalg.solve(euler_rate_map(theta), omega)
+
+    def momentum_world(self, R: np.ndarray, phi: np.ndarray, omega: np.ndarray,
+                       phi_dot: np.ndarray) -> np.ndarray:
+        """``H^O = R (A omega^B + B phi_dot)`` (seed 000, eqs. 2 and 11)."""
+        A, B = self.momentum_matrices(phi)
+        return np.asarray(R, float) @ (A @ omega + B @ np.asarray(phi_dot, dtype=float))
+
+
+def hybrid_urdf(p: HybridParams, name: str = "hybrid_tail_wheel") -> str:
+    """URDF of the robot: base link ``body`` (for a free-flyer root), joints ``tail`` and
+    ``wheel_1..4``, with the geometry of the module docstring. Used to cross-check the
+    hand-derived model with Pinocchio and to simulate the full dynamics."""
+
+    def vec(v: np.ndarray) -> str:
+        return " ".join(_num(x) for x in v)
+
+    def inertial(mass: float, I: np.ndarray, xyz: np.ndarray) -> str:
+        moments = " ".join(f'{k}="{_num(I[i, j])}"' for k, (i, j) in (
+            ("ixx", (0, 0)), ("ixy", (0, 1)), ("ixz", (0, 2)), ("iyy", (1, 1)), ("iyz", (1, 2)),
+            ("izz", (2, 2))))
+        return (f'<inertial><origin xyz="{vec(xyz)}" rpy="0 0 0"/>'
+                f'<mass value="{_num(mass)}"/><inertia {moments}/></inertial>')
+
+    def joint(jname: str, child: str, xyz: np.ndarray, axis: str, lo: float, hi: float,
+              effort: float, speed: float) -> str:
+        return (f'<joint name="{jname}" type="revolute"><parent link="body"/>'
+                f'<child link="{child}"/><origin xyz="{vec(xyz)}" rpy="0 0 0"/>'
+                f'<axis xyz="{axis}"/><limit lower="{_num(lo)}" upper="{_num(hi)}" '
+                f'effort="{_num(effort)}" velocity="{_num(speed)}"/></joint>')
+
+    parts = [f'<robot name="{name}">',
+             f'<link name="body">{inertial(p.body_mass, p.body_inertia, np.zeros(3))}</link>',
+             f'<link name="tail_link">'
+             f'{inertial(p.tail_mass, p.tail_inertia, np.array([0.0, 0.0, p.l_T]))}</link>',
+             joint(TAIL_JOINT, "tail_link", np.array([-p.l_B, 0.0, 0.0]), "1 0 0",
+                   *p.tail_limits, p.tail_motor.torque_limit, p.tail_motor.output_no_load_speed)]
+    Iw = np.diag(p.wheel_inertia)
+    wm = p.wheel_motor
+    for jname, xyz in zip(WHEEL_JOINTS, wheel_positions(p), strict=True):
+        parts.append(f'<link name="{jname}_link">{inertial(p.wheel_mass, Iw, np.zeros(3))}</link>')
+        parts.append(joint(jname, f"{jname}_link", xyz, "0 1 0", -1e6, 1e6,
+                           wm.torque_limit, wm.output_no_load_speed))
+    parts.append("</robot>")
+    return "\n".join(parts)

@@ -1,0 +1,220 @@
+"""The reduced model ``theta_dot = J phi_dot`` for any floating-base rigid-body tree.
+
+Given a Pinocchio model (or a URDF) whose root joint is a free flyer, and a chosen set of
+*appendage* joints, the angular rows of the centroidal momentum map ``A_G(q)``
+(``pinocchio.computeCentroidalMap``; Orin & Goswami's ``h_G = A_G(q) v``) give the same
+matrices as seed 000, eq. (11): with the base at the identity orientation, the free flyer's
+velocity is ``v = [v_base (local), omega^B, joint rates]`` and
+
+    A = A_G[3:6, 3:6],      B = A_G[3:6, joints] S,      J = -(A Q)^-1 B   (eq. 13),
+
+where ``S`` couples joints driven together: an entry of ``appendage_joints`` may be a joint
+name or a tuple of names that share one coordinate (e.g. the hybrid robot's four wheels).
+Joints not named are held rigid at ``q_reference`` (the model's neutral configuration by
+default). Linear base velocity does not enter ``A_G``'s angular rows about the CoM, so it is
+irrelevant here.
+
+:class:`FloatingBaseDynamics` is the full forward dynamics of the same tree in the CoM frame
+(no gravity: a uniform field does not act on the attitude about the CoM), with the attitude
+as a quaternion; it is the simulation plant of the falling scenario.
+
+Stable API (used by the hybrid robot and meant for the biped):
+``ReducedMultibody.from_urdf(urdf, appendage_joints, q_reference=None)``,
+``ReducedMultibody.from_model(model, appendage_joints, q_reference=None)``,
+``.momentum_matrices(phi) -> (A, B)``, ``.jacobian(theta, phi) -> J``, ``.appendage_names``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from reorient.errors import InvalidParameterError
+from reorient.rotations import euler_rate_map, quat_rate, quat_to_matrix
+
+_FREE_FLYER = "JointModelFreeFlyer"
+
+
+class MissingJointError(InvalidParameterError):
+    """A joint named as an appendage is not in the model."""
+
+
+def _load_urdf(urdf: str | Path) -> pin.Model:
+    text = str(urdf)
+    if "<robot" in text:
+        return pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
+    path = Path(text)
+    if not path.is_file():
+        raise InvalidParameterError("urdf", text, "URDF text or the path of a URDF file")
+    return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+
+
+def _check_free_flyer(model: pin.Model) -> None:
+    if model.njoints < 2 or model.joints[1].shortname() != _FREE_FLYER:
+        raise InvalidParameterError("model", model.name, "a model whose root joint is a free "
+                                    "flyer (pinocchio.JointModelFreeFlyer)")
+
+
+def _joint_index(model: pin.Model, name: str) -> tuple[int, int, int]:
+    """``(idx_q, nq, idx_v)`` of a one-DOF joint called ``name``."""
+    if not model.existJointName(name):
+        raise MissingJointError("appendage_joints", name,
+                                f"a joint of model {model.name!r} (has: "
+                                f"{', '.join(list(model.names)[2:])})")
+    j = model.joints[model.getJointId(name)]
+    if j.nv != 1:
+        raise InvalidParameterError(f"joint {name!r}", j.shortname(), "a one-DOF joint")
+    return j.idx_q, j.nq, j.idx_v
+
+
+def _set_joint(q: np.ndarray, idx_q: int, nq: int, angle: float) -> None:
+    """Write a one-DOF joint angle; unbounded revolute joints store ``(cos, sin)``."""
+    if nq == 1:
+        q[idx_q] = angle
+    else:
+        q[idx_q], q[idx_q + 1] = np.cos(angle), np.sin(angle)
+
+
+class ReducedMultibody:
+    """Reduced attitude model of a floating-base tree from Pinocchio's centroidal map."""
+
+    def __init__(self, model: pin.Model, appendage_joints: Sequence[str | Sequence[str]],
+                 q_reference: np.ndarray | None = None) -> None:
+        _check_free_flyer(model)
+        if len(appendage_joints) == 0:
+            raise InvalidParameterError("appendage_joints", appendage_joints, "non-empty")
+        self.model = model
+        self.data = model.createData()
+        groups = [(g,) if isinstance(g, str) else tuple(g) for g in appendage_joints]
+        self.appendage_names = tuple("+".join(g) for g in groups)
+        self._joints = [[_joint_index(model, n) for n in g] for g in groups]
+        S = np.zeros((model.nv, len(groups)))
+        for k, g in enumerate(self._joints):
+            for _, _, iv in g:
+                S[iv, k] = 1.0
+        self._S = S
+        q0 = pin.neutral(model) if q_reference is None else np.array(q_reference, dtype=float)
+        if q0.shape != (model.nq,):
+            raise InvalidParameterError("q_reference", q_reference, f"shape ({model.nq},)")
+        q0[:7] = [0, 0, 0, 0, 0, 0, 1]  # base at the origin, identity orientation
+        self._q0 = q0
+
+    @classmethod
+    def from_urdf(cls, urdf: str | Path, appendage_joints: Sequence[str | Sequence[str]],
+                  q_reference: np.ndarray | None = None) -> ReducedMultibody:
+        """From URDF text or a file path; the root link gets a free-flyer joint."""
+        return cls(_load_urdf(urdf), appendage_joints, q_reference)
+
+    @classmethod
+    def from_model(cls, model: pin.Model, appendage_joints: Sequence[str | Sequence[str]],
+                   q_reference: np.ndarray | None = None) -> ReducedMultibody:
+        """From a Pinocchio model whose first joint is a free flyer."""
+        return cls(model, appendage_joints, q_reference)
+
+    @property
+    def n_appendages(self) -> int:
+        return self._S.shape[1]
+
+    def configuration(self, phi: np.ndarray) -> np.ndarray:
+        """Pinocchio ``q`` with the base at identity and the appendages at ``phi``."""
+        phi = np.asarray(phi, dtype=float)
+        if phi.shape != (self.n_appendages,):
+            raise InvalidParameterError("phi", phi, f"shape ({self.n_appendages},): "
+                                        f"{', '.join(self.appendage_names)}")
+        q = self._q0.copy()
+        for angle, g in zip(phi, self._joints, strict=True):
+            for iq, nq, _ in g:
+                _set_joint(q, iq, nq, angle)
+        return q
+
+    def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` from the centroidal map's angular rows."""
+        Ag = pin.computeCentroidalMap(self.model, self.data, self.configuration(phi))
+        return Ag[3:6, 3:6].copy(), Ag[3:6] @ self._S
+
+    def jacobian(self, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """``J = -(A Q(theta))^-1 B`` (seed 000, eq. 13); raises near pitch ±pi/2."""
+        A, B = self.momentum_matrices(phi)
+        return -np.linalg.solve(A @ euler_rate_map(theta), B)
+
+
+class FloatingBaseDynamics:
+    """Forward dynamics of a free-flying tree about its CoM (Pinocchio ABA), attitude as quaternion.
+
+    State ``[q_w, q_x, q_y, q_z, joints..., omega_x, omega_y, omega_z, joint rates...]`` with
+    the body-frame angular velocity ``omega^B``; inputs are the joint torques. The base linear
+    velocity is not a state: total linear momentum is zero in the CoM frame, which fixes it.
+    Every non-root joint must have one DOF (revolute or prismatic).
+    """
+
+    def __init__(self, model: pin.Model) -> None:
+        _check_free_flyer(model)
+        self.model = pin.Model(model)
+        self.model.gravity = pin.Motion.Zero()
+        self.data = self.model.createData()
+        names = list(self.model.names)[2:]
+        self.joint_names = tuple(names)
+        self._idx = [_joint_index(self.model, n) for n in names]
+        self.reduced = ReducedMultibody(self.model, names)
+        self.state_names = ("q_w", "q_x", "q_y", "q_z", *names, "omega_x", "omega_y",
+                            "omega_z", *(f"{n}_dot" for n in names))
+        self.input_names = tuple(f"tau_{n}" for n in names)
+        self._n = len(names)
+
+    @classmethod
+    def from_urdf(cls, urdf: str | Path) -> FloatingBaseDynamics:
+        return cls(_load_urdf(urdf))
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """``(quaternion [w, x, y, z], joint angles, omega^B, joint rates)`` of a state."""
+        n = self._n
+        return x[:4], x[4:4 + n], x[4 + n:7 + n], x[7 + n:]
+
+    def _qv(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        quat, angles, omega, rates = self.split(np.asarray(x, dtype=float))
+        q = np.zeros(self.model.nq)
+        q[3:7] = np.array([quat[1], quat[2], quat[3], quat[0]]) / np.linalg.norm(quat)
+        for angle, (iq, nq, _) in zip(angles, self._idx, strict=True):
+            _set_joint(q, iq, nq, angle)
+        v = np.zeros(self.model.nv)
+        v[3:6] = omega
+        for rate, (_, _, iv) in zip(rates, self._idx, strict=True):
+            v[iv] = rate
+        # zero linear momentum: A_G[:3, :3] v_base = -A_G[:3, 3:] v[3:]
+        Ag = pin.computeCentroidalMap(self.model, self.data, q)
+        v[:3] = np.linalg.solve(Ag[:3, :3], -Ag[:3, 3:] @ v[3:])
+        return q, v
+
+    def initial_state(self, quat: np.ndarray, angles: np.ndarray, rates: np.ndarray,
+                      h_world: np.ndarray | None = None) -> np.ndarray:
+        """State with body rate ``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000, eq. 12)."""
+        quat = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
+        A, B = self.reduced.momentum_matrices(np.asarray(angles, dtype=float))
+        h_body = np.zeros(3) if h_world is None else quat_to_matrix(quat).T @ h_world
+        omega = np.linalg.solve(A, h_body - B @ np.asarray(rates, dtype=float))
+        return np.concatenate([quat, angles, omega, rates])
+
+    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """``x_dot``: quaternion kinematics ``q_dot = q ⊗ [0, omega]/2`` and ABA accelerations."""
+        q, v = self._qv(x)
+        tau = np.zeros(self.model.nv)
+        for t, (_, _, iv) in zip(np.asarray(u, dtype=float), self._idx, strict=True):
+            tau[iv] = t
+        a = pin.aba(self.model, self.data, q, v, tau)
+        quat, _, omega, rates = self.split(np.asarray(x, dtype=float))
+        acc = np.array([a[iv] for _, _, iv in self._idx])
+        return np.concatenate([quat_rate(quat, omega), rates, a[3:6], acc])
+
+    def momentum(self, x: np.ndarray) -> np.ndarray:
+        """Angular momentum about the CoM in world axes, ``h^O`` (kg m^2/s)."""
+        q, v = self._qv(x)
+        return np.array(pin.computeCentroidalMomentum(self.model, self.data, q, v).angular)
+
+    def normalize_state(self, x: np.ndarray) -> np.ndarray:
+        """Project the quaternion back onto the unit sphere."""
+        y = np.array(x, dtype=float)
+        y[:4] /= np.linalg.norm(y[:4])
+        return y

@@ -1,0 +1,152 @@
+"""Rotations in 3-D: skew matrices, elementary rotations, ZYX Euler angles, quaternions.
+
+Conventions (seed 000, Table I and eq. 13):
+
+* ``R`` maps body coordinates to world coordinates, ``p^O = R p^B`` (the seed's ``R_B^O``).
+* ZYX Euler angles ``theta = [theta_1, theta_2, theta_3] = [yaw, pitch, roll]`` with
+  ``R = Rot_z(theta_1) Rot_y(theta_2) Rot_x(theta_3)``.
+* The body angular velocity is ``omega^B = Q(theta) theta_dot`` (:func:`euler_rate_map`).
+* Quaternions are ``[w, x, y, z]`` (scalar first), unit norm, ``R(q)`` as above.
+
+All functions broadcast over leading axes where that is natural (angles of shape ``(...,)``
+give matrices of shape ``(..., 3, 3)``).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reorient.errors import SingularityError
+
+#: distance |cos(pitch)| below which the ZYX Euler-rate map is treated as singular
+EULER_SINGULAR_COS = 1e-9
+
+
+def skew(v: np.ndarray) -> np.ndarray:
+    """The matrix ``[v x]`` with ``skew(v) @ w == cross(v, w)``; broadcasts over ``v[..., 3]``."""
+    v = np.asarray(v, dtype=float)
+    z = np.zeros(v.shape[:-1])
+    x, y, w = v[..., 0], v[..., 1], v[..., 2]
+    return np.stack([np.stack([z, -w, y], -1),
+                     np.stack([w, z, -x], -1),
+                     np.stack([-y, x, z], -1)], -2)
+
+
+def _elementary(angle: np.ndarray | float, i: int, j: int) -> np.ndarray:
+    """Rotation by ``angle`` in the (i, j) coordinate plane (right-handed about the third axis)."""
+    a = np.asarray(angle, dtype=float)
+    c, s = np.cos(a), np.sin(a)
+    R = np.zeros((*a.shape, 3, 3))
+    k = 3 - i - j
+    R[..., k, k] = 1.0
+    R[..., i, i] = c
+    R[..., j, j] = c
+    R[..., i, j] = -s
+    R[..., j, i] = s
+    return R
+
+
+def rot_x(angle: np.ndarray | float) -> np.ndarray:
+    """``Rot_x(a) = [[1, 0, 0], [0, c, -s], [0, s, c]]``.
+
+    Seed 000 prints ``R_T^B = Rot_x(phi_2)`` with entry (1,3) = 1 (erratum; not a rotation).
+    """
+    return _elementary(angle, 1, 2)
+
+
+def rot_y(angle: np.ndarray | float) -> np.ndarray:
+    """``Rot_y(a) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]`` (seed 000: wheel rotation ``R_W^B``)."""
+    return _elementary(angle, 2, 0)
+
+
+def rot_z(angle: np.ndarray | float) -> np.ndarray:
+    """``Rot_z(a) = [[c, -s, 0], [s, c, 0], [0, 0, 1]]``."""
+    return _elementary(angle, 0, 1)
+
+
+def euler_to_matrix(theta: np.ndarray) -> np.ndarray:
+    """``R = Rot_z(yaw) Rot_y(pitch) Rot_x(roll)`` for ``theta[..., 3] = [yaw, pitch, roll]``."""
+    th = np.asarray(theta, dtype=float)
+    return rot_z(th[..., 0]) @ rot_y(th[..., 1]) @ rot_x(th[..., 2])
+
+
+def matrix_to_euler(R: np.ndarray) -> np.ndarray:
+    """ZYX angles ``[yaw, pitch, roll]`` of a rotation matrix, pitch in ``[-pi/2, pi/2]``.
+
+    ``R[2, 0] = -sin(pitch)``, ``R[2, 1] / R[2, 2] = tan(roll)``, ``R[1, 0] / R[0, 0] = tan(yaw)``.
+    At pitch = ±pi/2 yaw and roll are not separable; the returned pair is then one valid choice.
+    """
+    R = np.asarray(R, dtype=float)
+    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
+    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
+    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    return np.stack([yaw, pitch, roll], -1)
+
+
+def euler_rate_map(theta: np.ndarray) -> np.ndarray:
+    """``Q(theta)`` with ``omega^B = Q theta_dot`` for ZYX angles (seed 000, eq. 13).
+
+    ``Q = [[-sin t2, 0, 1], [cos t2 sin t3, cos t3, 0], [cos t2 cos t3, -sin t3, 0]]``
+    (the printed matrix is right). ``det Q = -cos t2``: singular at pitch ``t2 = ±pi/2``,
+    where this raises :class:`SingularityError` with the angle in the message.
+    """
+    th = np.asarray(theta, dtype=float)
+    s2, c2 = np.sin(th[..., 1]), np.cos(th[..., 1])
+    s3, c3 = np.sin(th[..., 2]), np.cos(th[..., 2])
+    if np.any(np.abs(c2) < EULER_SINGULAR_COS):
+        bad = np.atleast_1d(th[..., 1])[np.abs(np.atleast_1d(c2)) < EULER_SINGULAR_COS][0]
+        raise SingularityError(f"ZYX Euler-rate map Q(theta) is singular at pitch theta_2 = "
+                               f"{bad:.12g} rad (|cos(pitch)| < {EULER_SINGULAR_COS:g})")
+    z, o = np.zeros_like(s2), np.ones_like(s2)
+    return np.stack([np.stack([-s2, z, o], -1),
+                     np.stack([c2 * s3, c3, z], -1),
+                     np.stack([c2 * c3, -s3, z], -1)], -2)
+
+
+def quat_to_matrix(q: np.ndarray) -> np.ndarray:
+    """Rotation matrix of a quaternion ``[w, x, y, z]`` (normalised first)."""
+    q = np.asarray(q, dtype=float)
+    w, x, y, z = np.moveaxis(q / np.linalg.norm(q, axis=-1, keepdims=True), -1, 0)
+    return np.stack([
+        np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
+        np.stack([2 * (x * y + w * z), 1 - 2 * (x * x + z * z), 2 * (y * z - w * x)], -1),
+        np.stack([2 * (x * z - w * y), 2 * (y * z + w * x), 1 - 2 * (x * x + y * y)], -1),
+    ], -2)
+
+
+def matrix_to_quat(R: np.ndarray) -> np.ndarray:
+    """Unit quaternion ``[w, x, y, z]`` with ``w >= 0`` of a single rotation matrix."""
+    R = np.asarray(R, dtype=float)
+    tr = np.trace(R)
+    # pick the numerically largest component first (Shepperd's method)
+    diag = np.array([tr, R[0, 0], R[1, 1], R[2, 2]])
+    k = int(np.argmax(diag))
+    if k == 0:
+        w = 0.5 * np.sqrt(1.0 + tr)
+        q = np.array([w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
+                      (R[1, 0] - R[0, 1]) / (4 * w)])
+    else:
+        i = k - 1
+        j, m = (i + 1) % 3, (i + 2) % 3
+        r = 0.5 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[m, m])
+        q = np.empty(4)
+        q[0] = (R[m, j] - R[j, m]) / (4 * r)
+        q[1 + i] = r
+        q[1 + j] = (R[j, i] + R[i, j]) / (4 * r)
+        q[1 + m] = (R[m, i] + R[i, m]) / (4 * r)
+    return q if q[0] >= 0 else -q
+
+
+def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
+    """``q_dot = 1/2 q ⊗ [0, omega^B]`` for a body-frame angular velocity."""
+    w, x, y, z = q
+    p, r, s = omega_body
+    return 0.5 * np.array([-x * p - y * r - z * s,
+                           w * p + y * s - z * r,
+                           w * r + z * p - x * s,
+                           w * s + x * r - y * p])
+
+
+def euler_to_quat(theta: np.ndarray) -> np.ndarray:
+    """Quaternion ``[w, x, y, z]`` of ZYX angles ``[yaw, pitch, roll]``."""
+    return matrix_to_quat(euler_to_matrix(theta))

@@ -1,0 +1,248 @@
+"""Falling robot: level the body before touchdown with the tail, the wheels, or both (seed 000).
+
+A hybrid tail + wheel robot is dropped from height ``h``: its CoM falls for
+``t_f = sqrt(2 h / g)`` while its attitude about the CoM evolves under conserved angular
+momentum only (uniform gravity exerts no torque about the CoM). It starts with an attitude
+error (default roll 60 deg, pitch -40 deg) and optionally a body angular velocity, i.e. a
+nonzero momentum ``h^O = R A omega_0``; the goal is roll = pitch = 0 at touchdown.
+
+Plant: full multibody dynamics (Pinocchio ABA on the URDF generated from the parameters,
+:class:`~reorient.models.multibody.FloatingBaseDynamics`), attitude as a quaternion, four
+wheel joints and the tail joint driven by motor torques. Controller, sampled at
+``control_period``: ZYX angles from the quaternion, a minimum-jerk reference from the initial
+to the level attitude over ``reference_fraction * t_f`` plus PD feedback
+(:func:`~reorient.control.qp.reference_rate`), the QP (:class:`ReorientationQP`) choosing
+wheel and tail rates, and a rate servo (:class:`RateServo`) turning them into motor torques
+clipped to each motor's torque-speed band.
+
+The three configurations are the same robot with an actuator held: ``tail`` (wheels held at
+zero speed), ``wheels`` (tail held at rest), ``hybrid`` (both used).
+
+The plant does not care about the attitude (quaternion); the controller works in ZYX angles,
+so a run whose pitch passes within ~1e-9 of ±pi/2 stops with ``SingularityError``, and near
+there the Euler-rate Jacobian grows like ``1 / cos(pitch)``.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from reorient._validate import in_interval, positive
+from reorient.control.qp import RateServo, ReorientationQP, reference_rate
+from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.models.hybrid import (
+    N_WHEELS,
+    TAIL_JOINT,
+    WHEEL_JOINTS,
+    HybridParams,
+    HybridTailWheel,
+    hybrid_urdf,
+)
+from reorient.models.multibody import FloatingBaseDynamics
+from reorient.rotations import euler_to_quat, matrix_to_euler, quat_to_matrix
+from reorient.sim.core import Trajectory, joint_limit, simulate
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+#: standard gravity (m/s^2)
+G = 9.80665
+#: configurations: which of (wheel, tail) is actuated
+CONFIGURATIONS = {"tail": (False, True), "wheels": (True, False), "hybrid": (True, True)}
+
+
+@dataclass(frozen=True)
+class FallRun:
+    """One configuration's fall: trajectory, attitude and the figures of merit."""
+
+    name: str
+    trajectory: Trajectory
+    theta: np.ndarray
+    """ZYX angles ``[yaw, pitch, roll]`` at every sample (rad), shape (N, 3)."""
+    theta_target: np.ndarray
+    touchdown_error: np.ndarray
+    """``theta(t_f) - theta_target`` per axis ``[yaw, pitch, roll]`` (rad)."""
+    peak_torque: tuple[float, float]
+    """Largest ``|tau|`` of one wheel motor and of the tail motor (N m)."""
+    peak_speed: tuple[float, float]
+    """Largest ``|phi_dot|`` of the wheels and of the tail (rad/s)."""
+    peak_power: tuple[float, float]
+    """Largest ``|tau phi_dot|`` of one wheel motor and of the tail motor (W)."""
+    tail_margin: float
+    """Smallest distance of the tail to its stops over the run (rad); < 0 means it hit one."""
+    relaxed_steps: int
+    """Control steps where the torque rows were dropped to stay feasible."""
+
+
+@dataclass(frozen=True)
+class FallResult:
+    """All configurations of one fall. ``touchdown_error`` is the primary (hybrid) run's."""
+
+    params: HybridParams
+    height: float
+    flight_time: float
+    h_world: np.ndarray
+    runs: tuple[FallRun, ...]
+    primary: str = field(default="hybrid")
+
+    def run(self, name: str) -> FallRun:
+        for r in self.runs:
+            if r.name == name:
+                return r
+        raise KeyError(f"no run {name!r}; have {[r.name for r in self.runs]}")
+
+    @property
+    def touchdown_error(self) -> np.ndarray:
+        """``[yaw, pitch, roll]`` error at touchdown of the primary run (rad)."""
+        return self.run(self.primary).touchdown_error
+
+    @property
+    def table(self) -> pd.DataFrame:
+        """Side-by-side comparison of the configurations (degrees and SI units)."""
+        import pandas as pd
+
+        rows = {}
+        for r in self.runs:
+            yaw, pitch, roll = np.degrees(r.touchdown_error)
+            rows[r.name] = {
+                "roll error (deg)": roll, "pitch error (deg)": pitch, "yaw error (deg)": yaw,
+                "peak wheel torque (N m)": r.peak_torque[0],
+                "peak tail torque (N m)": r.peak_torque[1],
+                "peak wheel speed (rad/s)": r.peak_speed[0],
+                "peak tail speed (rad/s)": r.peak_speed[1],
+                "peak wheel power (W)": r.peak_power[0],
+                "peak tail power (W)": r.peak_power[1],
+                "tail limit margin (deg)": math.degrees(r.tail_margin),
+                "momentum drift (kg m^2/s)": r.trajectory.momentum_drift(),
+            }
+        return pd.DataFrame(rows).T
+
+    def plot(self) -> Any:
+        from reorient.plot.hybrid import plot_fall
+
+        return plot_fall(self)
+
+
+def _min_jerk(tau: float) -> tuple[float, float]:
+    """``s = 10 t^3 - 15 t^4 + 6 t^5`` and ``ds/dt`` on ``[0, 1]`` (held outside)."""
+    if tau >= 1.0:
+        return 1.0, 0.0
+    return tau**3 * (10 - 15 * tau + 6 * tau**2), 30 * tau**2 * (1 - tau) ** 2
+
+
+class _Controller:
+    """Sampled QP + servo; memory (previous command) restarts at t = 0, so a replay of the
+    recorded states reproduces the commands."""
+
+    def __init__(self, plant: FloatingBaseDynamics, qp: ReorientationQP, servo: RateServo,
+                 theta0: np.ndarray, theta_target: np.ndarray, duration: float, gain: float,
+                 h_world: np.ndarray) -> None:
+        self.plant, self.qp, self.servo = plant, qp, servo
+        self.theta0, self.delta = theta0, theta_target - theta0
+        self.duration, self.gain, self.h_world = duration, gain, h_world
+        names = plant.joint_names
+        self._tail = names.index(TAIL_JOINT)
+        self._wheels = [names.index(w) for w in WHEEL_JOINTS]
+        self.u_prev = (0.0, 0.0)
+        self.relaxed = 0
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        if t == 0.0:
+            self.u_prev, self.relaxed = (0.0, 0.0), 0
+        quat, angles, _, rates = self.plant.split(x)
+        R = quat_to_matrix(quat)
+        theta = matrix_to_euler(R)
+        s, ds = _min_jerk(t / self.duration)
+        ref = reference_rate(theta, self.theta0 + s * self.delta,
+                             ds / self.duration * self.delta, self.gain)
+        w0 = self._wheels[0]
+        phi = (float(angles[w0]), float(angles[self._tail]))
+        phi_dot = (float(rates[w0]), float(rates[self._tail]))
+        h_body = R.T @ self.h_world
+        try:
+            u = self.qp.solve(theta, phi, phi_dot, ref, h_body, self.u_prev)
+        except InfeasibleError:
+            self.relaxed += 1
+            u = self.qp.solve(theta, phi, phi_dot, ref, h_body, self.u_prev, relax_torque=True)
+        self.u_prev = u
+        cmd = np.empty(len(rates))
+        cmd[self._wheels] = u[0]
+        cmd[self._tail] = u[1]
+        return self.servo.torques(cmd, rates)
+
+
+def falling(params: HybridParams | None = None, height: float = 1.0,
+            initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0)),
+            initial_rate: Sequence[float] = (0.0, 0.0, 0.0),
+            configurations: Sequence[str] = ("tail", "wheels", "hybrid"),
+            dt: float = 1e-3, control_period: float = 2e-3, gain: float = 15.0,
+            reference_fraction: float = 0.75,
+            weights: Sequence[float] = (0.02, 1.0, 1.0)) -> FallResult:
+    """Drop the robot from ``height`` (m) and level it by touchdown; one run per configuration.
+
+    ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
+    angular velocity ``omega^B`` (rad/s) with the appendages at rest, which sets the conserved
+    momentum ``h^O = R A omega_0``. The target keeps the initial yaw with roll = pitch = 0.
+    """
+    p = HybridParams.default() if params is None else params
+    height = positive("height", height)
+    in_interval("reference_fraction", reference_fraction, 0.0, 1.0, closed_lo=False)
+    theta0 = np.array(initial_attitude, dtype=float)
+    if theta0.shape != (3,):
+        raise InvalidParameterError("initial_attitude", initial_attitude, "[yaw, pitch, roll]")
+    omega0 = np.array(initial_rate, dtype=float)
+    for name in configurations:
+        if name not in CONFIGURATIONS:
+            raise InvalidParameterError("configurations", name, f"one of {tuple(CONFIGURATIONS)}")
+    t_f = math.sqrt(2.0 * height / G)
+    model = HybridTailWheel(p)
+    plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+    quat0 = euler_to_quat(theta0)
+    A0, _ = model.momentum_matrices(np.zeros(2))
+    h_world = quat_to_matrix(quat0) @ A0 @ omega0
+    x0 = plant.initial_state(quat0, np.zeros(N_WHEELS + 1), np.zeros(N_WHEELS + 1), h_world)
+    theta_target = np.array([theta0[0], 0.0, 0.0])
+    # servo: joint inertia (body free) over the servo time constant = one control period
+    M_red = model.joint_inertia(np.zeros(2))
+    gains = [M_red[0, 0] / N_WHEELS / control_period] * N_WHEELS + [M_red[1, 1] / control_period]
+    order = [*WHEEL_JOINTS, TAIL_JOINT]
+    motors = {**{w: p.wheel_motor for w in WHEEL_JOINTS}, TAIL_JOINT: p.tail_motor}
+    servo = RateServo(tuple(gains[order.index(n)] for n in plant.joint_names),
+                      tuple(motors[n] for n in plant.joint_names))
+    tail_index = 4 + plant.joint_names.index(TAIL_JOINT)
+    lo, hi = p.tail_limits
+    runs = []
+    for name in configurations:
+        qp = ReorientationQP(model, weights=weights, horizon=control_period,
+                             actuated=CONFIGURATIONS[name])
+        ctrl = _Controller(plant, qp, servo, theta0, theta_target, reference_fraction * t_f,
+                           gain, h_world)
+        traj = simulate(plant, ctrl, x0, t_f, dt=dt, control_period=control_period,
+                        events=(joint_limit(tail_index, lo, hi, "tail stop", terminal=False),))
+        runs.append(_summarise(name, traj, plant, theta_target, lo, hi, ctrl.relaxed))
+    primary = "hybrid" if "hybrid" in configurations else configurations[0]
+    return FallResult(p, height, t_f, h_world, tuple(runs), primary)
+
+
+def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
+               theta_target: np.ndarray, lo: float, hi: float, relaxed: int) -> FallRun:
+    theta = matrix_to_euler(quat_to_matrix(traj.x[:, :4]))
+    err = theta[-1] - theta_target
+    err = (err + np.pi) % (2 * np.pi) - np.pi
+    n = len(plant.joint_names)
+    rates = traj.x[:, 7 + n:]
+    it = plant.joint_names.index(TAIL_JOINT)
+    iw = [plant.joint_names.index(w) for w in WHEEL_JOINTS]
+    tail = traj.x[:, 4 + it]
+    power = np.abs(traj.u * rates)
+    return FallRun(
+        name, traj, theta, theta_target, err,
+        (float(np.abs(traj.u[:, iw]).max()), float(np.abs(traj.u[:, it]).max())),
+        (float(np.abs(rates[:, iw]).max()), float(np.abs(rates[:, it]).max())),
+        (float(power[:, iw].max()), float(power[:, it].max())),
+        float(np.min(np.minimum(tail - lo, hi - tail))), relaxed)

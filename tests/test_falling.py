@@ -1,0 +1,91 @@
+"""Falling scenario: level landing, conservation, actuator limits, comparison table."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reorient.errors import InvalidParameterError
+from reorient.models.hybrid import HybridParams, HybridTailWheel
+from reorient.rotations import euler_to_matrix, quat_to_matrix
+from reorient.scenarios import falling
+
+
+@pytest.fixture(scope="module")
+def default_fall():
+    return falling()
+
+
+def test_hybrid_lands_level_and_beats_each_actuator_alone(default_fall):
+    r = default_fall
+    assert math.isclose(r.flight_time, math.sqrt(2 * 1.0 / 9.80665))
+    _, pitch, roll = r.touchdown_error
+    assert abs(roll) < math.radians(0.5) and abs(pitch) < math.radians(0.5)
+    level = {run.name: np.abs(run.touchdown_error[1:]).max() for run in r.runs}
+    assert level["hybrid"] < 0.1 * min(level["tail"], level["wheels"])
+    # the tail (about body x) mostly rights roll, the wheels (about body y) cannot
+    assert abs(r.run("tail").touchdown_error[2]) < abs(r.run("wheels").touchdown_error[2])
+
+
+def test_momentum_conserved_and_limits_respected(default_fall):
+    p = default_fall.params
+    lo, hi = p.tail_limits
+    for run in default_fall.runs:
+        traj = run.trajectory
+        assert traj.momentum_drift() < 1e-9
+        assert run.tail_margin > 0 and not traj.events
+        assert lo < traj.state("tail").min() and traj.state("tail").max() < hi
+        # at the control samples (every 2 ms = 2 steps) the torque is in the band of that speed
+        for name, motor in (("tail", p.tail_motor), ("wheel_1", p.wheel_motor)):
+            tau = traj.u[::2, traj.input_names.index(f"tau_{name}")]
+            tlo, thi = motor.torque_bounds(traj.state(f"{name}_dot")[::2])
+            assert np.all(tau >= tlo - 1e-12) and np.all(tau <= thi + 1e-12)
+
+
+def test_locked_actuator_stays_locked(default_fall):
+    assert np.abs(default_fall.run("tail").trajectory.state("wheel_1_dot")).max() < 0.1
+    assert np.abs(default_fall.run("wheels").trajectory.state("tail")).max() < 1e-6
+
+
+def test_tumbling_fall_conserves_its_initial_momentum():
+    omega0 = np.array([0.8, -0.5, 0.6])
+    attitude = np.array([0.2, -0.3, 0.5])
+    r = falling(initial_attitude=attitude, initial_rate=omega0, configurations=("hybrid",))
+    A, _ = HybridTailWheel(r.params).momentum_matrices(np.zeros(2))
+    h = euler_to_matrix(attitude) @ A @ omega0
+    assert np.allclose(r.h_world, h, atol=1e-15)
+    traj = r.run("hybrid").trajectory
+    assert np.allclose(traj.momentum, h, rtol=0, atol=1e-9)
+    # the body starts with the requested angular velocity
+    assert np.allclose(quat_to_matrix(traj.x[0, :4]), euler_to_matrix(attitude), atol=1e-12)
+    assert np.abs(r.touchdown_error[1:]).max() < math.radians(2.0)
+
+
+def test_comparison_table(default_fall):
+    table = default_fall.table
+    assert list(table.index) == ["tail", "wheels", "hybrid"]
+    for col in ("roll error (deg)", "pitch error (deg)", "peak wheel torque (N m)",
+                "peak tail power (W)", "tail limit margin (deg)"):
+        assert col in table.columns
+    assert np.isclose(table.loc["hybrid", "roll error (deg)"],
+                      math.degrees(default_fall.touchdown_error[2]))
+
+
+def test_figure(default_fall, tmp_path):
+    from reorient.plot.trajectory import save
+
+    fig = default_fall.plot()
+    assert len(fig.axes) == 6
+    assert save(fig, tmp_path / "fall.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize(("kwargs", "match"), [
+    ({"height": 0.0}, "height = 0.0 is invalid: must be > 0"),
+    ({"configurations": ("legs",)}, "configurations = 'legs'"),
+    ({"initial_attitude": (0.0, 0.1)}, "initial_attitude"),
+])
+def test_bad_input(kwargs, match):
+    with pytest.raises(InvalidParameterError, match=match):
+        falling(HybridParams.default(), **kwargs)

@@ -1,0 +1,252 @@
+"""QP reorientation controller: fast model path, exact 2-variable solver, limits, servo.
+
+Oracles: the model's own numpy kernel (for the fitted fast path), an exhaustive
+active-set enumeration written here with numpy, and general QP solvers (DAQP, ProxQP via
+qpsolvers) at tight tolerance.
+"""
+
+from __future__ import annotations
+
+import itertools
+
+import numpy as np
+import pytest
+import qpsolvers
+from scipy.spatial.transform import Rotation
+
+from reorient.control.qp import (
+    RateServo,
+    ReorientationQP,
+    _torque_band,
+    reference_rate,
+    solve_qp2,
+)
+from reorient.errors import InfeasibleError, InvalidParameterError, SingularityError
+from reorient.models.hybrid import HybridParams, HybridTailWheel
+from reorient.motor import Motor
+
+
+def _random_params(rng, isotropic_wheels: bool) -> HybridParams:
+    Rb = Rotation.random(random_state=rng).as_matrix()
+    I_W = rng.uniform(1e-5, 3e-4, 3)
+    if isotropic_wheels:
+        I_W[2] = I_W[0]
+    return HybridParams(
+        body_mass=rng.uniform(0.5, 3.0), body_inertia=Rb @ np.diag(rng.uniform(5e-3, 5e-2, 3))
+        @ Rb.T, tail_mass=rng.uniform(0.05, 0.5), wheel_mass=rng.uniform(0.02, 0.2),
+        wheel_inertia=I_W, l_B=rng.uniform(0, 0.2), l_T=rng.uniform(0.1, 0.4),
+        a=rng.uniform(-0.2, 0.2), b=rng.uniform(-0.2, 0.2), c=rng.uniform(-0.05, 0.05),
+        d=rng.uniform(-0.1, 0.1), tail_inertia=np.diag(rng.uniform(0, 1e-3, 3)))
+
+
+@pytest.mark.parametrize("isotropic", [True, False])
+def test_fast_path_matches_model_kernel(rng, isotropic):
+    # J = -(A Q)^-1 B (seed 000, eq. 13) and c = (A Q)^-1 h^B from the fitted table
+    for _ in range(4):
+        model = HybridTailWheel(_random_params(rng, isotropic))
+        qp = ReorientationQP(model)
+        for _ in range(5):
+            theta = rng.uniform([-3, -1.4, -3], [3, 1.4, 3])
+            phi, h = rng.uniform(-3, 3, 2), rng.normal(size=3) * 0.05
+            J, c = qp.jacobian(theta, phi, h)
+            A, _ = model.momentum_matrices(phi)
+            assert np.abs(J - model.jacobian(theta, phi)).max() < 1e-12 * np.abs(J).max()
+            c_ref = np.linalg.solve(A @ model.euler_rate_map(theta), h)
+            assert np.allclose(c, c_ref, rtol=1e-12, atol=1e-14)
+
+
+# --- the 2-variable solver against solver-independent references -----------------------
+def _exhaustive(H, f, G, g):
+    """Minimum of 1/2 u'Hu + f'u over the feasible candidates of every active set <= 2."""
+    best, best_u = np.inf, None
+    for size in (0, 1, 2):
+        for S in itertools.combinations(range(len(g)), size):
+            S = list(S)
+            K = np.zeros((2 + size, 2 + size))
+            K[:2, :2], K[:2, 2:], K[2:, :2] = H, G[S].T, G[S]
+            try:
+                sol = np.linalg.solve(K, np.concatenate([-f, g[S]]))
+            except np.linalg.LinAlgError:
+                continue
+            u = sol[:2]
+            if np.all(G @ u <= g + 1e-9 * (1 + np.abs(g))):
+                val = 0.5 * u @ H @ u + f @ u
+                if val < best - 1e-15:
+                    best, best_u = val, u
+    return best_u
+
+
+def _random_qp(rng):
+    L = rng.normal(size=(2, 2))
+    H = L @ L.T + 0.05 * np.eye(2)
+    f = rng.normal(size=2) * rng.choice([0.1, 3.0, 30.0])
+    z = rng.normal(size=2)
+    ang = rng.uniform(0, np.pi, 2)
+    normals = np.array([[1.0, 0.0], [0.0, 1.0], *np.column_stack([np.cos(ang), np.sin(ang)])])
+    x = normals @ z
+    width = rng.uniform(0.01, 2.0, 4) * rng.choice([1.0, 30.0])
+    lo, hi = x - width * rng.uniform(0, 1, 4), x + width * rng.uniform(0, 1, 4)
+    if rng.uniform() < 0.3:  # symmetric bounds (rate limits): lo = -hi
+        hi = np.abs(x) + width * rng.uniform(0, 1, 4)
+        lo = -hi
+    rows = tuple((float(n[0]), float(n[1]), float(a), float(b))
+                 for n, a, b in zip(normals, lo, hi, strict=True))
+    G = np.vstack([normals, -normals])
+    return H, f, G, np.concatenate([hi, -lo]), rows
+
+
+def test_solver_matches_exhaustive_enumeration_and_qpsolvers(rng):
+    counts = {0: 0, 1: 0, 2: 0}
+    for _ in range(500):
+        H, f, G, g, rows = _random_qp(rng)
+        u = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))
+        ref = _exhaustive(H, f, G, g)
+        assert np.allclose(u, ref, rtol=0, atol=1e-9 * (1 + np.abs(ref).max()))
+        active = int(np.sum(np.abs(G @ u - g) < 1e-9 * (1 + np.abs(g))))
+        counts[min(active, 2)] += 1
+    # DAQP (dual active set, exact) at 1e-9; ProxQP (proximal, iterative) reaches ~1e-7 on the
+    # worse-conditioned instances and sometimes gives up (None), so it is a looser third opinion
+    for _ in range(60):
+        H, f, G, g, rows = _random_qp(rng)
+        u = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))
+        ref = qpsolvers.solve_qp(H, f, G, g, solver="daqp")
+        assert np.allclose(u, ref, rtol=0, atol=1e-9 * (1 + np.abs(ref).max()))
+        prox = qpsolvers.solve_qp(H, f, G, g, solver="proxqp", eps_abs=1e-13, eps_rel=0.0)
+        if prox is not None:
+            assert np.allclose(u, prox, rtol=0, atol=1e-6 * (1 + np.abs(ref).max()))
+    # the instances exercise every kind of optimum
+    assert min(counts.values()) >= 20, counts
+
+
+def test_controller_steps_match_daqp(rng):
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model)
+    lo, hi = model.params.tail_limits
+    n_active = n_infeasible = 0
+    for _ in range(200):
+        theta = rng.uniform([-1, -1.2, -1.5], [1, 1.2, 1.5])
+        phi = np.array([rng.uniform(-50, 50), rng.uniform(lo * 0.99, hi * 0.99)])
+        phi_dot = np.array([rng.uniform(-400, 400), rng.uniform(-15, 15)])
+        ref = rng.normal(size=3) * rng.choice([0.1, 2.0, 20.0])
+        h = rng.normal(size=3) * 0.02
+        u_prev = phi_dot + rng.normal(size=2)
+        M = qp.matrices(theta, phi, phi_dot, ref, h, u_prev)
+        u_ref = qpsolvers.solve_qp(M.H, M.f, M.G, M.g, solver="daqp")
+        if u_ref is None:  # e.g. a tail too fast to brake before its stop: both must agree
+            with pytest.raises(InfeasibleError, match="no common point"):
+                qp.solve(theta, phi, phi_dot, ref, h, u_prev)
+            n_infeasible += 1
+            continue
+        u = np.array(qp.solve(theta, phi, phi_dot, ref, h, u_prev))
+        assert np.allclose(u, u_ref, rtol=0, atol=1e-9 * (1 + np.abs(u_ref).max()))
+        n_active += bool(np.any(np.abs(M.G @ u - M.g) < 1e-9 * (1 + np.abs(M.g))))
+    assert n_active > 50 and n_infeasible < 40
+
+
+# --- constraints and priorities ---------------------------------------------------------
+def test_tail_stop_look_ahead_braking_and_torque_band_hold():
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model)
+    p = model.params
+    hi = p.tail_limits[1]
+    gap = 0.002
+    phi, phi_dot = np.array([0.0, hi - gap]), np.array([0.0, 0.7])  # moving into the stop
+    M_red = model.joint_inertia(phi)
+    braking = np.sqrt(2 * 0.5 * p.tail_motor.torque_limit / M_red[1, 1] * gap)
+    bound = min(gap / qp.horizon, braking)
+    hits = 0
+    for roll_rate in (-50.0, 50.0):  # one of the two drives the tail into its stop
+        u = qp.solve([0.0, 0.0, 0.0], phi, phi_dot, [0.0, 0.0, roll_rate])
+        assert u[1] <= bound + 1e-12
+        hits += bool(abs(u[1] - bound) < 1e-12)
+        # the torque that reaches u in one period stays within the motors' bands
+        tau = M_red @ (np.array(u) - phi_dot) / qp.horizon
+        wl, wh = p.wheel_motor.torque_bounds(phi_dot[0])
+        tl, th = p.tail_motor.torque_bounds(phi_dot[1])
+        assert 4 * wl - 1e-9 <= tau[0] <= 4 * wh + 1e-9 and tl - 1e-9 <= tau[1] <= th + 1e-9
+    assert hits == 1
+
+
+def test_relaxed_torque_rows_restore_feasibility():
+    # tail too fast to brake before the stop: infeasible with torque rows, feasible without
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model)
+    hi = model.params.tail_limits[1]
+    args = ([0.0, 0.0, 0.0], [0.0, hi - 0.01], [0.0, 20.0], [0.0, 0.0, 1.0])
+    with pytest.raises(InfeasibleError, match="no common point"):
+        qp.solve(*args)
+    u = qp.solve(*args, relax_torque=True)
+    assert u[1] <= np.sqrt(2 * 0.5 * model.params.tail_motor.torque_limit
+                           / model.joint_inertia(args[1])[1, 1] * 0.01) + 1e-12
+
+
+def test_roll_and_pitch_tracked_exactly_when_yaw_weight_is_zero():
+    # two inputs, three axes: with w_yaw = 0 and no active limit, pitch and roll rates are met
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model, weights=(0.0, 1.0, 1.0), regularization=1e-12)
+    theta, phi, phi_dot = np.array([0.3, -0.2, 0.4]), np.array([0.0, 0.1]), np.array([0., 0.])
+    ref = np.array([0.5, 0.01, -0.02])
+    u = qp.solve(theta, phi, phi_dot, ref, u_prev=(0.0, 0.0))
+    J = model.jacobian(theta, phi)
+    assert np.allclose((J @ u)[1:], ref[1:], rtol=1e-6)
+    assert not np.isclose((J @ u)[0], ref[0], rtol=1e-2)  # yaw is given up
+
+
+def test_locked_joint_variants():
+    model = HybridTailWheel(HybridParams.default())
+    args = ([0.0, 0.3, -0.5], [0.0, 0.2], [0.0, 0.0], [0.0, -1.0, 1.0])
+    assert ReorientationQP(model, actuated=(False, True)).solve(*args)[0] == 0.0
+    assert ReorientationQP(model, actuated=(True, False)).solve(*args)[1] == 0.0
+
+
+def test_reference_rate_is_pd_law():
+    r = reference_rate(np.array([0.1, 0.2, 0.3]), np.zeros(3), np.array([1.0, 0, 0]), 5.0)
+    assert np.allclose(r, [0.5, -1.0, -1.5])
+
+
+# --- bad input --------------------------------------------------------------------------
+def test_tail_beyond_stop_is_infeasible():
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model)
+    hi = model.params.tail_limits[1]
+    with pytest.raises(InfeasibleError, match=r"tail angle 2\.1 rad is beyond its stops"):
+        qp.solve([0.0, 0.0, 0.0], [0.0, 2.1], [0.0, 0.0], [0.0, 0.0, 1.0])
+    assert hi < 2.1
+
+
+def test_empty_constraint_set_is_infeasible():
+    rows = ((1.0, 0.0, -1.0, 1.0), (0.0, 1.0, -1.0, 1.0), (1.0, 0.0, 2.0, 3.0),
+            (0.0, 1.0, -1.0, 1.0))
+    with pytest.raises(InfeasibleError, match="no common point"):
+        solve_qp2(1.0, 0.0, 1.0, 0.0, 0.0, rows)
+
+
+def test_singular_pitch_and_bad_construction():
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model)
+    with pytest.raises(SingularityError, match=r"theta_2 = 1\.5707963"):
+        qp.solve([0.0, np.pi / 2, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0, 0.0])
+    with pytest.raises(InvalidParameterError, match="coupled wheels"):
+        ReorientationQP(HybridTailWheel(HybridParams.default(), independent_wheels=True))
+    with pytest.raises(InvalidParameterError, match=r"weights\[0\] = -1"):
+        ReorientationQP(model, weights=(-1.0, 1.0, 1.0))
+
+
+# --- servo and motor twin ---------------------------------------------------------------
+def test_torque_band_twin_equals_motor(rng):
+    m = Motor(0.05, 900.0, gear_ratio=3.0, current_limit=0.7)
+    for w in rng.uniform(-400, 400, 20):
+        lo, hi = m.torque_bounds(w)
+        assert np.allclose(_torque_band(m.output_stall_torque, m.output_no_load_speed,
+                                        m.torque_limit, w), (lo, hi), rtol=1e-15)
+
+
+def test_rate_servo_saturates_to_motor_band():
+    p = HybridParams.default()
+    servo = RateServo((1.0, 1.0), (p.wheel_motor, p.tail_motor))
+    assert np.allclose(servo.torques([5.0, 2.0], [5.0, 2.0]), 0.0)
+    tau = servo.torques([1e4, -1e4], [300.0, 0.0])
+    assert np.isclose(tau[0], p.wheel_motor.torque_bounds(300.0)[1])
+    assert np.isclose(tau[1], -p.tail_motor.torque_limit)
+    with pytest.raises(InvalidParameterError, match="gains"):
+        RateServo((1.0,), (p.wheel_motor, p.tail_motor))
