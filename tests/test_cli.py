@@ -11,6 +11,7 @@ def test_demo_runs_and_compares_simulation_with_closed_form(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
     assert "closed form (eq. 7)" in out
+    assert "hybrid robot dropped from 1 m" in out
     assert (tmp_path / "planar_demo.png").stat().st_size > 10_000
 
 
@@ -70,3 +71,17 @@ def test_biped_command(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "combined" in out
     assert (tmp_path / "biped_flight.png").exists()
+
+
+def test_fall_command_levels_the_hybrid_robot(tmp_path, capsys):
+    assert main(["fall", "--out", str(tmp_path)]) == 0
+    out = capsys.readouterr().out
+    hybrid = next(line for line in out.splitlines() if line.startswith("hybrid "))
+    roll, pitch = (float(v) for v in hybrid.split()[1:3])
+    assert abs(roll) < 0.5 and abs(pitch) < 0.5  # degrees at touchdown
+    assert (tmp_path / "fall.png").exists() and (tmp_path / "fall.csv").exists()
+
+
+def test_fall_bad_height_is_one_line(capsys):
+    assert main(["fall", "--height", "-1"]) == 2
+    assert capsys.readouterr().err == "error: height = -1.0 is invalid: must be > 0\n"

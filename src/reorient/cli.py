@@ -22,12 +22,14 @@ def cli() -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures and tables")
 def demo(out: Path) -> None:
-    """Run the built-in default job (seed 001 quadruped tail stroke)."""
+    """Run the built-in default job: a planar tail stroke (seed 001) checked against its closed
+    form, then the hybrid robot's fall (seed 000) with tail, wheels and both."""
     from reorient.demo import planar_demo
 
     result = planar_demo(out)
     click.echo(result.summary())
-    click.echo(f"figure: {out / 'planar_demo.png'}")
+    click.echo(f"figure: {out / 'planar_demo.png'}\n")
+    click.echo(_fall_report(1.0, 60.0, -40.0, (0.0, 0.0, 0.0), out))
 
 
 @cli.command()
@@ -112,6 +114,40 @@ def biped(flight_time: float, out: Path) -> None:
     click.echo(flight.to_pandas()[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     click.echo(f"figures: {save(stance.plot(), out / 'biped_stance.png')}, "
                f"{save(flight.plot(), out / 'biped_flight.png')}")
+
+
+@cli.command()
+@click.option("--height", type=float, default=1.0, show_default=True, help="drop height (m)")
+@click.option("--roll-deg", type=float, default=60.0, show_default=True, help="initial roll")
+@click.option("--pitch-deg", type=float, default=-40.0, show_default=True, help="initial pitch")
+@click.option("--rate-deg", type=(float, float, float), default=(0.0, 0.0, 0.0),
+              show_default=True, help="initial body angular velocity (deg/s, body x y z)")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
+              show_default=True, help="folder for the figure and table")
+def fall(height: float, roll_deg: float, pitch_deg: float, rate_deg: tuple[float, float, float],
+         out: Path) -> None:
+    """Drop the hybrid tail + wheel robot (seed 000) and level it: tail vs wheels vs hybrid."""
+    click.echo(_fall_report(height, roll_deg, pitch_deg, rate_deg, out))
+
+
+def _fall_report(height: float, roll_deg: float, pitch_deg: float,
+                 rate_deg: tuple[float, float, float], out: Path) -> str:
+    import math
+
+    from reorient.plot.trajectory import save
+    from reorient.scenarios import falling
+
+    result = falling(height=height,
+                     initial_attitude=(0.0, math.radians(pitch_deg), math.radians(roll_deg)),
+                     initial_rate=tuple(math.radians(r) for r in rate_deg))
+    out.mkdir(parents=True, exist_ok=True)
+    result.table.to_csv(out / "fall.csv")
+    cols = ["roll error (deg)", "pitch error (deg)", "yaw error (deg)", "tail limit margin (deg)"]
+    return "\n".join([
+        f"hybrid robot dropped from {height:g} m, roll {roll_deg:g} deg, pitch {pitch_deg:g} deg:",
+        _table(result.table[cols]),
+        f"table: {out / 'fall.csv'}; figure: {save(result.plot(), out / 'fall.png')}",
+    ])
 
 
 def main(argv: list[str] | None = None) -> int:
