@@ -76,7 +76,8 @@ def test_biped_command(tmp_path, capsys):
 def test_fall_command_levels_the_hybrid_robot(tmp_path, capsys):
     assert main(["fall", "--out", str(tmp_path)]) == 0
     out = capsys.readouterr().out
-    hybrid = next(line for line in out.splitlines() if line.startswith("hybrid "))
+    hybrid = next(line for line in out.splitlines()
+                  if line.startswith("hybrid ") and "dropped" not in line)
     roll, pitch = (float(v) for v in hybrid.split()[1:3])
     assert abs(roll) < 0.5 and abs(pitch) < 0.5  # degrees at touchdown
     assert (tmp_path / "fall.png").exists() and (tmp_path / "fall.csv").exists()
