@@ -3,7 +3,8 @@
 Instances: every control step of the default hybrid fall (the realistic mix), and random
 states with large demands (all with active limits).
 Ours: ``ReorientationQP.solve`` = fast J / drift / joint inertia from the fitted table +
-assembly + exact 2-variable active-set enumeration, all in Python floats.
+assembly + exact 2-variable active-set enumeration, one compiled (numba) call; "QP only" is
+``solve_qp2`` on the assembled ``(H, f, rows)``.
 Peers, in the same run: the same step with the QP handed to qpsolvers (DAQP, ProxQP, OSQP),
 i.e. ``ReorientationQP.matrices`` (same J and assembly, as arrays) + ``qpsolvers.solve_qp``;
 and the QP alone (prebuilt matrices) for each. Also the numpy route to J
@@ -93,7 +94,7 @@ def _interleaved(cases: dict[str, tuple[Callable, list, int]]) -> dict[str, list
 
 def _compare(title: str, qp: ReorientationQP, model: HybridTailWheel, items: list) -> None:
     mats = [qp.matrices(*a) for a in items]
-    assembled = [qp._assemble(*a) for a in items]
+    assembled = [qp._qp_data(*a) for a in items]
     diffs, active = [], 0
     for a, M in zip(items, mats, strict=True):
         u = np.array(qp.solve(*a))

@@ -14,6 +14,7 @@ import pytest
 import qpsolvers
 from scipy.spatial.transform import Rotation
 
+from reorient.control import qp as qp_module
 from reorient.control.qp import (
     RateServo,
     ReorientationQP,
@@ -53,6 +54,44 @@ def test_fast_path_matches_model_kernel(rng, isotropic):
             assert np.abs(J - model.jacobian(theta, phi)).max() < 1e-12 * np.abs(J).max()
             c_ref = np.linalg.solve(A @ model.euler_rate_map(theta), h)
             assert np.allclose(c, c_ref, rtol=1e-12, atol=1e-14)
+
+
+@pytest.mark.parametrize("isotropic", [True, False])
+def test_mass_table_kernel_matches_model_mass_matrix(rng, isotropic):
+    # the compiled coef @ basis(phi) against the model's numpy kernel, wheel angles far out too
+    iu = np.triu_indices(5)
+    for _ in range(4):
+        model = HybridTailWheel(_random_params(rng, isotropic))
+        qp = ReorientationQP(model)
+        for _ in range(10):
+            phi = np.array([rng.uniform(-200, 200), rng.uniform(-np.pi, np.pi)])
+            ref = model.mass_matrix(phi)[iu]
+            got = qp_module._mass_entries(qp._coef, *phi)
+            assert np.abs(got - ref).max() < 1e-12 * np.abs(ref).max()
+
+
+def test_step_kernel_equals_assembly_and_solver_for_any_number_types(rng):
+    # solve() is one compiled call (_step); it equals matrices-side assembly + solve_qp2, and
+    # lists, tuples, arrays, numpy scalars and ints all reach the one float64 signature
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model)
+    for _ in range(50):
+        args = (rng.uniform(-1, 1, 3), np.array([rng.uniform(-50, 50), rng.uniform(-1, 1)]),
+                rng.uniform(-20, 20, 2), rng.normal(size=3), rng.normal(size=3) * 0.02,
+                rng.normal(size=2))
+        for relax in (False, True):
+            try:
+                u = qp.solve(*args, relax_torque=relax)
+            except InfeasibleError:
+                with pytest.raises(InfeasibleError, match="no common point"):
+                    solve_qp2(*qp._qp_data(*args, relax_torque=relax))
+                continue
+            assert u == solve_qp2(*qp._qp_data(*args, relax_torque=relax))
+            assert qp.solve(*(a.tolist() for a in args), relax_torque=relax) == u
+            assert qp.solve(*(tuple(a) for a in args), relax_torque=np.bool_(relax)) == u
+    ints = ([0, 0, 0], [0, 0], [0, 0], [0, -1, 1], [0, 0, 0], [0, 0])
+    assert qp.solve(*ints) == qp.solve(*([float(v) for v in a] for a in ints))
+    assert len(qp_module._step.signatures) == 1
 
 
 # --- the 2-variable solver against solver-independent references -----------------------
