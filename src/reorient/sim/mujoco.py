@@ -5,17 +5,47 @@ free to slide in ``x, y`` and turn about ``z``, with the appendage on a hinge ab
 ``r`` along the body axis and its CoM at ``l`` along its own axis, gravity off (a uniform
 field does not act on the attitude about the CoM). A motor on the hinge applies ``tau`` to the
 appendage and ``-tau`` to the body, as seed 001's torque.
+
+:func:`hybrid_mjcf` writes the 3-D tail + four-wheel robot of seed 000 from the very URDF
+that Pinocchio reads (:func:`~reorient.models.hybrid.hybrid_urdf`), through
+:func:`floating_urdf_mjcf`: a free joint on the root body, one hinge (or slide) per URDF
+joint at the URDF joint origin and about its axis, every link's inertial (mass, CoM, full
+inertia) copied to full double precision, gravity off by default, contact off, RK4, and one
+motor (gear 1) per joint. :func:`floating_rollout` / :func:`hybrid_rollout` run it closed
+loop with the same zero-order hold as :func:`reorient.simulate`, :func:`floating_replay`
+replays a recorded :class:`~reorient.sim.core.Trajectory` open loop; both read and write
+states in :class:`~reorient.models.multibody.FloatingBaseDynamics`' layout and record the
+angular momentum about the system CoM that MuJoCo itself computes (``mj_subtreeVel``).
+
+:func:`biped_flight_mjcf` writes seed 003's free-flying wheeled biped
+(:class:`~reorient.models.biped.FlightModel`) as a planar chain with gravity on:
+slide ``x0``, slide ``y0`` and hinge ``theta0`` (the wheel) on the base, then the shank,
+thigh and torso hinges ``theta1..3``; :func:`biped_flight_rollout` runs it closed loop.
+
+MuJoCo's RK4 advances a free joint's quaternion by the exponential map of the stage-weighted
+body rate rather than by RK4 on ``q_dot = q ⊗ [0, omega] / 2``; the two schemes differ in
+the attitude by a high-order term in ``dt`` (the tests measure it) and agree on joint angles
+and all rates to round-off. The planar chains integrate identical coordinates, so they agree
+to round-off everywhere.
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable
+import math
+import xml.etree.ElementTree as ET
+from collections.abc import Callable, Sequence
+from typing import Protocol
 
 import mujoco
 import numpy as np
 from mujoco import rollout as mj_rollout
 
+from reorient._validate import nonnegative, positive
+from reorient.errors import InvalidParameterError
+from reorient.models.biped import FLOATING_COORDINATES, FlightModel
+from reorient.models.hybrid import HybridParams, hybrid_urdf
 from reorient.models.planar import PlanarTwoBody
+from reorient.sim.core import Controller, Trajectory
 
 #: MuJoCo refuses zero principal inertia on a moving body; a point-mass appendage gets this
 #: much (kg m^2), far below any physical term here. The in-plane axes copy the ``z`` inertia
@@ -106,3 +136,437 @@ def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.nd
     state, _ = mj_rollout.rollout(mj, datas, init, np.asarray(controls, dtype=float)[..., None])
     # FULLPHYSICS layout: time, qpos (4), qvel (4), ...
     return np.stack([state[..., 3], state[..., 4], state[..., 7], state[..., 8]], axis=-1)
+
+
+# ---------------------------------------------------------------------------------------
+# 3-D floating-base trees from URDF (the hybrid robot of seed 000)
+
+#: name of the free joint MuJoCo puts on the root body
+ROOT_JOINT = "root"
+#: URDF joint types and the MuJoCo joint each becomes ("fixed" welds the child on)
+_URDF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide", "fixed": None}
+#: a recorded step within this fraction of the model step is taken as the model step
+_STEP_MATCH = 1e-9
+
+
+def _num(x: float) -> str:
+    """Shortest text that reads back as the same double."""
+    return repr(float(x))
+
+
+def _vec(v: Sequence[float] | np.ndarray) -> str:
+    return " ".join(_num(x) for x in v)
+
+
+def _floats(element: ET.Element | None, attribute: str, default: str) -> np.ndarray:
+    text = default if element is None else element.get(attribute, default)
+    return np.array(text.split(), dtype=float)
+
+
+def _origin_xyz(element: ET.Element, where: str) -> np.ndarray:
+    """``<origin xyz>`` of a URDF element; a rotated origin is refused (not needed here)."""
+    origin = element.find("origin")
+    if np.any(_floats(origin, "rpy", "0 0 0") != 0.0):
+        raise InvalidParameterError(f"urdf {where} origin rpy", origin.get("rpy"), "0 0 0")
+    return _floats(origin, "xyz", "0 0 0")
+
+
+def _mjcf_inertial(link: ET.Element) -> str:
+    """MJCF ``<inertial>`` of a URDF link: mass, CoM and full inertia about the CoM.
+
+    A near-singular inertia (a point-mass tail) gets :data:`INERTIA_FLOOR` on its diagonal,
+    since MuJoCo refuses a moving body without rotational inertia.
+    """
+    name = link.get("name", "?")
+    inertial = link.find("inertial")
+    if inertial is None:
+        raise InvalidParameterError(f"urdf link {name!r}", "no <inertial>", "a mass and an inertia")
+    mass = float(inertial.find("mass").get("value"))  # type: ignore[union-attr]
+    e = inertial.find("inertia")
+    get = lambda k: float(e.get(k, "0")) if e is not None else 0.0  # noqa: E731
+    inertia = np.array([[get("ixx"), get("ixy"), get("ixz")],
+                        [get("ixy"), get("iyy"), get("iyz")],
+                        [get("ixz"), get("iyz"), get("izz")]])
+    if np.linalg.eigvalsh(inertia).min() < INERTIA_FLOOR:
+        inertia = inertia + INERTIA_FLOOR * np.eye(3)
+    full = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
+    return (f'<inertial pos="{_vec(_origin_xyz(inertial, f"link {name!r} inertial"))}" '
+            f'mass="{_num(mass)}" fullinertia="{_vec(full)}"/>')
+
+
+def urdf_joint_names(urdf: str) -> tuple[str, ...]:
+    """Names of a URDF's moving joints in document order (Pinocchio's order for a tree whose
+    joints all hang from the root link, as :func:`~reorient.models.hybrid.hybrid_urdf`)."""
+    return tuple(j.get("name", "") for j in ET.fromstring(urdf).iter("joint")
+                 if _URDF_JOINTS.get(j.get("type", "")) is not None)
+
+
+def floating_urdf_mjcf(urdf: str, dt: float = 1e-3, gravity: float = 0.0,
+                       name: str | None = None) -> str:
+    """MJCF of a URDF tree with a free joint on its root link, RK4 at step ``dt``.
+
+    Each URDF joint becomes a MuJoCo hinge (revolute, continuous) or slide (prismatic) at the
+    joint origin in the parent link and about the joint axis, without limits (the plant has
+    no stops either); each link's ``<inertial>`` is copied at full precision. ``gravity``
+    (m/s^2) points along world ``-z``; contact is off. One motor ``tau_<joint>`` (gear 1,
+    unbounded) per moving joint: it applies ``tau`` to the child and ``-tau`` to the parent.
+    Joint origins must not be rotated (``rpy = 0``).
+    """
+    dt = positive("dt", dt)
+    gravity = nonnegative("gravity", gravity)
+    robot = ET.fromstring(urdf)
+    links = {link.get("name"): link for link in robot.iter("link")}
+    children: dict[str, list[ET.Element]] = {}
+    for j in robot.iter("joint"):
+        kind = j.get("type", "")
+        if kind not in _URDF_JOINTS:
+            raise InvalidParameterError(f"urdf joint {j.get('name')!r} type", kind,
+                                        f"one of {tuple(_URDF_JOINTS)}")
+        children.setdefault(j.find("parent").get("link"), []).append(j)  # type: ignore[union-attr]
+    child_links = {j.find("child").get("link") for js in children.values() for j in js}  # type: ignore[union-attr]
+    roots = [n for n in links if n not in child_links]
+    if len(roots) != 1:
+        raise InvalidParameterError("urdf", roots, "exactly one root link")
+
+    def body(link_name: str, joint: ET.Element | None, indent: str) -> list[str]:
+        link = links[link_name]
+        if joint is None:
+            head = [f'{indent}<body name="{link_name}">', f'{indent}  <freejoint name="{ROOT_JOINT}"/>']
+        else:
+            jname = joint.get("name")
+            head = [f'{indent}<body name="{link_name}" '
+                    f'pos="{_vec(_origin_xyz(joint, f"joint {jname!r}"))}">']
+            kind = _URDF_JOINTS[joint.get("type", "")]
+            if kind is not None:
+                axis = _floats(joint.find("axis"), "xyz", "1 0 0")
+                head.append(f'{indent}  <joint name="{jname}" type="{kind}" axis="{_vec(axis)}"/>')
+        lines = [*head, f"{indent}  {_mjcf_inertial(link)}"]
+        for j in children.get(link_name, []):
+            lines += body(j.find("child").get("link"), j, indent + "  ")  # type: ignore[union-attr]
+        return [*lines, f"{indent}</body>"]
+
+    motors = [f'    <motor name="tau_{n}" joint="{n}" gear="1"/>' for n in urdf_joint_names(urdf)]
+    tree = "\n".join(body(roots[0], None, "    "))
+    motor_lines = "\n".join(motors)
+    return f"""<mujoco model="{name or robot.get('name', 'robot')}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{_num(dt)}" integrator="RK4" gravity="0 0 {_num(-gravity) if gravity else 0}">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+{tree}
+  </worldbody>
+  <actuator>
+{motor_lines}
+  </actuator>
+</mujoco>
+"""
+
+
+def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> str:
+    """MJCF of the hybrid tail + wheel robot (seed 000), generated from :func:`hybrid_urdf`.
+
+    Body ``body`` on a free joint (body CoM at its origin, ``I_B^B``); ``tail_link`` on hinge
+    ``tail`` about body ``x`` at the hinge ``P``, CoM ``l_T`` along the tail's ``z``, with
+    ``tail_inertia`` (floored at :data:`INERTIA_FLOOR` for a point mass); ``wheel_i_link`` on
+    hinge ``wheel_i`` about body ``y`` at the wheel CoM ``W_i``, with ``diag(I_W)``. So the
+    geometry and inertias are those of the URDF that Pinocchio reads, by construction.
+    """
+    if not isinstance(params, HybridParams):
+        raise InvalidParameterError("params", params, "a HybridParams")
+    return floating_urdf_mjcf(hybrid_urdf(params), dt, gravity)
+
+
+class _Engine(Protocol):
+    """A MuJoCo model read and written in one of this package's state layouts."""
+
+    model: mujoco.MjModel
+    data: mujoco.MjData
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+
+    def set_state(self, x: np.ndarray) -> None: ...
+
+    def state(self) -> np.ndarray: ...
+
+    def set_input(self, u: np.ndarray) -> None: ...
+
+    def momentum(self) -> np.ndarray | float: ...
+
+
+class FloatingTree:
+    """A free-floating MuJoCo tree in :class:`~reorient.models.multibody.FloatingBaseDynamics`'
+    layout ``[q_w, q_x, q_y, q_z, joints..., omega^B, joint rates...]``.
+
+    :meth:`set_state` also places the system CoM at the origin at rest (the base linear
+    velocity is not a state of the plant: zero linear momentum fixes it). :meth:`momentum` is
+    MuJoCo's angular momentum of the whole tree about its CoM in world axes.
+    """
+
+    def __init__(self, mjcf: str, joint_names: Sequence[str]) -> None:
+        self.model = mujoco.MjModel.from_xml_string(mjcf)
+        self.data = mujoco.MjData(self.model)
+        root = self.model.joint(ROOT_JOINT)
+        if root.type[0] != mujoco.mjtJoint.mjJNT_FREE:
+            raise InvalidParameterError("mjcf", ROOT_JOINT, "a free joint")
+        self._q0, self._v0 = int(root.qposadr[0]), int(root.dofadr[0])
+        self._root = int(root.bodyid[0])
+        names = tuple(joint_names)
+        self._qadr = np.array([self.model.joint(n).qposadr[0] for n in names], dtype=int)
+        self._vadr = np.array([self.model.joint(n).dofadr[0] for n in names], dtype=int)
+        self._act = np.array([self.model.actuator(f"tau_{n}").id for n in names], dtype=int)
+        self.state_names = ("q_w", "q_x", "q_y", "q_z", *names, "omega_x", "omega_y", "omega_z",
+                            *(f"{n}_dot" for n in names))
+        self.input_names = tuple(f"tau_{n}" for n in names)
+        self._n = len(names)
+
+    def set_state(self, x: np.ndarray) -> None:
+        n, q0, v0 = self._n, self._q0, self._v0
+        x = np.asarray(x, dtype=float)
+        d = self.data
+        d.qpos[:] = 0.0
+        d.qvel[:] = 0.0
+        d.qpos[q0 + 3:q0 + 7] = x[:4] / np.linalg.norm(x[:4])
+        d.qpos[self._qadr] = x[4:4 + n]
+        d.qvel[v0 + 3:v0 + 6] = x[4 + n:7 + n]
+        d.qvel[self._vadr] = x[7 + n:]
+        mujoco.mj_forward(self.model, d)
+        mujoco.mj_subtreeVel(self.model, d)
+        # the free joint's linear velocity (world axes) shifts every body's velocity alike
+        d.qpos[q0:q0 + 3] -= d.subtree_com[self._root]
+        d.qvel[v0:v0 + 3] -= d.subtree_linvel[self._root]
+        mujoco.mj_forward(self.model, d)
+
+    def state(self) -> np.ndarray:
+        d, q0, v0 = self.data, self._q0, self._v0
+        return np.concatenate([d.qpos[q0 + 3:q0 + 7], d.qpos[self._qadr], d.qvel[v0 + 3:v0 + 6],
+                               d.qvel[self._vadr]])
+
+    def set_input(self, u: np.ndarray) -> None:
+        self.data.ctrl[self._act] = u
+
+    def momentum(self) -> np.ndarray:
+        """``h^O`` (kg m^2/s): ``subtree_angmom`` of the root body after ``mj_forward``."""
+        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return self.data.subtree_angmom[self._root].copy()
+
+    def linear_momentum(self) -> np.ndarray:
+        """Total linear momentum (kg m/s), zero in the CoM frame."""
+        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return self.model.body_subtreemass[self._root] * self.data.subtree_linvel[self._root]
+
+
+def _steps(t_final: float, dt: float) -> list[float]:
+    """Step lengths of :func:`reorient.simulate`'s RK4 loop (the last one may be shorter)."""
+    n = int(np.ceil(t_final / dt - 1e-9))
+    t, hs = 0.0, []
+    for k in range(n):
+        h = min(dt, t_final - t) if k == n - 1 else dt
+        hs.append(h)
+        t = t + h
+    return hs
+
+
+def _run(engine: _Engine, x0: np.ndarray, steps: Sequence[float],
+         policy: Callable[[int, float, np.ndarray], np.ndarray]) -> Trajectory:
+    """Step ``engine`` with ``mj_step`` (its own integrator) through ``steps``; the input of
+    step ``k`` is ``policy(k, t_k, x_k)``, held over the step. Records state, input and
+    MuJoCo's momentum at every sample."""
+    dt = float(engine.model.opt.timestep)
+    engine.set_state(x0)
+    t = 0.0
+    ts, xs, us, hs = [0.0], [engine.state()], [], [engine.momentum()]
+    try:
+        for k, h in enumerate(steps):
+            u = np.atleast_1d(np.asarray(policy(k, t, xs[-1]), dtype=float))
+            us.append(u)
+            engine.set_input(u)
+            engine.model.opt.timestep = h
+            mujoco.mj_step(engine.model, engine.data)
+            t = t + h
+            ts.append(t)
+            xs.append(engine.state())
+            hs.append(engine.momentum())
+    finally:
+        engine.model.opt.timestep = dt
+    us.append(np.atleast_1d(np.asarray(policy(len(steps), t, xs[-1]), dtype=float)))
+    return Trajectory(np.array(ts), np.array(xs), np.array(us), np.array(hs),
+                      tuple(engine.state_names), tuple(engine.input_names),
+                      message="MuJoCo " + mujoco.__version__)
+
+
+def _hold(controller: Controller, period: float | None) -> Callable[[int, float, np.ndarray],
+                                                                     np.ndarray]:
+    """Zero-order hold with :func:`reorient.simulate`'s sampling rule: sample when
+    ``t >= t_last + period`` (to 1e-12 of a period); ``period=None`` samples every step."""
+    held = np.empty(0)
+    next_sample = -math.inf
+
+    def policy(k: int, t: float, x: np.ndarray) -> np.ndarray:
+        nonlocal held, next_sample
+        if period is None or t >= next_sample - 1e-12 * period:
+            held = np.atleast_1d(np.asarray(controller(t, x), dtype=float))
+            next_sample = t + (period or 0.0)
+        return held
+
+    return policy
+
+
+def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarray,
+                     t_final: float, dt: float | None = None,
+                     control_period: float | None = None) -> Trajectory:
+    """Closed-loop MuJoCo run of a floating tree: ``u = controller(t, x)`` with ``x`` in the
+    plant layout, sampled every ``control_period`` (every step if None) and held, the steps
+    of :func:`reorient.simulate` (``dt`` defaults to the model's timestep)."""
+    dt = float(engine.model.opt.timestep) if dt is None else positive("dt", dt)
+    if control_period is not None:
+        control_period = positive("control_period", control_period)
+    return _run(engine, x0, _steps(positive("t_final", t_final), dt), _hold(controller, control_period))
+
+
+def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
+    """Open-loop replay of a recorded run: from ``trajectory.x[0]``, step ``k`` of length
+    ``t[k+1] - t[k]`` applies the recorded ``trajectory.u[k]`` (the held input of that step,
+    as :func:`reorient.simulate` records it). Inputs are matched by name."""
+    missing = set(engine.input_names) - set(trajectory.input_names)
+    if missing:
+        raise InvalidParameterError("trajectory.input_names", trajectory.input_names,
+                                    f"to contain {sorted(missing)}")
+    cols = [trajectory.input_names.index(n) for n in engine.input_names]
+    U = trajectory.u[:, cols]
+    dt = float(engine.model.opt.timestep)
+    steps = [dt if abs(h - dt) <= _STEP_MATCH * dt else float(h) for h in np.diff(trajectory.t)]
+    x0 = np.asarray(trajectory.x[0], dtype=float)
+    if tuple(trajectory.state_names) != engine.state_names:  # reorder into the engine's layout
+        x0 = np.array([x0[trajectory.state_names.index(n)] for n in engine.state_names])
+    return _run(engine, x0, steps, lambda k, t, x: U[k])
+
+
+def hybrid_engine(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
+    """:class:`FloatingTree` of :func:`hybrid_mjcf`, joints in the URDF's order
+    (``tail, wheel_1..4``, the order of ``FloatingBaseDynamics.from_urdf(hybrid_urdf(p))``)."""
+    return FloatingTree(hybrid_mjcf(params, dt, gravity), urdf_joint_names(hybrid_urdf(params)))
+
+
+def hybrid_rollout(params: HybridParams, controller: Controller, x0: np.ndarray, t_final: float,
+                   dt: float = 1e-3, control_period: float | None = None) -> Trajectory:
+    """Closed-loop MuJoCo run of the hybrid robot (see :func:`floating_rollout`)."""
+    return floating_rollout(hybrid_engine(params, dt), controller, x0, t_final, dt, control_period)
+
+
+def hybrid_replay(params: HybridParams, trajectory: Trajectory) -> Trajectory:
+    """Open-loop MuJoCo replay of a hybrid-robot run, e.g. ``falling(...).run("hybrid")
+    .trajectory`` (see :func:`floating_replay`); the step is the run's first step."""
+    return floating_replay(hybrid_engine(params, float(trajectory.t[1] - trajectory.t[0])),
+                           trajectory)
+
+
+# ---------------------------------------------------------------------------------------
+# the wheeled biped in flight (seed 003)
+
+def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
+    """MJCF of :class:`~reorient.models.biped.FlightModel`: a planar chain in ``x-y``.
+
+    Base body ``wheel`` (mass ``m0``, inertia ``I0`` at the axle ``p0``) on slide ``x0``,
+    slide ``y0`` and hinge ``theta0`` about ``z``; then ``shank``, ``thigh``, ``torso`` on
+    hinges ``theta1..3`` about ``z``. Each link points along its own ``+y`` (``e(phi) =
+    (-sin phi, cos phi)`` after a turn ``phi`` about ``z``); with the lever table
+    ``Lambda = BipedParams.levers`` (rows and columns 0, 1, 2 = shank, thigh, torso) link
+    ``a``'s CoM is ``Lambda[a, a]`` along it and the next link's joint ``Lambda[2, a]`` (link
+    ``a``'s full length, ``l1`` or ``l2``) along it. Gravity
+    ``(0, -g)``; contact off; RK4; motors ``tau1..3`` on ``theta1..3``. The out-of-plane
+    inertias copy the pitch inertia (they never act).
+    """
+    if not isinstance(model, FlightModel):
+        raise InvalidParameterError("model", model, "a FlightModel")
+    p, w = model.params, model.wheel
+    lam = p.levers
+    links = (("shank", p.m1, p.I1), ("thigh", p.m2, p.I2), ("torso", p.m3, p.I3))
+    base_x, base_y, base_theta, *joints = FLOATING_COORDINATES
+
+    def inertial(mass: float, inertia: float, along: float) -> str:
+        return (f'<inertial pos="0 {_num(along)} 0" mass="{_num(mass)}" '
+                f'diaginertia="{_vec([inertia] * 3)}"/>')
+
+    lines = ['    <body name="wheel">',
+             f'      <joint name="{base_x}" type="slide" axis="1 0 0"/>',
+             f'      <joint name="{base_y}" type="slide" axis="0 1 0"/>',
+             f'      <joint name="{base_theta}" type="hinge" axis="0 0 1"/>',
+             f"      {inertial(w.mass, w.inertia, 0.0)}"]
+    indent = "      "
+    for k, ((name, mass, inertia), joint) in enumerate(zip(links, joints, strict=True)):
+        offset = 0.0 if k == 0 else lam[2, k - 1]
+        lines += [f'{indent}<body name="{name}" pos="0 {_num(offset)} 0">',
+                  f'{indent}  <joint name="{joint}" type="hinge" axis="0 0 1"/>',
+                  f"{indent}  {inertial(mass, inertia, lam[k, k])}"]
+        indent += "  "
+    for _ in range(len(links) + 1):
+        indent = indent[:-2]
+        lines.append(f"{indent}</body>")
+    motors = "\n".join(f'    <motor name="{u}" joint="{j}" gear="1"/>'
+                       for u, j in zip(FlightModel.input_names, joints, strict=True))
+    tree = "\n".join(lines)
+    return f"""<mujoco model="wheeled_biped_flight">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{_num(dt)}" integrator="RK4" gravity="0 {_num(-model.gravity)} 0">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+{tree}
+  </worldbody>
+  <actuator>
+{motors}
+  </actuator>
+</mujoco>
+"""
+
+
+class PlanarChain:
+    """:func:`biped_flight_mjcf` in ``FlightModel``'s layout (``qpos``, ``qvel`` as they are);
+    :meth:`momentum` is MuJoCo's angular momentum about the system CoM (``z``)."""
+
+    state_names = FlightModel.state_names
+    input_names = FlightModel.input_names
+
+    def __init__(self, mjcf: str) -> None:
+        self.model = mujoco.MjModel.from_xml_string(mjcf)
+        self.data = mujoco.MjData(self.model)
+        self._q = np.array([self.model.joint(n).qposadr[0] for n in FLOATING_COORDINATES])
+        self._v = np.array([self.model.joint(n).dofadr[0] for n in FLOATING_COORDINATES])
+        self._act = np.array([self.model.actuator(n).id for n in self.input_names])
+        self._root = int(self.model.body("wheel").id)
+
+    def set_state(self, x: np.ndarray) -> None:
+        x = np.asarray(x, dtype=float)
+        self.data.qpos[self._q] = x[:6]
+        self.data.qvel[self._v] = x[6:]
+        mujoco.mj_forward(self.model, self.data)
+
+    def state(self) -> np.ndarray:
+        return np.concatenate([self.data.qpos[self._q], self.data.qvel[self._v]])
+
+    def set_input(self, u: np.ndarray) -> None:
+        self.data.ctrl[self._act] = u
+
+    def momentum(self) -> float:
+        mujoco.mj_forward(self.model, self.data)
+        mujoco.mj_subtreeVel(self.model, self.data)
+        return float(self.data.subtree_angmom[self._root][2])
+
+    def center_of_mass(self) -> np.ndarray:
+        """System CoM ``(x, y)`` (m) at the current state."""
+        mujoco.mj_forward(self.model, self.data)
+        return self.data.subtree_com[self._root][:2].copy()
+
+
+def biped_flight_rollout(model: FlightModel, controller: Controller, x0: np.ndarray,
+                         t_final: float, dt: float = 1e-3,
+                         control_period: float | None = None) -> Trajectory:
+    """Closed-loop MuJoCo flight of the biped with :func:`reorient.simulate`'s hold and steps."""
+    engine = PlanarChain(biped_flight_mjcf(model, dt))
+    if control_period is not None:
+        control_period = positive("control_period", control_period)
+    return _run(engine, np.asarray(x0, dtype=float), _steps(positive("t_final", t_final), dt),
+                _hold(controller, control_period))
