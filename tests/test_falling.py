@@ -63,6 +63,20 @@ def test_tumbling_fall_conserves_its_initial_momentum():
     assert np.abs(r.touchdown_error[1:]).max() < math.radians(2.0)
 
 
+def test_tumbling_fall_that_drives_the_tail_onto_its_stop_still_runs():
+    """Default release attitude plus a tumble: the tail reaches its stop and rests on it
+    (within the QP's stop tolerance) instead of the controller giving up."""
+    r = falling(initial_rate=(0.8, -0.5, 0.6))
+    tol_deg = np.degrees(2e-3)
+    margins = r.table["tail limit margin (deg)"]
+    assert margins["hybrid"] < 0.1  # it really did reach the stop ...
+    assert margins["hybrid"] >= -tol_deg and margins["tail"] >= -tol_deg  # ... and stayed on it
+    err = r.table[["roll error (deg)", "pitch error (deg)"]].abs().max(axis=1)
+    assert err["hybrid"] < 5.0
+    assert err["hybrid"] < err["tail"] / 3 and err["hybrid"] < err["wheels"] / 3
+    assert r.table.loc["hybrid", "momentum drift (kg m^2/s)"] < 1e-9
+
+
 def test_comparison_table(default_fall):
     table = default_fall.table
     assert list(table.index) == ["tail", "wheels", "hybrid"]

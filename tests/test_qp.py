@@ -253,6 +253,23 @@ def test_tail_beyond_stop_is_infeasible():
     assert hi < 2.1
 
 
+def test_tail_resting_just_past_a_stop_is_commanded_back_inside():
+    """Within stop_tolerance past a stop the tail counts as on it: only inward rates."""
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model, stop_tolerance=1e-3)
+    lo, hi = model.params.tail_limits
+    # the reference asks for the tail to keep going outward (large roll-rate demand)
+    for phi_t, sign in ((hi + 5e-4, -1.0), (lo - 5e-4, 1.0)):
+        for ref in ([0.0, 0.0, 3.0], [0.0, 0.0, -3.0]):
+            _, u_t = qp.solve([0.0, 0.0, 0.0], [0.0, phi_t], [0.0, 0.0], ref)
+            assert sign * u_t > 0.0  # back inside, and by at least the overshoot per period
+            assert sign * (phi_t + qp.horizon * u_t - (hi if sign < 0 else lo)) >= -1e-12
+    with pytest.raises(InfeasibleError, match=r"by more than stop_tolerance = 0\.001 rad"):
+        qp.solve([0.0, 0.0, 0.0], [0.0, hi + 2e-3], [0.0, 0.0], [0.0, 0.0, 1.0])
+    with pytest.raises(InvalidParameterError, match="stop_tolerance"):
+        ReorientationQP(model, stop_tolerance=-1.0)
+
+
 def test_empty_constraint_set_is_infeasible():
     rows = ((1.0, 0.0, -1.0, 1.0), (0.0, 1.0, -1.0, 1.0), (1.0, 0.0, 2.0, 3.0),
             (0.0, 1.0, -1.0, 1.0))

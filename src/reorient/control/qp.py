@@ -62,6 +62,9 @@ DEFAULT_REGULARIZATION = 1e-7
 DEFAULT_HORIZON = 2e-3
 #: fraction of the tail motor's torque limit assumed available for braking before a stop
 BRAKING_FRACTION = 0.5
+#: default distance (rad) a tail may be measured past a stop and still count as resting on it:
+#: one control period of overshoot (the servo lags the commanded rate) or a stop's compliance
+DEFAULT_STOP_TOLERANCE = 2e-3
 #: feasibility / multiplier tolerance of the enumeration (relative to unit-normal rows)
 KKT_TOL = 1e-11
 #: number of configurations used to fit (and then verify) the mass-matrix table
@@ -196,14 +199,14 @@ def _assemble(coef: np.ndarray, consts: np.ndarray, theta_2: float, theta_3: flo
     constraints ``(n1, n2, lo, hi)`` of :func:`_qp2`. ``status`` is :data:`_OK`,
     :data:`_SINGULAR_PITCH` or :data:`_TAIL_BEYOND_STOP` (then the other values are zeros).
     """
-    (wy, wp, wr, lam, T, rw, rt, lo, hi, sw, nw, lw, st, nt, lt, singular_cos) = (
+    (wy, wp, wr, lam, T, rw, rt, lo, hi, sw, nw, lw, st, nt, lt, singular_cos, stop_tol) = (
         consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6],
         consts[7], consts[8], consts[9], consts[10], consts[11], consts[12], consts[13],
-        consts[14], consts[15])
+        consts[14], consts[15], consts[16])
     rows = np.zeros((4, 4))
     if abs(math.cos(theta_2)) < singular_cos:
         return _SINGULAR_PITCH, 0.0, 0.0, 0.0, 0.0, 0.0, rows
-    if not lo <= phi_t <= hi:
+    if not lo - stop_tol <= phi_t <= hi + stop_tol:
         return _TAIL_BEYOND_STOP, 0.0, 0.0, 0.0, 0.0, 0.0, rows
     (jw0, jw1, jw2, jt0, jt1, jt2, c0, c1, c2,
      mww, mwt, mtt) = _terms(coef, theta_2, theta_3, phi_w, phi_t, h0, h1, h2)
@@ -218,8 +221,9 @@ def _assemble(coef: np.ndarray, consts: np.ndarray, theta_2: float, theta_3: flo
     f2 = k0 * d0 + k1 * d1 + k2 * d2 - lam * prev_t
     # boxes: rate limits, tail stops one step ahead, braking before the stop
     brake = 2.0 * BRAKING_FRACTION * lt / mtt
-    ut_hi = min(rt, (hi - phi_t) / T, math.sqrt(brake * (hi - phi_t)))
-    ut_lo = max(-rt, (lo - phi_t) / T, -math.sqrt(brake * (phi_t - lo)))
+    # (a tail within stop_tol past a stop rests on it: the step bound then points back inside)
+    ut_hi = min(rt, (hi - phi_t) / T, math.sqrt(brake * max(hi - phi_t, 0.0)))
+    ut_lo = max(-rt, (lo - phi_t) / T, -math.sqrt(brake * max(phi_t - lo, 0.0)))
     # torque band: tau = M_red (u - phi_dot) / T within the motors' band at phi_dot
     tw_lo, tw_hi = _torque_band(sw, nw, lw, rate_w)
     tt_lo, tt_hi = _torque_band(st, nt, lt, rate_t)
@@ -408,13 +412,17 @@ class ReorientationQP:
     actuated
         ``(wheel, tail)``; a joint that is not actuated is held at zero rate (tail-only and
         wheels-only variants of the same robot).
+    stop_tolerance
+        How far (rad) the tail may be measured past a stop and still count as resting on it
+        (then only rates back inside are allowed); further raises :class:`InfeasibleError`.
     """
 
     def __init__(self, model: HybridTailWheel, weights: Sequence[float] = DEFAULT_WEIGHTS,
                  regularization: float = DEFAULT_REGULARIZATION,
                  horizon: float = DEFAULT_HORIZON,
                  rate_limits: Sequence[float] | None = None,
-                 actuated: tuple[bool, bool] = (True, True)) -> None:
+                 actuated: tuple[bool, bool] = (True, True),
+                 stop_tolerance: float = DEFAULT_STOP_TOLERANCE) -> None:
         if not isinstance(model, HybridTailWheel) or model.n_appendages != 2:
             raise InvalidParameterError("model", model, "a HybridTailWheel with coupled wheels")
         self.model = model
@@ -430,12 +438,13 @@ class ReorientationQP:
         self.rate_limits = (limits[0] if actuated[0] else 0.0, limits[1] if actuated[1] else 0.0)
         self.actuated = (bool(actuated[0]), bool(actuated[1]))
         self.tail_limits = p.tail_limits
+        self.stop_tolerance = nonnegative("stop_tolerance", stop_tolerance)
         #: the mass-matrix table of :func:`_mass_entries`
         self._coef = _mass_table(model)
         # constants of :func:`_assemble`; the wheel coordinate's torque is 4 wheel motors
         consts = np.array([*self.weights, self.regularization, self.horizon, *self.rate_limits,
                            *self.tail_limits, *self._band(wm, 4.0), *self._band(tm, 1.0),
-                           EULER_SINGULAR_COS])
+                           EULER_SINGULAR_COS, self.stop_tolerance])
         # (writable: numba's dispatcher types read-only arrays on a slower path)
         self._consts = consts
 
@@ -471,7 +480,8 @@ class ReorientationQP:
         if status == _TAIL_BEYOND_STOP:
             pt, (lo, hi) = float(phi[1]), self.tail_limits
             raise InfeasibleError(f"tail angle {pt:.6g} rad is beyond its stops [{lo:.6g}, "
-                                  f"{hi:.6g}] rad")
+                                  f"{hi:.6g}] rad by more than stop_tolerance = "
+                                  f"{self.stop_tolerance:g} rad")
         raise AssertionError(f"unknown status {status}")
 
     def solve(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
