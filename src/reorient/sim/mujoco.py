@@ -57,29 +57,18 @@ def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
     """MJCF text of the planar system, RK4 integrator at step ``dt``."""
     i0 = model.body_inertia
     i1 = max(model.appendage_inertia, INERTIA_FLOOR)
-    return f"""
-<mujoco model="planar_two_body">
-  <option timestep="{dt!r}" integrator="RK4" gravity="0 0 0">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-    <body name="body">
+    tree = f"""    <body name="body">
       <joint name="x" type="slide" axis="1 0 0"/>
       <joint name="y" type="slide" axis="0 1 0"/>
       <joint name="theta" type="hinge" axis="0 0 1"/>
-      <inertial pos="0 0 0" mass="{model.body_mass!r}" diaginertia="{i0!r} {i0!r} {i0!r}"/>
-      <body name="appendage" pos="{model.hinge_offset!r} 0 0">
+      <inertial pos="0 0 0" mass="{_num(model.body_mass)}" diaginertia="{_vec([i0] * 3)}"/>
+      <body name="appendage" pos="{_num(model.hinge_offset)} 0 0">
         <joint name="q" type="hinge" axis="0 0 1"/>
-        <inertial pos="{model.appendage_length!r} 0 0" mass="{model.appendage_mass!r}"
-                  diaginertia="{i1!r} {i1!r} {i1!r}"/>
+        <inertial pos="{_num(model.appendage_length)} 0 0" mass="{_num(model.appendage_mass)}"
+                  diaginertia="{_vec([i1] * 3)}"/>
       </body>
-    </body>
-  </worldbody>
-  <actuator>
-    <motor name="tau" joint="q" gear="1"/>
-  </actuator>
-</mujoco>
-"""
+    </body>"""
+    return _mjcf_document("planar_two_body", dt, (0.0, 0.0, 0.0), tree, [("tau", "q")])
 
 
 def _initial_qpos_qvel(model: PlanarTwoBody, x0: np.ndarray) -> np.ndarray:
@@ -156,6 +145,26 @@ def _num(x: float) -> str:
 
 def _vec(v: Sequence[float] | np.ndarray) -> str:
     return " ".join(_num(x) for x in v)
+
+
+def _mjcf_document(name: str, dt: float, gravity: Sequence[float], tree: str,
+                   motors: Sequence[tuple[str, str]]) -> str:
+    """The MJCF shell every writer here shares: RK4 at ``dt``, contacts off, the body ``tree``
+    (indented XML) in the world body, and one unit-gear motor per ``(motor, joint)`` pair."""
+    motor_lines = "\n".join(f'    <motor name="{m}" joint="{j}" gear="1"/>' for m, j in motors)
+    return f"""<mujoco model="{name}">
+  <compiler angle="radian" autolimits="true"/>
+  <option timestep="{_num(dt)}" integrator="RK4" gravity="{_vec(gravity)}">
+    <flag contact="disable"/>
+  </option>
+  <worldbody>
+{tree}
+  </worldbody>
+  <actuator>
+{motor_lines}
+  </actuator>
+</mujoco>
+"""
 
 
 def _floats(element: ET.Element | None, attribute: str, default: str) -> np.ndarray:
@@ -245,22 +254,9 @@ def floating_urdf_mjcf(urdf: str, dt: float = 1e-3, gravity: float = 0.0,
             lines += body(j.find("child").get("link"), j, indent + "  ")  # type: ignore[union-attr]
         return [*lines, f"{indent}</body>"]
 
-    motors = [f'    <motor name="tau_{n}" joint="{n}" gear="1"/>' for n in urdf_joint_names(urdf)]
     tree = "\n".join(body(roots[0], None, "    "))
-    motor_lines = "\n".join(motors)
-    return f"""<mujoco model="{name or robot.get('name', 'robot')}">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="{_num(dt)}" integrator="RK4" gravity="0 0 {_num(-gravity) if gravity else 0}">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-{tree}
-  </worldbody>
-  <actuator>
-{motor_lines}
-  </actuator>
-</mujoco>
-"""
+    return _mjcf_document(name or robot.get("name", "robot"), dt, (0.0, 0.0, -gravity), tree,
+                          [(f"tau_{n}", n) for n in urdf_joint_names(urdf)])
 
 
 def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> str:
@@ -505,22 +501,8 @@ def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
     for _ in range(len(links) + 1):
         indent = indent[:-2]
         lines.append(f"{indent}</body>")
-    motors = "\n".join(f'    <motor name="{u}" joint="{j}" gear="1"/>'
-                       for u, j in zip(FlightModel.input_names, joints, strict=True))
-    tree = "\n".join(lines)
-    return f"""<mujoco model="wheeled_biped_flight">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="{_num(dt)}" integrator="RK4" gravity="0 {_num(-model.gravity)} 0">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-{tree}
-  </worldbody>
-  <actuator>
-{motors}
-  </actuator>
-</mujoco>
-"""
+    return _mjcf_document("wheeled_biped_flight", dt, (0.0, -model.gravity, 0.0), "\n".join(lines),
+                          list(zip(FlightModel.input_names, joints, strict=True)))
 
 
 class PlanarChain:
