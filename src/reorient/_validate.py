@@ -59,3 +59,19 @@ def spd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
         raise InvalidParameterError(field, value, "positive definite")
     a.setflags(write=False)
     return a
+
+
+def positive_array(field: str, value: np.ndarray | float) -> np.ndarray:
+    """``value`` as a float array, raising :class:`InvalidParameterError` unless all finite > 0."""
+    a = np.asarray(value, dtype=float)
+    if a.size and not (a.min() > 0.0 and a.max() < np.inf):  # NaN fails both comparisons
+        raise InvalidParameterError(field, value, "finite and > 0")
+    return a
+
+
+def nonzero_array(field: str, value: np.ndarray | float) -> np.ndarray:
+    """``value`` as a float array, raising unless all entries are finite and nonzero."""
+    a = np.asarray(value, dtype=float)
+    if not np.all(np.isfinite(a)) or not np.all(a != 0.0):
+        raise InvalidParameterError(field, value, "finite and nonzero")
+    return a

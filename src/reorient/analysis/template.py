@@ -34,7 +34,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from reorient._validate import in_interval
+from reorient._validate import in_interval, nonzero_array, positive_array
 from reorient.errors import InvalidParameterError
 
 ArrayLike = np.ndarray | float
@@ -50,22 +50,6 @@ LOG_OMEGA_GRID = 181
 
 
 # -- input checks for array arguments ----------------------------------------------------------
-def positive_array(field: str, value: ArrayLike) -> np.ndarray:
-    """``value`` as a float array, raising :class:`InvalidParameterError` unless all finite > 0."""
-    a = np.asarray(value, dtype=float)
-    if a.size and not (a.min() > 0.0 and a.max() < np.inf):  # NaN fails both comparisons
-        raise InvalidParameterError(field, value, "finite and > 0")
-    return a
-
-
-def nonzero_array(field: str, value: ArrayLike) -> np.ndarray:
-    """``value`` as a float array, raising unless all entries are finite and nonzero."""
-    a = np.asarray(value, dtype=float)
-    if not np.all(np.isfinite(a)) or not np.all(a != 0.0):
-        raise InvalidParameterError(field, value, "finite and nonzero")
-    return a
-
-
 def check_beta(beta: float) -> float:
     """The current limit ``beta`` (fraction of stall torque) must lie in (0, 1] (seed 002 (16))."""
     return in_interval("beta", beta, 0.0, 1.0, closed_lo=False)
