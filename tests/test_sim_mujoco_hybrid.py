@@ -224,20 +224,9 @@ FALLS = {"default": {}, "tumbling": {"initial_attitude": (0.2, -0.3, 0.5),
 
 @pytest.fixture(scope="module", params=list(FALLS))
 def hybrid_fall(request):
-    """``falling()``'s hybrid run and the controller it ran with.
-
-    ``falling`` does not return its controller; it is captured where the scenario hands it to
-    ``simulate`` (the recorded run is unchanged: the real ``simulate`` runs it)."""
-    captured = {}
-
-    def spy(plant, controller, x0, t_final, **kwargs):
-        captured.update(controller=controller, x0=x0, t_final=t_final, **kwargs)
-        return simulate(plant, controller, x0, t_final, **kwargs)
-
-    with pytest.MonkeyPatch.context() as mp:
-        mp.setattr(fall, "simulate", spy)
-        result = fall.falling(configurations=("hybrid",), **FALLS[request.param])
-    return result, captured
+    """``falling()``'s hybrid run, and the setup (plant state, controller) it ran with."""
+    result = fall.falling(configurations=("hybrid",), **FALLS[request.param])
+    return result, fall.fall_setup(**FALLS[request.param])
 
 
 def test_fall_torques_replayed_in_mujoco_give_the_same_touchdown(hybrid_fall):
@@ -259,10 +248,10 @@ def test_fall_torques_replayed_in_mujoco_give_the_same_touchdown(hybrid_fall):
 
 def test_fall_closed_loop_in_mujoco_with_the_same_qp_controller(hybrid_fall):
     """The scenario's own QP + servo, sampled every control period on MuJoCo's state."""
-    result, c = hybrid_fall
+    result, setup = hybrid_fall
     run = result.run("hybrid")
-    mj = hybrid_rollout(result.params, c["controller"], c["x0"], c["t_final"], dt=c["dt"],
-                        control_period=c["control_period"])
+    mj = hybrid_rollout(result.params, setup.controller("hybrid"), setup.x0, setup.flight_time,
+                        dt=setup.dt, control_period=setup.control_period)
     theta = matrix_to_euler(quat_to_matrix(mj.x[:, :4]))
     np.testing.assert_allclose(theta, run.theta, rtol=0, atol=1e-9)
     # the rate servo (gain ~ inertia / control period) amplifies round-off: measured 3.5e-9

@@ -176,19 +176,56 @@ class _Controller:
         return self.servo.torques(cmd, rates)
 
 
-def falling(params: HybridParams | None = None, height: float = 1.0,
-            initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0)),
-            initial_rate: Sequence[float] = (0.0, 0.0, 0.0),
-            configurations: Sequence[str] = ("tail", "wheels", "hybrid"),
-            dt: float = 1e-3, control_period: float = 2e-3, gain: float = 15.0,
-            reference_fraction: float = 0.75,
-            weights: Sequence[float] = (0.02, 1.0, 1.0)) -> FallResult:
-    """Drop the robot from ``height`` (m) and level it by touchdown; one run per configuration.
+@dataclass(frozen=True)
+class FallSetup:
+    """Everything a fall needs before it runs: the plant, its initial state, the flight time,
+    the conserved momentum, the target attitude and the servo; :meth:`controller` builds the
+    controller of one configuration and :meth:`run` simulates it (what :func:`falling` does)."""
 
-    ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
-    angular velocity ``omega^B`` (rad/s) with the appendages at rest, which sets the conserved
-    momentum ``h^O = R A omega_0``. The target keeps the initial yaw with roll = pitch = 0.
-    """
+    params: HybridParams
+    height: float
+    flight_time: float
+    model: HybridTailWheel
+    plant: FloatingBaseDynamics
+    x0: np.ndarray
+    h_world: np.ndarray
+    theta0: np.ndarray
+    theta_target: np.ndarray
+    servo: RateServo
+    dt: float
+    control_period: float
+    gain: float
+    reference_fraction: float
+    weights: tuple[float, ...]
+
+    def controller(self, configuration: str) -> _Controller:
+        """A fresh sampled QP + servo controller for ``configuration`` (``tail``, ``wheels``,
+        ``hybrid``); call it with ``control_period`` sampling."""
+        if configuration not in CONFIGURATIONS:
+            raise InvalidParameterError("configurations", configuration,
+                                        f"one of {tuple(CONFIGURATIONS)}")
+        qp = ReorientationQP(self.model, weights=self.weights, horizon=self.control_period,
+                             actuated=CONFIGURATIONS[configuration])
+        return _Controller(self.plant, qp, self.servo, self.theta0, self.theta_target,
+                           self.reference_fraction * self.flight_time, self.gain, self.h_world)
+
+    def run(self, configuration: str) -> FallRun:
+        """Simulate one configuration from release to touchdown."""
+        ctrl = self.controller(configuration)
+        tail_index = 4 + self.plant.joint_names.index(TAIL_JOINT)
+        lo, hi = self.params.tail_limits
+        traj = simulate(self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
+                        control_period=self.control_period,
+                        events=(joint_limit(tail_index, lo, hi, "tail stop", terminal=False),))
+        return _summarise(configuration, traj, self.plant, self.theta_target, lo, hi, ctrl.relaxed)
+
+
+def fall_setup(params: HybridParams | None = None, height: float = 1.0,
+               initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0)),
+               initial_rate: Sequence[float] = (0.0, 0.0, 0.0), dt: float = 1e-3,
+               control_period: float = 2e-3, gain: float = 15.0, reference_fraction: float = 0.75,
+               weights: Sequence[float] = (0.02, 1.0, 1.0)) -> FallSetup:
+    """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
     p = HybridParams.default() if params is None else params
     height = positive("height", height)
     in_interval("reference_fraction", reference_fraction, 0.0, 1.0, closed_lo=False)
@@ -196,9 +233,6 @@ def falling(params: HybridParams | None = None, height: float = 1.0,
     if theta0.shape != (3,):
         raise InvalidParameterError("initial_attitude", initial_attitude, "[yaw, pitch, roll]")
     omega0 = np.array(initial_rate, dtype=float)
-    for name in configurations:
-        if name not in CONFIGURATIONS:
-            raise InvalidParameterError("configurations", name, f"one of {tuple(CONFIGURATIONS)}")
     t_f = math.sqrt(2.0 * height / G)
     model = HybridTailWheel(p)
     plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
@@ -214,19 +248,31 @@ def falling(params: HybridParams | None = None, height: float = 1.0,
     motors = {**{w: p.wheel_motor for w in WHEEL_JOINTS}, TAIL_JOINT: p.tail_motor}
     servo = RateServo(tuple(gains[order.index(n)] for n in plant.joint_names),
                       tuple(motors[n] for n in plant.joint_names))
-    tail_index = 4 + plant.joint_names.index(TAIL_JOINT)
-    lo, hi = p.tail_limits
-    runs = []
+    return FallSetup(p, height, t_f, model, plant, x0, h_world, theta0, theta_target, servo, dt,
+                     control_period, gain, reference_fraction, tuple(weights))
+
+
+def falling(params: HybridParams | None = None, height: float = 1.0,
+            initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0)),
+            initial_rate: Sequence[float] = (0.0, 0.0, 0.0),
+            configurations: Sequence[str] = ("tail", "wheels", "hybrid"),
+            dt: float = 1e-3, control_period: float = 2e-3, gain: float = 15.0,
+            reference_fraction: float = 0.75,
+            weights: Sequence[float] = (0.02, 1.0, 1.0)) -> FallResult:
+    """Drop the robot from ``height`` (m) and level it by touchdown; one run per configuration.
+
+    ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
+    angular velocity ``omega^B`` (rad/s) with the appendages at rest, which sets the conserved
+    momentum ``h^O = R A omega_0``. The target keeps the initial yaw with roll = pitch = 0.
+    """
+    setup = fall_setup(params, height, initial_attitude, initial_rate, dt, control_period, gain,
+                       reference_fraction, weights)
     for name in configurations:
-        qp = ReorientationQP(model, weights=weights, horizon=control_period,
-                             actuated=CONFIGURATIONS[name])
-        ctrl = _Controller(plant, qp, servo, theta0, theta_target, reference_fraction * t_f,
-                           gain, h_world)
-        traj = simulate(plant, ctrl, x0, t_f, dt=dt, control_period=control_period,
-                        events=(joint_limit(tail_index, lo, hi, "tail stop", terminal=False),))
-        runs.append(_summarise(name, traj, plant, theta_target, lo, hi, ctrl.relaxed))
+        if name not in CONFIGURATIONS:
+            raise InvalidParameterError("configurations", name, f"one of {tuple(CONFIGURATIONS)}")
+    runs = tuple(setup.run(name) for name in configurations)
     primary = "hybrid" if "hybrid" in configurations else configurations[0]
-    return FallResult(p, height, t_f, h_world, tuple(runs), primary)
+    return FallResult(setup.params, setup.height, setup.flight_time, setup.h_world, runs, primary)
 
 
 def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
