@@ -1,4 +1,4 @@
-"""The README's Python examples run as written."""
+"""The README's and the user guide's Python examples run as written."""
 
 from __future__ import annotations
 
@@ -8,14 +8,16 @@ from pathlib import Path
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-BLOCKS = re.findall(r"```python\n(.*?)```", (ROOT / "README.md").read_text(), flags=re.S)
+DOCS = [ROOT / "README.md", ROOT / "docs" / "guide.md"]
+BLOCKS = [(doc.name, i, block) for doc in DOCS
+          for i, block in enumerate(re.findall(r"```python\n(.*?)```", doc.read_text(), flags=re.S))]
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_example_runs(index, tmp_path, monkeypatch):
+@pytest.mark.parametrize(("doc", "index", "code"), BLOCKS, ids=[f"{d}[{i}]" for d, i, _ in BLOCKS])
+def test_example_runs(doc, index, code, tmp_path, monkeypatch):
     monkeypatch.chdir(tmp_path)
-    exec(compile(BLOCKS[index], f"README.md[python block {index}]", "exec"), {})
+    exec(compile(code, f"{doc}[python block {index}]", "exec"), {})
 
 
-def test_readme_has_examples():
-    assert BLOCKS
+def test_every_document_has_examples():
+    assert {d for d, _, _ in BLOCKS} == {doc.name for doc in DOCS}
