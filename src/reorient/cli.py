@@ -38,7 +38,7 @@ def demo(out: Path) -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("out/studies"), show_default=True, help="folder for CSV + PNG")
 def studies(studies: tuple[int, ...], out: Path) -> None:
-    """Reproduce seed 001's simulation studies (sec. 5): peak motor torque, speed, power."""
+    """Reproduce seed 001's simulation studies (section 5): peak motor torque, speed, power."""
     import pandas as pd
 
     from reorient.studies import save_machairas
@@ -73,7 +73,7 @@ def _table(df: object) -> str:
 def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia: float,
                length: float, hinge_offset: float, q_min_deg: float, q_max_deg: float,
                beta: float) -> None:
-    """Size a tail and its motor for a task (seed 001 sec. 4, seed 002 sec. I)."""
+    """Size a tail and its motor for a task (seed 001 section 4, seed 002 section I)."""
     import math
 
     from reorient.design import design
