@@ -103,3 +103,12 @@ def test_figure(default_fall, tmp_path):
 def test_bad_input(kwargs, match):
     with pytest.raises(InvalidParameterError, match=match):
         falling(HybridParams.default(), **kwargs)
+
+
+def test_touchdown_does_not_depend_on_the_initial_yaw():
+    """Yaw about the world vertical changes nothing physical at zero momentum: the level
+    landing must be the same starting at yaw 0 or next to ±pi (the error crosses ±pi)."""
+    base = falling(configurations=("hybrid",)).touchdown_error
+    near_pi = falling(initial_attitude=(np.pi - 0.01, np.radians(-40.0), np.radians(60.0)),
+                      configurations=("hybrid",)).touchdown_error
+    np.testing.assert_allclose(near_pi, base, atol=1e-6)

@@ -55,3 +55,17 @@ def test_from_datasheet_rejects(field: str) -> None:
     args[field] = 0.0
     with pytest.raises(InvalidParameterError, match=rf"^{field} "):
         Motor.from_datasheet(**args)
+
+
+def test_saturate_beyond_no_load_speed_gives_the_voltage_limited_torque():
+    """|w| > (1 + beta) w0: back-EMF alone exceeds the current limit; the motor gives the
+    full-voltage torque nearest zero, braking for w > 0 and driving back for w < 0."""
+    m = Motor(1.0, 10.0, current_limit=0.5)
+    assert float(m.saturate(0.0, 20.0)) == pytest.approx(1.0 * (1 - 20.0 / 10.0))  # -1.0
+    assert float(m.saturate(5.0, 20.0)) == pytest.approx(-1.0)
+    assert float(m.saturate(0.0, -20.0)) == pytest.approx(-1.0 * (1 - 20.0 / 10.0))  # +1.0
+    # inside the band nothing changes, and the band edge is continuous at |w| = (1 + beta) w0
+    assert float(m.saturate(0.2, 5.0)) == pytest.approx(0.2)
+    edge = (1 + 0.5) * 10.0
+    assert float(m.saturate(0.0, edge + 1e-9)) == pytest.approx(float(m.saturate(0.0, edge - 1e-9)),
+                                                                abs=1e-9)

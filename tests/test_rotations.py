@@ -22,6 +22,7 @@ from reorient.rotations import (
     rot_y,
     rot_z,
     skew,
+    wrap_angle,
 )
 
 
@@ -97,3 +98,24 @@ def test_quat_rate_is_body_angular_velocity(rng):
     Rd = (quat_to_matrix(q + h * quat_rate(q, omega))
           - quat_to_matrix(q - h * quat_rate(q, omega))) / (2 * h)
     assert np.allclose(_vee(quat_to_matrix(q).T @ Rd), omega, atol=1e-8)
+
+
+@pytest.mark.parametrize("pitch", [np.pi / 2, -np.pi / 2])
+def test_matrix_to_euler_at_exact_gimbal_lock_reproduces_the_matrix(pitch):
+    for yaw, roll in ((1.0, -0.5), (-2.5, 3.0), (0.3, 0.3)):
+        R = euler_to_matrix(np.array([yaw, pitch, roll]))
+        theta = matrix_to_euler(R)
+        np.testing.assert_allclose(euler_to_matrix(theta), R, atol=1e-12)
+        assert theta[1] == pytest.approx(pitch, abs=1e-12)
+
+
+def test_matrix_to_euler_is_accurate_next_to_gimbal_lock():
+    for eps in (1e-6, 1e-9, 1e-11):
+        theta = np.array([0.7, -np.pi / 2 + eps, -0.4])
+        R = euler_to_matrix(theta)
+        np.testing.assert_allclose(euler_to_matrix(matrix_to_euler(R)), R, atol=1e-14)
+
+
+def test_wrap_angle():
+    np.testing.assert_allclose(wrap_angle([np.pi + 0.1, -np.pi - 0.1, 0.2, 7.0]),
+                               [-np.pi + 0.1, np.pi - 0.1, 0.2, 7.0 - 2 * np.pi], atol=1e-15)

@@ -74,13 +74,55 @@ def test_zero_order_hold_samples_at_the_period():
 
     def ctrl(t, x):
         calls.append(t)
-        return np.floor(t / 0.01)
+        return np.floor(t / 0.01 + 1e-9)
 
     traj = simulate(machairas_quadruped(), ctrl, [0, 0, 0, 0], 0.05, dt=1e-3,
                     control_period=0.01)
+    np.testing.assert_allclose(calls, [0.0, 0.01, 0.02, 0.03, 0.04, 0.05], atol=1e-12)
     held = traj.u[:, 0]
-    assert set(np.unique(held)) <= {0.0, 1.0, 2.0, 3.0, 4.0, 5.0}
-    assert held[5] == 0.0 and held[15] == 1.0
+    assert held[5] == 0.0 and held[15] == 1.0 and held[-1] == 5.0
+
+
+def test_control_period_must_be_a_whole_number_of_steps():
+    with pytest.raises(InvalidParameterError, match=r"a whole multiple of dt = 0\.001 s"):
+        simulate(machairas_quadruped(), lambda t, x: 0.0, [0, 0, 0, 0], 0.1, dt=1e-3,
+                 control_period=2.5e-3)
+
+
+@pytest.mark.parametrize("period", [None, 2e-3])
+def test_recorded_input_is_the_applied_input(period):
+    """A stateful controller is called once per sample; the record is what it returned."""
+    count = [0]
+
+    def ctrl(t, x):
+        count[0] += 1
+        return float(count[0])
+
+    traj = simulate(machairas_quadruped(), ctrl, [0, 0, 0, 0], 0.01, dt=1e-3,
+                    control_period=period)
+    if period is None:  # four stages a step, the first shared with the record, plus the end
+        assert count[0] == 4 * 10 + 1
+        np.testing.assert_array_equal(traj.u[:, 0], 1 + 4 * np.arange(11))
+    else:
+        assert count[0] == 6
+        np.testing.assert_array_equal(traj.u[::2, 0], np.arange(1, 7))
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+def test_run_starting_on_its_stop_and_pushed_out_stops_at_once(integrator):
+    traj = simulate(machairas_quadruped(), lambda t, x: 4.0, [0, 0.5, 0, 0], 0.3,
+                    integrator=integrator, events=[joint_limit(1, -0.5, 0.5)])
+    assert traj.status is Status.EVENT
+    assert traj.t[-1] < 1e-9
+    assert np.max(traj.state("q")) <= 0.5 + 1e-12
+
+
+def test_controller_errors_are_not_swallowed():
+    def broken(t, x):
+        raise ValueError("controller bug")
+
+    with pytest.raises(ValueError, match="controller bug"):
+        simulate(machairas_quadruped(), broken, [0, 0, 0, 0], 0.1)
 
 
 def test_initial_state_past_the_stop_is_infeasible():
@@ -124,3 +166,5 @@ def test_diverging_run_ends_as_failed_not_with_an_exception():
     traj = simulate(model, lambda t, x: 1e200 * (1 + x[3] ** 2), [0, 0, 0, 0], 0.1)
     assert traj.status is Status.FAILED
     assert np.all(np.isfinite(traj.x))
+    assert traj.message.startswith("integrator failed (")
+    assert len(traj.u) == len(traj.t)

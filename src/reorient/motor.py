@@ -30,7 +30,7 @@ class Motor:
     no_load_speed
         No-load speed at the motor shaft (rad/s).
     gear_ratio
-        Reduction ``G`` (motor turns per output turn), >= ... any positive value.
+        Reduction ``G`` (motor turns per output turn), > 0.
     current_limit
         ``beta``: the amplifier limits torque to ``beta`` times stall torque, in (0, 1].
     """
@@ -120,8 +120,14 @@ class Motor:
     def saturate(self, torque: np.ndarray | float, speed: np.ndarray | float) -> np.ndarray:
         """Clip a commanded output torque to what the motor can give at ``speed``.
 
-        Beyond the no-load speed the band is empty on the driving side; the
-        result is then the bound nearest to zero effort (the back-EMF limit).
+        Far beyond the no-load speed (``|w| > (1 + beta) w0``) no torque satisfies both the
+        voltage and the current limit; the motor then gives the voltage-limited torque nearest
+        to zero, ``tau_s (1 - w/w0)`` for ``w > 0`` (braking) and ``-tau_s (1 + w/w0)`` for
+        ``w < 0``: back-EMF drives more current than the limit and the amplifier cannot stop it.
         """
         lo, hi = self.torque_bounds(speed)
-        return np.clip(torque, lo, np.maximum(hi, lo))
+        w = np.asarray(speed, dtype=float)
+        ts = self.output_stall_torque
+        w0 = self.output_no_load_speed
+        overspeed = np.where(w > 0, ts * (1.0 - w / w0), -ts * (1.0 + w / w0))
+        return np.where(lo > hi, overspeed, np.clip(torque, lo, np.maximum(hi, lo)))

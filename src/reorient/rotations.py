@@ -20,6 +20,8 @@ from reorient.errors import SingularityError
 
 #: distance |cos(pitch)| below which the ZYX Euler-rate map is treated as singular
 EULER_SINGULAR_COS = 1e-9
+#: below this |cos(pitch)| a rotation matrix is treated as gimbal-locked by matrix_to_euler
+GIMBAL_LOCK_COS = 1e-12
 
 
 def skew(v: np.ndarray) -> np.ndarray:
@@ -73,14 +75,24 @@ def euler_to_matrix(theta: np.ndarray) -> np.ndarray:
 def matrix_to_euler(R: np.ndarray) -> np.ndarray:
     """ZYX angles ``[yaw, pitch, roll]`` of a rotation matrix, pitch in ``[-pi/2, pi/2]``.
 
-    ``R[2, 0] = -sin(pitch)``, ``R[2, 1] / R[2, 2] = tan(roll)``, ``R[1, 0] / R[0, 0] = tan(yaw)``.
-    At pitch = ±pi/2 yaw and roll are not separable; the returned pair is then one valid choice.
+    ``pitch = atan2(-R20, hypot(R00, R10))`` (accurate near ±pi/2, unlike ``arcsin``),
+    ``roll = atan2(R21, R22)``, ``yaw = atan2(R10, R00)``. At pitch = ±pi/2 (gimbal lock) only
+    ``yaw ∓ roll`` is defined: roll is set to 0 and ``yaw = atan2(-R01, R11)``, which
+    reproduces ``R`` exactly.
     """
     R = np.asarray(R, dtype=float)
-    pitch = np.arcsin(np.clip(-R[..., 2, 0], -1.0, 1.0))
-    roll = np.arctan2(R[..., 2, 1], R[..., 2, 2])
-    yaw = np.arctan2(R[..., 1, 0], R[..., 0, 0])
+    cos_pitch = np.hypot(R[..., 0, 0], R[..., 1, 0])
+    pitch = np.arctan2(-R[..., 2, 0], cos_pitch)
+    lock = cos_pitch < GIMBAL_LOCK_COS
+    roll = np.where(lock, 0.0, np.arctan2(R[..., 2, 1], R[..., 2, 2]))
+    yaw = np.where(lock, np.arctan2(-R[..., 0, 1], R[..., 1, 1]),
+                   np.arctan2(R[..., 1, 0], R[..., 0, 0]))
     return np.stack([yaw, pitch, roll], -1)
+
+
+def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
+    """``angle`` wrapped to ``[-pi, pi)`` (attitude errors: yaw may cross ±pi)."""
+    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def euler_rate_map(theta: np.ndarray) -> np.ndarray:

@@ -97,6 +97,7 @@ def halting_dimensionless(omega_m: ArrayLike, t_switch: ArrayLike, beta: float =
       ``+ (beta omega~^3/2)(1 - E^2)``; the minus sign is what (30) gives and what (10) is at
       ``beta = 1`` (docs/errata.md).
     """
+    beta = check_beta(beta)
     w = np.asarray(omega_m, dtype=float)
     ts = np.asarray(t_switch, dtype=float)
     w2 = w * w

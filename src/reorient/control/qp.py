@@ -52,7 +52,7 @@ from reorient._validate import finite, nonnegative, positive
 from reorient.errors import InfeasibleError, InvalidParameterError, NotApplicableError, SingularityError
 from reorient.models.hybrid import HybridTailWheel
 from reorient.motor import Motor
-from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map
+from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map, wrap_angle
 
 #: default weights on (yaw, pitch, roll) rate errors: roll and pitch first
 DEFAULT_WEIGHTS = (0.02, 1.0, 1.0)
@@ -81,9 +81,10 @@ _jit = numba.njit(cache=True)
 
 def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarray,
                    gain: np.ndarray | float) -> np.ndarray:
-    """``theta_dot_ref = theta_dot_d + K (theta_d - theta)`` (ZYX angles, rad and rad/s)."""
+    """``theta_dot_ref = theta_dot_d + K wrap(theta_d - theta)`` (ZYX angles, rad and rad/s);
+    the error is wrapped to ``[-pi, pi)`` so a yaw crossing ±pi is not a 2 pi error."""
     return (np.asarray(theta_dot_d, dtype=float)
-            + np.asarray(gain, dtype=float) * (np.asarray(theta_d, dtype=float) - theta))
+            + np.asarray(gain, dtype=float) * wrap_angle(np.asarray(theta_d, dtype=float) - theta))
 
 
 # -- the model: mass-matrix table -------------------------------------------------------
@@ -378,6 +379,12 @@ def solve_qp2(h11: float, h12: float, h22: float, f1: float, f2: float,
     R = np.asarray(rows, dtype=np.float64)
     if R.shape != (4, 4):
         raise InvalidParameterError("rows", rows, "four rows (n1, n2, lo, hi)")
+    if not (h11 > 0.0 and h11 * h22 - h12 * h12 > 0.0):
+        raise InvalidParameterError("H", (h11, h12, h22), "positive definite (h11 > 0, det > 0)")
+    if not np.allclose(np.hypot(R[:, 0], R[:, 1]), 1.0, rtol=1e-9, atol=0.0):
+        raise InvalidParameterError("rows", rows, "unit normals (n1^2 + n2^2 = 1)")
+    if not (math.isfinite(f1) and math.isfinite(f2)) or np.isnan(R).any():
+        raise InvalidParameterError("f", (f1, f2), "finite, with no NaN in rows")
     u1, u2, ok = _qp2(float(h11), float(h12), float(h22), float(f1), float(f2), R)
     if not ok:
         raise _no_common_point(R)

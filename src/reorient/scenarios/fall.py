@@ -44,7 +44,7 @@ from reorient.models.hybrid import (
     hybrid_urdf,
 )
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.rotations import euler_to_quat, matrix_to_euler, quat_to_matrix
+from reorient.rotations import euler_to_quat, matrix_to_euler, quat_to_matrix, wrap_angle
 from reorient.sim.core import Trajectory, joint_limit, simulate
 
 if TYPE_CHECKING:
@@ -143,7 +143,7 @@ class _Controller:
                  theta0: np.ndarray, theta_target: np.ndarray, duration: float, gain: float,
                  h_world: np.ndarray) -> None:
         self.plant, self.qp, self.servo = plant, qp, servo
-        self.theta0, self.delta = theta0, theta_target - theta0
+        self.theta0, self.delta = theta0, wrap_angle(theta_target - theta0)
         self.duration, self.gain, self.h_world = duration, gain, h_world
         names = plant.joint_names
         self._tail = names.index(TAIL_JOINT)
@@ -279,7 +279,7 @@ def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
                theta_target: np.ndarray, lo: float, hi: float, relaxed: int) -> FallRun:
     theta = matrix_to_euler(quat_to_matrix(traj.x[:, :4]))
     err = theta[-1] - theta_target
-    err = (err + np.pi) % (2 * np.pi) - np.pi
+    err = wrap_angle(err)
     n = len(plant.joint_names)
     rates = traj.x[:, 7 + n:]
     it = plant.joint_names.index(TAIL_JOINT)

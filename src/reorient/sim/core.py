@@ -31,7 +31,7 @@ import numpy as np
 from scipy.integrate import solve_ivp
 
 from reorient._validate import positive
-from reorient.errors import InfeasibleError, InvalidParameterError, ReorientError
+from reorient.errors import InfeasibleError, InvalidParameterError
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -160,7 +160,13 @@ def _as_input(u: np.ndarray | float, nu: int) -> np.ndarray:
 
 
 class _Plant:
-    """Model + controller with the sample-and-hold bookkeeping."""
+    """Model + controller with the sample-and-hold bookkeeping.
+
+    Sampled control: the controller is called at ``t = k * period`` (the step starts that fall
+    on the grid; :func:`simulate` makes ``period`` a whole number of steps) and held.
+    Continuous control: the input of the last evaluation is remembered, so recording the input
+    at a step start and the step's first stage share one controller call.
+    """
 
     def __init__(self, model: Model, controller: Controller, period: float | None) -> None:
         self.model = model
@@ -168,26 +174,36 @@ class _Plant:
         self.nu = len(model.input_names)
         self.period = period
         self._held: np.ndarray | None = None
-        self._next_sample = -np.inf
+        self._next_k = 0
+        self._last: tuple[float, np.ndarray, np.ndarray] | None = None
         self._normalize = getattr(model, "normalize_state", None)
 
     def sample(self, t: float, x: np.ndarray) -> None:
-        """Sample the controller if a hold period is set and it is due."""
-        if self.period is not None and t >= self._next_sample - 1e-12 * self.period:
+        """Sample the controller if a hold period is set and a sample is due at ``t``."""
+        if self.period is not None and t >= (self._next_k - 1e-9) * self.period:
             self._held = _as_input(self.controller(t, x), self.nu)
-            self._next_sample = t + self.period
+            self._next_k = int(np.floor(t / self.period + 1e-9)) + 1
 
     def input(self, t: float, x: np.ndarray) -> np.ndarray:
         if self.period is not None:
             assert self._held is not None
             return self._held
-        return _as_input(self.controller(t, x), self.nu)
+        if self._last is not None and self._last[0] == t and self._last[1] is x:
+            return self._last[2]
+        u = _as_input(self.controller(t, x), self.nu)
+        self._last = (t, x, u)
+        return u
 
     def rhs(self, t: float, x: np.ndarray) -> np.ndarray:
         return np.asarray(self.model.forward_dynamics(x, self.input(t, x)), dtype=float)
 
     def normalize(self, x: np.ndarray) -> np.ndarray:
         return self._normalize(x) if self._normalize is not None else x
+
+    def record(self, t: float, x: np.ndarray) -> np.ndarray:
+        """The input applied from ``(t, x)`` on (sampling first if a sample is due)."""
+        self.sample(t, x)
+        return self.input(t, x)
 
 
 def rk4_step(rhs: Callable[[float, np.ndarray], np.ndarray], t: float, x: np.ndarray,
@@ -205,9 +221,19 @@ def _rk4_step(plant: _Plant, t: float, x: np.ndarray, h: float) -> np.ndarray:
 
 
 def _crosses(g0: float, g1: float, direction: float) -> bool:
-    if g0 == 0.0 or np.sign(g0) == np.sign(g1):
-        return False
-    return direction == 0 or np.sign(g1 - g0) == np.sign(direction)
+    """A crossing over a step (scipy's rule: a guard that starts at 0 and leaves counts)."""
+    down = g0 >= 0.0 > g1
+    up = g0 <= 0.0 < g1
+    if direction < 0:
+        return down
+    if direction > 0:
+        return up
+    return down or up
+
+
+#: float failures inside a step that end a run as FAILED (math.* raises ValueError on a domain
+#: error); anything else, including typed errors, is the caller's to see
+_FLOAT_FAILURES = (OverflowError, ZeroDivisionError, FloatingPointError)
 
 
 def _locate(event: Event, plant: _Plant, t0: float, x0: np.ndarray, h: float,
@@ -237,24 +263,25 @@ def _locate(event: Event, plant: _Plant, t0: float, x0: np.ndarray, h: float,
 
 
 def _run_rk4(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
-             events: Sequence[Event]) -> tuple[list[float], list[np.ndarray], Status,
-                                                list[EventRecord]]:
-    n_steps = int(np.ceil(t_final / dt - 1e-9))
-    ts, xs = [0.0], [x0]
+             events: Sequence[Event]) -> tuple[list[float], list[np.ndarray], list[np.ndarray],
+                                                Status, list[EventRecord], str]:
+    """Fixed-step run; returns samples (t, x, applied u), status, events and a failure detail."""
+    n_steps = _n_steps(t_final, dt)
+    ts, xs, us = [0.0], [x0], []
     records: list[EventRecord] = []
     t, x = 0.0, x0
     g = [ev.function(t, x) for ev in events]
     for k in range(n_steps):
         h = min(dt, t_final - t) if k == n_steps - 1 else dt
-        plant.sample(t, x)
+        us.append(plant.record(t, x))
         try:
             x1 = _rk4_step(plant, t, x, h)
-        except (OverflowError, ZeroDivisionError, ValueError) as exc:
-            if isinstance(exc, ReorientError):  # a typed error is the user's to see
+        except (*_FLOAT_FAILURES, ValueError) as exc:
+            if isinstance(exc, ValueError) and str(exc) != "math domain error":
                 raise
-            return ts, xs, Status.FAILED, records  # float math blew up inside the step
+            return ts, xs, us, Status.FAILED, records, f"{type(exc).__name__}: {exc}"
         if not np.all(np.isfinite(x1)):
-            return ts, xs, Status.FAILED, records
+            return ts, xs, us, Status.FAILED, records, f"non-finite state at t = {t + h:.6g} s"
         g1 = [ev.function(t + h, x1) for ev in events]
         hits = []
         for ev, ga, gb in zip(events, g, g1, strict=True):
@@ -267,16 +294,24 @@ def _run_rk4(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
                 if ev.terminal:
                     ts.append(te)
                     xs.append(xe)
-                    return ts, xs, Status.EVENT, records
+                    us.append(plant.record(te, xe))
+                    return ts, xs, us, Status.EVENT, records, ""
         t, x, g = t + h, x1, g1
         ts.append(t)
         xs.append(x)
-    return ts, xs, Status.COMPLETED, records
+    us.append(plant.record(t, x))
+    return ts, xs, us, Status.COMPLETED, records, ""
+
+
+def _n_steps(t_final: float, dt: float) -> int:
+    """Steps of ``dt`` covering ``t_final`` (the last one may be shorter)."""
+    return int(np.ceil(t_final / dt - 1e-9))
 
 
 def _run_adaptive(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
                   events: Sequence[Event], rtol: float, atol: float
-                  ) -> tuple[list[float], list[np.ndarray], Status, list[EventRecord]]:
+                  ) -> tuple[list[float], list[np.ndarray], list[np.ndarray], Status,
+                             list[EventRecord], str]:
     if plant.period is not None:
         raise InvalidParameterError("control_period", plant.period,
                                     "None with the adaptive integrator (use rk4 for sampled control)")
@@ -287,8 +322,7 @@ def _run_adaptive(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
         fn.terminal = ev.terminal  # type: ignore[attr-defined]  # scipy's event protocol
         fn.direction = ev.direction  # type: ignore[attr-defined]
         wrapped.append(fn)
-    n = int(np.ceil(t_final / dt - 1e-9))
-    t_eval = np.minimum(np.arange(n + 1) * dt, t_final)
+    t_eval = np.minimum(np.arange(_n_steps(t_final, dt) + 1) * dt, t_final)
     sol = solve_ivp(plant.rhs, (0.0, t_final), x0, method="DOP853", t_eval=t_eval,
                     events=wrapped or None, rtol=rtol, atol=atol, dense_output=False)
     ts = list(sol.t)
@@ -307,7 +341,9 @@ def _run_adaptive(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
             xs.append(rec.x)
     elif sol.status < 0:
         status = Status.FAILED
-    return ts, xs, status, records
+    # recorded input: the (continuous) controller at each sample
+    us = [plant.input(tk, xk) for tk, xk in zip(ts, xs, strict=True)]
+    return ts, xs, us, status, records, sol.message if status is Status.FAILED else ""
 
 
 INTEGRATORS = ("rk4", "adaptive")
@@ -346,24 +382,22 @@ def simulate(model: Model, controller: Controller, x0: Sequence[float] | np.ndar
         raise InvalidParameterError("x0", x0, f"{nx} finite numbers ({', '.join(model.state_names)})")
     if control_period is not None:
         control_period = positive("control_period", control_period)
+        steps = control_period / dt
+        if abs(steps - round(steps)) > 1e-9 * steps or round(steps) < 1:
+            raise InvalidParameterError("control_period", control_period,
+                                        f"a whole multiple of dt = {dt:g} s")
     for ev in events:
         if ev.terminal and ev.direction < 0 and ev.function(0.0, x) < 0.0:
             raise InfeasibleError(f"initial state already violates {ev.name!r} "
                                   f"(guard = {ev.function(0.0, x):.6g} < 0)")
     plant = _Plant(model, controller, control_period)
     x = plant.normalize(x)
-    if integrator == "rk4":
-        ts, xs, status, records = _run_rk4(plant, x, t_final, dt, events)
-    else:
-        ts, xs, status, records = _run_adaptive(plant, x, t_final, dt, events, rtol, atol)
+    run = _run_rk4(plant, x, t_final, dt, events) if integrator == "rk4" else \
+        _run_adaptive(plant, x, t_final, dt, events, rtol, atol)
+    ts, xs, us, status, records, detail = run
     X = np.array(xs)
-    # recorded input: what the controller commands at each sample (held value if sampled)
-    us = []
-    replay = _Plant(model, controller, control_period)
-    for tk, xk in zip(ts, X, strict=True):
-        replay.sample(tk, xk)
-        us.append(replay.input(tk, xk))
     H = np.array([np.asarray(model.momentum(xk), dtype=float) for xk in X])
-    message = status.value + "".join(f"; {r.name} at t = {r.t:.6g} s" for r in records)
+    message = status.value + (f" ({detail})" if detail else "") + "".join(
+        f"; {r.name} at t = {r.t:.6g} s" for r in records)
     return Trajectory(np.array(ts), X, np.array(us), H, tuple(model.state_names),
                       tuple(model.input_names), status, tuple(records), message)
