@@ -197,3 +197,10 @@ def test_compare_tail_row_holds_on_the_nonlinear_tail() -> None:
     assert traj.t[-1] == pytest.approx(0.2, rel=0.005)
     assert traj.final_state[0] == pytest.approx(np.radians(10.0), rel=0.005)
     assert traj.final_state[1] == pytest.approx(-row["stroke"] / 2, rel=0.01)
+
+
+def test_compare_rejects_a_zero_rotation():
+    from reorient.design import compare_appendages
+
+    with pytest.raises(InvalidParameterError, match=r"rotation = 0\.0 is invalid: must be nonzero"):
+        compare_appendages(0.0, 0.2)

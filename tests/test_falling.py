@@ -99,6 +99,12 @@ def test_figure(default_fall, tmp_path):
     ({"height": 0.0}, "height = 0.0 is invalid: must be > 0"),
     ({"configurations": ("legs",)}, "configurations = 'legs'"),
     ({"initial_attitude": (0.0, 0.1)}, "initial_attitude"),
+    ({"initial_attitude": (0.0, float("nan"), 0.0)}, "initial_attitude = .* finite angles"),
+    ({"initial_rate": (0.1, 0.2)}, "initial_rate = "),
+    ({"initial_rate": (0.0, float("inf"), 0.0)}, "initial_rate = "),
+    ({"gain": -15.0}, "gain = -15.0 is invalid: must be > 0"),
+    ({"control_period": 0.0}, "control_period = 0.0 is invalid: must be > 0"),
+    ({"configurations": ()}, "configurations = \\(\\) is invalid: must be at least one of"),
 ])
 def test_bad_input(kwargs, match):
     with pytest.raises(InvalidParameterError, match=match):

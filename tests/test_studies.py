@@ -169,3 +169,9 @@ def test_unknown_study_and_infeasible_start_raise() -> None:
     light, base = machairas_quadruped(appendage_mass=0.5), machairas_quadruped()
     assert float(body_rotation(light, -np.pi / 2, -np.pi)) < np.radians(3.0)
     assert float(body_rotation(base, -np.pi / 2, -np.pi)) > np.radians(3.0)
+
+
+@pytest.mark.parametrize("steps", [0, -5, 1.5])
+def test_run_study_rejects_bad_step_counts(steps):
+    with pytest.raises(InvalidParameterError, match=r"steps = .* must be an integer >= 2"):
+        run_study(1, steps=steps)

@@ -176,6 +176,8 @@ def run_study(study: int, q0: float = 0.0, steps: int = STUDY_STEPS) -> StudyRes
     the tail to sweep through ``M01(q) = 0`` (the body-angle law is singular there), and if a
     run fails; ``steps`` RK4 steps span each maneuver.
     """
+    if not (isinstance(steps, int) and steps >= 2):
+        raise InvalidParameterError("steps", steps, "an integer >= 2")
     spec = _spec(study)
     finite("q0", q0)
     runs, refs = [], []

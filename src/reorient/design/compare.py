@@ -24,7 +24,7 @@ from reorient.analysis.template import (
     optimal_no_load_speed,
     required_power,
 )
-from reorient.errors import InfeasibleError
+from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor
@@ -77,6 +77,8 @@ def symmetric_tail_sweep(model: PlanarTwoBody, rotation: float) -> float:
     """Sweep ``s`` (rad) of a tail moving ``s/2 -> -s/2`` about the straight-out pose that
     turns the body by ``|rotation|`` at zero momentum (seed 001 eq. (7))."""
     need = abs(finite("rotation", rotation))
+    if need == 0.0:
+        raise InvalidParameterError("rotation", rotation, "nonzero")
 
     def excess(s: float) -> float:
         return float(body_rotation(model, s / 2.0, -s / 2.0)) - need

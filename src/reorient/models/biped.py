@@ -57,10 +57,9 @@ from typing import ClassVar
 import numpy as np
 
 from reorient._validate import nonnegative, positive
+from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError
 
-#: standard gravity (m/s^2)
-G_EARTH = 9.81
 #: which links each coordinate (theta0, theta1, theta2, theta3) rotates: S[k, i] = 1 if i <= k+1
 _ROTATES = np.tril(np.ones((3, 4)), k=1)
 #: base coordinates (x0, y0, theta0) then joints, the floating-base coordinate order

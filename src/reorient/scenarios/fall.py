@@ -33,6 +33,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from reorient._validate import in_interval, positive
+from reorient.constants import G_EARTH
 from reorient.control.qp import RateServo, ReorientationQP, reference_rate
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.hybrid import (
@@ -50,8 +51,6 @@ from reorient.sim.core import Trajectory, joint_limit, simulate
 if TYPE_CHECKING:
     import pandas as pd
 
-#: standard gravity (m/s^2)
-G = 9.80665
 #: configurations: which of (wheel, tail) is actuated
 CONFIGURATIONS = {"tail": (False, True), "wheels": (True, False), "hybrid": (True, True)}
 
@@ -232,8 +231,15 @@ def fall_setup(params: HybridParams | None = None, height: float = 1.0,
     theta0 = np.array(initial_attitude, dtype=float)
     if theta0.shape != (3,):
         raise InvalidParameterError("initial_attitude", initial_attitude, "[yaw, pitch, roll]")
+    if not np.all(np.isfinite(theta0)):
+        raise InvalidParameterError("initial_attitude", initial_attitude, "finite angles (rad)")
     omega0 = np.array(initial_rate, dtype=float)
-    t_f = math.sqrt(2.0 * height / G)
+    if omega0.shape != (3,) or not np.all(np.isfinite(omega0)):
+        raise InvalidParameterError("initial_rate", initial_rate,
+                                    "a finite body angular velocity [wx, wy, wz] (rad/s)")
+    positive("gain", gain)
+    positive("control_period", control_period)
+    t_f = math.sqrt(2.0 * height / G_EARTH)
     model = HybridTailWheel(p)
     plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
     quat0 = euler_to_quat(theta0)
@@ -267,6 +273,9 @@ def falling(params: HybridParams | None = None, height: float = 1.0,
     """
     setup = fall_setup(params, height, initial_attitude, initial_rate, dt, control_period, gain,
                        reference_fraction, weights)
+    if not configurations:
+        raise InvalidParameterError("configurations", configurations,
+                                    f"at least one of {tuple(CONFIGURATIONS)}")
     for name in configurations:
         if name not in CONFIGURATIONS:
             raise InvalidParameterError("configurations", name, f"one of {tuple(CONFIGURATIONS)}")
