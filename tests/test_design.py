@@ -204,3 +204,9 @@ def test_compare_rejects_a_zero_rotation():
 
     with pytest.raises(InvalidParameterError, match=r"rotation = 0\.0 is invalid: must be nonzero"):
         compare_appendages(0.0, 0.2)
+
+
+def test_design_refuses_a_stroke_through_the_uncoupled_angle():
+    """r = l, I1 = 0: M01 vanishes at q = ±pi, where the tail cannot move the body."""
+    with pytest.raises(InfeasibleError, match="M01\\(q\\) = 0"):
+        design(np.radians(10), 0.2, 30.0, 2.0, 0.4, 0.4, np.radians(-200), np.radians(200))

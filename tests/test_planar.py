@@ -259,3 +259,18 @@ def test_preset_is_seed001_base_case():
     assert (m.body_mass, m.body_inertia, m.appendage_mass, m.appendage_inertia,
             m.hinge_offset, m.appendage_length) == (30.0, 2.0, 1.5, 0.0, 0.4, 0.4)
     assert m.mu == pytest.approx(30 * 1.5 / 31.5)
+
+
+def test_uncoupled_angles_are_exactly_where_M01_vanishes(rng):
+    for _ in range(20):
+        m = random_model(rng, hinge_offset=rng.uniform(0.3, 0.6),
+                         appendage_length=rng.uniform(0.05, 0.4), appendage_inertia=0.0)
+        q0, q1 = rng.uniform(-12, 12, 2)
+        roots = m.uncoupled_angles(q0, q1)
+        np.testing.assert_allclose(m.mass_matrix(roots)[..., 0, 1], 0.0, atol=1e-12 * m.d11)
+        grid = np.linspace(q0, q1, 200_001)
+        m01 = m.mass_matrix(grid)[:, 0, 1]
+        assert len(roots) == np.count_nonzero(np.sign(m01[1:]) != np.sign(m01[:-1]))
+        assert np.all(np.diff(roots) * np.sign(q1 - q0) > 0)  # ordered along the sweep
+    assert machairas_quadruped().uncoupled_angles(-4.0, 4.0) == pytest.approx([-np.pi, np.pi])
+    assert PlanarTwoBody.offset_wheel(30, 2, 1, 0.01, 0.4).uncoupled_angles(-10, 10).size == 0

@@ -39,8 +39,6 @@ if TYPE_CHECKING:
 #: error and the exact model they do not change the run
 STUDY_KP = 400.0
 STUDY_KV = 40.0
-#: relative margin within which mu r l = d11 counts as equal (r = l with a point-mass tail)
-SINGULAR_RTOL = 1e-12
 #: RK4 steps per maneuver (tracking stays exact; peaks are sampled on this grid)
 STUDY_STEPS = 200
 
@@ -151,16 +149,14 @@ def _check_stroke(model: PlanarTwoBody, q0: float, delta_theta: float, label: st
     tail turns opposite to the body while ``M01 > 0`` (connection ``-M01/M00``); the rotation
     available up to the first singular angle on its way is eq. (7).
     """
-    k = model.coupling
-    m01 = model.d11 + k * np.cos(q0)
-    if k < model.d11 * (1.0 - SINGULAR_RTOL) or delta_theta == 0.0:
+    if delta_theta == 0.0:
         return
-    q_star = float(np.arccos(max(-model.d11 / k, -1.0)))  # r = l, I1 = 0: q* = pi
+    m01 = model.mass_matrix(q0)[0, 1]
     step = -np.sign(delta_theta) * np.sign(m01)  # direction of the tail stroke
-    two_pi = 2.0 * np.pi
-    ahead = [base + two_pi * np.ceil((q0 - base) / two_pi) if step > 0
-             else base - two_pi * np.ceil((base - q0) / two_pi) for base in (q_star, -q_star)]
-    q_stop = min(ahead, key=lambda q: abs(q - q0))
+    ahead = model.uncoupled_angles(q0, q0 + step * 2.0 * np.pi)
+    if ahead.size == 0:
+        return
+    q_stop = float(ahead[0])
     reach = float(body_rotation(model, q0, q_stop))
     if abs(delta_theta) >= abs(reach):
         raise InfeasibleError(

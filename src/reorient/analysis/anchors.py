@@ -27,7 +27,7 @@ from scipy.integrate import quad
 
 from reorient._validate import finite
 from reorient.analysis.holonomy import body_rotation
-from reorient.errors import InvalidParameterError, NotApplicableError
+from reorient.errors import InvalidParameterError, NotApplicableError, SingularityError
 from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 
@@ -72,6 +72,10 @@ def stroke_anchor(model: PlanarTwoBody, q0: float, q1: float) -> TemplateAnchor:
     a, b = finite("q0", q0), finite("q1", q1)
     if a == b:
         raise InvalidParameterError("q1", q1, f"!= q0 = {q0}")
+    blind = model.uncoupled_angles(a, b)
+    if blind.size:
+        raise SingularityError(f"the stroke {a:.6g} -> {b:.6g} rad passes q = {blind[0]:.6g} rad, "
+                               "where D*(q) of seed 001 eq. (11) is singular (M01 = 0)")
     xi = abs(float(body_rotation(model, a, b))) / abs(b - a)
     inertia, _ = quad(lambda q: -float(model.reduced_body_dynamics(q, 0.0, 0.0)[0]), a, b,
                       epsabs=0.0, epsrel=1e-12)

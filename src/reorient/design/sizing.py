@@ -51,8 +51,6 @@ REJECT_STEPS = 2000
 REJECT_GRID = 33
 #: residual body rate (fraction of the initial one) that counts as rejected
 REJECT_TOL = 1e-3
-#: grid points on which the connection is scanned for sign changes inside a stroke
-CONNECTION_GRID = 257
 #: log-spaced trial masses (fractions of ``mass_max``) that bracket the minimum tail mass
 MASS_GRID = np.geomspace(1e-6, 1.0, 121)
 
@@ -77,11 +75,8 @@ def stroke_rotation(model: PlanarTwoBody, q_min: float, q_max: float) -> float:
     momentum: ``max Phi - min Phi`` over the endpoints and the zeros of the connection, with
     ``Phi(q) = body_rotation(model, q_min, q)`` (seed 001 eq. (7))."""
     lo, hi = _check_stroke(q_min, q_max)
-    grid = np.linspace(lo, hi, CONNECTION_GRID)
-    A = model.connection(grid)
-    roots = [brentq(model.connection, a, b) for a, b, fa, fb
-             in zip(grid[:-1], grid[1:], A[:-1], A[1:], strict=True) if fa * fb < 0.0]
-    phi = body_rotation(model, lo, np.array([lo, hi, *roots]))
+    # the connection -M01/M00 changes sign only where M01 = 0
+    phi = body_rotation(model, lo, np.array([lo, hi, *model.uncoupled_angles(lo, hi)]))
     return float(np.max(phi) - np.min(phi))
 
 
@@ -169,8 +164,7 @@ def max_rejectable_rate(model: PlanarTwoBody, window: float, q_min: float = -np.
     """
     T = positive("window", window)
     lo, hi = _check_stroke(q_min, q_max)
-    grid = np.linspace(lo, hi, CONNECTION_GRID)
-    if np.any(model.mass_matrix(grid)[..., 0, 1] <= 0.0):
+    if model.uncoupled_angles(lo, hi).size:
         raise InfeasibleError(f"the tail's coupling inertia M01(q) changes sign in "
                               f"[{q_min:g}, {q_max:g}]: it cannot hold the body still there")
     swept, _ = quad(lambda q: float(model.mass_matrix(q)[0, 1]), lo, hi, epsabs=0.0,
@@ -351,6 +345,12 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
     q_start, q_far = (q_hi, q_lo) if th > 0.0 else (q_lo, q_hi)
     q_end = float(brentq(lambda q: float(body_rotation(model, q_start, q)) - th, q_start, q_far,
                          xtol=1e-14))
+    blind = model.uncoupled_angles(q_start, q_end)
+    if blind.size:
+        raise InfeasibleError(
+            f"the tail's stroke {q_start:.4g} -> {q_end:.4g} rad passes q = {blind[0]:.4g} rad, "
+            "where M01(q) = 0 and it cannot move the body (seed 001 eq. (11) is singular); "
+            "narrow [q_min, q_max] or shorten the tail's hinge offset")
     anc = stroke_anchor(model, q_start, q_end)
     xi, I_d = anc.xi, anc.effective_inertia
     P = float(required_power(I_d, th, tf, xi, beta))

@@ -49,6 +49,9 @@ from reorient.errors import InvalidParameterError, SingularityError, Unrealizabl
 
 ArrayLike = np.ndarray | float
 
+#: relative tolerance within which ``mu r l = d11`` counts as equality (``M01`` touches zero)
+COUPLING_RTOL = 1e-12
+
 
 @dataclass(frozen=True)
 class PlanarTwoBody:
@@ -227,6 +230,28 @@ class PlanarTwoBody:
         """``theta_dot`` from eq. (1) solved for the body rate: ``(h0 - (d11 + d10) q_dot) / M00``."""
         d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
         return (h0 - (self.d11 + d10) * np.asarray(q_dot)) / (self.d00 + self.d11 + 2.0 * d10)
+
+    def uncoupled_angles(self, q0: float, q1: float) -> np.ndarray:
+        """Angles of the closed sweep ``q0 -> q1`` where ``M01(q) = d11 + mu r l cos q = 0``,
+        ordered along the sweep.
+
+        There the appendage's motion exerts no torque on the body (the connection vanishes and
+        seed 001 eq. (11) is singular). They exist only when ``mu r l >= d11`` (a tail hinged
+        farther from the body CoM than its own radius of gyration): ``q = ±q* + 2 pi n``,
+        ``cos q* = -d11 / (mu r l)``. Equality within ``1e-12`` (e.g. ``r = l``, ``I1 = 0``)
+        counts, giving ``q* = pi``.
+        """
+        a, b = finite("q0", q0), finite("q1", q1)
+        k = self.coupling
+        if k == 0.0 or k < self.d11 * (1.0 - COUPLING_RTOL):
+            return np.empty(0)
+        q_star = float(np.arccos(max(-self.d11 / k, -1.0)))
+        lo, hi = min(a, b), max(a, b)
+        two_pi = 2.0 * np.pi
+        roots = {base + two_pi * n for base in (q_star, -q_star)
+                 for n in range(int(np.ceil((lo - base) / two_pi - 1e-12)),
+                                int(np.floor((hi - base) / two_pi + 1e-12)) + 1)}
+        return np.array(sorted(roots, reverse=b < a))
 
     # -- reduced dynamics (seed 001 sec. 3 and Appendix) --------------------------------------
     def reduced_tail_dynamics(self, q: ArrayLike, q_dot: ArrayLike, h0: ArrayLike = 0.0
