@@ -274,3 +274,9 @@ def test_uncoupled_angles_are_exactly_where_M01_vanishes(rng):
         assert np.all(np.diff(roots) * np.sign(q1 - q0) > 0)  # ordered along the sweep
     assert machairas_quadruped().uncoupled_angles(-4.0, 4.0) == pytest.approx([-np.pi, np.pi])
     assert PlanarTwoBody.offset_wheel(30, 2, 1, 0.01, 0.4).uncoupled_angles(-10, 10).size == 0
+
+
+def test_parameters_are_stored_as_validated_floats():
+    m = PlanarTwoBody("30", np.float32(2.0), 1.5, 0, 0.4, 0.4)
+    assert isinstance(m.body_mass, float) and m.body_mass == 30.0
+    assert isinstance(m.appendage_inertia, float)

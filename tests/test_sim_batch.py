@@ -27,3 +27,13 @@ def test_batch_equals_single_runs(rng):
 def test_batch_rejects_bad_shapes():
     with pytest.raises(InvalidParameterError, match="x0"):
         rollout_batch(machairas_quadruped(), lambda t, X: 0.0, np.zeros((3, 3)), 0.1)
+
+
+def test_batch_accepts_scalar_and_column_inputs_and_rejects_others():
+    model = machairas_quadruped()
+    X0 = np.zeros((3, 4))
+    a = rollout_batch(model, lambda t, X: 1.0, X0, 0.05)
+    b = rollout_batch(model, lambda t, X: np.ones((3, 1)), X0, 0.05)
+    np.testing.assert_array_equal(a.x, b.x)
+    with pytest.raises(InvalidParameterError, match="controller output"):
+        rollout_batch(model, lambda t, X: np.ones(2), X0, 0.05)

@@ -16,7 +16,7 @@ from reorient.analysis.holonomy import body_rotation
 from reorient.control import Quintic, TailAngleController
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
-from reorient.sim.core import Trajectory, simulate
+from reorient.sim.core import DEFAULT_DT, Trajectory, simulate
 
 #: default tail stroke (rad) and its duration (s)
 STROKE = (np.radians(-60.0), np.radians(60.0))
@@ -39,7 +39,8 @@ class PlanarDemo:
             "seed 001 quadruped: m0 = 30 kg, I0 = 2 kg m^2, m1 = 1.5 kg, I1 = 0, l = r = 0.4 m",
             f"tail stroke {d(STROKE[0]):+.1f} -> {d(STROKE[1]):+.1f} deg in {DURATION:g} s, "
             "from rest, zero momentum",
-            f"  body rotation, simulation (RK4, dt = 1 ms): {d(self.simulated_rotation):+.9f} deg",
+            f"  body rotation, simulation (RK4, dt = {DEFAULT_DT * 1e3:g} ms): "
+            f"{d(self.simulated_rotation):+.9f} deg",
             f"  body rotation, closed form (eq. 7):         {d(self.closed_form_rotation):+.9f} deg",
             f"  difference: {abs(self.simulated_rotation - self.closed_form_rotation):.2e} rad; "
             f"momentum drift {self.momentum_drift:.2e} kg m^2/s",

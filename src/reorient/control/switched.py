@@ -14,6 +14,10 @@ coupling inertia ``I1 + mu l^2 + mu r l cos q`` is positive, i.e. whenever the
 appendage can turn the body; see :class:`~reorient.control.feedback.BodyAngleController`.)
 The state is the planar ``[theta, q, theta_dot, q_dot]``; the motor runs at the
 joint speed ``q_dot``.
+
+Integration. These laws switch discontinuously; fixed-step RK4 smears a switch over the step
+that contains it (an O(dt) error: ~3e-4 rad at dt = 1 ms on the template). Use
+``simulate(..., integrator="adaptive")`` where the switch matters, as the template checks do.
 """
 
 from __future__ import annotations

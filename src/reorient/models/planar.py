@@ -84,12 +84,11 @@ class PlanarTwoBody:
     input_names: ClassVar[tuple[str, ...]] = ("tau",)
 
     def __post_init__(self) -> None:
-        positive("body_mass", self.body_mass)
-        positive("body_inertia", self.body_inertia)
-        positive("appendage_mass", self.appendage_mass)
-        nonnegative("appendage_inertia", self.appendage_inertia)
-        nonnegative("hinge_offset", self.hinge_offset)
-        nonnegative("appendage_length", self.appendage_length)
+        # store the validated floats (a numpy scalar or a numeric string becomes a float)
+        for name, check in (("body_mass", positive), ("body_inertia", positive),
+                            ("appendage_mass", positive), ("appendage_inertia", nonnegative),
+                            ("hinge_offset", nonnegative), ("appendage_length", nonnegative)):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
         if self.appendage_inertia == 0.0 and self.appendage_length == 0.0:
             raise InvalidParameterError(
                 "appendage_inertia", self.appendage_inertia,

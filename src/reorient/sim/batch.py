@@ -37,8 +37,9 @@ def rollout_batch(model: Model, controller: BatchController, x0: np.ndarray, t_f
     """Fixed-step RK4 of ``N`` copies of ``model`` from the rows of ``x0`` (shape ``(N, nx)``).
 
     ``controller(t, X)`` receives the ``(N, nx)`` states and returns ``(N,)`` or ``(N, nu)``
-    inputs; it is evaluated in every stage (a continuous control law). The model's
-    ``forward_dynamics`` must broadcast over the leading axis (all models here do).
+    inputs (a scalar is broadcast); it is evaluated in every stage (a continuous control law).
+    The model's ``forward_dynamics`` must broadcast over the leading axis (the planar model
+    does); a ``normalize_state`` is applied to every row after every step, as in ``simulate``.
     """
     t_final = positive("t_final", t_final)
     dt = positive("dt", dt)
@@ -49,15 +50,23 @@ def rollout_batch(model: Model, controller: BatchController, x0: np.ndarray, t_f
     n_steps = int(np.ceil(t_final / dt - 1e-9))
 
     def inputs(t: float, Xk: np.ndarray) -> np.ndarray:
-        return np.asarray(controller(t, Xk), dtype=float).reshape(len(Xk), nu)
+        u = np.asarray(controller(t, Xk), dtype=float)
+        if u.size == 1 or u.shape in ((len(Xk),), (len(Xk), nu)):
+            return np.broadcast_to(u.reshape(-1, nu) if u.size > 1 else u, (len(Xk), nu))
+        raise InvalidParameterError("controller output", u.shape,
+                                    f"shape ({len(Xk)},) or ({len(Xk)}, {nu}) or a scalar")
 
     def rhs(t: float, Xk: np.ndarray) -> np.ndarray:
         return model.forward_dynamics(Xk, inputs(t, Xk))
+
+    normalize = getattr(model, "normalize_state", None)
 
     ts = np.minimum(np.arange(n_steps + 1) * dt, t_final)
     xs = np.empty((n_steps + 1, *X.shape))
     xs[0] = X
     for k in range(n_steps):
         xs[k + 1] = rk4_step(rhs, ts[k], xs[k], ts[k + 1] - ts[k])
+        if normalize is not None:  # e.g. a quaternion back on the unit sphere, row by row
+            xs[k + 1] = np.array([normalize(row) for row in xs[k + 1]])
     us = np.stack([inputs(tk, xk) for tk, xk in zip(ts, xs, strict=True)])
     return BatchRollout(ts, xs, us)
