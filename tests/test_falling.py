@@ -42,6 +42,9 @@ def test_momentum_conserved_and_limits_respected(default_fall):
             tau = traj.u[::2, traj.input_names.index(f"tau_{name}")]
             tlo, thi = motor.torque_bounds(traj.state(f"{name}_dot")[::2])
             assert np.all(tau >= tlo - 1e-12) and np.all(tau <= thi + 1e-12)
+        # ... and not because the servo clipped it: the QP's torque rows, written for the
+        # servo's own law tau = M_red(phi) (u - phi_dot) / T, kept every request in the band
+        assert run.relaxed_steps == 0 and run.clipped_steps == 0
 
 
 def test_locked_actuator_stays_locked(default_fall):

@@ -299,10 +299,23 @@ def test_torque_band_twin_equals_motor(rng):
 
 def test_rate_servo_saturates_to_motor_band():
     p = HybridParams.default()
-    servo = RateServo((1.0, 1.0), (p.wheel_motor, p.tail_motor))
-    assert np.allclose(servo.torques([5.0, 2.0], [5.0, 2.0]), 0.0)
-    tau = servo.torques([1e4, -1e4], [300.0, 0.0])
+    servo = RateServo((p.wheel_motor, p.tail_motor))
+    assert np.allclose(servo.torques([5.0, 2.0], [5.0, 2.0], 1.0), 0.0)
+    tau = servo.torques([1e4, -1e4], [300.0, 0.0], (1.0, 1.0))
     assert np.isclose(tau[0], p.wheel_motor.torque_bounds(300.0)[1])
     assert np.isclose(tau[1], -p.tail_motor.torque_limit)
-    with pytest.raises(InvalidParameterError, match="gains"):
-        RateServo((1.0,), (p.wheel_motor, p.tail_motor))
+    K = np.array([[2.0, 0.5], [0.5, 1.0]])  # a coupled law: tau = K (cmd - rate)
+    requested, applied = servo.command([0.01, -0.02], [0.0, 0.0], K)
+    np.testing.assert_allclose(requested, K @ [0.01, -0.02])
+    np.testing.assert_allclose(applied, requested)
+    with pytest.raises(InvalidParameterError, match="gain"):
+        servo.torques([0.0, 0.0], [0.0, 0.0], np.ones((3, 3)))
+
+
+def test_servo_gain_is_the_models_joint_inertia_over_the_period(rng):
+    model = HybridTailWheel(HybridParams.default())
+    qp = ReorientationQP(model, horizon=2e-3)
+    for _ in range(10):
+        phi = rng.uniform(-3, 3, 2)
+        np.testing.assert_allclose(qp.joint_inertia(phi), model.joint_inertia(phi), rtol=1e-12)
+        np.testing.assert_allclose(qp.servo_gain(phi), model.joint_inertia(phi) / 2e-3, rtol=1e-12)

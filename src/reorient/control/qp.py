@@ -48,7 +48,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from reorient._validate import finite, nonnegative, positive
+from reorient._validate import nonnegative, positive
 from reorient.errors import InfeasibleError, InvalidParameterError, NotApplicableError, SingularityError
 from reorient.models.hybrid import HybridTailWheel
 from reorient.motor import Motor
@@ -459,6 +459,17 @@ class ReorientationQP:
     def _band(m: Motor, count: float) -> tuple[float, float, float]:
         return (count * m.output_stall_torque, m.output_no_load_speed, count * m.torque_limit)
 
+    def joint_inertia(self, phi: Sequence[float]) -> np.ndarray:
+        """``M_red = C - B^T A^-1 B`` (2 x 2: wheel coordinate, tail) at ``phi`` from the step's
+        kernel: the joint inertia with the body free that the torque rows use (kg m^2)."""
+        t = _terms(self._coef, 0.0, 0.0, *_floats(phi, 2), 0.0, 0.0, 0.0)
+        return np.array([[t[9], t[10]], [t[10], t[11]]])
+
+    def servo_gain(self, phi: Sequence[float]) -> np.ndarray:
+        """``M_red / T``: the rate-servo law ``tau = M_red (u - phi_dot) / T`` that the torque
+        rows assume, so a command the QP accepts needs no clipping (N m s/rad)."""
+        return self.joint_inertia(phi) / self.horizon
+
     def jacobian(self, theta: Sequence[float], phi: Sequence[float],
                  h_body: Sequence[float] = (0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
         """``(J, c)`` of ``theta_dot = J phi_dot + c`` from the step's kernel (for checks)."""
@@ -542,25 +553,31 @@ def _floats(x: Sequence[float] | np.ndarray, n: int) -> tuple[float, ...]:
 
 @dataclass(frozen=True)
 class RateServo:
-    """Joint rate servo: ``tau = saturate(k (phi_dot_cmd - phi_dot), phi_dot)`` per joint.
+    """Joint rate servo: ``tau = saturate(K (phi_dot_cmd - phi_dot), phi_dot)`` joint by joint.
 
-    ``gains`` (N m s/rad) are typically the joint inertia over the servo time constant; the
-    output is clipped to each motor's torque-speed band (:meth:`Motor.saturate`).
+    ``K`` (N m s/rad) is given per call: a gain matrix (the coupled law the QP's torque rows
+    assume, :meth:`ReorientationQP.servo_gain`) or per-joint gains. The output is clipped to
+    each motor's torque-speed band (:meth:`Motor.saturate`).
     """
 
-    gains: tuple[float, ...]
     motors: tuple[Motor, ...]
 
-    def __post_init__(self) -> None:
-        if len(self.gains) != len(self.motors):
-            raise InvalidParameterError("gains", self.gains, f"{len(self.motors)} gains")
-        for i, k in enumerate(self.gains):
-            finite(f"gains[{i}]", k)
-            nonnegative(f"gains[{i}]", k)
-
-    def torques(self, rate_cmd: np.ndarray, rate: np.ndarray) -> np.ndarray:
-        """Saturated motor torques (N m) for commanded and measured joint rates (rad/s)."""
+    def command(self, rate_cmd: np.ndarray, rate: np.ndarray, gain: np.ndarray | float
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """``(requested, applied)`` motor torques (N m) for commanded and measured rates."""
+        n = len(self.motors)
+        K = np.asarray(gain, dtype=float)
+        if K.ndim < 2:
+            K = np.diag(np.broadcast_to(K, (n,)))
+        if K.shape != (n, n) or not np.all(np.isfinite(K)):
+            raise InvalidParameterError("gain", K.shape, f"finite per-joint gains or a {n}x{n} matrix")
         rate = np.asarray(rate, dtype=float)
-        tau = np.asarray(self.gains) * (np.asarray(rate_cmd, dtype=float) - rate)
-        return np.array([m.saturate(t, w) for m, t, w in zip(self.motors, tau, rate,
-                                                              strict=True)], dtype=float)
+        tau = K @ (np.asarray(rate_cmd, dtype=float) - rate)
+        applied = np.array([m.saturate(t, w) for m, t, w in zip(self.motors, tau, rate, strict=True)],
+                           dtype=float)
+        return tau, applied
+
+    def torques(self, rate_cmd: np.ndarray, rate: np.ndarray, gain: np.ndarray | float
+                ) -> np.ndarray:
+        """Saturated motor torques (N m); see :meth:`command`."""
+        return self.command(rate_cmd, rate, gain)[1]

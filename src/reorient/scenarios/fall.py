@@ -53,6 +53,9 @@ if TYPE_CHECKING:
 
 #: configurations: which of (wheel, tail) is actuated
 CONFIGURATIONS = {"tail": (False, True), "wheels": (True, False), "hybrid": (True, True)}
+#: a servo torque beyond its motor band by more than this fraction of the current limit counts
+#: as clipped (round-off of the QP's band rows is far below it)
+CLIP_TOL = 1e-9
 
 
 @dataclass(frozen=True)
@@ -76,6 +79,9 @@ class FallRun:
     """Smallest distance of the tail to its stops over the run (rad); < 0 means it hit one."""
     relaxed_steps: int
     """Control steps where the torque rows were dropped to stay feasible."""
+    clipped_steps: int
+    """Control steps where the servo's requested torque left a motor's band and was clipped
+    (the QP's torque rows keep this at zero unless they were relaxed)."""
 
 
 @dataclass(frozen=True)
@@ -118,6 +124,7 @@ class FallResult:
                 "peak tail power (W)": r.peak_power[1],
                 "tail limit margin (deg)": math.degrees(r.tail_margin),
                 "momentum drift (kg m^2/s)": r.trajectory.momentum_drift(),
+                "relaxed steps": r.relaxed_steps, "clipped steps": r.clipped_steps,
             }
         return pd.DataFrame(rows).T
 
@@ -148,11 +155,22 @@ class _Controller:
         self._tail = names.index(TAIL_JOINT)
         self._wheels = [names.index(w) for w in WHEEL_JOINTS]
         self.u_prev = (0.0, 0.0)
-        self.relaxed = 0
+        self.relaxed = self.clipped = 0
+
+    def _gain(self, phi: tuple[float, float], n: int) -> np.ndarray:
+        """The QP's coupled servo law on the plant's joints: each wheel takes a quarter of the
+        wheel coordinate's torque, and the wheels' rate error is the coordinate's."""
+        K2 = self.qp.servo_gain(phi)
+        K = np.zeros((n, n))
+        W, T = self._wheels, self._tail
+        K[np.ix_(W, W)] = K2[0, 0] / N_WHEELS**2
+        K[W, T] = K[T, W] = K2[0, 1] / N_WHEELS
+        K[T, T] = K2[1, 1]
+        return K
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         if t == 0.0:
-            self.u_prev, self.relaxed = (0.0, 0.0), 0
+            self.u_prev, self.relaxed, self.clipped = (0.0, 0.0), 0, 0
         quat, angles, _, rates = self.plant.split(x)
         R = quat_to_matrix(quat)
         theta = matrix_to_euler(R)
@@ -172,7 +190,11 @@ class _Controller:
         cmd = np.empty(len(rates))
         cmd[self._wheels] = u[0]
         cmd[self._tail] = u[1]
-        return self.servo.torques(cmd, rates)
+        requested, applied = self.servo.command(cmd, rates, self._gain(phi, len(rates)))
+        limit = np.array([m.torque_limit for m in self.servo.motors])
+        if np.any(np.abs(applied - requested) > CLIP_TOL * limit):
+            self.clipped += 1
+        return applied
 
 
 @dataclass(frozen=True)
@@ -216,7 +238,8 @@ class FallSetup:
         traj = simulate(self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
                         control_period=self.control_period,
                         events=(joint_limit(tail_index, lo, hi, "tail stop", terminal=False),))
-        return _summarise(configuration, traj, self.plant, self.theta_target, lo, hi, ctrl.relaxed)
+        return _summarise(configuration, traj, self.plant, self.theta_target, lo, hi, ctrl.relaxed,
+                          ctrl.clipped)
 
 
 def fall_setup(params: HybridParams | None = None, height: float = 1.0,
@@ -247,13 +270,9 @@ def fall_setup(params: HybridParams | None = None, height: float = 1.0,
     h_world = quat_to_matrix(quat0) @ A0 @ omega0
     x0 = plant.initial_state(quat0, np.zeros(N_WHEELS + 1), np.zeros(N_WHEELS + 1), h_world)
     theta_target = np.array([theta0[0], 0.0, 0.0])
-    # servo: joint inertia (body free) over the servo time constant = one control period
-    M_red = model.joint_inertia(np.zeros(2))
-    gains = [M_red[0, 0] / N_WHEELS / control_period] * N_WHEELS + [M_red[1, 1] / control_period]
-    order = [*WHEEL_JOINTS, TAIL_JOINT]
+    # servo: the QP's law tau = M_red(phi) (u - phi_dot) / T, one motor per plant joint
     motors = {**{w: p.wheel_motor for w in WHEEL_JOINTS}, TAIL_JOINT: p.tail_motor}
-    servo = RateServo(tuple(gains[order.index(n)] for n in plant.joint_names),
-                      tuple(motors[n] for n in plant.joint_names))
+    servo = RateServo(tuple(motors[n] for n in plant.joint_names))
     return FallSetup(p, height, t_f, model, plant, x0, h_world, theta0, theta_target, servo, dt,
                      control_period, gain, reference_fraction, tuple(weights))
 
@@ -285,7 +304,8 @@ def falling(params: HybridParams | None = None, height: float = 1.0,
 
 
 def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
-               theta_target: np.ndarray, lo: float, hi: float, relaxed: int) -> FallRun:
+               theta_target: np.ndarray, lo: float, hi: float, relaxed: int,
+               clipped: int) -> FallRun:
     theta = matrix_to_euler(quat_to_matrix(traj.x[:, :4]))
     err = theta[-1] - theta_target
     err = wrap_angle(err)
@@ -300,4 +320,4 @@ def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
         (float(np.abs(traj.u[:, iw]).max()), float(np.abs(traj.u[:, it]).max())),
         (float(np.abs(rates[:, iw]).max()), float(np.abs(rates[:, it]).max())),
         (float(power[:, iw].max()), float(power[:, it].max())),
-        float(np.min(np.minimum(tail - lo, hi - tail))), relaxed)
+        float(np.min(np.minimum(tail - lo, hi - tail))), relaxed, clipped)
