@@ -379,12 +379,14 @@ def solve_qp2(h11: float, h12: float, h22: float, f1: float, f2: float,
     R = np.asarray(rows, dtype=np.float64)
     if R.shape != (4, 4):
         raise InvalidParameterError("rows", rows, "four rows (n1, n2, lo, hi)")
+    # checks in plain floats: this wrapper is also timed against general solvers
     if not (h11 > 0.0 and h11 * h22 - h12 * h12 > 0.0):
         raise InvalidParameterError("H", (h11, h12, h22), "positive definite (h11 > 0, det > 0)")
-    if not np.allclose(np.hypot(R[:, 0], R[:, 1]), 1.0, rtol=1e-9, atol=0.0):
-        raise InvalidParameterError("rows", rows, "unit normals (n1^2 + n2^2 = 1)")
-    if not (math.isfinite(f1) and math.isfinite(f2)) or np.isnan(R).any():
-        raise InvalidParameterError("f", (f1, f2), "finite, with no NaN in rows")
+    if not (math.isfinite(f1) and math.isfinite(f2)):
+        raise InvalidParameterError("f", (f1, f2), "finite")
+    for n1, n2, lo, hi in R.tolist():
+        if not abs(math.hypot(n1, n2) - 1.0) <= 1e-9 or lo != lo or hi != hi:
+            raise InvalidParameterError("rows", rows, "unit normals (n1^2 + n2^2 = 1), no NaN")
     u1, u2, ok = _qp2(float(h11), float(h12), float(h22), float(f1), float(f2), R)
     if not ok:
         raise _no_common_point(R)
