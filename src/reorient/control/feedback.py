@@ -41,12 +41,10 @@ def _gains(kp: float, kv: float, h0: float) -> None:
 
 
 @dataclass(frozen=True)
-class TailAngleController:
-    """Seed 001 eq. (10): track ``trajectory(t) -> (q_d, q_dot_d, q_dd_d)`` with the tail angle.
-
-    ``model`` provides ``reduced_tail_dynamics(q, q_dot, h0) -> (D, C, G)`` (eq. (9)); ``kp``
-    (1/s^2) and ``kv`` (1/s) are the error-dynamics gains; ``h0`` (kg m^2/s) the momentum.
-    """
+class _TrackingLaw:
+    """Shared fields of the feedback-linearising laws: the model, the reference
+    ``trajectory(t) -> (position, velocity, acceleration)``, error-dynamics gains ``kp``
+    (1/s^2) and ``kv`` (1/s), and the run's momentum ``h0`` (kg m^2/s)."""
 
     model: Any
     trajectory: Reference
@@ -56,6 +54,15 @@ class TailAngleController:
 
     def __post_init__(self) -> None:
         _gains(self.kp, self.kv, self.h0)
+
+
+@dataclass(frozen=True)
+class TailAngleController(_TrackingLaw):
+    """Seed 001 eq. (10): track ``trajectory(t) -> (q_d, q_dot_d, q_dd_d)`` with the tail angle.
+
+    ``model`` provides ``reduced_tail_dynamics(q, q_dot, h0) -> (D, C, G)`` (eq. (9)); ``kp``
+    (1/s^2) and ``kv`` (1/s) are the error-dynamics gains; ``h0`` (kg m^2/s) the momentum.
+    """
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         q, q_dot = x[Q], x[Q_DOT]
@@ -66,7 +73,7 @@ class TailAngleController:
 
 
 @dataclass(frozen=True)
-class BodyAngleController:
+class BodyAngleController(_TrackingLaw):
     """Seed 001 eq. (12): track ``trajectory(t) -> (theta_d, theta_dot_d, theta_dd_d)``.
 
     ``model`` provides ``mass_matrix`` and ``reduced_body_dynamics(q, q_dot, theta_dot)
@@ -75,15 +82,6 @@ class BodyAngleController:
     :class:`TailAngleController`; ``h0`` is the momentum of the run, used to recover
     ``q_dot`` from eq. (1).
     """
-
-    model: Any
-    trajectory: Reference
-    kp: float
-    kv: float
-    h0: float = 0.0
-
-    def __post_init__(self) -> None:
-        _gains(self.kp, self.kv, self.h0)
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         theta, q, theta_dot = x[THETA], x[Q], x[THETA_DOT]
