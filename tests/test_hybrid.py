@@ -237,8 +237,9 @@ def test_seed_B_tail_column_errata(rng):
                            p.c, p.d, 0.6), strict=True))
     _, B = HybridTailWheel(p).momentum_matrices([0.0, 0.6])
     assert np.allclose(B[:, 1], np.array(derived.subs(vals), dtype=float).ravel(), atol=1e-15)
-    assert not np.allclose(B[:, 1], np.array(printed.subs(vals), dtype=float).ravel(),
-                           rtol=1e-3)
+    printed_num = np.array(printed.subs(vals), dtype=float).ravel()
+    for row in range(3):  # each of the three printed entries is wrong (sign; missing m_T twice)
+        assert not np.isclose(B[row, 1], printed_num[row], rtol=1e-3), row
     # wheel column: 4 (I_W)_yy e_y (printed correctly)
     assert np.allclose(B[:, 0], [0, 4 * p.wheel_inertia[1], 0], atol=1e-18)
 

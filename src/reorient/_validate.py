@@ -61,6 +61,18 @@ def spd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
     return a
 
 
+def psd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
+    """Return ``value`` as a read-only symmetric positive semi-definite ``n x n`` array (an
+    inertia that may vanish, e.g. a point-mass tail's)."""
+    a = np.array(value, dtype=float)
+    if a.shape != (n, n) or not np.all(np.isfinite(a)):
+        raise InvalidParameterError(field, value, f"a finite {n}x{n} matrix")
+    if not np.allclose(a, a.T, rtol=1e-12, atol=1e-15) or np.linalg.eigvalsh(a).min() < -1e-15:
+        raise InvalidParameterError(field, value, "symmetric positive semi-definite")
+    a.setflags(write=False)
+    return a
+
+
 def positive_array(field: str, value: np.ndarray | float) -> np.ndarray:
     """``value`` as a float array, raising :class:`InvalidParameterError` unless all finite > 0."""
     a = np.asarray(value, dtype=float)

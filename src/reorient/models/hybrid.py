@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, positive, spd_matrix
+from reorient._validate import finite, nonnegative, positive, psd_matrix, spd_matrix
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
 from reorient.rotations import euler_rate_map, euler_to_matrix, rot_x, rot_y, skew
@@ -55,16 +55,6 @@ TAIL_JOINT = "tail"
 _WHEEL_SIGNS = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
 _EX = np.array([1.0, 0.0, 0.0])
 _EY = np.array([0.0, 1.0, 0.0])
-
-
-def _psd_matrix(name: str, value: object) -> np.ndarray:
-    m = np.array(value, dtype=float)
-    if m.shape != (3, 3) or not np.all(np.isfinite(m)):
-        raise InvalidParameterError(name, value, "a finite 3x3 matrix")
-    if not np.allclose(m, m.T, rtol=1e-12, atol=1e-15) or np.linalg.eigvalsh(m).min() < -1e-15:
-        raise InvalidParameterError(name, value, "symmetric positive semi-definite")
-    m.setflags(write=False)
-    return m
 
 
 @dataclass(frozen=True, eq=False)
@@ -139,7 +129,7 @@ class HybridParams:
         positive("l_T", self.l_T)
         for name in ("a", "b", "c", "d"):
             finite(name, getattr(self, name))
-        object.__setattr__(self, "tail_inertia", _psd_matrix("tail_inertia", self.tail_inertia))
+        object.__setattr__(self, "tail_inertia", psd_matrix("tail_inertia", self.tail_inertia))
         lo, hi = (finite("tail_limits.lower", self.tail_limits[0]),
                   finite("tail_limits.upper", self.tail_limits[1]))
         if not lo < 0.0 < hi:

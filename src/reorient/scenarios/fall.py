@@ -35,6 +35,7 @@ import numpy as np
 from reorient._validate import in_interval, positive
 from reorient.constants import G_EARTH
 from reorient.control.qp import RateServo, ReorientationQP, reference_rate
+from reorient.control.quintic import Quintic
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.hybrid import (
     N_WHEELS,
@@ -134,13 +135,6 @@ class FallResult:
         return plot_fall(self)
 
 
-def _min_jerk(tau: float) -> tuple[float, float]:
-    """``s = 10 t^3 - 15 t^4 + 6 t^5`` and ``ds/dt`` on ``[0, 1]`` (held outside)."""
-    if tau >= 1.0:
-        return 1.0, 0.0
-    return tau**3 * (10 - 15 * tau + 6 * tau**2), 30 * tau**2 * (1 - tau) ** 2
-
-
 class _Controller:
     """Sampled QP + servo; memory (previous command) restarts at t = 0, so a replay of the
     recorded states reproduces the commands."""
@@ -150,7 +144,8 @@ class _Controller:
                  h_world: np.ndarray) -> None:
         self.plant, self.qp, self.servo = plant, qp, servo
         self.theta0, self.delta = theta0, wrap_angle(theta_target - theta0)
-        self.duration, self.gain, self.h_world = duration, gain, h_world
+        self.gain, self.h_world = gain, h_world
+        self.progress = Quintic.rest_to_rest(duration, 0.0, 1.0)  # minimum jerk, held after
         names = plant.joint_names
         self._tail = names.index(TAIL_JOINT)
         self._wheels = [names.index(w) for w in WHEEL_JOINTS]
@@ -174,9 +169,8 @@ class _Controller:
         quat, angles, _, rates = self.plant.split(x)
         R = quat_to_matrix(quat)
         theta = matrix_to_euler(R)
-        s, ds = _min_jerk(t / self.duration)
-        ref = reference_rate(theta, self.theta0 + s * self.delta,
-                             ds / self.duration * self.delta, self.gain)
+        s, ds, _ = self.progress(t)
+        ref = reference_rate(theta, self.theta0 + s * self.delta, ds * self.delta, self.gain)
         w0 = self._wheels[0]
         phi = (float(angles[w0]), float(angles[self._tail]))
         phi_dot = (float(rates[w0]), float(rates[self._tail]))
