@@ -159,13 +159,37 @@ def _as_input(u: np.ndarray | float, nu: int) -> np.ndarray:
     return arr
 
 
+class SampleHold:
+    """Zero-order hold of ``controller`` sampled on the grid ``t = k * period``: calling it
+    samples when a grid point is due (to 1e-9 of a period) and returns the held input.
+    :func:`simulate` and the MuJoCo replays (``reorient.sim.mujoco``) share this rule."""
+
+    def __init__(self, controller: Controller, period: float, nu: int) -> None:
+        self.controller, self.period, self.nu = controller, period, nu
+        self.held: np.ndarray | None = None
+        self._next_k = 0
+
+    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
+        if self.held is None or t >= (self._next_k - 1e-9) * self.period:
+            self.held = _as_input(self.controller(t, x), self.nu)
+            self._next_k = int(np.floor(t / self.period + 1e-9)) + 1
+        return self.held
+
+
+def step_lengths(t_final: float, dt: float) -> list[float]:
+    """The RK4 steps of :func:`simulate`: ``dt`` each, the last one shortened to end at
+    ``t_final``."""
+    n = _n_steps(t_final, dt)
+    return [dt] * (n - 1) + [t_final - (n - 1) * dt]
+
+
 class _Plant:
     """Model + controller with the sample-and-hold bookkeeping.
 
-    Sampled control: the controller is called at ``t = k * period`` (the step starts that fall
-    on the grid; :func:`simulate` makes ``period`` a whole number of steps) and held.
-    Continuous control: the input of the last evaluation is remembered, so recording the input
-    at a step start and the step's first stage share one controller call.
+    Sampled control: a :class:`SampleHold` on ``t = k * period`` (:func:`simulate` makes
+    ``period`` a whole number of steps). Continuous control: the input of the last
+    evaluation is remembered, so recording the input at a step start and the step's first
+    stage share one controller call.
     """
 
     def __init__(self, model: Model, controller: Controller, period: float | None) -> None:
@@ -173,21 +197,19 @@ class _Plant:
         self.controller = controller
         self.nu = len(model.input_names)
         self.period = period
-        self._held: np.ndarray | None = None
-        self._next_k = 0
+        self._hold = SampleHold(controller, period, self.nu) if period is not None else None
         self._last: tuple[float, np.ndarray, np.ndarray] | None = None
         self._normalize = getattr(model, "normalize_state", None)
 
     def sample(self, t: float, x: np.ndarray) -> None:
         """Sample the controller if a hold period is set and a sample is due at ``t``."""
-        if self.period is not None and t >= (self._next_k - 1e-9) * self.period:
-            self._held = _as_input(self.controller(t, x), self.nu)
-            self._next_k = int(np.floor(t / self.period + 1e-9)) + 1
+        if self._hold is not None:
+            self._hold(t, x)
 
     def input(self, t: float, x: np.ndarray) -> np.ndarray:
-        if self.period is not None:
-            assert self._held is not None
-            return self._held
+        if self._hold is not None:
+            assert self._hold.held is not None
+            return self._hold.held
         if self._last is not None and self._last[0] == t and self._last[1] is x:
             return self._last[2]
         u = _as_input(self.controller(t, x), self.nu)
@@ -266,13 +288,11 @@ def _run_rk4(plant: _Plant, x0: np.ndarray, t_final: float, dt: float,
              events: Sequence[Event]) -> tuple[list[float], list[np.ndarray], list[np.ndarray],
                                                 Status, list[EventRecord], str]:
     """Fixed-step run; returns samples (t, x, applied u), status, events and a failure detail."""
-    n_steps = _n_steps(t_final, dt)
     ts, xs, us = [0.0], [x0], []
     records: list[EventRecord] = []
     t, x = 0.0, x0
     g = [ev.function(t, x) for ev in events]
-    for k in range(n_steps):
-        h = min(dt, t_final - t) if k == n_steps - 1 else dt
+    for h in step_lengths(t_final, dt):
         us.append(plant.record(t, x))
         try:
             x1 = _rk4_step(plant, t, x, h)

@@ -31,7 +31,6 @@ to round-off everywhere.
 
 from __future__ import annotations
 
-import math
 import xml.etree.ElementTree as ET
 from collections.abc import Callable, Sequence
 from typing import Protocol
@@ -45,7 +44,7 @@ from reorient.errors import InvalidParameterError
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
 from reorient.models.hybrid import HybridParams, hybrid_urdf
 from reorient.models.planar import PlanarTwoBody
-from reorient.sim.core import Controller, Trajectory
+from reorient.sim.core import Controller, SampleHold, Trajectory, step_lengths
 
 #: MuJoCo refuses zero principal inertia on a moving body; a point-mass appendage gets this
 #: much (kg m^2), far below any physical term here. The in-plane axes copy the ``z`` inertia
@@ -354,17 +353,6 @@ class FloatingTree:
         return self.model.body_subtreemass[self._root] * self.data.subtree_linvel[self._root]
 
 
-def _steps(t_final: float, dt: float) -> list[float]:
-    """Step lengths of :func:`reorient.simulate`'s RK4 loop (the last one may be shorter)."""
-    n = int(np.ceil(t_final / dt - 1e-9))
-    t, hs = 0.0, []
-    for k in range(n):
-        h = min(dt, t_final - t) if k == n - 1 else dt
-        hs.append(h)
-        t = t + h
-    return hs
-
-
 def _run(engine: _Engine, x0: np.ndarray, steps: Sequence[float],
          policy: Callable[[int, float, np.ndarray], np.ndarray]) -> Trajectory:
     """Step ``engine`` with ``mj_step`` (its own integrator) through ``steps``; the input of
@@ -393,21 +381,14 @@ def _run(engine: _Engine, x0: np.ndarray, steps: Sequence[float],
                       message="MuJoCo " + mujoco.__version__)
 
 
-def _hold(controller: Controller, period: float | None) -> Callable[[int, float, np.ndarray],
-                                                                     np.ndarray]:
-    """Zero-order hold with :func:`reorient.simulate`'s sampling rule: sample when
-    ``t >= t_last + period`` (to 1e-12 of a period); ``period=None`` samples every step."""
-    held = np.empty(0)
-    next_sample = -math.inf
-
-    def policy(k: int, t: float, x: np.ndarray) -> np.ndarray:
-        nonlocal held, next_sample
-        if period is None or t >= next_sample - 1e-12 * period:
-            held = np.atleast_1d(np.asarray(controller(t, x), dtype=float))
-            next_sample = t + (period or 0.0)
-        return held
-
-    return policy
+def _hold(controller: Controller, period: float | None, nu: int
+          ) -> Callable[[int, float, np.ndarray], np.ndarray]:
+    """:func:`reorient.simulate`'s input rule: its :class:`SampleHold` on ``t = k * period``,
+    or a sample every step when ``period`` is None."""
+    if period is None:
+        return lambda k, t, x: np.atleast_1d(np.asarray(controller(t, x), dtype=float))
+    hold = SampleHold(controller, period, nu)
+    return lambda k, t, x: hold(t, x)
 
 
 def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarray,
@@ -419,7 +400,8 @@ def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarra
     dt = float(engine.model.opt.timestep) if dt is None else positive("dt", dt)
     if control_period is not None:
         control_period = positive("control_period", control_period)
-    return _run(engine, x0, _steps(positive("t_final", t_final), dt), _hold(controller, control_period))
+    return _run(engine, x0, step_lengths(positive("t_final", t_final), dt),
+                _hold(controller, control_period, len(engine.input_names)))
 
 
 def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
@@ -550,5 +532,5 @@ def biped_flight_rollout(model: FlightModel, controller: Controller, x0: np.ndar
     engine = PlanarChain(biped_flight_mjcf(model, dt))
     if control_period is not None:
         control_period = positive("control_period", control_period)
-    return _run(engine, np.asarray(x0, dtype=float), _steps(positive("t_final", t_final), dt),
-                _hold(controller, control_period))
+    return _run(engine, np.asarray(x0, dtype=float), step_lengths(positive("t_final", t_final), dt),
+                _hold(controller, control_period, len(engine.input_names)))
