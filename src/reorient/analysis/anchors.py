@@ -21,6 +21,7 @@ of seed 002 sec. I has ``I_d = H_b`` and this ``xi``.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Protocol, runtime_checkable
 
 import numpy as np
 from scipy.integrate import quad
@@ -28,7 +29,6 @@ from scipy.integrate import quad
 from reorient._validate import finite
 from reorient.analysis.holonomy import body_rotation
 from reorient.errors import InvalidParameterError, NotApplicableError, SingularityError
-from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 
 
@@ -51,15 +51,39 @@ class TemplateAnchor:
     eta: float
 
 
-def anchor(model: PlanarTwoBody | LimbAssemblage) -> TemplateAnchor:
-    """``(I_d, xi, eta)`` of a planar tail/wheel or a limb assemblage (module docstring)."""
-    if isinstance(model, PlanarTwoBody):
-        return TemplateAnchor(model.d00, model.xi, model.eta)
-    if isinstance(model, LimbAssemblage):
-        h_b, _ = model.momentum_coefficients(np.pi / 2.0)
-        return TemplateAnchor(float(h_b), model.xi, model.eta)
-    raise NotApplicableError(f"no template anchor for {type(model).__name__}; "
-                             "expected PlanarTwoBody or LimbAssemblage")
+@runtime_checkable
+class Anchorable(Protocol):
+    """What :func:`anchor` needs of a model: the template's ``I_d`` and seed 002's ``xi``,
+    ``eta`` (:class:`~reorient.models.planar.PlanarTwoBody` and
+    :class:`~reorient.models.limbs.LimbAssemblage` provide them)."""
+
+    @property
+    def anchor_inertia(self) -> float: ...
+
+    @property
+    def xi(self) -> float: ...
+
+    @property
+    def eta(self) -> float: ...
+
+
+@runtime_checkable
+class StrokeAnchorable(Anchorable, Protocol):
+    """What :func:`stroke_anchor` needs besides :class:`Anchorable`: the reduced body dynamics
+    (seed 001 eq. (11)) and the angles where it is singular (a planar body + appendage)."""
+
+    def uncoupled_angles(self, q0: float, q1: float) -> np.ndarray: ...
+
+    def reduced_body_dynamics(self, q: float, q_dot: float, theta_dot: float
+                              ) -> tuple[np.ndarray, np.ndarray]: ...
+
+
+def anchor(model: Anchorable) -> TemplateAnchor:
+    """``(I_d, xi, eta)`` of a model that provides them (module docstring)."""
+    if not isinstance(model, Anchorable):
+        raise NotApplicableError(f"no template anchor for {type(model).__name__}; it must "
+                                 "provide anchor_inertia, xi and eta")
+    return TemplateAnchor(float(model.anchor_inertia), float(model.xi), float(model.eta))
 
 
 def stroke_anchor(model: PlanarTwoBody, q0: float, q1: float) -> TemplateAnchor:

@@ -16,7 +16,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from reorient._validate import finite, positive
-from reorient.analysis.anchors import TemplateAnchor, anchor, stroke_anchor
+from reorient.analysis.anchors import StrokeAnchorable, TemplateAnchor, anchor, stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import (
     check_beta,
@@ -133,7 +133,7 @@ def compare_appendages(rotation: float, duration: float,
     models = quadruped_appendages() if appendages is None else appendages
     anchors: dict[str, tuple[TemplateAnchor, float]] = {}
     for name, model in models.items():
-        if isinstance(model, PlanarTwoBody) and model.coupling != 0.0:
+        if isinstance(model, StrokeAnchorable) and model.eta != 0.0:  # shape-dependent: a tail
             s = symmetric_tail_sweep(model, th)
             anchors[name] = (stroke_anchor(model, s / 2.0, -s / 2.0), s)
         else:
@@ -146,8 +146,7 @@ def compare_appendages(rotation: float, duration: float,
     rows = []
     for name, (a, stroke) in anchors.items():
         w = float(optimal_no_load_speed(th, tf, a.xi, beta))
-        mass = models[name].appendage_mass if isinstance(models[name], PlanarTwoBody) else \
-            float(np.sum(models[name].limb_masses))
+        mass = float(models[name].appendage_mass)
         rows.append(AppendageRow(name, mass, a.xi, a.effective_inertia, stroke, powers[name], w,
                                  Motor.from_power(powers[name], w, beta).torque_limit,
                                  float(minimum_time(a.effective_inertia, th, budget, a.xi,

@@ -59,6 +59,7 @@ import numpy as np
 from reorient._validate import nonnegative, positive
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError
+from reorient.models.contracts import condense
 
 #: which links each coordinate (theta0, theta1, theta2, theta3) rotates: S[k, i] = 1 if i <= k+1
 _ROTATES = np.tril(np.ones((3, 4)), k=1)
@@ -464,12 +465,12 @@ class FlightModel:
     def reduced_dynamics(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """Joint-space ``(M_r, h_r)`` with the base eliminated: ``tau = M_r q_dd + h_r``.
 
-        From the base rows ``M_bb a_b + M_bq q_dd + h_b = 0``:
-        ``M_r = M_qq - M_qb M_bb^-1 M_bq``, ``h_r = h_q - M_qb M_bb^-1 h_b``.
+        The base ``(x0, y0, theta0)`` is free: :func:`~reorient.models.contracts.condense`.
         """
         mm, h = self.terms(x)
-        sol = np.linalg.solve(mm[:3, :3], np.column_stack([mm[:3, 3:], h[:3]]))
-        return mm[3:, 3:] - mm[3:, :3] @ sol[:, :3], h[3:] - mm[3:, :3] @ sol[:, 3]
+        M_red, h_red = condense(mm, 3, h)
+        assert h_red is not None
+        return M_red, h_red
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         mm, h = self.terms(x)

@@ -43,8 +43,9 @@ import numpy as np
 
 from reorient._validate import finite, nonnegative, positive, psd_matrix, spd_matrix
 from reorient.errors import InvalidParameterError
+from reorient.models.contracts import ReducedModel
 from reorient.motor import Motor
-from reorient.rotations import euler_rate_map, euler_to_matrix, rot_x, rot_y, skew
+from reorient.rotations import rot_x, rot_y, skew
 
 #: number of reaction wheels (seed 000, Fig. 1)
 N_WHEELS = 4
@@ -243,8 +244,9 @@ def locked_inertia(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> 
             + np.einsum("kai,kab,kbj->ij", Jw, k.inertias, Jw))
 
 
-class HybridTailWheel:
-    """Reduced model of the hybrid robot (seed 000, eqs. 11-13).
+class HybridTailWheel(ReducedModel):
+    """Reduced model of the hybrid robot (seed 000, eqs. 11-13) on the
+    :class:`~reorient.models.contracts.ReducedModel` contract (``J``, the body rate, ``M_red``).
 
     With ``independent_wheels=False`` (the seed's case) the appendage coordinates are
     ``phi = [phi_1, phi_2] = [wheel angle, tail angle]`` and the four wheels turn together;
@@ -269,64 +271,14 @@ class HybridTailWheel:
         self.appendage_names = ((*WHEEL_JOINTS, TAIL_JOINT) if independent_wheels
                                 else ("wheel", TAIL_JOINT))
 
-    @property
-    def n_appendages(self) -> int:
-        return self.coupling.shape[1]
-
-    def _phi(self, phi: np.ndarray) -> np.ndarray:
-        arr = np.asarray(phi, dtype=float)
-        if arr.shape != (self.n_appendages,):
-            raise InvalidParameterError("phi", phi, f"shape ({self.n_appendages},): "
-                                        f"{', '.join(self.appendage_names)}")
-        return self.coupling @ arr
-
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
         """Locked inertia ``[[A, B], [B^T, C]]`` in ``[omega^B, phi_dot]`` (3 + n square)."""
-        full = self._phi(phi)
+        full = self.coupling @ self._check_phi(phi)
         M = locked_inertia(self.params, full[:N_WHEELS], full[N_WHEELS])
         T = np.zeros((3 + N_WHEELS + 1, 3 + self.n_appendages))
         T[:3, :3] = np.eye(3)
         T[3:, 3:] = self.coupling
         return T.T @ M @ T
-
-    def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` about the system CoM (seed 000, eq. 11)."""
-        M = self.mass_matrix(phi)
-        return M[:3, :3], M[:3, 3:]
-
-    def joint_inertia(self, phi: np.ndarray) -> np.ndarray:
-        """Joint-space inertia with the body free and momentum conserved, ``C - B^T A^-1 B``."""
-        M = self.mass_matrix(phi)
-        return M[3:, 3:] - M[3:, :3] @ np.linalg.solve(M[:3, :3], M[:3, 3:])
-
-    @staticmethod
-    def euler_rate_map(theta: np.ndarray) -> np.ndarray:
-        """``Q(theta)``, ``omega^B = Q theta_dot`` (seed 000, eq. 13); raises near pitch ±pi/2."""
-        return euler_rate_map(theta)
-
-    def jacobian(self, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
-        """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (seed 000, eq. 13)."""
-        A, B = self.momentum_matrices(phi)
-        return -np.linalg.solve(A @ euler_rate_map(theta), B)
-
-    def body_rate(self, R: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
-                  h_world: np.ndarray | None = None) -> np.ndarray:
-        """``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000 eq. 12 with momentum ``h^O``)."""
-        A, B = self.momentum_matrices(phi)
-        h_body = np.zeros(3) if h_world is None else np.asarray(R, float).T @ h_world
-        return np.linalg.solve(A, h_body - B @ np.asarray(phi_dot, dtype=float))
-
-    def euler_rates(self, theta: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
-                    h_world: np.ndarray | None = None) -> np.ndarray:
-        """``theta_dot = Q^-1 omega^B = J phi_dot + (A Q)^-1 R^T h^O``."""
-        omega = self.body_rate(euler_to_matrix(theta), phi, phi_dot, h_world)
-        return np.linalg.solve(euler_rate_map(theta), omega)
-
-    def momentum_world(self, R: np.ndarray, phi: np.ndarray, omega: np.ndarray,
-                       phi_dot: np.ndarray) -> np.ndarray:
-        """``H^O = R (A omega^B + B phi_dot)`` (seed 000, eqs. 2 and 11)."""
-        A, B = self.momentum_matrices(phi)
-        return np.asarray(R, float) @ (A @ omega + B @ np.asarray(phi_dot, dtype=float))
 
 
 def hybrid_urdf(p: HybridParams, name: str = "hybrid_tail_wheel") -> str:

@@ -302,6 +302,17 @@ class LimbAssemblage:
         return self.body_rate(theta_r, 1.0)
 
     @property
+    def appendage_mass(self) -> float:
+        """Mass of all limbs together (kg)."""
+        return float(self.limb_masses.sum())
+
+    @property
+    def anchor_inertia(self) -> float:
+        """Template ``I_d`` (kg m^2): the body coefficient ``H_b`` of the momentum at
+        ``theta_r = pi/2`` (seed 002 eqs. (78)-(84); exact when (79) holds)."""
+        return float(self.momentum_coefficients(np.pi / 2.0)[0])
+
+    @property
     def xi(self) -> float:
         """Seed 002's ``xi`` for the limbs: ``(sum I_i + J_t) / (I_b + J_b + sum I_i + J_t)``.
 

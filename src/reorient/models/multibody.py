@@ -33,7 +33,8 @@ import numpy as np
 import pinocchio as pin
 
 from reorient.errors import InvalidParameterError
-from reorient.rotations import euler_rate_map, quat_rate, quat_to_matrix
+from reorient.models.contracts import ReducedModel, StateLayout
+from reorient.rotations import quat_rate, quat_to_matrix
 
 _FREE_FLYER = "JointModelFreeFlyer"
 
@@ -78,23 +79,36 @@ def _set_joint(q: np.ndarray, idx_q: int, nq: int, angle: float) -> None:
         q[idx_q], q[idx_q + 1] = np.cos(angle), np.sin(angle)
 
 
-class ReducedMultibody:
-    """Reduced attitude model of a floating-base tree from Pinocchio's centroidal map."""
+class ReducedMultibody(ReducedModel):
+    """Reduced attitude model of a floating-base tree from Pinocchio's centroidal map, on the
+    :class:`~reorient.models.contracts.ReducedModel` contract.
+
+    ``ratios`` (optional, one sequence per group) gives each joint's signed ratio to its group
+    coordinate (``joint rate = ratio * phi_dot``; default 1), as for URDF ``<mimic>`` joints.
+    """
 
     def __init__(self, model: pin.Model, appendage_joints: Sequence[str | Sequence[str]],
-                 q_reference: np.ndarray | None = None) -> None:
+                 q_reference: np.ndarray | None = None,
+                 ratios: Sequence[Sequence[float]] | None = None) -> None:
         _check_free_flyer(model)
-        if len(appendage_joints) == 0:
-            raise InvalidParameterError("appendage_joints", appendage_joints, "non-empty")
+        if isinstance(appendage_joints, str) or len(appendage_joints) == 0:
+            raise InvalidParameterError("appendage_joints", appendage_joints,
+                                        "a non-empty list of joint names or tuples of names")
         self.model = model
         self.data = model.createData()
         groups = [(g,) if isinstance(g, str) else tuple(g) for g in appendage_joints]
+        if ratios is None:
+            ratios = [(1.0,) * len(g) for g in groups]
+        if len(ratios) != len(groups) or any(len(r) != len(g) for r, g in zip(ratios, groups,
+                                                                                strict=True)):
+            raise InvalidParameterError("ratios", ratios, "one ratio per joint of each group")
         self.appendage_names = tuple("+".join(g) for g in groups)
         self._joints = [[_joint_index(model, n) for n in g] for g in groups]
+        self._ratios = [tuple(float(x) for x in r) for r in ratios]
         S = np.zeros((model.nv, len(groups)))
-        for k, g in enumerate(self._joints):
-            for _, _, iv in g:
-                S[iv, k] = 1.0
+        for k, (g, r) in enumerate(zip(self._joints, self._ratios, strict=True)):
+            for (_, _, iv), ratio in zip(g, r, strict=True):
+                S[iv, k] = ratio
         self._S = S
         q0 = pin.neutral(model) if q_reference is None else np.array(q_reference, dtype=float)
         if q0.shape != (model.nq,):
@@ -114,20 +128,14 @@ class ReducedMultibody:
         """From a Pinocchio model whose first joint is a free flyer."""
         return cls(model, appendage_joints, q_reference)
 
-    @property
-    def n_appendages(self) -> int:
-        return self._S.shape[1]
-
     def configuration(self, phi: np.ndarray) -> np.ndarray:
-        """Pinocchio ``q`` with the base at identity and the appendages at ``phi``."""
-        phi = np.asarray(phi, dtype=float)
-        if phi.shape != (self.n_appendages,):
-            raise InvalidParameterError("phi", phi, f"shape ({self.n_appendages},): "
-                                        f"{', '.join(self.appendage_names)}")
+        """Pinocchio ``q`` with the base at identity and the appendages at ``phi`` (each joint
+        of a group at ``ratio * phi``)."""
+        phi = self._check_phi(phi)
         q = self._q0.copy()
-        for angle, g in zip(phi, self._joints, strict=True):
-            for iq, nq, _ in g:
-                _set_joint(q, iq, nq, angle)
+        for angle, g, r in zip(phi, self._joints, self._ratios, strict=True):
+            for (iq, nq, _), ratio in zip(g, r, strict=True):
+                _set_joint(q, iq, nq, ratio * angle)
         return q
 
     def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -135,10 +143,20 @@ class ReducedMultibody:
         Ag = pin.computeCentroidalMap(self.model, self.data, self.configuration(phi))
         return Ag[3:6, 3:6].copy(), Ag[3:6] @ self._S
 
-    def jacobian(self, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
-        """``J = -(A Q(theta))^-1 B`` (seed 000, eq. 13); raises near pitch ±pi/2."""
-        A, B = self.momentum_matrices(phi)
-        return -np.linalg.solve(A @ euler_rate_map(theta), B)
+    def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
+        """Locked inertia in ``[omega^B, phi_dot]`` with zero linear momentum: the joint-space
+        inertia ``M(q)`` (CRBA) restricted by ``v = T xi``, where the base linear velocity
+        ``v_b = -A_G,lin,b^-1 A_G,lin,rest v_rest`` cancels the linear momentum; its ``A``, ``B``
+        blocks equal the centroidal map's angular rows (:meth:`momentum_matrices`)."""
+        q = self.configuration(phi)
+        M = pin.crba(self.model, self.data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        Ag = pin.computeCentroidalMap(self.model, self.data, q)
+        rest = np.zeros((self.model.nv - 3, 3 + self.n_appendages))
+        rest[:3, :3] = np.eye(3)
+        rest[3:, 3:] = self._S[6:]
+        T = np.vstack([-np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ rest), rest])
+        return T.T @ M @ T
 
 
 class FloatingBaseDynamics:
@@ -159,10 +177,13 @@ class FloatingBaseDynamics:
         self.joint_names = tuple(names)
         self._idx = [_joint_index(self.model, n) for n in names]
         self.reduced = ReducedMultibody(self.model, names)
-        self.state_names = ("q_w", "q_x", "q_y", "q_z", *names, "omega_x", "omega_y",
-                            "omega_z", *(f"{n}_dot" for n in names))
+        #: ``[quat, joints, omega, rates]`` (:meth:`StateLayout.floating`)
+        self.layout = StateLayout.floating(names)
         self.input_names = tuple(f"tau_{n}" for n in names)
-        self._n = len(names)
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return self.layout.names
 
     @classmethod
     def from_urdf(cls, urdf: str | Path) -> FloatingBaseDynamics:
@@ -170,8 +191,8 @@ class FloatingBaseDynamics:
 
     def split(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
         """``(quaternion [w, x, y, z], joint angles, omega^B, joint rates)`` of a state."""
-        n = self._n
-        return x[:4], x[4:4 + n], x[4 + n:7 + n], x[7 + n:]
+        quat, angles, omega, rates = self.layout.split(x)
+        return quat, angles, omega, rates
 
     def _qv(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         quat, angles, omega, rates = self.split(np.asarray(x, dtype=float))
@@ -192,9 +213,7 @@ class FloatingBaseDynamics:
                       h_world: np.ndarray | None = None) -> np.ndarray:
         """State with body rate ``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000, eq. 12)."""
         quat = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
-        A, B = self.reduced.momentum_matrices(np.asarray(angles, dtype=float))
-        h_body = np.zeros(3) if h_world is None else quat_to_matrix(quat).T @ h_world
-        omega = np.linalg.solve(A, h_body - B @ np.asarray(rates, dtype=float))
+        omega = self.reduced.body_rate(quat_to_matrix(quat), angles, rates, h_world)
         return np.concatenate([quat, angles, omega, rates])
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:

@@ -140,6 +140,12 @@ class PlanarTwoBody:
         """``mu r l``: amplitude of the configuration-dependent inertia."""
         return self.mu * self.hinge_offset * self.appendage_length
 
+    @property
+    def anchor_inertia(self) -> float:
+        """Template ``I_d = d00 = I0 + mu r^2`` (kg m^2): the body-side inertia the joint torque
+        accelerates where ``d10 = 0`` (seed 002 sec. I anchored by seed 001 eq. (1))."""
+        return self.d00
+
     @cached_property
     def xi(self) -> float:
         """Seed 002 ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1)."""
@@ -167,11 +173,15 @@ class PlanarTwoBody:
                 "appendage": body + d}
 
     # -- dynamics kernels (seed 001 Table 1) --------------------------------------------------
+    def _inertia(self, q: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """``(M00, M01, d10)`` at shape ``q``: ``d10 = mu r l cos q``, ``M01 = d11 + d10``,
+        ``M00 = d00 + d11 + 2 d10`` (seed 001 eq. (2)); every kernel below reads them here."""
+        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
+        return self.d00 + self.d11 + 2.0 * d10, self.d11 + d10, d10
+
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """``M(q)``, shape ``(..., 2, 2)``, coordinates ``(theta, q)`` (seed 001 eq. (2))."""
-        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
-        m01 = self.d11 + d10
-        m00 = self.d00 + self.d11 + 2.0 * d10
+        m00, m01, d10 = self._inertia(q)
         m11 = np.broadcast_to(self.d11, np.shape(d10))
         return np.stack([np.stack([m00, m01], -1), np.stack([m01, m11], -1)], -2)
 
@@ -212,23 +222,22 @@ class PlanarTwoBody:
     def momentum(self, x: np.ndarray) -> np.ndarray:
         """Angular momentum about the system CoM (seed 001 eq. (1)) (kg m^2/s)."""
         x = np.asarray(x, dtype=float)
-        q, wb, wq = x[..., 1], x[..., 2], x[..., 3]
-        d10 = self.coupling * np.cos(q)
-        return (self.d00 + self.d11 + 2.0 * d10) * wb + (self.d11 + d10) * wq
+        m00, m01, _ = self._inertia(x[..., 1])
+        return m00 * x[..., 2] + m01 * x[..., 3]
 
     def locked_inertia(self, q: ArrayLike) -> np.ndarray:
         """Inertia of the system locked at shape ``q``: ``d00 + d11 + 2 d10`` (kg m^2)."""
-        return self.d00 + self.d11 + 2.0 * self.coupling * np.cos(np.asarray(q, dtype=float))
+        return self._inertia(q)[0]
 
     def connection(self, q: ArrayLike) -> np.ndarray:
         """``dtheta/dq`` at zero momentum: ``-(d11 + d10) / (d00 + d11 + 2 d10)`` (from eq. (1))."""
-        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
-        return -(self.d11 + d10) / (self.d00 + self.d11 + 2.0 * d10)
+        m00, m01, _ = self._inertia(q)
+        return -m01 / m00
 
     def body_rate(self, q: ArrayLike, q_dot: ArrayLike, h0: ArrayLike = 0.0) -> np.ndarray:
         """``theta_dot`` from eq. (1) solved for the body rate: ``(h0 - (d11 + d10) q_dot) / M00``."""
-        d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
-        return (h0 - (self.d11 + d10) * np.asarray(q_dot)) / (self.d00 + self.d11 + 2.0 * d10)
+        m00, m01, _ = self._inertia(q)
+        return (h0 - m01 * np.asarray(q_dot)) / m00
 
     def uncoupled_angles(self, q0: float, q1: float) -> np.ndarray:
         """Angles of the closed sweep ``q0 -> q1`` where ``M01(q) = d11 + mu r l cos q = 0``,
@@ -262,9 +271,8 @@ class PlanarTwoBody:
         ``G = s10 h0^2 / S^2``. The terms linear in ``h0`` cancel exactly.
         """
         q = np.asarray(q, dtype=float)
-        d10 = self.coupling * np.cos(q)
+        S, _, d10 = self._inertia(q)
         s10 = self.coupling * np.sin(q)
-        S = self.d00 + self.d11 + 2.0 * d10
         D = (self.d00 * self.d11 - d10**2) / S
         C = (self.d00 + d10) * (self.d11 + d10) * s10 * np.asarray(q_dot) / S**2
         G = s10 * np.asarray(h0) ** 2 / S**2
@@ -280,13 +288,11 @@ class PlanarTwoBody:
         exerts no torque on the body, possible only when ``mu r l > d11``).
         """
         q = np.asarray(q, dtype=float)
-        d10 = self.coupling * np.cos(q)
+        S, n, _ = self._inertia(q)
         s10 = self.coupling * np.sin(q)
-        n = self.d11 + d10
         if np.any(np.abs(n) <= 1e-12 * (self.d11 + self.coupling)):
             raise SingularityError(f"D*(q) is singular at q = {q!r}: d11 + mu r l cos q = 0, "
                                    "the appendage cannot accelerate the body there")
-        S = self.d00 + self.d11 + 2.0 * d10
         qd = np.asarray(q_dot)
         wb = np.asarray(theta_dot)
         D_star = n - self.d11 * S / n

@@ -1,0 +1,217 @@
+"""The contracts every robot model meets: state layouts, plants and the reduced attitude model.
+
+Three small contracts connect a robot description to every stage past it:
+
+* :class:`StateLayout` names the blocks of a state vector (``quat``, ``joints``, ``omega``,
+  ``rates`` for a free-floating tree; ``q``, ``v`` for a planar chain), so no module writes an
+  offset such as ``4 + n`` by hand.
+* :class:`Plant` is what an integrator needs: ``x_dot = forward_dynamics(x, u)`` on a layout,
+  with the conserved ``momentum(x)``.
+* :class:`ReducedModel` is the attitude model of a floating body with ``n`` appendage
+  coordinates ``phi``. A subclass supplies only the locked inertia ``M(phi)`` in
+  ``xi = [omega^B, phi_dot]`` about the system CoM (``T = xi^T M xi / 2``); every derived term
+  is written here once:
+
+      H^B   = A omega^B + B phi_dot,        [[A, B], [B^T, C]] = M(phi)   (seed 000, eq. 11)
+      J     = -(A Q(theta))^-1 B,           theta_dot = J phi_dot + (A Q)^-1 R^T h^O   (eq. 13)
+      omega = A^-1 (R^T h^O - B phi_dot)                                  (eq. 12 with momentum)
+      M_red = C - B^T A^-1 B                (joint-space inertia seen by the motors, body free)
+
+  ``theta`` are ZYX Euler angles ``[yaw, pitch, roll]``, ``Q`` the Euler-rate map
+  (``omega^B = Q theta_dot``), ``R`` the body-to-world rotation and ``h^O`` the angular
+  momentum about the CoM in world axes.
+"""
+
+from __future__ import annotations
+
+import abc
+from collections.abc import Sequence
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Any, Protocol, runtime_checkable
+
+import numpy as np
+
+from reorient.errors import InvalidParameterError
+from reorient.rotations import euler_rate_map, euler_to_matrix
+
+#: block names of a free-floating tree's state, in order (sizes 4, n, 3, n)
+FLOATING_BLOCKS = ("quat", "joints", "omega", "rates")
+
+
+@dataclass(frozen=True)
+class StateLayout:
+    """Named, contiguous blocks of a state vector.
+
+    ``blocks`` is an ordered tuple of ``(block name, element names)``; :meth:`slice` and
+    :meth:`index` turn names into positions, and :meth:`split` a state into its blocks.
+    """
+
+    blocks: tuple[tuple[str, tuple[str, ...]], ...]
+
+    def __post_init__(self) -> None:
+        names = self.names
+        if len(set(names)) != len(names):
+            raise InvalidParameterError("StateLayout.names", names, "unique element names")
+        if len({b for b, _ in self.blocks}) != len(self.blocks):
+            raise InvalidParameterError("StateLayout.blocks", [b for b, _ in self.blocks],
+                                        "unique block names")
+
+    @classmethod
+    def floating(cls, joints: Sequence[str]) -> StateLayout:
+        """``[q_w, q_x, q_y, q_z, joints..., omega_x, omega_y, omega_z, joint rates...]``."""
+        joints = tuple(joints)
+        return cls((("quat", ("q_w", "q_x", "q_y", "q_z")), ("joints", joints),
+                    ("omega", ("omega_x", "omega_y", "omega_z")),
+                    ("rates", tuple(f"{n}_dot" for n in joints))))
+
+    @classmethod
+    def coordinates(cls, coordinates: Sequence[str]) -> StateLayout:
+        """``[coordinates..., their rates...]`` (blocks ``q`` and ``v``), e.g. a planar chain."""
+        coordinates = tuple(coordinates)
+        return cls((("q", coordinates), ("v", tuple(f"{n}_dot" for n in coordinates))))
+
+    @cached_property
+    def names(self) -> tuple[str, ...]:
+        return tuple(n for _, block in self.blocks for n in block)
+
+    @property
+    def size(self) -> int:
+        return len(self.names)
+
+    @cached_property
+    def _slices(self) -> dict[str, slice]:
+        out, start = {}, 0
+        for name, block in self.blocks:
+            out[name] = slice(start, start + len(block))
+            start += len(block)
+        return out
+
+    def slice(self, block: str) -> slice:
+        """Positions of ``block`` in the state."""
+        try:
+            return self._slices[block]
+        except KeyError:
+            raise InvalidParameterError("block", block, f"one of {tuple(self._slices)}") from None
+
+    def index(self, name: str) -> int:
+        """Position of the element ``name`` (e.g. ``"tail"`` or ``"tail_dot"``)."""
+        try:
+            return self.names.index(name)
+        except ValueError:
+            raise InvalidParameterError("state name", name, f"one of {self.names}") from None
+
+    def split(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
+        """The blocks of ``x`` (last axis), in order."""
+        x = np.asarray(x)
+        if x.shape[-1] != self.size:
+            raise InvalidParameterError("x", x.shape, f"last axis of length {self.size} "
+                                        f"({', '.join(self.names)})")
+        return tuple(x[..., self._slices[name]] for name, _ in self.blocks)
+
+    def block(self, x: np.ndarray, block: str) -> np.ndarray:
+        """The block called ``block`` of ``x`` (last axis)."""
+        return np.asarray(x)[..., self.slice(block)]
+
+
+@runtime_checkable
+class Plant(Protocol):
+    """What an integrator needs: ``x_dot = forward_dynamics(x, u)`` on ``layout`` and the
+    conserved angular momentum (a scalar in the plane, a 3-vector in space)."""
+
+    layout: StateLayout
+    input_names: tuple[str, ...]
+
+    @property
+    def state_names(self) -> tuple[str, ...]: ...
+
+    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray: ...
+
+    def momentum(self, x: np.ndarray) -> Any: ...
+
+
+def condense(M: np.ndarray, k: int, h: np.ndarray | None = None
+             ) -> tuple[np.ndarray, np.ndarray | None]:
+    """Eliminate the first ``k`` (unactuated, free) coordinates of ``M a + h = [0, tau]``.
+
+    From the free rows ``M_bb a_b + M_bq a_q + h_b = 0``:
+    ``M_red = M_qq - M_qb M_bb^-1 M_bq`` and ``h_red = h_q - M_qb M_bb^-1 h_b`` with
+    ``tau = M_red a_q + h_red`` (``h_red`` is None when ``h`` is).
+    """
+    rhs = M[:k, k:] if h is None else np.column_stack([M[:k, k:], h[:k]])
+    sol = np.linalg.solve(M[:k, :k], rhs)
+    n = M.shape[0] - k
+    M_red = M[k:, k:] - M[k:, :k] @ sol[:, :n]
+    return M_red, None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
+
+
+class ReducedModel(abc.ABC):
+    """Attitude model of a floating body with ``n`` appendage coordinates (module docstring).
+
+    Subclasses set :attr:`appendage_names` and implement :meth:`mass_matrix`; every other
+    term derives from it here, once.
+    """
+
+    appendage_names: tuple[str, ...]
+
+    @abc.abstractmethod
+    def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
+        """Locked inertia ``[[A, B], [B^T, C]]`` (3 + n square) in ``[omega^B, phi_dot]``,
+        about the system CoM with zero linear momentum."""
+
+    @property
+    def n_appendages(self) -> int:
+        return len(self.appendage_names)
+
+    def _check_phi(self, phi: np.ndarray | Sequence[float]) -> np.ndarray:
+        arr = np.asarray(phi, dtype=float)
+        if arr.shape != (self.n_appendages,):
+            raise InvalidParameterError("phi", phi, f"shape ({self.n_appendages},): "
+                                        f"{', '.join(self.appendage_names)}")
+        return arr
+
+    def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` about the system CoM (seed 000, eq. 11)."""
+        M = self.mass_matrix(phi)
+        return M[:3, :3], M[:3, 3:]
+
+    def joint_inertia(self, phi: np.ndarray) -> np.ndarray:
+        """``M_red = C - B^T A^-1 B``: joint-space inertia with the body free and momentum
+        conserved (what the motors accelerate)."""
+        return condense(self.mass_matrix(phi), 3)[0]
+
+    @staticmethod
+    def euler_rate_map(theta: np.ndarray) -> np.ndarray:
+        """``Q(theta)``, ``omega^B = Q theta_dot`` (seed 000, eq. 13); raises near pitch ±pi/2."""
+        return euler_rate_map(theta)
+
+    def jacobian(self, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
+        """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (seed 000, eq. 13)."""
+        A, B = self.momentum_matrices(phi)
+        return -np.linalg.solve(A @ euler_rate_map(theta), B)
+
+    def drift(self, theta: np.ndarray, phi: np.ndarray, h_world: np.ndarray) -> np.ndarray:
+        """Momentum drift of the Euler rates, ``(A Q)^-1 R^T h^O`` (the term added to
+        ``J phi_dot`` when the momentum is not zero)."""
+        A, _ = self.momentum_matrices(phi)
+        R = euler_to_matrix(theta)
+        return np.linalg.solve(A @ euler_rate_map(theta), R.T @ np.asarray(h_world, dtype=float))
+
+    def body_rate(self, R: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
+                  h_world: np.ndarray | None = None) -> np.ndarray:
+        """``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000 eq. 12 with momentum ``h^O``)."""
+        A, B = self.momentum_matrices(phi)
+        h_body = np.zeros(3) if h_world is None else np.asarray(R, float).T @ h_world
+        return np.linalg.solve(A, h_body - B @ np.asarray(phi_dot, dtype=float))
+
+    def euler_rates(self, theta: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
+                    h_world: np.ndarray | None = None) -> np.ndarray:
+        """``theta_dot = Q^-1 omega^B = J phi_dot + (A Q)^-1 R^T h^O``."""
+        omega = self.body_rate(euler_to_matrix(theta), phi, phi_dot, h_world)
+        return np.linalg.solve(euler_rate_map(theta), omega)
+
+    def momentum_world(self, R: np.ndarray, phi: np.ndarray, omega: np.ndarray,
+                       phi_dot: np.ndarray) -> np.ndarray:
+        """``H^O = R (A omega^B + B phi_dot)`` (seed 000, eqs. 2 and 11)."""
+        A, B = self.momentum_matrices(phi)
+        return np.asarray(R, float) @ (A @ omega + B @ np.asarray(phi_dot, dtype=float))

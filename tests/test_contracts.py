@@ -1,0 +1,50 @@
+"""The shared model contracts: state layouts and the elimination of free coordinates."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from reorient.errors import InvalidParameterError
+from reorient.models.contracts import Plant, StateLayout, condense
+from reorient.models.hybrid import HybridParams, hybrid_urdf
+from reorient.models.multibody import FloatingBaseDynamics
+
+
+def test_floating_layout_blocks():
+    lay = StateLayout.floating(["tail", "wheel"])
+    assert lay.names == ("q_w", "q_x", "q_y", "q_z", "tail", "wheel", "omega_x", "omega_y",
+                         "omega_z", "tail_dot", "wheel_dot")
+    x = np.arange(11.0)
+    quat, joints, omega, rates = lay.split(x)
+    assert quat.tolist() == [0, 1, 2, 3] and joints.tolist() == [4, 5]
+    assert omega.tolist() == [6, 7, 8] and rates.tolist() == [9, 10]
+    assert lay.index("wheel_dot") == 10 and lay.slice("omega") == slice(6, 9)
+    assert np.array_equal(lay.block(np.stack([x, x]), "rates"), [[9, 10], [9, 10]])
+    with pytest.raises(InvalidParameterError, match="one of"):
+        lay.slice("velocity")
+    with pytest.raises(InvalidParameterError, match="last axis of length 11"):
+        lay.split(np.zeros(10))
+    with pytest.raises(InvalidParameterError, match="unique element names"):
+        StateLayout.coordinates(["a", "a"])
+
+
+def test_floating_plant_meets_the_plant_contract():
+    plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(HybridParams.default()))
+    assert isinstance(plant, Plant)
+    assert plant.state_names == StateLayout.floating(plant.joint_names).names
+
+
+def test_condense_solves_the_free_rows():
+    # M a + h = [0, tau]: the actuated accelerations satisfy M_red a_q + h_red = tau
+    rng = np.random.default_rng(0)
+    for k, n in ((1, 1), (3, 2), (3, 5)):
+        L = rng.normal(size=(k + n, k + n))
+        M = L @ L.T + (k + n) * np.eye(k + n)
+        h = rng.normal(size=k + n)
+        tau = rng.normal(size=n)
+        a = np.linalg.solve(M, np.concatenate([np.zeros(k), tau]) - h)
+        M_red, h_red = condense(M, k, h)
+        assert np.allclose(M_red @ a[k:] + h_red, tau, atol=1e-12)
+        assert condense(M, k)[1] is None
+        assert np.allclose(condense(M, k)[0], M_red, atol=0)
