@@ -25,6 +25,7 @@ from reorient.control.qp import (
 from reorient.errors import InfeasibleError, InvalidParameterError, SingularityError
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.motor import Motor
+from reorient.rotations import euler_to_matrix
 
 
 def _random_params(rng, isotropic_wheels: bool) -> HybridParams:
@@ -75,6 +76,7 @@ def test_step_kernel_equals_assembly_and_solver_for_any_number_types(rng):
     # lists, tuples, arrays, numpy scalars and ints all reach the one float64 signature
     model = HybridTailWheel(HybridParams.default())
     qp = ReorientationQP(model)
+    n_solved = {False: 0, True: 0}
     for _ in range(50):
         args = (rng.uniform(-1, 1, 3), np.array([rng.uniform(-50, 50), rng.uniform(-1, 1)]),
                 rng.uniform(-20, 20, 2), rng.normal(size=3), rng.normal(size=3) * 0.02,
@@ -86,12 +88,14 @@ def test_step_kernel_equals_assembly_and_solver_for_any_number_types(rng):
                 with pytest.raises(InfeasibleError, match="no common point"):
                     solve_qp2(*qp._qp_data(*args, relax_torque=relax))
                 continue
+            n_solved[relax] += 1
             assert u == solve_qp2(*qp._qp_data(*args, relax_torque=relax))
             assert qp.solve(*(a.tolist() for a in args), relax_torque=relax) == u
             assert qp.solve(*(tuple(a) for a in args), relax_torque=np.bool_(relax)) == u
     ints = ([0, 0, 0], [0, 0], [0, 0], [0, -1, 1], [0, 0, 0], [0, 0])
     assert qp.solve(*ints) == qp.solve(*([float(v) for v in a] for a in ints))
     assert len(qp_module._step.signatures) == 1
+    assert min(n_solved.values()) >= 40, n_solved  # the comparisons are not all skipped
 
 
 # --- the 2-variable solver against solver-independent references -----------------------
@@ -115,6 +119,11 @@ def _exhaustive(H, f, G, g):
     return best_u
 
 
+def _n_active(G, g, u):
+    """Number of the half-planes ``G u <= g`` on which ``u`` lies."""
+    return int(np.sum(np.abs(G @ u - g) < 1e-9 * (1 + np.abs(g))))
+
+
 def _random_qp(rng):
     L = rng.normal(size=(2, 2))
     H = L @ L.T + 0.05 * np.eye(2)
@@ -135,39 +144,52 @@ def _random_qp(rng):
 
 
 def test_solver_matches_exhaustive_enumeration_and_qpsolvers(rng):
+    # every instance is feasible by construction; each reference must find an optimum
     counts = {0: 0, 1: 0, 2: 0}
     for _ in range(500):
         H, f, G, g, rows = _random_qp(rng)
         u = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))
         ref = _exhaustive(H, f, G, g)
+        assert ref is not None
         assert np.allclose(u, ref, rtol=0, atol=1e-9 * (1 + np.abs(ref).max()))
-        active = int(np.sum(np.abs(G @ u - g) < 1e-9 * (1 + np.abs(g))))
-        counts[min(active, 2)] += 1
+        counts[min(_n_active(G, g, u), 2)] += 1
     # DAQP (dual active set, exact) at 1e-9; ProxQP (proximal, iterative) reaches ~1e-7 on the
     # worse-conditioned instances and sometimes gives up (None), so it is a looser third opinion
+    daqp_counts, n_prox = {0: 0, 1: 0, 2: 0}, 0
     for _ in range(60):
         H, f, G, g, rows = _random_qp(rng)
         u = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))
         ref = qpsolvers.solve_qp(H, f, G, g, solver="daqp")
+        assert ref is not None
         assert np.allclose(u, ref, rtol=0, atol=1e-9 * (1 + np.abs(ref).max()))
+        daqp_counts[min(_n_active(G, g, u), 2)] += 1
         prox = qpsolvers.solve_qp(H, f, G, g, solver="proxqp", eps_abs=1e-13, eps_rel=0.0)
         if prox is not None:
+            n_prox += 1
             assert np.allclose(u, prox, rtol=0, atol=1e-6 * (1 + np.abs(ref).max()))
-    # the instances exercise every kind of optimum
+    # the instances exercise every kind of optimum (0, 1 or 2 active bounds) against each reference
     assert min(counts.values()) >= 20, counts
+    assert min(daqp_counts.values()) >= 5, daqp_counts
+    assert n_prox >= 30
 
 
 def test_controller_steps_match_daqp(rng):
+    # references far from the current rates (the torque rows bind, mostly at a vertex), then
+    # near them (tracking: the unconstrained optimum or one active bound)
     model = HybridTailWheel(HybridParams.default())
     qp = ReorientationQP(model)
     lo, hi = model.params.tail_limits
-    n_active = n_infeasible = 0
-    for _ in range(200):
+    counts, n_infeasible = {0: 0, 1: 0, 2: 0}, 0
+    for near in [False] * 200 + [True] * 200:
         theta = rng.uniform([-1, -1.2, -1.5], [1, 1.2, 1.5])
         phi = np.array([rng.uniform(-50, 50), rng.uniform(lo * 0.99, hi * 0.99)])
         phi_dot = np.array([rng.uniform(-400, 400), rng.uniform(-15, 15)])
-        ref = rng.normal(size=3) * rng.choice([0.1, 2.0, 20.0])
         h = rng.normal(size=3) * 0.02
+        if near:  # the Euler rates now (seed 000, eq. 13 with momentum) plus a small change
+            ref = (model.euler_rates(theta, phi, phi_dot, euler_to_matrix(theta) @ h)
+                   + rng.normal(size=3) * 10 ** rng.uniform(-4, 0))
+        else:
+            ref = rng.normal(size=3) * rng.choice([0.1, 2.0, 20.0])
         u_prev = phi_dot + rng.normal(size=2)
         M = qp.matrices(theta, phi, phi_dot, ref, h, u_prev)
         u_ref = qpsolvers.solve_qp(M.H, M.f, M.G, M.g, solver="daqp")
@@ -178,8 +200,10 @@ def test_controller_steps_match_daqp(rng):
             continue
         u = np.array(qp.solve(theta, phi, phi_dot, ref, h, u_prev))
         assert np.allclose(u, u_ref, rtol=0, atol=1e-9 * (1 + np.abs(u_ref).max()))
-        n_active += bool(np.any(np.abs(M.G @ u - M.g) < 1e-9 * (1 + np.abs(M.g))))
-    assert n_active > 50 and n_infeasible < 40
+        counts[min(_n_active(M.G, M.g, u), 2)] += 1
+    # feasible steps with every kind of optimum, and some infeasible ones agreed on
+    assert sum(counts.values()) >= 300 and 5 <= n_infeasible < 40, (counts, n_infeasible)
+    assert counts[0] >= 50 and counts[1] >= 20 and counts[2] >= 100, counts
 
 
 # --- constraints and priorities ---------------------------------------------------------
