@@ -33,7 +33,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from reorient.errors import InvalidParameterError
-from reorient.rotations import euler_rate_map, euler_to_matrix
+from reorient.rotations import euler_rate_map, euler_to_matrix, skew
 
 #: block names of a free-floating tree's state, in order (sizes 4, n, 3, n)
 FLOATING_BLOCKS = ("quat", "joints", "omega", "rates")
@@ -128,6 +128,32 @@ class Plant(Protocol):
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray: ...
 
     def momentum(self, x: np.ndarray) -> Any: ...
+
+
+@dataclass(frozen=True, eq=False)
+class BodyKinematics:
+    """Per-body data of a locked floating system at one configuration (body-frame axes).
+
+    ``masses`` (k,); ``rho`` (k, 3): CoMs from the system CoM; ``drho`` (k, 3, n): their
+    derivatives in the ``n`` joint angles; ``inertias`` (k, 3, 3): each body's inertia about
+    its CoM; ``spin`` (k, 3, n): joint rates to body angular velocity relative to the base.
+    """
+
+    masses: np.ndarray
+    rho: np.ndarray
+    drho: np.ndarray
+    inertias: np.ndarray
+    spin: np.ndarray
+
+    def locked_inertia(self) -> np.ndarray:
+        """``M = sum_k m_k Jv_k^T Jv_k + Jw_k^T I_k Jw_k`` in ``xi = [omega^B, phi_dot]`` with
+        ``Jv_k = [-[rho_k x], d rho_k / d phi]`` and ``Jw_k = [I_3, spin_k]``: the kinetic energy
+        ``xi^T M xi / 2`` about the system CoM, summed from raw per-body kinematics."""
+        Jv = np.concatenate([-skew(self.rho), self.drho], axis=2)
+        Jw = np.concatenate([np.broadcast_to(np.eye(3), (len(self.masses), 3, 3)), self.spin],
+                            axis=2)
+        return (np.einsum("k,kai,kaj->ij", self.masses, Jv, Jv)
+                + np.einsum("kai,kab,kbj->ij", Jw, self.inertias, Jw))
 
 
 def condense(M: np.ndarray, k: int, h: np.ndarray | None = None

@@ -43,9 +43,9 @@ import numpy as np
 
 from reorient._validate import finite, nonnegative, positive, psd_matrix, spd_matrix
 from reorient.errors import InvalidParameterError
-from reorient.models.contracts import ReducedModel
+from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
-from reorient.rotations import rot_x, rot_y, skew
+from reorient.rotations import rot_x, rot_y
 
 #: number of reaction wheels (seed 000, Fig. 1)
 N_WHEELS = 4
@@ -186,26 +186,9 @@ def _num(x: float) -> str:
     return repr(float(x))
 
 
-@dataclass(frozen=True, eq=False)
-class BodyKinematics:
-    """Per-body data of the locked system at one configuration, bodies ordered
-    ``[body, wheel_1..4, tail]``, joints ordered ``[phi_w1..w4, phi_T]``.
-
-    ``rho`` (6, 3): CoMs from the system CoM in body axes (seed 000, eqs. 5-10);
-    ``drho`` (6, 3, 5): their derivatives in the joint angles; ``inertias`` (6, 3, 3): each
-    body's inertia about its CoM in body axes; ``spin`` (6, 3, 5): joint rate to body angular
-    velocity relative to the base.
-    """
-
-    masses: np.ndarray
-    rho: np.ndarray
-    drho: np.ndarray
-    inertias: np.ndarray
-    spin: np.ndarray
-
-
 def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> BodyKinematics:
-    """CoM positions from the system CoM and their joint derivatives (seed 000, eqs. 5-10).
+    """CoM positions from the system CoM and their joint derivatives (seed 000, eqs. 5-10),
+    bodies ordered ``[body, wheel_1..4, tail]``, joints ``[phi_w1..w4, phi_T]``.
 
     ``rho_B = (m_T (pi_PB - pi_PT) + sum m_W (pi_SiB - pi_SiWi)) / m_r`` (eq. 10) and
     ``rho_k = rho_B + p_k`` for every other body.
@@ -237,11 +220,7 @@ def locked_inertia(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> 
     ``M[:3, :3] = A`` and ``M[:3, 3:] = B`` of seed 000 eq. (11), with the wheel-inertia term
     the seed drops (module docstring) and the corrected tail column of ``B`` (errata).
     """
-    k = body_kinematics(p, phi_wheels, phi_tail)
-    Jv = np.concatenate([-skew(k.rho), k.drho], axis=2)
-    Jw = np.concatenate([np.broadcast_to(np.eye(3), (len(k.masses), 3, 3)), k.spin], axis=2)
-    return (np.einsum("k,kai,kaj->ij", k.masses, Jv, Jv)
-            + np.einsum("kai,kab,kbj->ij", Jw, k.inertias, Jw))
+    return body_kinematics(p, phi_wheels, phi_tail).locked_inertia()
 
 
 class HybridTailWheel(ReducedModel):
