@@ -32,6 +32,7 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
+from reorient._validate import finite
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import ReducedModel, StateLayout
 from reorient.rotations import quat_rate, quat_to_matrix
@@ -79,17 +80,31 @@ def _set_joint(q: np.ndarray, idx_q: int, nq: int, angle: float) -> None:
         q[idx_q], q[idx_q + 1] = np.cos(angle), np.sin(angle)
 
 
+def _per_joint(field: str, values: Sequence[Sequence[float]] | None,
+               groups: Sequence[tuple[str, ...]], default: float) -> list[tuple[float, ...]]:
+    """One finite number per joint of each group (``default`` for all when None)."""
+    if values is None:
+        return [(default,) * len(g) for g in groups]
+    if len(values) != len(groups) or any(len(v) != len(g) for v, g in zip(values, groups,
+                                                                            strict=True)):
+        raise InvalidParameterError(field, values, f"one {field[:-1]} per joint of each group")
+    return [tuple(finite(field, x) for x in v) for v in values]
+
+
 class ReducedMultibody(ReducedModel):
     """Reduced attitude model of a floating-base tree from Pinocchio's centroidal map, on the
     :class:`~reorient.models.contracts.ReducedModel` contract.
 
-    ``ratios`` (optional, one sequence per group) gives each joint's signed ratio to its group
-    coordinate (``joint rate = ratio * phi_dot``; default 1), as for URDF ``<mimic>`` joints.
+    ``ratios`` and ``offsets`` (optional, one sequence per group) place joint ``k`` of a group
+    at ``ratio_k phi + offset_k`` (defaults 1 and 0), as URDF ``<mimic>`` joints follow their
+    leader; ``names`` names the groups (default: their joints joined with ``+``).
     """
 
     def __init__(self, model: pin.Model, appendage_joints: Sequence[str | Sequence[str]],
                  q_reference: np.ndarray | None = None,
-                 ratios: Sequence[Sequence[float]] | None = None) -> None:
+                 ratios: Sequence[Sequence[float]] | None = None,
+                 offsets: Sequence[Sequence[float]] | None = None,
+                 names: Sequence[str] | None = None) -> None:
         _check_free_flyer(model)
         if isinstance(appendage_joints, str) or len(appendage_joints) == 0:
             raise InvalidParameterError("appendage_joints", appendage_joints,
@@ -97,14 +112,13 @@ class ReducedMultibody(ReducedModel):
         self.model = model
         self.data = model.createData()
         groups = [(g,) if isinstance(g, str) else tuple(g) for g in appendage_joints]
-        if ratios is None:
-            ratios = [(1.0,) * len(g) for g in groups]
-        if len(ratios) != len(groups) or any(len(r) != len(g) for r, g in zip(ratios, groups,
-                                                                                strict=True)):
-            raise InvalidParameterError("ratios", ratios, "one ratio per joint of each group")
-        self.appendage_names = tuple("+".join(g) for g in groups)
+        self._ratios = _per_joint("ratios", ratios, groups, 1.0)
+        self._offsets = _per_joint("offsets", offsets, groups, 0.0)
+        self.appendage_names = (tuple("+".join(g) for g in groups) if names is None
+                                else tuple(names))
+        if len(self.appendage_names) != len(groups):
+            raise InvalidParameterError("names", names, f"{len(groups)} group names")
         self._joints = [[_joint_index(model, n) for n in g] for g in groups]
-        self._ratios = [tuple(float(x) for x in r) for r in ratios]
         S = np.zeros((model.nv, len(groups)))
         for k, (g, r) in enumerate(zip(self._joints, self._ratios, strict=True)):
             for (_, _, iv), ratio in zip(g, r, strict=True):
@@ -129,13 +143,13 @@ class ReducedMultibody(ReducedModel):
         return cls(model, appendage_joints, q_reference)
 
     def configuration(self, phi: np.ndarray) -> np.ndarray:
-        """Pinocchio ``q`` with the base at identity and the appendages at ``phi`` (each joint
-        of a group at ``ratio * phi``)."""
+        """Pinocchio ``q`` with the base at identity and the appendages at ``phi`` (joint ``k``
+        of a group at ``ratio_k phi + offset_k``)."""
         phi = self._check_phi(phi)
         q = self._q0.copy()
-        for angle, g, r in zip(phi, self._joints, self._ratios, strict=True):
-            for (iq, nq, _), ratio in zip(g, r, strict=True):
-                _set_joint(q, iq, nq, ratio * angle)
+        for angle, g, r, o in zip(phi, self._joints, self._ratios, self._offsets, strict=True):
+            for (iq, nq, _), ratio, offset in zip(g, r, o, strict=True):
+                _set_joint(q, iq, nq, ratio * angle + offset)
         return q
 
     def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -1,0 +1,118 @@
+"""Builders: every robot family of the package as one :class:`~reorient.robot.spec.RobotSpec`.
+
+Each builder writes the family's geometry and inertias once, as links and joints; the URDF,
+the MJCF, the reduced model and the plant then come from the spec. The planar families (seed
+001's body + appendage of every geometry, seed 002's limb assemblage, seed 003's biped) are
+3-D trees whose joints all turn about the world ``z`` axis: their motion in the ``x-y`` plane
+is the planar model's, and the out-of-plane inertias (which never act in the plane) copy the
+in-plane one so every link obeys the triangle inequality.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reorient.models.biped import BipedParams, WheelParams
+from reorient.models.hybrid import TAIL_JOINT, WHEEL_JOINTS, HybridParams, wheel_positions
+from reorient.models.limbs import LimbAssemblage
+from reorient.models.planar import PlanarTwoBody
+from reorient.motor import Motor
+from reorient.robot.parts import AppendageGroup, Joint, Link
+from reorient.robot.spec import RobotSpec
+
+#: the axis every planar joint turns about
+_Z = (0.0, 0.0, 1.0)
+#: joint names of the planar body + appendage and of the biped's three joints
+PLANAR_JOINT = "q"
+BIPED_JOINTS = ("theta1", "theta2", "theta3")
+
+
+def _planar_inertia(value: float) -> np.ndarray:
+    return float(value) * np.eye(3)
+
+
+def _drive(motor: Motor) -> dict[str, float]:
+    """URDF ``<limit>`` effort and velocity of a joint driven by ``motor``."""
+    return {"effort": motor.torque_limit, "velocity": motor.output_no_load_speed}
+
+
+def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
+    """Seed 001's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
+    the body ``x`` axis, the appendage's CoM ``l`` along its own ``x`` axis, joint ``q`` about
+    ``z`` without stops (seed 001 Table 1)."""
+    links = (Link("body", model.body_mass, inertia=_planar_inertia(model.body_inertia)),
+             Link("appendage", model.appendage_mass, (model.appendage_length, 0.0, 0.0),
+                  _planar_inertia(model.appendage_inertia)))
+    joints = (Joint(PLANAR_JOINT, "continuous", "body", "appendage",
+                    xyz=(model.hinge_offset, 0.0, 0.0), axis=_Z),)
+    return RobotSpec("planar_two_body", links, joints, "body",
+                     (AppendageGroup(PLANAR_JOINT, (PLANAR_JOINT,), motor=motor),))
+
+
+def limbs(model: LimbAssemblage, motor: Motor | None = None) -> RobotSpec:
+    """Seed 002's assemblage: limb ``i`` pivots about ``z`` at ``ell_i`` along the body axis,
+    its CoM ``s_i l_i`` along the limb axis; all limbs are one group ``limbs`` (the
+    synchronised angle ``theta_r``, ratio 1 each)."""
+    links = [Link("body", model.body_mass, inertia=_planar_inertia(model.body_inertia))]
+    joints = []
+    names = tuple(f"limb_{i + 1}" for i in range(model.n_limbs))
+    for i, name in enumerate(names):
+        links.append(Link(f"{name}_link", float(model.limb_masses[i]),
+                          (float(model.phases[i] * model.limb_lengths[i]), 0.0, 0.0),
+                          _planar_inertia(model.limb_inertias[i])))
+        joints.append(Joint(name, "continuous", "body", f"{name}_link",
+                            xyz=(float(model.pivot_positions[i]), 0.0, 0.0), axis=_Z))
+    return RobotSpec("limb_assemblage", tuple(links), tuple(joints), "body",
+                     (AppendageGroup("limbs", names, motor=motor),))
+
+
+def hybrid(params: HybridParams, independent_wheels: bool = False) -> RobotSpec:
+    """Seed 000's robot (geometry in :mod:`reorient.models.hybrid`): tail hinge ``P =
+    [-l_B, 0, 0]`` about body ``x`` with the tail CoM ``l_T`` along the tail's ``z``; wheels at
+    ``W_i`` spinning about body ``y``, real bodies with their own inertia. Groups: ``wheel``
+    (all four, one coordinate, driven by four wheel motors in parallel) and ``tail``; or one
+    group per wheel with ``independent_wheels``."""
+    p = params
+    links = [Link("body", p.body_mass, inertia=p.body_inertia),
+             Link("tail_link", p.tail_mass, (0.0, 0.0, p.l_T), p.tail_inertia)]
+    joints = [Joint(TAIL_JOINT, "revolute", "body", "tail_link", xyz=(-p.l_B, 0.0, 0.0),
+                    axis=(1.0, 0.0, 0.0), lower=p.tail_limits[0], upper=p.tail_limits[1],
+                    **_drive(p.tail_motor))]
+    for name, xyz in zip(WHEEL_JOINTS, wheel_positions(p), strict=True):
+        links.append(Link(f"{name}_link", p.wheel_mass, inertia=np.diag(p.wheel_inertia)))
+        joints.append(Joint(name, "continuous", "body", f"{name}_link", xyz=tuple(xyz),
+                            axis=(0.0, 1.0, 0.0), **_drive(p.wheel_motor)))
+    if independent_wheels:
+        wheels = tuple(AppendageGroup(n, (n,), motor=p.wheel_motor) for n in WHEEL_JOINTS)
+    else:
+        wm = p.wheel_motor
+        four = Motor.from_output(len(WHEEL_JOINTS) * wm.output_stall_torque,
+                                 wm.output_no_load_speed, wm.current_limit)
+        wheels = (AppendageGroup("wheel", WHEEL_JOINTS, motor=four),)
+    return RobotSpec("hybrid_tail_wheel", tuple(links), tuple(joints), "body",
+                     (*wheels, AppendageGroup(TAIL_JOINT, (TAIL_JOINT,), motor=p.tail_motor)))
+
+
+def biped(params: BipedParams | None = None, wheel: WheelParams | None = None) -> RobotSpec:
+    """Seed 003's wheeled biped in flight: the wheel (mass ``m0``, inertia ``I0`` at the axle)
+    is the free root; shank, thigh and torso hang in series on joints ``theta1..3`` about
+    ``z``. Each link points along its own ``+y``; with the lever table ``Lambda =
+    BipedParams.levers`` link ``a``'s CoM is ``Lambda[a, a]`` along it and the next joint
+    ``Lambda[2, a]`` along it (the conventions of :mod:`reorient.models.biped`); the joints
+    turn freely (the flight model has no stops).
+    """
+    p = BipedParams.default() if params is None else params
+    w = WheelParams.default() if wheel is None else wheel
+    lam = p.levers
+    names = ("wheel", "shank", "thigh", "torso")
+    masses, inertias = (w.mass, p.m1, p.m2, p.m3), (w.inertia, p.I1, p.I2, p.I3)
+    links = [Link(names[0], masses[0], inertia=_planar_inertia(inertias[0]))]
+    joints = []
+    for k, jname in enumerate(BIPED_JOINTS):
+        links.append(Link(names[k + 1], masses[k + 1], (0.0, float(lam[k, k]), 0.0),
+                          _planar_inertia(inertias[k + 1])))
+        offset = 0.0 if k == 0 else float(lam[2, k - 1])
+        joints.append(Joint(jname, "continuous", names[k], names[k + 1], xyz=(0.0, offset, 0.0),
+                            axis=_Z))
+    return RobotSpec("wheeled_biped", tuple(links), tuple(joints), "wheel",
+                     tuple(AppendageGroup(n, (n,)) for n in BIPED_JOINTS))

@@ -1,0 +1,54 @@
+"""Pinocchio models of a robot description: the model, the reduced attitude model, the plant.
+
+:func:`pinocchio_model` reads :meth:`RobotSpec.to_urdf` with a free-flyer root
+(``pinocchio.JointModelFreeFlyer``), locks the held joints at their values
+(``pinocchio.buildReducedModel``) and turns gravity off, so its joints are the driven joints
+in the description's order. :func:`reduced` is
+:class:`~reorient.models.multibody.ReducedMultibody` on that model over the appendage groups:
+joint ``k`` of a group at ``q_k = ratio_k phi + offset_k``, so ``B = A_G[3:6, joints] S`` with
+``S[k] = ratio_k`` (seed 000, eq. 11). :func:`plant` is
+:class:`~reorient.models.multibody.FloatingBaseDynamics` on the same model.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+import numpy as np
+import pinocchio as pin
+
+from reorient.models.multibody import FloatingBaseDynamics, ReducedMultibody
+
+if TYPE_CHECKING:
+    from reorient.robot.spec import RobotSpec
+
+
+def _velocity_index(model: pin.Model, joint: str) -> int:
+    return int(model.joints[model.getJointId(joint)].idx_v)
+
+
+def pinocchio_model(spec: RobotSpec) -> pin.Model:
+    """Free-flyer model of ``spec`` with its held joints locked at their values, no gravity."""
+    full = pin.buildModelFromXML(spec.to_urdf(), pin.JointModelFreeFlyer())
+    step = np.zeros(full.nv)
+    for name, value in spec.held.items():  # type: ignore[union-attr]
+        step[_velocity_index(full, name)] = value
+    # integrating from the neutral configuration writes each joint's value in its own
+    # coordinates (an angle, or (cos, sin) for a continuous joint)
+    q = pin.integrate(full, pin.neutral(full), step)
+    model = pin.buildReducedModel(full, [full.getJointId(n) for n in spec.held], q)
+    model.gravity = pin.Motion.Zero()
+    return model
+
+
+def reduced(spec: RobotSpec) -> ReducedMultibody:
+    """The reduced attitude model over ``spec``'s appendage groups (names, ratios, offsets)."""
+    groups = spec.appendages
+    return ReducedMultibody(pinocchio_model(spec), [g.joints for g in groups],
+                            ratios=[g.ratios for g in groups], offsets=[g.offsets for g in groups],
+                            names=[g.name for g in groups])
+
+
+def plant(spec: RobotSpec) -> FloatingBaseDynamics:
+    """Forward dynamics of ``spec`` about its CoM (Pinocchio ABA), one DOF per driven joint."""
+    return FloatingBaseDynamics(pinocchio_model(spec))

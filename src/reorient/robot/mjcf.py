@@ -1,0 +1,147 @@
+"""The one MJCF writer: a robot description as a MuJoCo model.
+
+The tree is written as nested bodies named after the links, in the description's
+(Pinocchio's) depth-first order, so MuJoCo, which numbers joints in document order, numbers
+them as Pinocchio does:
+
+* the root link carries a free joint :data:`ROOT_JOINT`, first in the model;
+* each driven joint becomes a hinge (revolute, continuous) or a slide (prismatic) named after
+  it, about or along its axis, with the child body at the full joint origin (``xyz`` and
+  ``rpy``, as a quaternion); no joint limits, damping or armature (the plant has none);
+* fixed joints and held joints weld their child on, a held joint at its held value (the
+  child body placed at ``origin * motion(value)``);
+* each link's mass, CoM and full inertia are copied at full double precision. Wheels and
+  rotors are bodies like any other (MuJoCo's armature reacts against the world, so a wheel
+  modelled as armature would not turn the body in flight);
+* gravity ``g`` along world ``-z`` (default 0: a uniform field does not act on the attitude
+  about the CoM), contact off, RK4 at step ``dt``, and one motor ``tau_<joint>`` (gear 1,
+  unbounded) per driven joint, applying ``tau`` to the child and ``-tau`` to the parent.
+
+MuJoCo refuses inertias that Pinocchio takes: ``fullinertia`` needs positive principal
+moments that obey ``A + B >= C`` by its own eigen-decomposition, and a moving body needs
+mass and principal moments above ``mjMINVAL`` in itself or in a body welded below it. There,
+and only there, :data:`INERTIA_FLOOR` is added to the diagonal (and taken as the least mass
+of a massless moving body), far below any physical term.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from collections.abc import Sequence
+from typing import TYPE_CHECKING
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from reorient._validate import nonnegative, positive
+from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix
+from reorient.rotations import matrix_to_quat
+
+if TYPE_CHECKING:
+    from reorient.robot.spec import RobotSpec
+
+#: name of the free joint on the root body
+ROOT_JOINT = "root"
+#: kg m^2 added to the diagonal of an inertia MuJoCo would refuse, and the least mass (kg)
+#: of a moving body with nothing massive welded to it (MuJoCo's own bound is 1e-15)
+INERTIA_FLOOR = 1e-13
+#: a diagonal inertia on the triangle's edge (a thin disc: I_xx + I_zz = I_yy) may miss it by
+#: this much of its largest moment in round-off; MuJoCo accepts it as written
+DIAGONAL_MARGIN_RTOL = 1e-12
+#: MuJoCo joint type of each moving URDF joint type
+MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
+
+
+def _num(x: float) -> str:
+    """Shortest text that reads back as the same double."""
+    return repr(float(x))
+
+
+def _vec(v: Sequence[float] | np.ndarray) -> str:
+    return " ".join(_num(x) for x in v)
+
+
+def _mujoco_inertia(link: Link) -> tuple[float, np.ndarray] | None:
+    """``(mass, inertia)`` as MuJoCo will take it, or None for a massless frame: an inertia
+    with a principal moment below :data:`INERTIA_FLOOR`, or with a triangle margin
+    ``I_1 + I_2 - I_3`` that MuJoCo's own eigen-decomposition could see negative (below the
+    floor; below round-off for a diagonal inertia, whose moments it reads exactly), gets the floor on
+    its diagonal, plus the margin's deficit if any (a link breaks the triangle inequality
+    by round-off at most)."""
+    I = link.inertia_matrix
+    if link.mass == 0.0 and not np.any(I):
+        return None
+    diagonal = not np.any(I - np.diag(np.diag(I)))
+    w = np.sort(np.diag(I)) if diagonal else principal_moments(I)
+    margin = w[0] + w[1] - w[2]
+    if w[0] < INERTIA_FLOOR or margin < (-DIAGONAL_MARGIN_RTOL * w[2] if diagonal else INERTIA_FLOOR):
+        # adding c to the diagonal adds c to every moment and to the margin
+        I = I + (INERTIA_FLOOR + max(0.0, -margin)) * np.eye(3)
+    return link.mass, I
+
+
+def _placement(joint: Joint, value: float | None) -> tuple[np.ndarray, np.ndarray]:
+    """Child body ``(pos, quat)`` in the parent: the joint origin, moved by ``value`` along
+    or about the axis when the joint is held there."""
+    R = rpy_matrix(joint.rpy)
+    pos = np.array(joint.xyz)
+    if value is not None and joint.type == "prismatic":
+        pos = pos + R @ (np.array(joint.axis) * value)
+    elif value is not None:
+        R = R @ Rotation.from_rotvec(np.array(joint.axis) * value).as_matrix()
+    return pos, matrix_to_quat(R)
+
+
+def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> str:
+    """MJCF text of ``spec`` (module docstring); ``dt`` (s) and ``gravity`` (m/s^2) >= 0."""
+    dt = positive("dt", dt)
+    gravity = nonnegative("gravity", gravity)
+    driven = set(spec.driven_joints)
+    below: dict[str, list[Joint]] = {}
+    for j in spec.joints:  # Pinocchio order: each link's children in order
+        below.setdefault(j.parent, []).append(j)
+    links = {x.name: x for x in spec.links}
+    inertias = {name: _mujoco_inertia(x) for name, x in links.items()}
+
+    def massive(link: str) -> bool:
+        """MuJoCo's test of a moving body: it, or a body welded below it, has mass and
+        inertia (above the floor)."""
+        if inertias[link] is not None and inertias[link][0] >= INERTIA_FLOOR:  # type: ignore[index]
+            return True
+        return any(massive(j.child) for j in below.get(link, ()) if j.name not in driven)
+
+    def body(parent: ET.Element, link: str, joint: Joint | None) -> None:
+        element = ET.SubElement(parent, "body", name=link)
+        if joint is None:
+            ET.SubElement(element, "freejoint", name=ROOT_JOINT)
+        else:
+            pos, quat = _placement(joint, None if joint.name in driven else
+                                   spec.held.get(joint.name))  # type: ignore[union-attr]
+            element.set("pos", _vec(pos))
+            element.set("quat", _vec(quat))
+            if joint.name in driven:
+                ET.SubElement(element, "joint", name=joint.name, type=MJCF_JOINTS[joint.type],
+                              axis=_vec(joint.axis))
+        inertia = inertias[link]
+        moving = joint is None or joint.name in driven
+        if moving and not massive(link):
+            mass, I = (0.0, INERTIA_FLOOR * np.eye(3)) if inertia is None else inertia
+            inertia = max(mass, INERTIA_FLOOR), I
+        if inertia is not None:
+            mass, I = inertia
+            ET.SubElement(element, "inertial", pos=_vec(links[link].com), mass=_num(mass),
+                          fullinertia=_vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
+        for j in below.get(link, ()):
+            body(element, j.child, j)
+
+    root = ET.Element("mujoco", model=spec.name)
+    ET.SubElement(root, "compiler", angle="radian", autolimits="true")
+    option = ET.SubElement(root, "option", timestep=_num(dt), integrator="RK4",
+                           gravity=_vec([0.0, 0.0, -gravity]))
+    ET.SubElement(option, "flag", contact="disable")
+    body(ET.SubElement(root, "worldbody"), spec.root, None)  # type: ignore[arg-type]
+    actuators = ET.SubElement(root, "actuator")
+    for name in spec.driven_joints:
+        ET.SubElement(actuators, "motor", name=f"tau_{name}", joint=name, gear="1")
+    ET.indent(root)
+    return ET.tostring(root, encoding="unicode") + "\n"

@@ -1,0 +1,236 @@
+"""The parts of a robot description: links, joints, mimic couplings and appendage groups.
+
+Each part is a frozen dataclass validated on construction, in SI units, with vectors and
+matrices stored as tuples of floats (so two descriptions compare equal field by field):
+
+* :class:`Link`: mass ``m >= 0``, CoM ``c`` in the link frame, and the full inertia ``I_c``
+  about the CoM in link axes. ``I_c`` must be a physical inertia: symmetric, with principal
+  moments ``I_1 <= I_2 <= I_3`` obeying the triangle inequality ``I_1 + I_2 >= I_3``
+  (which also makes them non-negative), up to :data:`INERTIA_RTOL` of ``I_3``.
+* :class:`Joint`: one URDF joint, ``revolute``, ``continuous``, ``prismatic`` or ``fixed``,
+  placed at ``origin = (xyz, rpy)`` in the parent link frame with
+  ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF's ``rpy``, :func:`rpy_matrix`), moving along or
+  about the unit ``axis`` of its own (child link) frame; position limits and the effort and
+  velocity limits of URDF's ``<limit>``; an optional :class:`Mimic`.
+* :class:`AppendageGroup`: joints driven as one coordinate ``phi``, each joint at
+  ``q_k = ratio_k phi + offset_k`` (coupled wheels, URDF ``<mimic>`` joints), with one
+  :class:`~reorient.motor.Motor` acting on ``phi`` (the motor at the joint side of its gearbox).
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient._validate import finite, nonnegative, psd_matrix
+from reorient.errors import InvalidParameterError
+from reorient.motor import Motor
+from reorient.rotations import euler_to_matrix
+
+#: URDF joint types a description can hold (URDF's ``floating`` and ``planar`` cannot: the
+#: root of a description is always free, and a planar joint has more than one DOF)
+JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
+#: joint types whose position limits URDF requires (``<limit lower upper>``)
+LIMITED_TYPES = ("revolute", "prismatic")
+#: principal moments may break ``I_1 + I_2 >= I_3`` (and ``I_1 >= 0``) by this fraction of
+#: ``I_3`` (round-off of a balanced inertia, e.g. a thin disc) plus :data:`INERTIA_ATOL`
+INERTIA_RTOL = 1e-12
+#: absolute slack of the same test (kg m^2), for inertias at round-off level
+INERTIA_ATOL = 1e-15
+#: a joint axis is unit when its norm is within this of 1
+UNIT_AXIS_TOL = 1e-12
+
+
+def vector3(name: str, value: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
+    """``value`` as a tuple of three finite floats."""
+    a = np.asarray(value, dtype=float)
+    if a.shape != (3,) or not np.all(np.isfinite(a)):
+        raise InvalidParameterError(name, value, "three finite numbers")
+    return (float(a[0]), float(a[1]), float(a[2]))
+
+
+def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
+    """URDF ``rpy = (roll, pitch, yaw)``: ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (ZYX angles)."""
+    roll, pitch, yaw = rpy
+    return euler_to_matrix(np.array([yaw, pitch, roll]))
+
+
+def principal_moments(inertia: np.ndarray) -> np.ndarray:
+    """Eigenvalues of a symmetric inertia, ascending."""
+    return np.linalg.eigvalsh(inertia)
+
+
+@dataclass(frozen=True)
+class Link:
+    """A rigid link: ``mass`` (kg), ``com`` (m, link frame), ``inertia`` (kg m^2, 3x3 about the
+    CoM in link axes). Zero mass and inertia is a massless frame (a URDF link without
+    ``<inertial>``)."""
+
+    name: str
+    mass: float = 0.0
+    com: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    inertia: tuple[tuple[float, ...], ...] = ((0.0, 0.0, 0.0), (0.0, 0.0, 0.0), (0.0, 0.0, 0.0))
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameterError("link name", self.name, "a non-empty string")
+        where = f"link {self.name!r}"
+        object.__setattr__(self, "mass", nonnegative(f"{where} mass", self.mass))
+        object.__setattr__(self, "com", vector3(f"{where} com", self.com))
+        I = psd_matrix(f"{where} inertia", self.inertia)
+        w = principal_moments(I)
+        slack = INERTIA_RTOL * abs(w[2]) + INERTIA_ATOL
+        if w[0] + w[1] < w[2] - slack:
+            raise InvalidParameterError(
+                f"{where} inertia", I.tolist(),
+                f"a physical inertia: principal moments {w.tolist()} break the triangle "
+                "inequality I_1 + I_2 >= I_3")
+        I = (I + I.T) / 2.0  # exactly symmetric, as URDF's six entries are
+        object.__setattr__(self, "inertia", tuple(tuple(float(x) for x in row) for row in I))
+
+    @property
+    def inertia_matrix(self) -> np.ndarray:
+        """The inertia about the CoM as a 3x3 array (kg m^2)."""
+        return np.array(self.inertia)
+
+
+@dataclass(frozen=True)
+class Mimic:
+    """URDF ``<mimic>``: this joint's position is ``multiplier * q_joint + offset``."""
+
+    joint: str
+    multiplier: float = 1.0
+    offset: float = 0.0
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.joint, str) or not self.joint:
+            raise InvalidParameterError("mimic joint", self.joint, "a joint name")
+        object.__setattr__(self, "multiplier", finite("mimic multiplier", self.multiplier))
+        object.__setattr__(self, "offset", finite("mimic offset", self.offset))
+
+
+def _limit(name: str, value: float) -> float:
+    """An effort or velocity limit: >= 0, possibly infinite (no limit)."""
+    v = float(value)
+    if not v >= 0.0:  # NaN fails too
+        raise InvalidParameterError(name, value, ">= 0 (inf for none)")
+    return v
+
+
+@dataclass(frozen=True)
+class Joint:
+    """One joint of the tree (module docstring).
+
+    ``lower``/``upper`` are position limits (rad or m): finite for revolute and prismatic
+    joints (URDF requires them), ``-inf``/``inf`` for continuous and fixed ones. ``effort``
+    (N m or N) and ``velocity`` (rad/s or m/s) limits are finite for revolute and prismatic
+    joints; elsewhere both finite or both ``inf`` (URDF's ``<limit>`` carries both).
+    """
+
+    name: str
+    type: str
+    parent: str
+    child: str
+    xyz: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    rpy: tuple[float, float, float] = (0.0, 0.0, 0.0)
+    axis: tuple[float, float, float] = (1.0, 0.0, 0.0)
+    lower: float = -math.inf
+    upper: float = math.inf
+    effort: float = math.inf
+    velocity: float = math.inf
+    mimic: Mimic | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameterError("joint name", self.name, "a non-empty string")
+        where = f"joint {self.name!r}"
+        if self.type not in JOINT_TYPES:
+            raise InvalidParameterError(f"{where} type", self.type, f"one of {JOINT_TYPES}")
+        for attr in ("parent", "child"):
+            if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
+                raise InvalidParameterError(f"{where} {attr}", getattr(self, attr), "a link name")
+        if self.parent == self.child:
+            raise InvalidParameterError(f"{where} child", self.child, "a link other than its parent")
+        object.__setattr__(self, "xyz", vector3(f"{where} origin xyz", self.xyz))
+        object.__setattr__(self, "rpy", vector3(f"{where} origin rpy", self.rpy))
+        axis = vector3(f"{where} axis", self.axis)
+        if abs(math.hypot(*axis) - 1.0) > UNIT_AXIS_TOL:
+            raise InvalidParameterError(f"{where} axis", self.axis, "a unit vector")
+        object.__setattr__(self, "axis", axis)
+        lo, hi = float(self.lower), float(self.upper)
+        effort = _limit(f"{where} effort", self.effort)
+        velocity = _limit(f"{where} velocity", self.velocity)
+        if self.type in LIMITED_TYPES:
+            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+                raise InvalidParameterError(f"{where} limits", (self.lower, self.upper),
+                                            "finite with lower <= upper")
+            if not (math.isfinite(effort) and math.isfinite(velocity)):
+                raise InvalidParameterError(f"{where} effort and velocity", (effort, velocity),
+                                            f"finite for a {self.type} joint (URDF <limit>)")
+        else:
+            if (lo, hi) != (-math.inf, math.inf):
+                raise InvalidParameterError(f"{where} limits", (self.lower, self.upper),
+                                            f"(-inf, inf) for a {self.type} joint")
+            if math.isfinite(effort) != math.isfinite(velocity):
+                raise InvalidParameterError(f"{where} effort and velocity", (effort, velocity),
+                                            "both finite or both inf (URDF <limit> has both)")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        object.__setattr__(self, "effort", effort)
+        object.__setattr__(self, "velocity", velocity)
+        if self.mimic is not None:
+            if not isinstance(self.mimic, Mimic):
+                raise InvalidParameterError(f"{where} mimic", self.mimic, "a Mimic or None")
+            if self.type == "fixed":
+                raise InvalidParameterError(f"{where} mimic", self.mimic, "None for a fixed joint")
+            if self.mimic.joint == self.name:
+                raise InvalidParameterError(f"{where} mimic", self.mimic, "another joint")
+
+    @property
+    def moving(self) -> bool:
+        """True unless the joint is fixed."""
+        return self.type != "fixed"
+
+    def admits(self, value: float) -> bool:
+        """``lower <= value <= upper``."""
+        return self.lower <= value <= self.upper
+
+
+@dataclass(frozen=True)
+class AppendageGroup:
+    """Joints driven as one coordinate ``phi``: joint ``k`` sits at ``ratios[k] * phi +
+    offsets[k]`` (ratios signed and nonzero, default 1; offsets default 0). ``motor`` drives
+    ``phi`` (torque and speed at the joint side of its gearbox), or None."""
+
+    name: str
+    joints: tuple[str, ...]
+    ratios: tuple[float, ...] = ()
+    offsets: tuple[float, ...] = ()
+    motor: Motor | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str) or not self.name:
+            raise InvalidParameterError("appendage group name", self.name, "a non-empty string")
+        where = f"appendage group {self.name!r}"
+        if isinstance(self.joints, str) or len(self.joints) == 0:
+            raise InvalidParameterError(f"{where} joints", self.joints,
+                                        "a non-empty tuple of joint names")
+        joints = tuple(self.joints)
+        if not all(isinstance(j, str) and j for j in joints) or len(set(joints)) != len(joints):
+            raise InvalidParameterError(f"{where} joints", self.joints, "distinct joint names")
+        ratios = tuple(finite(f"{where} ratio", r) for r in self.ratios) or (1.0,) * len(joints)
+        offsets = tuple(finite(f"{where} offset", o) for o in self.offsets) or (0.0,) * len(joints)
+        if len(ratios) != len(joints) or any(r == 0.0 for r in ratios):
+            raise InvalidParameterError(f"{where} ratios", self.ratios,
+                                        f"{len(joints)} nonzero numbers, one per joint")
+        if len(offsets) != len(joints):
+            raise InvalidParameterError(f"{where} offsets", self.offsets,
+                                        f"{len(joints)} numbers, one per joint")
+        if self.motor is not None and not isinstance(self.motor, Motor):
+            raise InvalidParameterError(f"{where} motor", self.motor, "a reorient.Motor or None")
+        object.__setattr__(self, "joints", joints)
+        object.__setattr__(self, "ratios", ratios)
+        object.__setattr__(self, "offsets", offsets)
