@@ -21,7 +21,8 @@ bench: $(STAMP)
 	MPLBACKEND=Agg $(PY) -m benchmarks
 
 lint: $(STAMP)
-	$(VENV)/bin/ruff check src tests benchmarks
+	$(VENV)/bin/ruff check src tests benchmarks tools
+	$(PY) tools/check_layers.py src
 
 clean:
 	rm -rf $(VENV) build *.egg-info src/*.egg-info out

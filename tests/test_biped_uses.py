@@ -9,15 +9,7 @@ import pinocchio as pin
 import pytest
 from scipy.integrate import quad, simpson
 
-from reorient.analysis.biped_uses import (
-    DEFAULT_POSTURE,
-    FlightCorrection,
-    default_motors,
-    flight_correction,
-    stance_demo,
-)
 from reorient.errors import InvalidParameterError
-from reorient.models import biped
 from reorient.models.biped import (
     G_EARTH,
     BipedParams,
@@ -26,12 +18,19 @@ from reorient.models.biped import (
     centroidal_momentum_map,
 )
 from reorient.motor import Motor
+from reorient.scenarios.biped import (
+    DEFAULT_POSTURE,
+    FlightCorrection,
+    default_motors,
+    flight_correction,
+    stance_demo,
+)
 from test_biped import pinocchio_model
 
 
 @pytest.fixture(scope="module")
 def flight() -> FlightCorrection:
-    return biped.flight_correction(0.4)
+    return flight_correction(0.4)
 
 
 @pytest.fixture(scope="module")
@@ -177,12 +176,6 @@ def test_tumbling_flight_conserves_its_momentum(flight_tumbling: FlightCorrectio
         assert s.momentum_drift < 2e-8   # RK4 at 1 ms, as above
         assert s.correction == pytest.approx(
             s.delta_pitch - flight_tumbling.stroke("hold").delta_pitch, abs=1e-15)
-
-
-def test_uses_are_reachable_from_the_model_module() -> None:
-    assert biped.stance_demo is stance_demo and biped.flight_correction is flight_correction
-    with pytest.raises(AttributeError, match="has no attribute 'tail_demo'"):
-        _ = biped.tail_demo
 
 
 def test_flight_correction_rejects_bad_inputs() -> None:

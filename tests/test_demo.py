@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from reorient.demo import planar_demo
+from reorient.scenarios.demo import planar_demo
 
 
 def test_planar_demo_agrees_with_closed_form():

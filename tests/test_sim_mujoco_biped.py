@@ -12,7 +12,6 @@ import numpy as np
 import pytest
 
 from reorient import simulate
-from reorient.analysis.biped_uses import default_motors
 from reorient.control.computed_torque import FlightController
 from reorient.control.quintic import Quintic
 from reorient.models.biped import (
@@ -22,6 +21,7 @@ from reorient.models.biped import (
     center_of_mass,
     centroidal_momentum_map,
 )
+from reorient.scenarios.biped import default_motors
 from reorient.sim.mujoco import PlanarChain, biped_flight_mjcf, biped_flight_rollout
 
 DT = 1e-3

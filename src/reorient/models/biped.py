@@ -488,19 +488,6 @@ class FlightModel:
         return absolute_angles(x[..., 3:6], x[..., 2])[..., 2]
 
 
-_USES = ("stance_demo", "flight_correction", "default_motors")
-
-
-def __getattr__(name: str) -> object:
-    """``stance_demo``, ``flight_correction``, ``default_motors`` live in
-    :mod:`reorient.analysis.biped_uses` (which imports this module); fetched lazily."""
-    if name in _USES:
-        from reorient.analysis import biped_uses
-
-        return getattr(biped_uses, name)
-    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
-
-
 __all__ = [
     "FLOATING_COORDINATES",
     "G_EARTH",

@@ -15,7 +15,7 @@ from reorient.control import motor_power
 
 
 def plot_study(result: Any) -> Any:
-    """Six-panel figure of a :class:`reorient.studies.StudyResult`; returns the figure."""
+    """Six-panel figure of a :class:`reorient.scenarios.studies.StudyResult`; returns the figure."""
     spec = result.spec
     fig, axes = plt.subplots(2, 3, figsize=(13, 7))
     (a, b, c), (d, e, f) = axes

@@ -1,4 +1,5 @@
-"""Template figures: optimal-gearing constants against the current limit (seed 002 Fig. 1)."""
+"""Template figures: optimal-gearing constants against the current limit (seed 002 Fig. 1) and
+the template against the nonlinear tail."""
 
 from __future__ import annotations
 
@@ -30,3 +31,23 @@ def plot_gearing_constants(betas: Sequence[float] | np.ndarray = DEFAULT_BETAS) 
     axes[-1].set_xlabel("current limit beta")
     fig.tight_layout()
     return fig
+
+
+def plot_tail_comparison(comparison: Any, ax: Any = None) -> Any:
+    """Body angle of the nonlinear run of a
+    :class:`~reorient.scenarios.template_tail.NonlinearTailComparison` against time, with the
+    template's final angle ``theta_bf`` and halting time ``t_f`` marked; returns the axes."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(6, 3.5))
+    traj = comparison.trajectory
+    ax.plot(traj.t, np.degrees(traj.state("theta")), label="body angle, nonlinear tail")
+    ax.axhline(np.degrees(comparison.predicted_rotation), ls="--", color="k", lw=1,
+               label="template theta_bf")
+    ax.axvline(comparison.predicted_time, ls=":", color="k", lw=1, label="template t_f")
+    ax.set_xlabel("t (s)")
+    ax.set_ylabel("theta (deg)")
+    ax.set_title(f"xi = {comparison.xi:g}, eta = {comparison.eta:g}, "
+                 f"stroke {comparison.stroke:g} rad")
+    ax.grid(True, alpha=0.3)
+    ax.legend()
+    return ax

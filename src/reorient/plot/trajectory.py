@@ -34,6 +34,15 @@ def plot_trajectory(traj: Any, names: Sequence[str] | None = None, ax: Any = Non
     return ax
 
 
+def plot_demo(demo: Any, ax: Any = None) -> Any:
+    """Body and tail angle of a :class:`~reorient.scenarios.demo.PlanarDemo`, with the body
+    angle of the closed form (seed 001 eq. (7)) dashed; returns the axes."""
+    ax = plot_trajectory(demo.trajectory, names=["theta", "q"], ax=ax,
+                         overlays={"theta, closed form (eq. 7)": demo.closed_form()})
+    ax.set_title("seed 001 quadruped: tail stroke at zero momentum")
+    return ax
+
+
 def save(fig_or_ax: Any, path: str | Path) -> Path:
     """Save a figure (or the figure of an axes, or of an array of axes) to ``path``, creating
     folders; returns the path."""

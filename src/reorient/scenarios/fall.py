@@ -1,5 +1,8 @@
 """Falling robot: level the body before touchdown with the tail, the wheels, or both (seed 000).
 
+Scenario ``fall``: inputs and defaults in :class:`FallOptions`, run by :func:`run_fall`
+(:func:`falling` and :func:`fall_setup` take the same inputs as keywords).
+
 A hybrid tail + wheel robot is dropped from height ``h``: its CoM falls for
 ``t_f = sqrt(2 h / g)`` while its attitude about the CoM evolves under conserved angular
 momentum only (uniform gravity exerts no torque about the CoM). It starts with an attitude
@@ -46,7 +49,9 @@ from reorient.models.hybrid import (
     hybrid_urdf,
 )
 from reorient.models.multibody import FloatingBaseDynamics
+from reorient.results import Result
 from reorient.rotations import euler_to_quat, matrix_to_euler, quat_to_matrix, wrap_angle
+from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory, joint_limit, simulate
 
 if TYPE_CHECKING:
@@ -60,7 +65,60 @@ CLIP_TOL = 1e-9
 
 
 @dataclass(frozen=True)
-class FallRun:
+class FallOptions:
+    """Inputs of a fall and their defaults (the one place they are written; :func:`falling`,
+    :func:`fall_setup` and the CLI read them from here).
+
+    ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
+    angular velocity ``omega^B`` (rad/s) with the appendages at rest; ``params`` ``None`` is
+    :meth:`HybridParams.default`. ``dt`` is the RK4 step (s), ``control_period`` the sampling
+    of the controller (s), ``gain`` the attitude feedback gain (1/s), ``reference_fraction``
+    the part of the flight the minimum-jerk reference takes, ``weights`` the QP's. Sequences
+    are stored as tuples.
+    """
+
+    params: HybridParams | None = None
+    height: float = 1.0
+    initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0))
+    initial_rate: Sequence[float] = (0.0, 0.0, 0.0)
+    configurations: Sequence[str] = ("tail", "wheels", "hybrid")
+    dt: float = 1e-3
+    control_period: float = 2e-3
+    gain: float = 15.0
+    reference_fraction: float = 0.75
+    weights: Sequence[float] = (0.02, 1.0, 1.0)
+
+    def __post_init__(self) -> None:
+        positive("height", self.height)
+        in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
+        theta0 = np.array(self.initial_attitude, dtype=float)
+        if theta0.shape != (3,):
+            raise InvalidParameterError("initial_attitude", self.initial_attitude,
+                                        "[yaw, pitch, roll]")
+        if not np.all(np.isfinite(theta0)):
+            raise InvalidParameterError("initial_attitude", self.initial_attitude,
+                                        "finite angles (rad)")
+        omega0 = np.array(self.initial_rate, dtype=float)
+        if omega0.shape != (3,) or not np.all(np.isfinite(omega0)):
+            raise InvalidParameterError("initial_rate", self.initial_rate,
+                                        "a finite body angular velocity [wx, wy, wz] (rad/s)")
+        positive("gain", self.gain)
+        positive("control_period", self.control_period)
+        if not self.configurations:
+            raise InvalidParameterError("configurations", self.configurations,
+                                        f"at least one of {tuple(CONFIGURATIONS)}")
+        for name in self.configurations:
+            if name not in CONFIGURATIONS:
+                raise InvalidParameterError("configurations", name,
+                                            f"one of {tuple(CONFIGURATIONS)}")
+        object.__setattr__(self, "initial_attitude", tuple(float(v) for v in theta0))
+        object.__setattr__(self, "initial_rate", tuple(float(v) for v in omega0))
+        object.__setattr__(self, "configurations", tuple(self.configurations))
+        object.__setattr__(self, "weights", tuple(self.weights))
+
+
+@dataclass(frozen=True)
+class FallRun(Result):
     """One configuration's fall: trajectory, attitude and the figures of merit."""
 
     name: str
@@ -84,9 +142,44 @@ class FallRun:
     """Control steps where the servo's requested torque left a motor's band and was clipped
     (the QP's torque rows keep this at zero unless they were relaxed)."""
 
+    def figures(self) -> dict[str, float]:
+        """The figures of merit, one row of :attr:`FallResult.table` (degrees and SI units)."""
+        yaw, pitch, roll = np.degrees(self.touchdown_error)
+        return {
+            "roll error (deg)": roll, "pitch error (deg)": pitch, "yaw error (deg)": yaw,
+            "peak wheel torque (N m)": self.peak_torque[0],
+            "peak tail torque (N m)": self.peak_torque[1],
+            "peak wheel speed (rad/s)": self.peak_speed[0],
+            "peak tail speed (rad/s)": self.peak_speed[1],
+            "peak wheel power (W)": self.peak_power[0],
+            "peak tail power (W)": self.peak_power[1],
+            "tail limit margin (deg)": math.degrees(self.tail_margin),
+            "momentum drift (kg m^2/s)": self.trajectory.momentum_drift(),
+            "relaxed steps": self.relaxed_steps, "clipped steps": self.clipped_steps,
+        }
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The trajectory's samples with the ZYX angles ``yaw``, ``pitch``, ``roll`` (rad)."""
+        df = self.trajectory.to_pandas()
+        for k, name in enumerate(("yaw", "pitch", "roll")):
+            df[name] = self.theta[:, k]
+        return df
+
+    def plot(self) -> Any:
+        from reorient.plot.hybrid import plot_fall_runs
+
+        return plot_fall_runs((self,))
+
+    def summary(self) -> str:
+        yaw, pitch, roll = np.degrees(self.touchdown_error)
+        return (f"{self.name}: touchdown error roll {roll:+.3g} deg, pitch {pitch:+.3g} deg, "
+                f"yaw {yaw:+.3g} deg; tail margin {math.degrees(self.tail_margin):.3g} deg; "
+                f"peak torque wheel {self.peak_torque[0]:.3g} N m, tail {self.peak_torque[1]:.3g} "
+                f"N m; {self.relaxed_steps} relaxed, {self.clipped_steps} clipped steps")
+
 
 @dataclass(frozen=True)
-class FallResult:
+class FallResult(Result):
     """All configurations of one fall. ``touchdown_error`` is the primary (hybrid) run's."""
 
     params: HybridParams
@@ -112,27 +205,21 @@ class FallResult:
         """Side-by-side comparison of the configurations (degrees and SI units)."""
         import pandas as pd
 
-        rows = {}
-        for r in self.runs:
-            yaw, pitch, roll = np.degrees(r.touchdown_error)
-            rows[r.name] = {
-                "roll error (deg)": roll, "pitch error (deg)": pitch, "yaw error (deg)": yaw,
-                "peak wheel torque (N m)": r.peak_torque[0],
-                "peak tail torque (N m)": r.peak_torque[1],
-                "peak wheel speed (rad/s)": r.peak_speed[0],
-                "peak tail speed (rad/s)": r.peak_speed[1],
-                "peak wheel power (W)": r.peak_power[0],
-                "peak tail power (W)": r.peak_power[1],
-                "tail limit margin (deg)": math.degrees(r.tail_margin),
-                "momentum drift (kg m^2/s)": r.trajectory.momentum_drift(),
-                "relaxed steps": r.relaxed_steps, "clipped steps": r.clipped_steps,
-            }
-        return pd.DataFrame(rows).T
+        return pd.DataFrame({r.name: r.figures() for r in self.runs}).T
+
+    def to_pandas(self) -> pd.DataFrame:
+        """:attr:`table`."""
+        return self.table
 
     def plot(self) -> Any:
         from reorient.plot.hybrid import plot_fall
 
         return plot_fall(self)
+
+    def summary(self) -> str:
+        return "\n".join([f"fall from {self.height:g} m (t_f = {self.flight_time:.4g} s), "
+                          f"momentum |h| = {np.linalg.norm(self.h_world):.3g} kg m^2/s:",
+                          *(f"  {r.summary()}" for r in self.runs)])
 
 
 class _Controller:
@@ -197,8 +284,8 @@ class FallSetup:
     the conserved momentum, the target attitude and the servo; :meth:`controller` builds the
     controller of one configuration and :meth:`run` simulates it (what :func:`falling` does)."""
 
+    options: FallOptions
     params: HybridParams
-    height: float
     flight_time: float
     model: HybridTailWheel
     plant: FloatingBaseDynamics
@@ -207,11 +294,18 @@ class FallSetup:
     theta0: np.ndarray
     theta_target: np.ndarray
     servo: RateServo
-    dt: float
-    control_period: float
-    gain: float
-    reference_fraction: float
-    weights: tuple[float, ...]
+
+    @property
+    def height(self) -> float:
+        return self.options.height
+
+    @property
+    def dt(self) -> float:
+        return self.options.dt
+
+    @property
+    def control_period(self) -> float:
+        return self.options.control_period
 
     def controller(self, configuration: str) -> _Controller:
         """A fresh sampled QP + servo controller for ``configuration`` (``tail``, ``wheels``,
@@ -219,15 +313,16 @@ class FallSetup:
         if configuration not in CONFIGURATIONS:
             raise InvalidParameterError("configurations", configuration,
                                         f"one of {tuple(CONFIGURATIONS)}")
-        qp = ReorientationQP(self.model, weights=self.weights, horizon=self.control_period,
+        o = self.options
+        qp = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
                              actuated=CONFIGURATIONS[configuration])
         return _Controller(self.plant, qp, self.servo, self.theta0, self.theta_target,
-                           self.reference_fraction * self.flight_time, self.gain, self.h_world)
+                           o.reference_fraction * self.flight_time, o.gain, self.h_world)
 
     def run(self, configuration: str) -> FallRun:
         """Simulate one configuration from release to touchdown."""
         ctrl = self.controller(configuration)
-        tail_index = 4 + self.plant.joint_names.index(TAIL_JOINT)
+        tail_index = self.plant.layout.index(TAIL_JOINT)
         lo, hi = self.params.tail_limits
         traj = simulate(self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
                         control_period=self.control_period,
@@ -235,79 +330,78 @@ class FallSetup:
         return _summarise(configuration, traj, self.plant, self.theta_target, lo, hi, ctrl.relaxed,
                           ctrl.clipped)
 
+    @classmethod
+    def from_options(cls, options: FallOptions) -> FallSetup:
+        """The plant, initial state and servo of the fall ``options`` describes."""
+        p = HybridParams.default() if options.params is None else options.params
+        theta0 = np.array(options.initial_attitude)
+        omega0 = np.array(options.initial_rate)
+        t_f = math.sqrt(2.0 * options.height / G_EARTH)
+        model = HybridTailWheel(p)
+        plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+        quat0 = euler_to_quat(theta0)
+        A0, _ = model.momentum_matrices(np.zeros(2))
+        h_world = quat_to_matrix(quat0) @ A0 @ omega0
+        x0 = plant.initial_state(quat0, np.zeros(N_WHEELS + 1), np.zeros(N_WHEELS + 1), h_world)
+        theta_target = np.array([theta0[0], 0.0, 0.0])
+        # servo: the QP's law tau = M_red(phi) (u - phi_dot) / T, one motor per plant joint
+        motors = {**{w: p.wheel_motor for w in WHEEL_JOINTS}, TAIL_JOINT: p.tail_motor}
+        servo = RateServo(tuple(motors[n] for n in plant.joint_names))
+        return cls(options, p, t_f, model, plant, x0, h_world, theta0, theta_target, servo)
 
-def fall_setup(params: HybridParams | None = None, height: float = 1.0,
-               initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0)),
-               initial_rate: Sequence[float] = (0.0, 0.0, 0.0), dt: float = 1e-3,
-               control_period: float = 2e-3, gain: float = 15.0, reference_fraction: float = 0.75,
-               weights: Sequence[float] = (0.02, 1.0, 1.0)) -> FallSetup:
+
+def fall_setup(params: HybridParams | None = None, height: float = FallOptions.height,
+               initial_attitude: Sequence[float] = FallOptions.initial_attitude,
+               initial_rate: Sequence[float] = FallOptions.initial_rate, dt: float = FallOptions.dt,
+               control_period: float = FallOptions.control_period, gain: float = FallOptions.gain,
+               reference_fraction: float = FallOptions.reference_fraction,
+               weights: Sequence[float] = FallOptions.weights) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
-    p = HybridParams.default() if params is None else params
-    height = positive("height", height)
-    in_interval("reference_fraction", reference_fraction, 0.0, 1.0, closed_lo=False)
-    theta0 = np.array(initial_attitude, dtype=float)
-    if theta0.shape != (3,):
-        raise InvalidParameterError("initial_attitude", initial_attitude, "[yaw, pitch, roll]")
-    if not np.all(np.isfinite(theta0)):
-        raise InvalidParameterError("initial_attitude", initial_attitude, "finite angles (rad)")
-    omega0 = np.array(initial_rate, dtype=float)
-    if omega0.shape != (3,) or not np.all(np.isfinite(omega0)):
-        raise InvalidParameterError("initial_rate", initial_rate,
-                                    "a finite body angular velocity [wx, wy, wz] (rad/s)")
-    positive("gain", gain)
-    positive("control_period", control_period)
-    t_f = math.sqrt(2.0 * height / G_EARTH)
-    model = HybridTailWheel(p)
-    plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
-    quat0 = euler_to_quat(theta0)
-    A0, _ = model.momentum_matrices(np.zeros(2))
-    h_world = quat_to_matrix(quat0) @ A0 @ omega0
-    x0 = plant.initial_state(quat0, np.zeros(N_WHEELS + 1), np.zeros(N_WHEELS + 1), h_world)
-    theta_target = np.array([theta0[0], 0.0, 0.0])
-    # servo: the QP's law tau = M_red(phi) (u - phi_dot) / T, one motor per plant joint
-    motors = {**{w: p.wheel_motor for w in WHEEL_JOINTS}, TAIL_JOINT: p.tail_motor}
-    servo = RateServo(tuple(motors[n] for n in plant.joint_names))
-    return FallSetup(p, height, t_f, model, plant, x0, h_world, theta0, theta_target, servo, dt,
-                     control_period, gain, reference_fraction, tuple(weights))
+    options = FallOptions(params, height, initial_attitude, initial_rate, dt=dt,
+                          control_period=control_period, gain=gain,
+                          reference_fraction=reference_fraction, weights=weights)
+    return FallSetup.from_options(options)
 
 
-def falling(params: HybridParams | None = None, height: float = 1.0,
-            initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0)),
-            initial_rate: Sequence[float] = (0.0, 0.0, 0.0),
-            configurations: Sequence[str] = ("tail", "wheels", "hybrid"),
-            dt: float = 1e-3, control_period: float = 2e-3, gain: float = 15.0,
-            reference_fraction: float = 0.75,
-            weights: Sequence[float] = (0.02, 1.0, 1.0)) -> FallResult:
+@register("fall", FallOptions, "hybrid tail + wheel robot dropped and levelled by touchdown: "
+          "tail vs wheels vs both (seed 000)")
+def run_fall(options: FallOptions) -> FallResult:
+    """One run per configuration of ``options`` (:func:`falling`)."""
+    s = FallSetup.from_options(options)
+    configurations = options.configurations
+    runs = tuple(s.run(name) for name in configurations)
+    primary = "hybrid" if "hybrid" in configurations else configurations[0]
+    return FallResult(s.params, s.height, s.flight_time, s.h_world, runs, primary)
+
+
+def falling(params: HybridParams | None = None, height: float = FallOptions.height,
+            initial_attitude: Sequence[float] = FallOptions.initial_attitude,
+            initial_rate: Sequence[float] = FallOptions.initial_rate,
+            configurations: Sequence[str] = FallOptions.configurations,
+            dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
+            gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
+            weights: Sequence[float] = FallOptions.weights) -> FallResult:
     """Drop the robot from ``height`` (m) and level it by touchdown; one run per configuration.
 
     ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
     angular velocity ``omega^B`` (rad/s) with the appendages at rest, which sets the conserved
     momentum ``h^O = R A omega_0``. The target keeps the initial yaw with roll = pitch = 0.
+    Defaults: :class:`FallOptions`.
     """
-    setup = fall_setup(params, height, initial_attitude, initial_rate, dt, control_period, gain,
-                       reference_fraction, weights)
-    if not configurations:
-        raise InvalidParameterError("configurations", configurations,
-                                    f"at least one of {tuple(CONFIGURATIONS)}")
-    for name in configurations:
-        if name not in CONFIGURATIONS:
-            raise InvalidParameterError("configurations", name, f"one of {tuple(CONFIGURATIONS)}")
-    runs = tuple(setup.run(name) for name in configurations)
-    primary = "hybrid" if "hybrid" in configurations else configurations[0]
-    return FallResult(setup.params, setup.height, setup.flight_time, setup.h_world, runs, primary)
+    return run_fall(FallOptions(params, height, initial_attitude, initial_rate, configurations,
+                                dt, control_period, gain, reference_fraction, weights))
 
 
 def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
                theta_target: np.ndarray, lo: float, hi: float, relaxed: int,
                clipped: int) -> FallRun:
-    theta = matrix_to_euler(quat_to_matrix(traj.x[:, :4]))
-    err = theta[-1] - theta_target
-    err = wrap_angle(err)
-    n = len(plant.joint_names)
-    rates = traj.x[:, 7 + n:]
+    layout = plant.layout
+    theta = matrix_to_euler(quat_to_matrix(layout.block(traj.x, "quat")))
+    err = wrap_angle(theta[-1] - theta_target)
+    rates = layout.block(traj.x, "rates")
     it = plant.joint_names.index(TAIL_JOINT)
     iw = [plant.joint_names.index(w) for w in WHEEL_JOINTS]
-    tail = traj.x[:, 4 + it]
+    tail = traj.x[:, layout.index(TAIL_JOINT)]
     power = np.abs(traj.u * rates)
     return FallRun(
         name, traj, theta, theta_target, err,

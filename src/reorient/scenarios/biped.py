@@ -1,9 +1,10 @@
-"""The two uses of the seed 003 biped: stance (base drives, torso held) and flight.
+"""The two uses of the seed 003 biped as scenarios: stance (base drives, torso held) and flight.
 
-:func:`stance_demo` rolls the wheel through accelerate / cruise / brake and holds the link
-pitches with computed torque under motor limits. :func:`flight_correction` lets the robot
-fly free and turns the torso with leg swing, wheel spin or both, each as a rest-to-rest
-quintic stroke sized to the motors and the flight time, and reports the torso pitch change.
+:func:`stance_demo` (scenario ``biped-stance``) rolls the wheel through accelerate / cruise /
+brake and holds the link pitches with computed torque under motor limits.
+:func:`flight_correction` (scenario ``biped-flight``) lets the robot fly free and turns the
+torso with leg swing, wheel spin or both, each as a rest-to-rest quintic stroke sized to the
+motors and the flight time, and reports the torso pitch change.
 A one-way leg stroke lands in another posture; ``"leg_cycle"`` instead drives knee and hip
 round a closed loop back to the take-off posture, turning the torso by the loop's geometric
 phase (the curl of the torso-rate gains over the enclosed area, to first order).
@@ -11,6 +12,7 @@ phase (the curl of the torso-rate gains over the enclosed area, to first order).
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
@@ -35,6 +37,8 @@ from reorient.models.biped import (
     centroidal_momentum_map,
 )
 from reorient.motor import Motor
+from reorient.results import Result
+from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory, simulate
 
 if TYPE_CHECKING:
@@ -56,6 +60,13 @@ STROKES = {"hold": (), "leg": (1, 2), "wheel": (0,), "combined": (0, 1, 2)}
 STRATEGIES = (*STROKES, "leg_cycle")
 #: finite-difference step for the curl of the torso-rate gains (rad)
 CURL_STEP = 1e-5
+#: a torque within this of its motor's band edge (N m) counts as saturated
+SATURATION_TOL = 1e-9
+#: the relative joint angles (wheel motor, knee, hip) and their rates, by state name
+JOINTS = ("theta1", "theta2", "theta3")
+JOINT_RATES = tuple(f"{n}_dot" for n in JOINTS)
+#: the joint torques, by input name
+TORQUES = ("tau1", "tau2", "tau3")
 
 
 def default_motors() -> tuple[Motor, Motor, Motor]:
@@ -69,12 +80,49 @@ def default_motors() -> tuple[Motor, Motor, Motor]:
     return Motor.from_output(12.0, 60.0), leg, leg
 
 
-def _posture_q(posture: tuple[float, float, float], theta0: float = 0.0) -> np.ndarray:
+def _posture_q(posture: Sequence[float], theta0: float = 0.0) -> np.ndarray:
     return np.diff(np.concatenate([[theta0], np.asarray(posture, dtype=float)]))
 
 
+def _columns(traj: Trajectory, names: Sequence[str]) -> np.ndarray:
+    """The states ``names`` of every sample, shape (N, len(names))."""
+    return traj.x[:, [traj.state_names.index(n) for n in names]]
+
+
+def _posture(posture: Sequence[float]) -> tuple[float, float, float]:
+    p = tuple(float(v) for v in posture)
+    if len(p) != 3:
+        raise InvalidParameterError("posture", posture, "three absolute pitches (shank, thigh, "
+                                    "torso) in rad")
+    return p[0], p[1], p[2]
+
+
 @dataclass(frozen=True)
-class StanceResult:
+class StanceOptions:
+    """Inputs of a stance run and their defaults (read by :func:`stance_demo` and the CLI).
+
+    ``params``, ``wheel``, ``motors`` ``None`` are the defaults (:meth:`BipedParams.default`,
+    :meth:`WheelParams.default`, :func:`default_motors`); ``speed`` (m/s), ``accel`` and
+    ``decel`` (peak, m/s^2) and ``cruise`` (s) shape the base motion (:class:`RollingBase`);
+    ``posture`` are the held absolute pitches (rad); ``dt`` the RK4 step (s).
+    """
+
+    params: BipedParams | None = None
+    wheel: WheelParams | None = None
+    motors: tuple[Motor, Motor, Motor] | None = None
+    speed: float = 1.5
+    accel: float = 2.0
+    decel: float = 3.0
+    cruise: float = 0.5
+    posture: Sequence[float] = DEFAULT_POSTURE
+    dt: float = 2e-3
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "posture", _posture(self.posture))
+
+
+@dataclass(frozen=True)
+class StanceResult(Result):
     """A stance run: trajectory, torso pitch error, motor use."""
 
     trajectory: Trajectory
@@ -97,34 +145,55 @@ class StanceResult:
 
         return plot_stance(self, axes)
 
+    def summary(self) -> str:
+        sat = ", ".join(f"{100 * float(f):.3g}%" for f in self.saturated_fraction)
+        peaks = ", ".join(f"{float(t):.3g}" for t in self.peak_torque)
+        return (f"stance (base to {self.base.speed:g} m/s and back to rest): max torso error "
+                f"{self.max_torso_error:.4g} rad; peak torque (wheel, knee, hip) {peaks} N m; "
+                f"time each motor saturates: {sat}")
 
-def stance_demo(params: BipedParams | None = None, wheel: WheelParams | None = None,
-                motors: tuple[Motor, Motor, Motor] | None = None, speed: float = 1.5,
-                accel: float = 2.0, decel: float = 3.0, cruise: float = 0.5,
-                posture: tuple[float, float, float] = DEFAULT_POSTURE,
-                dt: float = 2e-3) -> StanceResult:
-    """Roll forward (speed up, cruise, brake; :class:`RollingBase`, peak accelerations
-    ``accel``/``decel``) holding the link pitches ``posture`` by computed torque, each torque
-    clipped by its motor (wheel, knee, hip)."""
-    params = params or BipedParams.default()
-    wheel = wheel or WheelParams.default()
-    motors = motors or default_motors()
-    base = RollingBase(wheel.radius, speed, accel, decel, cruise)
+
+#: simulated time after the base comes to rest (s)
+STANCE_SETTLE = 0.5
+
+
+@register("biped-stance", StanceOptions, "wheeled biped rolls, cruises and brakes holding its "
+          "torso by computed torque under motor limits (seed 003)")
+def run_stance(options: StanceOptions) -> StanceResult:
+    """The stance run ``options`` describes (:func:`stance_demo`)."""
+    params = options.params or BipedParams.default()
+    wheel = options.wheel or WheelParams.default()
+    motors = options.motors or default_motors()
+    posture = options.posture
+    base = RollingBase(wheel.radius, options.speed, options.accel, options.decel, options.cruise)
     biped = WheeledBipedSagittal(params)
     ctrl = StanceController(biped, base, motors, posture)
     q0 = _posture_q(posture)
     traj = simulate(StanceModel(biped), ctrl, np.concatenate([q0, np.zeros(3)]),
-                    base.duration + 0.5, dt=dt)
+                    base.duration + STANCE_SETTLE, dt=options.dt)
     theta0 = np.array([base(t)[0] for t in traj.t])
-    torso = absolute_angles(traj.x[:, :3], theta0)[:, 2]
-    tau = traj.u[:, :3]
-    lo, hi = zip(*(m.torque_bounds(traj.x[:, 3 + j]) for j, m in enumerate(motors)),
-                 strict=True)
-    at_bound = (np.isclose(tau, np.array(lo).T, rtol=0, atol=1e-9)
-                | np.isclose(tau, np.array(hi).T, rtol=0, atol=1e-9))
-    return StanceResult(traj, base, tuple(posture), torso,
+    torso = absolute_angles(_columns(traj, JOINTS), theta0)[:, 2]
+    tau = traj.u[:, [traj.input_names.index(n) for n in TORQUES]]
+    rates = _columns(traj, JOINT_RATES)
+    lo, hi = zip(*(m.torque_bounds(rates[:, j]) for j, m in enumerate(motors)), strict=True)
+    at_bound = (np.isclose(tau, np.array(lo).T, rtol=0, atol=SATURATION_TOL)
+                | np.isclose(tau, np.array(hi).T, rtol=0, atol=SATURATION_TOL))
+    return StanceResult(traj, base, posture, torso,
                         float(np.max(np.abs(torso - posture[2]))),
                         np.max(np.abs(tau), axis=0), at_bound.mean(axis=0))
+
+
+def stance_demo(params: BipedParams | None = None, wheel: WheelParams | None = None,
+                motors: tuple[Motor, Motor, Motor] | None = None,
+                speed: float = StanceOptions.speed, accel: float = StanceOptions.accel,
+                decel: float = StanceOptions.decel, cruise: float = StanceOptions.cruise,
+                posture: Sequence[float] = StanceOptions.posture,
+                dt: float = StanceOptions.dt) -> StanceResult:
+    """Roll forward (speed up, cruise, brake; :class:`RollingBase`, peak accelerations
+    ``accel``/``decel``) holding the link pitches ``posture`` by computed torque, each torque
+    clipped by its motor (wheel, knee, hip). Defaults: :class:`StanceOptions`."""
+    return run_stance(StanceOptions(params, wheel, motors, speed, accel, decel, cruise, posture,
+                                    dt))
 
 
 @dataclass(frozen=True)
@@ -143,7 +212,7 @@ class FlightStroke:
 
 
 @dataclass(frozen=True)
-class FlightCorrection:
+class FlightCorrection(Result):
     """Torso pitch correction in a flight of ``flight_time`` for each strategy."""
 
     flight_time: float
@@ -174,6 +243,13 @@ class FlightCorrection:
         from reorient.plot.biped import plot_flight
 
         return plot_flight(self, ax)
+
+    def summary(self) -> str:
+        return "\n".join([
+            f"flight of {self.flight_time:g} s, momentum {self.initial_momentum:g} kg m^2/s: "
+            "torso pitch correction per strategy",
+            *(f"  {s.strategy:10s} {np.degrees(s.correction):+8.3f} deg "
+              f"(tracking error {s.max_tracking_error:.2g} rad)" for s in self.strokes)])
 
 
 def _torso_gain(model: FlightModel, q: np.ndarray) -> np.ndarray:
@@ -259,29 +335,51 @@ def _leg_cycle(model: FlightModel, x0: np.ndarray, motors: tuple[Motor, Motor, M
     return np.array([0.0, a2, a3]), reference
 
 
-def flight_correction(flight_time: float = 0.4, params: BipedParams | None = None,
-                      wheel: WheelParams | None = None,
-                      motors: tuple[Motor, Motor, Motor] | None = None,
-                      posture: tuple[float, float, float] = DEFAULT_POSTURE,
-                      initial_momentum: float = 0.0, dt: float = 1e-3) -> FlightCorrection:
-    """Torso pitch change in free flight by leg swing, wheel spin and both (motors limited).
-
-    The robot leaves the ground at rest in ``posture`` with angular momentum
-    ``initial_momentum`` about its CoM (CoM velocity zero; the CoM parabola does not affect
-    the attitude). Each strategy drives its joints through a rest-to-rest quintic of
-    duration ``flight_time`` (the others held); ``"hold"`` gives the passive drift.
-    """
-    flight_time = positive("flight_time", flight_time)
-    params = params or BipedParams.default()
-    wheel = wheel or WheelParams.default()
-    motors = motors or default_motors()
-    model = FlightModel(params, wheel)
+def _check_leg_posture(posture: tuple[float, float, float]) -> None:
     q0 = _posture_q(posture)
     if not (KNEE_RANGE[0] <= q0[1] <= KNEE_RANGE[1] and HIP_RANGE[0] <= q0[2] <= HIP_RANGE[1]):
         raise InvalidParameterError("posture", posture, f"knee in {KNEE_RANGE}, hip in {HIP_RANGE}")
+
+
+@dataclass(frozen=True)
+class FlightOptions:
+    """Inputs of a flight and their defaults (read by :func:`flight_correction` and the CLI).
+
+    ``flight_time`` (s); ``params``, ``wheel``, ``motors`` ``None`` are the defaults;
+    ``posture`` the absolute pitches at take-off (rad), knee and hip within
+    :data:`KNEE_RANGE`, :data:`HIP_RANGE`; ``initial_momentum`` about the CoM (kg m^2/s);
+    ``dt`` the RK4 step (s).
+    """
+
+    flight_time: float = 0.4
+    params: BipedParams | None = None
+    wheel: WheelParams | None = None
+    motors: tuple[Motor, Motor, Motor] | None = None
+    posture: Sequence[float] = DEFAULT_POSTURE
+    initial_momentum: float = 0.0
+    dt: float = 1e-3
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "flight_time", positive("flight_time", self.flight_time))
+        posture = _posture(self.posture)
+        _check_leg_posture(posture)
+        object.__setattr__(self, "posture", posture)
+
+
+@register("biped-flight", FlightOptions, "wheeled biped in free flight turns its torso by leg "
+          "swing, wheel spin, both, or a closed leg cycle (seed 003)")
+def run_flight(options: FlightOptions) -> FlightCorrection:
+    """The strategies of :data:`STRATEGIES` in the flight ``options`` describes
+    (:func:`flight_correction`)."""
+    flight_time = options.flight_time
+    params = options.params or BipedParams.default()
+    wheel = options.wheel or WheelParams.default()
+    motors = options.motors or default_motors()
+    model = FlightModel(params, wheel)
+    q0 = _posture_q(options.posture)
     amap = centroidal_momentum_map(params, wheel, q0, 0.0)
     # base velocity (x0_d, y0_d, theta0_d) with the joints at rest: p = 0, L_G = L0
-    v_base = np.linalg.solve(amap[:, :3], [0.0, 0.0, initial_momentum])
+    v_base = np.linalg.solve(amap[:, :3], [0.0, 0.0, options.initial_momentum])
     x0 = np.concatenate([[0.0, 0.0, 0.0], q0, v_base, np.zeros(3)])
     strokes = []
     drift = 0.0
@@ -291,18 +389,37 @@ def flight_correction(flight_time: float = 0.4, params: BipedParams | None = Non
         else:
             amp, reference = _leg_cycle(model, x0, motors, flight_time)
         traj = simulate(model, FlightController(model, reference, motors), x0, flight_time,
-                        dt=dt)
+                        dt=options.dt)
         pitch = model.torso_pitch(traj.x)
         delta = float(pitch[-1] - pitch[0])
         if name == "hold":
             drift = delta
         ref = np.array([reference(t)[0] for t in traj.t])
         strokes.append(FlightStroke(name, amp, traj, pitch, delta, delta - drift,
-                                    float(np.max(np.abs(traj.x[:, 3:6] - ref))),
-                                    float(np.max(np.abs(traj.x[-1, 9:]))),
+                                    float(np.max(np.abs(_columns(traj, JOINTS) - ref))),
+                                    float(np.max(np.abs(_columns(traj, JOINT_RATES)[-1]))),
                                     traj.momentum_drift()))
-    return FlightCorrection(flight_time, initial_momentum, tuple(strokes))
+    return FlightCorrection(flight_time, options.initial_momentum, tuple(strokes))
 
 
-__all__ = ["DEFAULT_POSTURE", "FlightCorrection", "FlightStroke", "StanceResult",
-           "default_motors", "flight_correction", "stance_demo"]
+def flight_correction(flight_time: float = FlightOptions.flight_time,
+                      params: BipedParams | None = None, wheel: WheelParams | None = None,
+                      motors: tuple[Motor, Motor, Motor] | None = None,
+                      posture: Sequence[float] = FlightOptions.posture,
+                      initial_momentum: float = FlightOptions.initial_momentum,
+                      dt: float = FlightOptions.dt) -> FlightCorrection:
+    """Torso pitch change in free flight by leg swing, wheel spin and both (motors limited).
+
+    The robot leaves the ground at rest in ``posture`` with angular momentum
+    ``initial_momentum`` about its CoM (CoM velocity zero; the CoM parabola does not affect
+    the attitude). Each strategy drives its joints through a rest-to-rest quintic of
+    duration ``flight_time`` (the others held); ``"hold"`` gives the passive drift.
+    Defaults: :class:`FlightOptions`.
+    """
+    return run_flight(FlightOptions(flight_time, params, wheel, motors, posture,
+                                    initial_momentum, dt))
+
+
+__all__ = ["DEFAULT_POSTURE", "FlightCorrection", "FlightOptions", "FlightStroke", "StanceOptions",
+           "StanceResult", "default_motors", "flight_correction", "run_flight", "run_stance",
+           "stance_demo"]

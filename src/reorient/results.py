@@ -1,0 +1,81 @@
+"""The one base of every result object: a table, a figure, a short text and a JSON-ready dict.
+
+A result is a frozen dataclass of arrays and numbers deriving from :class:`Result`; it writes
+:meth:`~Result.to_pandas`, :meth:`~Result.plot` (a thin forward to :mod:`reorient.plot`) and
+:meth:`~Result.summary`, and inherits :meth:`~Result.to_dict`, which turns its fields into
+plain JSON types with :func:`jsonable`.
+"""
+
+from __future__ import annotations
+
+import abc
+import dataclasses
+import enum
+import math
+from collections.abc import Mapping
+from pathlib import Path
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+
+def jsonable(value: Any) -> Any:
+    """``value`` as JSON types: dataclasses and mappings as dicts (dataclasses under their
+    field names, with ``"type"`` naming the class), sequences and arrays as lists, enums by
+    value, paths as text, numpy scalars as Python numbers, and non-finite floats as ``None``
+    (so ``json.dumps(..., allow_nan=False)`` accepts the result)."""
+    if value is None or isinstance(value, bool | str | int):
+        return value
+    if isinstance(value, float | np.floating):
+        f = float(value)
+        return f if math.isfinite(f) else None
+    if isinstance(value, np.bool_ | np.integer):
+        return value.item()
+    if isinstance(value, enum.Enum):
+        return jsonable(value.value)
+    if isinstance(value, Path):
+        return str(value)
+    if isinstance(value, np.ndarray):
+        if value.dtype.kind in "biu" or (value.dtype.kind == "f" and np.isfinite(value).all()):
+            return value.tolist()  # already plain numbers
+        return jsonable(value.tolist())
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {"type": type(value).__name__,
+                **{f.name: jsonable(getattr(value, f.name)) for f in dataclasses.fields(value)}}
+    if isinstance(value, Mapping):
+        return {str(k): jsonable(v) for k, v in value.items()}
+    if isinstance(value, list | tuple | set | frozenset):
+        return [jsonable(v) for v in value]
+    raise TypeError(f"{type(value).__name__} has no JSON form")
+
+
+class Result(abc.ABC):
+    """What every run returns: its table, its figure, a short text and a JSON-ready dict.
+
+    Subclasses are frozen dataclasses of arrays, numbers and other dataclasses; one holding
+    anything else overrides :meth:`to_dict`.
+    """
+
+    @abc.abstractmethod
+    def to_pandas(self) -> pd.DataFrame:
+        """The result's main table (SI units unless a column name says otherwise)."""
+
+    @abc.abstractmethod
+    def plot(self, *args: Any, **kwargs: Any) -> Any:
+        """Draw the result (forwards to :mod:`reorient.plot`); returns the figure or axes."""
+
+    @abc.abstractmethod
+    def summary(self) -> str:
+        """A few lines of plain text stating what ran and what it measured."""
+
+    def to_dict(self) -> dict[str, Any]:
+        """Every field as JSON types, ``"type"`` naming the class (:func:`jsonable`)."""
+        if not dataclasses.is_dataclass(self):
+            raise TypeError(f"{type(self).__name__} is not a dataclass; override to_dict")
+        return jsonable(self)
+
+
+__all__ = ["Result", "jsonable"]
