@@ -399,10 +399,10 @@ def test_chain_on_a_fixed_base_conserves_energy(rng: np.random.Generator) -> Non
     """Base at rest (``a = (0, g, 0)``), no torques: ``1/2 q_d^T M q_d + sum m g y_k`` is
     constant along the forward dynamics (CoM heights written out here from the geometry)."""
     p = random_params(rng)
-    model = StanceModel(WheeledBipedSagittal(p))
+    model = StanceModel(WheeledBipedSagittal(p), lambda t: (0.0, 0.0, np.array([0.0, G_EARTH, 0.0])))
 
     def passive(t: float, x: np.ndarray) -> np.ndarray:
-        return np.array([0.0, 0.0, 0.0, 0.0, G_EARTH, 0.0, 0.0, 0.0])
+        return np.zeros(3)
 
     def energy(x: np.ndarray) -> float:
         phi = np.cumsum(x[:3])
@@ -410,11 +410,15 @@ def test_chain_on_a_fixed_base_conserves_energy(rng: np.random.Generator) -> Non
                             p.l1 * np.cos(phi[0]) + p.x2c * np.cos(phi[1]),
                             p.l1 * np.cos(phi[0]) + p.l2 * np.cos(phi[1])
                             + p.l3 * np.cos(phi[2])])
-        kinetic = 0.5 * x[3:] @ model.biped.mass_matrix(x[:3], 0.0) @ x[3:]
+        kinetic = 0.5 * x[3:6] @ model.biped.mass_matrix(x[:3], 0.0) @ x[3:6]
         return float(kinetic + G_EARTH * np.array([p.m1, p.m2, p.m3]) @ heights)
 
-    x0 = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3)])
+    x0 = np.concatenate([rng.uniform(-1, 1, 3), rng.uniform(-2, 2, 3), [0.0]])
     traj = simulate(model, passive, x0, 1.0, dt=0.01, integrator="adaptive")
+    assert np.allclose(traj.state("t"), traj.t, atol=1e-12)  # the clock state is time
+    # on a resting base with the chain's weight acting, its momentum about the axle changes
+    # only by the gravity torque; at least it is a number everywhere
+    assert np.all(np.isfinite(traj.momentum))
     e = np.array([energy(x) for x in traj.x])
     assert np.max(np.abs(e - e[0])) < 1e-9 * max(1.0, abs(e[0]))
 

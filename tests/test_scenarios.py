@@ -143,8 +143,11 @@ def _fall(d: dict[str, Any]) -> None:
 
 
 def _stance(d: dict[str, Any]) -> None:
-    # the driven base injects momentum: NaN in the run, null in JSON; torques within the motors
-    assert all(v is None for v in d["trajectory"]["momentum"])
+    # the chain's momentum about the axle is a number at every sample (the driven base changes
+    # it); the clock state is the time; torques within the motors
+    assert all(v is not None for v in d["trajectory"]["momentum"])
+    traj = _trajectory(d["trajectory"])
+    assert np.allclose(traj["x"][:, -1], traj["t"], atol=1e-12)
     limits = [m.torque_limit for m in default_motors()]
     assert np.all(np.array(d["peak_torque"]) <= np.array(limits) * (1 + 1e-12))
 

@@ -16,7 +16,7 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.errors import InvalidParameterError
-from reorient.models.biped import BaseMotion, FlightModel, WheeledBipedSagittal
+from reorient.models.biped import BaseMotion, FlightModel, StanceModel, WheeledBipedSagittal
 from reorient.motor import Motor
 
 #: ``t -> (q_ref, q_dot_ref, q_ddot_ref)``, each (3,)
@@ -49,8 +49,8 @@ class StanceController:
 
     The reference keeps the absolute pitches ``posture = (phi1, phi2, phi3)`` fixed, so
     ``q_ref = (phi1 - theta0(t), phi2 - phi1, phi3 - phi2)``: the wheel motor counter-turns
-    the rolling wheel. Returns the input of :class:`reorient.models.biped.StanceModel`:
-    the saturated torques followed by the base motion at ``t`` (how time reaches the model).
+    the rolling wheel. Returns the saturated joint torques of
+    :class:`reorient.models.biped.StanceModel` (state ``[q, q_dot, t]``).
     """
 
     biped: WheeledBipedSagittal
@@ -71,11 +71,11 @@ class StanceController:
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         theta0, theta0_dot, a = self.base(t)
-        q, q_dot = x[:3], x[3:]
+        q, q_dot, _ = StanceModel.layout.split(x)
         # M and C + G a at the measured state
         mass, bias = self.biped.joint_terms(q, q_dot, theta0, theta0_dot, a)
         tau = computed_torque(mass, bias, q, q_dot, self.reference(t), self.kp, self.kd)
-        return np.concatenate([saturate(self.motors, tau, q_dot), a, [theta0, theta0_dot]])
+        return saturate(self.motors, tau, q_dot)
 
 
 @dataclass(frozen=True)

@@ -59,7 +59,7 @@ import numpy as np
 from reorient._validate import nonnegative, positive
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError
-from reorient.models.contracts import condense
+from reorient.models.contracts import StateLayout, condense
 
 #: which links each coordinate (theta0, theta1, theta2, theta3) rotates: S[k, i] = 1 if i <= k+1
 _ROTATES = np.tril(np.ones((3, 4)), k=1)
@@ -410,31 +410,37 @@ class RollingBase:
 
 @dataclass(frozen=True)
 class StanceModel:
-    """Simulation wrapper: state ``[q, q_dot]``, base motion passed in through the input.
+    """The chain on a prescribed base: state ``[q, q_dot, t]``, input the three joint torques.
 
-    ``forward_dynamics(x, u)`` has no time argument, so time enters through the input
-    channel: ``u = (tau1, tau2, tau3, a_x, a_y, theta0_dd, theta0, theta0_dot)`` and the
-    controller (which is called with ``t``) evaluates the prescribed base motion at ``t``
-    and appends it to its torques (:class:`reorient.control.computed_torque.StanceController`).
-    Run it with the continuous controller (no ``control_period``) so every RK4 stage sees
-    the base motion at its own time. The driven base injects momentum, so
-    :meth:`momentum` is NaN (nothing is conserved).
+    The base motion ``base(t) -> (theta0, theta0_dot, a)`` (e.g. :class:`RollingBase`) is part
+    of the plant; the clock ``t`` is a state (``t_dot = 1``) so ``forward_dynamics(x, u)``
+    evaluates it at every integrator stage, and a controller sees the same time through
+    ``x``. :meth:`momentum` is the chain's angular momentum about the axle,
+    ``M[0] (q_dot + [theta0_dot, 0, 0])`` (``M`` does not depend on ``theta0``: turning the base
+    turns the whole chain with ``theta1``); the driven base changes it.
     """
 
     biped: WheeledBipedSagittal
+    base: BaseMotion
 
-    state_names: ClassVar[tuple[str, ...]] = ("theta1", "theta2", "theta3",
-                                              "theta1_dot", "theta2_dot", "theta3_dot")
-    input_names: ClassVar[tuple[str, ...]] = ("tau1", "tau2", "tau3", "a_x", "a_y",
-                                              "theta0_ddot", "theta0", "theta0_dot")
+    layout: ClassVar[StateLayout] = StateLayout(
+        (("q", ("theta1", "theta2", "theta3")),
+         ("v", ("theta1_dot", "theta2_dot", "theta3_dot")), ("clock", ("t",))))
+    state_names: ClassVar[tuple[str, ...]] = layout.names
+    input_names: ClassVar[tuple[str, ...]] = ("tau1", "tau2", "tau3")
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
-        q, q_dot = x[:3], x[3:]
-        q_ddot = self.biped.forward_dynamics(q, q_dot, u[:3], u[6], u[7], u[3:6])
-        return np.concatenate([q_dot, q_ddot])
+        q, q_dot, t = self.layout.split(np.asarray(x, dtype=float))
+        theta0, theta0_dot, a = self.base(float(t[0]))
+        q_ddot = self.biped.forward_dynamics(q, q_dot, np.asarray(u, dtype=float), theta0,
+                                             theta0_dot, a)
+        return np.concatenate([q_dot, q_ddot, [1.0]])
 
     def momentum(self, x: np.ndarray) -> float:
-        return float("nan")
+        """Angular momentum of the chain about the axle (kg m^2/s), see the class docstring."""
+        q, q_dot, t = self.layout.split(np.asarray(x, dtype=float))
+        _, theta0_dot, _ = self.base(float(t[0]))
+        return float(self.biped.mass_matrix(q, 0.0)[0] @ (q_dot + np.array([theta0_dot, 0.0, 0.0])))
 
 
 @dataclass(frozen=True)

@@ -169,7 +169,7 @@ def run_stance(options: StanceOptions) -> StanceResult:
     biped = WheeledBipedSagittal(params)
     ctrl = StanceController(biped, base, motors, posture)
     q0 = _posture_q(posture)
-    traj = simulate(StanceModel(biped), ctrl, np.concatenate([q0, np.zeros(3)]),
+    traj = simulate(StanceModel(biped, base), ctrl, np.concatenate([q0, np.zeros(3), [0.0]]),
                     base.duration + STANCE_SETTLE, dt=options.dt)
     theta0 = np.array([base(t)[0] for t in traj.t])
     torso = absolute_angles(_columns(traj, JOINTS), theta0)[:, 2]
