@@ -70,8 +70,8 @@ def test_closed_loop_stroke_nets_a_rotation_the_reduced_model_predicts():
     sol = solve_ivp(lambda t, th: model.jacobian(th, phi_s(t)) @ rate_s(t), (0.0, PERIOD),
                     np.zeros(3), method="DOP853", rtol=1e-11, atol=1e-12)
     theta_plant = matrix_to_euler(quat_to_matrix(quat[-1]))
-    assert np.abs(theta_plant - sol.y[:, -1]).max() < 1e-7
-    assert np.abs(theta_plant).max() > 1e-2  # a net turn from a closed stroke
+    assert np.abs(theta_plant - sol.y[:, -1]).max() < 1e-8  # measured 1.9e-10 rad
+    assert np.abs(theta_plant).max() > 0.5  # a net turn from a closed stroke: 41.6 deg of roll
 
 
 def test_bad_parameters_are_named():
