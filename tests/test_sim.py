@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 import pytest
 
@@ -15,6 +17,9 @@ from reorient import (
 )
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
+from reorient.sim.engine import Step
+from reorient.sim.integrators import INTEGRATORS, RK4, Adaptive, Integrator
+from reorient.sim.loop import PlantEngine, drive
 
 
 def chirp(t: float, x: np.ndarray) -> float:
@@ -168,3 +173,107 @@ def test_diverging_run_ends_as_failed_not_with_an_exception():
     assert np.all(np.isfinite(traj.x))
     assert traj.message.startswith("integrator failed (")
     assert len(traj.u) == len(traj.t)
+
+
+# --- the one drive loop: schedule, integrators as classes, the recorded input ------------
+
+@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+def test_recorded_input_is_what_the_integrator_applied(integrator):
+    """A controller with internal state (it latches to -1 once any stage reaches t = 4.5 ms):
+    at every sample it is called once, and the record is that call's output, i.e. what the
+    step's first stage applied. Calling it again after the run would record -1 throughout."""
+    calls: list[tuple[float, np.ndarray, float]] = []
+    latched = [False]
+
+    def ctrl(t, x):
+        latched[0] = latched[0] or t >= 4.5e-3
+        u = -1.0 if latched[0] else 1.0
+        calls.append((t, np.array(x), u))
+        return u
+
+    traj = simulate(machairas_quadruped(), ctrl, [0, 0.2, 0.5, -1.0], 0.01, dt=1e-3,
+                    integrator=integrator)
+    assert traj.status is Status.COMPLETED
+    for tk, xk, uk in zip(traj.t, traj.x, traj.u[:, 0], strict=True):
+        at_sample = [u for t, x, u in calls if t == tk and np.array_equal(x, xk)]
+        assert at_sample == [uk]
+    np.testing.assert_array_equal(traj.u[:5, 0], 1.0)  # the step that latched began at +1
+    np.testing.assert_array_equal(traj.u[5:, 0], -1.0)
+
+
+@pytest.mark.parametrize("integrator", ["rk4", "adaptive"])
+@pytest.mark.parametrize(("t_final", "n"), [(0.0105, 11), (0.01, 10), (5e-4, 1), (1e-13, 1)])
+def test_a_run_ends_exactly_at_t_final(integrator, t_final, n):
+    """Samples ``k dt`` then ``t_final`` itself; the short last step is integrated (the end
+    state is the one of a tight adaptive run), never skipped or stretched to a whole step."""
+    model = machairas_quadruped()
+    x0 = np.array([0.0, 0.2, 0.5, -1.0])
+    traj = simulate(model, chirp, x0, t_final, dt=1e-3, integrator=integrator)
+    assert traj.t[-1] == t_final and len(traj.t) == n + 1
+    np.testing.assert_array_equal(traj.t[:-1], np.arange(n) * 1e-3)
+    ref = simulate(model, chirp, x0, t_final, dt=t_final, integrator="adaptive", rtol=1e-13,
+                   atol=1e-14)
+    np.testing.assert_allclose(traj.x[-1], ref.x[-1], rtol=0, atol=1e-10)
+    if t_final < 1e-9:  # one tiny step: x(t) = x0 + t f(x0, u(0)) to first order
+        xdot = model.forward_dynamics(x0, np.array([chirp(0.0, x0)]))
+        np.testing.assert_allclose(traj.x[-1], x0 + t_final * xdot, rtol=0, atol=1e-15)
+        assert np.abs(traj.x[-1] - x0).max() > 0.0
+
+
+def test_drive_on_a_plant_engine_is_simulate():
+    model = machairas_quadruped()
+    ev = [joint_limit(1, -0.5, 0.5)]
+    a = simulate(model, lambda t, x: 4.0, [0, 0, 0, 0], 1.0, events=ev)
+    b = drive(PlantEngine(model, RK4()), lambda t, x: 4.0, [0, 0, 0, 0], 1.0, events=ev)
+    for field in ("t", "x", "u", "momentum"):
+        np.testing.assert_array_equal(getattr(a, field), getattr(b, field))
+    assert a.message == b.message and a.status is b.status is Status.EVENT
+
+
+def test_integrators_are_found_by_name_or_given_as_instances():
+    assert INTEGRATORS == {"rk4": RK4, "adaptive": Adaptive}
+    model = machairas_quadruped()
+    x0 = [0.0, 0.2, 0.5, -1.0]
+    by_name = simulate(model, chirp, x0, 0.2, dt=0.05, integrator="adaptive", rtol=1e-13,
+                       atol=1e-14)
+    given = simulate(model, chirp, x0, 0.2, dt=0.05, integrator=Adaptive(rtol=1e-13, atol=1e-14))
+    np.testing.assert_array_equal(by_name.x, given.x)
+    loose = simulate(model, chirp, x0, 0.2, dt=0.05, integrator=Adaptive(rtol=1e-5, atol=1e-6))
+    assert 1e-11 < np.abs(loose.x - given.x).max() < 1e-4  # the tolerances reach scipy
+    with pytest.raises(InvalidParameterError, match="rtol = 0"):
+        Adaptive(rtol=0.0)
+
+
+@dataclass(frozen=True)
+class Heun(Integrator):
+    """A new method written to the contract: the explicit trapezoid (order 2)."""
+
+    def step(self, rhs, t, x, h, events=(), normalize=lambda x: x):
+        k1 = rhs(t, x)
+        k2 = rhs(t + h, x + h * k1)
+        return Step(normalize(x + h / 2 * (k1 + k2)))
+
+
+@pytest.mark.parametrize(("integrator", "order"), [(Heun(), 2), (RK4(), 4)])
+def test_a_new_integrator_plugs_in_and_converges_at_its_order(integrator, order):
+    """Halving dt divides the global error by 2^order (against a tight adaptive run)."""
+    model = machairas_quadruped()
+    x0 = [0.0, 0.2, 0.5, -1.0]
+    ref = simulate(model, chirp, x0, 0.2, dt=0.2, integrator="adaptive", rtol=1e-13, atol=1e-14)
+    err = [np.abs(simulate(model, chirp, x0, 0.2, dt=dt, integrator=integrator).x[-1]
+                  - ref.x[-1]).max() for dt in (4e-3, 2e-3)]
+    assert err[0] / err[1] == pytest.approx(2.0**order, rel=0.15)
+
+
+def test_adaptive_integrator_holds_a_sampled_input_like_rk4():
+    """With a zero-order hold each segment sees a constant input: the adaptive run is the
+    RK4 run without its truncation error, and conserves momentum to its tolerance."""
+    model = machairas_quadruped()
+    x0 = [0.1, 0.3, 0.8, -4.0]
+    ctrl = lambda t, x: 3.0 * np.sin(25.0 * t) - 0.5 * x[3]  # noqa: E731
+    a = simulate(model, ctrl, x0, 0.3, dt=1e-3, control_period=5e-3, integrator="adaptive")
+    b = simulate(model, ctrl, x0, 0.3, dt=1e-4, control_period=5e-3)
+    np.testing.assert_allclose(a.u[::10], b.u[::100], rtol=0, atol=1e-11)  # held samples
+    assert np.all(np.diff(a.u[:, 0])[np.arange(300) % 5 != 4] == 0.0)  # held in between
+    np.testing.assert_allclose(a.x, b.x[::10], rtol=0, atol=1e-11)
+    assert a.momentum_drift() < 1e-10 * abs(a.momentum[0])

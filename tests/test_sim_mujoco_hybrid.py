@@ -19,6 +19,7 @@ from scipy.spatial.transform import Rotation
 
 import reorient.scenarios.fall as fall
 from reorient import simulate
+from reorient.models.contracts import StateLayout
 from reorient.models.hybrid import (
     TAIL_JOINT,
     WHEEL_JOINTS,
@@ -30,6 +31,7 @@ from reorient.models.multibody import FloatingBaseDynamics
 from reorient.rotations import matrix_to_euler, quat_to_matrix
 from reorient.sim.mujoco import (
     INERTIA_FLOOR,
+    FloatingTree,
     floating_rollout,
     hybrid_engine,
     hybrid_mjcf,
@@ -258,3 +260,22 @@ def test_fall_closed_loop_in_mujoco_with_the_same_qp_controller(hybrid_fall):
     np.testing.assert_allclose(mj.u, run.trajectory.u, rtol=0, atol=2e-8)
     np.testing.assert_allclose(mj.x[:, 4:], run.trajectory.x[:, 4:], rtol=0, atol=2e-8)
     assert np.abs(mj.u).max() > 1e-3  # the controller really acted
+
+
+def test_floating_engine_reads_and_writes_its_layout_by_joint_name(robot, open_loop):
+    """The engine's state is ``StateLayout.floating(joint_names)`` for the names as given,
+    whatever the MJCF's document order: a run with the joints listed in reverse is the same
+    run, reordered."""
+    p, plant, x0 = robot
+    names = plant.joint_names[::-1]
+    engine = FloatingTree(hybrid_mjcf(p), names)
+    assert engine.layout == StateLayout.floating(names)
+    to_engine = [plant.state_names.index(n) for n in engine.state_names]
+    engine.set_state(x0[to_engine])
+    np.testing.assert_allclose(engine.momentum(), plant.momentum(x0), rtol=0, atol=1e-13)
+    theirs = open_loop[1]
+    flip = [plant.input_names.index(n) for n in engine.input_names]
+    run = floating_rollout(engine, lambda t, x: torques(t, x)[flip], x0[to_engine], T_FINAL,
+                           control_period=CONTROL_PERIOD)
+    np.testing.assert_array_equal(run.x, theirs.x[:, to_engine])
+    np.testing.assert_array_equal(run.momentum, theirs.momentum)

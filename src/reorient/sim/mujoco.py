@@ -22,6 +22,11 @@ angular momentum about the system CoM that MuJoCo itself computes (``mj_subtreeV
 slide ``x0``, slide ``y0`` and hinge ``theta0`` (the wheel) on the base, then the shank,
 thigh and torso hinges ``theta1..3``; :func:`biped_flight_rollout` runs it closed loop.
 
+Every run here is the drive loop of :func:`reorient.simulate` (:func:`reorient.sim.loop.drive`)
+on an engine of :mod:`reorient.sim.mujoco_engine` (:func:`planar_engine`, :func:`hybrid_engine`,
+:class:`FloatingTree`, :class:`PlanarChain`): the same schedule (a run ends at ``t_final``), the
+same sample-and-hold, the same events, and a :class:`~reorient.sim.trajectory.Trajectory` back.
+
 MuJoCo's RK4 advances a free joint's quaternion by the exponential map of the stage-weighted
 body rate rather than by RK4 on ``q_dot = q ⊗ [0, omega] / 2``; the two schemes differ in
 the attitude by a high-order term in ``dt`` (the tests measure it) and agree on joint angles
@@ -32,8 +37,7 @@ to round-off everywhere.
 from __future__ import annotations
 
 import xml.etree.ElementTree as ET
-from collections.abc import Callable, Sequence
-from typing import Protocol
+from collections.abc import Sequence
 
 import mujoco
 import numpy as np
@@ -44,7 +48,17 @@ from reorient.errors import InvalidParameterError
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
 from reorient.models.hybrid import HybridParams, hybrid_urdf
 from reorient.models.planar import PlanarTwoBody
-from reorient.sim.core import Controller, SampleHold, Trajectory, step_lengths
+from reorient.sim.hold import AppliedInput, Controller, RecordedInput
+from reorient.sim.loop import drive, run
+from reorient.sim.mujoco_engine import ROOT_JOINT, FloatingTree, MujocoEngine, PlanarChain
+from reorient.sim.schedule import Schedule
+from reorient.sim.trajectory import Trajectory
+
+__all__ = ["INERTIA_FLOOR", "ROOT_JOINT", "FloatingTree", "MujocoEngine", "PlanarChain",
+           "biped_flight_mjcf", "biped_flight_rollout", "floating_replay", "floating_rollout",
+           "floating_urdf_mjcf", "hybrid_engine", "hybrid_mjcf", "hybrid_replay", "hybrid_rollout",
+           "planar_engine", "planar_mjcf", "planar_open_loop_batch", "planar_rollout",
+           "urdf_joint_names"]
 
 #: MuJoCo refuses zero principal inertia on a moving body; a point-mass appendage gets this
 #: much (kg m^2), far below any physical term here. The in-plane axes copy the ``z`` inertia
@@ -70,71 +84,49 @@ def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
     return _mjcf_document("planar_two_body", dt, (0.0, 0.0, 0.0), tree, [("tau", "q")])
 
 
-def _initial_qpos_qvel(model: PlanarTwoBody, x0: np.ndarray) -> np.ndarray:
-    """MuJoCo ``[qpos, qvel]`` with the system CoM at rest at the origin."""
-    theta, q, wb, wq = x0
-    pb = model.positions(theta, q)["body"]
-    # body CoM velocity: d/dt of -m1/M (r e(theta) + l e(theta + q))
-    e_perp = lambda a: np.array([-np.sin(a), np.cos(a)])  # noqa: E731
-    vb = -model.appendage_mass / model.total_mass * (
-        model.hinge_offset * wb * e_perp(theta) + model.appendage_length * (wb + wq) * e_perp(theta + q))
-    return np.array([pb[0], pb[1], theta, q, vb[0], vb[1], wb, wq])
+def planar_engine(model: PlanarTwoBody, dt: float = 1e-3) -> PlanarChain:
+    """:func:`planar_mjcf` as an engine in ``PlanarTwoBody``'s layout ``[theta, q, theta_dot,
+    q_dot]``; the slides ``x``, ``y`` put the system CoM at rest at the origin."""
+    return PlanarChain(planar_mjcf(model, dt), ("theta", "q"), PlanarTwoBody.input_names,
+                       centred=("x", "y"))
 
 
-def planar_rollout(model: PlanarTwoBody, controller: Callable[[float, np.ndarray], float],
-                   x0: np.ndarray, t_final: float, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
-    """Closed-loop MuJoCo run; ``controller(t, x)`` is sampled once per step (zero-order hold).
+def planar_rollout(model: PlanarTwoBody, controller: Controller, x0: np.ndarray,
+                   t_final: float, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
+    """Closed-loop MuJoCo run; ``controller(t, x)`` (an array or a number) is sampled once per
+    step and held, on :func:`reorient.simulate`'s schedule (the run ends at ``t_final``).
 
-    Returns ``(t, x)`` with ``x = [theta, q, theta_dot, q_dot]`` per sample.
+    Returns ``(t, x)`` with ``x = [theta, q, theta_dot, q_dot]`` per sample;
+    ``drive(planar_engine(model, dt), ...)`` gives the whole :class:`Trajectory`.
     """
-    mj = mujoco.MjModel.from_xml_string(planar_mjcf(model, dt))
-    data = mujoco.MjData(mj)
-    s = _initial_qpos_qvel(model, np.asarray(x0, dtype=float))
-    data.qpos[:] = s[:4]
-    data.qvel[:] = s[4:]
-    n = int(np.ceil(t_final / dt - 1e-9))
-    xs = np.empty((n + 1, 4))
-    for k in range(n + 1):
-        xs[k] = data.qpos[2], data.qpos[3], data.qvel[2], data.qvel[3]
-        if k == n:
-            break
-        data.ctrl[0] = controller(data.time, xs[k])
-        mujoco.mj_step(mj, data)
-    return np.arange(n + 1) * dt, xs
+    traj = drive(planar_engine(model, dt), controller, x0, t_final, dt)
+    return traj.t, traj.x
 
 
 def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.ndarray,
                            dt: float = 1e-3, nthread: int = 1) -> np.ndarray:
     """Open-loop batch in MuJoCo's threaded ``rollout``: ``x0`` (N, 4), ``controls`` (N, n_steps).
 
-    Returns states ``(N, n_steps, 4)`` after each step.
+    Returns states ``(N, n_steps, 4)`` after each step. The initial states are placed, and the
+    results read, by :func:`planar_engine`'s layout.
     """
-    mj = mujoco.MjModel.from_xml_string(planar_mjcf(model, dt))
-    datas = [mujoco.MjData(mj) for _ in range(nthread)]
+    engine = planar_engine(model, dt)
+    mj = engine.model
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
-    nstate = mujoco.mj_stateSize(mj, spec)
-    init = np.zeros((len(x0), nstate))
-    scratch = datas[0]
+    init = np.zeros((len(x0), mujoco.mj_stateSize(mj, spec)))
     for i, row in enumerate(np.asarray(x0, dtype=float)):
-        s = _initial_qpos_qvel(model, row)
-        scratch.qpos[:] = s[:4]
-        scratch.qvel[:] = s[4:]
-        scratch.time = 0.0
-        mujoco.mj_getState(mj, scratch, init[i], spec)
+        engine.set_state(row)
+        mujoco.mj_getState(mj, engine.data, init[i], spec)
+    datas = [mujoco.MjData(mj) for _ in range(nthread)]
     state, _ = mj_rollout.rollout(mj, datas, init, np.asarray(controls, dtype=float)[..., None])
-    # FULLPHYSICS layout: time, qpos (4), qvel (4), ...
-    return np.stack([state[..., 3], state[..., 4], state[..., 7], state[..., 8]], axis=-1)
+    return state[..., engine.fullphysics_columns()]
 
 
 # ---------------------------------------------------------------------------------------
 # 3-D floating-base trees from URDF (the hybrid robot of seed 000)
 
-#: name of the free joint MuJoCo puts on the root body
-ROOT_JOINT = "root"
 #: URDF joint types and the MuJoCo joint each becomes ("fixed" welds the child on)
 _URDF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide", "fixed": None}
-#: a recorded step within this fraction of the model step is taken as the model step
-_STEP_MATCH = 1e-9
 
 
 def _num(x: float) -> str:
@@ -272,136 +264,14 @@ def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) ->
     return floating_urdf_mjcf(hybrid_urdf(params), dt, gravity)
 
 
-class _Engine(Protocol):
-    """A MuJoCo model read and written in one of this package's state layouts."""
-
-    model: mujoco.MjModel
-    data: mujoco.MjData
-    state_names: tuple[str, ...]
-    input_names: tuple[str, ...]
-
-    def set_state(self, x: np.ndarray) -> None: ...
-
-    def state(self) -> np.ndarray: ...
-
-    def set_input(self, u: np.ndarray) -> None: ...
-
-    def momentum(self) -> np.ndarray | float: ...
-
-
-class FloatingTree:
-    """A free-floating MuJoCo tree in :class:`~reorient.models.multibody.FloatingBaseDynamics`'
-    layout ``[q_w, q_x, q_y, q_z, joints..., omega^B, joint rates...]``.
-
-    :meth:`set_state` also places the system CoM at the origin at rest (the base linear
-    velocity is not a state of the plant: zero linear momentum fixes it). :meth:`momentum` is
-    MuJoCo's angular momentum of the whole tree about its CoM in world axes.
-    """
-
-    def __init__(self, mjcf: str, joint_names: Sequence[str]) -> None:
-        self.model = mujoco.MjModel.from_xml_string(mjcf)
-        self.data = mujoco.MjData(self.model)
-        root = self.model.joint(ROOT_JOINT)
-        if root.type[0] != mujoco.mjtJoint.mjJNT_FREE:
-            raise InvalidParameterError("mjcf", ROOT_JOINT, "a free joint")
-        self._q0, self._v0 = int(root.qposadr[0]), int(root.dofadr[0])
-        self._root = int(root.bodyid[0])
-        names = tuple(joint_names)
-        self._qadr = np.array([self.model.joint(n).qposadr[0] for n in names], dtype=int)
-        self._vadr = np.array([self.model.joint(n).dofadr[0] for n in names], dtype=int)
-        self._act = np.array([self.model.actuator(f"tau_{n}").id for n in names], dtype=int)
-        self.state_names = ("q_w", "q_x", "q_y", "q_z", *names, "omega_x", "omega_y", "omega_z",
-                            *(f"{n}_dot" for n in names))
-        self.input_names = tuple(f"tau_{n}" for n in names)
-        self._n = len(names)
-
-    def set_state(self, x: np.ndarray) -> None:
-        n, q0, v0 = self._n, self._q0, self._v0
-        x = np.asarray(x, dtype=float)
-        d = self.data
-        d.qpos[:] = 0.0
-        d.qvel[:] = 0.0
-        d.qpos[q0 + 3:q0 + 7] = x[:4] / np.linalg.norm(x[:4])
-        d.qpos[self._qadr] = x[4:4 + n]
-        d.qvel[v0 + 3:v0 + 6] = x[4 + n:7 + n]
-        d.qvel[self._vadr] = x[7 + n:]
-        mujoco.mj_forward(self.model, d)
-        mujoco.mj_subtreeVel(self.model, d)
-        # the free joint's linear velocity (world axes) shifts every body's velocity alike
-        d.qpos[q0:q0 + 3] -= d.subtree_com[self._root]
-        d.qvel[v0:v0 + 3] -= d.subtree_linvel[self._root]
-        mujoco.mj_forward(self.model, d)
-
-    def state(self) -> np.ndarray:
-        d, q0, v0 = self.data, self._q0, self._v0
-        return np.concatenate([d.qpos[q0 + 3:q0 + 7], d.qpos[self._qadr], d.qvel[v0 + 3:v0 + 6],
-                               d.qvel[self._vadr]])
-
-    def set_input(self, u: np.ndarray) -> None:
-        self.data.ctrl[self._act] = u
-
-    def momentum(self) -> np.ndarray:
-        """``h^O`` (kg m^2/s): ``subtree_angmom`` of the root body after ``mj_forward``."""
-        mujoco.mj_forward(self.model, self.data)
-        mujoco.mj_subtreeVel(self.model, self.data)
-        return self.data.subtree_angmom[self._root].copy()
-
-    def linear_momentum(self) -> np.ndarray:
-        """Total linear momentum (kg m/s), zero in the CoM frame."""
-        mujoco.mj_forward(self.model, self.data)
-        mujoco.mj_subtreeVel(self.model, self.data)
-        return self.model.body_subtreemass[self._root] * self.data.subtree_linvel[self._root]
-
-
-def _run(engine: _Engine, x0: np.ndarray, steps: Sequence[float],
-         policy: Callable[[int, float, np.ndarray], np.ndarray]) -> Trajectory:
-    """Step ``engine`` with ``mj_step`` (its own integrator) through ``steps``; the input of
-    step ``k`` is ``policy(k, t_k, x_k)``, held over the step. Records state, input and
-    MuJoCo's momentum at every sample."""
-    dt = float(engine.model.opt.timestep)
-    engine.set_state(x0)
-    t = 0.0
-    ts, xs, us, hs = [0.0], [engine.state()], [], [engine.momentum()]
-    try:
-        for k, h in enumerate(steps):
-            u = np.atleast_1d(np.asarray(policy(k, t, xs[-1]), dtype=float))
-            us.append(u)
-            engine.set_input(u)
-            engine.model.opt.timestep = h
-            mujoco.mj_step(engine.model, engine.data)
-            t = t + h
-            ts.append(t)
-            xs.append(engine.state())
-            hs.append(engine.momentum())
-    finally:
-        engine.model.opt.timestep = dt
-    us.append(np.atleast_1d(np.asarray(policy(len(steps), t, xs[-1]), dtype=float)))
-    return Trajectory(np.array(ts), np.array(xs), np.array(us), np.array(hs),
-                      tuple(engine.state_names), tuple(engine.input_names),
-                      message="MuJoCo " + mujoco.__version__)
-
-
-def _hold(controller: Controller, period: float | None, nu: int
-          ) -> Callable[[int, float, np.ndarray], np.ndarray]:
-    """:func:`reorient.simulate`'s input rule: its :class:`SampleHold` on ``t = k * period``,
-    or a sample every step when ``period`` is None."""
-    if period is None:
-        return lambda k, t, x: np.atleast_1d(np.asarray(controller(t, x), dtype=float))
-    hold = SampleHold(controller, period, nu)
-    return lambda k, t, x: hold(t, x)
-
-
 def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarray,
                      t_final: float, dt: float | None = None,
                      control_period: float | None = None) -> Trajectory:
     """Closed-loop MuJoCo run of a floating tree: ``u = controller(t, x)`` with ``x`` in the
-    plant layout, sampled every ``control_period`` (every step if None) and held, the steps
-    of :func:`reorient.simulate` (``dt`` defaults to the model's timestep)."""
-    dt = float(engine.model.opt.timestep) if dt is None else positive("dt", dt)
-    if control_period is not None:
-        control_period = positive("control_period", control_period)
-    return _run(engine, x0, step_lengths(positive("t_final", t_final), dt),
-                _hold(controller, control_period, len(engine.input_names)))
+    plant layout, sampled every ``control_period`` (every step if None) and held, on the
+    schedule of :func:`reorient.simulate` (``dt`` defaults to the model's timestep): this is
+    :func:`reorient.sim.loop.drive` on the engine."""
+    return drive(engine, controller, x0, t_final, dt, control_period)
 
 
 def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
@@ -412,14 +282,13 @@ def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
     if missing:
         raise InvalidParameterError("trajectory.input_names", trajectory.input_names,
                                     f"to contain {sorted(missing)}")
-    cols = [trajectory.input_names.index(n) for n in engine.input_names]
-    U = trajectory.u[:, cols]
-    dt = float(engine.model.opt.timestep)
-    steps = [dt if abs(h - dt) <= _STEP_MATCH * dt else float(h) for h in np.diff(trajectory.t)]
+    recorded = RecordedInput(trajectory.t, trajectory.u,
+                             [trajectory.input_names.index(n) for n in engine.input_names])
     x0 = np.asarray(trajectory.x[0], dtype=float)
     if tuple(trajectory.state_names) != engine.state_names:  # reorder into the engine's layout
         x0 = np.array([x0[trajectory.state_names.index(n)] for n in engine.state_names])
-    return _run(engine, x0, steps, lambda k, t, x: U[k])
+    inputs = AppliedInput(recorded, (len(engine.input_names),))
+    return run(engine, inputs, x0, Schedule(trajectory.t)).trajectory(engine)
 
 
 def hybrid_engine(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
@@ -487,50 +356,9 @@ def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
                           list(zip(FlightModel.input_names, joints, strict=True)))
 
 
-class PlanarChain:
-    """:func:`biped_flight_mjcf` in ``FlightModel``'s layout (``qpos``, ``qvel`` as they are);
-    :meth:`momentum` is MuJoCo's angular momentum about the system CoM (``z``)."""
-
-    state_names = FlightModel.state_names
-    input_names = FlightModel.input_names
-
-    def __init__(self, mjcf: str) -> None:
-        self.model = mujoco.MjModel.from_xml_string(mjcf)
-        self.data = mujoco.MjData(self.model)
-        self._q = np.array([self.model.joint(n).qposadr[0] for n in FLOATING_COORDINATES])
-        self._v = np.array([self.model.joint(n).dofadr[0] for n in FLOATING_COORDINATES])
-        self._act = np.array([self.model.actuator(n).id for n in self.input_names])
-        self._root = int(self.model.body("wheel").id)
-
-    def set_state(self, x: np.ndarray) -> None:
-        x = np.asarray(x, dtype=float)
-        self.data.qpos[self._q] = x[:6]
-        self.data.qvel[self._v] = x[6:]
-        mujoco.mj_forward(self.model, self.data)
-
-    def state(self) -> np.ndarray:
-        return np.concatenate([self.data.qpos[self._q], self.data.qvel[self._v]])
-
-    def set_input(self, u: np.ndarray) -> None:
-        self.data.ctrl[self._act] = u
-
-    def momentum(self) -> float:
-        mujoco.mj_forward(self.model, self.data)
-        mujoco.mj_subtreeVel(self.model, self.data)
-        return float(self.data.subtree_angmom[self._root][2])
-
-    def center_of_mass(self) -> np.ndarray:
-        """System CoM ``(x, y)`` (m) at the current state."""
-        mujoco.mj_forward(self.model, self.data)
-        return self.data.subtree_com[self._root][:2].copy()
-
-
 def biped_flight_rollout(model: FlightModel, controller: Controller, x0: np.ndarray,
                          t_final: float, dt: float = 1e-3,
                          control_period: float | None = None) -> Trajectory:
     """Closed-loop MuJoCo flight of the biped with :func:`reorient.simulate`'s hold and steps."""
-    engine = PlanarChain(biped_flight_mjcf(model, dt))
-    if control_period is not None:
-        control_period = positive("control_period", control_period)
-    return _run(engine, np.asarray(x0, dtype=float), step_lengths(positive("t_final", t_final), dt),
-                _hold(controller, control_period, len(engine.input_names)))
+    return drive(PlanarChain(biped_flight_mjcf(model, dt)), controller, x0, t_final, dt,
+                 control_period)

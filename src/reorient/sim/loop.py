@@ -1,0 +1,179 @@
+"""The one drive loop: every engine on the same schedule with the same sample-and-hold.
+
+:func:`drive` runs any :class:`~reorient.sim.engine.Engine` from ``x0`` for ``t_final``:
+steps and samples of :meth:`Schedule.uniform <reorient.sim.schedule.Schedule.uniform>`,
+inputs by :class:`~reorient.sim.hold.AppliedInput`
+(held every ``control_period``, or continuous), events located inside the step by the
+engine, and one :class:`~reorient.sim.trajectory.Trajectory` back. :func:`reorient.simulate`
+is ``drive(PlantEngine(model, integrator), ...)``; :func:`reorient.sim.batch.rollout_batch`
+and the MuJoCo engines (:mod:`reorient.sim.mujoco`) go through the same :func:`run`.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient._validate import positive
+from reorient.errors import InvalidParameterError
+from reorient.sim.engine import Engine, Model, Step
+from reorient.sim.events import Event, check_initial
+from reorient.sim.hold import AppliedInput, Controller, InputFunction
+from reorient.sim.integrators import RK4, Integrator
+from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
+from reorient.sim.trajectory import EventRecord, Status, Trajectory
+
+#: float failures inside a step that end a run as FAILED (math.* raises ValueError on a domain
+#: error); anything else, including typed errors, is the caller's to see
+_FLOAT_FAILURES = (OverflowError, ZeroDivisionError, FloatingPointError)
+
+
+class PlantEngine:
+    """A native :class:`~reorient.sim.engine.Model` advanced by an :class:`Integrator`.
+
+    The stage input is ``inputs(t, x)`` inside ``x_dot = model.forward_dynamics(x, u)``;
+    ``normalize_state`` (if the model has one) is applied to every state the integrator
+    returns, row by row for a batch of states ``(N, nx)``.
+    """
+
+    default_dt = DEFAULT_DT
+
+    def __init__(self, model: Model, integrator: Integrator | None = None) -> None:
+        self.model = model
+        self.integrator = RK4() if integrator is None else integrator
+        self._normalize = getattr(model, "normalize_state", None)
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return tuple(self.model.state_names)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(self.model.input_names)
+
+    def normalize(self, x: np.ndarray) -> np.ndarray:
+        if self._normalize is None:
+            return x
+        if x.ndim == 1:
+            return self._normalize(x)
+        return np.array([self._normalize(row) for row in x])
+
+    def start(self, x0: np.ndarray) -> np.ndarray:
+        return self.normalize(np.asarray(x0, dtype=float))
+
+    def step(self, t: float, x: np.ndarray, h: float, inputs: InputFunction,
+             events: Sequence[Event]) -> Step:
+        model = self.model
+
+        def rhs(s: float, y: np.ndarray) -> np.ndarray:
+            return np.asarray(model.forward_dynamics(y, inputs(s, y)), dtype=float)
+
+        return self.integrator.step(rhs, t, x, h, events, self.normalize)
+
+    def momentum(self, x: np.ndarray) -> np.ndarray:
+        return np.asarray(self.model.momentum(x), dtype=float)
+
+
+@dataclass(frozen=True)
+class Run:
+    """The samples of one run of :func:`run` (any state shape: ``(nx,)`` or a batch)."""
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    momentum: np.ndarray
+    status: Status
+    events: tuple[EventRecord, ...]
+    detail: str
+
+    @property
+    def message(self) -> str:
+        """How the run ended, the failure detail and every event crossing, in one line."""
+        return self.status.value + (f" ({self.detail})" if self.detail else "") + "".join(
+            f"; {r.name} at t = {r.t:.6g} s" for r in self.events)
+
+    def trajectory(self, engine: Engine) -> Trajectory:
+        """The run as the :class:`Trajectory` of ``engine``'s states and inputs."""
+        return Trajectory(self.t, self.x, self.u, self.momentum, tuple(engine.state_names),
+                          tuple(engine.input_names), self.status, self.events, self.message)
+
+
+def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule,
+        events: Sequence[Event] = (), stop_on_nonfinite: bool = True) -> Run:
+    """The loop itself (arguments already validated): from ``x0``, for each step of
+    ``schedule`` record ``u_k = inputs.sample(t_k, x_k)``, let the engine step, and record the
+    state and momentum it reaches; stop at a terminal event or a failure. The last sample's
+    input is the one due at the final state (a failed run has none).
+
+    A non-finite state is a failure unless ``stop_on_nonfinite`` is False (a batch, whose
+    rows are independent: a row that diverges stays non-finite and the others go on).
+    """
+    times = schedule.times
+    x = engine.start(x0)
+    ts, xs, us, hs = [float(times[0])], [x], [], [engine.momentum(x)]
+    records: list[EventRecord] = []
+    status, detail = Status.COMPLETED, ""
+    for k, h in enumerate(schedule.steps):
+        t = float(times[k])
+        us.append(inputs.sample(t, x))
+        try:
+            step = engine.step(t, x, h, inputs, events)
+        except (*_FLOAT_FAILURES, ValueError) as exc:
+            if isinstance(exc, ValueError) and str(exc) != "math domain error":
+                raise
+            status, detail = Status.FAILED, f"{type(exc).__name__}: {exc}"
+            break
+        if step.failure or (stop_on_nonfinite and not np.all(np.isfinite(step.x))):
+            status = Status.FAILED
+            detail = step.failure or f"non-finite state at t = {t + h:.6g} s"
+            break
+        records.extend(step.events)
+        x = step.x
+        ts.append(step.events[-1].t if step.stopped else float(times[k + 1]))
+        xs.append(x)
+        hs.append(engine.momentum(x))
+        if step.stopped:
+            status = Status.EVENT
+            break
+    if status is not Status.FAILED:
+        us.append(inputs.sample(ts[-1], x))
+    return Run(np.array(ts), np.array(xs), np.array(us), np.array(hs), status, tuple(records),
+               detail)
+
+
+def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarray,
+          t_final: float, dt: float | None = None, control_period: float | None = None,
+          events: Sequence[Event] = ()) -> Trajectory:
+    """Run ``engine`` from ``x0`` under ``controller`` for ``t_final`` (s) and return its
+    :class:`Trajectory`.
+
+    Parameters
+    ----------
+    engine
+        A :class:`~reorient.sim.engine.Engine`: :class:`PlantEngine` or a MuJoCo engine.
+    controller
+        ``u = controller(t, x)`` (an array of the engine's inputs, or a number for one input).
+    x0
+        Initial state, ordered as ``engine.state_names``.
+    t_final
+        Duration (s), > 0; the run ends exactly there (or at a terminal event).
+    dt
+        Step (s); the engine's ``default_dt`` if None.
+    control_period
+        If given, the controller is sampled at this period (a whole number of steps) and
+        held; otherwise it is evaluated at every stage the engine evaluates an input.
+    events
+        :class:`~reorient.sim.events.Event` guards; a terminal one stops the run at its crossing.
+    """
+    t_final = positive("t_final", t_final)
+    dt = engine.default_dt if dt is None else positive("dt", dt)
+    names = tuple(engine.state_names)
+    x = np.array(x0, dtype=float)
+    if x.shape != (len(names),) or not np.all(np.isfinite(x)):
+        raise InvalidParameterError("x0", x0, f"{len(names)} finite numbers ({', '.join(names)})")
+    period = hold_period(control_period, dt)
+    check_initial(events, x)
+    inputs = AppliedInput(controller, (len(engine.input_names),), period)
+    return run(engine, inputs, x, Schedule.uniform(t_final, dt), events).trajectory(engine)
