@@ -7,8 +7,9 @@ import pytest
 
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant, StateLayout, condense
-from reorient.models.hybrid import HybridParams, hybrid_urdf
+from reorient.models.hybrid import HybridParams
 from reorient.models.multibody import FloatingBaseDynamics
+from reorient.robot import builders
 
 
 def test_floating_layout_blocks():
@@ -30,7 +31,7 @@ def test_floating_layout_blocks():
 
 
 def test_floating_plant_meets_the_plant_contract():
-    plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(HybridParams.default()))
+    plant = FloatingBaseDynamics.from_urdf(builders.hybrid(HybridParams.default()).to_urdf())
     assert isinstance(plant, Plant)
     assert plant.state_names == StateLayout.floating(plant.joint_names).names
 

@@ -18,23 +18,30 @@ from reorient.models.hybrid import (
     HybridParams,
     HybridTailWheel,
     body_kinematics,
-    hybrid_urdf,
     locked_inertia,
 )
 from reorient.models.multibody import FloatingBaseDynamics, ReducedMultibody
+from reorient.robot import builders
 from reorient.rotations import euler_to_matrix, matrix_to_euler, quat_to_matrix, rot_x
 from reorient.sim.core import simulate
+
+
+def physical_moments(rng: np.random.Generator, lo: float, hi: float) -> np.ndarray:
+    """Principal moments of a real body: two in [lo, hi], the third obeying the triangle
+    inequality ``|a - b| <= c <= a + b``."""
+    a, b = rng.uniform(lo, hi, 2)
+    return rng.permutation([a, b, rng.uniform(abs(a - b), a + b)])
 
 
 def random_params(rng: np.random.Generator) -> HybridParams:
     """Random physically valid robot: full body inertia, anisotropic wheels, tail inertia."""
     Rb = Rotation.random(random_state=rng).as_matrix()
-    I_B = Rb @ np.diag(rng.uniform(0.005, 0.05, 3)) @ Rb.T
+    I_B = Rb @ np.diag(physical_moments(rng, 0.005, 0.05)) @ Rb.T
     Rt = Rotation.random(random_state=rng).as_matrix()
-    I_T = Rt @ np.diag(rng.uniform(0.0, 1e-3, 3)) @ Rt.T
+    I_T = Rt @ np.diag(physical_moments(rng, 0.0, 1e-3)) @ Rt.T
     return HybridParams(
         body_mass=rng.uniform(0.5, 3.0), body_inertia=I_B, tail_mass=rng.uniform(0.05, 0.5),
-        wheel_mass=rng.uniform(0.02, 0.2), wheel_inertia=rng.uniform(1e-5, 3e-4, 3),
+        wheel_mass=rng.uniform(0.02, 0.2), wheel_inertia=physical_moments(rng, 1e-5, 3e-4),
         l_B=rng.uniform(0.0, 0.2), l_T=rng.uniform(0.1, 0.4), a=rng.uniform(-0.2, 0.2),
         b=rng.uniform(-0.2, 0.2), c=rng.uniform(-0.05, 0.05), d=rng.uniform(-0.1, 0.1),
         tail_inertia=I_T)
@@ -109,7 +116,7 @@ def test_matches_pinocchio_centroidal_map(rng):
     # A, B, J from the angular rows of pinocchio.computeCentroidalMap of the generated URDF
     for _ in range(5):
         p = random_params(rng)
-        urdf = hybrid_urdf(p)
+        urdf = builders.hybrid(p).to_urdf()
         ours_c, ours_i = HybridTailWheel(p), HybridTailWheel(p, independent_wheels=True)
         pin_c = ReducedMultibody.from_urdf(urdf, [("wheel_1", "wheel_2", "wheel_3", "wheel_4"),
                                                   "tail"])
@@ -131,7 +138,7 @@ def test_jacobian_against_pinocchio_dynamics():
     # eq. (13) theta_dot = J phi_dot at zero momentum, vs Euler angles of a Pinocchio ABA run
     p = HybridParams.default()
     model = HybridTailWheel(p)
-    sim = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+    sim = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
     quat = np.array([0.9, 0.2, -0.3, 0.1])
     x0 = sim.initial_state(quat, np.zeros(5), np.zeros(5))
 
@@ -158,7 +165,7 @@ def test_nonzero_momentum_body_rate_reproduces_h(rng):
     # omega = A^-1 (R^T h^O - B phi_dot) gives Pinocchio centroidal momentum h^O
     p = random_params(rng)
     model = HybridTailWheel(p, independent_wheels=True)
-    sim = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+    sim = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
     quat = rng.normal(size=4)
     quat /= np.linalg.norm(quat)
     phi, phi_dot, h = rng.uniform(-1, 1, 5), rng.normal(size=5) * 10, rng.normal(size=3) * 0.1
@@ -171,7 +178,7 @@ def test_nonzero_momentum_body_rate_reproduces_h(rng):
 def test_momentum_conserved_in_world_frame_over_a_run():
     p = HybridParams.default()
     model = HybridTailWheel(p, independent_wheels=True)
-    sim = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+    sim = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
     h0 = np.array([0.02, -0.01, 0.015])
     x0 = sim.initial_state(np.array([1.0, 0, 0, 0]), np.zeros(5), np.zeros(5), h0)
 
@@ -304,7 +311,7 @@ def test_simulation_tumbles_through_pitch_singularity():
     # attitude integrated as a quaternion: pitch sweeps through +pi/2 (where Q is singular)
     # without any effect on the integration; momentum and |q| stay put
     p = HybridParams.default()
-    sim = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+    sim = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
     A, _ = HybridTailWheel(p).momentum_matrices(np.zeros(2))
     x0 = sim.initial_state(np.array([1.0, 0, 0, 0]), np.zeros(5), np.zeros(5),
                            A @ np.array([0.0, 8.0, 0.0]))

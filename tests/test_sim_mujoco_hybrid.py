@@ -25,9 +25,9 @@ from reorient.models.hybrid import (
     WHEEL_JOINTS,
     HybridParams,
     HybridTailWheel,
-    hybrid_urdf,
 )
 from reorient.models.multibody import FloatingBaseDynamics
+from reorient.robot import builders
 from reorient.rotations import matrix_to_euler, quat_to_matrix
 from reorient.sim.mujoco import (
     INERTIA_FLOOR,
@@ -94,14 +94,14 @@ def torques(t: float, x: np.ndarray) -> np.ndarray:
 def robot() -> tuple[HybridParams, FloatingBaseDynamics, np.ndarray]:
     rng = np.random.default_rng(20261213)  # the conftest seed; module scope for reuse
     p = random_params(rng)
-    plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+    plant = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
     return p, plant, random_start(rng, plant)
 
 
 def test_mjcf_is_the_urdf_robot(robot):
     """Same joints, masses and inertias as the URDF; the wheels' own inertia is anisotropic."""
     p, plant, _ = robot
-    assert urdf_joint_names(hybrid_urdf(p)) == plant.joint_names
+    assert urdf_joint_names(builders.hybrid(p).to_urdf()) == plant.joint_names
     mj = mujoco.MjModel.from_xml_string(hybrid_mjcf(p, 2e-3))
     assert mj.opt.timestep == 2e-3 and mj.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4
     assert np.all(mj.opt.gravity == 0.0) and mj.nu == 5 and mj.nv == 6 + 5

@@ -49,7 +49,8 @@ from reorient.rotations import rot_x, rot_y
 
 #: number of reaction wheels (seed 000, Fig. 1)
 N_WHEELS = 4
-#: joint names used by the generated URDF and by :class:`HybridTailWheel` (independent wheels)
+#: joint names of the robot's description (:func:`reorient.robot.builders.hybrid`) and of
+#: :class:`HybridTailWheel` (independent wheels)
 WHEEL_JOINTS = ("wheel_1", "wheel_2", "wheel_3", "wheel_4")
 TAIL_JOINT = "tail"
 #: sign of (x, y) of the wheel CoMs W_1..W_4 (seed 000, eq. 8: pi_{S_i B}^B, pi_{S_i W_i}^{W_i})
@@ -181,11 +182,6 @@ def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndar
             np.array([0.0, -p.l_T * c, -p.l_T * s]))
 
 
-def _num(x: float) -> str:
-    """Shortest text that reads back as the same double (URDF wants plain numbers)."""
-    return repr(float(x))
-
-
 def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> BodyKinematics:
     """CoM positions from the system CoM and their joint derivatives (seed 000, eqs. 5-10),
     bodies ordered ``[body, wheel_1..4, tail]``, joints ``[phi_w1..w4, phi_T]``.
@@ -258,41 +254,3 @@ class HybridTailWheel(ReducedModel):
         T[:3, :3] = np.eye(3)
         T[3:, 3:] = self.coupling
         return T.T @ M @ T
-
-
-def hybrid_urdf(p: HybridParams, name: str = "hybrid_tail_wheel") -> str:
-    """URDF of the robot: base link ``body`` (for a free-flyer root), joints ``tail`` and
-    ``wheel_1..4``, with the geometry of the module docstring. Used to cross-check the
-    hand-derived model with Pinocchio and to simulate the full dynamics."""
-
-    def vec(v: np.ndarray) -> str:
-        return " ".join(_num(x) for x in v)
-
-    def inertial(mass: float, I: np.ndarray, xyz: np.ndarray) -> str:
-        moments = " ".join(f'{k}="{_num(I[i, j])}"' for k, (i, j) in (
-            ("ixx", (0, 0)), ("ixy", (0, 1)), ("ixz", (0, 2)), ("iyy", (1, 1)), ("iyz", (1, 2)),
-            ("izz", (2, 2))))
-        return (f'<inertial><origin xyz="{vec(xyz)}" rpy="0 0 0"/>'
-                f'<mass value="{_num(mass)}"/><inertia {moments}/></inertial>')
-
-    def joint(jname: str, child: str, xyz: np.ndarray, axis: str, lo: float, hi: float,
-              effort: float, speed: float) -> str:
-        return (f'<joint name="{jname}" type="revolute"><parent link="body"/>'
-                f'<child link="{child}"/><origin xyz="{vec(xyz)}" rpy="0 0 0"/>'
-                f'<axis xyz="{axis}"/><limit lower="{_num(lo)}" upper="{_num(hi)}" '
-                f'effort="{_num(effort)}" velocity="{_num(speed)}"/></joint>')
-
-    parts = [f'<robot name="{name}">',
-             f'<link name="body">{inertial(p.body_mass, p.body_inertia, np.zeros(3))}</link>',
-             f'<link name="tail_link">'
-             f'{inertial(p.tail_mass, p.tail_inertia, np.array([0.0, 0.0, p.l_T]))}</link>',
-             joint(TAIL_JOINT, "tail_link", np.array([-p.l_B, 0.0, 0.0]), "1 0 0",
-                   *p.tail_limits, p.tail_motor.torque_limit, p.tail_motor.output_no_load_speed)]
-    Iw = np.diag(p.wheel_inertia)
-    wm = p.wheel_motor
-    for jname, xyz in zip(WHEEL_JOINTS, wheel_positions(p), strict=True):
-        parts.append(f'<link name="{jname}_link">{inertial(p.wheel_mass, Iw, np.zeros(3))}</link>')
-        parts.append(joint(jname, f"{jname}_link", xyz, "0 1 0", -1e6, 1e6,
-                           wm.torque_limit, wm.output_no_load_speed))
-    parts.append("</robot>")
-    return "\n".join(parts)

@@ -46,10 +46,10 @@ from reorient.models.hybrid import (
     WHEEL_JOINTS,
     HybridParams,
     HybridTailWheel,
-    hybrid_urdf,
 )
 from reorient.models.multibody import FloatingBaseDynamics
 from reorient.results import Result
+from reorient.robot import builders
 from reorient.rotations import euler_to_quat, matrix_to_euler, quat_to_matrix, wrap_angle
 from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory, joint_limit, simulate
@@ -338,7 +338,7 @@ class FallSetup:
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
         model = HybridTailWheel(p)
-        plant = FloatingBaseDynamics.from_urdf(hybrid_urdf(p))
+        plant = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
         quat0 = euler_to_quat(theta0)
         A0, _ = model.momentum_matrices(np.zeros(2))
         h_world = quat_to_matrix(quat0) @ A0 @ omega0

@@ -6,11 +6,10 @@ free to slide in ``x, y`` and turn about ``z``, with the appendage on a hinge ab
 field does not act on the attitude about the CoM). A motor on the hinge applies ``tau`` to the
 appendage and ``-tau`` to the body, as seed 001's torque.
 
-:func:`hybrid_mjcf` writes the 3-D tail + four-wheel robot of seed 000 from the very URDF
-that Pinocchio reads (:func:`~reorient.models.hybrid.hybrid_urdf`), through
-:func:`floating_urdf_mjcf`: a free joint on the root body, one hinge (or slide) per URDF
-joint at the URDF joint origin and about its axis, every link's inertial (mass, CoM, full
-inertia) copied to full double precision, gravity off by default, contact off, RK4, and one
+:func:`hybrid_mjcf` and :func:`floating_urdf_mjcf` are the robot description's one MJCF
+writer (:meth:`reorient.robot.spec.RobotSpec.to_mjcf`): a free joint on the root body, one
+hinge (or slide) per joint at its full origin and about its axis, every link's inertial (mass,
+CoM, full inertia) at full double precision, gravity off by default, contact off, RK4, and one
 motor (gear 1) per joint. :func:`floating_rollout` / :func:`hybrid_rollout` run it closed
 loop with the same zero-order hold as :func:`reorient.simulate`, :func:`floating_replay`
 replays a recorded :class:`~reorient.sim.core.Trajectory` open loop; both read and write
@@ -36,18 +35,18 @@ to round-off everywhere.
 
 from __future__ import annotations
 
-import xml.etree.ElementTree as ET
 from collections.abc import Sequence
+from dataclasses import replace
 
 import mujoco
 import numpy as np
 from mujoco import rollout as mj_rollout
 
-from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
-from reorient.models.hybrid import HybridParams, hybrid_urdf
+from reorient.models.hybrid import HybridParams
 from reorient.models.planar import PlanarTwoBody
+from reorient.robot import INERTIA_FLOOR, RobotSpec, builders
 from reorient.sim.hold import AppliedInput, Controller, RecordedInput
 from reorient.sim.loop import drive, run
 from reorient.sim.mujoco_engine import ROOT_JOINT, FloatingTree, MujocoEngine, PlanarChain
@@ -60,10 +59,6 @@ __all__ = ["INERTIA_FLOOR", "ROOT_JOINT", "FloatingTree", "MujocoEngine", "Plana
            "planar_engine", "planar_mjcf", "planar_open_loop_batch", "planar_rollout",
            "urdf_joint_names"]
 
-#: MuJoCo refuses zero principal inertia on a moving body; a point-mass appendage gets this
-#: much (kg m^2), far below any physical term here. The in-plane axes copy the ``z`` inertia
-#: (they cannot turn, and MuJoCo asks for the triangle inequality ``A + B >= C``).
-INERTIA_FLOOR = 1e-13
 
 
 def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
@@ -125,10 +120,6 @@ def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.nd
 # ---------------------------------------------------------------------------------------
 # 3-D floating-base trees from URDF (the hybrid robot of seed 000)
 
-#: URDF joint types and the MuJoCo joint each becomes ("fixed" welds the child on)
-_URDF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide", "fixed": None}
-
-
 def _num(x: float) -> str:
     """Shortest text that reads back as the same double."""
     return repr(float(x))
@@ -158,110 +149,31 @@ def _mjcf_document(name: str, dt: float, gravity: Sequence[float], tree: str,
 """
 
 
-def _floats(element: ET.Element | None, attribute: str, default: str) -> np.ndarray:
-    text = default if element is None else element.get(attribute, default)
-    return np.array(text.split(), dtype=float)
-
-
-def _origin_xyz(element: ET.Element, where: str) -> np.ndarray:
-    """``<origin xyz>`` of a URDF element; a rotated origin is refused (not needed here)."""
-    origin = element.find("origin")
-    if np.any(_floats(origin, "rpy", "0 0 0") != 0.0):
-        raise InvalidParameterError(f"urdf {where} origin rpy", origin.get("rpy"), "0 0 0")
-    return _floats(origin, "xyz", "0 0 0")
-
-
-def _mjcf_inertial(link: ET.Element) -> str:
-    """MJCF ``<inertial>`` of a URDF link: mass, CoM and full inertia about the CoM.
-
-    A near-singular inertia (a point-mass tail) gets :data:`INERTIA_FLOOR` on its diagonal,
-    since MuJoCo refuses a moving body without rotational inertia.
-    """
-    name = link.get("name", "?")
-    inertial = link.find("inertial")
-    if inertial is None:
-        raise InvalidParameterError(f"urdf link {name!r}", "no <inertial>", "a mass and an inertia")
-    mass = float(inertial.find("mass").get("value"))  # type: ignore[union-attr]
-    e = inertial.find("inertia")
-    get = lambda k: float(e.get(k, "0")) if e is not None else 0.0  # noqa: E731
-    inertia = np.array([[get("ixx"), get("ixy"), get("ixz")],
-                        [get("ixy"), get("iyy"), get("iyz")],
-                        [get("ixz"), get("iyz"), get("izz")]])
-    if np.linalg.eigvalsh(inertia).min() < INERTIA_FLOOR:
-        inertia = inertia + INERTIA_FLOOR * np.eye(3)
-    full = [inertia[0, 0], inertia[1, 1], inertia[2, 2], inertia[0, 1], inertia[0, 2], inertia[1, 2]]
-    return (f'<inertial pos="{_vec(_origin_xyz(inertial, f"link {name!r} inertial"))}" '
-            f'mass="{_num(mass)}" fullinertia="{_vec(full)}"/>')
-
-
 def urdf_joint_names(urdf: str) -> tuple[str, ...]:
-    """Names of a URDF's moving joints in document order (Pinocchio's order for a tree whose
-    joints all hang from the root link, as :func:`~reorient.models.hybrid.hybrid_urdf`)."""
-    return tuple(j.get("name", "") for j in ET.fromstring(urdf).iter("joint")
-                 if _URDF_JOINTS.get(j.get("type", "")) is not None)
+    """The moving joints of a URDF in Pinocchio's order (:attr:`RobotSpec.moving_joints`)."""
+    return RobotSpec.from_urdf(urdf).moving_joints
 
 
 def floating_urdf_mjcf(urdf: str, dt: float = 1e-3, gravity: float = 0.0,
                        name: str | None = None) -> str:
-    """MJCF of a URDF tree with a free joint on its root link, RK4 at step ``dt``.
-
-    Each URDF joint becomes a MuJoCo hinge (revolute, continuous) or slide (prismatic) at the
-    joint origin in the parent link and about the joint axis, without limits (the plant has
-    no stops either); each link's ``<inertial>`` is copied at full precision. ``gravity``
-    (m/s^2) points along world ``-z``; contact is off. One motor ``tau_<joint>`` (gear 1,
-    unbounded) per moving joint: it applies ``tau`` to the child and ``-tau`` to the parent.
-    Joint origins must not be rotated (``rpy = 0``).
-    """
-    dt = positive("dt", dt)
-    gravity = nonnegative("gravity", gravity)
-    robot = ET.fromstring(urdf)
-    links = {link.get("name"): link for link in robot.iter("link")}
-    children: dict[str, list[ET.Element]] = {}
-    for j in robot.iter("joint"):
-        kind = j.get("type", "")
-        if kind not in _URDF_JOINTS:
-            raise InvalidParameterError(f"urdf joint {j.get('name')!r} type", kind,
-                                        f"one of {tuple(_URDF_JOINTS)}")
-        children.setdefault(j.find("parent").get("link"), []).append(j)  # type: ignore[union-attr]
-    child_links = {j.find("child").get("link") for js in children.values() for j in js}  # type: ignore[union-attr]
-    roots = [n for n in links if n not in child_links]
-    if len(roots) != 1:
-        raise InvalidParameterError("urdf", roots, "exactly one root link")
-
-    def body(link_name: str, joint: ET.Element | None, indent: str) -> list[str]:
-        link = links[link_name]
-        if joint is None:
-            head = [f'{indent}<body name="{link_name}">', f'{indent}  <freejoint name="{ROOT_JOINT}"/>']
-        else:
-            jname = joint.get("name")
-            head = [f'{indent}<body name="{link_name}" '
-                    f'pos="{_vec(_origin_xyz(joint, f"joint {jname!r}"))}">']
-            kind = _URDF_JOINTS[joint.get("type", "")]
-            if kind is not None:
-                axis = _floats(joint.find("axis"), "xyz", "1 0 0")
-                head.append(f'{indent}  <joint name="{jname}" type="{kind}" axis="{_vec(axis)}"/>')
-        lines = [*head, f"{indent}  {_mjcf_inertial(link)}"]
-        for j in children.get(link_name, []):
-            lines += body(j.find("child").get("link"), j, indent + "  ")  # type: ignore[union-attr]
-        return [*lines, f"{indent}</body>"]
-
-    tree = "\n".join(body(roots[0], None, "    "))
-    return _mjcf_document(name or robot.get("name", "robot"), dt, (0.0, 0.0, -gravity), tree,
-                          [(f"tau_{n}", n) for n in urdf_joint_names(urdf)])
+    """MJCF of a URDF tree with a free joint on its root link and every joint moving: the one
+    writer of :meth:`RobotSpec.to_mjcf <reorient.robot.spec.RobotSpec.to_mjcf>` (full origins,
+    joints in Pinocchio's order, one motor ``tau_<joint>`` each), RK4 at ``dt``, ``gravity``
+    (m/s^2) along world ``-z``."""
+    joints = urdf_joint_names(urdf)
+    spec = RobotSpec.from_urdf(urdf, appendages=list(joints))
+    if name is not None:
+        spec = replace(spec, name=name)
+    return spec.to_mjcf(dt, gravity)
 
 
 def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> str:
-    """MJCF of the hybrid tail + wheel robot (seed 000), generated from :func:`hybrid_urdf`.
-
-    Body ``body`` on a free joint (body CoM at its origin, ``I_B^B``); ``tail_link`` on hinge
-    ``tail`` about body ``x`` at the hinge ``P``, CoM ``l_T`` along the tail's ``z``, with
-    ``tail_inertia`` (floored at :data:`INERTIA_FLOOR` for a point mass); ``wheel_i_link`` on
-    hinge ``wheel_i`` about body ``y`` at the wheel CoM ``W_i``, with ``diag(I_W)``. So the
-    geometry and inertias are those of the URDF that Pinocchio reads, by construction.
-    """
+    """MJCF of the hybrid tail + wheel robot (seed 000) from its description
+    (:func:`reorient.robot.builders.hybrid`): the geometry and inertias Pinocchio reads from
+    the same description's URDF, by construction."""
     if not isinstance(params, HybridParams):
         raise InvalidParameterError("params", params, "a HybridParams")
-    return floating_urdf_mjcf(hybrid_urdf(params), dt, gravity)
+    return builders.hybrid(params).to_mjcf(dt, gravity)
 
 
 def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarray,
@@ -292,9 +204,9 @@ def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
 
 
 def hybrid_engine(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
-    """:class:`FloatingTree` of :func:`hybrid_mjcf`, joints in the URDF's order
-    (``tail, wheel_1..4``, the order of ``FloatingBaseDynamics.from_urdf(hybrid_urdf(p))``)."""
-    return FloatingTree(hybrid_mjcf(params, dt, gravity), urdf_joint_names(hybrid_urdf(params)))
+    """:class:`FloatingTree` of :func:`hybrid_mjcf`, joints in the description's order
+    (``tail, wheel_1..4``, those of its plant)."""
+    return FloatingTree(hybrid_mjcf(params, dt, gravity), builders.hybrid(params).driven_joints)
 
 
 def hybrid_rollout(params: HybridParams, controller: Controller, x0: np.ndarray, t_final: float,
