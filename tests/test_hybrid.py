@@ -291,6 +291,8 @@ def test_jacobian_raises_at_pitch_singularity():
     ("wheel_inertia", [1e-4, 0.0, 1e-4], "wheel_inertia.yy"),
     ("wheel_inertia", np.ones((3, 3)), "(?s)wheel_inertia .* diagonal"),
     ("tail_inertia", -np.eye(3), "(?s)tail_inertia .* semi-definite"),
+    ("body_inertia", np.diag([1.0, 1.0, 2.5]), "(?s)body_inertia .* triangle inequality"),
+    ("wheel_inertia", [1e-4, 3e-4, 1e-4], "(?s)wheel_inertia .* triangle inequality"),
     ("tail_limits", (0.1, 1.0), "lower < 0 < upper"),
     ("d", float("nan"), "d = nan is invalid"),
 ])

@@ -26,19 +26,21 @@ from reorient.errors import InfeasibleError, InvalidParameterError, SingularityE
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
+from test_hybrid import physical_moments
 
 
 def _random_params(rng, isotropic_wheels: bool) -> HybridParams:
     Rb = Rotation.random(random_state=rng).as_matrix()
-    I_W = rng.uniform(1e-5, 3e-4, 3)
-    if isotropic_wheels:
+    I_W = physical_moments(rng, 1e-5, 3e-4)
+    if isotropic_wheels:  # I_xx = I_zz, and I_yy <= 2 I_xx for a real wheel
         I_W[2] = I_W[0]
+        I_W[1] = rng.uniform(0.2, 2.0) * I_W[0]
     return HybridParams(
-        body_mass=rng.uniform(0.5, 3.0), body_inertia=Rb @ np.diag(rng.uniform(5e-3, 5e-2, 3))
+        body_mass=rng.uniform(0.5, 3.0), body_inertia=Rb @ np.diag(physical_moments(rng, 5e-3, 5e-2))
         @ Rb.T, tail_mass=rng.uniform(0.05, 0.5), wheel_mass=rng.uniform(0.02, 0.2),
         wheel_inertia=I_W, l_B=rng.uniform(0, 0.2), l_T=rng.uniform(0.1, 0.4),
         a=rng.uniform(-0.2, 0.2), b=rng.uniform(-0.2, 0.2), c=rng.uniform(-0.05, 0.05),
-        d=rng.uniform(-0.1, 0.1), tail_inertia=np.diag(rng.uniform(0, 1e-3, 3)))
+        d=rng.uniform(-0.1, 0.1), tail_inertia=np.diag(physical_moments(rng, 0.0, 1e-3)))
 
 
 @pytest.mark.parametrize("isotropic", [True, False])

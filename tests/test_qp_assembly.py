@@ -37,6 +37,7 @@ from reorient.control.qp import ReorientationQP, reference_rate
 from reorient.models.hybrid import N_WHEELS, HybridParams, HybridTailWheel
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
+from test_hybrid import physical_moments
 
 #: relative agreement of the compiled assembly with the twin (the fitted mass table is exact
 #: to ~1e-13; the twin solves with LAPACK)
@@ -70,11 +71,11 @@ def _random_params(rng: np.random.Generator) -> HybridParams:
     (current-limited, so the torque band has both its flat and its sloped parts)."""
     Rb = Rotation.random(random_state=rng).as_matrix()
     return HybridParams(
-        body_mass=rng.uniform(0.5, 3.0), body_inertia=Rb @ np.diag(rng.uniform(5e-3, 5e-2, 3)) @ Rb.T,
+        body_mass=rng.uniform(0.5, 3.0), body_inertia=Rb @ np.diag(physical_moments(rng, 5e-3, 5e-2)) @ Rb.T,
         tail_mass=rng.uniform(0.05, 0.5), wheel_mass=rng.uniform(0.02, 0.2),
-        wheel_inertia=rng.uniform(1e-5, 3e-4, 3), l_B=rng.uniform(0, 0.2), l_T=rng.uniform(0.1, 0.4),
+        wheel_inertia=physical_moments(rng, 1e-5, 3e-4), l_B=rng.uniform(0, 0.2), l_T=rng.uniform(0.1, 0.4),
         a=rng.uniform(-0.2, 0.2), b=rng.uniform(-0.2, 0.2), c=rng.uniform(-0.05, 0.05),
-        d=rng.uniform(-0.1, 0.1), tail_inertia=np.diag(rng.uniform(0, 1e-3, 3)),
+        d=rng.uniform(-0.1, 0.1), tail_inertia=np.diag(physical_moments(rng, 0.0, 1e-3)),
         tail_limits=(-rng.uniform(0.5, 2.5), rng.uniform(0.5, 2.5)),
         tail_motor=Motor(rng.uniform(0.01, 0.1), rng.uniform(200, 2000), rng.uniform(5, 50),
                          rng.uniform(0.3, 1.0)),

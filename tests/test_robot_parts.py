@@ -10,10 +10,10 @@ import pinocchio as pin
 import pytest
 from scipy.spatial.transform import Rotation
 
+from reorient._validate import INERTIA_RTOL
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
 from reorient.robot import AppendageGroup, Joint, Link, Mimic, RobotSpec
-from reorient.robot.parts import INERTIA_RTOL
 
 
 def box(mass: float, a: float, b: float, c: float) -> np.ndarray:

@@ -73,6 +73,25 @@ def psd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
     return a
 
 
+#: principal moments may break ``I_1 + I_2 >= I_3`` by this fraction of ``I_3`` (round-off of a
+#: balanced inertia, e.g. a thin disc) plus :data:`INERTIA_ATOL`
+INERTIA_RTOL = 1e-12
+#: absolute slack of the same test (kg m^2), for inertias at round-off level
+INERTIA_ATOL = 1e-15
+
+
+def inertia_matrix(field: str, value: object, definite: bool = False) -> np.ndarray:
+    """Return ``value`` as the read-only inertia of a real body: symmetric positive
+    semi-definite (definite if asked) with principal moments obeying the triangle inequality
+    ``I_1 + I_2 >= I_3`` (to :data:`INERTIA_RTOL` of ``I_3`` plus :data:`INERTIA_ATOL`)."""
+    a = spd_matrix(field, value) if definite else psd_matrix(field, value)
+    w = np.linalg.eigvalsh(a)
+    if w[0] + w[1] < w[2] - (INERTIA_RTOL * abs(w[2]) + INERTIA_ATOL):
+        raise InvalidParameterError(field, a.tolist(), f"a physical inertia: principal moments "
+                                    f"{w.tolist()} break the triangle inequality I_1 + I_2 >= I_3")
+    return a
+
+
 def positive_array(field: str, value: np.ndarray | float) -> np.ndarray:
     """``value`` as a float array, raising :class:`InvalidParameterError` unless all finite > 0."""
     a = np.asarray(value, dtype=float)

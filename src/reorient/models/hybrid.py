@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, positive, psd_matrix, spd_matrix
+from reorient._validate import finite, inertia_matrix, nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
@@ -112,7 +112,8 @@ class HybridParams:
 
     def __post_init__(self) -> None:
         positive("body_mass", self.body_mass)
-        object.__setattr__(self, "body_inertia", spd_matrix("body_inertia", self.body_inertia))
+        object.__setattr__(self, "body_inertia", inertia_matrix("body_inertia", self.body_inertia,
+                                                                definite=True))
         positive("tail_mass", self.tail_mass)
         positive("wheel_mass", self.wheel_mass)
         w = np.array(self.wheel_inertia, dtype=float)
@@ -125,13 +126,14 @@ class HybridParams:
                                         "3 principal moments or a diagonal 3x3")
         for k, name in enumerate(("xx", "yy", "zz")):
             positive(f"wheel_inertia.{name}", w[k])
+        inertia_matrix("wheel_inertia", np.diag(w))
         w.setflags(write=False)
         object.__setattr__(self, "wheel_inertia", w)
         nonnegative("l_B", self.l_B)
         positive("l_T", self.l_T)
         for name in ("a", "b", "c", "d"):
             finite(name, getattr(self, name))
-        object.__setattr__(self, "tail_inertia", psd_matrix("tail_inertia", self.tail_inertia))
+        object.__setattr__(self, "tail_inertia", inertia_matrix("tail_inertia", self.tail_inertia))
         lo, hi = (finite("tail_limits.lower", self.tail_limits[0]),
                   finite("tail_limits.upper", self.tail_limits[1]))
         if not lo < 0.0 < hi:

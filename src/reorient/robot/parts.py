@@ -6,7 +6,7 @@ matrices stored as tuples of floats (so two descriptions compare equal field by 
 * :class:`Link`: mass ``m >= 0``, CoM ``c`` in the link frame, and the full inertia ``I_c``
   about the CoM in link axes. ``I_c`` must be a physical inertia: symmetric, with principal
   moments ``I_1 <= I_2 <= I_3`` obeying the triangle inequality ``I_1 + I_2 >= I_3``
-  (which also makes them non-negative), up to :data:`INERTIA_RTOL` of ``I_3``.
+  (which also makes them non-negative), up to :data:`reorient._validate.INERTIA_RTOL` of ``I_3``.
 * :class:`Joint`: one URDF joint, ``revolute``, ``continuous``, ``prismatic`` or ``fixed``,
   placed at ``origin = (xyz, rpy)`` in the parent link frame with
   ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF's ``rpy``, :func:`rpy_matrix`), moving along or
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, psd_matrix
+from reorient._validate import finite, inertia_matrix, nonnegative
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
@@ -35,11 +35,6 @@ from reorient.rotations import euler_to_matrix
 JOINT_TYPES = ("revolute", "continuous", "prismatic", "fixed")
 #: joint types whose position limits URDF requires (``<limit lower upper>``)
 LIMITED_TYPES = ("revolute", "prismatic")
-#: principal moments may break ``I_1 + I_2 >= I_3`` (and ``I_1 >= 0``) by this fraction of
-#: ``I_3`` (round-off of a balanced inertia, e.g. a thin disc) plus :data:`INERTIA_ATOL`
-INERTIA_RTOL = 1e-12
-#: absolute slack of the same test (kg m^2), for inertias at round-off level
-INERTIA_ATOL = 1e-15
 #: a joint axis is unit when its norm is within this of 1
 UNIT_AXIS_TOL = 1e-12
 
@@ -80,14 +75,7 @@ class Link:
         where = f"link {self.name!r}"
         object.__setattr__(self, "mass", nonnegative(f"{where} mass", self.mass))
         object.__setattr__(self, "com", vector3(f"{where} com", self.com))
-        I = psd_matrix(f"{where} inertia", self.inertia)
-        w = principal_moments(I)
-        slack = INERTIA_RTOL * abs(w[2]) + INERTIA_ATOL
-        if w[0] + w[1] < w[2] - slack:
-            raise InvalidParameterError(
-                f"{where} inertia", I.tolist(),
-                f"a physical inertia: principal moments {w.tolist()} break the triangle "
-                "inequality I_1 + I_2 >= I_3")
+        I = inertia_matrix(f"{where} inertia", self.inertia)
         I = (I + I.T) / 2.0  # exactly symmetric, as URDF's six entries are
         object.__setattr__(self, "inertia", tuple(tuple(float(x) for x in row) for row in I))
 

@@ -20,7 +20,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, positive, psd_matrix, spd_matrix
+from reorient._validate import finite, inertia_matrix, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
@@ -58,9 +58,10 @@ class TwoAxisTailParams:
         for name in ("body_mass", "yoke_mass", "tail_mass", "l_T"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         object.__setattr__(self, "l_B", finite("l_B", self.l_B))
-        object.__setattr__(self, "body_inertia", spd_matrix("body_inertia", self.body_inertia))
+        object.__setattr__(self, "body_inertia", inertia_matrix("body_inertia", self.body_inertia,
+                                                                definite=True))
         for name in ("yoke_inertia", "tail_inertia"):
-            object.__setattr__(self, name, psd_matrix(name, getattr(self, name)))
+            object.__setattr__(self, name, inertia_matrix(name, getattr(self, name)))
         for name in ("yaw_limits", "pitch_limits"):
             lo, hi = (finite(f"{name}.lower", getattr(self, name)[0]),
                       finite(f"{name}.upper", getattr(self, name)[1]))
