@@ -77,7 +77,7 @@ def test_closed_loop_stroke_nets_a_rotation_the_reduced_model_predicts():
 def test_bad_parameters_are_named():
     with pytest.raises(InvalidParameterError, match="tail_mass"):
         TwoAxisTailParams(tail_mass=-1.0)
-    with pytest.raises(InvalidParameterError, match="tail_inertia .* triangle inequality"):
+    with pytest.raises(InvalidParameterError, match=r"(?s)tail_inertia .* triangle inequality"):
         TwoAxisTailParams(tail_inertia=np.diag([1e-6, 1e-6, 3e-4]))
     with pytest.raises(InvalidParameterError, match="pitch_limits"):
         TwoAxisTailParams(pitch_limits=(0.2, 1.0))
