@@ -5,8 +5,8 @@ Three small contracts connect a robot description to every stage past it:
 * :class:`StateLayout` names the blocks of a state vector (``quat``, ``joints``, ``omega``,
   ``rates`` for a free-floating tree; ``q``, ``v`` for a planar chain), so no module writes an
   offset such as ``4 + n`` by hand.
-* :class:`Plant` is what an integrator needs: ``x_dot = forward_dynamics(x, u)`` on a layout,
-  with the conserved ``momentum(x)``.
+* :class:`Plant` is what an integrator needs: ``x_dot = forward_dynamics(x, u)`` with the
+  conserved ``momentum(x)`` (and a ``layout`` where the state has named blocks).
 * :class:`ReducedModel` is the attitude model of a floating body with ``n`` appendage
   coordinates ``phi``. A subclass supplies only the locked inertia ``M(phi)`` in
   ``xi = [omega^B, phi_dot]`` about the system CoM (``T = xi^T M xi / 2``); every derived term
@@ -116,14 +116,21 @@ class StateLayout:
 
 @runtime_checkable
 class Plant(Protocol):
-    """What an integrator needs: ``x_dot = forward_dynamics(x, u)`` on ``layout`` and the
-    conserved angular momentum (a scalar in the plane, a 3-vector in space)."""
+    """What an integrator needs of a native model (:class:`reorient.sim.loop.PlantEngine`).
 
-    layout: StateLayout
-    input_names: tuple[str, ...]
+    ``state_names`` / ``input_names`` fix ``len(x)`` and ``len(u)``; ``forward_dynamics(x, u)
+    -> x_dot`` is a pure kernel; ``momentum(x)`` the angular momentum (a scalar in the plane,
+    a 3-vector in space), recorded along a run so drift can be measured. A plant whose state
+    has named blocks exposes them as ``layout`` (a :class:`StateLayout`), and one whose state
+    lives on a manifold an optional ``normalize_state(x) -> x`` applied after every step (a
+    quaternion back on the unit sphere).
+    """
 
     @property
     def state_names(self) -> tuple[str, ...]: ...
+
+    @property
+    def input_names(self) -> tuple[str, ...]: ...
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray: ...
 

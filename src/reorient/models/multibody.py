@@ -249,5 +249,6 @@ class FloatingBaseDynamics:
     def normalize_state(self, x: np.ndarray) -> np.ndarray:
         """Project the quaternion back onto the unit sphere."""
         y = np.array(x, dtype=float)
-        y[:4] /= np.linalg.norm(y[:4])
+        quat = self.layout.slice("quat")
+        y[quat] /= np.linalg.norm(y[quat])
         return y

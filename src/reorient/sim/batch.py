@@ -16,7 +16,7 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.errors import InvalidParameterError
-from reorient.sim.engine import Model
+from reorient.models.contracts import Plant
 from reorient.sim.hold import AppliedInput
 from reorient.sim.loop import PlantEngine, run
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
@@ -39,7 +39,7 @@ class BatchRollout:
         return self.x[-1]
 
 
-def rollout_batch(model: Model, controller: BatchController, x0: np.ndarray, t_final: float,
+def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_final: float,
                   dt: float = DEFAULT_DT, control_period: float | None = None) -> BatchRollout:
     """Fixed-step RK4 of ``N`` copies of ``model`` from the rows of ``x0`` (shape ``(N, nx)``).
 

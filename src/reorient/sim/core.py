@@ -33,7 +33,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from reorient.errors import InvalidParameterError
-from reorient.sim.engine import Model
+from reorient.models.contracts import Plant
 from reorient.sim.events import EVENT_ITERATIONS, Event, joint_limit
 from reorient.sim.hold import Controller, SampleHold
 from reorient.sim.integrators import (
@@ -50,7 +50,7 @@ from reorient.sim.schedule import DEFAULT_DT, sample_times, step_lengths
 from reorient.sim.trajectory import EventRecord, Status, Trajectory
 
 __all__ = ["ADAPTIVE_ATOL", "ADAPTIVE_RTOL", "DEFAULT_DT", "EVENT_ITERATIONS", "INTEGRATORS",
-           "RK4", "Adaptive", "Controller", "Event", "EventRecord", "Integrator", "Model",
+           "RK4", "Adaptive", "Controller", "Event", "EventRecord", "Integrator", "Plant",
            "SampleHold", "Status", "Trajectory", "joint_limit", "rk4_step", "sample_times",
            "simulate", "step_lengths"]
 
@@ -69,7 +69,7 @@ def _integrator(integrator: str | Integrator, rtol: float, atol: float) -> Integ
     return cls(**{k: v for k, v in tolerances.items() if k in names})
 
 
-def simulate(model: Model, controller: Controller, x0: Sequence[float] | np.ndarray,
+def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndarray,
              t_final: float, dt: float = DEFAULT_DT, integrator: str | Integrator = "rk4",
              events: Sequence[Event] = (), control_period: float | None = None,
              rtol: float = ADAPTIVE_RTOL, atol: float = ADAPTIVE_ATOL) -> Trajectory:

@@ -27,23 +27,6 @@ from reorient.sim.hold import InputFunction
 from reorient.sim.trajectory import EventRecord
 
 
-class Model(Protocol):
-    """A native plant: what :class:`~reorient.sim.loop.PlantEngine` integrates.
-
-    ``state_names`` / ``input_names`` fix ``len(x)`` and ``len(u)``; ``forward_dynamics(x, u)
-    -> x_dot`` is a pure kernel; ``momentum(x)`` the conserved angular momentum; an optional
-    ``normalize_state(x) -> x`` is applied after every step (e.g. a quaternion back on the
-    unit sphere).
-    """
-
-    state_names: tuple[str, ...]
-    input_names: tuple[str, ...]
-
-    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray: ...
-
-    def momentum(self, x: np.ndarray) -> Any: ...
-
-
 @dataclass(frozen=True)
 class Step:
     """What one step produced.

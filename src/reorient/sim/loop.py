@@ -18,7 +18,8 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.errors import InvalidParameterError
-from reorient.sim.engine import Engine, Model, Step
+from reorient.models.contracts import Plant
+from reorient.sim.engine import Engine, Step
 from reorient.sim.events import Event, check_initial
 from reorient.sim.hold import AppliedInput, Controller, InputFunction
 from reorient.sim.integrators import RK4, Integrator
@@ -31,7 +32,7 @@ _FLOAT_FAILURES = (OverflowError, ZeroDivisionError, FloatingPointError)
 
 
 class PlantEngine:
-    """A native :class:`~reorient.sim.engine.Model` advanced by an :class:`Integrator`.
+    """A native :class:`~reorient.models.contracts.Plant` advanced by an :class:`Integrator`.
 
     The stage input is ``inputs(t, x)`` inside ``x_dot = model.forward_dynamics(x, u)``;
     ``normalize_state`` (if the model has one) is applied to every state the integrator
@@ -40,7 +41,7 @@ class PlantEngine:
 
     default_dt = DEFAULT_DT
 
-    def __init__(self, model: Model, integrator: Integrator | None = None) -> None:
+    def __init__(self, model: Plant, integrator: Integrator | None = None) -> None:
         self.model = model
         self.integrator = RK4() if integrator is None else integrator
         self._normalize = getattr(model, "normalize_state", None)
