@@ -4,7 +4,10 @@ The tree is written as nested bodies named after the links, in the description's
 (Pinocchio's) depth-first order, so MuJoCo, which numbers joints in document order, numbers
 them as Pinocchio does:
 
-* the root link carries a free joint :data:`ROOT_JOINT`, first in the model;
+* the root link carries a free joint :data:`ROOT_JOINT`, first in the model; or, for a
+  planar robot (all joints about ``z``), ``planar_root = (x, y, theta)``: slides along world
+  ``x`` and ``y`` and a hinge about ``z``, so MuJoCo integrates the planar coordinates
+  themselves;
 * each driven joint becomes a hinge (revolute, continuous) or a slide (prismatic) named after
   it, about or along its axis, with the child body at the full joint origin (``xyz`` and
   ``rpy``, as a quaternion); no joint limits, damping or armature (the plant has none);
@@ -13,8 +16,8 @@ them as Pinocchio does:
 * each link's mass, CoM and full inertia are copied at full double precision. Wheels and
   rotors are bodies like any other (MuJoCo's armature reacts against the world, so a wheel
   modelled as armature would not turn the body in flight);
-* gravity ``g`` along world ``-z`` (default 0: a uniform field does not act on the attitude
-  about the CoM), contact off, RK4 at step ``dt``, and one motor ``tau_<joint>`` (gear 1,
+* gravity ``g`` along world ``-z``, or a gravity vector (default 0: a uniform field does not
+  act on the attitude about the CoM), contact off, RK4 at step ``dt``, and one motor ``tau_<joint>`` (gear 1,
   unbounded) per driven joint, applying ``tau`` to the child and ``-tau`` to the parent.
 
 MuJoCo refuses inertias that Pinocchio takes: ``fullinertia`` needs positive principal
@@ -34,7 +37,8 @@ import numpy as np
 from scipy.spatial.transform import Rotation
 
 from reorient._validate import nonnegative, positive
-from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix
+from reorient.errors import InvalidParameterError
+from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
 from reorient.rotations import matrix_to_quat
 
 if TYPE_CHECKING:
@@ -92,10 +96,22 @@ def _placement(joint: Joint, value: float | None) -> tuple[np.ndarray, np.ndarra
     return pos, matrix_to_quat(R)
 
 
-def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> str:
-    """MJCF text of ``spec`` (module docstring); ``dt`` (s) and ``gravity`` (m/s^2) >= 0."""
+def _gravity(gravity: float | Sequence[float]) -> tuple[float, float, float]:
+    """World gravity: ``g >= 0`` along ``-z``, or a vector (m/s^2)."""
+    if np.ndim(gravity) == 0:
+        return (0.0, 0.0, -nonnegative("gravity", gravity))  # type: ignore[arg-type]
+    return vector3("gravity", gravity)  # type: ignore[arg-type]
+
+
+def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[float] = 0.0,
+               planar_root: Sequence[str] | None = None) -> str:
+    """MJCF text of ``spec`` (module docstring); ``dt`` (s) > 0; ``gravity`` (m/s^2) >= 0
+    along ``-z`` or a vector; ``planar_root`` names the root's ``x``, ``y`` slides and ``z``
+    hinge in place of the free joint."""
     dt = positive("dt", dt)
-    gravity = nonnegative("gravity", gravity)
+    g = _gravity(gravity)
+    if planar_root is not None and (isinstance(planar_root, str) or len(planar_root) != 3):
+        raise InvalidParameterError("planar_root", planar_root, "three joint names (x, y, theta)")
     driven = set(spec.driven_joints)
     below: dict[str, list[Joint]] = {}
     for j in spec.joints:  # Pinocchio order: each link's children in order
@@ -112,8 +128,12 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> str:
 
     def body(parent: ET.Element, link: str, joint: Joint | None) -> None:
         element = ET.SubElement(parent, "body", name=link)
-        if joint is None:
+        if joint is None and planar_root is None:
             ET.SubElement(element, "freejoint", name=ROOT_JOINT)
+        elif joint is None:
+            for name, kind, axis in zip(planar_root, ("slide", "slide", "hinge"), np.eye(3),
+                                        strict=True):
+                ET.SubElement(element, "joint", name=name, type=kind, axis=_vec(axis))
         else:
             pos, quat = _placement(joint, None if joint.name in driven else
                                    spec.held.get(joint.name))  # type: ignore[union-attr]
@@ -137,7 +157,7 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> str:
     root = ET.Element("mujoco", model=spec.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
     option = ET.SubElement(root, "option", timestep=_num(dt), integrator="RK4",
-                           gravity=_vec([0.0, 0.0, -gravity]))
+                           gravity=_vec(g))
     ET.SubElement(option, "flag", contact="disable")
     body(ET.SubElement(root, "worldbody"), spec.root, None)  # type: ignore[arg-type]
     actuators = ET.SubElement(root, "actuator")

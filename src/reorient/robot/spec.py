@@ -319,10 +319,12 @@ class RobotSpec:
         values are not part of URDF."""
         return urdf.write_urdf(self)
 
-    def to_mjcf(self, dt: float = 1e-3, gravity: float = 0.0) -> str:
-        """MJCF text (:func:`reorient.robot.mjcf.write_mjcf`): free joint ``root``, then one
-        joint and one motor ``tau_<joint>`` per driven joint, in :attr:`driven_joints` order."""
-        return mjcf.write_mjcf(self, dt, gravity)
+    def to_mjcf(self, dt: float = 1e-3, gravity: float | Sequence[float] = 0.0,
+                planar_root: Sequence[str] | None = None) -> str:
+        """MJCF text (:func:`reorient.robot.mjcf.write_mjcf`): free joint ``root`` (or the
+        ``planar_root`` slides and hinge), then one joint and one motor ``tau_<joint>`` per
+        driven joint, in :attr:`driven_joints` order."""
+        return mjcf.write_mjcf(self, dt, gravity, planar_root)
 
     def pinocchio_model(self) -> pin.Model:
         """Pinocchio model with a free-flyer root and the held joints locked

@@ -1,25 +1,24 @@
 """Full-physics validation in MuJoCo: the same robot built as an MJCF multibody.
 
-:func:`planar_mjcf` writes the planar body + appendage (:class:`PlanarTwoBody`) as a body
-free to slide in ``x, y`` and turn about ``z``, with the appendage on a hinge about ``z`` at
-``r`` along the body axis and its CoM at ``l`` along its own axis, gravity off (a uniform
-field does not act on the attitude about the CoM). A motor on the hinge applies ``tau`` to the
-appendage and ``-tau`` to the body, as seed 001's torque.
+Every MJCF here is the robot description's one writer
+(:meth:`reorient.robot.spec.RobotSpec.to_mjcf`): one hinge (or slide) per joint at its full
+origin and about its axis, every link's inertial (mass, CoM, full inertia) at full double
+precision, contact off, RK4, one motor (gear 1) per joint, wheels as real bodies.
 
-:func:`hybrid_mjcf` and :func:`floating_urdf_mjcf` are the robot description's one MJCF
-writer (:meth:`reorient.robot.spec.RobotSpec.to_mjcf`): a free joint on the root body, one
-hinge (or slide) per joint at its full origin and about its axis, every link's inertial (mass,
-CoM, full inertia) at full double precision, gravity off by default, contact off, RK4, and one
-motor (gear 1) per joint. :func:`floating_rollout` / :func:`hybrid_rollout` run it closed
-loop with the same zero-order hold as :func:`reorient.simulate`, :func:`floating_replay`
-replays a recorded :class:`~reorient.sim.core.Trajectory` open loop; both read and write
-states in :class:`~reorient.models.multibody.FloatingBaseDynamics`' layout and record the
-angular momentum about the system CoM that MuJoCo itself computes (``mj_subtreeVel``).
-
-:func:`biped_flight_mjcf` writes seed 003's free-flying wheeled biped
-(:class:`~reorient.models.biped.FlightModel`) as a planar chain with gravity on:
-slide ``x0``, slide ``y0`` and hinge ``theta0`` (the wheel) on the base, then the shank,
-thigh and torso hinges ``theta1..3``; :func:`biped_flight_rollout` runs it closed loop.
+* :func:`planar_mjcf`: seed 001's body + appendage (:func:`reorient.robot.builders.planar`)
+  on a planar root (slides ``x``, ``y``, hinge ``theta``), gravity off (a uniform field does
+  not act on the attitude about the CoM); the motor applies ``tau`` to the appendage and
+  ``-tau`` to the body, as seed 001's torque.
+* :func:`hybrid_mjcf`, :func:`floating_urdf_mjcf`: 3-D trees on a free joint.
+  :func:`floating_rollout` / :func:`hybrid_rollout` run them closed loop with the same
+  zero-order hold as :func:`reorient.simulate`, :func:`floating_replay` replays a recorded
+  :class:`~reorient.sim.core.Trajectory` open loop; both read and write states in
+  :class:`~reorient.models.multibody.FloatingBaseDynamics`' layout and record the angular
+  momentum about the system CoM that MuJoCo itself computes (``mj_subtreeVel``).
+* :func:`biped_flight_mjcf`: seed 003's free-flying wheeled biped
+  (:func:`reorient.robot.builders.biped`) as a planar chain with gravity ``(0, -g, 0)``:
+  slides ``x0``, ``y0`` and hinge ``theta0`` (the wheel), then the shank, thigh and torso
+  hinges ``theta1..3``; :func:`biped_flight_rollout` runs it closed loop.
 
 Every run here is the drive loop of :func:`reorient.simulate` (:func:`reorient.sim.loop.drive`)
 on an engine of :mod:`reorient.sim.mujoco_engine` (:func:`planar_engine`, :func:`hybrid_engine`,
@@ -35,7 +34,6 @@ to round-off everywhere.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
 from dataclasses import replace
 
 import mujoco
@@ -59,31 +57,22 @@ __all__ = ["INERTIA_FLOOR", "ROOT_JOINT", "FloatingTree", "MujocoEngine", "Plana
            "planar_engine", "planar_mjcf", "planar_open_loop_batch", "planar_rollout",
            "urdf_joint_names"]
 
+#: the planar body's root joints in MuJoCo: slides along x and y, hinge about z
+PLANAR_ROOT = ("x", "y", "theta")
+
 
 
 def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
-    """MJCF text of the planar system, RK4 integrator at step ``dt``."""
-    i0 = model.body_inertia
-    i1 = max(model.appendage_inertia, INERTIA_FLOOR)
-    tree = f"""    <body name="body">
-      <joint name="x" type="slide" axis="1 0 0"/>
-      <joint name="y" type="slide" axis="0 1 0"/>
-      <joint name="theta" type="hinge" axis="0 0 1"/>
-      <inertial pos="0 0 0" mass="{_num(model.body_mass)}" diaginertia="{_vec([i0] * 3)}"/>
-      <body name="appendage" pos="{_num(model.hinge_offset)} 0 0">
-        <joint name="q" type="hinge" axis="0 0 1"/>
-        <inertial pos="{_num(model.appendage_length)} 0 0" mass="{_num(model.appendage_mass)}"
-                  diaginertia="{_vec([i1] * 3)}"/>
-      </body>
-    </body>"""
-    return _mjcf_document("planar_two_body", dt, (0.0, 0.0, 0.0), tree, [("tau", "q")])
+    """MJCF text of the planar system (:func:`reorient.robot.builders.planar` written with a
+    planar root: slides ``x``, ``y`` and hinge ``theta``), RK4 at step ``dt``."""
+    return builders.planar(model).to_mjcf(dt, planar_root=PLANAR_ROOT)
 
 
 def planar_engine(model: PlanarTwoBody, dt: float = 1e-3) -> PlanarChain:
     """:func:`planar_mjcf` as an engine in ``PlanarTwoBody``'s layout ``[theta, q, theta_dot,
     q_dot]``; the slides ``x``, ``y`` put the system CoM at rest at the origin."""
-    return PlanarChain(planar_mjcf(model, dt), ("theta", "q"), PlanarTwoBody.input_names,
-                       centred=("x", "y"))
+    return PlanarChain(planar_mjcf(model, dt), (*PLANAR_ROOT[2:], builders.PLANAR_JOINT),
+                       PlanarTwoBody.input_names, centred=PLANAR_ROOT[:2])
 
 
 def planar_rollout(model: PlanarTwoBody, controller: Controller, x0: np.ndarray,
@@ -119,35 +108,6 @@ def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.nd
 
 # ---------------------------------------------------------------------------------------
 # 3-D floating-base trees from URDF (the hybrid robot of seed 000)
-
-def _num(x: float) -> str:
-    """Shortest text that reads back as the same double."""
-    return repr(float(x))
-
-
-def _vec(v: Sequence[float] | np.ndarray) -> str:
-    return " ".join(_num(x) for x in v)
-
-
-def _mjcf_document(name: str, dt: float, gravity: Sequence[float], tree: str,
-                   motors: Sequence[tuple[str, str]]) -> str:
-    """The MJCF shell every writer here shares: RK4 at ``dt``, contacts off, the body ``tree``
-    (indented XML) in the world body, and one unit-gear motor per ``(motor, joint)`` pair."""
-    motor_lines = "\n".join(f'    <motor name="{m}" joint="{j}" gear="1"/>' for m, j in motors)
-    return f"""<mujoco model="{name}">
-  <compiler angle="radian" autolimits="true"/>
-  <option timestep="{_num(dt)}" integrator="RK4" gravity="{_vec(gravity)}">
-    <flag contact="disable"/>
-  </option>
-  <worldbody>
-{tree}
-  </worldbody>
-  <actuator>
-{motor_lines}
-  </actuator>
-</mujoco>
-"""
-
 
 def urdf_joint_names(urdf: str) -> tuple[str, ...]:
     """The moving joints of a URDF in Pinocchio's order (:attr:`RobotSpec.moving_joints`)."""
@@ -226,46 +186,14 @@ def hybrid_replay(params: HybridParams, trajectory: Trajectory) -> Trajectory:
 # the wheeled biped in flight (seed 003)
 
 def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
-    """MJCF of :class:`~reorient.models.biped.FlightModel`: a planar chain in ``x-y``.
-
-    Base body ``wheel`` (mass ``m0``, inertia ``I0`` at the axle ``p0``) on slide ``x0``,
-    slide ``y0`` and hinge ``theta0`` about ``z``; then ``shank``, ``thigh``, ``torso`` on
-    hinges ``theta1..3`` about ``z``. Each link points along its own ``+y`` (``e(phi) =
-    (-sin phi, cos phi)`` after a turn ``phi`` about ``z``); with the lever table
-    ``Lambda = BipedParams.levers`` (rows and columns 0, 1, 2 = shank, thigh, torso) link
-    ``a``'s CoM is ``Lambda[a, a]`` along it and the next link's joint ``Lambda[2, a]`` (link
-    ``a``'s full length, ``l1`` or ``l2``) along it. Gravity
-    ``(0, -g)``; contact off; RK4; motors ``tau1..3`` on ``theta1..3``. The out-of-plane
-    inertias copy the pitch inertia (they never act).
-    """
+    """MJCF of :class:`~reorient.models.biped.FlightModel`: its description
+    (:func:`reorient.robot.builders.biped`) as a planar chain in ``x-y`` with the wheel on
+    slides ``x0``, ``y0`` and hinge ``theta0``, the shank, thigh and torso on hinges
+    ``theta1..3`` about ``z``, gravity ``(0, -g, 0)``, motors ``tau_theta1..3``."""
     if not isinstance(model, FlightModel):
         raise InvalidParameterError("model", model, "a FlightModel")
-    p, w = model.params, model.wheel
-    lam = p.levers
-    links = (("shank", p.m1, p.I1), ("thigh", p.m2, p.I2), ("torso", p.m3, p.I3))
-    base_x, base_y, base_theta, *joints = FLOATING_COORDINATES
-
-    def inertial(mass: float, inertia: float, along: float) -> str:
-        return (f'<inertial pos="0 {_num(along)} 0" mass="{_num(mass)}" '
-                f'diaginertia="{_vec([inertia] * 3)}"/>')
-
-    lines = ['    <body name="wheel">',
-             f'      <joint name="{base_x}" type="slide" axis="1 0 0"/>',
-             f'      <joint name="{base_y}" type="slide" axis="0 1 0"/>',
-             f'      <joint name="{base_theta}" type="hinge" axis="0 0 1"/>',
-             f"      {inertial(w.mass, w.inertia, 0.0)}"]
-    indent = "      "
-    for k, ((name, mass, inertia), joint) in enumerate(zip(links, joints, strict=True)):
-        offset = 0.0 if k == 0 else lam[2, k - 1]
-        lines += [f'{indent}<body name="{name}" pos="0 {_num(offset)} 0">',
-                  f'{indent}  <joint name="{joint}" type="hinge" axis="0 0 1"/>',
-                  f"{indent}  {inertial(mass, inertia, lam[k, k])}"]
-        indent += "  "
-    for _ in range(len(links) + 1):
-        indent = indent[:-2]
-        lines.append(f"{indent}</body>")
-    return _mjcf_document("wheeled_biped_flight", dt, (0.0, -model.gravity, 0.0), "\n".join(lines),
-                          list(zip(FlightModel.input_names, joints, strict=True)))
+    return builders.biped(model.params, model.wheel).to_mjcf(
+        dt, gravity=(0.0, -model.gravity, 0.0), planar_root=FLOATING_COORDINATES[:3])
 
 
 def biped_flight_rollout(model: FlightModel, controller: Controller, x0: np.ndarray,

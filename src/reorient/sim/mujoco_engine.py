@@ -60,12 +60,14 @@ class MujocoEngine:
     ``blocks`` maps each block of ``layout`` to ``("qpos" | "qvel", addresses)``;
     ``translations`` are ``(qpos address, dof address)`` pairs of world-axis translations
     outside the state, shifted after every :meth:`set_state` so that the system CoM is at rest
-    at the origin; ``root`` is the body whose subtree is the system.
+    at the origin; ``root`` is the body whose subtree is the system; ``actuators`` names the
+    MJCF motors of the inputs, in order (default: ``input_names``).
     """
 
     def __init__(self, model: mujoco.MjModel, layout: StateLayout, input_names: Sequence[str],
                  blocks: dict[str, tuple[str, np.ndarray]], root: int,
-                 translations: Sequence[tuple[int, int]] = ()) -> None:
+                 translations: Sequence[tuple[int, int]] = (),
+                 actuators: Sequence[str] | None = None) -> None:
         if set(blocks) != {name for name, _ in layout.blocks}:
             raise InvalidParameterError("blocks", sorted(blocks),
                                         f"the layout's blocks {[b for b, _ in layout.blocks]}")
@@ -76,8 +78,11 @@ class MujocoEngine:
         self._blocks = blocks
         self._root = root
         self._translations = tuple(translations)
+        actuators = self.input_names if actuators is None else tuple(actuators)
+        if len(actuators) != len(self.input_names):
+            raise InvalidParameterError("actuators", actuators, f"one per input {self.input_names}")
         self._act = np.array([_id(model, mujoco.mjtObj.mjOBJ_ACTUATOR, n, "actuator")
-                              for n in self.input_names], dtype=int)
+                              for n in actuators], dtype=int)
         self._timestep = float(model.opt.timestep)
         # the layout's elements as one gather from qpos and one from qvel
         pos = [(layout.slice(b), adr) for b, (array, adr) in blocks.items() if array == "qpos"]
@@ -271,7 +276,8 @@ class FloatingTree(MujocoEngine):
 class PlanarChain(MujocoEngine):
     """A MuJoCo chain in the ``x-y`` plane in :meth:`StateLayout.coordinates(coordinates)
     <reorient.models.contracts.StateLayout.coordinates>` (``qpos``, ``qvel`` of the named
-    joints as they are), driven by the actuators ``input_names``. Slides named in ``centred``
+    joints as they are), whose inputs ``input_names`` drive the motors ``actuators`` (default:
+    all of the model's, in order). Slides named in ``centred``
     (world-axis translations outside the state) are set so that the system CoM is at rest at
     the origin. :meth:`momentum` is MuJoCo's angular momentum about the system CoM (``z``).
 
@@ -280,16 +286,19 @@ class PlanarChain(MujocoEngine):
     """
 
     def __init__(self, mjcf: str, coordinates: Sequence[str] | None = None,
-                 input_names: Sequence[str] | None = None, centred: Sequence[str] = ()) -> None:
+                 input_names: Sequence[str] | None = None, centred: Sequence[str] = (),
+                 actuators: Sequence[str] | None = None) -> None:
         coordinates = FLOATING_COORDINATES if coordinates is None else tuple(coordinates)
         input_names = FlightModel.input_names if input_names is None else tuple(input_names)
         model = mujoco.MjModel.from_xml_string(mjcf)
+        if actuators is None:  # every motor, in the model's order (the driven joints')
+            actuators = tuple(model.actuator(i).name for i in range(model.nu))
         qadr, vadr = _joints(model, coordinates)
         slides = list(zip(*_joints(model, centred), strict=True)) if centred else []
         first = _id(model, mujoco.mjtObj.mjOBJ_JOINT, coordinates[0], "joint")
         root = int(model.body_rootid[model.jnt_bodyid[first]])
         super().__init__(model, StateLayout.coordinates(coordinates), input_names,
-                         {"q": ("qpos", qadr), "v": ("qvel", vadr)}, root, slides)
+                         {"q": ("qpos", qadr), "v": ("qvel", vadr)}, root, slides, actuators)
 
     def momentum(self, x: np.ndarray | None = None) -> float:
         """``L_z`` (kg m^2/s) about the system CoM."""
