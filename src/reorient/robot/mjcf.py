@@ -39,6 +39,7 @@ from scipy.spatial.transform import Rotation
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
+from reorient.robot.urdf import format_number, format_vector
 from reorient.rotations import matrix_to_quat
 
 if TYPE_CHECKING:
@@ -54,15 +55,6 @@ INERTIA_FLOOR = 1e-13
 DIAGONAL_MARGIN_RTOL = 1e-12
 #: MuJoCo joint type of each moving URDF joint type
 MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
-
-
-def _num(x: float) -> str:
-    """Shortest text that reads back as the same double."""
-    return repr(float(x))
-
-
-def _vec(v: Sequence[float] | np.ndarray) -> str:
-    return " ".join(_num(x) for x in v)
 
 
 def _mujoco_inertia(link: Link) -> tuple[float, np.ndarray] | None:
@@ -133,15 +125,15 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
         elif joint is None:
             for name, kind, axis in zip(planar_root, ("slide", "slide", "hinge"), np.eye(3),
                                         strict=True):
-                ET.SubElement(element, "joint", name=name, type=kind, axis=_vec(axis))
+                ET.SubElement(element, "joint", name=name, type=kind, axis=format_vector(axis))
         else:
             pos, quat = _placement(joint, None if joint.name in driven else
                                    spec.held.get(joint.name))  # type: ignore[union-attr]
-            element.set("pos", _vec(pos))
-            element.set("quat", _vec(quat))
+            element.set("pos", format_vector(pos))
+            element.set("quat", format_vector(quat))
             if joint.name in driven:
                 ET.SubElement(element, "joint", name=joint.name, type=MJCF_JOINTS[joint.type],
-                              axis=_vec(joint.axis))
+                              axis=format_vector(joint.axis))
         inertia = inertias[link]
         moving = joint is None or joint.name in driven
         if moving and not massive(link):
@@ -149,15 +141,15 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
             inertia = max(mass, INERTIA_FLOOR), I
         if inertia is not None:
             mass, I = inertia
-            ET.SubElement(element, "inertial", pos=_vec(links[link].com), mass=_num(mass),
-                          fullinertia=_vec([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
+            ET.SubElement(element, "inertial", pos=format_vector(links[link].com), mass=format_number(mass),
+                          fullinertia=format_vector([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
         for j in below.get(link, ()):
             body(element, j.child, j)
 
     root = ET.Element("mujoco", model=spec.name)
     ET.SubElement(root, "compiler", angle="radian", autolimits="true")
-    option = ET.SubElement(root, "option", timestep=_num(dt), integrator="RK4",
-                           gravity=_vec(g))
+    option = ET.SubElement(root, "option", timestep=format_number(dt), integrator="RK4",
+                           gravity=format_vector(g))
     ET.SubElement(option, "flag", contact="disable")
     body(ET.SubElement(root, "worldbody"), spec.root, None)  # type: ignore[arg-type]
     actuators = ET.SubElement(root, "actuator")

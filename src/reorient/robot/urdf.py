@@ -66,13 +66,14 @@ class UrdfTree:
     root: str
 
 
-def _num(x: float) -> str:
-    """Shortest text that reads back as the same double."""
+def format_number(x: float) -> str:
+    """Shortest text that reads back as the same double (URDF and MJCF attributes)."""
     return repr(float(x))
 
 
-def _vec(v: Sequence[float]) -> str:
-    return " ".join(_num(x) for x in v)
+def format_vector(v: Sequence[float]) -> str:
+    """Numbers of :func:`format_number`, space-separated."""
+    return " ".join(format_number(x) for x in v)
 
 
 def _text(path_or_text: str | Path) -> str:
@@ -239,26 +240,28 @@ def _link_element(link: Link) -> ET.Element:
     if link.mass == 0.0 and not any(link.com) and not np.any(link.inertia_matrix):
         return element  # a massless frame
     inertial = ET.SubElement(element, "inertial")
-    ET.SubElement(inertial, "origin", xyz=_vec(link.com), rpy="0 0 0")
-    ET.SubElement(inertial, "mass", value=_num(link.mass))
-    ET.SubElement(inertial, "inertia", {k: _num(link.inertia[i][j]) for k, i, j in _INERTIA_KEYS})
+    ET.SubElement(inertial, "origin", xyz=format_vector(link.com), rpy="0 0 0")
+    ET.SubElement(inertial, "mass", value=format_number(link.mass))
+    ET.SubElement(inertial, "inertia", {k: format_number(link.inertia[i][j]) for k, i, j in _INERTIA_KEYS})
     return element
 
 
 def _joint_element(joint: Joint) -> ET.Element:
     element = ET.Element("joint", name=joint.name, type=joint.type)
-    ET.SubElement(element, "origin", xyz=_vec(joint.xyz), rpy=_vec(joint.rpy))
+    ET.SubElement(element, "origin", xyz=format_vector(joint.xyz), rpy=format_vector(joint.rpy))
     ET.SubElement(element, "parent", link=joint.parent)
     ET.SubElement(element, "child", link=joint.child)
-    ET.SubElement(element, "axis", xyz=_vec(joint.axis))
+    ET.SubElement(element, "axis", xyz=format_vector(joint.axis))
     if joint.type in LIMITED_TYPES:
-        ET.SubElement(element, "limit", lower=_num(joint.lower), upper=_num(joint.upper),
-                      effort=_num(joint.effort), velocity=_num(joint.velocity))
+        ET.SubElement(element, "limit", lower=format_number(joint.lower), upper=format_number(joint.upper),
+                      effort=format_number(joint.effort), velocity=format_number(joint.velocity))
     elif math.isfinite(joint.effort):
-        ET.SubElement(element, "limit", effort=_num(joint.effort), velocity=_num(joint.velocity))
+        ET.SubElement(element, "limit", effort=format_number(joint.effort),
+                      velocity=format_number(joint.velocity))
     if joint.mimic is not None:
         ET.SubElement(element, "mimic", joint=joint.mimic.joint,
-                      multiplier=_num(joint.mimic.multiplier), offset=_num(joint.mimic.offset))
+                      multiplier=format_number(joint.mimic.multiplier),
+                      offset=format_number(joint.mimic.offset))
     return element
 
 
