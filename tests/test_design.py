@@ -210,3 +210,30 @@ def test_design_refuses_a_stroke_through_the_uncoupled_angle():
     """r = l, I1 = 0: M01 vanishes at q = ±pi, where the tail cannot move the body."""
     with pytest.raises(InfeasibleError, match="M01\\(q\\) = 0"):
         design(np.radians(10), 0.2, 30.0, 2.0, 0.4, 0.4, np.radians(-200), np.radians(200))
+
+
+def test_design_results_are_results_with_text_json_and_figures() -> None:
+    # every design result is a Result: the figure draws the motor's own band (its stall torque
+    # at zero speed, zero at no-load), the text and JSON carry the measured numbers
+    import json
+
+    import matplotlib.pyplot as plt
+
+    from reorient.results import Result
+
+    rep = design(np.radians(10.0), 0.2, 30.0, 2.0, 0.4, 0.4)
+    cmp = compare_appendages(np.radians(10.0), 0.2)
+    for result in (rep, cmp):
+        assert isinstance(result, Result)
+        assert json.loads(json.dumps(result.to_dict(), allow_nan=False))["type"] == type(result).__name__
+    assert f"{rep.peak_power:.3g} W" in rep.summary() and "simulated" in rep.summary()
+    assert "least: tail" in cmp.summary()
+    ax = rep.plot()
+    speed, torque = ax.lines[0].get_data()
+    assert torque[0] == pytest.approx(rep.stall_torque, rel=1e-12)
+    assert speed[-1] == pytest.approx(rep.no_load_speed, rel=1e-12)
+    assert torque[-1] == pytest.approx(0.0, abs=1e-12 * rep.stall_torque)
+    axes = cmp.plot()
+    heights = [b.get_height() for b in axes[0].patches]
+    assert heights == pytest.approx(list(cmp.to_pandas()["peak_power"]), rel=1e-12)
+    plt.close("all")

@@ -277,3 +277,17 @@ def test_adaptive_integrator_holds_a_sampled_input_like_rk4():
     assert np.all(np.diff(a.u[:, 0])[np.arange(300) % 5 != 4] == 0.0)  # held in between
     np.testing.assert_allclose(a.x, b.x[::10], rtol=0, atol=1e-11)
     assert a.momentum_drift() < 1e-10 * abs(a.momentum[0])
+
+
+def test_a_trajectory_is_a_result_with_its_stop_in_text_and_json():
+    import json
+
+    model = machairas_quadruped()
+    traj = simulate(model, lambda t, x: 2.0, [0, 0, 0, 0], 1.0,
+                    events=[joint_limit(1, -1.2, 1.2, name="tail stop")])
+    data = json.loads(json.dumps(traj.to_dict(), allow_nan=False))
+    assert data["status"] == Status.EVENT.value and data["events"][0]["name"] == "tail stop"
+    assert data["t"][-1] == pytest.approx(traj.t[-1], rel=0) and abs(data["x"][-1][1]) <= 1.2
+    text = traj.summary()
+    assert text.startswith("event:") and "tail stop" in text
+    assert f"{traj.momentum_drift():.3g}" in text

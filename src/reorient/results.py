@@ -1,9 +1,9 @@
 """The one base of every result object: a table, a figure, a short text and a JSON-ready dict.
 
 A result is a frozen dataclass of arrays and numbers deriving from :class:`Result`; it writes
-:meth:`~Result.to_pandas`, :meth:`~Result.plot` (a thin forward to :mod:`reorient.plot`) and
-:meth:`~Result.summary`, and inherits :meth:`~Result.to_dict`, which turns its fields into
-plain JSON types with :func:`jsonable`.
+:meth:`~Result.to_pandas` and :meth:`~Result.summary`, and inherits :meth:`~Result.plot` (the
+figure :mod:`reorient.plot` registers for its type; a result may forward to its own instead)
+and :meth:`~Result.to_dict`, which turns its fields into plain JSON types with :func:`jsonable`.
 """
 
 from __future__ import annotations
@@ -63,9 +63,13 @@ class Result(abc.ABC):
     def to_pandas(self) -> pd.DataFrame:
         """The result's main table (SI units unless a column name says otherwise)."""
 
-    @abc.abstractmethod
     def plot(self, *args: Any, **kwargs: Any) -> Any:
-        """Draw the result (forwards to :mod:`reorient.plot`); returns the figure or axes."""
+        """Draw the result: the figure :mod:`reorient.plot` registers for its type
+        (:func:`reorient.plot.figure`), so a layer that may not plot (design) still returns
+        results that can; returns the figure or axes."""
+        from reorient.plot import figure
+
+        return figure(self, *args, **kwargs)
 
     @abc.abstractmethod
     def summary(self) -> str:

@@ -28,6 +28,7 @@ from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor
+from reorient.results import Result
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -58,7 +59,7 @@ class AppendageRow:
 
 
 @dataclass(frozen=True)
-class AppendageComparison:
+class AppendageComparison(Result):
     """Rows of :class:`AppendageRow` for ``rotation`` (rad) in ``duration`` (s)."""
 
     rotation: float
@@ -71,6 +72,12 @@ class AppendageComparison:
         import pandas as pd
 
         return pd.DataFrame([vars(r) for r in self.rows]).set_index("name")
+
+    def summary(self) -> str:
+        best = min(self.rows, key=lambda r: r.peak_power)
+        powers = ", ".join(f"{r.name} {r.peak_power:.3g} W" for r in self.rows)
+        return (f"turn {np.degrees(self.rotation):.3g} deg in {self.duration:g} s "
+                f"(beta = {self.beta:g}): peak power {powers}; least: {best.name}")
 
 
 def symmetric_tail_sweep(model: PlanarTwoBody, rotation: float) -> float:

@@ -33,6 +33,7 @@ from reorient.control.switched import body_at_rest
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor
+from reorient.results import Result
 from reorient.sim.batch import rollout_batch
 from reorient.sim.core import joint_limit, simulate
 
@@ -218,7 +219,7 @@ def max_rejectable_rate_with_motor(model: PlanarTwoBody, motor: Motor, window: f
 
 
 @dataclass(frozen=True)
-class DesignReport:
+class DesignReport(Result):
     """A tail and motor sized for the task ``rotation`` in ``duration``.
 
     Attributes (SI)
@@ -309,6 +310,15 @@ class DesignReport:
                 ("simulated_rotation", self.simulated_rotation, "rad"),
                 ("simulated_stroke", self.simulated_stroke, "rad")]
         return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
+
+    def summary(self) -> str:
+        check = ("not simulated" if np.isnan(self.simulated_time) else
+                 f"simulated: {np.degrees(self.simulated_rotation):.3g} deg at "
+                 f"{self.simulated_time:.3g} s")
+        return (f"turn {np.degrees(self.rotation):.3g} deg in {self.duration:g} s: tail "
+                f"{self.model.appendage_mass:.3g} kg (minimum {self.min_tail_mass:.3g} kg), motor "
+                f"{self.peak_power:.3g} W, {self.no_load_speed:.3g} rad/s no-load, "
+                f"{self.stall_torque:.3g} N m stall at the joint; {check}")
 
 
 def design(rotation: float, duration: float, body_mass: float, body_inertia: float,

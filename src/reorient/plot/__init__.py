@@ -1,5 +1,33 @@
-"""Figures. This package is the only place that imports matplotlib; one module per topic."""
+"""Figures. This package is the only place that imports matplotlib; one module per topic.
 
+:func:`figure` draws a :class:`~reorient.results.Result` whose class registers no figure of its
+own (:data:`FIGURES`, by class name), e.g. the design layer's, which may not plot.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+from reorient.plot.design import plot_appendage_comparison, plot_design
 from reorient.plot.trajectory import plot_trajectory, save
 
-__all__ = ["plot_trajectory", "save"]
+#: the figure of each result class that does not forward to one itself
+FIGURES: dict[str, Callable[..., Any]] = {
+    "DesignReport": plot_design,
+    "AppendageComparison": plot_appendage_comparison,
+}
+
+
+def figure(result: Any, *args: Any, **kwargs: Any) -> Any:
+    """Draw ``result`` with the figure registered for its class (:data:`FIGURES`)."""
+    try:
+        draw = FIGURES[type(result).__name__]
+    except KeyError:
+        raise TypeError(f"no figure for {type(result).__name__}; "
+                        f"figures exist for {sorted(FIGURES)}") from None
+    return draw(result, *args, **kwargs)
+
+
+__all__ = ["FIGURES", "figure", "plot_appendage_comparison", "plot_design", "plot_trajectory",
+           "save"]

@@ -10,6 +10,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from reorient.results import Result
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -32,7 +34,7 @@ class EventRecord:
 
 
 @dataclass(frozen=True)
-class Trajectory:
+class Trajectory(Result):
     """What every engine's run returns (:func:`reorient.sim.loop.drive`): samples of time,
     state, input and momentum.
 
@@ -86,3 +88,7 @@ class Trajectory:
         from reorient.plot import plot_trajectory
 
         return plot_trajectory(self, names=names, ax=ax)
+
+    def summary(self) -> str:
+        return (f"{self.status.name.lower()}: {len(self.t)} samples to t = {self.t[-1]:.6g} s, "
+                f"momentum drift {self.momentum_drift():.3g}; {self.message}")
