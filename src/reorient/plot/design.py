@@ -25,6 +25,7 @@ def plot_design(report: Any, ax: Any = None) -> Any:
     ax.set_title(f"tail {report.model.appendage_mass:.3g} kg, motor {report.peak_power:.3g} W")
     ax.grid(True, alpha=0.3)
     ax.legend()
+    ax.figure.tight_layout()
     return ax
 
 
@@ -33,7 +34,7 @@ def plot_appendage_comparison(comparison: Any, axes: Any = None) -> Any:
     budget, as bars; returns the axes."""
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    names = [r.name.replace("_", " ") for r in comparison.rows]
+    names = [r.name.replace("_", "\n") for r in comparison.rows]
     axes[0].bar(names, [r.peak_power for r in comparison.rows])
     axes[0].set_ylabel("peak power (W)")
     axes[1].bar(names, [r.time_at_budget for r in comparison.rows])
