@@ -144,7 +144,8 @@ def test_mujoco_on_spec_mjcf_equals_native_plant(name, spec: RobotSpec):
     x0 = plant.initial_state(np.array([0.9, 0.1, -0.3, 0.2]), angles, rng.uniform(-1, 1, n),
                              h_world=np.array([0.01, -0.02, 0.03]))
     native = simulate(plant, torque, x0, t_final, dt=dt, control_period=dt)
-    engine = FloatingTree(spec.to_mjcf(dt), plant.joint_names)
+    engine = FloatingTree.from_spec(spec, dt)
+    assert engine.state_names == plant.state_names
     mj = floating_rollout(engine, torque, x0, t_final, dt, control_period=dt)
     assert mj.t[-1] == pytest.approx(t_final, abs=1e-15)
     scale = np.maximum(1.0, np.abs(native.x).max(axis=0))

@@ -166,7 +166,7 @@ def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
 def hybrid_engine(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
     """:class:`FloatingTree` of :func:`hybrid_mjcf`, joints in the description's order
     (``tail, wheel_1..4``, those of its plant)."""
-    return FloatingTree(hybrid_mjcf(params, dt, gravity), builders.hybrid(params).driven_joints)
+    return FloatingTree.from_spec(builders.hybrid(params), dt, gravity)
 
 
 def hybrid_rollout(params: HybridParams, controller: Controller, x0: np.ndarray, t_final: float,

@@ -27,6 +27,7 @@ huge input (bad ``ctrl``) is a failed step, not a silent restart.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from typing import TYPE_CHECKING
 
 import mujoco
 import numpy as np
@@ -34,12 +35,14 @@ import numpy as np
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
 from reorient.models.contracts import StateLayout
+from reorient.robot.mjcf import ROOT_JOINT
 from reorient.sim.engine import Step
 from reorient.sim.events import Event, crossings
 from reorient.sim.hold import InputFunction
 
-#: name of the free joint on a floating tree's root body
-ROOT_JOINT = "root"
+if TYPE_CHECKING:
+    from reorient.robot.spec import RobotSpec
+
 #: joint types a layout coordinate may be
 _ONE_DOF = (int(mujoco.mjtJoint.mjJNT_HINGE), int(mujoco.mjtJoint.mjJNT_SLIDE))
 #: MuJoCo's warnings of an unstable step: it resets the simulation (bad qpos, qvel, qacc) or
@@ -267,6 +270,13 @@ class FloatingTree(MujocoEngine):
         super().__init__(model, StateLayout.floating(names), [f"tau_{n}" for n in names],
                          blocks, int(model.jnt_bodyid[root]),
                          [(q0 + i, v0 + i) for i in range(3)])
+
+    @classmethod
+    def from_spec(cls, spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
+        """The engine of a robot description: :meth:`RobotSpec.to_mjcf
+        <reorient.robot.spec.RobotSpec.to_mjcf>` in the layout of :meth:`RobotSpec.plant
+        <reorient.robot.spec.RobotSpec.plant>` (its driven joints, in order)."""
+        return cls(spec.to_mjcf(dt, gravity), spec.driven_joints)
 
     def _normalize(self) -> None:
         quat = self._blocks["quat"][1]
