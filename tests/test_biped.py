@@ -449,3 +449,28 @@ def test_params_validation_names_field_and_bound() -> None:
     with pytest.raises(InvalidParameterError, match=r"q = .* must be 3 finite numbers"):
         WheeledBipedSagittal(BipedParams(**good)).mass_matrix(np.zeros(2), 0.0)
     assert BipedParams(**good).x1c == 1.0
+
+
+def test_stance_momentum_is_the_chains_angular_momentum_about_the_axle(rng: np.random.Generator
+                                                                       ) -> None:
+    """``StanceModel.momentum`` against ``sum I_k phi_k_dot + m_k r_k x r_k_dot`` about the axle,
+    with the link CoMs written out from the geometry and their velocities by central
+    differences (the axle at rest, the base turning at ``theta0_dot``)."""
+    p = random_params(rng)
+    theta0_dot = rng.uniform(-2.0, 2.0)
+    model = StanceModel(WheeledBipedSagittal(p),
+                        lambda t: (theta0_dot * t, theta0_dot, np.array([0.0, G_EARTH, 0.0])))
+    q, q_dot = rng.uniform(-1.0, 1.0, 3), rng.uniform(-2.0, 2.0, 3)
+
+    def coms(s: float) -> np.ndarray:
+        phi = np.cumsum(q + s * q_dot) + theta0_dot * s
+        e = np.stack([-np.sin(phi), np.cos(phi)], axis=1)
+        return np.array([p.x1c * e[0], p.l1 * e[0] + p.x2c * e[1],
+                         p.l1 * e[0] + p.l2 * e[1] + p.l3 * e[2]])
+
+    h = 1e-6
+    r, v = coms(0.0), (coms(h) - coms(-h)) / (2 * h)
+    phi_dot = np.cumsum(q_dot) + theta0_dot
+    masses, inertias = np.array([p.m1, p.m2, p.m3]), np.array([p.I1, p.I2, p.I3])
+    raw = inertias @ phi_dot + masses @ (r[:, 0] * v[:, 1] - r[:, 1] * v[:, 0])
+    assert model.momentum(np.concatenate([q, q_dot, [0.0]])) == pytest.approx(raw, rel=1e-8)
