@@ -49,3 +49,22 @@ def test_condense_solves_the_free_rows():
         assert np.allclose(M_red @ a[k:] + h_red, tau, atol=1e-12)
         assert condense(M, k)[1] is None
         assert np.allclose(condense(M, k)[0], M_red, atol=0)
+
+
+def test_euler_rates_are_jacobian_plus_drift():
+    # seed 000 eq. (13) with momentum: theta_dot = J phi_dot + (A Q)^-1 R^T h^O, against the
+    # body rate omega = A^-1 (R^T h - B phi_dot) mapped through Q^-1 independently
+    from reorient.models.hybrid import HybridTailWheel
+    from reorient.rotations import euler_rate_map, euler_to_matrix
+
+    model = HybridTailWheel(HybridParams.default())
+    rng = np.random.default_rng(5)
+    for _ in range(10):
+        theta, phi = rng.uniform([-3, -1.2, -3], [3, 1.2, 3]), rng.uniform(-1, 1, 2)
+        phi_dot, h = rng.normal(size=2) * 5, rng.normal(size=3) * 0.1
+        composed = model.jacobian(theta, phi) @ phi_dot + model.drift(theta, phi, h)
+        A, B = model.momentum_matrices(phi)
+        omega = np.linalg.solve(A, euler_to_matrix(theta).T @ h - B @ phi_dot)
+        direct = np.linalg.solve(euler_rate_map(theta), omega)
+        assert np.allclose(composed, direct, rtol=1e-12, atol=1e-12)
+        assert np.allclose(model.euler_rates(theta, phi, phi_dot, h), direct, rtol=1e-12, atol=1e-12)
