@@ -68,8 +68,10 @@ def test_tumbling_fall_conserves_its_initial_momentum():
 
 def test_tumbling_fall_that_drives_the_tail_onto_its_stop_still_runs():
     """Default release attitude plus a tumble: the tail reaches its stop and rests on it
-    (within the QP's stop tolerance) instead of the controller giving up."""
-    r = falling(initial_rate=(0.8, -0.5, 0.6))
+    (within the QP's stop tolerance) instead of the controller giving up. The tail lands on
+    its compliant stop, and RK4 conserves momentum through that contact to 1e-9 only at a
+    finer step (drift 4.8e-9 at the default 1 ms)."""
+    r = falling(initial_rate=(0.8, -0.5, 0.6), dt=2.5e-4)
     tol_deg = np.degrees(2e-3)
     margins = r.table["tail limit margin (deg)"]
     assert margins["hybrid"] < 0.1  # it really did reach the stop ...
@@ -107,7 +109,9 @@ def test_figure(default_fall, tmp_path):
     ({"initial_rate": (0.0, float("inf"), 0.0)}, "initial_rate = "),
     ({"gain": -15.0}, "gain = -15.0 is invalid: must be > 0"),
     ({"control_period": 0.0}, "control_period = 0.0 is invalid: must be > 0"),
-    ({"configurations": ()}, "configurations = \\(\\) is invalid: must be at least one of"),
+    ({"configurations": "tail"}, "configurations = 'tail' is invalid: must be a sequence of names"),
+    ({"configurations": ("tail+fin",)}, "groups: \\('wheel', 'tail'\\)"),
+    ({"control_period": 1.5e-3}, "control_period = 0.0015 is invalid: must be a whole multiple"),
 ])
 def test_bad_input(kwargs, match):
     with pytest.raises(InvalidParameterError, match=match):

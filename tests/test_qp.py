@@ -73,9 +73,21 @@ def test_mass_table_kernel_matches_model_mass_matrix(rng, isotropic):
             assert np.abs(got - ref).max() < 1e-12 * np.abs(ref).max()
 
 
+def _rows(qp, theta, phi, phi_dot, ref, h, u_prev, relax):
+    """The step's QP from the Python side: assembly kernel on the model's own matrix."""
+    M = np.ascontiguousarray(qp.model.mass_matrix(phi))
+    status, H, f, lb, ub, G, glo, ghi = qp_module._assemble(
+        M, qp._consts, qp._groups, qp_module.EULER, theta[1], theta[2], np.asarray(ref, float),
+        np.asarray(h, float), np.asarray(phi, float), np.asarray(phi_dot, float),
+        np.asarray(u_prev, float), relax)
+    assert status == qp_module.STATUS_OK
+    return H[0, 0], H[0, 1], H[1, 1], f[0], f[1], qp_module._rows2(lb, ub, G, glo, ghi)
+
+
 def test_step_kernel_equals_assembly_and_solver_for_any_number_types(rng):
-    # solve() is one compiled call (_step); it equals matrices-side assembly + solve_qp2, and
-    # lists, tuples, arrays, numpy scalars and ints all reach the one float64 signature
+    # solve() is one compiled call (table, assembly, exact solve); it equals the assembly on
+    # the model's own numpy mass matrix + solve_qp2, and lists, tuples, arrays, numpy scalars
+    # and ints all give the same command
     model = HybridTailWheel(HybridParams.default())
     qp = ReorientationQP(model)
     n_solved = {False: 0, True: 0}
@@ -88,15 +100,15 @@ def test_step_kernel_equals_assembly_and_solver_for_any_number_types(rng):
                 u = qp.solve(*args, relax_torque=relax)
             except InfeasibleError:
                 with pytest.raises(InfeasibleError, match="no common point"):
-                    solve_qp2(*qp._qp_data(*args, relax_torque=relax))
+                    solve_qp2(*_rows(qp, *args, relax))
                 continue
             n_solved[relax] += 1
-            assert u == solve_qp2(*qp._qp_data(*args, relax_torque=relax))
+            ref = solve_qp2(*_rows(qp, *args, relax))
+            assert np.allclose(u, ref, rtol=0, atol=1e-10 * (1 + np.abs(ref).max()))
             assert qp.solve(*(a.tolist() for a in args), relax_torque=relax) == u
             assert qp.solve(*(tuple(a) for a in args), relax_torque=np.bool_(relax)) == u
     ints = ([0, 0, 0], [0, 0], [0, 0], [0, -1, 1], [0, 0, 0], [0, 0])
     assert qp.solve(*ints) == qp.solve(*([float(v) for v in a] for a in ints))
-    assert len(qp_module._step.signatures) == 1
     assert min(n_solved.values()) >= 40, n_solved  # the comparisons are not all skipped
 
 
@@ -308,8 +320,14 @@ def test_singular_pitch_and_bad_construction():
     qp = ReorientationQP(model)
     with pytest.raises(SingularityError, match=r"theta_2 = 1\.5707963"):
         qp.solve([0.0, np.pi / 2, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0, 0.0])
-    with pytest.raises(InvalidParameterError, match="coupled wheels"):
-        ReorientationQP(HybridTailWheel(HybridParams.default(), independent_wheels=True))
+    with pytest.raises(InvalidParameterError, match="ReducedModel"):
+        ReorientationQP(HybridParams.default())
+    with pytest.raises(InvalidParameterError, match="actuated"):
+        ReorientationQP(model, actuated=(False, False))
+    with pytest.raises(InvalidParameterError, match="actuated"):
+        ReorientationQP(model, actuated=("fin",))
+    with pytest.raises(InvalidParameterError, match="state"):
+        qp.solve([0.0, np.nan, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0, 0.0])
     with pytest.raises(InvalidParameterError, match=r"weights\[0\] = -1"):
         ReorientationQP(model, weights=(-1.0, 1.0, 1.0))
 

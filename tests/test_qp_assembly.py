@@ -154,6 +154,15 @@ def _twin(model: HybridTailWheel, cfg: _Config, theta, phi, phi_dot, ref, h_body
     for a, d in ((e_t, hi - phi[1]), (-e_t, phi[1] - lo)):
         v = np.sqrt(2.0 * alpha_b * max(d, 0.0))
         planes.append(("brake", a, v, v))
+    # a tail whose bounds leave no rate (past a stop, held, or beyond one period at its rate
+    # limit) is held at the bound nearest the inside: the upper one past the lower stop
+    tail = [(lab, a @ e_t, b) for lab, a, b, _ in planes if lab != "torque" and a[0] == 0.0]
+    ub = min(b / a for _, a, b in tail if a > 0)
+    lb = max(b / a for _, a, b in tail if a < 0)
+    if ub < lb:
+        v = lb if phi[1] > hi else ub
+        planes = [x for x in planes if not (x[0] != "torque" and x[1][0] == 0.0)]
+        two_sided("stop", e_t, v, v, abs(v))
     # torque band: tau = M_red (u - phi_dot) / T within the motors' bands at phi_dot
     if not relax_torque:
         for k, count in enumerate((N_WHEELS, 1)):  # one motor per wheel on the wheel coordinate
@@ -183,15 +192,10 @@ def _directions(planes: list) -> list[tuple[str, np.ndarray, float, float]]:
 
 
 def _compiled_planes(qp: ReorientationQP, args: tuple, relax_torque: bool) -> tuple:
-    """``(H, f, planes)`` of the compiled step: :meth:`ReorientationQP.matrices` (``G u <= g``),
-    or for the relaxed step the rows of ``_qp_data`` (which ``matrices`` does not expose)."""
-    if not relax_torque:
-        M = qp.matrices(*args)
-        return M.H, M.f, [("", a, b, 0.0) for a, b in zip(M.G, M.g, strict=True)]
-    h11, h12, h22, f1, f2, rows = qp._qp_data(*args, relax_torque=True)
-    planes = [("", np.array([n1, n2]), hi, 0.0) for n1, n2, _, hi in rows]
-    planes += [("", -np.array([n1, n2]), -lo, 0.0) for n1, n2, lo, _ in rows]
-    return np.array([[h11, h12], [h12, h22]]), np.array([f1, f2]), planes
+    """``(H, f, planes)`` of the compiled step: :meth:`ReorientationQP.matrices` (``G u <= g``,
+    infinite bounds dropped)."""
+    M = qp.matrices(*args, relax_torque=relax_torque)
+    return M.H, M.f, [("", a, b, 0.0) for a, b in zip(M.G, M.g, strict=True)]
 
 
 def _assert_same_halfplanes(twin: list, compiled: list) -> list[str]:

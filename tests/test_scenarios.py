@@ -61,7 +61,7 @@ def test_the_cli_lists_the_registry(capsys) -> None:
     out = capsys.readouterr().out
     listed = {line.split(":")[0] for line in out.splitlines() if not line.startswith(" ")}
     assert listed == NAMES
-    assert "    height = 1\n" in out and "    configurations = tail,wheels,hybrid\n" in out
+    assert "    height = 1\n" in out and "    configurations = \n" in out
 
 
 @pytest.mark.parametrize(("function", "options"), [
@@ -99,8 +99,8 @@ def test_options_parse_from_text_and_refuse_what_text_cannot_set() -> None:
         height=0.5, configurations=("tail", "hybrid"), initial_rate=(0.1, 0.0, -0.2))
     with pytest.raises(InvalidParameterError, match="option = 'heigth' is invalid"):
         fall.parse({"heigth": "1"})
-    with pytest.raises(InvalidParameterError, match="params = 'x' is invalid: must be set from"):
-        fall.parse({"params": "x"})
+    with pytest.raises(InvalidParameterError, match="robot = 'x' is invalid: must be set from"):
+        fall.parse({"robot": "x"})
     with pytest.raises(InvalidParameterError, match="height = 'tall' is invalid: must be of type"):
         fall.parse({"height": "tall"})
     with pytest.raises(InvalidParameterError, match=r"height = -1\.0 is invalid: must be > 0"):

@@ -14,6 +14,8 @@ give matrices of shape ``(..., 3, 3)``).
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from reorient.errors import SingularityError
@@ -95,17 +97,18 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
     return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
 
 
-def euler_rate_map(theta: np.ndarray) -> np.ndarray:
+def euler_rate_map(theta: np.ndarray, check: bool = True) -> np.ndarray:
     """``Q(theta)`` with ``omega^B = Q theta_dot`` for ZYX angles (seed 000, eq. 13).
 
     ``Q = [[-sin t2, 0, 1], [cos t2 sin t3, cos t3, 0], [cos t2 cos t3, -sin t3, 0]]``
     (the printed matrix is right). ``det Q = -cos t2``: singular at pitch ``t2 = ±pi/2``,
-    where this raises :class:`SingularityError` with the angle in the message.
+    where this raises :class:`SingularityError` with the angle in the message (unless
+    ``check`` is False: ``Q`` itself is defined everywhere, only its inverse is not).
     """
     th = np.asarray(theta, dtype=float)
     s2, c2 = np.sin(th[..., 1]), np.cos(th[..., 1])
     s3, c3 = np.sin(th[..., 2]), np.cos(th[..., 2])
-    if np.any(np.abs(c2) < EULER_SINGULAR_COS):
+    if check and np.any(np.abs(c2) < EULER_SINGULAR_COS):
         bad = np.atleast_1d(th[..., 1])[np.abs(np.atleast_1d(c2)) < EULER_SINGULAR_COS][0]
         raise SingularityError(f"ZYX Euler-rate map Q(theta) is singular at pitch theta_2 = "
                                f"{bad:.12g} rad (|cos(pitch)| < {EULER_SINGULAR_COS:g})")
@@ -157,6 +160,16 @@ def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
                            w * p + y * s - z * r,
                            w * r + z * p - x * s,
                            w * s + x * r - y * p])
+
+
+def rotation_log(R: np.ndarray) -> np.ndarray:
+    """Rotation vector ``v`` (axis times angle in ``[0, pi]``, rad) with ``R = exp([v x])``, from
+    the unit quaternion ``[w, u]`` with ``w >= 0``: ``v = 2 atan2(|u|, w) u / |u|``."""
+    q = matrix_to_quat(R)
+    s = float(np.linalg.norm(q[1:]))
+    if s < 1e-300:
+        return np.zeros(3)
+    return 2.0 * math.atan2(s, q[0]) * q[1:] / s
 
 
 def euler_to_quat(theta: np.ndarray) -> np.ndarray:

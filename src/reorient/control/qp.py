@@ -1,56 +1,76 @@
-"""QP reorientation controller for the hybrid tail + wheel robot, and its joint rate servo.
+"""QP reorientation controller for any robot with ``n`` appendage coordinates, and its servo.
 
-Seed 000 names a QP controller but gives only the model; this is the design.
+The hybrid tail + reaction-wheel appendix (seed 000) names a QP controller but gives only the
+model; this is the design, for any :class:`~reorient.models.contracts.ReducedModel` (the
+hybrid robot, a robot description's ``RobotSpec.reduced()``, the 2-DOF tail).
 
-**Decision variable.** The next appendage rates ``u = phi_dot_cmd = [wheel, tail]`` (rad/s),
-held for one control period ``T`` (``horizon``) and tracked by :class:`RateServo`.
+**Decision variable.** The next appendage rates ``u = phi_dot_cmd`` (rad/s, one per
+coordinate), held for one control period ``T`` (``horizon``) and tracked by a rate servo.
 
-**Cost.** The body's Euler rates are affine in ``u`` (seed 000, eqs. 12-13, with momentum):
-``theta_dot = J u + c``, ``J = -(A Q)^-1 B``, ``c = (A Q)^-1 h^B``, ``h^B = R^T h^O``.
-With ``theta_dot_ref = theta_dot_d + K (theta_d - theta)`` (:func:`reference_rate`), minimise
+**Cost.** The body's angular velocity is affine in ``u`` (seed 000, eq. 12 with momentum):
+``omega^B = Jw u + c``, ``Jw = -A^-1 B``, ``c = A^-1 h^B``, ``h^B = R^T h^O``. The tracking
+error is measured either in ZYX Euler rates (``theta_dot = Q^-1 omega^B``, eq. 13: ``J =
+Q^-1 Jw = -(A Q)^-1 B``), with ``theta_dot_ref = theta_dot_d + K (theta_d - theta)``
+(:func:`reference_rate`), or -- near pitch ±pi/2, where ``Q`` is singular -- in body angular
+velocity against ``omega_ref`` (:data:`BODY`; see :mod:`reorient.control.attitude`). With
+``W = diag(w_yaw, w_pitch, w_roll)`` minimise
 
-    1/2 || W^(1/2) (J u + c - theta_dot_ref) ||^2 + 1/2 lambda || u - u_prev ||^2
+    1/2 || W^(1/2) (J u + c - ref) ||^2 + 1/2 lambda || u - u_prev ||^2
     = 1/2 u^T H u + f^T u + const,   H = J^T W J + lambda I,
-    f = J^T W (c - theta_dot_ref) - lambda u_prev,
+    f = J^T W (c - ref) - lambda u_prev.
 
-with ``W = diag(w_yaw, w_pitch, w_roll)``: two inputs cannot track three axes, so a small
-yaw weight puts roll and pitch first.
+Fewer inputs than axes cannot track all three, so a small yaw weight puts roll and pitch first.
 
 **Constraints** (all linear in ``u``):
 
-* rate limits ``|u_i| <= u_max_i`` (the motors' no-load speeds by default);
-* tail stops, looking one step ahead: ``lo <= phi_T + T u_T <= hi``, and a braking bound
-  ``|u_T| <= sqrt(2 alpha_b d)`` with ``d`` the distance to the stop being approached and
-  ``alpha_b`` a fraction of the deceleration the tail motor can give;
+* rate limits ``|u_i| <= u_max_i`` (the motors' no-load speeds by default), zero for a
+  coordinate switched off;
+* stops, looking one step ahead: ``lo <= phi_i + T u_i <= hi``, and a braking bound
+  ``|u_i| <= sqrt(2 alpha_b d)`` with ``d`` the distance to the stop being approached and
+  ``alpha_b`` a fraction of the deceleration the coordinate's motor can give;
 * torque limits: the joint torques that reach ``u`` in one period, ``M_red (u - phi_dot) / T``,
   must lie in the motors' torque-speed band at the current speed (:class:`~reorient.motor.Motor`),
-  where ``M_red = C - B^T A^-1 B`` is the joint inertia with the body free.
+  where ``M_red = C - B^T A^-1 B`` is the joint inertia with the body free (rows scaled to unit
+  normals).
 
-**Solver.** A strictly convex QP in two variables with eight half-planes has its optimum at
-the unconstrained minimiser, on one constraint line, or at a vertex of two; the first candidate
-that satisfies the KKT conditions (feasible, multipliers >= 0) is the optimum. Empty feasible
-sets raise :class:`~reorient.errors.InfeasibleError`.
+**Solvers.** For ``n = 2`` the QP has two variables and eight half-planes; its optimum is the
+unconstrained minimiser, on one constraint line, or at a vertex of two, and the first candidate
+that satisfies the KKT conditions is the optimum (:func:`_qp2`, exact). For any other ``n`` a
+dense dual active-set kernel (:func:`reorient.control.qpsolve.solve_qp`). Empty feasible sets
+give :data:`STATUS_NO_COMMON_POINT` (:meth:`ReorientationQP.solve` raises
+:class:`~reorient.errors.InfeasibleError`).
 
-**Kernels.** One step runs as one compiled call (numba, ``cache=True``: compiled once per
-machine into ``__pycache__``): the model's matrices from a table fitted once, exactly, to the
-model's own kernel (:func:`_mass_table`, :func:`_mass_entries`), ``J``, ``c`` and ``M_red``
-(:func:`_terms`), the QP (:func:`_assemble`) and its exact active-set solve (:func:`_qp2`),
-chained by :func:`_step`. The kernels take float arrays and scalars and report failures as a
-status code; the Python methods turn the codes into the typed errors and their messages.
+**Kernels.** One step is one compiled call (numba, ``cache=True``): the locked inertia from the
+hybrid robot's table fitted once, exactly (:func:`_mass_table`), from a rigid-body tree's
+compiled kernel (:func:`reorient.models.tree_kernel.locked_inertia`), or from the model's own
+``mass_matrix``; then ``Jw``, ``c``, ``M_red`` (:func:`_reduced_terms`), the QP
+(:func:`_assemble`) and its solve (:func:`_tick`). The kernels report failures as status
+codes; the Python methods turn them into typed errors.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Collection, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numba
 import numpy as np
 
-from reorient._validate import nonnegative, positive
-from reorient.errors import InfeasibleError, InvalidParameterError, NotApplicableError, SingularityError
+from reorient._validate import in_interval, nonnegative, positive
+from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
+from reorient.control.qpsolve import OK as QP_OK
+from reorient.errors import (
+    InfeasibleError,
+    InvalidParameterError,
+    NotApplicableError,
+    ReorientError,
+    SingularityError,
+)
+from reorient.models.contracts import ReducedModel
 from reorient.models.hybrid import HybridTailWheel
+from reorient.models.tree_kernel import TreeArrays, locked_inertia
 from reorient.motor import Motor
 from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map, wrap_angle
 
@@ -60,17 +80,19 @@ DEFAULT_WEIGHTS = (0.02, 1.0, 1.0)
 DEFAULT_REGULARIZATION = 1e-7
 #: default control period / look-ahead (s)
 DEFAULT_HORIZON = 2e-3
-#: fraction of the tail motor's torque limit assumed available for braking before a stop
+#: fraction of a motor's torque limit assumed available for braking before a stop
 BRAKING_FRACTION = 0.5
-#: default distance (rad) a tail may be measured past a stop and still count as resting on it:
-#: one control period of overshoot (the servo lags the commanded rate) or a stop's compliance
+#: default distance (rad) a coordinate may be measured past a stop and still count as resting on
+#: it: one control period of overshoot (the servo lags the commanded rate) or a stop's compliance
 DEFAULT_STOP_TOLERANCE = 2e-3
 #: feasibility / multiplier tolerance of the enumeration (relative to unit-normal rows)
 KKT_TOL = 1e-11
 #: number of configurations used to fit (and then verify) the mass-matrix table
 _FIT_POINTS = 16
-#: status codes of the step kernels (:func:`_assemble`, :func:`_step`)
-_OK, _SINGULAR_PITCH, _TAIL_BEYOND_STOP, _NO_COMMON_POINT = 0, 1, 2, 3
+#: status codes of the step kernels (:func:`_assemble`, :func:`_tick`)
+_OK, _SINGULAR_PITCH, _BEYOND_STOP, _NO_COMMON_POINT, _NONFINITE = 0, 1, 2, 3, 4
+STATUS_OK, STATUS_SINGULAR, STATUS_BEYOND_STOP = _OK, _SINGULAR_PITCH, _BEYOND_STOP
+STATUS_NO_COMMON_POINT, STATUS_NONFINITE = _NO_COMMON_POINT, _NONFINITE
 
 # The kernels below are compiled with numba and cached on disk. Module-level constants are
 # frozen into the compiled code, and the cache is invalidated only when this file changes, so
@@ -135,51 +157,58 @@ def _mass_table(model: HybridTailWheel) -> np.ndarray:
     return coef
 
 
-@_jit
-def _terms(coef: np.ndarray, theta_2: float, theta_3: float, phi_w: float, phi_t: float,
-           h0: float, h1: float, h2: float) -> tuple[float, ...]:
-    """``J[:, 0]``, ``J[:, 1]``, drift ``c`` and ``M_red`` (upper triangle), 12 floats.
+# -- the QP of one step, for any number of coordinates ---------------------------------
+#: rows of :attr:`ReorientationQP._groups` (one column per coordinate)
+_RATE, _LO, _HI, _HAS_MOTOR, _STALL, _NO_LOAD, _TORQUE_LIMIT = range(7)
+#: metric of the attitude-rate error: ZYX Euler rates, or body angular velocity
+EULER, BODY = 0, 1
 
-    ``J = -(A Q)^-1 B``, ``c = (A Q)^-1 h^B`` (seed 000, eqs. 12-13) and
-    ``M_red = C - B^T A^-1 B``, at pitch ``theta_2`` and roll ``theta_3`` (the caller checks
-    that ``Q`` is regular) and momentum ``h^B = (h0, h1, h2)`` in body axes.
-    """
-    e = _mass_entries(coef, phi_w, phi_t)
-    a00, a01, a02, bw0, bt0 = e[0], e[1], e[2], e[3], e[4]
-    a11, a12, bw1, bt1 = e[5], e[6], e[7], e[8]
-    a22, bw2, bt2, cww, cwt, ctt = e[9], e[10], e[11], e[12], e[13], e[14]
+
+@_jit
+def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Jw, c, M_red)`` of ``omega^B = Jw phi_dot + c`` from the locked inertia ``M``:
+    ``Jw = -A^-1 B``, ``c = A^-1 h^B`` (seed 000, eq. 12 with momentum) and the joint inertia
+    with the body free ``M_red = C - B^T A^-1 B = C + B^T Jw``."""
+    n = M.shape[0] - 3
+    a00, a01, a02, a11, a12, a22 = M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2]
     # adjugate of the symmetric A
     i00, i01, i02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
     i11, i12, i22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
     inv = 1.0 / (a00 * i00 + a01 * i01 + a02 * i02)
-    # omega per unit rate: -A^-1 B columns; and A^-1 h
-    ww0 = -(i00 * bw0 + i01 * bw1 + i02 * bw2) * inv
-    ww1 = -(i01 * bw0 + i11 * bw1 + i12 * bw2) * inv
-    ww2 = -(i02 * bw0 + i12 * bw1 + i22 * bw2) * inv
-    wt0 = -(i00 * bt0 + i01 * bt1 + i02 * bt2) * inv
-    wt1 = -(i01 * bt0 + i11 * bt1 + i12 * bt2) * inv
-    wt2 = -(i02 * bt0 + i12 * bt1 + i22 * bt2) * inv
-    wh0 = (i00 * h0 + i01 * h1 + i02 * h2) * inv
-    wh1 = (i01 * h0 + i11 * h1 + i12 * h2) * inv
-    wh2 = (i02 * h0 + i12 * h1 + i22 * h2) * inv
-    # Q^-1 (inverse of seed 000 eq. 13's Q): t1 = (s3 wy + c3 wz)/c2, t2 = c3 wy - s3 wz,
-    # t3 = wx + s2 t1
+    Ai = np.array([[i00, i01, i02], [i01, i11, i12], [i02, i12, i22]]) * inv
+    Jw = np.empty((3, n))
+    for a in range(3):
+        for j in range(n):
+            Jw[a, j] = -(Ai[a, 0] * M[0, 3 + j] + Ai[a, 1] * M[1, 3 + j] + Ai[a, 2] * M[2, 3 + j])
+    c = np.empty(3)
+    for a in range(3):
+        c[a] = Ai[a, 0] * h[0] + Ai[a, 1] * h[1] + Ai[a, 2] * h[2]
+    M_red = np.empty((n, n))
+    for i in range(n):
+        for j in range(n):
+            M_red[i, j] = (M[3 + i, 3 + j] + M[0, 3 + i] * Jw[0, j] + M[1, 3 + i] * Jw[1, j]
+                           + M[2, 3 + i] * Jw[2, j])
+    return Jw, c, M_red
+
+
+@_jit
+def _euler_rows(theta_2: float, theta_3: float) -> np.ndarray:
+    """``Q^-1`` of ZYX angles (seed 000, eq. 13 inverted): ``theta_dot = Q^-1 omega^B`` with
+    yaw rate ``(s3 wy + c3 wz) / c2``, pitch rate ``c3 wy - s3 wz``, roll rate ``wx + s2 yaw``."""
     s2, c2 = math.sin(theta_2), math.cos(theta_2)
     s3, c3 = math.sin(theta_3), math.cos(theta_3)
-    ic2 = 1.0 / c2
-    jw0 = (s3 * ww1 + c3 * ww2) * ic2
-    jt0 = (s3 * wt1 + c3 * wt2) * ic2
-    c0 = (s3 * wh1 + c3 * wh2) * ic2
-    return (jw0, c3 * ww1 - s3 * ww2, ww0 + s2 * jw0,
-            jt0, c3 * wt1 - s3 * wt2, wt0 + s2 * jt0,
-            c0, c3 * wh1 - s3 * wh2, wh0 + s2 * c0,
-            # M_red = C - B^T A^-1 B
-            cww + bw0 * ww0 + bw1 * ww1 + bw2 * ww2,
-            cwt + bw0 * wt0 + bw1 * wt1 + bw2 * wt2,
-            ctt + bt0 * wt0 + bt1 * wt1 + bt2 * wt2)
+    return np.array([[0.0, s3 / c2, c3 / c2], [0.0, c3, -s3],
+                     [1.0, s2 * s3 / c2, s2 * c3 / c2]])
 
 
-# -- the QP: assembly and exact 2-variable solve ----------------------------------------
+@_jit
+def _finite(x: np.ndarray) -> bool:
+    for v in x.ravel():
+        if not math.isfinite(v):
+            return False
+    return True
+
+
 @_jit
 def _torque_band(stall: float, no_load: float, limit: float, speed: float
                  ) -> tuple[float, float]:
@@ -189,60 +218,93 @@ def _torque_band(stall: float, no_load: float, limit: float, speed: float
 
 
 @_jit
-def _assemble(coef: np.ndarray, consts: np.ndarray, theta_2: float, theta_3: float,
-              phi_w: float, phi_t: float, rate_w: float, rate_t: float,
-              ref0: float, ref1: float, ref2: float, h0: float, h1: float, h2: float,
-              prev_w: float, prev_t: float, relax_torque: bool
-              ) -> tuple[int, float, float, float, float, float, np.ndarray]:
-    """``(status, h11, h12, h22, f1, f2, rows)`` of one step's QP (module docstring).
+def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
+              theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+              phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool
+              ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
+                         np.ndarray, np.ndarray]:
+    """``(status, H, f, lb, ub, G, glo, ghi)`` of one step's QP (module docstring):
+    ``min 1/2 u^T H u + f^T u`` s.t. ``lb <= u <= ub``, ``glo <= G u <= ghi`` (torque rows with
+    unit normals). ``status`` is :data:`_OK`, :data:`_BEYOND_STOP` (a coordinate past a stop by
+    more than the tolerance: its box then only allows rates back inside, at the rate limit if
+    one period is not enough), :data:`_SINGULAR_PITCH` or :data:`_NONFINITE` (then the arrays
+    are zeros)."""
+    n = M.shape[0] - 3
+    w_yaw, w_pitch, w_roll, lam, T = consts[0], consts[1], consts[2], consts[3], consts[4]
+    braking, stop_tol, singular_cos = consts[5], consts[6], consts[7]
+    H, f = np.zeros((n, n)), np.zeros(n)
+    lb, ub, G = np.zeros(n), np.zeros(n), np.zeros((n, n))
+    glo, ghi = np.zeros(n), np.zeros(n)
+    if not (_finite(M) and _finite(ref) and _finite(h) and _finite(phi) and _finite(phi_dot)
+            and _finite(prev) and math.isfinite(theta_2) and math.isfinite(theta_3)):
+        return _NONFINITE, H, f, lb, ub, G, glo, ghi
+    if mode == EULER and abs(math.cos(theta_2)) < singular_cos:
+        return _SINGULAR_PITCH, H, f, lb, ub, G, glo, ghi
+    Jw, c, M_red = _reduced_terms(M, h)
+    # cost rows: theta_dot = Q^-1 omega (Euler) or omega itself, weights per axis
+    if mode == EULER:
+        Qi = _euler_rows(theta_2, theta_3)
+        J, d = Qi @ Jw, Qi @ c - ref
+        w = (w_yaw, w_pitch, w_roll)
+    else:
+        J, d = Jw, c - ref
+        w = (w_roll, w_pitch, w_yaw)  # body x, y, z: roll, pitch, yaw axes when level
+    for i in range(n):
+        for j in range(i, n):
+            acc = w[0] * J[0, i] * J[0, j] + w[1] * J[1, i] * J[1, j] + w[2] * J[2, i] * J[2, j]
+            H[i, j] = H[j, i] = acc
+        H[i, i] += lam
+        f[i] = w[0] * J[0, i] * d[0] + w[1] * J[1, i] * d[1] + w[2] * J[2, i] * d[2] - lam * prev[i]
+    status = _OK
+    for g in range(n):
+        r, lo, hi, x = groups[_RATE, g], groups[_LO, g], groups[_HI, g], phi[g]
+        has_motor = groups[_HAS_MOTOR, g] > 0.0
+        lb[g], ub[g] = -r, r
+        if not lo - stop_tol <= x <= hi + stop_tol:
+            status = _BEYOND_STOP
+        # stops one period ahead; braking within a fraction of the motor's torque before them
+        ub[g] = min(ub[g], (hi - x) / T)
+        lb[g] = max(lb[g], (lo - x) / T)
+        if has_motor:
+            brake = 2.0 * braking * groups[_TORQUE_LIMIT, g] / M_red[g, g]
+            if hi < math.inf:
+                ub[g] = min(ub[g], math.sqrt(brake * max(hi - x, 0.0)))
+            if lo > -math.inf:
+                lb[g] = max(lb[g], -math.sqrt(brake * max(x - lo, 0.0)))
+        if ub[g] < lb[g]:  # past a stop by more than one period at the rate limit
+            if x > hi:
+                ub[g] = lb[g]
+            else:
+                lb[g] = ub[g]
+        # torque row: tau = M_red (u - phi_dot) / T within the motor's band at phi_dot
+        norm = 0.0
+        for j in range(n):
+            norm += M_red[g, j] * M_red[g, j]
+        norm = math.sqrt(norm)
+        b = 0.0
+        for j in range(n):
+            G[g, j] = M_red[g, j] / norm
+            b += G[g, j] * phi_dot[j]
+        if has_motor and not relax_torque:
+            t_lo, t_hi = _torque_band(groups[_STALL, g], groups[_NO_LOAD, g],
+                                      groups[_TORQUE_LIMIT, g], phi_dot[g])
+            glo[g], ghi[g] = b + t_lo * T / norm, b + t_hi * T / norm
+        else:
+            glo[g], ghi[g] = -math.inf, math.inf
+    return status, H, f, lb, ub, G, glo, ghi
 
-    ``consts`` is :attr:`ReorientationQP._consts`; ``rows`` (4 x 4) holds the two-sided
-    constraints ``(n1, n2, lo, hi)`` of :func:`_qp2`. ``status`` is :data:`_OK`,
-    :data:`_SINGULAR_PITCH` or :data:`_TAIL_BEYOND_STOP` (then the other values are zeros).
-    """
-    (wy, wp, wr, lam, T, rw, rt, lo, hi, sw, nw, lw, st, nt, lt, singular_cos, stop_tol) = (
-        consts[0], consts[1], consts[2], consts[3], consts[4], consts[5], consts[6],
-        consts[7], consts[8], consts[9], consts[10], consts[11], consts[12], consts[13],
-        consts[14], consts[15], consts[16])
+
+@_jit
+def _rows2(lb: np.ndarray, ub: np.ndarray, G: np.ndarray, glo: np.ndarray, ghi: np.ndarray
+           ) -> np.ndarray:
+    """The four two-sided rows ``(n1, n2, lo, hi)`` of :func:`_qp2` for ``n = 2``."""
     rows = np.zeros((4, 4))
-    if abs(math.cos(theta_2)) < singular_cos:
-        return _SINGULAR_PITCH, 0.0, 0.0, 0.0, 0.0, 0.0, rows
-    if not lo - stop_tol <= phi_t <= hi + stop_tol:
-        return _TAIL_BEYOND_STOP, 0.0, 0.0, 0.0, 0.0, 0.0, rows
-    (jw0, jw1, jw2, jt0, jt1, jt2, c0, c1, c2,
-     mww, mwt, mtt) = _terms(coef, theta_2, theta_3, phi_w, phi_t, h0, h1, h2)
-    # H = J^T W J + lambda I, f = J^T W (c - theta_dot_ref) - lambda u_prev
-    d0, d1, d2 = c0 - ref0, c1 - ref1, c2 - ref2
-    e0, e1, e2 = wy * jw0, wp * jw1, wr * jw2  # W J[:, 0]
-    k0, k1, k2 = wy * jt0, wp * jt1, wr * jt2  # W J[:, 1]
-    h11 = e0 * jw0 + e1 * jw1 + e2 * jw2 + lam
-    h12 = e0 * jt0 + e1 * jt1 + e2 * jt2
-    h22 = k0 * jt0 + k1 * jt1 + k2 * jt2 + lam
-    f1 = e0 * d0 + e1 * d1 + e2 * d2 - lam * prev_w
-    f2 = k0 * d0 + k1 * d1 + k2 * d2 - lam * prev_t
-    # boxes: rate limits, tail stops one step ahead, braking before the stop
-    brake = 2.0 * BRAKING_FRACTION * lt / mtt
-    # (a tail within stop_tol past a stop rests on it: the step bound then points back inside)
-    ut_hi = min(rt, (hi - phi_t) / T, math.sqrt(brake * max(hi - phi_t, 0.0)))
-    ut_lo = max(-rt, (lo - phi_t) / T, -math.sqrt(brake * max(phi_t - lo, 0.0)))
-    # torque band: tau = M_red (u - phi_dot) / T within the motors' band at phi_dot
-    tw_lo, tw_hi = _torque_band(sw, nw, lw, rate_w)
-    tt_lo, tt_hi = _torque_band(st, nt, lt, rate_t)
-    nw_ = math.hypot(mww, mwt)
-    nt_ = math.hypot(mwt, mtt)
-    gw1, gw2, gt1, gt2 = mww / nw_, mwt / nw_, mwt / nt_, mtt / nt_
-    bw = gw1 * rate_w + gw2 * rate_t
-    bt = gt1 * rate_w + gt2 * rate_t
-    sw_, st_ = T / nw_, T / nt_
-    if relax_torque:
-        tw_lo = tt_lo = -math.inf
-        tw_hi = tt_hi = math.inf
-    rows[0, 0], rows[0, 2], rows[0, 3] = 1.0, -rw, rw
-    rows[1, 1], rows[1, 2], rows[1, 3] = 1.0, ut_lo, ut_hi
-    rows[2, 0], rows[2, 1], rows[2, 2], rows[2, 3] = gw1, gw2, bw + tw_lo * sw_, bw + tw_hi * sw_
-    rows[3, 0], rows[3, 1], rows[3, 2], rows[3, 3] = gt1, gt2, bt + tt_lo * st_, bt + tt_hi * st_
-    return _OK, h11, h12, h22, f1, f2, rows
-
+    rows[0, 0], rows[0, 2], rows[0, 3] = 1.0, lb[0], ub[0]
+    rows[1, 1], rows[1, 2], rows[1, 3] = 1.0, lb[1], ub[1]
+    for k in range(2):
+        rows[2 + k, 0], rows[2 + k, 1], rows[2 + k, 2], rows[2 + k, 3] = (
+            G[k, 0], G[k, 1], glo[k], ghi[k])
+    return rows
 
 @_jit
 def _inside(rows: np.ndarray, v1: float, v2: float) -> bool:
@@ -332,27 +394,61 @@ def _qp2(h11: float, h12: float, h22: float, f1: float, f2: float, rows: np.ndar
     return math.nan, math.nan, False
 
 
-_F8 = numba.float64
-_TABLE = numba.types.Array(_F8, 2, "C")
-_VECTOR = numba.types.Array(_F8, 1, "C")
+@_jit
+def _table_matrix(coef: np.ndarray, phi_w: float, phi_t: float) -> np.ndarray:
+    """The 5 x 5 locked inertia of the coupled hybrid model from :func:`_mass_entries`."""
+    e = _mass_entries(coef, phi_w, phi_t)
+    M = np.empty((5, 5))
+    k = 0
+    for i in range(5):
+        for j in range(i, 5):
+            M[i, j] = M[j, i] = e[k]
+            k += 1
+    return M
 
 
-# one signature, compiled (or loaded from the cache) at import: numbers of any type are
-# converted to it instead of compiling a specialisation per argument type
-@numba.njit(numba.types.Tuple((_F8, _F8, numba.int64))(_TABLE, _VECTOR, *[_F8] * 14,
-                                                       numba.boolean), cache=True)
-def _step(coef: np.ndarray, consts: np.ndarray, theta_2: float, theta_3: float,
-          phi_w: float, phi_t: float, rate_w: float, rate_t: float,
-          ref0: float, ref1: float, ref2: float, h0: float, h1: float, h2: float,
-          prev_w: float, prev_t: float, relax_torque: bool) -> tuple[float, float, int]:
-    """``(u_w, u_t, status)``: :func:`_assemble` then :func:`_qp2` (one control step)."""
-    status, h11, h12, h22, f1, f2, rows = _assemble(
-        coef, consts, theta_2, theta_3, phi_w, phi_t, rate_w, rate_t, ref0, ref1, ref2,
-        h0, h1, h2, prev_w, prev_t, relax_torque)
-    if status != _OK:
-        return math.nan, math.nan, status
-    u1, u2, ok = _qp2(h11, h12, h22, f1, f2, rows)
-    return u1, u2, _OK if ok else _NO_COMMON_POINT
+@_jit
+def _tick(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int, theta_2: float,
+          theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
+          prev: np.ndarray, relax_torque: bool, out: np.ndarray) -> int:
+    """One control step: :func:`_assemble`, then :func:`_qp2` for two coordinates or the dense
+    active-set kernel :func:`~reorient.control.qpsolve.solve_qp` otherwise; the command is
+    written to ``out`` and the status returned (:data:`_NO_COMMON_POINT` if none)."""
+    status, H, f, lb, ub, G, glo, ghi = _assemble(M, consts, groups, mode, theta_2, theta_3, ref,
+                                                  h, phi, phi_dot, prev, relax_torque)
+    if status == _SINGULAR_PITCH or status == _NONFINITE:
+        out[:] = math.nan
+        return status
+    if M.shape[0] == 5:
+        u1, u2, ok = _qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], _rows2(lb, ub, G, glo, ghi))
+        out[0], out[1] = u1, u2
+    else:
+        n = M.shape[0] - 3
+        nw, niw = work_sizes(n, n)
+        status_qp, _ = solve_qp(H, f, lb, ub, G, glo, ghi, 2 * ITER_PER_BOUND * 2 * n, out,
+                                np.empty(2 * n), np.empty(2 * n, np.int64), np.empty(nw),
+                                np.empty(niw, np.int64))
+        ok = status_qp == QP_OK
+    return status if ok else _NO_COMMON_POINT
+
+
+@_jit
+def _tick_table(coef: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
+                theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+                phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray) -> int:
+    """:func:`_tick` with the hybrid robot's fitted mass table (:func:`_table_matrix`)."""
+    return _tick(_table_matrix(coef, phi[0], phi[1]), consts, groups, mode, theta_2, theta_3,
+                 ref, h, phi, phi_dot, prev, relax_torque, out)
+
+
+@_jit
+def _tick_tree(tree: TreeArrays, consts: np.ndarray, groups: np.ndarray, mode: int,
+               theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+               phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray) -> int:
+    """:func:`_tick` with a rigid-body tree's compiled locked inertia
+    (:func:`~reorient.models.tree_kernel.locked_inertia`)."""
+    return _tick(locked_inertia(tree, phi), consts, groups, mode, theta_2, theta_3, ref, h, phi,
+                 phi_dot, prev, relax_torque, out)
 
 
 def _no_common_point(rows: np.ndarray) -> InfeasibleError:
@@ -403,71 +499,120 @@ class QPMatrices:
     g: np.ndarray
 
 
+def _vector(field: str, x: Sequence[float] | np.ndarray, n: int) -> np.ndarray:
+    """``x`` as a contiguous float64 vector of length ``n`` (the kernels' argument type)."""
+    arr = np.ascontiguousarray(x, dtype=np.float64)
+    if arr.shape != (n,):
+        raise InvalidParameterError(field, x, f"{n} numbers")
+    return arr
+
+
 class ReorientationQP:
-    """The QP step of the reorientation controller (module docstring).
+    """The QP step of the reorientation controller for any :class:`ReducedModel`
+    (module docstring), one decision variable per appendage coordinate.
 
     Parameters
     ----------
     model
-        :class:`HybridTailWheel` with coupled wheels, ``phi = [wheel, tail]``.
+        Any reduced model: :class:`HybridTailWheel`, ``RobotSpec.reduced()``, the 2-DOF tail.
     weights
-        ``(w_yaw, w_pitch, w_roll)`` >= 0 on the Euler-rate tracking error.
+        ``(w_yaw, w_pitch, w_roll)`` >= 0 on the attitude-rate tracking error.
     regularization
         ``lambda`` > 0, pull toward the previous command (also makes ``H`` definite).
     horizon
-        Control period ``T`` (s): the look-ahead of the tail stops and the torque limits.
+        Control period ``T`` (s): the look-ahead of the stops and the torque limits.
     rate_limits
-        ``(wheel, tail)`` maximum rates (rad/s); the motors' output no-load speeds by default.
+        Largest rate of each coordinate (rad/s); default the model's (:attr:`ReducedModel.rate_limits`,
+        the motors' output no-load speeds for the hybrid robot and for a robot description).
     actuated
-        ``(wheel, tail)``; a joint that is not actuated is held at zero rate (tail-only and
+        Which coordinates the controller may move: booleans, one per coordinate, or a set of
+        coordinate names (default all); the others are held at zero rate (the tail-only and
         wheels-only variants of the same robot).
+    motors
+        The motor on each coordinate (or None: no torque row); default the model's.
+    limits
+        ``(lower, upper)`` stops of each coordinate; default the model's.
     stop_tolerance
-        How far (rad) the tail may be measured past a stop and still count as resting on it
-        (then only rates back inside are allowed); further raises :class:`InfeasibleError`.
+        How far (rad) a coordinate may be measured past a stop and still count as resting on it.
+    braking_fraction
+        Fraction of a motor's torque limit assumed available to brake before a stop.
     """
 
-    def __init__(self, model: HybridTailWheel, weights: Sequence[float] = DEFAULT_WEIGHTS,
+    def __init__(self, model: ReducedModel, weights: Sequence[float] = DEFAULT_WEIGHTS,
                  regularization: float = DEFAULT_REGULARIZATION,
                  horizon: float = DEFAULT_HORIZON,
                  rate_limits: Sequence[float] | None = None,
-                 actuated: tuple[bool, bool] = (True, True),
-                 stop_tolerance: float = DEFAULT_STOP_TOLERANCE) -> None:
-        if not isinstance(model, HybridTailWheel) or model.n_appendages != 2:
-            raise InvalidParameterError("model", model, "a HybridTailWheel with coupled wheels")
+                 actuated: Sequence[bool] | Collection[str] | None = None,
+                 stop_tolerance: float = DEFAULT_STOP_TOLERANCE,
+                 motors: Sequence[Motor | None] | None = None,
+                 limits: Sequence[tuple[float, float]] | None = None,
+                 braking_fraction: float = BRAKING_FRACTION) -> None:
+        if not isinstance(model, ReducedModel):
+            raise InvalidParameterError("model", model, "a ReducedModel (e.g. RobotSpec.reduced())")
         self.model = model
-        p = model.params
+        n = model.n_appendages
+        names = model.appendage_names
         if len(weights) != 3:
             raise InvalidParameterError("weights", weights, "three weights (yaw, pitch, roll)")
         self.weights = tuple(nonnegative(f"weights[{i}]", w) for i, w in enumerate(weights))
         self.regularization = positive("regularization", regularization)
         self.horizon = positive("horizon", horizon)
-        wm, tm = p.wheel_motor, p.tail_motor
-        limits = ((wm.output_no_load_speed, tm.output_no_load_speed) if rate_limits is None
-                  else tuple(positive(f"rate_limits[{i}]", r) for i, r in enumerate(rate_limits)))
-        self.rate_limits = (limits[0] if actuated[0] else 0.0, limits[1] if actuated[1] else 0.0)
-        self.actuated = (bool(actuated[0]), bool(actuated[1]))
-        self.tail_limits = p.tail_limits
         self.stop_tolerance = nonnegative("stop_tolerance", stop_tolerance)
-        #: the mass-matrix table of :func:`_mass_entries`
-        self._coef = _mass_table(model)
-        # constants of :func:`_assemble`; the wheel coordinate's torque is 4 wheel motors
-        consts = np.array([*self.weights, self.regularization, self.horizon, *self.rate_limits,
-                           *self.tail_limits, *self._band(wm, 4.0), *self._band(tm, 1.0),
-                           EULER_SINGULAR_COS, self.stop_tolerance])
-        # (writable: numba's dispatcher types read-only arrays on a slower path)
-        self._consts = consts
+        self.braking_fraction = in_interval("braking_fraction", braking_fraction, 0.0, 1.0,
+                                            closed_lo=False)
+        self.actuated = _actuated(actuated, names)
+        self.motors = tuple(model.motors if motors is None else motors)
+        if len(self.motors) != n or not all(m is None or isinstance(m, Motor) for m in self.motors):
+            raise InvalidParameterError("motors", motors, f"{n} Motors or None, one per coordinate "
+                                        f"({', '.join(names)})")
+        self.limits = _limits(model.coordinate_limits if limits is None else limits, names)
+        given = model.rate_limits if rate_limits is None else rate_limits
+        if len(given) != n:
+            raise InvalidParameterError("rate_limits", rate_limits, f"{n} rates, one per coordinate")
+        rates = tuple(_rate(f"rate_limits[{i}]", r) for i, r in enumerate(given))
+        for name, r, on in zip(names, rates, self.actuated, strict=True):
+            if on and not math.isfinite(r):
+                raise InvalidParameterError(f"rate_limits[{name!r}]", r, "a finite rate limit (the "
+                                            "coordinate has no motor or velocity limit to take it from)")
+        self.rate_limits = tuple(r if on else 0.0 for r, on in zip(rates, self.actuated, strict=True))
+        groups = np.zeros((7, n))
+        for g, (m, (lo, hi), r) in enumerate(zip(self.motors, self.limits, self.rate_limits,
+                                                  strict=True)):
+            groups[[_RATE, _LO, _HI], g] = r, lo, hi
+            if m is not None:
+                groups[[_HAS_MOTOR, _STALL, _NO_LOAD, _TORQUE_LIMIT], g] = (
+                    1.0, m.output_stall_torque, m.output_no_load_speed, m.torque_limit)
+        self._groups = groups
+        # constants of :func:`_assemble`; EULER_SINGULAR_COS comes from another module
+        self._consts = np.array([*self.weights, self.regularization, self.horizon,
+                                 self.braking_fraction, self.stop_tolerance, EULER_SINGULAR_COS])
+        self._out = np.empty(n)
+        #: where the step's locked inertia comes from: the hybrid robot's fitted table, a
+        #: tree's compiled kernel, or the model's own ``mass_matrix``
+        self._coef = _mass_table(model) if isinstance(model, HybridTailWheel) and n == 2 else None
+        tree = getattr(model, "tree", None)
+        self._tree = tree if isinstance(tree, TreeArrays) else None
 
-    @staticmethod
-    def _band(m: Motor, count: float) -> tuple[float, float, float]:
-        return (count * m.output_stall_torque, m.output_no_load_speed, count * m.torque_limit)
+    @property
+    def n(self) -> int:
+        """Number of decision variables (appendage coordinates)."""
+        return self.model.n_appendages
 
-    def joint_inertia(self, phi: Sequence[float]) -> np.ndarray:
-        """``M_red = C - B^T A^-1 B`` (2 x 2: wheel coordinate, tail) at ``phi`` from the step's
-        kernel: the joint inertia with the body free that the torque rows use (kg m^2)."""
-        t = _terms(self._coef, 0.0, 0.0, *_floats(phi, 2), 0.0, 0.0, 0.0)
-        return np.array([[t[9], t[10]], [t[10], t[11]]])
+    def mass_matrix(self, phi: Sequence[float] | np.ndarray) -> np.ndarray:
+        """The locked inertia the step uses at ``phi`` (the table, the tree kernel or the model's)."""
+        phi = _vector("phi", phi, self.n)
+        if self._coef is not None:
+            return _table_matrix(self._coef, phi[0], phi[1])
+        if self._tree is not None:
+            return locked_inertia(self._tree, phi)
+        return np.ascontiguousarray(self.model.mass_matrix(phi), dtype=np.float64)
 
-    def servo_gain(self, phi: Sequence[float]) -> np.ndarray:
+    def joint_inertia(self, phi: Sequence[float] | np.ndarray) -> np.ndarray:
+        """``M_red = C - B^T A^-1 B`` (n x n) at ``phi`` from the step's kernel: the joint inertia
+        with the body free that the torque rows use (kg m^2)."""
+        return _reduced_terms(self.mass_matrix(phi), np.zeros(3))[2]
+
+    def servo_gain(self, phi: Sequence[float] | np.ndarray) -> np.ndarray:
         """``M_red / T``: the rate-servo law ``tau = M_red (u - phi_dot) / T`` that the torque
         rows assume, so a command the QP accepts needs no clipping (N m s/rad)."""
         return self.joint_inertia(phi) / self.horizon
@@ -475,82 +620,149 @@ class ReorientationQP:
     def jacobian(self, theta: Sequence[float], phi: Sequence[float],
                  h_body: Sequence[float] = (0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
         """``(J, c)`` of ``theta_dot = J phi_dot + c`` from the step's kernel (for checks)."""
+        theta = _vector("theta", theta, 3)
         euler_rate_map(theta)  # raises SingularityError at pitch ±pi/2
-        t = _terms(self._coef, *_floats(theta, 3)[1:], *_floats(phi, 2), *_floats(h_body, 3))
-        return np.array(t[:6]).reshape(2, 3).T, np.array(t[6:9])
+        Jw, c, _ = _reduced_terms(self.mass_matrix(phi), _vector("h_body", h_body, 3))
+        Qi = _euler_rows(theta[1], theta[2])
+        return Qi @ Jw, Qi @ c
 
-    def _qp_data(self, theta: Sequence[float], phi: Sequence[float],
-                 phi_dot: Sequence[float], ref: Sequence[float], h_body: Sequence[float],
-                 u_prev: Sequence[float], relax_torque: bool = False
-                 ) -> tuple[float, float, float, float, float, np.ndarray]:
-        """``(h11, h12, h22, f1, f2, rows)`` of :func:`solve_qp2` (kernel :func:`_assemble`)."""
-        status, *qp = _assemble(self._coef, self._consts, *_floats(theta, 3)[1:],
-                                *_floats(phi, 2), *_floats(phi_dot, 2), *_floats(ref, 3),
-                                *_floats(h_body, 3), *_floats(u_prev, 2), bool(relax_torque))
-        if status != _OK:
-            self._raise(status, theta, phi)
-        return tuple(qp)  # type: ignore[return-value]
+    def _args(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
+              ref: Sequence[float], h_body: Sequence[float], u_prev: Sequence[float] | None
+              ) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        n = self.n
+        _, t2, t3 = _vector("theta", theta, 3)
+        prev = np.zeros(n) if u_prev is None else _vector("u_prev", u_prev, n)
+        return (t2, t3, _vector("theta_dot_ref", ref, 3), _vector("h_body", h_body, 3),
+                _vector("phi", phi, n), _vector("phi_dot", phi_dot, n), prev)
 
-    def _raise(self, status: int, theta: Sequence[float], phi: Sequence[float]) -> None:
-        """The typed error of a kernel's ``status`` (the kernels return codes, not errors)."""
-        if status == _SINGULAR_PITCH:
-            euler_rate_map(theta)  # raises SingularityError naming the pitch angle
-            raise SingularityError(f"ZYX Euler-rate map Q(theta) is singular at pitch "
-                                   f"theta_2 = {float(theta[1]):.12g} rad")
-        if status == _TAIL_BEYOND_STOP:
-            pt, (lo, hi) = float(phi[1]), self.tail_limits
-            raise InfeasibleError(f"tail angle {pt:.6g} rad is beyond its stops [{lo:.6g}, "
-                                  f"{hi:.6g}] rad by more than stop_tolerance = "
-                                  f"{self.stop_tolerance:g} rad")
-        raise AssertionError(f"unknown status {status}")
+    def command(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
+                ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
+                u_prev: Sequence[float] | None = None, relax_torque: bool = False,
+                mode: int = EULER) -> tuple[np.ndarray, int]:
+        """``(u, status)``: the commanded rates (rad/s) of one step and the kernel's status,
+        without raising (the closed loop's entry point, :meth:`solve` raises instead).
+
+        ``mode`` :data:`EULER`: ``ref`` is the desired ZYX Euler rates; :data:`BODY`: the
+        desired body angular velocity ``omega^B`` (no singularity; the weights then act on body
+        ``x, y, z`` as roll, pitch, yaw). ``status`` :data:`STATUS_OK`, :data:`STATUS_BEYOND_STOP`
+        (a coordinate past its stop by more than the tolerance: the command moves it back),
+        :data:`STATUS_NO_COMMON_POINT` (``u`` NaN), :data:`STATUS_SINGULAR` (Euler mode at pitch
+        ±pi/2) or :data:`STATUS_NONFINITE` (NaN or infinite input).
+        """
+        t2, t3, ref_, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, ref, h_body, u_prev)
+        out = np.empty(self.n)
+        args = (self._consts, self._groups, int(mode), t2, t3, ref_, h, phi_, dphi, prev,
+                bool(relax_torque), out)
+        if self._coef is not None:
+            status = _tick_table(self._coef, *args)
+        elif self._tree is not None:
+            status = _tick_tree(self._tree, *args)
+        else:
+            status = _tick(self.mass_matrix(phi_), *args)
+        return out, int(status)
 
     def solve(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
               theta_dot_ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
-              u_prev: Sequence[float] = (0.0, 0.0), relax_torque: bool = False
-              ) -> tuple[float, float]:
-        """Commanded rates ``(wheel, tail)`` (rad/s) for one control step.
+              u_prev: Sequence[float] | None = None, relax_torque: bool = False
+              ) -> tuple[float, ...]:
+        """Commanded rates (rad/s), one per coordinate, for one control step.
 
         ``theta`` ZYX angles, ``phi``/``phi_dot`` appendage angles and rates, ``theta_dot_ref``
         the desired Euler rates, ``h_body = R^T h^O`` the momentum in body axes, ``u_prev`` the
-        previous command. Raises :class:`InfeasibleError` if the limits leave no command
-        (e.g. the tail beyond its stop) and :class:`SingularityError` at pitch ±pi/2.
+        previous command (default zeros). Raises :class:`InfeasibleError` if the limits leave no
+        command or a coordinate is past its stop by more than ``stop_tolerance``,
+        :class:`SingularityError` at pitch ±pi/2 and :class:`InvalidParameterError` on NaN.
         ``relax_torque`` drops the torque rows (the servo then saturates): the fallback of a
-        closed loop when the tail moves too fast to brake within its torque.
+        closed loop when an appendage moves too fast to brake within its torque.
         """
-        # the hot path: unpack to floats inline and make one compiled call (_step)
-        _, t2, t3 = theta.tolist() if type(theta) is np.ndarray else theta
-        pw, pt = phi.tolist() if type(phi) is np.ndarray else phi
-        qw, qt = phi_dot.tolist() if type(phi_dot) is np.ndarray else phi_dot
-        r0, r1, r2 = theta_dot_ref.tolist() if type(theta_dot_ref) is np.ndarray else theta_dot_ref
-        h0, h1, h2 = h_body.tolist() if type(h_body) is np.ndarray else h_body
-        v0, v1 = u_prev.tolist() if type(u_prev) is np.ndarray else u_prev
-        u1, u2, status = _step(self._coef, self._consts, t2, t3, pw, pt, qw, qt, r0, r1, r2,
-                               h0, h1, h2, v0, v1, True if relax_torque else False)
-        if status == _OK:
-            return u1, u2
+        u, status = self.command(theta, phi, phi_dot, theta_dot_ref, h_body, u_prev, relax_torque)
+        if status != _OK:
+            raise self.error(status, theta, phi, phi_dot, theta_dot_ref, h_body, u_prev,
+                             relax_torque)
+        return tuple(u.tolist())
+
+    def error(self, status: int, theta: Sequence[float], phi: Sequence[float],
+              phi_dot: Sequence[float], ref: Sequence[float], h_body: Sequence[float],
+              u_prev: Sequence[float] | None, relax_torque: bool = False,
+              mode: int = EULER) -> ReorientError:
+        """The typed error of a kernel's ``status`` (the kernels return codes, not errors)."""
+        if status == _SINGULAR_PITCH:
+            return SingularityError(f"ZYX Euler-rate map Q(theta) is singular at pitch "
+                                    f"theta_2 = {float(theta[1]):.12g} rad")
+        if status == _NONFINITE:
+            return InvalidParameterError("state", (theta, phi, phi_dot, ref, h_body),
+                                         "finite numbers (got NaN or infinity)")
+        bad = [f"{name} angle {x:.6g} rad is beyond its stops [{lo:.6g}, {hi:.6g}] rad"
+               for name, x, (lo, hi) in zip(self.model.appendage_names, np.asarray(phi, float),
+                                            self.limits, strict=True)
+               if not lo - self.stop_tolerance <= x <= hi + self.stop_tolerance]
+        if status in (_BEYOND_STOP, _NO_COMMON_POINT) and bad:
+            return InfeasibleError(f"{'; '.join(bad)} by more than stop_tolerance = "
+                                   f"{self.stop_tolerance:g} rad")
         if status == _NO_COMMON_POINT:
-            raise _no_common_point(self._qp_data(theta, phi, phi_dot, theta_dot_ref, h_body,
-                                                 u_prev, relax_torque)[5])
-        self._raise(status, theta, phi)
-        raise AssertionError("unreachable")
+            M = self.matrices(theta, phi, phi_dot, ref, h_body, u_prev, relax_torque, mode)
+            return InfeasibleError("QP constraints have no common point: " + "; ".join(
+                " ".join(f"{c:+.4g} u{j + 1}" for j, c in enumerate(row)) + f" <= {b:.6g}"
+                for row, b in zip(M.G, M.g, strict=True)))
+        return ReorientError(f"unknown QP status {status}")
 
     def matrices(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
                  theta_dot_ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
-                 u_prev: Sequence[float] = (0.0, 0.0)) -> QPMatrices:
-        """The same step's QP as arrays, for general solvers (tests, benchmark)."""
-        h11, h12, h22, f1, f2, R = self._qp_data(theta, phi, phi_dot, theta_dot_ref, h_body,
-                                                 u_prev)
-        G = np.vstack([R[:, :2], -R[:, :2]])
-        return QPMatrices(np.array([[h11, h12], [h12, h22]]), np.array([f1, f2]), G,
-                          np.concatenate([R[:, 3], -R[:, 2]]))
+                 u_prev: Sequence[float] | None = None, relax_torque: bool = False,
+                 mode: int = EULER) -> QPMatrices:
+        """The same step's QP as arrays ``G u <= g``, for general solvers (tests, benchmark)."""
+        t2, t3, ref, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, theta_dot_ref, h_body,
+                                                      u_prev)
+        status, H, f, lb, ub, G, glo, ghi = _assemble(
+            self.mass_matrix(phi_), self._consts, self._groups, int(mode), t2, t3, ref, h, phi_,
+            dphi, prev, bool(relax_torque))
+        if status in (_SINGULAR_PITCH, _NONFINITE):
+            raise self.error(status, theta, phi, phi_dot, theta_dot_ref, h_body, u_prev)
+        eye = np.eye(self.n)
+        A = np.vstack([eye, -eye, G, -G])
+        b = np.concatenate([ub, -lb, ghi, -glo])
+        keep = np.isfinite(b)
+        return QPMatrices(H, f, A[keep], b[keep])
 
 
-def _floats(x: Sequence[float] | np.ndarray, n: int) -> tuple[float, ...]:
-    """``n`` Python floats from a sequence or array (the kernels' argument types)."""
-    values = tuple(float(v) for v in (x.tolist() if isinstance(x, np.ndarray) else x))
-    if len(values) != n:
-        raise InvalidParameterError("argument", x, f"{n} numbers")
-    return values
+def _actuated(actuated: Sequence[bool] | Collection[str] | None, names: tuple[str, ...]
+              ) -> tuple[bool, ...]:
+    """One flag per coordinate from flags or a set of coordinate names."""
+    if actuated is None:
+        return (True,) * len(names)
+    items = list(actuated)
+    if all(isinstance(a, str) for a in items):
+        unknown = [a for a in items if a not in names]
+        if unknown or not items:
+            raise InvalidParameterError("actuated", actuated, f"names among {names}")
+        return tuple(n in items for n in names)
+    if len(items) != len(names) or not all(isinstance(a, bool | np.bool_) for a in items):
+        raise InvalidParameterError("actuated", actuated, f"{len(names)} booleans or names among "
+                                    f"{names}")
+    if not any(items):
+        raise InvalidParameterError("actuated", actuated, "at least one actuated coordinate")
+    return tuple(bool(a) for a in items)
+
+
+def _rate(field: str, value: float) -> float:
+    """A rate limit: > 0, possibly infinite (none known)."""
+    r = float(value)
+    if not r > 0.0:
+        raise InvalidParameterError(field, value, "> 0")
+    return r
+
+
+def _limits(limits: Sequence[tuple[float, float]], names: tuple[str, ...]
+            ) -> tuple[tuple[float, float], ...]:
+    if len(limits) != len(names):
+        raise InvalidParameterError("limits", limits, f"{len(names)} (lower, upper) pairs")
+    out = []
+    for name, pair in zip(names, limits, strict=True):
+        lo, hi = (float(v) for v in pair)
+        if not lo < hi or math.isnan(lo) or math.isnan(hi):
+            raise InvalidParameterError(f"limits[{name!r}]", pair, "lower < upper")
+        out.append((lo, hi))
+    return tuple(out)
 
 
 @dataclass(frozen=True)
@@ -583,3 +795,68 @@ class RateServo:
                 ) -> np.ndarray:
         """Saturated motor torques (N m); see :meth:`command`."""
         return self.command(rate_cmd, rate, gain)[1]
+
+
+@dataclass(frozen=True)
+class GroupServo:
+    """The rate servo of appendage *groups* on a plant whose joints move independently.
+
+    Group ``g`` drives joints ``k`` at ``q_k = r_k phi_g + o_k``. The servo reads each
+    coordinate as the least-squares fit ``phi_g = sum r_k (q_k - o_k) / sum r_k^2`` (likewise
+    the rate), applies the QP's law ``tau_g = [M_red (u - phi_dot) / T]_g`` (the gain is
+    :meth:`ReorientationQP.servo_gain`) and hands joint ``k`` the share
+    ``tau_k = r_k tau_g / sum r^2``: the least-norm joint torques whose generalised force on
+    ``phi_g`` is ``tau_g``. Each share is clipped to the group motor's band at the joint's own
+    speed, scaled the same way, ``(r_k / sum r^2) band_g(q_dot_k / r_k)``, so equal joints
+    (the hybrid robot's four wheels) each see one wheel motor.
+    """
+
+    joints: tuple[tuple[int, ...], ...]
+    """Plant joint indices (positions in the plant's joint block) of each group."""
+    ratios: tuple[tuple[float, ...], ...]
+    offsets: tuple[tuple[float, ...], ...]
+    motors: tuple[Motor | None, ...]
+    n_joints: int
+
+    def __post_init__(self) -> None:
+        shares = []
+        for idx, r in zip(self.joints, self.ratios, strict=True):
+            r = np.asarray(r, dtype=float)
+            shares.append((np.asarray(idx, dtype=int), r, r / (r @ r)))
+        object.__setattr__(self, "_shares", tuple(shares))
+
+    @classmethod
+    def for_plant(cls, joint_names: Sequence[str], groups: Sequence[Any]) -> GroupServo:
+        """For a plant with joints ``joint_names`` and ``AppendageGroup``-like ``groups``
+        (``joints``, ``ratios``, ``offsets``, ``motor``)."""
+        names = list(joint_names)
+        missing = [j for g in groups for j in g.joints if j not in names]
+        if missing:
+            raise InvalidParameterError("appendage groups", missing, f"joints of the plant ({names})")
+        return cls(tuple(tuple(names.index(j) for j in g.joints) for g in groups),
+                   tuple(tuple(g.ratios) for g in groups), tuple(tuple(g.offsets) for g in groups),
+                   tuple(g.motor for g in groups), len(names))
+
+    def coordinates(self, q: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(phi, phi_dot)`` of the groups from the plant's joint angles and rates."""
+        phi = np.array([w @ (q[i] - np.asarray(o)) for (i, _, w), o in
+                        zip(self._shares, self.offsets, strict=True)])  # type: ignore[attr-defined]
+        dphi = np.array([w @ rates[i] for i, _, w in self._shares])  # type: ignore[attr-defined]
+        return phi, dphi
+
+    def command(self, gain: np.ndarray, u: np.ndarray, phi_dot: np.ndarray, rates: np.ndarray
+                ) -> tuple[np.ndarray, np.ndarray]:
+        """``(requested, applied)`` joint torques (N m) for commanded group rates ``u``."""
+        tau_g = np.asarray(gain) @ (np.asarray(u) - phi_dot)
+        requested = np.zeros(self.n_joints)
+        applied = np.zeros(self.n_joints)
+        for (idx, r, w), t, m in zip(self._shares, tau_g, self.motors,  # type: ignore[attr-defined]
+                                     strict=True):
+            requested[idx] = w * t
+            if m is None:
+                applied[idx] = w * t
+                continue
+            lo, hi = m.torque_bounds(rates[idx] / r)
+            a, b = w * lo, w * hi
+            applied[idx] = np.clip(w * t, np.minimum(a, b), np.maximum(a, b))
+        return requested, applied

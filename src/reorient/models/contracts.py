@@ -33,6 +33,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from reorient.errors import InvalidParameterError
+from reorient.motor import Motor
 from reorient.rotations import euler_rate_map, euler_to_matrix, skew
 
 #: block names of a free-floating tree's state, in order (sizes 4, n, 3, n)
@@ -182,10 +183,28 @@ class ReducedModel(abc.ABC):
     """Attitude model of a floating body with ``n`` appendage coordinates (module docstring).
 
     Subclasses set :attr:`appendage_names` and implement :meth:`mass_matrix`; every other
-    term derives from it here, once.
+    term derives from it here, once. A model may also know its actuation, per coordinate:
+    :attr:`motors` (the motor acting on ``phi_k``, torque and speed at the joint side of its
+    gearbox, or None), :attr:`coordinate_limits` (the stops ``(lower, upper)`` of ``phi_k``)
+    and :attr:`rate_limits` (largest ``|phi_dot_k|``); the defaults are no motor and no limit.
     """
 
     appendage_names: tuple[str, ...]
+
+    @property
+    def motors(self) -> tuple[Motor | None, ...]:
+        """The motor driving each coordinate, or None (default: none known)."""
+        return (None,) * self.n_appendages
+
+    @property
+    def coordinate_limits(self) -> tuple[tuple[float, float], ...]:
+        """``(lower, upper)`` stops of each coordinate (rad or m; default unlimited)."""
+        return ((-np.inf, np.inf),) * self.n_appendages
+
+    @property
+    def rate_limits(self) -> tuple[float, ...]:
+        """Largest ``|phi_dot_k|`` of each coordinate (rad/s or m/s; default unlimited)."""
+        return (np.inf,) * self.n_appendages
 
     @abc.abstractmethod
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:

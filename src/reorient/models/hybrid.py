@@ -1,9 +1,9 @@
 """3-D body + one-DOF tail + four reaction wheels: the reduced model ``theta_dot = J phi_dot``.
 
-Seed 000 (Chu et al., appendix, sec. I). Geometry in the body frame ``{B}`` (origin at the
-body's own CoM), read from the seed's closed paths (eqs. 6-9):
+The hybrid robot appendix (Chu et al., appendix, sec. I). Geometry in the body frame ``{B}`` (origin at the
+body's own CoM), read from the appendix's closed paths (eqs. 6-9):
 
-* tail hinge ``P = [-l_B, 0, 0]`` (the seed's ``pi_PB^B = [l_B, 0, 0]``), tail joint about body
+* tail hinge ``P = [-l_B, 0, 0]`` (the appendix's ``pi_PB^B = [l_B, 0, 0]``), tail joint about body
   ``x``, tail CoM at ``P + Rot_x(phi_T) [0, 0, l_T]``;
 * wheel shaft points ``S_i = -pi_{S_i B}^B = (±a/2, ±b/2, -d)`` and wheel CoMs
   ``W_i = S_i ± [0, c, 0]`` (outboard), i.e. ``W_1 = [a/2, b/2+c, -d]``,
@@ -32,7 +32,7 @@ wheel's angular velocity is ``omega^B + e_y phi_dot_i``, so each wheel adds
 The optional ``tail_inertia`` (about the tail CoM, tail frame) enters the same way with
 ``Rot_x(phi_T)`` and ``e_x``.
 
-Errata of the printed matrices are in ``docs/errata.md`` (seed 000).
+Errata of the printed matrices are in ``docs/errata.md`` (the hybrid robot appendix).
 """
 
 from __future__ import annotations
@@ -47,13 +47,14 @@ from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
 from reorient.rotations import rot_x, rot_y
 
-#: number of reaction wheels (seed 000, Fig. 1)
+#: number of reaction wheels (the hybrid robot appendix, Fig. 1)
 N_WHEELS = 4
 #: joint names of the robot's description (:func:`reorient.robot.builders.hybrid`) and of
 #: :class:`HybridTailWheel` (independent wheels)
 WHEEL_JOINTS = ("wheel_1", "wheel_2", "wheel_3", "wheel_4")
 TAIL_JOINT = "tail"
-#: sign of (x, y) of the wheel CoMs W_1..W_4 (seed 000, eq. 8: pi_{S_i B}^B, pi_{S_i W_i}^{W_i})
+#: sign of (x, y) of the wheel CoMs W_1..W_4 (the hybrid robot appendix, eq. 8:
+#: pi_{S_i B}^B, pi_{S_i W_i}^{W_i})
 _WHEEL_SIGNS = np.array([[1.0, 1.0], [1.0, -1.0], [-1.0, 1.0], [-1.0, -1.0]])
 _EX = np.array([1.0, 0.0, 0.0])
 _EY = np.array([0.0, 1.0, 0.0])
@@ -61,20 +62,20 @@ _EY = np.array([0.0, 1.0, 0.0])
 
 @dataclass(frozen=True, eq=False)
 class HybridParams:
-    """Parameters of the hybrid tail + reaction-wheel robot (seed 000, Table I and Fig. 1).
+    """Parameters of the hybrid tail + reaction-wheel robot (the hybrid robot appendix, Table I and Fig. 1).
 
     Attributes
     ----------
     body_mass
         ``m_B`` (kg), the body alone.
     body_inertia
-        ``I_B^B`` (kg m^2), 3x3 about the body CoM in body axes, the body alone (SPD).
+        ``I_B^B`` (kg m²), 3x3 about the body CoM in body axes, the body alone (SPD).
     tail_mass
         ``m_T`` (kg), a point mass at distance ``l_T`` from the hinge by default.
     wheel_mass
         ``m_W`` (kg) of each of the four identical wheels.
     wheel_inertia
-        ``I_W`` (kg m^2): ``[(I_W)_xx, (I_W)_yy, (I_W)_zz]`` about the wheel CoM in wheel axes
+        ``I_W`` (kg m²): ``[(I_W)_xx, (I_W)_yy, (I_W)_zz]`` about the wheel CoM in wheel axes
         (a 3-vector or a diagonal 3x3); the spin axis is ``y``.
     l_B
         Hinge offset (m): the hinge ``P`` is at ``[-l_B, 0, 0]`` from the body CoM.
@@ -87,7 +88,7 @@ class HybridParams:
     d
         Depth of the wheel plane below the body CoM (m).
     tail_inertia
-        Tail inertia about its CoM in tail axes (kg m^2), PSD; zero for a point mass.
+        Tail inertia about its CoM in tail axes (kg m²), PSD; zero for a point mass.
     tail_limits
         Mechanical stops of the tail joint ``(lower, upper)`` (rad).
     tail_motor, wheel_motor
@@ -144,17 +145,26 @@ class HybridParams:
                 raise InvalidParameterError(name, getattr(self, name), "a reorient.motor.Motor")
 
     @property
+    def wheel_coordinate_motor(self) -> Motor:
+        """The four wheel motors in parallel on the coupled wheel coordinate (one angle for
+        all four): four times the stall torque and current-limited torque, the same speeds."""
+        wm = self.wheel_motor
+        return Motor.from_output(N_WHEELS * wm.output_stall_torque, wm.output_no_load_speed,
+                                 wm.current_limit)
+
+    @property
     def total_mass(self) -> float:
-        """``m_r = m_B + m_T + 4 m_W`` (kg), seed 000 eq. (10)."""
+        """``m_r = m_B + m_T + 4 m_W`` (kg), the hybrid robot appendix, eq. (10)."""
         return self.body_mass + self.tail_mass + N_WHEELS * self.wheel_mass
 
     @classmethod
     def default(cls) -> HybridParams:
-        """A palm-sized falling robot of the kind in seed 000 (the appendix gives no numbers).
+        """A palm-sized falling robot of the kind in the hybrid robot appendix (which gives no
+        numbers).
 
         Magnitudes: a 1.2 kg body of 0.20 x 0.15 x 0.06 m (uniform box,
         ``I = m (w^2 + h^2) / 12``); a 0.15 kg tail at 0.25 m behind a hinge 0.10 m aft of the
-        body CoM (tail-to-body mass ~0.1, length ~1.2 body lengths, as in seed 002's tailed
+        body CoM (tail-to-body mass ~0.1, length ~1.2 body lengths, as in the motor template report's tailed
         robots); four 80 g, 50 mm-radius wheels (thin disc: ``I_yy = m r^2/2``,
         ``I_xx = I_zz = m r^2/4``) under the body. Motors: a geared tail servo of 0.6 N m stall
         and 25 rad/s no-load (~4 W peak) and one 0.1 N m / 600 rad/s (~15 W) brushless
@@ -169,7 +179,8 @@ class HybridParams:
 
 
 def wheel_positions(p: HybridParams) -> np.ndarray:
-    """CoMs ``W_i`` of the four wheels in the body frame (m), shape (4, 3) (seed 000, eq. 8)."""
+    """CoMs ``W_i`` of the four wheels in the body frame (m), shape (4, 3) (the hybrid robot
+    appendix, eq. 8)."""
     xy = _WHEEL_SIGNS * np.array([p.a / 2, p.b / 2 + p.c])
     return np.column_stack([xy, np.full(N_WHEELS, -p.d)])
 
@@ -177,7 +188,7 @@ def wheel_positions(p: HybridParams) -> np.ndarray:
 def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndarray]:
     """Tail CoM ``P + Rot_x(phi_T) [0, 0, l_T]`` in the body frame and its derivative in phi_T.
 
-    ``= [-l_B, -l_T sin phi_T, l_T cos phi_T]`` (seed 000, eqs. 6-7).
+    ``= [-l_B, -l_T sin phi_T, l_T cos phi_T]`` (the hybrid robot appendix, eqs. 6-7).
     """
     s, c = np.sin(phi_tail), np.cos(phi_tail)
     return (np.array([-p.l_B, -p.l_T * s, p.l_T * c]),
@@ -185,7 +196,7 @@ def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndar
 
 
 def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> BodyKinematics:
-    """CoM positions from the system CoM and their joint derivatives (seed 000, eqs. 5-10),
+    """CoM positions from the system CoM and their joint derivatives (the hybrid robot appendix, eqs. 5-10),
     bodies ordered ``[body, wheel_1..4, tail]``, joints ``[phi_w1..w4, phi_T]``.
 
     ``rho_B = (m_T (pi_PB - pi_PT) + sum m_W (pi_SiB - pi_SiWi)) / m_r`` (eq. 10) and
@@ -215,17 +226,18 @@ def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) ->
 def locked_inertia(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> np.ndarray:
     """Locked inertia ``M`` (8x8) in ``xi = [omega^B, phi_dot_w1..w4, phi_dot_T]`` (module doc).
 
-    ``M[:3, :3] = A`` and ``M[:3, 3:] = B`` of seed 000 eq. (11), with the wheel-inertia term
-    the seed drops (module docstring) and the corrected tail column of ``B`` (errata).
+    ``M[:3, :3] = A`` and ``M[:3, 3:] = B`` of the hybrid robot appendix, eq. (11), with the
+    wheel-inertia term
+    the appendix drops (module docstring) and the corrected tail column of ``B`` (errata).
     """
     return body_kinematics(p, phi_wheels, phi_tail).locked_inertia()
 
 
 class HybridTailWheel(ReducedModel):
-    """Reduced model of the hybrid robot (seed 000, eqs. 11-13) on the
+    """Reduced model of the hybrid robot (the hybrid robot appendix, eqs. 11-13) on the
     :class:`~reorient.models.contracts.ReducedModel` contract (``J``, the body rate, ``M_red``).
 
-    With ``independent_wheels=False`` (the seed's case) the appendage coordinates are
+    With ``independent_wheels=False`` (the appendix's case) the appendage coordinates are
     ``phi = [phi_1, phi_2] = [wheel angle, tail angle]`` and the four wheels turn together;
     with ``independent_wheels=True`` they are ``phi = [phi_w1, phi_w2, phi_w3, phi_w4, phi_T]``.
     The coupled model is the independent one restricted by ``phi_w = S phi``
@@ -247,6 +259,23 @@ class HybridTailWheel(ReducedModel):
         self.coupling = S
         self.appendage_names = ((*WHEEL_JOINTS, TAIL_JOINT) if independent_wheels
                                 else ("wheel", TAIL_JOINT))
+
+    @property
+    def motors(self) -> tuple[Motor, ...]:
+        """Wheel motor(s) and tail motor: the coupled coordinate has the four in parallel."""
+        p = self.params
+        wheels = (p.wheel_motor,) * N_WHEELS if self.independent_wheels else (p.wheel_coordinate_motor,)
+        return (*wheels, p.tail_motor)
+
+    @property
+    def coordinate_limits(self) -> tuple[tuple[float, float], ...]:
+        """The wheels turn freely; the tail has its stops :attr:`HybridParams.tail_limits`."""
+        return (*((-np.inf, np.inf),) * (self.n_appendages - 1), self.params.tail_limits)
+
+    @property
+    def rate_limits(self) -> tuple[float, ...]:
+        """The motors' output no-load speeds (rad/s)."""
+        return tuple(m.output_no_load_speed for m in self.motors)
 
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
         """Locked inertia ``[[A, B], [B^T, C]]`` in ``[omega^B, phi_dot]`` (3 + n square)."""

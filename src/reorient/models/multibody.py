@@ -12,7 +12,10 @@ where ``S`` couples joints driven together: an entry of ``appendage_joints`` may
 name or a tuple of names that share one coordinate (e.g. the hybrid robot's four wheels).
 Joints not named are held rigid at ``q_reference`` (the model's neutral configuration by
 default). Linear base velocity does not enter ``A_G``'s angular rows about the CoM, so it is
-irrelevant here.
+irrelevant here. The whole locked inertia ``[[A, B], [B^T, C]]`` is computed by the compiled
+kernel :func:`reorient.models.tree_kernel.locked_inertia` on the tree flattened once
+(``ReducedMultibody.tree``); ``tests/test_tree_kernel.py`` checks it against the centroidal
+map and Pinocchio's CRBA.
 
 :class:`FloatingBaseDynamics` is the full forward dynamics of the same tree in the CoM frame
 (no gravity: a uniform field does not act on the attitude about the CoM), with the attitude
@@ -35,6 +38,8 @@ import pinocchio as pin
 from reorient._validate import finite
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import ReducedModel, StateLayout
+from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
+from reorient.motor import Motor
 from reorient.rotations import quat_rate, quat_to_matrix
 
 _FREE_FLYER = "JointModelFreeFlyer"
@@ -104,7 +109,10 @@ class ReducedMultibody(ReducedModel):
                  q_reference: np.ndarray | None = None,
                  ratios: Sequence[Sequence[float]] | None = None,
                  offsets: Sequence[Sequence[float]] | None = None,
-                 names: Sequence[str] | None = None) -> None:
+                 names: Sequence[str] | None = None,
+                 motors: Sequence[Motor | None] | None = None,
+                 coordinate_limits: Sequence[tuple[float, float]] | None = None,
+                 rate_limits: Sequence[float] | None = None) -> None:
         _check_free_flyer(model)
         if isinstance(appendage_joints, str) or len(appendage_joints) == 0:
             raise InvalidParameterError("appendage_joints", appendage_joints,
@@ -119,16 +127,37 @@ class ReducedMultibody(ReducedModel):
         if len(self.appendage_names) != len(groups):
             raise InvalidParameterError("names", names, f"{len(groups)} group names")
         self._joints = [[_joint_index(model, n) for n in g] for g in groups]
-        S = np.zeros((model.nv, len(groups)))
-        for k, (g, r) in enumerate(zip(self._joints, self._ratios, strict=True)):
-            for (_, _, iv), ratio in zip(g, r, strict=True):
-                S[iv, k] = ratio
-        self._S = S
         q0 = pin.neutral(model) if q_reference is None else np.array(q_reference, dtype=float)
         if q0.shape != (model.nq,):
             raise InvalidParameterError("q_reference", q_reference, f"shape ({model.nq},)")
         q0[:7] = [0, 0, 0, 0, 0, 0, 1]  # base at the origin, identity orientation
         self._q0 = q0
+        #: the tree flattened for the compiled kernel (:func:`~reorient.models.tree_kernel.tree_arrays`)
+        self.tree: TreeArrays = tree_arrays(model, groups, self._ratios, self._offsets, q0)
+        n = len(groups)
+        self._motors = (None,) * n if motors is None else tuple(motors)
+        self._limits = (((-np.inf, np.inf),) * n if coordinate_limits is None
+                        else tuple((float(lo), float(hi)) for lo, hi in coordinate_limits))
+        self._rates = (np.inf,) * n if rate_limits is None else tuple(float(r) for r in rate_limits)
+        for field, v in (("motors", self._motors), ("coordinate_limits", self._limits),
+                         ("rate_limits", self._rates)):
+            if len(v) != n:
+                raise InvalidParameterError(field, v, f"{n} entries, one per group")
+
+    @property
+    def motors(self) -> tuple[Motor | None, ...]:
+        """The motor on each group's coordinate (from the robot description), or None."""
+        return self._motors
+
+    @property
+    def coordinate_limits(self) -> tuple[tuple[float, float], ...]:
+        """``(lower, upper)`` of each group's coordinate within its joints' limits."""
+        return self._limits
+
+    @property
+    def rate_limits(self) -> tuple[float, ...]:
+        """Largest ``|phi_dot|`` of each group within its joints' velocity limits."""
+        return self._rates
 
     @classmethod
     def from_urdf(cls, urdf: str | Path, appendage_joints: Sequence[str | Sequence[str]],
@@ -152,25 +181,13 @@ class ReducedMultibody(ReducedModel):
                 _set_joint(q, iq, nq, ratio * angle + offset)
         return q
 
-    def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` from the centroidal map's angular rows."""
-        Ag = pin.computeCentroidalMap(self.model, self.data, self.configuration(phi))
-        return Ag[3:6, 3:6].copy(), Ag[3:6] @ self._S
-
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
-        """Locked inertia in ``[omega^B, phi_dot]`` with zero linear momentum: the joint-space
-        inertia ``M(q)`` (CRBA) restricted by ``v = T xi``, where the base linear velocity
-        ``v_b = -A_G,lin,b^-1 A_G,lin,rest v_rest`` cancels the linear momentum; its ``A``, ``B``
-        blocks equal the centroidal map's angular rows (:meth:`momentum_matrices`)."""
-        q = self.configuration(phi)
-        M = pin.crba(self.model, self.data, q)
-        M = np.triu(M) + np.triu(M, 1).T
-        Ag = pin.computeCentroidalMap(self.model, self.data, q)
-        rest = np.zeros((self.model.nv - 3, 3 + self.n_appendages))
-        rest[:3, :3] = np.eye(3)
-        rest[3:, 3:] = self._S[6:]
-        T = np.vstack([-np.linalg.solve(Ag[:3, :3], Ag[:3, 3:] @ rest), rest])
-        return T.T @ M @ T
+        """Locked inertia ``[[A, B], [B^T, C]]`` in ``[omega^B, phi_dot]`` with zero linear
+        momentum, ``sum_k m_k Jv_k^T Jv_k + Jw_k^T I_k Jw_k`` from the compiled kernel
+        :func:`~reorient.models.tree_kernel.locked_inertia` (equal to Pinocchio's CRBA restricted
+        to zero linear momentum; ``tests/test_tree_kernel.py``). Its ``A``, ``B`` blocks are the
+        centroidal map's angular rows, ``(A, B)`` of :meth:`momentum_matrices`."""
+        return locked_inertia(self.tree, np.ascontiguousarray(self._check_phi(phi)))
 
 
 class FloatingBaseDynamics:

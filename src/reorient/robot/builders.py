@@ -85,10 +85,7 @@ def hybrid(params: HybridParams, independent_wheels: bool = False) -> RobotSpec:
     if independent_wheels:
         wheels = tuple(AppendageGroup(n, (n,), motor=p.wheel_motor) for n in WHEEL_JOINTS)
     else:
-        wm = p.wheel_motor
-        four = Motor.from_output(len(WHEEL_JOINTS) * wm.output_stall_torque,
-                                 wm.output_no_load_speed, wm.current_limit)
-        wheels = (AppendageGroup("wheel", WHEEL_JOINTS, motor=four),)
+        wheels = (AppendageGroup("wheel", WHEEL_JOINTS, motor=p.wheel_coordinate_motor),)
     return RobotSpec("hybrid_tail_wheel", tuple(links), tuple(joints), "body",
                      (*wheels, AppendageGroup(TAIL_JOINT, (TAIL_JOINT,), motor=p.tail_motor)))
 

@@ -6,7 +6,8 @@
 in the description's order. :func:`reduced` is
 :class:`~reorient.models.multibody.ReducedMultibody` on that model over the appendage groups:
 joint ``k`` of a group at ``q_k = ratio_k phi + offset_k``, so ``B = A_G[3:6, joints] S`` with
-``S[k] = ratio_k`` (seed 000, eq. 11). :func:`plant` is
+``S[k] = ratio_k`` (seed 000, eq. 11), with each group's motor, the range of its coordinate within its joints'
+limits and its speed within their velocity limits. :func:`plant` is
 :class:`~reorient.models.multibody.FloatingBaseDynamics` on the same model.
 """
 
@@ -44,9 +45,12 @@ def pinocchio_model(spec: RobotSpec) -> pin.Model:
 def reduced(spec: RobotSpec) -> ReducedMultibody:
     """The reduced attitude model over ``spec``'s appendage groups (names, ratios, offsets)."""
     groups = spec.appendages
+    joints = {j.name: j for j in spec.joints}
     return ReducedMultibody(pinocchio_model(spec), [g.joints for g in groups],
                             ratios=[g.ratios for g in groups], offsets=[g.offsets for g in groups],
-                            names=[g.name for g in groups])
+                            names=[g.name for g in groups], motors=[g.motor for g in groups],
+                            coordinate_limits=[g.coordinate_range(joints) for g in groups],
+                            rate_limits=[g.coordinate_speed(joints) for g in groups])
 
 
 def plant(spec: RobotSpec) -> FloatingBaseDynamics:

@@ -10,7 +10,8 @@ them as Pinocchio does:
   themselves;
 * each driven joint becomes a hinge (revolute, continuous) or a slide (prismatic) named after
   it, about or along its axis, with the child body at the full joint origin (``xyz`` and
-  ``rpy``, as a quaternion); no joint limits, damping or armature (the plant has none);
+  ``rpy``, as a quaternion); no damping or armature (the plant has none), and no joint
+  limits unless asked for (``stops``, below);
 * fixed joints and held joints weld their child on, a held joint at its held value (the
   child body placed at ``origin * motion(value)``);
 * each link's mass, CoM and full inertia are copied at full double precision. Wheels and
@@ -19,6 +20,28 @@ them as Pinocchio does:
 * gravity ``g`` along world ``-z``, or a gravity vector (default 0: a uniform field does not
   act on the attitude about the CoM), contact off, RK4 at step ``dt``, and one motor ``tau_<joint>`` (gear 1,
   unbounded) per driven joint, applying ``tau`` to the child and ``-tau`` to the parent.
+
+**Stops** (``stops=True``, or a :class:`~reorient.models.stops.JointStops` to copy): each
+driven joint with finite limits gets ``range`` and ``limited="true"``, with a soft limit
+that is the plant's stop law (:mod:`reorient.models.stops`). MuJoCo's limit row (MuJoCo
+documentation, Computation: soft constraints) with impedance ``d`` and reference
+``aref = -b v - k r`` (``r`` the signed distance to the limit, negative past it, ``v`` its
+rate), ``b = 2 / (d_max tau)``, ``k = d / (d_max^2 tau^2 zeta^2)`` for
+``solref = (tau, zeta)``, solves for the one-sided force
+
+    f = max(0, (aref - a0) / (A + R)),      R = (1 - d) / d * A_hat,
+
+``a0`` the acceleration without it, ``A = (M^-1)_jj`` and ``A_hat`` its value at ``qpos0``
+(``dof_invweight0``). With a flat impedance ``d = d_max`` (``solimp = (d, d, ...)``) and
+``d -> 0``, ``R >> A`` and ``f -> (-(2 / tau) v - r / (tau zeta)^2) / A_hat - d a0 / A_hat``:
+a spring-damper ``k_s = omega_n^2 m``, ``c_s = 2 zeta omega_n m`` with ``m = 1 / A_hat``
+(the plant's effective inertia, :func:`~reorient.models.stops.effective_inertia`) and
+``omega_n = 1 / (tau zeta)``. So the writer sets ``solreflimit = (1 / (zeta omega_n), zeta)``
+and ``solimplimit = (d, d, width, 0.5, 2)`` with ``d`` = :data:`STOP_IMPEDANCE`, MuJoCo's
+least; what is left differs from the plant at order ``d``: a fraction ``d`` of the applied
+load leaks through (the static deflection under a torque is ``(1 - d) tau / k``) and the stop
+torque is off by a factor ``1 / (1 - d + d A / A_hat)``. MuJoCo's ``refsafe`` would
+silently lengthen a time constant under two steps, so the writer refuses one.
 
 MuJoCo refuses inertias that Pinocchio takes: ``fullinertia`` needs positive principal
 moments that obey ``A + B >= C`` by its own eigen-decomposition, and a moving body needs
@@ -38,6 +61,7 @@ from scipy.spatial.transform import Rotation
 
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
+from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, JointStops, spec_limits
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
 from reorient.robot.urdf import format_number, format_vector
 from reorient.rotations import matrix_to_quat
@@ -53,6 +77,13 @@ INERTIA_FLOOR = 1e-13
 #: a diagonal inertia on the triangle's edge (a thin disc: I_xx + I_zz = I_yy) may miss it by
 #: this much of its largest moment in round-off; MuJoCo accepts it as written
 DIAGONAL_MARGIN_RTOL = 1e-12
+#: impedance ``d`` of a stop (MuJoCo's least, ``mjMINIMP``): the limit is then a penalty
+#: spring-damper (module docstring, "Stops")
+STOP_IMPEDANCE = 1e-4
+#: ``solimp`` width of a stop (MuJoCo's default); a flat impedance does not use it
+STOP_IMPEDANCE_WIDTH = 1e-3
+#: MuJoCo's ``refsafe`` floor on a time constant, in steps
+REFSAFE_STEPS = 2.0
 #: MuJoCo joint type of each moving URDF joint type
 MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
 
@@ -95,13 +126,46 @@ def _gravity(gravity: float | Sequence[float]) -> tuple[float, float, float]:
     return vector3("gravity", gravity)  # type: ignore[arg-type]
 
 
+def _stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
+               ) -> dict[str, tuple[float, float, float, float]]:
+    """``{joint: (lower, upper, timeconst, dampratio)}`` of the limits to write (module
+    docstring, "Stops"): the spec's limits at the default frequency and damping ratio, or
+    those of ``stops``."""
+    if isinstance(stops, JointStops):
+        laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio) for s in stops.stops}
+    elif stops is True:
+        laws = {n: (lo, hi, STOP_FREQUENCY, STOP_DAMPING_RATIO)
+                for n, (lo, hi) in spec_limits(spec).items()}
+    elif stops is False:
+        return {}
+    else:
+        raise InvalidParameterError("stops", stops, "True, False or a JointStops")
+    out = {}
+    for name, (lo, hi, omega, zeta) in laws.items():
+        if name not in spec.driven_joints or not (np.isfinite(lo) and np.isfinite(hi)):
+            raise InvalidParameterError("stops", name, f"a driven joint of {spec.name!r} with "
+                                        "finite limits")
+        if not zeta > 0.0:
+            raise InvalidParameterError(f"stop damping ratio of {name!r}", zeta,
+                                        "> 0 (MuJoCo's dampratio)")
+        timeconst = 1.0 / (zeta * omega)
+        if timeconst < REFSAFE_STEPS * dt:
+            raise InvalidParameterError(
+                f"stop time constant 1 / (zeta omega_n) of {name!r}", timeconst,
+                f">= {REFSAFE_STEPS:g} dt = {REFSAFE_STEPS * dt:g} s (MuJoCo's refsafe floor)")
+        out[name] = (lo, hi, timeconst, zeta)
+    return out
+
+
 def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[float] = 0.0,
-               planar_root: Sequence[str] | None = None) -> str:
+               planar_root: Sequence[str] | None = None, stops: bool | JointStops = False) -> str:
     """MJCF text of ``spec`` (module docstring); ``dt`` (s) > 0; ``gravity`` (m/s^2) >= 0
     along ``-z`` or a vector; ``planar_root`` names the root's ``x``, ``y`` slides and ``z``
-    hinge in place of the free joint."""
+    hinge in place of the free joint; ``stops`` writes the driven joints' limits as soft
+    limits (module docstring, "Stops")."""
     dt = positive("dt", dt)
     g = _gravity(gravity)
+    limits = _stop_laws(spec, stops, dt)
     if planar_root is not None and (isinstance(planar_root, str) or len(planar_root) != 3):
         raise InvalidParameterError("planar_root", planar_root, "three joint names (x, y, theta)")
     driven = set(spec.driven_joints)
@@ -132,8 +196,15 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
             element.set("pos", format_vector(pos))
             element.set("quat", format_vector(quat))
             if joint.name in driven:
-                ET.SubElement(element, "joint", name=joint.name, type=MJCF_JOINTS[joint.type],
-                              axis=format_vector(joint.axis))
+                hinge = ET.SubElement(element, "joint", name=joint.name,
+                                      type=MJCF_JOINTS[joint.type], axis=format_vector(joint.axis))
+                if joint.name in limits:
+                    lo, hi, timeconst, zeta = limits[joint.name]
+                    hinge.set("range", format_vector([lo, hi]))
+                    hinge.set("limited", "true")
+                    hinge.set("solreflimit", format_vector([timeconst, zeta]))
+                    hinge.set("solimplimit", format_vector([STOP_IMPEDANCE, STOP_IMPEDANCE,
+                                                            STOP_IMPEDANCE_WIDTH, 0.5, 2.0]))
         inertia = inertias[link]
         moving = joint is None or joint.name in driven
         if moving and not massive(link):

@@ -20,7 +20,7 @@ matrices stored as tuples of floats (so two descriptions compare equal field by 
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -222,3 +222,17 @@ class AppendageGroup:
         object.__setattr__(self, "joints", joints)
         object.__setattr__(self, "ratios", ratios)
         object.__setattr__(self, "offsets", offsets)
+
+    def coordinate_range(self, joints: Mapping[str, Joint]) -> tuple[float, float]:
+        """``(lower, upper)`` of ``phi`` that keeps every joint of the group within its limits,
+        ``lower_k <= ratio_k phi + offset_k <= upper_k`` (``joints`` maps names to joints)."""
+        lo, hi = -math.inf, math.inf
+        for name, r, o in zip(self.joints, self.ratios, self.offsets, strict=True):
+            j = joints[name]
+            a, b = sorted(((j.lower - o) / r, (j.upper - o) / r))
+            lo, hi = max(lo, a), min(hi, b)
+        return lo, hi
+
+    def coordinate_speed(self, joints: Mapping[str, Joint]) -> float:
+        """Largest ``|phi_dot|`` within every joint's velocity limit, ``velocity_k / |ratio_k|``."""
+        return min(joints[n].velocity / abs(r) for n, r in zip(self.joints, self.ratios, strict=True))

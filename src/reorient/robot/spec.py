@@ -26,10 +26,11 @@ from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from types import MappingProxyType
-from typing import TYPE_CHECKING
+from typing import TYPE_CHECKING, Literal, overload
 
 from reorient.errors import InvalidParameterError
 from reorient.models.multibody import MissingJointError, ReducedMultibody
+from reorient.models.stops import JointStops
 from reorient.motor import Motor
 from reorient.robot import dynamics, mjcf, urdf
 from reorient.robot.parts import AppendageGroup, Joint, Link
@@ -320,11 +321,14 @@ class RobotSpec:
         return urdf.write_urdf(self)
 
     def to_mjcf(self, dt: float = 1e-3, gravity: float | Sequence[float] = 0.0,
-                planar_root: Sequence[str] | None = None) -> str:
+                planar_root: Sequence[str] | None = None,
+                stops: bool | JointStops = False) -> str:
         """MJCF text (:func:`reorient.robot.mjcf.write_mjcf`): free joint ``root`` (or the
         ``planar_root`` slides and hinge), then one joint and one motor ``tau_<joint>`` per
-        driven joint, in :attr:`driven_joints` order."""
-        return mjcf.write_mjcf(self, dt, gravity, planar_root)
+        driven joint, in :attr:`driven_joints` order. ``stops`` (True, or the
+        :class:`~reorient.models.stops.JointStops` of a plant) writes the limits as soft
+        limits equal to the plant's stops (``plant(stops=True)`` for True)."""
+        return mjcf.write_mjcf(self, dt, gravity, planar_root, stops)
 
     def pinocchio_model(self) -> pin.Model:
         """Pinocchio model with a free-flyer root and the held joints locked
@@ -336,6 +340,16 @@ class RobotSpec:
         (:func:`reorient.robot.dynamics.reduced`)."""
         return dynamics.reduced(self)
 
-    def plant(self) -> FloatingBaseDynamics:
-        """Forward dynamics about the CoM (Pinocchio ABA) with one DOF per driven joint."""
+    @overload
+    def plant(self, stops: Literal[False] = False) -> FloatingBaseDynamics: ...
+
+    @overload
+    def plant(self, stops: Literal[True]) -> JointStops: ...
+
+    def plant(self, stops: bool = False) -> FloatingBaseDynamics | JointStops:
+        """Forward dynamics about the CoM (Pinocchio ABA) with one DOF per driven joint; with
+        ``stops``, inside :class:`~reorient.models.stops.JointStops` at the limits of the
+        revolute and prismatic joints (default stiffness and damping)."""
+        if stops:
+            return JointStops.from_spec(self)
         return dynamics.plant(self)

@@ -1,29 +1,33 @@
-"""Falling robot: level the body before touchdown with the tail, the wheels, or both (seed 000).
+"""Falling robot: level the body before touchdown with its appendages (any robot).
 
 Scenario ``fall``: inputs and defaults in :class:`FallOptions`, run by :func:`run_fall`
 (:func:`falling` and :func:`fall_setup` take the same inputs as keywords).
 
-A hybrid tail + wheel robot is dropped from height ``h``: its CoM falls for
-``t_f = sqrt(2 h / g)`` while its attitude about the CoM evolves under conserved angular
-momentum only (uniform gravity exerts no torque about the CoM). It starts with an attitude
-error (default roll 60 deg, pitch -40 deg) and optionally a body angular velocity, i.e. a
-nonzero momentum ``h^O = R A omega_0``; the goal is roll = pitch = 0 at touchdown.
+A robot -- the hybrid tail + reaction-wheel robot of the hybrid-robot appendix (seed 000) by
+default, or any :class:`~reorient.robot.RobotSpec` with appendage groups and motors (a builder
+or a URDF) -- is dropped from height ``h``: its CoM falls for ``t_f = sqrt(2 h / g)`` while its
+attitude about the CoM evolves under conserved angular momentum only (uniform gravity exerts no
+torque about the CoM). It starts with an attitude error (default roll 60 deg, pitch -40 deg),
+the appendages at their reference shape (``phi = 0``: each joint at its group offset) and at
+rest, and optionally a body angular velocity, i.e. a nonzero momentum ``h^O = R A omega_0``;
+the goal is roll = pitch = 0 at touchdown with the initial yaw.
 
-Plant: full multibody dynamics (Pinocchio ABA on the URDF generated from the parameters,
-:class:`~reorient.models.multibody.FloatingBaseDynamics`), attitude as a quaternion, four
-wheel joints and the tail joint driven by motor torques. Controller, sampled at
-``control_period``: ZYX angles from the quaternion, a minimum-jerk reference from the initial
-to the level attitude over ``reference_fraction * t_f`` plus PD feedback
-(:func:`~reorient.control.qp.reference_rate`), the QP (:class:`ReorientationQP`) choosing
-wheel and tail rates, and a rate servo (:class:`RateServo`) turning them into motor torques
-clipped to each motor's torque-speed band.
+Plant: full multibody dynamics (Pinocchio ABA, :meth:`RobotSpec.plant`), attitude as a
+quaternion, one DOF per driven joint, motor torques as inputs, inside compliant joint stops at
+the joints' limits (:class:`~reorient.models.stops.JointStops`; the MuJoCo twin has the same
+stops as soft joint limits), so an appendage driven into a stop rests on it in both engines. Controller
+(:class:`~reorient.control.attitude.QPController`), sampled at ``control_period``: a
+minimum-jerk reference from the initial to the level attitude over ``reference_fraction *
+t_f`` with feedback, the QP (:class:`~reorient.control.qp.ReorientationQP`) choosing the
+group rates, and the group servo turning them into joint torques clipped to the motors'
+torque-speed bands. Near pitch ±90 deg the reference switches to body rates on SO(3), so a
+release at gimbal lock is levelled like any other.
 
-The three configurations are the same robot with an actuator held: ``tail`` (wheels held at
-zero speed), ``wheels`` (tail held at rest), ``hybrid`` (both used).
-
-The plant does not care about the attitude (quaternion); the controller works in ZYX angles,
-so a run whose pitch passes within ~1e-9 of ±pi/2 stops with ``SingularityError``, and near
-there the Euler-rate Jacobian grows like ``1 / cos(pitch)``.
+A *configuration* is the same robot with only some groups used (the others held at zero
+rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
+alone and all together (``"all"``); for the hybrid robot the names ``tail``, ``wheels`` and
+``hybrid`` of the seed. ``validate=True`` flies each configuration again in MuJoCo with the
+same controller in the loop and reports the attitude difference at touchdown.
 """
 
 from __future__ import annotations
@@ -37,31 +41,32 @@ import numpy as np
 
 from reorient._validate import in_interval, positive
 from reorient.constants import G_EARTH
-from reorient.control.qp import RateServo, ReorientationQP, reference_rate
-from reorient.control.quintic import Quintic
-from reorient.errors import InfeasibleError, InvalidParameterError
-from reorient.models.hybrid import (
-    N_WHEELS,
-    TAIL_JOINT,
-    WHEEL_JOINTS,
-    HybridParams,
-    HybridTailWheel,
-)
+from reorient.control.attitude import AttitudeReference, QPController
+from reorient.control.qp import GroupServo, ReorientationQP
+from reorient.errors import InvalidParameterError
+from reorient.models.contracts import ReducedModel
+from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
+from reorient.models.stops import JointStops, spec_limits
 from reorient.results import Result
-from reorient.robot import builders
-from reorient.rotations import euler_to_quat, matrix_to_euler, quat_to_matrix, wrap_angle
+from reorient.robot import RobotSpec, builders
+from reorient.rotations import (
+    euler_to_quat,
+    matrix_to_euler,
+    quat_to_matrix,
+    rotation_log,
+    wrap_angle,
+)
 from reorient.scenarios.registry import register
-from reorient.sim.core import Trajectory, joint_limit, simulate
+from reorient.sim.core import Status, Trajectory, joint_limit, simulate
 
 if TYPE_CHECKING:
     import pandas as pd
 
-#: configurations: which of (wheel, tail) is actuated
-CONFIGURATIONS = {"tail": (False, True), "wheels": (True, False), "hybrid": (True, True)}
-#: a servo torque beyond its motor band by more than this fraction of the current limit counts
-#: as clipped (round-off of the QP's band rows is far below it)
-CLIP_TOL = 1e-9
+#: the hybrid robot's configurations (seed 000): which groups each one uses
+HYBRID_CONFIGURATIONS = {"tail": ("tail",), "wheels": ("wheel",), "hybrid": ("wheel", "tail")}
+#: name of the configuration that uses every group of a robot description
+ALL = "all"
 
 
 @dataclass(frozen=True)
@@ -69,27 +74,39 @@ class FallOptions:
     """Inputs of a fall and their defaults (the one place they are written; :func:`falling`,
     :func:`fall_setup` and the CLI read them from here).
 
+    ``robot`` is a :class:`RobotSpec` with appendage groups (and motors on them), a
+    :class:`HybridParams` (the hybrid robot; ``None`` is :meth:`HybridParams.default`).
     ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
-    angular velocity ``omega^B`` (rad/s) with the appendages at rest; ``params`` ``None`` is
-    :meth:`HybridParams.default`. ``dt`` is the RK4 step (s), ``control_period`` the sampling
-    of the controller (s), ``gain`` the attitude feedback gain (1/s), ``reference_fraction``
-    the part of the flight the minimum-jerk reference takes, ``weights`` the QP's. Sequences
-    are stored as tuples.
+    angular velocity ``omega^B`` (rad/s) with the appendages at rest; ``configurations`` the
+    configuration names (module docstring; empty: the default set). ``dt`` is the RK4 step
+    (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
+    the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
+    minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
+    configuration. Sequences are stored as tuples.
     """
 
-    params: HybridParams | None = None
+    robot: RobotSpec | HybridParams | None = None
     height: float = 1.0
     initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0))
     initial_rate: Sequence[float] = (0.0, 0.0, 0.0)
-    configurations: Sequence[str] = ("tail", "wheels", "hybrid")
+    configurations: Sequence[str] = ()
     dt: float = 1e-3
     control_period: float = 2e-3
     gain: float = 15.0
     reference_fraction: float = 0.75
     weights: Sequence[float] = (0.02, 1.0, 1.0)
+    validate: bool = False
 
     def __post_init__(self) -> None:
+        if not (self.robot is None or isinstance(self.robot, RobotSpec | HybridParams)):
+            raise InvalidParameterError("robot", self.robot, "a RobotSpec or HybridParams")
         positive("height", self.height)
+        positive("dt", self.dt)
+        positive("control_period", self.control_period)
+        ratio = self.control_period / self.dt
+        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+            raise InvalidParameterError("control_period", self.control_period,
+                                        f"a whole multiple of dt = {self.dt:g} s")
         in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
         theta0 = np.array(self.initial_attitude, dtype=float)
         if theta0.shape != (3,):
@@ -103,18 +120,50 @@ class FallOptions:
             raise InvalidParameterError("initial_rate", self.initial_rate,
                                         "a finite body angular velocity [wx, wy, wz] (rad/s)")
         positive("gain", self.gain)
-        positive("control_period", self.control_period)
-        if not self.configurations:
+        if isinstance(self.configurations, str):
             raise InvalidParameterError("configurations", self.configurations,
-                                        f"at least one of {tuple(CONFIGURATIONS)}")
-        for name in self.configurations:
-            if name not in CONFIGURATIONS:
-                raise InvalidParameterError("configurations", name,
-                                            f"one of {tuple(CONFIGURATIONS)}")
+                                        f"a sequence of names among {tuple(configurations(self.spec))}")
+        object.__setattr__(self, "configurations", tuple(self.configurations))
+        configurations(self.spec, self.configurations)  # names known
         object.__setattr__(self, "initial_attitude", tuple(float(v) for v in theta0))
         object.__setattr__(self, "initial_rate", tuple(float(v) for v in omega0))
-        object.__setattr__(self, "configurations", tuple(self.configurations))
         object.__setattr__(self, "weights", tuple(self.weights))
+
+    @property
+    def params(self) -> HybridParams | None:
+        """The hybrid robot's parameters, or None for another robot."""
+        if self.robot is None:
+            return HybridParams.default()
+        return self.robot if isinstance(self.robot, HybridParams) else None
+
+    @property
+    def spec(self) -> RobotSpec:
+        """The robot description (the hybrid robot's from its parameters)."""
+        if isinstance(self.robot, RobotSpec):
+            return self.robot
+        return builders.hybrid(self.params)  # type: ignore[arg-type]
+
+
+def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tuple[str, ...]]:
+    """``{configuration: groups it uses}`` for ``names`` (empty: each group alone and all;
+    the hybrid robot's ``tail``, ``wheels``, ``hybrid``). A name is a named configuration or
+    group names joined with ``+``."""
+    groups = spec.appendage_names
+    named = (dict(HYBRID_CONFIGURATIONS) if set(groups) == {"wheel", "tail"}
+             else {**{g: (g,) for g in groups}, ALL: groups})
+    if not names:
+        return named
+    out = {}
+    for name in names:
+        if not isinstance(name, str):
+            raise InvalidParameterError("configurations", name, "a configuration name")
+        parts = named.get(name) or tuple(p.strip() for p in name.split("+"))
+        unknown = [p for p in parts if p not in groups]
+        if unknown:
+            raise InvalidParameterError("configurations", name, f"one of {tuple(named)} or "
+                                        f"group names joined with '+' (groups: {groups})")
+        out[name] = tuple(g for g in groups if g in parts)
+    return out
 
 
 @dataclass(frozen=True)
@@ -122,41 +171,60 @@ class FallRun(Result):
     """One configuration's fall: trajectory, attitude and the figures of merit."""
 
     name: str
+    groups: tuple[str, ...]
+    """The appendage groups this configuration used."""
     trajectory: Trajectory
     theta: np.ndarray
     """ZYX angles ``[yaw, pitch, roll]`` at every sample (rad), shape (N, 3)."""
     theta_target: np.ndarray
     touchdown_error: np.ndarray
     """``theta(t_f) - theta_target`` per axis ``[yaw, pitch, roll]`` (rad)."""
-    peak_torque: tuple[float, float]
-    """Largest ``|tau|`` of one wheel motor and of the tail motor (N m)."""
-    peak_speed: tuple[float, float]
-    """Largest ``|phi_dot|`` of the wheels and of the tail (rad/s)."""
-    peak_power: tuple[float, float]
-    """Largest ``|tau phi_dot|`` of one wheel motor and of the tail motor (W)."""
-    tail_margin: float
-    """Smallest distance of the tail to its stops over the run (rad); < 0 means it hit one."""
-    relaxed_steps: int
-    """Control steps where the torque rows were dropped to stay feasible."""
-    clipped_steps: int
-    """Control steps where the servo's requested torque left a motor's band and was clipped
-    (the QP's torque rows keep this at zero unless they were relaxed)."""
+    peak_torque: dict[str, float]
+    """Largest joint ``|tau|`` in each group (N m): one motor of a coupled group."""
+    peak_speed: dict[str, float]
+    """Largest joint ``|q_dot|`` in each group (rad/s)."""
+    peak_power: dict[str, float]
+    """Largest joint ``|tau q_dot|`` in each group (W)."""
+    limit_margin: dict[str, float]
+    """Smallest distance of each limited group's coordinate to its stops over the run (rad);
+    < 0 means it went past one."""
+    counters: dict[str, int]
+    """Control steps relaxed / clipped / past a stop / held / in body-rate mode
+    (:class:`~reorient.control.attitude.QPController`)."""
+    mujoco_difference: float | None = None
+    """Attitude difference at touchdown between this run and its MuJoCo twin (rad), if run."""
+
+    @property
+    def relaxed_steps(self) -> int:
+        """Control steps where the torque rows were dropped to stay feasible."""
+        return self.counters["relaxed"]
+
+    @property
+    def clipped_steps(self) -> int:
+        """Control steps where the servo's requested torque left a motor's band and was clipped
+        (the QP's torque rows keep this at zero unless they were relaxed)."""
+        return self.counters["clipped"]
+
+    @property
+    def tail_margin(self) -> float:
+        """:attr:`limit_margin` of the ``tail`` group (rad)."""
+        return self.limit_margin["tail"]
 
     def figures(self) -> dict[str, float]:
         """The figures of merit, one row of :attr:`FallResult.table` (degrees and SI units)."""
         yaw, pitch, roll = np.degrees(self.touchdown_error)
-        return {
-            "roll error (deg)": roll, "pitch error (deg)": pitch, "yaw error (deg)": yaw,
-            "peak wheel torque (N m)": self.peak_torque[0],
-            "peak tail torque (N m)": self.peak_torque[1],
-            "peak wheel speed (rad/s)": self.peak_speed[0],
-            "peak tail speed (rad/s)": self.peak_speed[1],
-            "peak wheel power (W)": self.peak_power[0],
-            "peak tail power (W)": self.peak_power[1],
-            "tail limit margin (deg)": math.degrees(self.tail_margin),
-            "momentum drift (kg m^2/s)": self.trajectory.momentum_drift(),
-            "relaxed steps": self.relaxed_steps, "clipped steps": self.clipped_steps,
-        }
+        out: dict[str, float] = {"roll error (deg)": roll, "pitch error (deg)": pitch,
+                                 "yaw error (deg)": yaw}
+        for label, values in (("peak {} torque (N m)", self.peak_torque),
+                              ("peak {} speed (rad/s)", self.peak_speed),
+                              ("peak {} power (W)", self.peak_power)):
+            out.update({label.format(g): v for g, v in values.items()})
+        out.update({f"{g} limit margin (deg)": math.degrees(v) for g, v in self.limit_margin.items()})
+        out["momentum drift (kg m^2/s)"] = self.trajectory.momentum_drift()
+        out.update({f"{k} steps": v for k, v in self.counters.items()})
+        if self.mujoco_difference is not None:
+            out["MuJoCo attitude difference (deg)"] = math.degrees(self.mujoco_difference)
+        return out
 
     def to_pandas(self) -> pd.DataFrame:
         """The trajectory's samples with the ZYX angles ``yaw``, ``pitch``, ``roll`` (rad)."""
@@ -172,17 +240,29 @@ class FallRun(Result):
 
     def summary(self) -> str:
         yaw, pitch, roll = np.degrees(self.touchdown_error)
-        return (f"{self.name}: touchdown error roll {roll:+.3g} deg, pitch {pitch:+.3g} deg, "
-                f"yaw {yaw:+.3g} deg; tail margin {math.degrees(self.tail_margin):.3g} deg; "
-                f"peak torque wheel {self.peak_torque[0]:.3g} N m, tail {self.peak_torque[1]:.3g} "
-                f"N m; {self.relaxed_steps} relaxed, {self.clipped_steps} clipped steps")
+        margins = ", ".join(f"{g} {math.degrees(v):.3g} deg" for g, v in self.limit_margin.items())
+        torques = ", ".join(f"{g} {v:.3g} N m" for g, v in self.peak_torque.items())
+        counts = ", ".join(f"{v} {k}" for k, v in self.counters.items() if v)
+        text = (f"{self.name}: touchdown error roll {roll:+.3g} deg, pitch {pitch:+.3g} deg, "
+                f"yaw {yaw:+.3g} deg; peak torque {torques}")
+        if margins:
+            text += f"; stop margin {margins}"
+        if counts:
+            text += f"; steps: {counts}"
+        if self.mujoco_difference is not None:
+            text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
+        if self.trajectory.status is not Status.COMPLETED:  # the reader sees it first
+            text = f"[{self.trajectory.status.name}: {self.trajectory.message}] {text}"
+        return text
 
 
 @dataclass(frozen=True)
 class FallResult(Result):
-    """All configurations of one fall. ``touchdown_error`` is the primary (hybrid) run's."""
+    """All configurations of one fall. ``touchdown_error`` is the primary run's (the one using
+    every group: ``hybrid`` or ``all`` when present)."""
 
-    params: HybridParams
+    robot: RobotSpec
+    params: HybridParams | None
     height: float
     flight_time: float
     h_world: np.ndarray
@@ -217,83 +297,34 @@ class FallResult(Result):
         return plot_fall(self)
 
     def summary(self) -> str:
-        return "\n".join([f"fall from {self.height:g} m (t_f = {self.flight_time:.4g} s), "
+        return "\n".join([f"{self.robot.name} dropped from {self.height:g} m "
+                          f"(t_f = {self.flight_time:.4g} s), "
                           f"momentum |h| = {np.linalg.norm(self.h_world):.3g} kg m^2/s:",
                           *(f"  {r.summary()}" for r in self.runs)])
-
-
-class _Controller:
-    """Sampled QP + servo; memory (previous command) restarts at t = 0, so a replay of the
-    recorded states reproduces the commands."""
-
-    def __init__(self, plant: FloatingBaseDynamics, qp: ReorientationQP, servo: RateServo,
-                 theta0: np.ndarray, theta_target: np.ndarray, duration: float, gain: float,
-                 h_world: np.ndarray) -> None:
-        self.plant, self.qp, self.servo = plant, qp, servo
-        self.theta0, self.delta = theta0, wrap_angle(theta_target - theta0)
-        self.gain, self.h_world = gain, h_world
-        self.progress = Quintic.rest_to_rest(duration, 0.0, 1.0)  # minimum jerk, held after
-        names = plant.joint_names
-        self._tail = names.index(TAIL_JOINT)
-        self._wheels = [names.index(w) for w in WHEEL_JOINTS]
-        self.u_prev = (0.0, 0.0)
-        self.relaxed = self.clipped = 0
-
-    def _gain(self, phi: tuple[float, float], n: int) -> np.ndarray:
-        """The QP's coupled servo law on the plant's joints: each wheel takes a quarter of the
-        wheel coordinate's torque, and the wheels' rate error is the coordinate's."""
-        K2 = self.qp.servo_gain(phi)
-        K = np.zeros((n, n))
-        W, T = self._wheels, self._tail
-        K[np.ix_(W, W)] = K2[0, 0] / N_WHEELS**2
-        K[W, T] = K[T, W] = K2[0, 1] / N_WHEELS
-        K[T, T] = K2[1, 1]
-        return K
-
-    def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        if t == 0.0:
-            self.u_prev, self.relaxed, self.clipped = (0.0, 0.0), 0, 0
-        quat, angles, _, rates = self.plant.split(x)
-        R = quat_to_matrix(quat)
-        theta = matrix_to_euler(R)
-        s, ds, _ = self.progress(t)
-        ref = reference_rate(theta, self.theta0 + s * self.delta, ds * self.delta, self.gain)
-        w0 = self._wheels[0]
-        phi = (float(angles[w0]), float(angles[self._tail]))
-        phi_dot = (float(rates[w0]), float(rates[self._tail]))
-        h_body = R.T @ self.h_world
-        try:
-            u = self.qp.solve(theta, phi, phi_dot, ref, h_body, self.u_prev)
-        except InfeasibleError:
-            self.relaxed += 1
-            u = self.qp.solve(theta, phi, phi_dot, ref, h_body, self.u_prev, relax_torque=True)
-        self.u_prev = u
-        cmd = np.empty(len(rates))
-        cmd[self._wheels] = u[0]
-        cmd[self._tail] = u[1]
-        requested, applied = self.servo.command(cmd, rates, self._gain(phi, len(rates)))
-        limit = np.array([m.torque_limit for m in self.servo.motors])
-        if np.any(np.abs(applied - requested) > CLIP_TOL * limit):
-            self.clipped += 1
-        return applied
 
 
 @dataclass(frozen=True)
 class FallSetup:
     """Everything a fall needs before it runs: the plant, its initial state, the flight time,
-    the conserved momentum, the target attitude and the servo; :meth:`controller` builds the
-    controller of one configuration and :meth:`run` simulates it (what :func:`falling` does)."""
+    the conserved momentum, the target attitude; :meth:`controller` builds the controller of
+    one configuration and :meth:`run` simulates it (what :func:`falling` does)."""
 
     options: FallOptions
-    params: HybridParams
+    spec: RobotSpec
     flight_time: float
-    model: HybridTailWheel
+    model: ReducedModel
     plant: FloatingBaseDynamics
     x0: np.ndarray
     h_world: np.ndarray
     theta0: np.ndarray
     theta_target: np.ndarray
-    servo: RateServo
+    configurations: dict[str, tuple[str, ...]]
+    stops: JointStops | None
+    """The plant inside its compliant joint stops (None when no driven joint has limits)."""
+
+    @property
+    def params(self) -> HybridParams | None:
+        return self.options.params
 
     @property
     def height(self) -> float:
@@ -307,105 +338,134 @@ class FallSetup:
     def control_period(self) -> float:
         return self.options.control_period
 
-    def controller(self, configuration: str) -> _Controller:
-        """A fresh sampled QP + servo controller for ``configuration`` (``tail``, ``wheels``,
-        ``hybrid``); call it with ``control_period`` sampling."""
-        if configuration not in CONFIGURATIONS:
+    def controller(self, configuration: str) -> QPController:
+        """A fresh sampled QP + servo controller for ``configuration``; call it with
+        ``control_period`` sampling."""
+        if configuration not in self.configurations:
             raise InvalidParameterError("configurations", configuration,
-                                        f"one of {tuple(CONFIGURATIONS)}")
+                                        f"one of {tuple(self.configurations)}")
         o = self.options
         qp = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
-                             actuated=CONFIGURATIONS[configuration])
-        return _Controller(self.plant, qp, self.servo, self.theta0, self.theta_target,
-                           o.reference_fraction * self.flight_time, o.gain, self.h_world)
+                             actuated=self.configurations[configuration])
+        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages)
+        reference = AttitudeReference(self.theta0, self.theta_target,
+                                      o.reference_fraction * self.flight_time, o.gain)
+        return QPController(self.plant.layout, qp, servo, reference, self.h_world)
 
     def run(self, configuration: str) -> FallRun:
-        """Simulate one configuration from release to touchdown."""
+        """Simulate one configuration from release to touchdown (and in MuJoCo if asked)."""
         ctrl = self.controller(configuration)
-        tail_index = self.plant.layout.index(TAIL_JOINT)
-        lo, hi = self.params.tail_limits
-        traj = simulate(self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                        control_period=self.control_period,
-                        events=(joint_limit(tail_index, lo, hi, "tail stop", terminal=False),))
-        return _summarise(configuration, traj, self.plant, self.theta_target, lo, hi, ctrl.relaxed,
-                          ctrl.clipped)
+        events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi, f"{g.name} stop",
+                                   terminal=False)
+                       for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits,
+                                              strict=True)
+                       if math.isfinite(lo) or math.isfinite(hi))
+        traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
+                        control_period=self.control_period, events=events)
+        run = self._summarise(configuration, traj, dict(ctrl.counters))
+        if not self.options.validate:
+            return run
+        twin = self.mujoco(configuration)
+        R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
+        R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
+        diff = float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
+        return FallRun(**{**run.__dict__, "mujoco_difference": diff})
+
+    def mujoco(self, configuration: str) -> Trajectory:
+        """The same fall in MuJoCo (its own integrator and contact-free dynamics) with a fresh
+        controller of ``configuration`` in the loop."""
+        from reorient.sim.mujoco import floating_rollout
+        from reorient.sim.mujoco_engine import FloatingTree
+
+        engine = FloatingTree(self.spec.to_mjcf(self.dt, stops=self.stops or False),
+                              self.spec.driven_joints)
+        return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
+                                self.dt, self.control_period)
+
+    def _summarise(self, name: str, traj: Trajectory, counters: dict[str, int]) -> FallRun:
+        layout = self.plant.layout
+        theta = matrix_to_euler(quat_to_matrix(layout.block(traj.x, "quat")))
+        err = wrap_angle(theta[-1] - self.theta_target)
+        torque, speed, power, margin = {}, {}, {}, {}
+        for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits, strict=True):
+            q = np.column_stack([traj.x[:, layout.index(j)] for j in g.joints])
+            rates = np.column_stack([traj.x[:, layout.index(f"{j}_dot")] for j in g.joints])
+            tau = np.column_stack([traj.u[:, traj.input_names.index(f"tau_{j}")] for j in g.joints])
+            torque[g.name] = float(np.abs(tau).max())
+            speed[g.name] = float(np.abs(rates).max())
+            power[g.name] = float(np.abs(tau * rates).max())
+            if math.isfinite(lo) or math.isfinite(hi):
+                r, o = np.asarray(g.ratios), np.asarray(g.offsets)
+                phi = (q - o) @ r / (r @ r)
+                margin[g.name] = float(np.min(np.minimum(phi - lo, hi - phi)))
+        return FallRun(name, self.configurations[name], traj, theta, self.theta_target, err,
+                       torque, speed, power, margin, counters)
 
     @classmethod
     def from_options(cls, options: FallOptions) -> FallSetup:
-        """The plant, initial state and servo of the fall ``options`` describes."""
-        p = HybridParams.default() if options.params is None else options.params
+        """The plant, initial state and configurations of the fall ``options`` describes."""
+        spec = options.spec
+        p = options.params
+        # the hybrid robot's QP reads its mass matrix from an exact fitted table (fast path)
+        model: ReducedModel = HybridTailWheel(p) if p is not None else spec.reduced()
+        plant = spec.plant()
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
-        model = HybridTailWheel(p)
-        plant = FloatingBaseDynamics.from_urdf(builders.hybrid(p).to_urdf())
         quat0 = euler_to_quat(theta0)
-        A0, _ = model.momentum_matrices(np.zeros(2))
+        phi0 = np.zeros(model.n_appendages)
+        A0, _ = model.momentum_matrices(phi0)
         h_world = quat_to_matrix(quat0) @ A0 @ omega0
-        x0 = plant.initial_state(quat0, np.zeros(N_WHEELS + 1), np.zeros(N_WHEELS + 1), h_world)
+        q0 = np.zeros(len(plant.joint_names))
+        for g in spec.appendages:
+            for j, o in zip(g.joints, g.offsets, strict=True):
+                q0[plant.joint_names.index(j)] = o
+        x0 = plant.initial_state(quat0, q0, np.zeros_like(q0), h_world)
         theta_target = np.array([theta0[0], 0.0, 0.0])
-        # servo: the QP's law tau = M_red(phi) (u - phi_dot) / T, one motor per plant joint
-        motors = {**{w: p.wheel_motor for w in WHEEL_JOINTS}, TAIL_JOINT: p.tail_motor}
-        servo = RateServo(tuple(motors[n] for n in plant.joint_names))
-        return cls(options, p, t_f, model, plant, x0, h_world, theta0, theta_target, servo)
+        stops = JointStops.from_spec(spec) if spec_limits(spec) else None
+        return cls(options, spec, t_f, model, plant, x0, h_world, theta0, theta_target,
+                   configurations(spec, options.configurations), stops)
 
 
-def fall_setup(params: HybridParams | None = None, height: float = FallOptions.height,
+def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = FallOptions.height,
                initial_attitude: Sequence[float] = FallOptions.initial_attitude,
                initial_rate: Sequence[float] = FallOptions.initial_rate, dt: float = FallOptions.dt,
                control_period: float = FallOptions.control_period, gain: float = FallOptions.gain,
                reference_fraction: float = FallOptions.reference_fraction,
-               weights: Sequence[float] = FallOptions.weights) -> FallSetup:
+               weights: Sequence[float] = FallOptions.weights,
+               configurations: Sequence[str] = (), validate: bool = False) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
-    options = FallOptions(params, height, initial_attitude, initial_rate, dt=dt,
-                          control_period=control_period, gain=gain,
-                          reference_fraction=reference_fraction, weights=weights)
-    return FallSetup.from_options(options)
+    return FallSetup.from_options(FallOptions(robot, height, initial_attitude, initial_rate,
+                                              configurations, dt, control_period, gain,
+                                              reference_fraction, weights, validate))
 
 
-@register("fall", FallOptions, "hybrid tail + wheel robot dropped and levelled by touchdown: "
-          "tail vs wheels vs both (seed 000)")
+@register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
+          "each group alone and all together (default: the hybrid tail + wheel robot)")
 def run_fall(options: FallOptions) -> FallResult:
     """One run per configuration of ``options`` (:func:`falling`)."""
     s = FallSetup.from_options(options)
-    configurations = options.configurations
-    runs = tuple(s.run(name) for name in configurations)
-    primary = "hybrid" if "hybrid" in configurations else configurations[0]
-    return FallResult(s.params, s.height, s.flight_time, s.h_world, runs, primary)
+    runs = tuple(s.run(name) for name in s.configurations)
+    full = [n for n, g in s.configurations.items() if len(g) == len(s.spec.appendages)]
+    primary = full[0] if full else runs[-1].name
+    return FallResult(s.spec, s.params, s.height, s.flight_time, s.h_world, runs, primary)
 
 
-def falling(params: HybridParams | None = None, height: float = FallOptions.height,
+def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallOptions.height,
             initial_attitude: Sequence[float] = FallOptions.initial_attitude,
             initial_rate: Sequence[float] = FallOptions.initial_rate,
             configurations: Sequence[str] = FallOptions.configurations,
             dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
-            weights: Sequence[float] = FallOptions.weights) -> FallResult:
-    """Drop the robot from ``height`` (m) and level it by touchdown; one run per configuration.
+            weights: Sequence[float] = FallOptions.weights, validate: bool = False) -> FallResult:
+    """Drop ``robot`` from ``height`` (m) and level it by touchdown; one run per configuration.
 
-    ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
-    angular velocity ``omega^B`` (rad/s) with the appendages at rest, which sets the conserved
-    momentum ``h^O = R A omega_0``. The target keeps the initial yaw with roll = pitch = 0.
-    Defaults: :class:`FallOptions`.
+    ``robot`` is a :class:`RobotSpec` with appendage groups and motors, or the hybrid robot's
+    :class:`HybridParams` (default). ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad);
+    ``initial_rate`` the initial body angular velocity ``omega^B`` (rad/s) with the appendages
+    at rest, which sets the conserved momentum ``h^O = R A omega_0``. The target keeps the
+    initial yaw with roll = pitch = 0. Defaults: :class:`FallOptions`.
     """
-    return run_fall(FallOptions(params, height, initial_attitude, initial_rate, configurations,
-                                dt, control_period, gain, reference_fraction, weights))
-
-
-def _summarise(name: str, traj: Trajectory, plant: FloatingBaseDynamics,
-               theta_target: np.ndarray, lo: float, hi: float, relaxed: int,
-               clipped: int) -> FallRun:
-    layout = plant.layout
-    theta = matrix_to_euler(quat_to_matrix(layout.block(traj.x, "quat")))
-    err = wrap_angle(theta[-1] - theta_target)
-    rates = layout.block(traj.x, "rates")
-    it = plant.joint_names.index(TAIL_JOINT)
-    iw = [plant.joint_names.index(w) for w in WHEEL_JOINTS]
-    tail = traj.x[:, layout.index(TAIL_JOINT)]
-    power = np.abs(traj.u * rates)
-    return FallRun(
-        name, traj, theta, theta_target, err,
-        (float(np.abs(traj.u[:, iw]).max()), float(np.abs(traj.u[:, it]).max())),
-        (float(np.abs(rates[:, iw]).max()), float(np.abs(rates[:, it]).max())),
-        (float(power[:, iw].max()), float(power[:, it].max())),
-        float(np.min(np.minimum(tail - lo, hi - tail))), relaxed, clipped)
+    return run_fall(FallOptions(robot, height, initial_attitude, initial_rate,
+                                configurations,
+                                dt, control_period, gain, reference_fraction, weights, validate))

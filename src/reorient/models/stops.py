@@ -1,0 +1,239 @@
+"""Joint stops: a one-sided compliant stop torque on every limited joint of a plant.
+
+:class:`JointStops` decorates a plant (the :class:`~reorient.models.contracts.Plant` contract,
+e.g. :class:`~reorient.models.multibody.FloatingBaseDynamics`) whose input ``tau_<joint>``
+is the generalized force on joint ``<joint>``. On a joint with stops ``[L, U]``, angle ``q``
+and rate ``q_dot``, stiffness ``k`` and damping ``c`` (:func:`stop_torque`):
+
+    past the lower stop, pen = L - q > 0:   tau_s = +max(0, k pen - c q_dot)
+    past the upper stop, pen = q - U > 0:   tau_s = -max(0, k pen + c q_dot)
+    inside, L <= q <= U:                    tau_s = 0
+
+that is ``|tau_s| = max(0, k pen + c pen_dot)``: a Kelvin-Voigt spring-damper that acts only
+while the joint is past its stop and never pulls it back in (the ``max`` releases the damper
+on the way out). ``tau_s`` is added to the motor torque and acts, like it, between the
+joint's parent and child links: an internal torque, so the angular momentum of the free
+system is conserved.
+
+**Default stiffness.** ``k = m omega_n^2`` and ``c = 2 zeta omega_n m`` with the joint's
+effective inertia (:func:`effective_inertia`)
+
+    m_j = 1 / (M_red^-1)_jj,     M_red = C - B^T A^-1 B   (ReducedModel.joint_inertia at phi = 0)
+
+the inertia a torque on joint ``j`` alone accelerates, with the body and every other joint
+free. It is the number MuJoCo scales a joint limit by (``dof_invweight0 = (M^-1)_jj`` at
+``qpos0``, every joint at 0), so a limit written by :mod:`reorient.robot.mjcf` with
+``(timeconst, dampratio) = (1 / (zeta omega_n), zeta)`` has this ``k`` and ``c`` (see there).
+
+``omega_n`` defaults to :data:`STOP_FREQUENCY`, ``2 pi 50 Hz``: at the package's RK4 step
+``h = 1 ms`` (:data:`reorient.sim.schedule.DEFAULT_DT`) ``omega_n h = pi / 10``, twenty steps
+per undamped period; RK4's relative error on the stop's critically damped mode
+``exp(-omega_n h)`` is ``(omega_n h)^5 / 120 ~ 3e-5`` a step, far inside its stability
+interval (``|lambda h| < 2.78``), and MuJoCo's time constant ``1 / (zeta omega_n) = 3.2 ms``
+clears its ``refsafe`` floor of two steps. ``zeta`` defaults to :data:`STOP_DAMPING_RATIO`,
+1: critical damping, the stop does not ring.
+
+A fixed step follows a slam to about 1e-3 of its motion, not to round-off: the damper's
+torque jumps from 0 to ``c |q_dot|`` as the joint reaches its stop (the law's kink, MuJoCo's
+as well) and the contact lasts a few steps. Measured on the hybrid robot's tail hitting its
+stop at 29 rad/s: at RK4 1 ms the step that meets the stop errs by ~3e-3 rad in the tail
+angle and the momentum moves by ~3e-5 kg m^2/s (the drift guard flags the run INACCURATE);
+the adaptive integrator conserves it to ~1e-14 and agrees with RK4 at 20 us to ~1e-4 rad.
+Run a slam that matters adaptively, or at the step the drift guard suggests.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from reorient._validate import nonnegative, positive
+from reorient.errors import InvalidParameterError
+from reorient.models.contracts import Plant, ReducedModel, StateLayout
+
+if TYPE_CHECKING:
+    from reorient.robot.spec import RobotSpec
+
+#: default natural frequency of a stop, ``omega_n`` (rad/s): 50 Hz (module docstring)
+STOP_FREQUENCY = 2.0 * math.pi * 50.0
+#: default damping ratio of a stop, ``zeta`` (critical)
+STOP_DAMPING_RATIO = 1.0
+
+
+def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndarray | float,
+                upper: np.ndarray | float, stiffness: np.ndarray | float,
+                damping: np.ndarray | float) -> np.ndarray:
+    """The one-sided stop law of the module docstring, elementwise: ``+max(0, k (L - q) -
+    c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above ``U``, 0 between (N m, or
+    N for a slide). An infinite bound is never reached."""
+    q, q_dot = np.asarray(q, dtype=float), np.asarray(q_dot, dtype=float)
+    below, above = q < lower, q > upper
+    push_up = np.where(below, np.maximum(0.0, stiffness * (lower - q) - damping * q_dot), 0.0)
+    push_down = np.where(above, np.maximum(0.0, stiffness * (q - upper) + damping * q_dot), 0.0)
+    return push_up - push_down
+
+
+def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.ndarray:
+    """``m_j = 1 / (M_red^-1)_jj`` (kg m^2, or kg for a slide) of each appendage coordinate at
+    ``phi`` (default 0): the inertia a torque on coordinate ``j`` alone accelerates with the
+    body and every other coordinate free (``M_red`` of
+    :meth:`~reorient.models.contracts.ReducedModel.joint_inertia`)."""
+    phi = np.zeros(model.n_appendages) if phi is None else phi
+    return 1.0 / np.diag(np.linalg.inv(model.joint_inertia(phi)))
+
+
+@dataclass(frozen=True)
+class Stop:
+    """The stops of one joint: ``lower < upper`` (rad or m; an infinite one is never reached),
+    ``stiffness`` ``k > 0`` (N m/rad or N/m), ``damping`` ``c >= 0`` (N m s/rad or N s/m) and
+    the joint's effective ``inertia`` ``m > 0`` (kg m^2 or kg, :func:`effective_inertia`)."""
+
+    joint: str
+    lower: float
+    upper: float
+    stiffness: float
+    damping: float
+    inertia: float
+
+    def __post_init__(self) -> None:
+        where = f"stop of joint {self.joint!r}"
+        lo, hi = float(self.lower), float(self.upper)  # one side may be infinite
+        if not lo < hi:  # NaN fails too
+            raise InvalidParameterError(f"{where} limits", (self.lower, self.upper), "lower < upper")
+        object.__setattr__(self, "lower", lo)
+        object.__setattr__(self, "upper", hi)
+        object.__setattr__(self, "stiffness", positive(f"{where} stiffness", self.stiffness))
+        object.__setattr__(self, "damping", nonnegative(f"{where} damping", self.damping))
+        object.__setattr__(self, "inertia", positive(f"{where} inertia", self.inertia))
+
+    @property
+    def frequency(self) -> float:
+        """Natural frequency ``omega_n = sqrt(k / m)`` (rad/s)."""
+        return math.sqrt(self.stiffness / self.inertia)
+
+    @property
+    def damping_ratio(self) -> float:
+        """``zeta = c / (2 sqrt(k m))``."""
+        return self.damping / (2.0 * math.sqrt(self.stiffness * self.inertia))
+
+
+def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
+    """``{joint: (lower, upper)}`` of the driven joints of ``spec`` with finite limits (its
+    revolute and prismatic joints), in :attr:`~reorient.robot.spec.RobotSpec.driven_joints`
+    order: the joints that get stops in the plant and in the MJCF."""
+    out = {}
+    for name in spec.driven_joints:
+        j = spec.joint(name)
+        if math.isfinite(j.lower) and math.isfinite(j.upper):
+            out[name] = (j.lower, j.upper)
+    return out
+
+
+class JointStops:
+    """A plant with one-sided compliant stops on its limited joints (module docstring).
+
+    ``plant`` must expose ``layout`` (a :class:`StateLayout` naming each joint ``<joint>`` and
+    its rate ``<joint>_dot``), inputs ``tau_<joint>`` and ``reduced``, a
+    :class:`ReducedModel` over its joints (as
+    :class:`~reorient.models.multibody.FloatingBaseDynamics` does). ``limits`` maps joint
+    names to ``(lower, upper)``. ``stiffness`` (N m/rad, one number or one per joint) replaces
+    the default ``m_j frequency^2`` of the joints it names; the damping is
+    ``2 damping_ratio sqrt(k_j m_j)``. :attr:`stops` holds the result, in state order.
+
+    The decorator meets the :class:`~reorient.models.contracts.Plant` contract (and has
+    ``normalize_state`` when the inner plant has one); the inner plant is :attr:`plant`.
+    """
+
+    def __init__(self, plant: Plant, limits: Mapping[str, tuple[float, float]],
+                 stiffness: float | Mapping[str, float] | None = None,
+                 damping_ratio: float = STOP_DAMPING_RATIO,
+                 frequency: float = STOP_FREQUENCY) -> None:
+        layout = getattr(plant, "layout", None)
+        reduced = getattr(plant, "reduced", None)
+        if not isinstance(layout, StateLayout) or not isinstance(reduced, ReducedModel):
+            raise InvalidParameterError("plant", type(plant).__name__, "a plant with a StateLayout "
+                                        "`layout` and a ReducedModel `reduced` over its joints")
+        self.plant = plant
+        self.layout = layout
+        zeta = nonnegative("damping_ratio", damping_ratio)
+        omega = positive("frequency", frequency)
+        inputs = tuple(plant.input_names)
+        inertia = dict(zip(reduced.appendage_names, effective_inertia(reduced), strict=True))
+        given = self._stiffness(stiffness, limits)
+        for name in limits:
+            if (name not in layout.names or f"{name}_dot" not in layout.names
+                    or f"tau_{name}" not in inputs or name not in inertia):
+                raise InvalidParameterError("limits", name, "a joint of the plant (state "
+                                            f"{name!r} and {name + '_dot'!r}, input "
+                                            f"{'tau_' + name!r}): one of {reduced.appendage_names}")
+        stops = []
+        for name in sorted(limits, key=layout.index):
+            if np.shape(limits[name]) != (2,):
+                raise InvalidParameterError(f"limits of {name!r}", limits[name], "(lower, upper)")
+            lower, upper = limits[name]
+            m = float(inertia[name])
+            k = given.get(name, m * omega**2)
+            stops.append(Stop(name, lower, upper, k, 2.0 * zeta * math.sqrt(k * m), m))
+        #: the stops, in state order
+        self.stops: tuple[Stop, ...] = tuple(stops)
+        self._q = np.array([layout.index(s.joint) for s in stops], dtype=int)
+        self._v = np.array([layout.index(f"{s.joint}_dot") for s in stops], dtype=int)
+        self._u = np.array([inputs.index(f"tau_{s.joint}") for s in stops], dtype=int)
+        self._law = tuple(np.array([getattr(s, f) for s in stops], dtype=float)
+                          for f in ("lower", "upper", "stiffness", "damping"))
+        self._n_inputs = len(inputs)
+        if hasattr(plant, "normalize_state"):
+            self.normalize_state = plant.normalize_state
+
+    @staticmethod
+    def _stiffness(stiffness: float | Mapping[str, float] | None,
+                   limits: Mapping[str, tuple[float, float]]) -> dict[str, float]:
+        """Stiffness given per limited joint (all of them for one number)."""
+        if stiffness is None:
+            return {}
+        if not isinstance(stiffness, Mapping):
+            return {name: positive("stiffness", stiffness) for name in limits}
+        extra = sorted(set(stiffness) - set(limits))
+        if extra:
+            raise InvalidParameterError("stiffness", extra, f"joints with limits ({sorted(limits)})")
+        return {name: positive(f"stiffness of {name!r}", k) for name, k in stiffness.items()}
+
+    @classmethod
+    def from_spec(cls, spec: RobotSpec, stiffness: float | Mapping[str, float] | None = None,
+                  damping_ratio: float = STOP_DAMPING_RATIO,
+                  frequency: float = STOP_FREQUENCY) -> JointStops:
+        """``spec.plant()`` with stops at the limits of its revolute and prismatic driven
+        joints (:func:`spec_limits`)."""
+        return cls(spec.plant(), spec_limits(spec), stiffness, damping_ratio, frequency)
+
+    @property
+    def state_names(self) -> tuple[str, ...]:
+        return tuple(self.plant.state_names)
+
+    @property
+    def input_names(self) -> tuple[str, ...]:
+        return tuple(self.plant.input_names)
+
+    def stop_torques(self, x: np.ndarray) -> np.ndarray:
+        """The stop torque on every input of the plant at state ``x`` (zero off the limited
+        joints and inside the limits), :func:`stop_torque`."""
+        x = np.asarray(x, dtype=float)
+        tau = np.zeros(self._n_inputs)
+        tau[self._u] = stop_torque(x[self._q], x[self._v], *self._law)
+        return tau
+
+    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """The inner plant's ``x_dot`` under ``u`` plus the stop torques; with no stop engaged
+        the inner plant sees ``u`` itself (the same ``x_dot`` to the bit)."""
+        tau = self.stop_torques(x)
+        if not tau.any():
+            return self.plant.forward_dynamics(x, u)
+        return self.plant.forward_dynamics(x, np.asarray(u, dtype=float) + tau)
+
+    def momentum(self, x: np.ndarray) -> Any:
+        """The inner plant's angular momentum (the stop torques are internal: it is conserved)."""
+        return self.plant.momentum(x)
