@@ -1,6 +1,6 @@
 """Planar rollouts: reorient RK4 vs scipy solve_ivp vs MuJoCo, single and batched.
 
-Model: the seed 001 quadruped, 0.5 s at dt = 1 ms, a feedback torque law.
+Model: the quadruped of the planar tail paper, 0.5 s at dt = 1 ms, a feedback torque law.
 """
 
 from __future__ import annotations

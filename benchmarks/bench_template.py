@@ -1,4 +1,4 @@
-"""Template closed forms at scale: 10^6 design points of halting time and angle (seed 002
+"""Template closed forms at scale: 10^6 design points of halting time and angle (the motor template report
 eqs. (12)-(15), (27)-(31)), vectorised vs plain Python loops over the same closed forms.
 
 Peers measured in the same run: (a) a loop calling :func:`reorient.analysis.template.halting`

@@ -86,3 +86,27 @@ def test_fall_command_levels_the_hybrid_robot(tmp_path, capsys):
 def test_fall_bad_height_is_one_line(capsys):
     assert main(["fall", "--height", "-1"]) == 2
     assert capsys.readouterr().err == "error: height = -1.0 is invalid: must be > 0\n"
+
+
+def test_no_arguments_prints_the_help_and_exits_zero(capsys):
+    assert main([]) == 0
+    captured = capsys.readouterr()
+    assert captured.out.startswith("Usage: reorient") and "Commands:" in captured.out
+    assert captured.err == ""
+
+
+def test_help_summaries_are_whole_sentences(capsys):
+    """At an 80-column terminal no command summary is cut off with '...'."""
+    import click
+
+    from reorient.cli import cli
+
+    width = max(len(name) for name in cli.commands)
+    for name, command in cli.commands.items():
+        summary = command.get_short_help_str(limit=80 - 6 - width)
+        assert not summary.endswith("..."), name
+        assert summary.endswith("."), name
+    assert main(["--help"]) == 0
+    listing = capsys.readouterr().out.split("Commands:")[1]
+    assert "..." not in listing and "…" not in listing
+    assert isinstance(cli, click.Group)

@@ -48,7 +48,7 @@ def _template(t_s: float) -> tuple[float, float, float]:
     th_s = w * t_s - w**2 / a * (1.0 - decay)
     th_h, t_h = th_s + w_s**2 / (2.0 * a), t_s + w_s / a
     # the same numbers from seed 002 eqs. (13) and (15) with P = tau_s omega_0 / 4, I_b = I0
-    P, wm = MOTOR.peak_power, MOTOR.output_no_load_speed
+    P, wm = MOTOR.rated_power, MOTOR.output_no_load_speed
     assert t_h == pytest.approx(t_s + I0 * xi * wm**2 / (4 * P)
                                 * (1 - np.exp(-4 * P * t_s / (I0 * xi * wm**2))), rel=1e-12)
     assert th_h == pytest.approx(xi * wm * t_s - I0 * xi**2 * wm**3 / (8 * P)

@@ -139,17 +139,27 @@ def test_design_report_is_simulated_and_tabulated() -> None:
     assert rep.simulated_rotation == pytest.approx(rep.rotation, rel=0.01)
     assert rep.simulated_time == pytest.approx(rep.duration, rel=0.01)
     assert -np.pi / 2 <= rep.q_start + rep.simulated_stroke <= np.pi / 2
-    assert rep.gear_ratio == pytest.approx(600.0 / rep.no_load_speed, rel=1e-12)
-    assert rep.motor.peak_power == pytest.approx(rep.peak_power, rel=1e-12)
-    assert rep.peak_torque == pytest.approx(4 * rep.peak_power / rep.no_load_speed, rel=1e-12)
+    # one gear ratio: the report's is its motor's, a real gearbox from the 600 rad/s shaft
+    assert rep.gear_ratio == rep.motor.gear_ratio == pytest.approx(600.0 / rep.no_load_speed,
+                                                                   rel=1e-12)
+    assert rep.motor.no_load_speed == 600.0
+    assert rep.motor.output_no_load_speed == pytest.approx(rep.no_load_speed, rel=1e-15)
+    assert rep.rated_power == pytest.approx(rep.motor.stall_torque * 600.0 / 4, rel=1e-12)
+    assert rep.peak_torque == pytest.approx(4 * rep.rated_power / rep.no_load_speed, rel=1e-12)
     table = rep.to_pandas().set_index("quantity")
-    assert table.loc["peak_power", "unit"] == "W"
+    assert table.loc["rated_power", "unit"] == table.loc["peak_power", "unit"] == "W"
+    assert table.loc["gear_ratio", "value"] == rep.gear_ratio
     assert table.loc["tail_mass", "value"] == pytest.approx(rep.model.appendage_mass)
     # the peak joint speed the template predicts is reached in the simulation (within 2 %)
-    motor = Motor.from_power(rep.peak_power, rep.no_load_speed)
+    motor = Motor.from_power(rep.rated_power, rep.no_load_speed)
     traj = run_to_halt(rep.model, bang_bang(motor, t_switch=rep.switch_time),
                        np.array([0.0, rep.q_start, 0.0, 0.0]), 1.0, dt=1e-4)
     assert np.max(np.abs(traj.state("q_dot"))) == pytest.approx(rep.peak_speed, rel=0.02)
+    # the drawn peak power is |tau q_dot| of the run, from the raw arrays (finer step here),
+    # and braking at speed draws more than the rating (up to beta tau_s omega_m = 4 P)
+    drawn = np.max(np.abs(traj.u[:, 0] * traj.x[:, 3]))
+    assert rep.peak_power == pytest.approx(drawn, rel=0.02)
+    assert rep.rated_power < rep.peak_power <= 4 * rep.rated_power * (1 + 1e-12)
 
 
 def test_design_current_limited_and_reversed() -> None:
@@ -157,7 +167,7 @@ def test_design_current_limited_and_reversed() -> None:
     assert rep.peak_torque == pytest.approx(0.5 * rep.stall_torque, rel=1e-12)
     assert rep.simulated_rotation == pytest.approx(rep.rotation, rel=0.02)
     assert rep.q_start == -np.pi / 2
-    assert np.isnan(rep.gear_ratio)
+    assert rep.gear_ratio == rep.motor.gear_ratio == 1.0  # joint-side motor: no gearbox given
     with pytest.raises(InvalidParameterError, match=r"^mass_margin "):
         design(0.1, 0.2, 30.0, 2.0, 0.4, mass_margin=0.9)
     with pytest.raises(InvalidParameterError, match=r"^duration "):
@@ -171,14 +181,14 @@ def test_compare_appendages_on_quadruped() -> None:
     assert set(df.index) == {"tail", "wheel_offset", "wheel_com", "legs"}
     assert quadruped_appendages()["tail"] == machairas_quadruped()
     assert (df["appendage_mass"] == 1.5).all()
-    assert df["peak_power"].idxmin() == "tail"
+    assert df["rated_power"].idxmin() == "tail"
     assert df.loc["tail", "peak_torque"] < df.loc["wheel_com", "peak_torque"]
     assert df.loc["tail", "time_at_budget"] == pytest.approx(0.2, rel=1e-12)
     assert (df["time_at_budget"] >= 0.2 - 1e-12).all()
     # the wheel at the CoM is exactly the template: simulate its motor on the beanie
     wheel = quadruped_appendages()["wheel_com"]
     row = df.loc["wheel_com"]
-    motor = Motor.from_power(row["peak_power"], row["no_load_speed"])
+    motor = Motor.from_power(row["rated_power"], row["no_load_speed"])
     g = tp.optimal_gearing()
     traj = run_to_halt(wheel, bang_bang(motor, t_switch=g.switch_fraction * 0.2), np.zeros(4),
                        1.0)
@@ -190,7 +200,7 @@ def test_compare_appendages_on_quadruped() -> None:
 def test_compare_tail_row_holds_on_the_nonlinear_tail() -> None:
     # the tail's motor (stroke-averaged anchor) does the task on the full nonlinear model
     row = compare_appendages(np.radians(10.0), 0.2).to_pandas().loc["tail"]
-    motor = Motor.from_power(row["peak_power"], row["no_load_speed"])
+    motor = Motor.from_power(row["rated_power"], row["no_load_speed"])
     ts = tp.optimal_gearing().switch_fraction * 0.2
     traj = run_to_halt(quadruped_appendages()["tail"], bang_bang(motor, t_switch=ts),
                        np.array([0.0, row["stroke"] / 2, 0.0, 0.0]), 1.0)
@@ -226,7 +236,8 @@ def test_design_results_are_results_with_text_json_and_figures() -> None:
     for result in (rep, cmp):
         assert isinstance(result, Result)
         assert json.loads(json.dumps(result.to_dict(), allow_nan=False))["type"] == type(result).__name__
-    assert f"{rep.peak_power:.3g} W" in rep.summary() and "simulated" in rep.summary()
+    assert f"rated {rep.rated_power:.3g} W" in rep.summary() and "simulated" in rep.summary()
+    assert f"drawing up to {rep.peak_power:.3g} W" in rep.summary()
     assert "least: tail" in cmp.summary()
     ax = rep.plot()
     speed, torque = ax.lines[0].get_data()
@@ -235,5 +246,19 @@ def test_design_results_are_results_with_text_json_and_figures() -> None:
     assert torque[-1] == pytest.approx(0.0, abs=1e-12 * rep.stall_torque)
     axes = cmp.plot()
     heights = [b.get_height() for b in axes[0].patches]
-    assert heights == pytest.approx(list(cmp.to_pandas()["peak_power"]), rel=1e-12)
+    assert heights == pytest.approx(list(cmp.to_pandas()["rated_power"]), rel=1e-12)
     plt.close("all")
+
+
+def test_design_keeps_the_margin_inside_the_mass_cap():
+    """A cap between the lightest tail and that tail with its margin is refused, with the
+    largest margin that fits; a cap above the margined tail is met."""
+    task = (np.radians(40.0), 0.3, 2.0, 0.05, 0.3, 0.1)
+    m_min = float(min_tail_mass(*task[:1], *task[2:], mass_max=10.0))
+    with pytest.raises(InfeasibleError, match=r"mass_margin = 1\.1 .* above mass_max") as info:
+        design(*task, mass_max=1.05 * m_min, verify=False)
+    assert f"at most {1.05:.4g}" in str(info.value)
+    rep = design(*task, mass_max=1.15 * m_min, verify=False)
+    assert rep.model.appendage_mass == pytest.approx(1.1 * m_min, rel=1e-9)
+    assert rep.model.appendage_mass <= 1.15 * m_min
+    assert np.isnan(rep.peak_power) and rep.rated_power > 0

@@ -34,10 +34,10 @@ def test_from_datasheet_matches_armature_model(rng: np.random.Generator) -> None
 def test_peak_power_is_max_of_torque_times_speed(rng: np.random.Generator) -> None:
     m = Motor.from_datasheet(24.0, 0.8, 0.03, 15.0)
     w = np.linspace(0.0, m.output_no_load_speed, 100001)
-    assert np.max(m.torque_bounds(w)[1] * w) == pytest.approx(m.peak_power, rel=1e-9)
+    assert np.max(m.torque_bounds(w)[1] * w) == pytest.approx(m.rated_power, rel=1e-9)
     # an ideal gearbox keeps the power and trades torque for speed
     g = m.with_gear_ratio(45.0)
-    assert g.peak_power == pytest.approx(m.peak_power, rel=1e-15)
+    assert g.rated_power == pytest.approx(m.rated_power, rel=1e-15)
     assert g.output_stall_torque == pytest.approx(3 * m.output_stall_torque, rel=1e-15)
     target = rng.uniform(5, 50)
     assert m.with_gear_ratio(m.gear_ratio_for(target)).output_no_load_speed == \

@@ -154,7 +154,8 @@ def test_save_writes_csv_and_png(tmp_path: Path) -> None:
     paths = save_machairas(tmp_path / "out", studies=(2,))
     assert [p.name for p in paths] == ["machairas_study2.csv", "machairas_study2.png"]
     df = pd.read_csv(paths[0])
-    assert list(df.columns[:4]) == ["appendage_length", *PEAKS]
+    assert list(df.columns[:4]) == ["appendage_length (m)", "peak_torque (N m)",
+                                    "peak_speed (rad/s)", "peak_power (W)"]
     assert paths[1].stat().st_size > 10_000
 
 

@@ -1,6 +1,8 @@
 """The ``reorient`` command: a thin layer over library calls.
 
-Bad input prints one line (``error: ...``) and exits with status 2; no traceback.
+Bad input prints one line (``error: ...``) and exits with status 2; no traceback. With no
+command it prints its help and exits 0. Commands that run simulations show a one-line spinner
+on a terminal's stderr while they work (:func:`_working`, with ``rich``).
 """
 
 from __future__ import annotations
@@ -8,7 +10,10 @@ from __future__ import annotations
 import json
 import math
 import sys
+from collections.abc import Iterator, Sequence
+from contextlib import contextmanager
 from pathlib import Path
+from typing import TypeVar
 
 import click
 
@@ -16,21 +21,60 @@ from reorient.errors import ReorientError
 from reorient.scenarios.biped import FlightOptions
 from reorient.scenarios.fall import FallOptions
 
+T = TypeVar("T")
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]})
-def cli() -> None:
-    """Inertial reorientation of robots: tails, reaction wheels and limbs."""
+
+@contextmanager
+def _working(message: str) -> Iterator[None]:
+    """A spinner with ``message`` on stderr while the block runs, when stderr is a terminal
+    (the first run also compiles the numba kernels, a few seconds); silent otherwise."""
+    if not sys.stderr.isatty():
+        yield
+        return
+    from rich.console import Console
+
+    with Console(stderr=True).status(message):
+        yield
+
+
+def _progress(items: Sequence[T], label: str) -> Iterator[T]:
+    """``items`` one by one, with a progress bar on stderr when it is a terminal."""
+    if not sys.stderr.isatty():
+        yield from items
+        return
+    from rich.console import Console
+    from rich.progress import track
+
+    yield from track(items, description=label, console=Console(stderr=True), transient=True)
+
+
+@click.group(context_settings={"help_option_names": ["-h", "--help"]},
+             invoke_without_command=True)
+@click.pass_context
+def cli(ctx: click.Context) -> None:
+    """Inertial reorientation of robots: tails, reaction wheels and limbs.
+
+    Run `reorient COMMAND --help` for a command's options; `reorient demo` is the quickest
+    look. Documents cited: the planar tail paper, the motor template report, the hybrid tail +
+    wheel robot appendix and the wheeled biped appendix (see the README).
+    """
+    if ctx.invoked_subcommand is None:
+        click.echo(ctx.get_help())
 
 
 @cli.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures and tables")
 def demo(out: Path) -> None:
-    """Run the built-in default job: a planar tail stroke (seed 001) checked against its closed
-    form, then the hybrid robot's fall (seed 000) with tail, wheels and both."""
+    """Planar tail stroke vs its closed form, then the hybrid fall.
+
+    A planar tail stroke (the planar tail paper) checked against its closed form, then the
+    hybrid tail + wheel robot's fall (the hybrid robot appendix) with tail, wheels and both.
+    """
     from reorient.scenarios.demo import FIGURE, planar_demo
 
-    result = planar_demo(out)
+    with _working("planar tail stroke ..."):
+        result = planar_demo(out)
     click.echo(result.summary())
     click.echo(f"figure: {out / FIGURE}\n")
     click.echo(_fall_report(FallOptions(), out))
@@ -42,18 +86,23 @@ def demo(out: Path) -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("out/studies"), show_default=True, help="folder for CSV + PNG")
 def studies(studies: tuple[int, ...], out: Path) -> None:
-    """Reproduce seed 001's simulation studies (section 5): peak motor torque, speed, power."""
+    """Reproduce the planar tail paper's five simulation studies.
+
+    Section 5 of the planar tail paper: peak motor torque, speed and power per variant, as a
+    CSV table and a six-panel figure per study.
+    """
     import pandas as pd
 
     from reorient.scenarios.studies import save_machairas
 
-    for path in save_machairas(out, studies or (1, 2, 3, 4, 5)):
-        if path.suffix == ".csv":
-            table = pd.read_csv(path)
-            click.echo(f"{path.stem}:")
-            click.echo(table[list(table.columns[:4])].to_string(
-                index=False, float_format=lambda v: f"{v:.4g}"))
-        click.echo(f"wrote {path}")
+    for number in _progress(studies or (1, 2, 3, 4, 5), "studies"):
+        for path in save_machairas(out, (number,)):
+            if path.suffix == ".csv":
+                table = pd.read_csv(path)
+                click.echo(f"{path.stem}:")
+                click.echo(table[list(table.columns[:4])].to_string(
+                    index=False, float_format=lambda v: f"{v:.4g}"))
+            click.echo(f"wrote {path}")
 
 
 def _table(df: object) -> str:
@@ -65,7 +114,7 @@ def _table(df: object) -> str:
               help="required body rotation (deg)")
 @click.option("--duration", type=float, default=0.2, show_default=True, help="time allowed (s)")
 @click.option("--body-mass", type=float, default=30.0, show_default=True, help="kg")
-@click.option("--body-inertia", type=float, default=2.0, show_default=True, help="kg m^2")
+@click.option("--body-inertia", type=float, default=2.0, show_default=True, help="kg m²")
 @click.option("--length", type=float, default=0.4, show_default=True,
               help="hinge to tail CoM (m)")
 @click.option("--hinge-offset", type=float, default=0.4, show_default=True,
@@ -77,13 +126,20 @@ def _table(df: object) -> str:
 def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia: float,
                length: float, hinge_offset: float, q_min_deg: float, q_max_deg: float,
                beta: float) -> None:
-    """Size a tail and its motor for a task (seed 001 section 4, seed 002 section I)."""
+    """Size a tail and its motor for a rotation in a given time.
+
+    Design principles of the planar tail paper (sec. 4) with the optimally geared motor of the
+    motor template report (sec. I): tail mass, rated motor power, gearing, and the power the
+    simulated manoeuvre draws.
+    """
     import math
 
     from reorient.design import design
 
-    report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
-                    hinge_offset, math.radians(q_min_deg), math.radians(q_max_deg), beta=beta)
+    with _working("sizing and simulating the tail ..."):
+        report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
+                        hinge_offset, math.radians(q_min_deg), math.radians(q_max_deg),
+                        beta=beta)
     click.echo(_table(report.to_pandas()))
 
 
@@ -92,7 +148,11 @@ def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia
 @click.option("--duration", type=float, default=0.2, show_default=True, help="time allowed (s)")
 @click.option("--beta", type=float, default=1.0, show_default=True, help="current limit fraction")
 def compare(angle_deg: float, duration: float, beta: float) -> None:
-    """Tail vs reaction wheels vs legs on the seed 001 quadruped, same mass budget."""
+    """Tail vs reaction wheels vs legs at the same mass budget.
+
+    On the quadruped of the planar tail paper, each appendage reduced to the template of the
+    motor template report (secs. I and V).
+    """
     import math
 
     from reorient.design import compare_appendages
@@ -106,13 +166,19 @@ def compare(angle_deg: float, duration: float, beta: float) -> None:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures")
 def biped(flight_time: float, out: Path) -> None:
-    """Wheeled biped (seed 003): stance braking with motor limits; flight pitch correction."""
+    """Wheeled biped: braking in stance, pitch correction in flight.
+
+    The wheeled biped of the wheeled biped appendix: stance braking with motor limits, and the
+    torso pitch each leg strategy corrects in flight.
+    """
     from reorient.plot import save
     from reorient.scenarios import run
 
-    stance = run("biped-stance")
+    with _working("biped stance ..."):
+        stance = run("biped-stance")
     click.echo(stance.summary())
-    flight = run("biped-flight", flight_time=flight_time)
+    with _working("biped flight ..."):
+        flight = run("biped-flight", flight_time=flight_time)
     cols = ["strategy", "flight_time", "correction_deg"]
     click.echo(flight.to_pandas()[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     click.echo(f"figures: {save(stance.plot(), out / 'biped_stance.png')}, "
@@ -140,7 +206,11 @@ _FALL = FallOptions()
               show_default=True, help="folder for the figure and table")
 def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
          rate_deg: tuple[float, float, float] | None, out: Path) -> None:
-    """Drop the hybrid tail + wheel robot (seed 000) and level it: tail vs wheels vs hybrid."""
+    """Drop the tail + wheel robot; level it before touchdown.
+
+    The hybrid tail + reaction-wheel robot of the hybrid robot appendix, levelled with the
+    tail, the wheels, or both.
+    """
     yaw, pitch, roll = _FALL.initial_attitude
     attitude = (yaw, pitch if pitch_deg is None else math.radians(pitch_deg),
                 roll if roll_deg is None else math.radians(roll_deg))
@@ -153,7 +223,8 @@ def _fall_report(options: FallOptions, out: Path) -> str:
     from reorient.plot import save
     from reorient.scenarios import run
 
-    result = run("fall", options)
+    with _working("falling robot: tail, wheels, hybrid ..."):
+        result = run("fall", options)
     out.mkdir(parents=True, exist_ok=True)
     result.table.to_csv(out / "fall.csv")
     cols = ["roll error (deg)", "pitch error (deg)", "yaw error (deg)", "tail limit margin (deg)"]
@@ -168,7 +239,10 @@ def _fall_report(options: FallOptions, out: Path) -> str:
 
 @cli.command(name="scenarios")
 def scenarios_cmd() -> None:
-    """List the registered scenarios and the options `reorient run` can set (SI units)."""
+    """List the scenarios and the options `reorient run` can set.
+
+    Options are in SI units.
+    """
     from reorient.scenarios import SCENARIOS
 
     for name in sorted(SCENARIOS):
@@ -191,13 +265,17 @@ def _show(value: object) -> str:
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for NAME.csv, NAME.json and NAME.png")
 def run_cmd(name: str, assignments: tuple[str, ...], out: Path) -> None:
-    """Run a registered scenario (see `reorient scenarios`): summary, table, JSON and figure."""
+    """Run a registered scenario: summary, CSV, JSON and figure.
+
+    NAME is one of `reorient scenarios`.
+    """
     from reorient.plot import save
     from reorient.scenarios import scenario
 
     sc = scenario(name)
     pairs = dict(_assignment(a) for a in assignments)
-    result = sc.run(sc.parse(pairs))
+    with _working(f"running {name} ..."):
+        result = sc.run(sc.parse(pairs))
     out.mkdir(parents=True, exist_ok=True)
     click.echo(result.summary())
     result.to_pandas().to_csv(out / f"{name}.csv")

@@ -2,12 +2,13 @@
 
 The linear torque-speed line of a DC motor at full voltage, seen at the gearbox
 output, is ``tau = tau_s (1 - omega / omega_0)`` with stall torque ``tau_s`` and
-no-load speed ``omega_0`` (seed 002, sec. I: the template's acceleration phase
+no-load speed ``omega_0`` (the motor template report, sec. I: the template's acceleration phase
 ``theta_b'' = (4P / (omega_m I_d)) (1 - theta_b' / (xi omega_m))``). Driving the
 voltage in ``[-V, V]`` gives the four-quadrant band
 ``tau_s (-1 - omega/omega_0) <= tau <= tau_s (1 - omega/omega_0)``, and an
-amplifier current limit caps ``|tau| <= beta tau_s`` (seed 002, eq. 16).
-Peak mechanical power is ``P = tau_s omega_0 / 4`` at half the no-load speed.
+amplifier current limit caps ``|tau| <= beta tau_s`` (the motor template report, eq. 16).
+The rated power is the peak mechanical power ``P = tau_s omega_0 / 4`` at half the no-load
+speed (:attr:`Motor.rated_power`).
 """
 
 from __future__ import annotations
@@ -53,10 +54,11 @@ class Motor:
         return cls(stall_torque, no_load_speed, 1.0, current_limit)
 
     @classmethod
-    def from_power(cls, peak_power: float, no_load_speed: float,
+    def from_power(cls, rated_power: float, no_load_speed: float,
                    current_limit: float = 1.0) -> Motor:
-        """Output-side motor with peak power ``P`` (W) and no-load speed (rad/s): ``tau_s = 4P/omega_0``."""
-        P = positive("peak_power", peak_power)
+        """Output-side motor with rated (peak mechanical) power ``P`` (W) and no-load speed
+        (rad/s): ``tau_s = 4P/omega_0``."""
+        P = positive("rated_power", rated_power)
         w0 = positive("no_load_speed", no_load_speed)
         return cls(4.0 * P / w0, w0, 1.0, current_limit)
 
@@ -97,8 +99,11 @@ class Motor:
         return self.no_load_speed / self.gear_ratio
 
     @property
-    def peak_power(self) -> float:
-        """``tau_s omega_0 / 4`` (W), unchanged by an ideal gearbox."""
+    def rated_power(self) -> float:
+        """The motor's rating: its peak mechanical power ``tau_s omega_0 / 4`` (W) on the
+        torque-speed line at full voltage, at half the no-load speed; unchanged by an ideal
+        gearbox. A run can draw more than this while braking (torque against the motion, up to
+        ``beta tau_s omega_0``); :func:`reorient.control.motor_peaks` gives what a run draws."""
         return self.stall_torque * self.no_load_speed / 4.0
 
     @property

@@ -4,17 +4,17 @@ Writing the angular momentum with absolute rates, ``H = H_b theta_b_dot + H_t th
 the joint torque ``tau`` (on the appendage) gives ``H_b theta_b_dd = -tau`` and
 ``H_t theta_t_dd = tau`` wherever ``H_b, H_t`` do not depend on the shape, and at zero
 momentum ``theta_b_dot = -xi theta_r_dot`` with ``xi = H_t / (H_b + H_t)``. So the template
-of seed 002 sec. I has ``I_d = H_b`` and this ``xi``.
+of the motor template report, sec. I has ``I_d = H_b`` and this ``xi``.
 
-* Planar body + tail or wheel (seed 001 eq. (1)): ``H_b = d00 + d10``, ``H_t = d11 + d10``,
+* Planar body + tail or wheel (the planar tail paper, eq. (1)): ``H_b = d00 + d10``, ``H_t = d11 + d10``,
   evaluated where ``d10 = mu r l cos q = 0`` (``q = pi/2``): ``I_d = I0 + mu r^2`` and
-  ``xi = xi_t`` of seed 002 (the ``eta`` term vanishes there).
+  ``xi = xi_t`` of the motor template report (the ``eta`` term vanishes there).
 * Over a finite tail stroke ``q0 -> q1`` the shape dependence (``eta != 0``) matters:
   :func:`stroke_anchor` uses the stroke-averaged connection, ``xi = |Delta theta| / |Delta q|``
-  (``Delta theta`` from seed 001 eq. (7)), and the stroke-averaged body inertia
-  ``I_d = mean(-D*(q))`` of the reduced body dynamics (seed 001 eq. (11): ``D* theta_dd + C* =
+  (``Delta theta`` from the planar tail paper, eq. (7)), and the stroke-averaged body inertia
+  ``I_d = mean(-D*(q))`` of the reduced body dynamics (the planar tail paper, eq. (11): ``D* theta_dd + C* =
   tau``, ``-D* = d00`` where ``d10 = 0``).
-* Assemblage of limbs (seed 002 eqs. (78)-(84)): ``(H_b, H_t)`` at ``theta_r = pi/2`` from
+* Assemblage of limbs (the motor template report, eqs. (78)-(84)): ``(H_b, H_t)`` at ``theta_r = pi/2`` from
   :meth:`~reorient.models.limbs.LimbAssemblage.momentum_coefficients`; exact when (79) holds.
 """
 
@@ -39,11 +39,11 @@ class TemplateAnchor:
     Attributes
     ----------
     effective_inertia
-        ``I_d`` (kg m^2): body-side inertia the joint torque accelerates.
+        ``I_d`` (kg m²): body-side inertia the joint torque accelerates.
     xi
         Body rotation per unit appendage stroke at zero momentum (dimensionless, in (0, 1)).
     eta
-        Seed 002's shape-dependence measure (0 when the connection is constant).
+        The motor template report's shape-dependence measure (0 when the connection is constant).
     """
 
     effective_inertia: float
@@ -53,7 +53,7 @@ class TemplateAnchor:
 
 @runtime_checkable
 class Anchorable(Protocol):
-    """What :func:`anchor` needs of a model: the template's ``I_d`` and seed 002's ``xi``,
+    """What :func:`anchor` needs of a model: the template's ``I_d`` and the motor template report's ``xi``,
     ``eta`` (:class:`~reorient.models.planar.PlanarTwoBody` and
     :class:`~reorient.models.limbs.LimbAssemblage` provide them)."""
 
@@ -70,7 +70,7 @@ class Anchorable(Protocol):
 @runtime_checkable
 class StrokeAnchorable(Anchorable, Protocol):
     """What :func:`stroke_anchor` needs besides :class:`Anchorable`: the reduced body dynamics
-    (seed 001 eq. (11)) and the angles where it is singular (a planar body + appendage)."""
+    (the planar tail paper, eq. (11)) and the angles where it is singular (a planar body + appendage)."""
 
     def uncoupled_angles(self, q0: float, q1: float) -> np.ndarray: ...
 
@@ -89,8 +89,8 @@ def anchor(model: Anchorable) -> TemplateAnchor:
 def stroke_anchor(model: PlanarTwoBody, q0: float, q1: float) -> TemplateAnchor:
     """Template parameters of a planar tail averaged over the stroke ``q0 -> q1`` (rad).
 
-    ``xi = |body_rotation(q0, q1)| / |q1 - q0|`` (seed 001 eq. (7)) and
-    ``I_d = (1 / |q1 - q0|) |integral_{q0}^{q1} -D*(q) dq|`` (seed 001 eq. (11)). The
+    ``xi = |body_rotation(q0, q1)| / |q1 - q0|`` (the planar tail paper, eq. (7)) and
+    ``I_d = (1 / |q1 - q0|) |integral_{q0}^{q1} -D*(q) dq|`` (the planar tail paper, eq. (11)). The
     stroke must avoid the singularity ``d11 + mu r l cos q = 0`` of ``D*``.
     """
     a, b = finite("q0", q0), finite("q1", q1)
@@ -99,7 +99,7 @@ def stroke_anchor(model: PlanarTwoBody, q0: float, q1: float) -> TemplateAnchor:
     blind = model.uncoupled_angles(a, b)
     if blind.size:
         raise SingularityError(f"the stroke {a:.6g} -> {b:.6g} rad passes q = {blind[0]:.6g} rad, "
-                               "where D*(q) of seed 001 eq. (11) is singular (M01 = 0)")
+                               "where D*(q) of the planar tail paper, eq. (11) is singular (M01 = 0)")
     xi = abs(float(body_rotation(model, a, b))) / abs(b - a)
     inertia, _ = quad(lambda q: -float(model.reduced_body_dynamics(q, 0.0, 0.0)[0]), a, b,
                       epsabs=0.0, epsrel=1e-12)

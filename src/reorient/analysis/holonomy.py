@@ -1,6 +1,6 @@
 """Holonomy of the planar body-appendage system and the closed-form body rotation.
 
-Seed 001 sec. 2.3: the momentum constraint (1),
+The planar tail paper, sec. 2.3: the momentum constraint (1),
 ``M00(q) theta_dot + M01(q) q_dot = h0``, read as a Pfaffian form in ``(theta, q, t)``,
 ``omega = M00 dtheta + M01 dq - h0 dt``, is integrable iff ``omega ^ d omega = 0``. Since
 ``M01`` depends on ``q`` only, ``d omega = M00'(q) dq ^ dtheta`` and
@@ -33,7 +33,7 @@ class Holonomy:
 
 
 def classify(model: PlanarTwoBody, h0: float = 0.0) -> Holonomy:
-    """Holonomic or not, and why (seed 001 sec. 2.3, conclusions list)."""
+    """Holonomic or not, and why (the planar tail paper, sec. 2.3, conclusions list)."""
     h0 = finite("h0", h0)
     if model.appendage_length == 0.0:
         return Holonomy(True, "reaction wheel (l = 0): the inertia matrix is constant, so the "
@@ -57,13 +57,13 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
                   duration: float | None = None) -> np.ndarray:
     """Body rotation ``theta1 - theta0`` (rad) while the appendage sweeps ``q0 -> q1``.
 
-    ``h0 = 0``: seed 001 eq. (7),
+    ``h0 = 0``: the planar tail paper, eq. (7),
     ``theta - theta0 = -(q - q0)/2 - (A/C) [F(q) - F(q0)]``, ``F(q) = arctan((B/C) tan(q/2))``,
     ``A = d11 - d00``, ``B = d00 + d11 - 2 mu r l``, ``C = sqrt((d00 + d11)^2 - (2 mu r l)^2)``;
     ``F`` is taken on its continuous branch, so sweeps beyond a half turn and wheels spinning
     many turns are exact (the printed arctan form jumps by ``pi A / C`` at each ``q = ±pi``).
 
-    ``h0 != 0``: only where the inertia is constant (``r l = 0``), seed 001 eq. (8) generalised
+    ``h0 != 0``: only where the inertia is constant (``r l = 0``), the planar tail paper, eq. (8) generalised
     to ``r != 0, l = 0``: ``(d00 + d11)(theta - theta0) + d11 (q - q0) = h0 * duration``.
     Otherwise the constraint is nonholonomic and the rotation depends on the whole path:
     :class:`NotApplicableError`.
@@ -77,7 +77,7 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
             raise NotApplicableError(
                 f"h0 = {h0:g} with a tail hinged off the CoM (r = {model.hinge_offset:g} m, "
                 f"l = {model.appendage_length:g} m): the constraint is nonholonomic "
-                "(seed 001 sec. 2.3) and no closed form applies; integrate it instead")
+                "(the planar tail paper, sec. 2.3) and no closed form applies; integrate it instead")
         if duration is None:
             raise NotApplicableError("h0 != 0: the body rotation depends on the sweep's "
                                      "duration; pass duration (s)")

@@ -1,4 +1,4 @@
-"""The motor-driven inertial-reorientation template (seed 002 sec. I-II).
+"""The motor-driven inertial-reorientation template (the motor template report, sec. I-II).
 
 The template is a body of effective inertia ``I_d`` turned by an appendage whose relative
 speed is ``theta_b_dot / xi`` (``xi`` is the magnitude of the connection), driven by a DC
@@ -11,9 +11,9 @@ bang-bang: full motor effort along the torque-speed line, then full braking at t
                    = tau_s (1 - theta_b_dot / (xi omega_m))   for t_l <= t < t_s
                    = -beta tau_s                        for t >= t_s,   tau_s = 4 P / omega_m
 
-(seed 002 eqs. (1) [paper eq. 8] and (16); ``beta = 1`` removes the first phase).
+(the motor template report, eqs. (1) [paper eq. 8] and (16); ``beta = 1`` removes the first phase).
 
-Rescaling (seed 002 eqs. (1)-(3)): ``t~ = gamma t``, ``theta~ = theta / theta_bf``,
+Rescaling (the motor template report, eqs. (1)-(3)): ``t~ = gamma t``, ``theta~ = theta / theta_bf``,
 ``omega~ = xi omega_m / (gamma theta_bf)``, ``gamma = (4 P xi / (I_d theta_bf^2))^(1/3)``,
 after which the dynamics depend on ``omega~`` and ``beta`` only (eqs. (4), (16)) and a unit
 body stroke means ``theta~_h = 1``. The kernels below are written in these coordinates; the
@@ -51,11 +51,12 @@ LOG_OMEGA_GRID = 181
 
 # -- input checks for array arguments ----------------------------------------------------------
 def check_beta(beta: float) -> float:
-    """The current limit ``beta`` (fraction of stall torque) must lie in (0, 1] (seed 002 (16))."""
+    """The current limit ``beta`` (fraction of stall torque) must lie in (0, 1] (the motor
+    template report, eq. (16))."""
     return in_interval("beta", beta, 0.0, 1.0, closed_lo=False)
 
 
-# -- dimensionless flows (seed 002 eqs. (4)-(11), (16)-(31)) -----------------------------------
+# -- dimensionless flows (the motor template report, eqs. (4)-(11), (16)-(31)) ----------------
 def limit_time(omega_m: ArrayLike, beta: float = 1.0) -> np.ndarray:
     """``t~_l = (1 - beta) omega~^2 / beta``: end of the current-limited phase (eq. (19))."""
     w = np.asarray(omega_m, dtype=float)
@@ -172,7 +173,7 @@ def gain_ratio_dimensionless(omega_m: ArrayLike, beta: float = 1.0) -> np.ndarra
 # -- optimal gearing ---------------------------------------------------------------------------
 @dataclass(frozen=True)
 class OptimalGearing:
-    """Optimally geared unit-stroke manoeuvre of the template (seed 002 sec. I-A, II).
+    """Optimally geared unit-stroke manoeuvre of the template (the motor template report, sec. I-A, II).
 
     All fields dimensionless (rescaled as in eqs. (1)-(2)).
 
@@ -220,7 +221,7 @@ class OptimalGearing:
 
     @property
     def switch_fraction(self) -> float:
-        """``t~_c / t~_h`` (seed 002 Fig. 1, top)."""
+        """``t~_c / t~_h`` (the motor template report, Fig. 1, top)."""
         return self.t_switch / self.t_halt
 
 
@@ -245,7 +246,8 @@ def _optimal_gearing(beta: float) -> OptimalGearing:
 
 
 def optimal_gearing(beta: float = 1.0) -> OptimalGearing:
-    """The no-load speed minimising the halting time of a unit body stroke (seed 002 sec. I-A).
+    """The no-load speed minimising the halting time of a unit body stroke (the motor template
+    report, sec. I-A).
 
     Minimises ``t~_h(omega~) = g~_h(omega~, t~_c(omega~), beta)`` over ``omega~ > 0`` (the
     scan writes ``g~_theta`` where the halting time ``g~_h`` is meant): a grid over
@@ -254,10 +256,10 @@ def optimal_gearing(beta: float = 1.0) -> OptimalGearing:
     return _optimal_gearing(check_beta(beta))
 
 
-# -- dimensional forms (seed 002 eqs. (12)-(15)) -----------------------------------------------
+# -- dimensional forms (the motor template report, eqs. (12)-(15)) ----------------------------
 def rescaling_rate(body_inertia: ArrayLike, power: ArrayLike, xi: ArrayLike = 1.0,
                    angle: ArrayLike = 1.0) -> np.ndarray:
-    """``gamma = (4 P xi / (I_d theta_bf^2))^(1/3)`` (1/s), seed 002 eq. (2)."""
+    """``gamma = (4 P xi / (I_d theta_bf^2))^(1/3)`` (1/s), the motor template report, eq. (2)."""
     I = positive_array("body_inertia", body_inertia)
     P = positive_array("power", power)
     x = positive_array("xi", xi)
@@ -277,7 +279,7 @@ def halting(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
     ``theta_h = xi omega_m t_s - I_d xi^2 omega_m^3 (1 - exp(-8 P t_s/(I_d xi omega_m^2)))/(8P)``
     (the scan prints ``I_b`` for ``I_d`` there).
 
-    ``body_inertia`` ``I_d`` (kg m^2), ``power`` ``P`` (W), ``no_load_speed`` ``omega_m`` of the
+    ``body_inertia`` ``I_d`` (kg m²), ``power`` ``P`` (W), ``no_load_speed`` ``omega_m`` of the
     appendage joint (rad/s), ``t_switch`` (s, >= 0), ``xi`` (connection magnitude).
     """
     beta = check_beta(beta)
@@ -302,13 +304,14 @@ def halting(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
 
 def halting_time(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
                  t_switch: ArrayLike, xi: ArrayLike = 1.0, beta: float = 1.0) -> np.ndarray:
-    """Halting time (s), seed 002 eqs. (12)-(13) / (27)-(28); see :func:`halting`."""
+    """Halting time (s), the motor template report, eqs. (12)-(13) / (27)-(28); see :func:`halting`."""
     return halting(body_inertia, power, no_load_speed, t_switch, xi, beta)[0]
 
 
 def halting_angle(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
                   t_switch: ArrayLike, xi: ArrayLike = 1.0, beta: float = 1.0) -> np.ndarray:
-    """Halting body angle (rad), seed 002 eqs. (14)-(15) / (30)-(31); see :func:`halting`."""
+    """Halting body angle (rad), the motor template report, eqs. (14)-(15) / (30)-(31); see
+    :func:`halting`."""
     return halting(body_inertia, power, no_load_speed, t_switch, xi, beta)[1]
 
 
@@ -330,7 +333,7 @@ def required_power(body_inertia: ArrayLike, angle: ArrayLike, duration: ArrayLik
                    xi: ArrayLike = 1.0, beta: ArrayLike = 1.0) -> np.ndarray:
     """Peak motor power (W) to turn ``I_d`` by ``angle`` (rad) in ``duration`` (s), optimally geared.
 
-    ``P* = k_p(beta) I_d theta_bf^2 / (xi t_f^3)`` (seed 002 sec. I-A, eq. (2) with
+    ``P* = k_p(beta) I_d theta_bf^2 / (xi t_f^3)`` (the motor template report, sec. I-A, eq. (2) with
     ``gamma = t~_h* / t_f``). All arguments broadcast; ``beta`` in (0, 1].
     """
     I, th, tf, x = _task(body_inertia, angle, duration, xi)

@@ -1,4 +1,5 @@
-"""The template's controllers run through the motor model on planar systems (seed 002 sec. I-II, IV).
+"""The template's controllers run through the motor model on planar systems (the motor template
+report, secs. I-II, IV).
 
 Controllers act on any model with the :class:`~reorient.models.planar.PlanarTwoBody` state
 layout ``[theta, q, theta_dot, q_dot]`` and input ``tau`` (torque on the appendage, so the
@@ -7,7 +8,7 @@ while the connection is negative (every tail with ``d11 + mu r l cos q > 0`` and
 wheel). The motor's torque-speed band (:meth:`reorient.motor.Motor.torque_bounds`) is
 evaluated at the joint speed ``q_dot``.
 
-The template itself is exactly the beanie (wheel at the body CoM, seed 001 eq. (6)) with
+The template itself is exactly the beanie (wheel at the body CoM, the planar tail paper, eq. (6)) with
 ``I0 = I_d`` and ``I1 = xi I_d / (1 - xi)``: then ``I_d theta_dd = -tau`` and
 ``theta_dot = -xi q_dot``, which is how the closed forms are checked by integration. The
 template against the full nonlinear tail is the scenario
@@ -39,7 +40,7 @@ def template_model(body_inertia: float, xi: float) -> PlanarTwoBody:
 
 def bang_bang(motor: Motor, t_switch: float | None = None, theta_switch: float | None = None,
               direction: float = 1.0) -> Controller:
-    """Full motor effort, then full braking (seed 002 eqs. (4), (16)).
+    """Full motor effort, then full braking (the motor template report, eqs. (4), (16)).
 
     The switch is at time ``t_switch`` (s) or, event-based, when the body angle reaches
     ``theta_switch`` (rad; guard ``G = theta - theta_s`` of eq. (33)). Exactly one is given.

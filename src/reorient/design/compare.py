@@ -1,9 +1,9 @@
-"""One task, several appendages: tail vs reaction wheels vs limbs (seed 002 sec. I and V).
+"""One task, several appendages: tail vs reaction wheels vs limbs (the motor template report, sec. I and V).
 
 Each appendage is reduced to its template anchor ``(I_d, xi)``
-(:mod:`reorient.analysis.anchors`) and the optimally geared motor of seed 002 sec. I-A then
+(:mod:`reorient.analysis.anchors`) and the optimally geared motor of the motor template report, sec. I-A then
 gives the power, no-load speed and torque the task needs, and the time a common power budget
-buys. The default bodies are seed 001's quadruped (sec. 5: ``m0 = 30 kg``, ``I0 = 2 kg m^2``,
+buys. The default bodies are the planar tail paper's quadruped (sec. 5: ``m0 = 30 kg``, ``I0 = 2 kg m²``,
 ``m1 = 1.5 kg``, ``l = r = 0.4 m``) with the same mass budget and size spent four ways.
 """
 
@@ -41,9 +41,10 @@ MAX_TAIL_SWEEP = 2.0 * np.pi - 1e-6
 class AppendageRow:
     """Requirements of one appendage for the task (SI).
 
-    ``stroke`` is the appendage sweep the task needs (rad); ``peak_power`` (W),
-    ``no_load_speed`` (rad/s, joint side) and ``peak_torque`` (N m, ``beta`` times stall) of
-    the optimally geared motor; ``time_at_budget`` (s) is the fastest turn with the common
+    ``stroke`` is the appendage sweep the task needs (rad); ``rated_power`` (W, the motor's
+    peak mechanical power rating, :attr:`reorient.motor.Motor.rated_power`), ``no_load_speed``
+    (rad/s, joint side) and ``peak_torque`` (N m, ``beta`` times stall) of the optimally geared
+    motor; ``time_at_budget`` (s) is the fastest turn with the common
     power budget.
     """
 
@@ -52,7 +53,7 @@ class AppendageRow:
     xi: float
     effective_inertia: float
     stroke: float
-    peak_power: float
+    rated_power: float
     no_load_speed: float
     peak_torque: float
     time_at_budget: float
@@ -74,15 +75,15 @@ class AppendageComparison(Result):
         return pd.DataFrame([vars(r) for r in self.rows]).set_index("name")
 
     def summary(self) -> str:
-        best = min(self.rows, key=lambda r: r.peak_power)
-        powers = ", ".join(f"{r.name} {r.peak_power:.3g} W" for r in self.rows)
+        best = min(self.rows, key=lambda r: r.rated_power)
+        powers = ", ".join(f"{r.name} {r.rated_power:.3g} W" for r in self.rows)
         return (f"turn {np.degrees(self.rotation):.3g} deg in {self.duration:g} s "
-                f"(beta = {self.beta:g}): peak power {powers}; least: {best.name}")
+                f"(beta = {self.beta:g}): motor rated {powers}; least: {best.name}")
 
 
 def symmetric_tail_sweep(model: PlanarTwoBody, rotation: float) -> float:
     """Sweep ``s`` (rad) of a tail moving ``s/2 -> -s/2`` about the straight-out pose that
-    turns the body by ``|rotation|`` at zero momentum (seed 001 eq. (7))."""
+    turns the body by ``|rotation|`` at zero momentum (the planar tail paper, eq. (7))."""
     need = abs(finite("rotation", rotation))
     if need == 0.0:
         raise InvalidParameterError("rotation", rotation, "nonzero")
@@ -101,12 +102,12 @@ def quadruped_appendages(body_mass: float = 30.0, body_inertia: float = 2.0,
                          appendage_mass: float = 1.5, size: float = 0.4,
                          hinge_offset: float = 0.4
                          ) -> dict[str, PlanarTwoBody | LimbAssemblage]:
-    """Four ways to spend ``appendage_mass`` (kg) of size ``size`` (m) on seed 001's body.
+    """Four ways to spend ``appendage_mass`` (kg) of size ``size`` (m) on the planar tail paper's body.
 
-    * ``tail``: point mass at ``l = size`` hinged ``r = hinge_offset`` behind the CoM (seed 001
+    * ``tail``: point mass at ``l = size`` hinged ``r = hinge_offset`` behind the CoM (the planar tail paper
       sec. 5, the preset :func:`reorient.models.presets.machairas_quadruped`);
     * ``wheel_offset`` / ``wheel_com``: a thin ring of radius ``size`` (``I1 = m1 size^2``) at
-      the hinge or at the body CoM (seed 001 Table 1, eqs. (5), (6));
+      the hinge or at the body CoM (the planar tail paper, Table 1, eqs. (5), (6));
     * ``legs``: four identical in-phase legs (uniform rods of length ``size``, CoM at
       ``size/2``, ``I = m L^2 / 12``) pivoted at ``+-hinge_offset``, so (79) holds.
     """

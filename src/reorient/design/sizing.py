@@ -1,16 +1,18 @@
-"""Sizing a tail and its motor from a task (seed 001 sec. 4; seed 002 sec. I-A).
+"""Sizing a tail and its motor from a task (the planar tail paper, sec. 4; the motor template
+report, sec. I-A).
 
-Criteria of seed 001 sec. 4: (a) the largest body rotation at zero momentum with the tail
+Criteria of the planar tail paper, sec. 4: (a) the largest body rotation at zero momentum with the tail
 stroke bounded, ``q in [q_min, q_max]`` (:func:`min_tail_mass` inverts it for the mass);
 (b) the largest initial body rate the tail can reject in a time window
 (:func:`max_rejectable_rate` with the body held still by an ideal actuator,
 :func:`max_rejectable_rate_with_motor` through a motor). :func:`design` combines (a) with
-the optimally geared motor of the template (seed 002) and checks the result on the
+the optimally geared motor of the template (the motor template report) and checks the result on the
 nonlinear model.
 """
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
@@ -29,6 +31,7 @@ from reorient.analysis.template import (
     required_power,
 )
 from reorient.analysis.template_sim import bang_bang
+from reorient.control.motor_limits import motor_peaks
 from reorient.control.switched import body_at_rest
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
@@ -39,6 +42,9 @@ from reorient.sim.core import joint_limit, simulate
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from reorient.sim.hold import Controller
+    from reorient.sim.trajectory import Trajectory
 
 ArrayLike = np.ndarray | float
 
@@ -74,7 +80,7 @@ def _check_stroke(q_min: float, q_max: float) -> tuple[float, float]:
 def stroke_rotation(model: PlanarTwoBody, q_min: float, q_max: float) -> float:
     """Largest body rotation magnitude (rad) any sweep inside ``[q_min, q_max]`` gives at zero
     momentum: ``max Phi - min Phi`` over the endpoints and the zeros of the connection, with
-    ``Phi(q) = body_rotation(model, q_min, q)`` (seed 001 eq. (7))."""
+    ``Phi(q) = body_rotation(model, q_min, q)`` (the planar tail paper, eq. (7))."""
     lo, hi = _check_stroke(q_min, q_max)
     # the connection -M01/M00 changes sign only where M01 = 0
     phi = body_rotation(model, lo, np.array([lo, hi, *model.uncoupled_angles(lo, hi)]))
@@ -116,20 +122,21 @@ def min_tail_mass(rotation: ArrayLike, body_mass: ArrayLike, body_inertia: Array
                   q_min: ArrayLike = -np.pi / 2, q_max: ArrayLike = np.pi / 2,
                   radius_of_gyration: ArrayLike = 0.0, mass_max: float | None = None
                   ) -> np.ndarray:
-    """Smallest tail mass (kg) that turns the body by ``rotation`` at zero momentum (seed 001 sec. 4).
+    """Smallest tail mass (kg) that turns the body by ``rotation`` at zero momentum (the planar
+    tail paper, sec. 4).
 
     Parameters (all broadcast)
     --------------------------
     rotation
         Required body rotation (rad); its sign only picks the sweep direction.
     body_mass, body_inertia
-        ``m0`` (kg) and ``I0`` about the body CoM (kg m^2).
+        ``m0`` (kg) and ``I0`` about the body CoM (kg m²).
     length
         ``l``, hinge to tail CoM (m).
     hinge_offset
         ``r``, body CoM to hinge (m).
     q_min, q_max
-        Mechanical stroke of the tail (rad), seed 001 convention (``q = 0`` straight out).
+        Mechanical stroke of the tail (rad), the planar tail paper convention (``q = 0`` straight out).
     radius_of_gyration
         Tail inertia about its CoM is ``m1 k^2`` (m); 0 for a point mass.
     mass_max
@@ -148,7 +155,7 @@ def min_tail_mass(rotation: ArrayLike, body_mass: ArrayLike, body_inertia: Array
 
 def max_rejectable_rate(model: PlanarTwoBody, window: float, q_min: float = -np.pi / 2,
                         q_max: float = np.pi / 2) -> float:
-    """Largest initial body rate (rad/s) the tail can hold off for ``window`` seconds (seed 001
+    """Largest initial body rate (rad/s) the tail can hold off for ``window`` seconds (the planar tail paper
     sec. 4, criterion (b)).
 
     The body spins at ``omega_0`` with the tail locked at ``q_min``, so ``h0 = M00(q_min)
@@ -181,7 +188,7 @@ def max_rejectable_rate_with_motor(model: PlanarTwoBody, motor: Motor, window: f
     The body spins at ``omega_0`` with the tail at rest at ``q_min`` (``h0 = M00(q_min)
     omega_0``). A rate-nulling law asks ``theta_dd = -lambda theta_dot``
     (``lambda = RATE_GAIN / window``) through the reduced body dynamics
-    ``tau = D*(q) theta_dd + C*`` (seed 001 eq. (11)), clipped to the motor's band at the joint
+    ``tau = D*(q) theta_dd + C*`` (the planar tail paper, eq. (11)), clipped to the motor's band at the joint
     speed: full braking first, then the tail carries the momentum with the body still. The
     rate counts as rejected when the tail stays inside ``[q_min, q_max]`` over the window and
     ``|theta_dot(window)| <= REJECT_TOL omega_0``.
@@ -232,21 +239,23 @@ class DesignReport(Result):
         The chosen body + tail (:class:`PlanarTwoBody`).
     min_tail_mass
         Smallest tail mass meeting the stroke limits (kg); ``model.appendage_mass`` is this
-        times the mass margin.
+        times the mass margin, never above the mass cap.
     q_start, q_end
         Tail angle at the start and end of the manoeuvre at zero momentum (rad, eq. (7)).
+    q_min, q_max
+        The tail's mechanical stroke (rad).
     xi, effective_inertia
-        Template anchor of the tail averaged over that sweep (``I_d`` in kg m^2).
-    peak_power
-        Motor peak power ``P`` (W), optimally geared (seed 002 sec. I-A).
-    no_load_speed, stall_torque
-        Joint-side no-load speed (rad/s) and stall torque ``4 P / omega_m`` (N m).
+        Template anchor of the tail averaged over that sweep (``I_d`` in kg m²).
+    motor
+        The motor the design asks for, optimally geared (the motor template report, sec. I-A):
+        behind a gearbox of reduction :attr:`gear_ratio` when the motor's shaft no-load speed
+        was given, else described at the joint (gear ratio 1). The one place the gear ratio,
+        the rated power and the joint-side stall torque and no-load speed live
+        (:attr:`rated_power`, :attr:`gear_ratio`, :attr:`stall_torque`, :attr:`no_load_speed`).
     peak_torque
         Largest torque the manoeuvre uses, ``beta`` times stall (N m).
     peak_speed
         Largest joint speed the template predicts, at the switch (rad/s).
-    gear_ratio
-        Motor-shaft no-load speed over ``no_load_speed`` (NaN when no motor speed was given).
     switch_time, switch_angle, kd_over_kp
         Template switching time (s), body angle at the switch (rad, eq. (33)) and PD ratio (s).
     predicted_time
@@ -254,6 +263,10 @@ class DesignReport(Result):
     simulated_time, simulated_rotation, simulated_stroke
         Nonlinear model driven by the switched controller through the motor: halting time (s),
         body rotation (rad) and tail sweep (rad); NaN unless ``verify``.
+    peak_power
+        Largest mechanical power ``|tau q_dot|`` the simulated manoeuvre draws at the joint
+        (W, :func:`reorient.control.motor_peaks`); NaN unless ``verify``. It exceeds
+        :attr:`rated_power` when the motor brakes the tail at speed (torque against motion).
     """
 
     rotation: float
@@ -263,14 +276,13 @@ class DesignReport(Result):
     min_tail_mass: float
     q_start: float
     q_end: float
+    q_min: float
+    q_max: float
     xi: float
     effective_inertia: float
-    peak_power: float
-    no_load_speed: float
-    stall_torque: float
+    motor: Motor
     peak_torque: float
     peak_speed: float
-    gear_ratio: float
     switch_time: float
     switch_angle: float
     kd_over_kp: float
@@ -278,11 +290,47 @@ class DesignReport(Result):
     simulated_time: float
     simulated_rotation: float
     simulated_stroke: float
+    peak_power: float
 
     @property
-    def motor(self) -> Motor:
-        """The joint-side motor (gear ratio folded in) the design asks for."""
-        return Motor.from_power(self.peak_power, self.no_load_speed, self.beta)
+    def direction(self) -> float:
+        """Sign of the body rotation (+1 or -1)."""
+        return 1.0 if self.rotation > 0.0 else -1.0
+
+    def controller(self) -> Controller:
+        """The controller the design is for: full effort of :attr:`motor`, then full braking,
+        switched at :attr:`switch_time` (:func:`~reorient.analysis.template_sim.bang_bang`)."""
+        return bang_bang(self.motor, t_switch=self.switch_time, direction=self.direction)
+
+    def maneuver(self, dt: float | None = None) -> Trajectory:
+        """The designed manoeuvre on the nonlinear tail: from rest with the tail at
+        :attr:`q_start`, driven by :meth:`controller`, adaptive integration (samples every
+        ``dt``, default ``duration / 200``) until the body halts or the tail reaches a stop."""
+        return simulate(self.model, self.controller(), [0.0, self.q_start, 0.0, 0.0],
+                        3.0 * self.duration, dt=self.duration / 200.0 if dt is None else dt,
+                        integrator="adaptive",
+                        events=(body_at_rest(self.direction), joint_limit(1, self.q_min, self.q_max)))
+
+    @property
+    def rated_power(self) -> float:
+        """The motor's rating, its peak mechanical power ``tau_s omega_0 / 4`` (W)."""
+        return self.motor.rated_power
+
+    @property
+    def gear_ratio(self) -> float:
+        """Reduction of the motor's gearbox (motor turns per tail turn); 1 for a joint-side
+        motor (no shaft speed given to :func:`design`)."""
+        return self.motor.gear_ratio
+
+    @property
+    def no_load_speed(self) -> float:
+        """Joint-side no-load speed ``omega_m`` (rad/s)."""
+        return self.motor.output_no_load_speed
+
+    @property
+    def stall_torque(self) -> float:
+        """Joint-side stall torque ``4 P / omega_m`` (N m)."""
+        return self.motor.output_stall_torque
 
     def to_pandas(self) -> pd.DataFrame:
         """One row per quantity: ``quantity``, ``value``, ``unit``."""
@@ -291,33 +339,36 @@ class DesignReport(Result):
         m = self.model
         rows = [("rotation", self.rotation, "rad"), ("duration", self.duration, "s"),
                 ("beta", self.beta, "-"), ("body_mass", m.body_mass, "kg"),
-                ("body_inertia", m.body_inertia, "kg m^2"),
+                ("body_inertia", m.body_inertia, "kg m²"),
                 ("tail_mass", m.appendage_mass, "kg"), ("min_tail_mass", self.min_tail_mass, "kg"),
-                ("tail_inertia", m.appendage_inertia, "kg m^2"),
+                ("tail_inertia", m.appendage_inertia, "kg m²"),
                 ("tail_length", m.appendage_length, "m"), ("hinge_offset", m.hinge_offset, "m"),
                 ("q_start", self.q_start, "rad"), ("q_end", self.q_end, "rad"),
                 ("xi", self.xi, "-"),
-                ("effective_inertia", self.effective_inertia, "kg m^2"),
-                ("peak_power", self.peak_power, "W"),
+                ("effective_inertia", self.effective_inertia, "kg m²"),
+                ("rated_power", self.rated_power, "W"),
                 ("no_load_speed", self.no_load_speed, "rad/s"),
                 ("stall_torque", self.stall_torque, "N m"),
+                ("gear_ratio", self.gear_ratio, "-"),
                 ("peak_torque", self.peak_torque, "N m"),
-                ("peak_speed", self.peak_speed, "rad/s"), ("gear_ratio", self.gear_ratio, "-"),
+                ("peak_speed", self.peak_speed, "rad/s"),
                 ("switch_time", self.switch_time, "s"), ("switch_angle", self.switch_angle, "rad"),
                 ("kd_over_kp", self.kd_over_kp, "s"),
                 ("predicted_time", self.predicted_time, "s"),
                 ("simulated_time", self.simulated_time, "s"),
                 ("simulated_rotation", self.simulated_rotation, "rad"),
-                ("simulated_stroke", self.simulated_stroke, "rad")]
+                ("simulated_stroke", self.simulated_stroke, "rad"),
+                ("peak_power", self.peak_power, "W")]
         return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
 
     def summary(self) -> str:
         check = ("not simulated" if np.isnan(self.simulated_time) else
                  f"simulated: {np.degrees(self.simulated_rotation):.3g} deg at "
-                 f"{self.simulated_time:.3g} s")
+                 f"{self.simulated_time:.3g} s, drawing up to {self.peak_power:.3g} W")
+        gear = "" if self.gear_ratio == 1.0 else f" through a {self.gear_ratio:.3g}:1 gearbox"
         return (f"turn {np.degrees(self.rotation):.3g} deg in {self.duration:g} s: tail "
                 f"{self.model.appendage_mass:.3g} kg (minimum {self.min_tail_mass:.3g} kg), motor "
-                f"{self.peak_power:.3g} W, {self.no_load_speed:.3g} rad/s no-load, "
+                f"rated {self.rated_power:.3g} W{gear}, {self.no_load_speed:.3g} rad/s no-load, "
                 f"{self.stall_torque:.3g} N m stall at the joint; {check}")
 
 
@@ -325,20 +376,23 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
            length: float, hinge_offset: float = 0.0, q_min: float = -np.pi / 2,
            q_max: float = np.pi / 2, beta: float = 1.0, radius_of_gyration: float = 0.0,
            mass_margin: float = MASS_MARGIN, motor_no_load_speed: float | None = None,
-           verify: bool = True) -> DesignReport:
+           verify: bool = True, mass_max: float | None = None) -> DesignReport:
     """Size a tail and its motor to turn the body by ``rotation`` (rad) in ``duration`` (s).
 
     1. Tail mass: :func:`min_tail_mass` for the stroke ``[q_min, q_max]``, times
-       ``mass_margin >= 1``.
+       ``mass_margin >= 1``; the cap ``mass_max`` (kg, default the body mass) holds for the
+       tail with its margin: :class:`InfeasibleError` says so when the margin crosses it.
     2. The tail sweeps from the stroke end ``q_start`` to the ``q_end`` where eq. (7) gives
        the rotation; template anchor averaged over that sweep
        (:func:`~reorient.analysis.anchors.stroke_anchor`); motor from the optimal gearing
        (:func:`~reorient.analysis.template.required_power`,
        :func:`~reorient.analysis.template.optimal_no_load_speed`) at current limit ``beta``.
-    3. Gear ratio ``motor_no_load_speed / omega_m*`` if the motor's shaft no-load speed
-       (rad/s) is given.
-    4. ``verify``: simulate the nonlinear tail (seed 001 eq. (2)) from the stroke end, driven
-       by the time-switched controller through the motor, with the stroke as terminal events.
+    3. Gearbox: reduction ``motor_no_load_speed / omega_m*`` if the motor's shaft no-load
+       speed (rad/s) is given (:attr:`DesignReport.motor` is then the shaft-side motor behind
+       it), else a joint-side motor.
+    4. ``verify``: simulate the nonlinear tail (the planar tail paper, eq. (2)) from the stroke
+       end, driven by the time-switched controller through the motor, with the stroke as
+       terminal events (:meth:`DesignReport.maneuver`).
 
     Geometry arguments as in :func:`min_tail_mass`.
     """
@@ -347,8 +401,14 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
     beta = check_beta(beta)
     margin = in_interval("mass_margin", mass_margin, 1.0, np.inf, closed_hi=False)
     q_lo, q_hi = _check_stroke(q_min, q_max)
+    cap = positive("mass_max", positive("body_mass", body_mass) if mass_max is None else mass_max)
     m_min = float(min_tail_mass(th, body_mass, body_inertia, length, hinge_offset, q_lo, q_hi,
-                                radius_of_gyration))
+                                radius_of_gyration, mass_max=cap))
+    if m_min * margin > cap:
+        raise InfeasibleError(
+            f"the lightest tail for the task is {m_min:.4g} kg; with mass_margin = {margin:g} it "
+            f"is {m_min * margin:.4g} kg, above mass_max = {cap:g} kg: lower mass_margin to at "
+            f"most {cap / m_min:.4g}, raise mass_max, or lengthen the tail")
     model = tail_model(m_min * margin, body_mass, body_inertia, length, hinge_offset,
                        radius_of_gyration)
     # the body turns against the tail (negative connection): +rotation sweeps q downward
@@ -359,7 +419,7 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
     if blind.size:
         raise InfeasibleError(
             f"the tail's stroke {q_start:.4g} -> {q_end:.4g} rad passes q = {blind[0]:.4g} rad, "
-            "where M01(q) = 0 and it cannot move the body (seed 001 eq. (11) is singular); "
+            "where M01(q) = 0 and it cannot move the body (the planar tail paper, eq. (11) is singular); "
             "narrow [q_min, q_max] or shorten the tail's hinge offset")
     anc = stroke_anchor(model, q_start, q_end)
     xi, I_d = anc.xi, anc.effective_inertia
@@ -368,18 +428,18 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
     p = plan(I_d, th, P, w_m, xi, beta)
     g = optimal_gearing(beta)
     peak_speed = g.rate_switch * p.gamma * abs(th) / xi
-    gear = np.nan if motor_no_load_speed is None else \
-        positive("motor_no_load_speed", motor_no_load_speed) / w_m
-    direction = 1.0 if th > 0.0 else -1.0
     motor = Motor.from_power(P, w_m, beta)
-    sim_t = sim_th = sim_q = np.nan
-    if verify:
-        traj = simulate(model, bang_bang(motor, t_switch=p.t_switch, direction=direction),
-                        [0.0, q_start, 0.0, 0.0], 3.0 * tf, dt=tf / 200.0, integrator="adaptive",
-                        events=(body_at_rest(direction), joint_limit(1, q_lo, q_hi)))
-        sim_t = float(traj.t[-1])
-        sim_th = float(traj.final_state[0])
-        sim_q = float(traj.final_state[1] - q_start)
-    return DesignReport(th, tf, beta, model, m_min, q_start, q_end, xi, I_d, P, w_m,
-                        motor.output_stall_torque, motor.torque_limit, peak_speed, gear,
-                        p.t_switch, p.theta_switch, p.kd_over_kp, p.t_halt, sim_t, sim_th, sim_q)
+    if motor_no_load_speed is not None:
+        w_shaft = positive("motor_no_load_speed", motor_no_load_speed)
+        motor = Motor(4.0 * P / w_shaft, w_shaft, w_shaft / w_m, beta)
+    nan = float("nan")
+    report = DesignReport(th, tf, beta, model, m_min, q_start, q_end, q_lo, q_hi, xi, I_d, motor,
+                          motor.torque_limit, peak_speed, p.t_switch, p.theta_switch,
+                          p.kd_over_kp, p.t_halt, nan, nan, nan, nan)
+    if not verify:
+        return report
+    traj = report.maneuver()
+    return dataclasses.replace(report, simulated_time=float(traj.t[-1]),
+                               simulated_rotation=float(traj.final_state[0]),
+                               simulated_stroke=float(traj.final_state[1] - q_start),
+                               peak_power=motor_peaks(traj).peak_power)

@@ -1,12 +1,12 @@
-"""Wheeled-foot biped in the sagittal plane (seed 003).
+"""Wheeled-foot biped in the sagittal plane (the wheeled biped appendix).
 
-The seed writes the joint-space dynamics of a three-link chain on a moving base as::
+The wheeled biped appendix writes the joint-space dynamics of a three-link chain on a moving base as::
 
     tau = M(q, theta0) q_dd + C(q, q_d, theta0, theta0_d) + G(q, theta0) a
 
 This module derives that model from the kinematics below (the tests re-derive it with a
 sympy Lagrangian and with Pinocchio, and compare it entry by entry with the printed one;
-see ``docs/errata.md``, seed 003).
+see ``docs/errata.md``, the wheeled biped appendix).
 
 Geometry and signs
 ------------------
@@ -18,7 +18,7 @@ motor, knee, hip) and link ``k`` has the absolute pitch
 ``phi_k = theta0 + theta1 + ... + theta_k`` (``theta1`` is the shank pitch relative to
 the wheel). A link of pitch ``phi`` points along ``e(phi) = (-sin phi, cos phi)``, so
 ``phi = 0`` is upright and ``phi > 0`` leans backwards (nose-up for a robot facing ``+x``).
-Nothing in the seed's equation needs the base to be the wheel: any frame carried by joint 1
+Nothing in the appendix's equation needs the base to be the wheel: any frame carried by joint 1
 works (e.g. a non-rotating cart, ``theta0 = 0``, or a slope of pitch ``theta0``); reading it
 as the wheel makes ``tau1`` the wheel-motor torque and lets flight use the wheel's spin.
 CoM positions::
@@ -27,7 +27,7 @@ CoM positions::
     r_2 = p0 + l1  e(phi_1) + x2c e(phi_2)
     r_3 = p0 + l1  e(phi_1) + l2  e(phi_2) + l3 e(phi_3)
 
-so ``l3`` is the **torso CoM distance** (hip to torso CoM): the seed uses ``l_3`` for it
+so ``l3`` is the **torso CoM distance** (hip to torso CoM): the appendix uses ``l_3`` for it
 (and once ``x_3``); the torso's length beyond its CoM never enters the dynamics.
 
 What ``a`` holds
@@ -38,13 +38,13 @@ expressed in the inertial frame, and the base's angular acceleration. ``G a`` is
 whole gravity + base-motion term; the matrix multiplying ``a`` is :meth:`base_coupling`.
 Its columns are ``(-sum m d cos phi, -sum m d sin phi, M[:, 0])`` over the links outboard of
 each joint: the printed ``g_ij`` is the entry for *component i of a* on *joint j*, i.e. the
-printed ``G`` is the transpose of the matrix that multiplies ``a`` (seed 003 erratum).
+printed ``G`` is the transpose of the matrix that multiplies ``a`` (the wheeled biped appendix erratum).
 
 Floating base
 -------------
 With base coordinates ``(x0, y0, theta0)`` the same kinematics give the 6x6 mass matrix
 and velocity-product vector of the free-floating robot (the wheel adds mass ``m0`` and
-inertia ``I0`` at ``p0``); the seed's ``M``, ``C`` and ``G`` are its joint rows
+inertia ``I0`` at ``p0``); the appendix's ``M``, ``C`` and ``G`` are its joint rows
 (:func:`floating_terms`). In flight the base forces vanish.
 """
 
@@ -69,7 +69,7 @@ FLOATING_COORDINATES = ("x0", "y0", "theta0", "theta1", "theta2", "theta3")
 
 @dataclass(frozen=True)
 class BipedParams:
-    """Links of the sagittal chain (seed 003 symbols), SI units.
+    """Links of the sagittal chain (the wheeled biped appendix symbols), SI units.
 
     Attributes
     ----------
@@ -82,7 +82,7 @@ class BipedParams:
     x1c, x2c
         Axle to shank CoM and knee to thigh CoM (m), >= 0.
     I1, I2, I3
-        Link inertias about their own CoM, about the pitch axis (kg m^2), > 0.
+        Link inertias about their own CoM, about the pitch axis (kg m²), > 0.
     """
 
     m1: float
@@ -133,7 +133,7 @@ class WheelParams:
     mass
         ``m0`` (kg), > 0.
     inertia
-        ``I0`` about the axle (kg m^2), > 0.
+        ``I0`` about the axle (kg m²), > 0.
     radius
         Rolling radius (m), > 0; used only when the base rolls (stance).
     """
@@ -155,7 +155,7 @@ class WheelParams:
 
 
 def absolute_angles(q: np.ndarray, theta0: np.ndarray | float) -> np.ndarray:
-    """Link pitches ``phi_k = theta0 + theta1 + ... + theta_k`` (seed 003: ``c_0123`` etc.).
+    """Link pitches ``phi_k = theta0 + theta1 + ... + theta_k`` (the wheeled biped appendix: ``c_0123`` etc.).
 
     ``q`` is (..., 3) and ``theta0`` broadcasts against its leading axes.
     """
@@ -212,13 +212,13 @@ def floating_terms(p: BipedParams, q: np.ndarray, q_dot: np.ndarray, theta0: flo
                    ) -> tuple[np.ndarray, np.ndarray]:
     """6x6 mass matrix and velocity-product forces in ``(x0, y0, theta0, theta1..3)``.
 
-    ``M = sum_k m_k J_k^T J_k + I_k w_k w_k^T``: its joint block is the seed's ``M(q)``
-    (seed 003, ``m_11 ... m_33``, with ``I_k`` where the print shows a lone ``l_k``; it does
+    ``M = sum_k m_k J_k^T J_k + I_k w_k w_k^T``: its joint block is the appendix's ``M(q)``
+    (the wheeled biped appendix, ``m_11 ... m_33``, with ``I_k`` where the print shows a lone ``l_k``; it does
     not depend on ``theta0``), its joint-by-base block the matrix multiplying ``a`` (the
     transpose of the printed ``G``).
 
     ``h = sum_k m_k J_k^T (J_k_dot v)`` with ``J_k_dot v = -sum_a Lambda[k, a] e(phi_a)
-    phi_a_dot^2`` (no gravity: it is in ``a``). Its joint rows are the seed's ``C`` (the 3x3
+    phi_a_dot^2`` (no gravity: it is in ``a``). Its joint rows are the appendix's ``C`` (the 3x3
     matrix times ``[(theta0_d + theta1_d)^2, ...]``; printed ``c_12``, ``c_23``, ``c_31``
     are wrong, see docs/errata.md). ``wheel=None`` leaves out the base body, which only
     adds ``diag(m0, m0, I0)`` to the base block (its CoM is the base point).
@@ -285,7 +285,7 @@ def _vector(field: str, value: np.ndarray, n: int = 3) -> np.ndarray:
 
 @dataclass(frozen=True)
 class WheeledBipedSagittal:
-    """The seed 003 model ``tau = M q_dd + C + G a`` on a base with prescribed motion.
+    """The the wheeled biped appendix model ``tau = M q_dd + C + G a`` on a base with prescribed motion.
 
     ``q = (theta1, theta2, theta3)`` (wheel motor, knee, hip; relative), ``a`` as in the
     module docstring: ``(x0_dd, y0_dd + g, theta0_dd)``.
@@ -298,12 +298,13 @@ class WheeledBipedSagittal:
             raise InvalidParameterError("params", self.params, "a BipedParams")
 
     def mass_matrix(self, q: np.ndarray, theta0: float) -> np.ndarray:
-        """``M(q)`` (3x3, kg m^2), seed 003 ``m_ij`` (with ``I_k`` for the printed ``l_k``)."""
+        """``M(q)`` (3x3, kg m²), the wheeled biped appendix's ``m_ij`` (with ``I_k`` for the
+        printed ``l_k``)."""
         return floating_mass_matrix(self.params, _vector("q", q), theta0)[3:, 3:]
 
     def bias(self, q: np.ndarray, q_dot: np.ndarray, theta0: float,
              theta0_dot: float) -> np.ndarray:
-        """``C(q, q_dot, theta0, theta0_dot)`` (3,, N m); seed 003 ``C`` with its entries
+        """``C(q, q_dot, theta0, theta0_dot)`` (3,, N m); the wheeled biped appendix ``C`` with its entries
         ``c_12 = -m3 l1 l2 s2 - m2 l1 x2c s2 + m3 l3 l2 s3``, ``c_23 = -m3 l2 l3 s3`` and
         ``c_31 = m3 l3 l1 s23`` corrected."""
         return floating_terms(self.params, _vector("q", q), _vector("q_dot", q_dot),
@@ -312,20 +313,20 @@ class WheeledBipedSagittal:
     def base_coupling(self, q: np.ndarray, theta0: float) -> np.ndarray:
         """The 3x3 matrix multiplying ``a`` (N m per m/s^2 or rad/s^2): ``[joint, component]``.
 
-        Entry ``[j, i]`` is the seed's printed ``g_{i+1, j+1}`` (the print is transposed).
+        Entry ``[j, i]`` is the appendix's printed ``g_{i+1, j+1}`` (the print is transposed).
         """
         return floating_mass_matrix(self.params, _vector("q", q), theta0)[3:, :3]
 
     def joint_terms(self, q: np.ndarray, q_dot: np.ndarray, theta0: float,
                     theta0_dot: float, a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(M, C + G a)``: the mass matrix and everything else of the seed equation."""
+        """``(M, C + G a)``: the mass matrix and everything else of the appendix's equation."""
         mm, h = floating_terms(self.params, _vector("q", q), _vector("q_dot", q_dot), theta0,
                                theta0_dot)
         return mm[3:, 3:], mm[3:, :3] @ _vector("a", a) + h[3:]
 
     def inverse_dynamics(self, q: np.ndarray, q_dot: np.ndarray, q_ddot: np.ndarray,
                          theta0: float, theta0_dot: float, a: np.ndarray) -> np.ndarray:
-        """Joint torques ``tau = M q_dd + C + G a`` (N m), seed 003 (main equation)."""
+        """Joint torques ``tau = M q_dd + C + G a`` (N m), the wheeled biped appendix (main equation)."""
         mass, rest = self.joint_terms(q, q_dot, theta0, theta0_dot, a)
         return mass @ _vector("q_ddot", q_ddot) + rest
 
@@ -437,7 +438,7 @@ class StanceModel:
         return np.concatenate([q_dot, q_ddot, [1.0]])
 
     def momentum(self, x: np.ndarray) -> float:
-        """Angular momentum of the chain about the axle (kg m^2/s), see the class docstring."""
+        """Angular momentum of the chain about the axle (kg m²/s), see the class docstring."""
         q, q_dot, t = self.layout.split(np.asarray(x, dtype=float))
         _, theta0_dot, _ = self.base(float(t[0]))
         return float(self.biped.mass_matrix(q, 0.0)[0] @ (q_dot + np.array([theta0_dot, 0.0, 0.0])))
@@ -485,7 +486,7 @@ class FlightModel:
         return np.concatenate([x[6:], acc])
 
     def momentum(self, x: np.ndarray) -> float:
-        """Angular momentum about the system CoM (kg m^2/s)."""
+        """Angular momentum about the system CoM (kg m²/s)."""
         return float(centroidal_momentum_map(self.params, self.wheel, x[3:6], x[2])[2] @ x[6:])
 
     def torso_pitch(self, x: np.ndarray) -> np.ndarray:

@@ -1,13 +1,13 @@
-"""An assemblage of N parallel limbs used as one inertial appendage (seed 002, sec. V).
+"""An assemblage of N parallel limbs used as one inertial appendage (the motor template report, sec. V).
 
-Geometry (seed 002, eqs. (69)-(71)): the body axis ``e_rb = (cos theta_b, sin theta_b)``
+Geometry (the motor template report, eqs. (69)-(71)): the body axis ``e_rb = (cos theta_b, sin theta_b)``
 carries the pivots at ``p_i = ell_i e_rb`` from the body CoM (``ell_i < 0`` behind it); every
 limb points along ``e_rt = (cos theta_t, sin theta_t)`` or against it, its CoM at
 ``t_i = s_i l_i e_rt`` from its pivot (phase ``s_i = +1`` in phase, ``-1`` out of phase by pi,
 as RHex's alternating tripods). A high-gain synchronising control gives all limbs the one
 angle ``theta_t``.
 
-Conventions (the same as seed 002 sec. III): ``theta_b`` and ``theta_t`` are *absolute*
+Conventions (the same as the motor template report, sec. III): ``theta_b`` and ``theta_t`` are *absolute*
 angles from the world axis ``E_1``; ``theta_r := theta_t - theta_b`` is the *relative* angle of
 the limbs to the body axis. Rates passed to :meth:`LimbAssemblage.momentum` are the absolute
 rates ``theta_b_dot`` and ``theta_t_dot``; :meth:`LimbAssemblage.body_rate` and
@@ -28,12 +28,13 @@ theta_t_dot)``. Summing ``I omega + m r x r_dot`` over the N + 1 bodies (eq. (78
     J_t = sum_k m_k b_k^2 = sum_i m_i l_i^2 - S^2 / M,
     K   = sum_k m_k a_k b_k = sum_i m_i s_i ell_i l_i - L S / M.
 
-``K`` is exactly the left side of seed 002's criterion (79), ``sum_i m_i ell_i (c + s_i l_i)``
+``K`` is exactly the left side of the motor template report's criterion (79),
+``sum_i m_i ell_i (c + s_i l_i)``
 with ``c = -S / M``, *whatever* ``L`` is; so (79) is the general condition for configuration
-independence. The seed's closed form (80) additionally needs ``L = 0`` (it drops ``-L^2/M``
+independence. The report's closed form (80) additionally needs ``L = 0`` (it drops ``-L^2/M``
 from the ``theta_b_dot`` coefficient; see ``docs/errata.md``).
 
-A single limb with ``ell_1 = -l_b``, ``s_1 = +1``, ``l_1 = l_t`` is seed 002's tail:
+A single limb with ``ell_1 = -l_b``, ``s_1 = +1``, ``l_1 = l_t`` is the motor template report's tail:
 ``K = -m_r l_b l_t``, ``J_b = m_r l_b^2``, ``J_t = m_r l_t^2``.
 """
 
@@ -88,14 +89,14 @@ def _is_zero(value: float, scale: float) -> bool:
 
 @dataclass(frozen=True, eq=False)
 class LimbAssemblage:
-    """Body + N synchronised parallel limbs in the plane (seed 002, sec. V).
+    """Body + N synchronised parallel limbs in the plane (the motor template report, sec. V).
 
     Attributes (SI; the five arrays have one entry per limb, equal lengths)
     -----------------------------------------------------------------------
     body_mass
         ``m_b`` (kg), > 0.
     body_inertia
-        ``I_b`` about the body CoM (kg m^2), > 0.
+        ``I_b`` about the body CoM (kg m²), > 0.
     pivot_positions
         ``ell_i`` along the body axis from the body CoM (m), any sign (< 0 behind the CoM).
     limb_lengths
@@ -105,7 +106,7 @@ class LimbAssemblage:
     limb_masses
         ``m_i`` (kg), > 0.
     limb_inertias
-        ``I_i`` about each limb's CoM (kg m^2), >= 0.
+        ``I_i`` about each limb's CoM (kg m²), >= 0.
 
     At least one limb must have a positive length or inertia (otherwise the limbs carry no
     angular momentum and cannot turn the body).
@@ -151,7 +152,7 @@ class LimbAssemblage:
 
     @property
     def pivot_moment(self) -> float:
-        """``L = sum_i m_i ell_i`` (kg m); ``L = 0`` is the seed's symmetry assumption (76)."""
+        """``L = sum_i m_i ell_i`` (kg m); ``L = 0`` is the report's symmetry assumption (76)."""
         return float(self.limb_masses @ self.pivot_positions)
 
     @property
@@ -170,19 +171,19 @@ class LimbAssemblage:
 
     @property
     def body_axis_inertia(self) -> float:
-        """``J_b = sum_k m_k a_k^2 = sum_i m_i ell_i^2 - L^2 / m_tot`` (kg m^2)."""
+        """``J_b = sum_k m_k a_k^2 = sum_i m_i ell_i^2 - L^2 / m_tot`` (kg m²)."""
         m, a, _ = self._axis_offsets()
         return float(m @ a**2)
 
     @property
     def limb_axis_inertia(self) -> float:
-        """``J_t = sum_k m_k b_k^2 = sum_i m_i l_i^2 - S^2 / m_tot`` (kg m^2)."""
+        """``J_t = sum_k m_k b_k^2 = sum_i m_i l_i^2 - S^2 / m_tot`` (kg m²)."""
         m, _, b = self._axis_offsets()
         return float(m @ b**2)
 
     @property
     def coupling(self) -> float:
-        """``K = sum_k m_k a_k b_k = sum_i m_i ell_i (c + s_i l_i)`` (kg m^2): left side of (79).
+        """``K = sum_k m_k a_k b_k = sum_i m_i ell_i (c + s_i l_i)`` (kg m²): left side of (79).
 
         Equal to ``sum_i m_i s_i ell_i l_i - L S / m_tot`` for any pivot moment ``L``.
         """
@@ -211,7 +212,7 @@ class LimbAssemblage:
 
     # -- angular momentum ---------------------------------------------------------------------
     def momentum_coefficients(self, theta_r: ArrayLike) -> tuple[np.ndarray, np.ndarray]:
-        """Coefficients ``(H_b, H_t)`` of ``H = H_b theta_b_dot + H_t theta_t_dot`` (kg m^2).
+        """Coefficients ``(H_b, H_t)`` of ``H = H_b theta_b_dot + H_t theta_t_dot`` (kg m²).
 
         ``H_b = I_b + J_b + K cos theta_r``, ``H_t = sum_i I_i + J_t + K cos theta_r``: eq. (78)
         in general (module docstring). Their sum is the locked inertia of the assemblage.
@@ -222,7 +223,7 @@ class LimbAssemblage:
 
     def momentum(self, theta_b_dot: ArrayLike, theta_t_dot: ArrayLike,
                  theta_r: ArrayLike) -> np.ndarray:
-        """Angular momentum about the system CoM along ``E_3`` (kg m^2/s), eq. (78) in general.
+        """Angular momentum about the system CoM along ``E_3`` (kg m²/s), eq. (78) in general.
 
         ``theta_b_dot`` and ``theta_t_dot`` are absolute rates (rad/s); ``theta_r = theta_t -
         theta_b`` (rad). Broadcasts over its arguments.
@@ -234,7 +235,7 @@ class LimbAssemblage:
         """Criterion (79), ``sum_i m_i ell_i (c + s_i l_i) = 0``, i.e. ``K = 0``.
 
         This is the exact condition for ``H`` not to depend on ``theta_r``, with or without
-        ``sum_i m_i ell_i = 0`` (the seed derives it under that assumption, but the left side
+        ``sum_i m_i ell_i = 0`` (the report derives it under that assumption, but the left side
         of (79) equals ``K`` for any pivots). Tested to :data:`CRITERION_RTOL` of
         ``sum_i m_i |ell_i| l_i + |L S| / m_tot``.
         """
@@ -297,7 +298,8 @@ class LimbAssemblage:
         """``d theta_b / d theta_r`` at zero momentum: ``-H_t / (H_b + H_t)`` (from eq. (78)).
 
         Equals ``-xi (1 - eta cos theta_r) / (1 - 2 xi eta cos theta_r)``, the form of the
-        tail connection ``A(theta_r)`` of seed 002 sec. III-B, with :attr:`xi` and :attr:`eta`.
+        tail connection ``A(theta_r)`` of the motor template report, sec. III-B, with :attr:`xi`
+        and :attr:`eta`.
         """
         return self.body_rate(theta_r, 1.0)
 
@@ -308,13 +310,14 @@ class LimbAssemblage:
 
     @property
     def anchor_inertia(self) -> float:
-        """Template ``I_d`` (kg m^2): the body coefficient ``H_b`` of the momentum at
-        ``theta_r = pi/2`` (seed 002 eqs. (78)-(84); exact when (79) holds)."""
+        """Template ``I_d`` (kg m²): the body coefficient ``H_b`` of the momentum at
+        ``theta_r = pi/2`` (the motor template report, eqs. (78)-(84); exact when (79) holds)."""
         return float(self.momentum_coefficients(np.pi / 2.0)[0])
 
     @property
     def xi(self) -> float:
-        """Seed 002's ``xi`` for the limbs: ``(sum I_i + J_t) / (I_b + J_b + sum I_i + J_t)``.
+        """The motor template report's ``xi`` for the limbs:
+        ``(sum I_i + J_t) / (I_b + J_b + sum I_i + J_t)``.
 
         The fraction of the limb stroke that becomes body rotation, ``-d theta_b/d theta_r`` at
         zero momentum, when (79) holds; in general its value at ``theta_r = pi/2``. In [0, 1).
@@ -324,7 +327,7 @@ class LimbAssemblage:
 
     @property
     def eta(self) -> float:
-        """Seed 002's ``eta`` for the limbs: ``-K / (sum I_i + J_t)`` (0 iff (79) holds).
+        """The motor template report's ``eta`` for the limbs: ``-K / (sum I_i + J_t)`` (0 iff (79) holds).
 
         For one limb behind the CoM (``ell_1 = -l_b``, ``s_1 = +1``) it is the tail's
         ``m_r l_b l_t / (I_t + m_r l_t^2)``.
@@ -335,7 +338,7 @@ class LimbAssemblage:
     def body_rotation(self, theta_r0: ArrayLike, theta_r1: ArrayLike) -> np.ndarray:
         """Body rotation (rad) over a limb stroke ``theta_r0 -> theta_r1`` at zero momentum.
 
-        ``Delta theta_b = integral of connection(theta_r) d theta_r`` (seed 002 eq. (54)):
+        ``Delta theta_b = integral of connection(theta_r) d theta_r`` (the motor template report, eq. (54)):
         ``-xi (theta_r1 - theta_r0)`` in closed form when (79) holds; otherwise by adaptive
         quadrature over whole turns (one period, times their number) plus the remainder, so
         strokes of many turns stay accurate. Broadcasts over its arguments.

@@ -1,6 +1,6 @@
-"""Planar body + one appendage (tail or reaction wheel), every geometry of seed 001 Table 1.
+"""Planar body + one appendage (tail or reaction wheel), every geometry of the planar tail paper, Table 1.
 
-Coordinates (seed 001, sec. 2.1): ``theta`` is the absolute pitch of the body, ``q`` the
+Coordinates (the planar tail paper, sec. 2.1): ``theta`` is the absolute pitch of the body, ``q`` the
 relative hinge angle of the appendage; state ``x = [theta, q, theta_dot, q_dot]``.
 ``tau`` is the torque the body exerts on the appendage (generalised force ``+tau`` on
 ``q``, zero on ``theta``).
@@ -10,7 +10,7 @@ the body CoM to the hinge, at distance ``r``; the appendage CoM sits at ``l`` fr
 along ``e(theta + q)``. So ``q = 0`` is the appendage stretched straight out, away from the
 body CoM, and the CoM-to-CoM distance is ``sqrt(r^2 + l^2 + 2 r l cos q)``.
 
-Only the masses' combination ``mu = m0 m1 / (m0 + m1)`` enters the dynamics (seed 001
+Only the masses' combination ``mu = m0 m1 / (m0 + m1)`` enters the dynamics (the planar tail paper
 prints ``m1 m2 / (m1 + m2)``; the bodies are numbered 0 and 1). With
 ``d00 = I0 + mu r^2``, ``d11 = I1 + mu l^2``, ``d10 = mu r l cos q``, ``s10 = mu r l sin q``
 the Lagrangian is ``T = 1/2 [theta_dot, q_dot] M(q) [theta_dot, q_dot]^T`` with::
@@ -18,20 +18,21 @@ the Lagrangian is ``T = 1/2 [theta_dot, q_dot] M(q) [theta_dot, q_dot]^T`` with:
     M(q) = [[d00 + d11 + 2 d10, d11 + d10],
             [d11 + d10,         d11      ]]
 
-and the equations of motion (seed 001, eqs. (2)-(6))::
+and the equations of motion (the planar tail paper, eqs. (2)-(6))::
 
     M(q) [theta_dd, q_dd] + [-s10 (q_dot^2 + 2 q_dot theta_dot), s10 theta_dot^2] = [0, tau].
 
-Seed 002 (Libby et al.) writes the same system in ``(theta_b, theta_t)`` (absolute tail
+The motor template report (Libby et al.) writes the same system in ``(theta_b, theta_t)`` (absolute tail
 angle, eqs. (63)-(64)) and ``(theta_b, theta_r)`` (eq. (65)) with body/tail inertias
 ``I_b, I_t``, reduced mass ``m_r`` and pivot distances ``l_b`` (body CoM to pivot) and
 ``l_t`` (pivot to tail CoM). The mapping is::
 
     I_b = I0, I_t = I1, m_r = mu, l_b = r, l_t = l,
     theta_b = theta, theta_r = q + pi, theta_t = theta_b + theta_r,
-    tau_002 = -tau_001  (seed 002's tau acts +on the body, seed 001's +on the appendage).
+    tau_report = -tau_paper  (the motor template report's tau acts +on the body, the planar
+                              tail paper's +on the appendage).
 
-Seed 002 measures ``theta_r`` between the pivot-to-body-CoM and pivot-to-tail-CoM rays, so
+The motor template report measures ``theta_r`` between the pivot-to-body-CoM and pivot-to-tail-CoM rays, so
 ``theta_r = 0`` folds the tail onto the body (hence ``-cos theta_r`` there, ``+cos q`` here).
 """
 
@@ -55,18 +56,18 @@ COUPLING_RTOL = 1e-12
 
 @dataclass(frozen=True)
 class PlanarTwoBody:
-    """Body + appendage in the plane (seed 001 sec. 2; seed 002 sec. III-IV).
+    """Body + appendage in the plane (the planar tail paper, sec. 2; the motor template report, sec. III-IV).
 
     Attributes (SI)
     ---------------
     body_mass
         ``m0`` (kg), > 0.
     body_inertia
-        ``I0`` about the body CoM (kg m^2), > 0.
+        ``I0`` about the body CoM (kg m²), > 0.
     appendage_mass
         ``m1`` (kg), > 0.
     appendage_inertia
-        ``I1`` about the appendage CoM (kg m^2), >= 0 (0 = point-mass tail).
+        ``I1`` about the appendage CoM (kg m²), >= 0 (0 = point-mass tail).
     hinge_offset
         ``r``, body CoM to joint (m), >= 0.
     appendage_length
@@ -94,7 +95,7 @@ class PlanarTwoBody:
                 "appendage_inertia", self.appendage_inertia,
                 "> 0 when appendage_length = 0 (a point mass on the hinge cannot be driven)")
 
-    # -- named constructors: the five cases of seed 001 Table 1 ------------------------------
+    # -- named constructors: the five cases of the planar tail paper, Table 1 ------------------------------
     @classmethod
     def point_mass_tail(cls, m0: float, I0: float, m1: float, r: float, l: float) -> PlanarTwoBody:
         """Tail hinged at ``r`` from the body CoM, ``I1 = 0`` (Table 1, eq. (3))."""
@@ -122,17 +123,18 @@ class PlanarTwoBody:
 
     @cached_property
     def mu(self) -> float:
-        """Effective (reduced) mass ``m0 m1 / (m0 + m1)`` (seed 001 sec. 2.1, seed 002 eq. (50))."""
+        """Effective (reduced) mass ``m0 m1 / (m0 + m1)`` (the planar tail paper, sec. 2.1; the
+        motor template report, eq. (50))."""
         return self.body_mass * self.appendage_mass / self.total_mass
 
     @cached_property
     def d00(self) -> float:
-        """``I0 + mu r^2``: body inertia about the hinge-referred point (seed 001 Appendix)."""
+        """``I0 + mu r^2``: body inertia about the hinge-referred point (the planar tail paper, Appendix)."""
         return self.body_inertia + self.mu * self.hinge_offset**2
 
     @cached_property
     def d11(self) -> float:
-        """``I1 + mu l^2``: appendage inertia term (seed 001 Appendix)."""
+        """``I1 + mu l^2``: appendage inertia term (the planar tail paper, Appendix)."""
         return self.appendage_inertia + self.mu * self.appendage_length**2
 
     @cached_property
@@ -142,22 +144,25 @@ class PlanarTwoBody:
 
     @property
     def anchor_inertia(self) -> float:
-        """Template ``I_d = d00 = I0 + mu r^2`` (kg m^2): the body-side inertia the joint torque
-        accelerates where ``d10 = 0`` (seed 002 sec. I anchored by seed 001 eq. (1))."""
+        """Template ``I_d = d00 = I0 + mu r^2`` (kg m²): the body-side inertia the joint torque
+        accelerates where ``d10 = 0`` (the motor template report, sec. I, anchored by the planar
+        tail paper, eq. (1))."""
         return self.d00
 
     @cached_property
     def xi(self) -> float:
-        """Seed 002 ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1)."""
+        """The motor template report's
+        ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1)."""
         return self.d11 / (self.d00 + self.d11)
 
     @cached_property
     def eta(self) -> float:
-        """Seed 002 ``eta = m_r l_b l_t / (I_t + m_r l_t^2)`` (0 for a wheel or a CoM hinge)."""
+        """The motor template report's ``eta = m_r l_b l_t / (I_t + m_r l_t^2)`` (0 for a wheel
+        or a CoM hinge)."""
         return self.coupling / self.d11
 
     def dimensionless(self) -> DimensionlessTail:
-        """The seed 002 dimensionless pair ``(xi_t, eta)`` of this system."""
+        """The the motor template report dimensionless pair ``(xi_t, eta)`` of this system."""
         return DimensionlessTail(self.xi, self.eta)
 
     # -- kinematics ---------------------------------------------------------------------------
@@ -172,28 +177,29 @@ class PlanarTwoBody:
         return {"body": body, "hinge": body + self.hinge_offset * e_body,
                 "appendage": body + d}
 
-    # -- dynamics kernels (seed 001 Table 1) --------------------------------------------------
+    # -- dynamics kernels (the planar tail paper, Table 1) --------------------------------------------------
     def _inertia(self, q: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(M00, M01, d10)`` at shape ``q``: ``d10 = mu r l cos q``, ``M01 = d11 + d10``,
-        ``M00 = d00 + d11 + 2 d10`` (seed 001 eq. (2)); every kernel below reads them here."""
+        ``M00 = d00 + d11 + 2 d10`` (the planar tail paper, eq. (2)); every kernel below reads them here."""
         d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
         return self.d00 + self.d11 + 2.0 * d10, self.d11 + d10, d10
 
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
-        """``M(q)``, shape ``(..., 2, 2)``, coordinates ``(theta, q)`` (seed 001 eq. (2))."""
+        """``M(q)``, shape ``(..., 2, 2)``, coordinates ``(theta, q)`` (the planar tail paper, eq. (2))."""
         m00, m01, d10 = self._inertia(q)
         m11 = np.broadcast_to(self.d11, np.shape(d10))
         return np.stack([np.stack([m00, m01], -1), np.stack([m01, m11], -1)], -2)
 
     def bias(self, q: ArrayLike, theta_dot: ArrayLike, q_dot: ArrayLike) -> np.ndarray:
-        """Velocity terms ``c`` with ``M a + c = [0, tau]``, shape ``(..., 2)`` (seed 001 eq. (2))."""
+        """Velocity terms ``c`` with ``M a + c = [0, tau]``, shape ``(..., 2)`` (the planar tail
+        paper, eq. (2))."""
         s10 = self.coupling * np.sin(np.asarray(q, dtype=float))
         return np.stack([-s10 * (q_dot**2 + 2.0 * q_dot * theta_dot), s10 * theta_dot**2], -1)
 
     def forward_dynamics(self, x: np.ndarray, tau: ArrayLike) -> np.ndarray:
         """``x_dot = f(x, tau)`` for ``x = [theta, q, theta_dot, q_dot]`` (batched over ``...``).
 
-        Solves seed 001 eq. (2) in closed form; ``det M = d00 d11 - d10^2 > 0``.
+        Solves the planar tail paper, eq. (2) in closed form; ``det M = d00 d11 - d10^2 > 0``.
         """
         x = np.asarray(x, dtype=float)
         tau = np.asarray(tau, dtype=float)
@@ -220,13 +226,13 @@ class PlanarTwoBody:
         return np.stack([wb, wq, acc_b, acc_q], -1)
 
     def momentum(self, x: np.ndarray) -> np.ndarray:
-        """Angular momentum about the system CoM (seed 001 eq. (1)) (kg m^2/s)."""
+        """Angular momentum about the system CoM (the planar tail paper, eq. (1)) (kg m²/s)."""
         x = np.asarray(x, dtype=float)
         m00, m01, _ = self._inertia(x[..., 1])
         return m00 * x[..., 2] + m01 * x[..., 3]
 
     def locked_inertia(self, q: ArrayLike) -> np.ndarray:
-        """Inertia of the system locked at shape ``q``: ``d00 + d11 + 2 d10`` (kg m^2)."""
+        """Inertia of the system locked at shape ``q``: ``d00 + d11 + 2 d10`` (kg m²)."""
         return self._inertia(q)[0]
 
     def connection(self, q: ArrayLike) -> np.ndarray:
@@ -244,7 +250,7 @@ class PlanarTwoBody:
         ordered along the sweep.
 
         There the appendage's motion exerts no torque on the body (the connection vanishes and
-        seed 001 eq. (11) is singular). They exist only when ``mu r l >= d11`` (a tail hinged
+        the planar tail paper, eq. (11) is singular). They exist only when ``mu r l >= d11`` (a tail hinged
         farther from the body CoM than its own radius of gyration): ``q = ±q* + 2 pi n``,
         ``cos q* = -d11 / (mu r l)``. Equality within ``1e-12`` (e.g. ``r = l``, ``I1 = 0``)
         counts, giving ``q* = pi``.
@@ -261,10 +267,11 @@ class PlanarTwoBody:
                                 int(np.floor((hi - base) / two_pi + 1e-12)) + 1)}
         return np.array(sorted(roots, reverse=b < a))
 
-    # -- reduced dynamics (seed 001 sec. 3 and Appendix) --------------------------------------
+    # -- reduced dynamics (the planar tail paper, sec. 3 and Appendix) --------------------------------------
     def reduced_tail_dynamics(self, q: ArrayLike, q_dot: ArrayLike, h0: ArrayLike = 0.0
                               ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(D, C, G)`` of seed 001 eq. (9): ``D(q) q_dd + C(q, q_dot) q_dot + G(q, h0^2) = tau``.
+        """``(D, C, G)`` of the planar tail paper, eq. (9):
+        ``D(q) q_dd + C(q, q_dot) q_dot + G(q, h0^2) = tau``.
 
         Appendix (verified as printed): with ``S = d00 + d11 + 2 d10``,
         ``D = (d00 d11 - d10^2) / S``, ``C = (d00 + d10)(d11 + d10) s10 q_dot / S^2``,
@@ -280,7 +287,8 @@ class PlanarTwoBody:
 
     def reduced_body_dynamics(self, q: ArrayLike, q_dot: ArrayLike, theta_dot: ArrayLike
                               ) -> tuple[np.ndarray, np.ndarray]:
-        """``(D*, C*)`` of seed 001 eq. (11): ``D*(q) theta_dd + C*(q, q_dot, theta_dot) = tau``.
+        """``(D*, C*)`` of the planar tail paper, eq. (11):
+        ``D*(q) theta_dd + C*(q, q_dot, theta_dot) = tau``.
 
         Appendix (verified as printed): ``D* = d11 + d10 - d11 S / (d11 + d10)``,
         ``C* = d11 s10 (q_dot^2 + 2 q_dot theta_dot) / (d11 + d10) + s10 theta_dot^2``.
@@ -299,9 +307,10 @@ class PlanarTwoBody:
         C_star = self.d11 * s10 * (qd**2 + 2.0 * qd * wb) / n + s10 * wb**2
         return D_star, C_star
 
-    # -- seed 002 forms (eqs. (63)-(65)) ------------------------------------------------------
+    # -- the motor template report's forms (eqs. (63)-(65)) ----------------------------------
     def to_seed002(self, x: np.ndarray, coords: str = "br") -> np.ndarray:
-        """Map ``[theta, q, theta_dot, q_dot]`` to seed 002 ``[theta_b, theta_r, ...]`` ("br")
+        """Map ``[theta, q, theta_dot, q_dot]`` to the motor template report's
+        ``[theta_b, theta_r, ...]`` ("br")
         or ``[theta_b, theta_t, ...]`` ("bt"), with ``theta_r = q + pi``."""
         x = np.asarray(x, dtype=float)
         th, q, wb, wq = x[..., 0], x[..., 1], x[..., 2], x[..., 3]
@@ -322,7 +331,7 @@ class PlanarTwoBody:
         raise InvalidParameterError("coords", coords, "'br' or 'bt'")
 
     def seed002_dynamics(self, y: np.ndarray, tau002: ArrayLike, coords: str = "bt") -> np.ndarray:
-        """``y_dot`` from seed 002's own equations, in its parameters and torque sign.
+        """``y_dot`` from the motor template report's own equations, in its parameters and torque sign.
 
         ``coords="bt"``: eqs. (63)-(64), ``y = [theta_b, theta_t, rates]``,
         ``M = [[I_b + m_r l_b^2, -m_r l_b l_t cos theta_r], [., I_t + m_r l_t^2]]``,
@@ -360,7 +369,7 @@ class PlanarTwoBody:
 
 @dataclass(frozen=True)
 class DimensionlessTail:
-    """Seed 002's dimensionless tail ``(xi_t, eta)`` (sec. III), realizability enforced.
+    """The motor template report's dimensionless tail ``(xi_t, eta)`` (sec. III), realizability enforced.
 
     A pair is realizable by positive physical parameters iff ``0 < xi < 1``, ``eta >= 0`` and
     ``eta^2 < (1 - xi) / xi`` (eq. (52)); eq. (53), ``2 xi eta < 1``, then follows, since
@@ -374,14 +383,14 @@ class DimensionlessTail:
         xi = finite("xi", self.xi)
         eta = finite("eta", self.eta)
         if not 0.0 < xi < 1.0:
-            raise UnrealizableError("xi", self.xi, "in (0, 1) (seed 002 sec. III-A)")
+            raise UnrealizableError("xi", self.xi, "in (0, 1) (the motor template report, sec. III-A)")
         if eta < 0.0:
-            raise UnrealizableError("eta", self.eta, ">= 0 (seed 002 sec. III-A)")
+            raise UnrealizableError("eta", self.eta, ">= 0 (the motor template report, sec. III-A)")
         bound = np.sqrt((1.0 - xi) / xi)
         if eta >= bound:
             raise UnrealizableError("eta", self.eta,
                                     f"< sqrt((1 - xi)/xi) = {bound:.6g} for xi = {xi:g} "
-                                    "(seed 002 eq. (52))")
+                                    "(the motor template report, eq. (52))")
 
     def connection(self, theta_r: ArrayLike) -> np.ndarray:
         """``A(theta_r) = xi (1 - eta cos theta_r) / (1 - 2 xi eta cos theta_r)`` = -dtheta_b/dtheta_r."""
@@ -389,7 +398,7 @@ class DimensionlessTail:
         return self.xi * (1.0 - self.eta * c) / (1.0 - 2.0 * self.xi * self.eta * c)
 
     def body_stroke(self, theta_r1: ArrayLike, theta_r2: ArrayLike) -> np.ndarray:
-        """Body rotation over a tail sweep, seed 002 eq. (57), branch-cut free.
+        """Body rotation over a tail sweep, the motor template report, eq. (57), branch-cut free.
 
         ``dtheta_b = -(theta_r2 - theta_r1)/2 + (1 - 2 xi)/sqrt(1 - (2 xi eta)^2) (R2 - R1)`` with
         ``R(th) = arctan(k tan(th/2))``, ``k = sqrt((1 + 2 xi eta)/(1 - 2 xi eta))``, taken on its
@@ -406,7 +415,8 @@ class DimensionlessTail:
 def unwrapped_half_angle_arctan(k: ArrayLike, angle: ArrayLike) -> np.ndarray:
     """``arctan(k tan(angle/2))`` continued continuously through ``angle = ±pi, ±3pi, ...``.
 
-    The printed closed forms (seed 001 eq. (7), seed 002 eq. (57)) jump by ``pi`` wherever
+    The printed closed forms (the planar tail paper, eq. (7); the motor template report,
+    eq. (57)) jump by ``pi`` wherever
     ``tan(angle/2)`` passes a pole; adding ``n pi`` on the ``n``-th branch gives the
     increasing antiderivative, with ``F(angle + 2 pi) = F(angle) + pi``.
     """

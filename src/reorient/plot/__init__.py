@@ -9,7 +9,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
-from reorient.plot.design import plot_appendage_comparison, plot_design
+from reorient.plot.design import plot_appendage_comparison, plot_design, plot_motor_use
 from reorient.plot.trajectory import plot_trajectory, save
 
 #: the figure of each result class that does not forward to one itself
@@ -29,5 +29,5 @@ def figure(result: Any, *args: Any, **kwargs: Any) -> Any:
     return draw(result, *args, **kwargs)
 
 
-__all__ = ["FIGURES", "figure", "plot_appendage_comparison", "plot_design", "plot_trajectory",
-           "save"]
+__all__ = ["FIGURES", "figure", "plot_appendage_comparison", "plot_design", "plot_motor_use",
+           "plot_trajectory", "save"]

@@ -1,4 +1,5 @@
-"""Figures for the seed 003 wheeled biped: stick figures, stance and flight runs."""
+"""Figures for the wheeled biped (the wheeled-foot biped dynamics appendix): stick figures,
+stance and flight runs."""
 
 from __future__ import annotations
 
@@ -8,6 +9,9 @@ import matplotlib.pyplot as plt
 import numpy as np
 
 from reorient.models.biped import BipedParams, WheelParams, link_points
+
+#: legend words of the joint torques (wheel motor, knee, hip)
+JOINT_WORDS = {"tau1": "wheel", "tau2": "knee", "tau3": "hip"}
 
 
 def draw_biped(params: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float,
@@ -34,11 +38,11 @@ def plot_stance(result: Any, axes: Any = None) -> Any:
     df = result.to_pandas()
     axes[0].plot(df["t"], np.degrees(df["torso_pitch_error"]))
     axes[0].set_ylabel("torso pitch error (deg)")
-    for name in ("tau1", "tau2", "tau3"):
-        axes[1].plot(df["t"], df[name], label=name)
-    axes[1].set_xlabel("t (s)")
-    axes[1].set_ylabel("torque (N m)")
-    axes[1].legend()
+    for name, words in JOINT_WORDS.items():
+        axes[1].plot(df["t"], df[name], label=words)
+    axes[1].set_xlabel("time (s)")
+    axes[1].set_ylabel("joint torque (N m)")
+    axes[1].legend(loc="best", fontsize="small")
     for ax in axes:
         ax.grid(True, alpha=0.3)
     return axes
@@ -51,7 +55,7 @@ def plot_flight(correction: Any, ax: Any = None) -> Any:
     for stroke in correction.strokes:
         pitch = stroke.torso_pitch
         ax.plot(stroke.trajectory.t, np.degrees(pitch - pitch[0]), label=stroke.strategy)
-    ax.set_xlabel("t (s)")
+    ax.set_xlabel("time (s)")
     ax.set_ylabel("torso pitch change (deg)")
     ax.grid(True, alpha=0.3)
     ax.legend()

@@ -8,10 +8,14 @@ from typing import Any
 import matplotlib.pyplot as plt
 import numpy as np
 
+#: bar labels in words for the appendages of :func:`reorient.design.quadruped_appendages`
+APPENDAGE_WORDS = {"tail": "tail", "wheel_offset": "wheel\nat hinge", "wheel_com": "wheel\nat CoM",
+                   "legs": "four legs"}
 
 def plot_design(report: Any, ax: Any = None) -> Any:
     """The designed motor's joint-side torque-speed band (:meth:`Motor.torque_bounds`) with
-    the manoeuvre's peak torque and peak speed marked; returns the axes."""
+    the manoeuvre's peak torque and peak speed marked; the title gives the motor's rated power
+    and the peak power the simulated manoeuvre draws; returns the axes."""
     if ax is None:
         _, ax = plt.subplots(figsize=(5.5, 3.5))
     motor = report.motor
@@ -22,26 +26,79 @@ def plot_design(report: Any, ax: Any = None) -> Any:
     ax.axvline(report.peak_speed, ls=":", color="k", lw=1, label="peak speed (template)")
     ax.set_xlabel("joint speed (rad/s)")
     ax.set_ylabel("torque (N m)")
-    ax.set_title(f"tail {report.model.appendage_mass:.3g} kg, motor {report.peak_power:.3g} W")
+    drawn = "" if np.isnan(report.peak_power) else f", draws up to {report.peak_power:.3g} W"
+    ax.set_title(f"tail {report.model.appendage_mass:.3g} kg; motor rated "
+                 f"{report.rated_power:.3g} W{drawn}", fontsize="medium")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(loc="upper right", fontsize="small")
     ax.figure.tight_layout()
     return ax
 
 
 def plot_appendage_comparison(comparison: Any, axes: Any = None) -> Any:
-    """Peak power each appendage needs for the task, and its fastest turn at the common power
-    budget, as bars; returns the axes."""
+    """Rated motor power each appendage needs for the task, and its fastest turn at the common
+    power budget, as bars; returns the axes."""
     if axes is None:
         _, axes = plt.subplots(1, 2, figsize=(8, 3.2))
-    names = [r.name.replace("_", "\n") for r in comparison.rows]
-    axes[0].bar(names, [r.peak_power for r in comparison.rows])
-    axes[0].set_ylabel("peak power (W)")
+    names = [APPENDAGE_WORDS.get(r.name, r.name.replace("_", "\n")) for r in comparison.rows]
+    axes[0].bar(names, [r.rated_power for r in comparison.rows])
+    axes[0].set_ylabel("rated motor power (W)")
     axes[1].bar(names, [r.time_at_budget for r in comparison.rows])
-    axes[1].set_ylabel(f"time at {comparison.power_budget:.3g} W (s)")
+    axes[1].set_ylabel(f"fastest turn at {comparison.power_budget:.3g} W (s)")
     for ax in axes:
         ax.grid(True, axis="y", alpha=0.3)
     axes[0].figure.suptitle(f"turn {np.degrees(comparison.rotation):.3g} deg in "
                             f"{comparison.duration:g} s")
     axes[0].figure.tight_layout()
+    return axes
+
+
+def plot_motor_use(traj: Any, motor: Any, torque: str = "tau", speed: str = "q_dot",
+                   axes: Any = None) -> Any:
+    """What a run asks of ``motor`` (a :class:`~reorient.motor.Motor`), against what it can give.
+
+    Four panels: (a) the run's path in the torque-speed plane inside the motor's four-quadrant
+    band (:meth:`Motor.torque_bounds`); (b) torque against time between the bounds at the
+    run's speed; (c) joint speed against time with the no-load speed; (d) mechanical power
+    ``tau q_dot`` against time with the rated power. ``torque`` and ``speed`` name the input
+    and state of ``traj`` the motor drives. Returns the 2 x 2 axes.
+    """
+    if axes is None:
+        _, axes = plt.subplots(2, 2, figsize=(10, 6.5))
+    (a, b), (c, d) = axes
+    t = traj.t
+    tau = traj.u[:, traj.input_names.index(torque)]
+    w = traj.state(speed)
+    w0 = motor.output_no_load_speed
+    grid = np.linspace(-w0, w0, 401)
+    lo, hi = motor.torque_bounds(grid)
+    a.fill_between(grid, lo, hi, color="C0", alpha=0.15, label="motor band")
+    a.plot(w, tau, color="C3", lw=2, label="run")
+    a.set_xlabel("joint speed (rad/s)")
+    a.set_ylabel("torque (N m)")
+    a.set_title("(a) torque-speed plane", fontsize="medium")
+    lo_t, hi_t = motor.torque_bounds(w)
+    b.plot(t, tau, color="C3", lw=2, label="torque")
+    b.plot(t, hi_t, "k--", lw=1, label="band at this speed")
+    b.plot(t, lo_t, "k--", lw=1)
+    b.set_ylabel("torque (N m)")
+    b.set_title("(b) torque", fontsize="medium")
+    c.plot(t, w, color="C3", lw=2, label="joint speed")
+    for sign in (1.0, -1.0):
+        c.axhline(sign * w0, color="k", ls=":", lw=1, label="no-load speed" if sign > 0 else None)
+    c.set_ylabel("joint speed (rad/s)")
+    c.set_title("(c) speed", fontsize="medium")
+    power = tau * w
+    d.plot(t, power, color="C3", lw=2, label="power τ q̇")
+    for sign in (1.0, -1.0):
+        d.axhline(sign * motor.rated_power, color="k", ls=":", lw=1,
+                  label=f"rated power {motor.rated_power:.3g} W" if sign > 0 else None)
+    d.set_ylabel("mechanical power (W)")
+    d.set_title(f"(d) power, peak {np.max(np.abs(power)):.3g} W", fontsize="medium")
+    for ax in (b, c, d):
+        ax.set_xlabel("time (s)")
+    for ax in axes.flat:
+        ax.grid(True, alpha=0.3)
+        ax.legend(loc="best", fontsize="small")
+    axes[0, 0].figure.tight_layout()
     return axes

@@ -1,4 +1,5 @@
-"""The zero-momentum connection of limb assemblages (seed 002 sec. V) over the limb angle."""
+"""The zero-momentum connection of limb assemblages (the motor template report, sec. V) over
+the limb angle."""
 
 from __future__ import annotations
 
@@ -25,9 +26,9 @@ def plot_connection(assemblages: Mapping[str, LimbAssemblage], ax: Any = None) -
     theta_r = np.linspace(-np.pi, np.pi, N_SAMPLES)
     for label, asm in assemblages.items():
         (line,) = ax.plot(np.degrees(theta_r), -asm.connection(theta_r), label=label)
-        ax.axhline(asm.xi, ls="--", lw=1, color=line.get_color())
-    ax.set_xlabel("theta_r (deg)")
-    ax.set_ylabel("-d theta_b / d theta_r")
+        ax.axhline(asm.xi, ls="--", lw=1, color=line.get_color(), label=f"{label}: its ξ")
+    ax.set_xlabel("limb angle θ_r relative to the body (deg)")
+    ax.set_ylabel("body turn per limb turn −dθ_b/dθ_r (-)")
     ax.grid(True, alpha=0.3)
-    ax.legend()
+    ax.legend(loc="best", fontsize="small")
     return ax

@@ -1,4 +1,4 @@
-"""The two uses of the seed 003 biped as scenarios: stance (base drives, torso held) and flight.
+"""The two uses of the wheeled biped as scenarios: stance (base drives, torso held) and flight.
 
 :func:`stance_demo` (scenario ``biped-stance``) rolls the wheel through accelerate / cruise /
 brake and holds the link pitches with computed torque under motor limits.
@@ -158,7 +158,7 @@ STANCE_SETTLE = 0.5
 
 
 @register("biped-stance", StanceOptions, "wheeled biped rolls, cruises and brakes holding its "
-          "torso by computed torque under motor limits (seed 003)")
+          "torso by computed torque under motor limits (the wheeled biped appendix)")
 def run_stance(options: StanceOptions) -> StanceResult:
     """The stance run ``options`` describes (:func:`stance_demo`)."""
     params = options.params or BipedParams.default()
@@ -208,7 +208,7 @@ class FlightStroke:
     correction: float              # delta_pitch minus the passive drift of "hold" (rad)
     max_tracking_error: float      # rad
     final_joint_speed: float       # largest |q_dot| at landing (rad/s)
-    momentum_drift: float          # kg m^2/s
+    momentum_drift: float          # kg m²/s
 
 
 @dataclass(frozen=True)
@@ -246,7 +246,7 @@ class FlightCorrection(Result):
 
     def summary(self) -> str:
         return "\n".join([
-            f"flight of {self.flight_time:g} s, momentum {self.initial_momentum:g} kg m^2/s: "
+            f"flight of {self.flight_time:g} s, momentum {self.initial_momentum:g} kg m²/s: "
             "torso pitch correction per strategy",
             *(f"  {s.strategy:10s} {np.degrees(s.correction):+8.3f} deg "
               f"(tracking error {s.max_tracking_error:.2g} rad)" for s in self.strokes)])
@@ -347,7 +347,7 @@ class FlightOptions:
 
     ``flight_time`` (s); ``params``, ``wheel``, ``motors`` ``None`` are the defaults;
     ``posture`` the absolute pitches at take-off (rad), knee and hip within
-    :data:`KNEE_RANGE`, :data:`HIP_RANGE`; ``initial_momentum`` about the CoM (kg m^2/s);
+    :data:`KNEE_RANGE`, :data:`HIP_RANGE`; ``initial_momentum`` about the CoM (kg m²/s);
     ``dt`` the RK4 step (s).
     """
 
@@ -367,7 +367,7 @@ class FlightOptions:
 
 
 @register("biped-flight", FlightOptions, "wheeled biped in free flight turns its torso by leg "
-          "swing, wheel spin, both, or a closed leg cycle (seed 003)")
+          "swing, wheel spin, both, or a closed leg cycle (the wheeled biped appendix)")
 def run_flight(options: FlightOptions) -> FlightCorrection:
     """The strategies of :data:`STRATEGIES` in the flight ``options`` describes
     (:func:`flight_correction`)."""

@@ -1,8 +1,8 @@
 """The built-in default job of ``make demo`` / ``reorient demo`` (scenario ``demo``).
 
-The seed 001 quadruped (m0 = 30 kg, I0 = 2 kg m^2, m1 = 1.5 kg, I1 = 0, l = r = 0.4 m)
+The the planar tail paper quadruped (m0 = 30 kg, I0 = 2 kg m², m1 = 1.5 kg, I1 = 0, l = r = 0.4 m)
 swings its tail through a smooth rest-to-rest stroke at zero angular momentum. The body
-rotation is measured in a full simulation and compared with the closed form (seed 001 eq. (7)).
+rotation is measured in a full simulation and compared with the closed form (the planar tail paper, eq. (7)).
 """
 
 from __future__ import annotations
@@ -35,7 +35,7 @@ FIGURE = "planar_demo.png"
 class DemoOptions:
     """The demo's tail stroke ``(q0, q1)`` (rad) in ``duration`` (s), simulated ``settle`` s
     longer with RK4 steps of ``dt`` (s); ``kp`` (1/s^2), ``kv`` (1/s) are the tail servo's
-    error-dynamics gains (seed 001 eqs. (9)-(10))."""
+    error-dynamics gains (the planar tail paper, eqs. (9)-(10))."""
 
     stroke: Sequence[float] = (np.radians(-60.0), np.radians(60.0))
     duration: float = 0.3
@@ -85,24 +85,24 @@ class PlanarDemo(Result):
         d = np.degrees
         q0, q1 = self.options.stroke
         return "\n".join([
-            "seed 001 quadruped: m0 = 30 kg, I0 = 2 kg m^2, m1 = 1.5 kg, I1 = 0, l = r = 0.4 m",
+            "the planar tail paper quadruped: m0 = 30 kg, I0 = 2 kg m², m1 = 1.5 kg, I1 = 0, l = r = 0.4 m",
             f"tail stroke {d(q0):+.1f} -> {d(q1):+.1f} deg in {self.options.duration:g} s, "
             "from rest, zero momentum",
             f"  body rotation, simulation (RK4, dt = {self.options.dt * 1e3:g} ms): "
             f"{d(self.simulated_rotation):+.9f} deg",
             f"  body rotation, closed form (eq. 7):         {d(self.closed_form_rotation):+.9f} deg",
             f"  difference: {abs(self.simulated_rotation - self.closed_form_rotation):.2e} rad; "
-            f"momentum drift {self.momentum_drift:.2e} kg m^2/s",
+            f"momentum drift {self.momentum_drift:.2e} kg m²/s",
         ])
 
 
-@register("demo", DemoOptions, "seed 001 quadruped's tail stroke at zero momentum: simulated "
+@register("demo", DemoOptions, "the planar tail paper quadruped's tail stroke at zero momentum: simulated "
           "body rotation against the closed form (eq. 7)")
 def run_demo(options: DemoOptions) -> PlanarDemo:
     """Simulate the tail stroke of ``options`` and measure the body rotation."""
     model = machairas_quadruped()
     q0, q1 = options.stroke
-    # exact inverse dynamics of the reduced model (seed 001 eqs. (9)-(10)) tracking a quintic
+    # exact inverse dynamics of the reduced model (the planar tail paper, eqs. (9)-(10)) tracking a quintic
     servo = TailAngleController(model, Quintic.rest_to_rest(options.duration, q0, q1),
                                 kp=options.kp, kv=options.kv)
     traj = simulate(model, servo, [0.0, q0, 0.0, 0.0], options.duration + options.settle,

@@ -1,14 +1,14 @@
-"""Reproductions of the seeds' simulation studies (scenario ``machairas``).
+"""Reproductions of the planar tail paper's simulation studies (scenario ``machairas``).
 
-Seed 001 (Machairas & Papadopoulos), sec. 5: a body turns by ``delta_theta`` in ``t_f``
+The planar tail paper (Machairas & Papadopoulos), sec. 5: a body turns by ``delta_theta`` in ``t_f``
 with a tail, the body-angle controller (eq. (12)) tracking a rest-to-rest quintic
 (eq. (13)) from zero angular momentum, while one parameter is varied. Parameters are
 those of the figure captions (Figs. 1-5); the base case is
-``m0 = 30 kg, I0 = 2 kg m^2, m1 = 1.5 kg, I1 = 0, l = r = 0.4 m``
+``m0 = 30 kg, I0 = 2 kg m², m1 = 1.5 kg, I1 = 0, l = r = 0.4 m``
 (:func:`reorient.models.presets.machairas_quadruped`). Study 5 takes its body-inertia
-range from the caption of Fig. 5 (1.5-3.5 kg m^2); the text of sec. 5.5 says 1.6-2.4
-(docs/errata.md, seed 001). The tail starts at ``q0 = 0`` (stretched straight out); the
-seed does not state its initial tail angle.
+range from the caption of Fig. 5 (1.5-3.5 kg m²); the text of sec. 5.5 says 1.6-2.4
+(docs/errata.md, the planar tail paper). The tail starts at ``q0 = 0`` (stretched straight out); the
+paper does not state its initial tail angle.
 
 One call regenerates everything: :func:`save_machairas` writes a CSV table and a PNG
 figure per study.
@@ -47,7 +47,7 @@ STUDY_STEPS = 200
 
 @dataclass(frozen=True)
 class StudySpec:
-    """One of seed 001's five studies: which parameter varies, over which values, for which task.
+    """One of the planar tail paper's five studies: which parameter varies, over which values, for which task.
 
     ``parameter`` is a keyword of :func:`~reorient.models.presets.machairas_quadruped`
     or ``"maneuver_time"``; ``delta_theta`` (rad) and ``maneuver_time`` (s) are the task.
@@ -74,7 +74,7 @@ class StudySpec:
         return machairas_quadruped(**{self.parameter: value}), self.maneuver_time
 
 
-#: seed 001 sec. 5, Figs. 1-5 (captions)
+#: the planar tail paper, sec. 5, Figs. 1-5 (captions)
 MACHAIRAS_STUDIES: Mapping[int, StudySpec] = MappingProxyType({
     1: StudySpec(1, "appendage_mass", (0.5, 1.0, 1.5, 2.0, 3.0, 4.0), np.radians(3.0), 0.15,
                  "Fig. 1: tail mass m1 from 0.5 to 4 kg, 3 deg in 0.15 s", "kg"),
@@ -86,7 +86,7 @@ MACHAIRAS_STUDIES: Mapping[int, StudySpec] = MappingProxyType({
     4: StudySpec(4, "maneuver_time", (0.15, 0.2, 0.25, 0.3, 0.35, 0.4), np.radians(10.0), 0.2,
                  "Fig. 4: maneuver time from 0.15 to 0.4 s, 10 deg", "s"),
     5: StudySpec(5, "body_inertia", (1.5, 2.0, 2.5, 3.0, 3.5), np.radians(3.0), 0.15,
-                 "Fig. 5: body inertia I0 from 1.5 to 3.5 kg m^2, 3 deg in 0.15 s", "kg m^2"),
+                 "Fig. 5: body inertia I0 from 1.5 to 3.5 kg m², 3 deg in 0.15 s", "kg m²"),
 })
 
 
@@ -120,7 +120,7 @@ class StudyResult(Result):
         Columns: ``<parameter>``, ``peak_torque`` (N m), ``peak_speed`` (rad/s),
         ``peak_power`` (W), ``tail_stroke`` (rad, final minus initial ``q``),
         ``tracking_error`` (rad, max ``|theta - theta_d|``), ``momentum_drift``
-        (kg m^2/s) and ``asymmetry`` (:func:`profile_asymmetry` of the motor speed).
+        (kg m²/s) and ``asymmetry`` (:func:`profile_asymmetry` of the motor speed).
         """
         import pandas as pd
 
@@ -151,7 +151,7 @@ class StudyResult(Result):
 
     def summary(self) -> str:
         df = self.table()
-        lines = [f"seed 001 study {self.spec.number}: {self.spec.caption}"]
+        lines = [f"the planar tail paper, study {self.spec.number}: {self.spec.caption}"]
         for _, row in df.iterrows():
             lines.append(f"  {self.spec.parameter} = {row[self.spec.parameter]:g} {self.spec.unit}: "
                          f"peak torque {row['peak_torque']:.4g} N m, speed "
@@ -163,7 +163,7 @@ def profile_asymmetry(samples: np.ndarray, odd: bool = False) -> float:
     """Mirror defect of a profile on a uniform grid spanning the maneuver.
 
     ``max |y(t) - y(t_f - t)| / max |y|``, or with ``odd`` ``max |y(t) + y(t_f - t)| / max |y|``.
-    Both vanish for a tail hinged at the body CoM (seed 001 sec. 5.3): its motor speed is
+    Both vanish for a tail hinged at the body CoM (the planar tail paper, sec. 5.3): its motor speed is
     symmetric about the middle of the maneuver, its torque and power antisymmetric.
     """
     y = np.asarray(samples, dtype=float)
@@ -201,7 +201,7 @@ def _check_stroke(model: PlanarTwoBody, q0: float, delta_theta: float, label: st
             f"{np.degrees(delta_theta):.3g} deg asked")
 
 
-@register("machairas", StudyOptions, "one of seed 001's five tail studies (sec. 5): peak motor "
+@register("machairas", StudyOptions, "one of the planar tail paper's five tail studies (sec. 5): peak motor "
           "torque, speed and power as a parameter varies")
 def run_machairas(options: StudyOptions) -> StudyResult:
     """Simulate every variant of the study ``options`` names (:func:`run_study`).
@@ -229,22 +229,29 @@ def run_machairas(options: StudyOptions) -> StudyResult:
 
 def run_study(study: int, q0: float = StudyOptions.q0, steps: int = StudyOptions.steps
               ) -> StudyResult:
-    """Simulate every variant of seed 001 study ``study`` (1-5) from rest at ``q0`` (rad);
+    """Simulate every variant of the planar tail paper, study ``study`` (1-5) from rest at ``q0`` (rad);
     ``steps`` RK4 steps span each maneuver (:func:`run_machairas`)."""
     return run_machairas(StudyOptions(study, q0, steps))
 
 
 def machairas(study: int) -> pd.DataFrame:
-    """Peak motor torque, speed and power per variant of seed 001 study ``study`` (1-5).
+    """Peak motor torque, speed and power per variant of the planar tail paper, study ``study`` (1-5).
 
     See :meth:`StudyResult.table` for the columns.
     """
     return run_study(study).table()
 
 
+#: units of the columns of :meth:`StudyResult.table`, written into the CSV headers
+TABLE_UNITS = {"peak_torque": "N m", "peak_speed": "rad/s", "peak_power": "W",
+               "tail_stroke": "rad", "tracking_error": "rad", "momentum_drift": "kg m²/s",
+               "asymmetry": "-"}
+
+
 def save_machairas(directory: str | Path, studies: tuple[int, ...] = (1, 2, 3, 4, 5)
                    ) -> list[Path]:
-    """Write ``machairas_study<N>.csv`` and ``.png`` for each study into ``directory``."""
+    """Write ``machairas_study<N>.csv`` and ``.png`` for each study into ``directory``; the CSV
+    headers carry their units (``peak_torque (N m)``, :data:`TABLE_UNITS`)."""
     from reorient.plot import save
 
     out = Path(directory)
@@ -253,6 +260,8 @@ def save_machairas(directory: str | Path, studies: tuple[int, ...] = (1, 2, 3, 4
     for n in studies:
         result = run_study(n)
         csv = out / f"machairas_study{n}.csv"
-        result.table().to_csv(csv, index=False)
+        units = {**TABLE_UNITS, result.spec.parameter: result.spec.unit}
+        table = result.table()
+        table.rename(columns={c: f"{c} ({units[c]})" for c in table.columns}).to_csv(csv, index=False)
         paths += [csv, save(result.plot(), out / f"machairas_study{n}.png")]
     return paths

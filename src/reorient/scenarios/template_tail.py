@@ -1,4 +1,5 @@
-"""The template against the full nonlinear tail (seed 002 eqs. (65)-(68)), scenario ``template-tail``.
+"""The template against the full nonlinear tail (the motor template report, eqs. (65)-(68)),
+scenario ``template-tail``.
 
 A dimensionless tail ``(xi, eta)`` is driven with the template's optimally geared switched
 controller (:mod:`reorient.analysis.template`, :func:`~reorient.analysis.template_sim.bang_bang`)
@@ -74,12 +75,12 @@ class TailComparisonOptions:
 
 @dataclass(frozen=True)
 class NonlinearTailComparison(Result):
-    """Template prediction vs the full nonlinear tail (seed 002 eqs. (65)-(68)).
+    """Template prediction vs the full nonlinear tail (the motor template report, eqs. (65)-(68)).
 
     Attributes
     ----------
     xi, eta
-        Dimensionless tail (seed 002 sec. III).
+        Dimensionless tail (the motor template report, sec. III).
     stroke
         Tail sweep the template predicts (rad), ``theta_bf / xi``.
     beta
@@ -91,7 +92,7 @@ class NonlinearTailComparison(Result):
     stroke_error
         ``(|Delta q|_nonlinear - stroke) / stroke``.
     momentum_drift
-        Largest change of angular momentum along the run (kg m^2/s, ``I_t' = 1`` units).
+        Largest change of angular momentum along the run (kg m²/s, ``I_t' = 1`` units).
     reverses
         The connection changes sign on the stroke (``1 + eta cos q <= 0`` somewhere, possible
         for ``eta > 1``): there the tail turns the body the wrong way and the template does
@@ -138,7 +139,8 @@ class NonlinearTailComparison(Result):
 
 
 @register("template-tail", TailComparisonOptions, "the motor template's prediction against the "
-          "full nonlinear tail driven by its optimally geared bang-bang (seed 002 sec. III-IV)")
+          "full nonlinear tail driven by its optimally geared bang-bang (the motor template "
+          "report, secs. III-IV)")
 def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparison:
     """The comparison ``options`` describes (:func:`nonlinear_tail_comparison`)."""
     tail = DimensionlessTail(options.xi, options.eta)
@@ -178,7 +180,8 @@ def nonlinear_tail_comparison(xi: float, eta: float, stroke: float,
     ``I1 = 0``, ``r = eta``, ``I0 = (1 - xi)/xi - eta^2`` (so ``I_t + m_r l_t^2 = 1``; positive
     by eq. (52)). The tail sweeps ``stroke`` from ``center + stroke/2`` downward
     (``center = pi/2`` is where the connection equals ``xi``) and the task lasts
-    ``t_f = 1 s``. ``anchoring``: ``"local"`` is seed 002's template, ``I_d = I_b + m_r l_b^2``,
+    ``t_f = 1 s``. ``anchoring``: ``"local"`` is the motor template report's template,
+    ``I_d = I_b + m_r l_b^2``,
     ``theta_bf = xi stroke``; ``"stroke"`` uses :func:`~reorient.analysis.anchors.stroke_anchor`
     over the sweep (``theta_bf`` is then the exact rotation of eq. (7)). ``switch`` is
     ``"time"`` (at ``t_c``) or ``"angle"`` (eq. (33)). Defaults: :class:`TailComparisonOptions`.
