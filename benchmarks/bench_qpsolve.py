@@ -5,7 +5,7 @@ fixed), rows ``G`` = the joint-space inertia (unit-norm rows, two-sided bounds),
 term large enough that about a third to a half of the bounds are active at the optimum.
 Timed, in the same run: ``solve_qp`` in a compiled loop (the controller's use), the kernel
 called from Python with preallocated buffers (one dispatch), the validated wrapper
-``solve_box_qp``, and ``daqp.solve`` from Python (its own reported ``solve_time`` too).
+``solve_box_qp``, and ``daqp.solve`` from Python (and its own reported setup + solve time).
 
 Run: ``.venv/bin/python -m benchmarks qpsolve``.
 """
@@ -24,6 +24,7 @@ SIZES = (2, 4, 12)
 N_INSTANCES = 40
 INNER = 200
 REPEATS = 5
+MAX_ITER = 500
 
 
 def _instance(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
@@ -41,11 +42,11 @@ def _instance(rng: np.random.Generator, n: int) -> tuple[np.ndarray, ...]:
     return H, f, lo, hi, G, -glim, glim
 
 
-@numba.njit(cache=True)
-def _loop(H, f, lo, hi, G, glo, ghi, x, lam, active, work, iwork, repeats):  # pragma: no cover
+@numba.njit  # (not cached: a cached caller would keep a stale copy of solve_qp)
+def _loop(H, f, lo, hi, G, glo, ghi, max_iter, x, lam, active, work, iwork, repeats):
     status = OK
     for _ in range(repeats):
-        status, _ = solve_qp(H, f, lo, hi, G, glo, ghi, 500, x, lam, active, work, iwork)
+        status, _ = solve_qp(H, f, lo, hi, G, glo, ghi, max_iter, x, lam, active, work, iwork)
     return status
 
 
@@ -85,22 +86,23 @@ def main() -> None:
         times: dict[str, list[float]] = {k: [] for k in ("loop", "kernel", "wrapper", "daqp", "daqpc")}
         for _ in range(REPEATS):  # interleaved rounds: every case sees the same machine load
             for inst, b in zip(insts, bufs, strict=True):
-                _loop(*inst, *b, 1)
+                _loop(*inst, MAX_ITER, *b, 1)
                 t0 = time.perf_counter_ns()
-                _loop(*inst, *b, INNER)
+                _loop(*inst, MAX_ITER, *b, INNER)
                 times["loop"].append((time.perf_counter_ns() - t0) / INNER / 1e3)
                 times["kernel"].append(_per_call_us(lambda i=inst, b=b: solve_qp(
-                    i[0], i[1], i[2], i[3], i[4], i[5], i[6], 500, *b), 50))
+                    i[0], i[1], i[2], i[3], i[4], i[5], i[6], MAX_ITER, *b), 50))
                 times["wrapper"].append(_per_call_us(lambda i=inst: solve_box_qp(*i), 20))
                 args = _daqp_args(inst)
                 times["daqp"].append(_per_call_us(lambda a=args: daqp.solve(*a), 50))
-                times["daqpc"].append(1e6 * daqp.solve(*args)[3]["solve_time"])
+                info = daqp.solve(*args)[3]
+                times["daqpc"].append(1e6 * (info["setup_time"] + info["solve_time"]))
         med = {k: float(np.median(v)) for k, v in times.items()}
         print(f"{n:3d} {np.median(n_act):7.1f} {np.median(iters):6.1f} {med['loop']:11.2f} "
               f"{med['kernel']:10.2f} {med['wrapper']:8.2f} {med['daqp']:8.2f} {med['daqpc']:7.2f} "
               f"{med['daqp'] / med['loop']:15.1f}")
-    print("active: bounds active at the optimum (of n boxes + n rows); DAQP C: its reported "
-          "solve_time (setup excluded)")
+    print("active: bounds active at the optimum (of n boxes + n rows); DAQP C: its own reported "
+          "setup_time + solve_time (inside the C call)")
 
 
 if __name__ == "__main__":

@@ -11,6 +11,7 @@ import pytest
 import sympy as sp
 
 from reorient import InvalidParameterError, SingularityError, UnrealizableError, simulate
+from reorient.errors import InvalidTypeError
 from reorient.models.planar import DimensionlessTail, PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 
@@ -277,6 +278,8 @@ def test_uncoupled_angles_are_exactly_where_M01_vanishes(rng):
 
 
 def test_parameters_are_stored_as_validated_floats():
-    m = PlanarTwoBody("30", np.float32(2.0), 1.5, 0, 0.4, 0.4)
+    with pytest.raises(InvalidTypeError, match="body_mass"):
+        PlanarTwoBody("30", 2.0, 1.5, 0, 0.4, 0.4)
+    m = PlanarTwoBody(np.int64(30), np.float32(2.0), 1.5, 0, 0.4, 0.4)
     assert isinstance(m.body_mass, float) and m.body_mass == 30.0
     assert isinstance(m.appendage_inertia, float)

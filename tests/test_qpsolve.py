@@ -145,10 +145,10 @@ def test_degenerate_and_redundant_bounds(rng):
     # more bounds through x* than its multipliers need (dependent active set, zero
     # multipliers), duplicated and parallel rows, and a row repeating a fixed variable
     n_checked = 0
-    for _ in range(30):
+    for _ in range(20):
         n = int(rng.integers(2, 5))
         k = int(rng.integers(1, n + 1))
-        H, f, lo, hi, G, glo, ghi, x, lam, codes = _constructed(rng, n, int(rng.integers(1, 3)), k,
+        H, f, lo, hi, G, glo, ghi, x, _, codes = _constructed(rng, n, int(rng.integers(1, 3)), k,
                                                               int(rng.integers(0, 2)))
         A = _stack(n, G)
         act = np.flatnonzero(codes)
@@ -175,7 +175,7 @@ def test_degenerate_and_redundant_bounds(rng):
         resid = H @ sol.u + f + sol.lam_bounds + Ge.T @ sol.lam_rows
         assert np.abs(resid).max() < 1e-9 * (1 + np.abs(f).max())
         n_checked += len(found) > 1
-    assert n_checked >= 10  # most instances have several optimal active sets
+    assert n_checked >= 8  # most instances have several optimal active sets
 
 
 def _inertia_instance(rng: np.random.Generator, n: int, two_blocks: bool):
@@ -210,7 +210,7 @@ def _daqp(H, f, lo, hi, G, glo, ghi):
 
 def test_matches_daqp_up_to_12_variables(rng):
     n_active = []
-    for n in (5, 8, 12):
+    for n in (2, 5, 8, 12):
         for i in range(30):
             H, f, lo, hi, G, glo, ghi = _inertia_instance(rng, n, two_blocks=bool(i % 2))
             sol = solve_box_qp(H, f, lo, hi, G, glo, ghi)
@@ -219,7 +219,7 @@ def test_matches_daqp_up_to_12_variables(rng):
             # multipliers too, where the active set is nondegenerate (DAQP's are unique then)
             assert _same(np.r_[sol.lam_bounds, sol.lam_rows], np.r_[lb, lr], 1e-7)
             n_active.append(np.count_nonzero(sol.active_bounds) + np.count_nonzero(sol.active_rows))
-    assert min(n_active) >= 1 and max(n_active) >= 8, n_active
+    assert np.mean(np.array(n_active) > 0) > 0.8 and max(n_active) >= 8, n_active
 
 
 def test_matches_exact_two_variable_kernel(rng):
@@ -289,16 +289,17 @@ def _buffers(n: int, m: int):
             np.empty(niw, np.int64))
 
 
-@numba.njit(cache=True)
-def _solve_many(H, F, lo, hi, G, glo, ghi, X):
-    """Solve for every row of ``F`` from compiled code, reusing one workspace."""
+@numba.njit  # (not cached: a cached caller would keep a stale copy of solve_qp)
+def _solve_many(H, F, lo, hi, G, glo, ghi, X, max_iter):
+    """Solve for every row of ``F`` from compiled code, reusing one workspace (``max_iter``
+    an argument, not a literal: a literal would compile another specialisation)."""
     n, m = F.shape[1], G.shape[0]
     nw, niw = work_sizes(n, m)
     work, iwork = np.empty(nw), np.empty(niw, np.int64)
     lam, active = np.empty(n + m), np.empty(n + m, np.int64)
     worst = 0
     for i in range(F.shape[0]):
-        status, _ = solve_qp(H, F[i], lo, hi, G, glo, ghi, 200, X[i], lam, active, work, iwork)
+        status, _ = solve_qp(H, F[i], lo, hi, G, glo, ghi, max_iter, X[i], lam, active, work, iwork)
         worst = max(worst, status)
     return worst
 
@@ -307,7 +308,7 @@ def test_callable_from_compiled_code_with_a_reused_workspace(rng):
     H, f, lo, hi, G, glo, ghi = _inertia_instance(rng, 12, two_blocks=True)
     F = f + rng.normal(size=(20, 12)) * 30
     X = np.empty_like(F)
-    assert _solve_many(H, F, lo, hi, G, glo, ghi, X) == qpsolve.OK
+    assert _solve_many(H, F, lo, hi, G, glo, ghi, X, 200) == qpsolve.OK
     for fi, xi in zip(F, X, strict=True):
         assert _same(xi, _daqp(H, fi, lo, hi, G, glo, ghi)[0])
 

@@ -61,7 +61,7 @@ def test_study1_torque_trend_depends_on_the_unstated_initial_tail_angle(
     df = tables[1]
     assert _decreasing(df.peak_torque)
     assert df.peak_torque.iloc[0] / df.peak_torque.iloc[-1] == pytest.approx(1.12, abs=0.01)
-    tilted = run_study(1, q0=np.pi / 2, steps=150).table()
+    tilted = run_study(1, q0=np.pi / 2, steps=500).table()
     assert _increasing(tilted.peak_torque)
     assert _decreasing(tilted.peak_speed) and _decreasing(tilted.peak_power)
 
@@ -92,7 +92,7 @@ def test_study3_profiles_symmetric_only_at_the_com_and_demands_fall_with_r(
     assert df.peak_speed.iloc[0] == pytest.approx(15.0 / 8.0 * d / T * (2.0 + mu_l2) / mu_l2,
                                                   rel=1e-4)
     # torque and power are antisymmetric at r = 0 (measured defect 3e-8), not otherwise
-    runs = run_study(3, steps=150).runs
+    runs = run_study(3, steps=500).runs
     tau = [traj.u[:, 0] for traj in runs]
     power = [motor_power(traj) for traj in runs]
     assert profile_asymmetry(tau[0], odd=True) < 1e-6
@@ -137,7 +137,7 @@ def test_study5_larger_body_inertia_needs_more_of_everything(
 def test_simulated_tail_motion_matches_the_inverted_holonomy() -> None:
     # independent route: at zero momentum theta(t) = theta_d(t) fixes q(t) through eq. (7);
     # invert it by root finding and compare with the closed-loop simulation
-    result = run_study(1, steps=150)
+    result = run_study(1, steps=500)
     model = machairas_quadruped()  # variant 3: m1 = 1.5 kg, the base case
     traj, ref = result.runs[2], result.references[2]
     theta_d, theta_dot_d, _ = ref(traj.t)

@@ -1,23 +1,68 @@
-"""Input checks shared by every parameter dataclass (one helper, plain messages)."""
+"""Input checks shared by every parameter dataclass (one helper, plain messages).
+
+Every check returns the validated value (a Python ``float`` for a scalar, a float array for an
+array) so a constructor stores that and never the raw object. Nothing is converted blindly:
+
+* a *scalar* is a real number: ``int``, ``float``, a numpy integer or floating scalar, or a
+  0-d real array. ``bool`` (``True`` is not a mass), ``str``, ``None``, ``complex``, lists and
+  arrays of more than zero dimensions raise :class:`~reorient.errors.InvalidTypeError`
+  naming the field;
+* a *real array* (:func:`real_array`) is anything numpy reads as an array of integers or
+  floats; complex, boolean, string, object and ragged input is refused, never truncated.
+"""
 
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, InvalidTypeError
+
+#: numpy dtype kinds of a real array (signed, unsigned integers and floats)
+REAL_KINDS = "iuf"
 
 
-def finite(field: str, value: float) -> float:
-    """Return ``value`` as float, raising if it is NaN or infinite."""
-    v = float(value)
+def real(field: str, value: object) -> float:
+    """``value`` as a Python float if it is a real scalar (module docstring), else raise
+    :class:`InvalidTypeError` naming ``field``. NaN and infinities pass (see :func:`finite`)."""
+    if isinstance(value, bool | np.bool_):
+        raise InvalidTypeError(field, value, "a real number, not a bool")
+    if isinstance(value, numbers.Real):
+        return float(value)
+    if isinstance(value, np.ndarray) and value.ndim == 0 and value.dtype.kind in REAL_KINDS:
+        return float(value)
+    raise InvalidTypeError(field, value, f"a real number, not {type(value).__name__}")
+
+
+def real_array(field: str, value: object, shape: tuple[int | None, ...] | None = None) -> np.ndarray:
+    """``value`` as a new float array if numpy reads it as integers or floats (of ``shape``
+    if given, ``None`` standing for any length on that axis), else raise naming ``field``."""
+    if isinstance(value, str | bytes) or value is None:
+        raise InvalidTypeError(field, value, "an array of real numbers")
+    try:
+        a = np.array(value)
+    except (ValueError, TypeError):  # ragged nesting
+        raise InvalidTypeError(field, value, "a rectangular array of real numbers") from None
+    if a.dtype.kind not in REAL_KINDS:
+        raise InvalidTypeError(field, value, f"an array of real numbers, not of {a.dtype}")
+    if shape is not None and (a.ndim != len(shape) or any(
+            n is not None and n != m for n, m in zip(shape, a.shape, strict=True))):
+        want = ", ".join("N" if n is None else str(n) for n in shape)
+        raise InvalidParameterError(field, a.shape, f"an array of shape ({want})")
+    return a.astype(float)
+
+
+def finite(field: str, value: object) -> float:
+    """Return ``value`` as float, raising if it is not a real number, NaN or infinite."""
+    v = real(field, value)
     if not math.isfinite(v):
         raise InvalidParameterError(field, value, "a finite number")
     return v
 
 
-def positive(field: str, value: float) -> float:
+def positive(field: str, value: object) -> float:
     """Return ``value`` as float, raising unless it is finite and > 0."""
     v = finite(field, value)
     if v <= 0.0:
@@ -25,7 +70,7 @@ def positive(field: str, value: float) -> float:
     return v
 
 
-def nonnegative(field: str, value: float) -> float:
+def nonnegative(field: str, value: object) -> float:
     """Return ``value`` as float, raising unless it is finite and >= 0."""
     v = finite(field, value)
     if v < 0.0:
@@ -33,7 +78,7 @@ def nonnegative(field: str, value: float) -> float:
     return v
 
 
-def in_interval(field: str, value: float, lo: float, hi: float, *, closed_lo: bool = True,
+def in_interval(field: str, value: object, lo: float, hi: float, *, closed_lo: bool = True,
                 closed_hi: bool = True) -> float:
     """Return ``value`` as float, raising unless it lies in the stated interval."""
     v = finite(field, value)
@@ -48,7 +93,7 @@ def in_interval(field: str, value: float, lo: float, hi: float, *, closed_lo: bo
 
 def spd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
     """Return ``value`` as a read-only symmetric positive-definite ``n x n`` array."""
-    a = np.array(value, dtype=float)
+    a = real_array(field, value)
     if a.shape != (n, n):
         raise InvalidParameterError(field, value, f"a {n}x{n} matrix")
     if not np.all(np.isfinite(a)):
@@ -64,7 +109,7 @@ def spd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
 def psd_matrix(field: str, value: object, n: int = 3) -> np.ndarray:
     """Return ``value`` as a read-only symmetric positive semi-definite ``n x n`` array (an
     inertia that may vanish, e.g. a point-mass tail's)."""
-    a = np.array(value, dtype=float)
+    a = real_array(field, value)
     if a.shape != (n, n) or not np.all(np.isfinite(a)):
         raise InvalidParameterError(field, value, f"a finite {n}x{n} matrix")
     if not np.allclose(a, a.T, rtol=1e-12, atol=1e-15) or np.linalg.eigvalsh(a).min() < -1e-15:
@@ -92,17 +137,17 @@ def inertia_matrix(field: str, value: object, definite: bool = False) -> np.ndar
     return a
 
 
-def positive_array(field: str, value: np.ndarray | float) -> np.ndarray:
+def positive_array(field: str, value: object) -> np.ndarray:
     """``value`` as a float array, raising :class:`InvalidParameterError` unless all finite > 0."""
-    a = np.asarray(value, dtype=float)
+    a = real_array(field, value)
     if a.size and not (a.min() > 0.0 and a.max() < np.inf):  # NaN fails both comparisons
         raise InvalidParameterError(field, value, "finite and > 0")
     return a
 
 
-def nonzero_array(field: str, value: np.ndarray | float) -> np.ndarray:
+def nonzero_array(field: str, value: object) -> np.ndarray:
     """``value`` as a float array, raising unless all entries are finite and nonzero."""
-    a = np.asarray(value, dtype=float)
+    a = real_array(field, value)
     if not np.all(np.isfinite(a)) or not np.all(a != 0.0):
         raise InvalidParameterError(field, value, "finite and nonzero")
     return a

@@ -35,3 +35,17 @@ class InfeasibleError(ReorientError):
 
 class NotApplicableError(ReorientError, ValueError):
     """A closed form is asked for outside the case it holds in (e.g. eq. (8) with r != 0)."""
+
+
+class InvalidTypeError(InvalidParameterError, TypeError):
+    """A parameter is not of the kind its field holds (a string, ``None``, a bool or a complex
+    number where a real number belongs, an array where a scalar belongs)."""
+
+
+class DriftError(ReorientError, ArithmeticError):
+    """A run's angular momentum drifted past its tolerance and the caller asked to raise
+    (``simulate(..., on_drift="raise")``); :attr:`trajectory` is the flagged run."""
+
+    def __init__(self, message: str, trajectory: object) -> None:
+        self.trajectory = trajectory
+        super().__init__(message)

@@ -10,22 +10,23 @@ held as an equality).
 
 **Algorithm.** The dual active-set method of D. Goldfarb and A. Idnani, "A numerically stable
 dual method for solving strictly convex quadratic programs", Math. Programming 27 (1983)
-1-33, in the factorised form of their section 4 (the one quadprog and QuadProg++ use). Every
+1-33: their dual algorithm with its numerically stable factorised implementation (the form
+quadprog and QuadProg++ implement). Every
 bound is written as ``n^T u >= b`` with a unit normal (``n = +row / |row|, b = lo / |row|`` for a
 lower bound, ``n = -row / |row|, b = -hi / |row|`` for an upper one). With ``H = L L^T`` and the
 active normals ``N`` (n x q), the method keeps ``J = L^-T Q`` and the upper-triangular ``R`` of
 ``L^-1 N = Q [R; 0]``, so that, for a new normal ``n_p`` and ``d = J^T n_p = [d1; d2]``:
 
 * primal step direction ``z = J2 d2`` (the part of ``H^-1 n_p`` H-orthogonal to the active
-  normals; ``z^T n_p = |d2|^2``), eq. (4.5);
-* dual step direction ``r = R^-1 d1`` (``n_p = N r`` on the active span), eq. (4.6).
+  normals; ``z^T n_p = |d2|^2``);
+* dual step direction ``r = R^-1 d1`` (``n_p = N r`` on the active span).
 
 Start from the unconstrained minimiser ``u = -H^-1 f`` and add the equalities; then repeat:
 pick the most violated bound ``p`` (largest ``b - n^T u`` over unit normals); step
 ``t = min(t1, t2)`` with the full step ``t2 = -s_p / z^T n_p`` (``s_p = n_p^T u - b_p``) and the
 partial step ``t1 = min_{r_k > 0} u_k / r_k`` over the active inequalities; ``u += t z``,
 multipliers ``lam -= t r``, ``lam_p += t``; on a full step add ``p`` (Givens rotations on
-``d``, eq. (4.7)), on a partial one drop the blocking bound ``k`` (Givens rotations on ``R``)
+``d``), on a partial one drop the blocking bound ``k`` (Givens rotations on ``R``)
 and step again toward ``p``. ``n_p`` in the span of the active normals (``z = 0``) gives a
 pure dual step, and no positive ``r_k`` then proves the bounds infeasible (Farkas: ``n_p =
 N r`` with ``r <= 0``, so ``n_p^T u >= b_p`` contradicts the active bounds with ``r_k < 0``,
@@ -36,9 +37,10 @@ on the active set either is already satisfied (never chosen) or replaces one (du
 
 **Tolerances** (all relative to the data; normals are unit):
 
-* :data:`FEAS_TOL`: a bound counts as violated when ``n^T u - b < -FEAS_TOL (|b| + sum_j
-  |n_j u_j|)``, i.e. beyond a few thousand roundings of the slack itself; the same test decides
-  that ``lo == hi`` up to round-off (an equality) and that a dependent equality is redundant;
+* :data:`FEAS_TOL`: a bound counts as violated when ``n^T u - b < -FEAS_TOL (|b| + |n|_1
+  |u|_inf)``, i.e. beyond a few thousand roundings of the slack itself (the same test finds
+  a dependent equality redundant); a pair is an equality when ``hi - lo <= FEAS_TOL (|lo| +
+  |hi|)``, held at ``(lo + hi) / 2``;
 * :data:`DEP_TOL`: ``n_p`` is dependent on the active normals when ``|d2| <= DEP_TOL |d|``
   (the sine of its ``H^-1``-metric angle to their span); multipliers' rates ``r_k`` below
   ``DEP_TOL max|r|`` count as zero;
@@ -75,8 +77,12 @@ CHOL_TOL = 1e-14
 #: (each bound is typically added once; drops and degenerate steps take the rest)
 ITER_PER_BOUND = 5
 
-# module-level constants are frozen into the cached compiled code (cache keyed on this file)
-_jit = numba.njit(cache=True, fastmath={"reassoc", "contract"})
+# Module-level constants are frozen into the cached compiled code (cache keyed on this file).
+# The kernels allocate nothing, so they are compiled without numba's reference counting
+# (``_nrt=False``): its atomic increments and decrements on every array argument and view
+# cost ~0.4 us per call, more than a whole n = 2 solve. ``reassoc`` / ``contract`` let LLVM
+# vectorise the short dot products and fuse multiply-adds; inf and NaN keep IEEE semantics.
+_jit = numba.njit(cache=True, _nrt=False, fastmath={"reassoc", "contract"})
 
 
 @_jit
@@ -117,7 +123,7 @@ def _jt_row(Jt: np.ndarray, G: np.ndarray, inv: np.ndarray, n: int, c: int, sign
 @_jit
 def _directions(Jt: np.ndarray, R: np.ndarray, d: np.ndarray, q: int, n: int,
                 z: np.ndarray, r: np.ndarray) -> tuple[float, float, bool]:
-    """``z = J2 d2`` and ``r = R^-1 d1`` (eqs. 4.5-4.6); returns ``(|d2|^2, max|r|,
+    """``z = J2 d2`` and ``r = R^-1 d1`` (module docstring); returns ``(|d2|^2, max|r|,
     dependent)``, ``dependent`` when ``|d2| <= DEP_TOL |d|`` (then ``z`` is left unset)."""
     d1 = 0.0
     for j in range(q):
@@ -167,7 +173,7 @@ def _givens(x: float, y: float) -> tuple[float, float, float, float]:
 def _add(Jt: np.ndarray, R: np.ndarray, d: np.ndarray, q: int, n: int) -> None:
     """Append column ``d = J^T n_p`` to the factorisation (``q`` active before): Givens
     reflections zero ``d[q+1:]`` into ``d[q]`` and rotate the same columns of ``J`` (rows of
-    ``Jt``), eq. (4.7)."""
+    ``Jt``)."""
     for j in range(n - 1, q, -1):
         if d[j] == 0.0:
             continue

@@ -421,6 +421,10 @@ class StanceModel:
     turns the whole chain with ``theta1``); the driven base changes it.
     """
 
+    #: the momentum about the axle changes under gravity and the base's motion (external
+    #: torques), so runs are not held to conservation (:mod:`reorient.sim.engine`)
+    momentum_conserved: ClassVar[bool] = False
+
     biped: WheeledBipedSagittal
     base: BaseMotion
 

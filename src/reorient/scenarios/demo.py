@@ -22,11 +22,14 @@ from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.results import Result
 from reorient.scenarios.registry import register
-from reorient.sim.core import DEFAULT_DT, Trajectory, simulate
+from reorient.sim.core import Trajectory, simulate
 
 if TYPE_CHECKING:
     import pandas as pd
 
+#: RK4 step of the demo (s): at 1 ms the stroke drifts 3.1e-9 relative, over the 1e-9 guard;
+#: half of it meets the guard (2.0e-10)
+DEMO_DT = 5e-4
 #: the figure :func:`planar_demo` writes
 FIGURE = "planar_demo.png"
 
@@ -40,7 +43,7 @@ class DemoOptions:
     stroke: Sequence[float] = (np.radians(-60.0), np.radians(60.0))
     duration: float = 0.3
     settle: float = 0.05
-    dt: float = DEFAULT_DT
+    dt: float = DEMO_DT
     kp: float = 400.0
     kv: float = 40.0
 

@@ -41,8 +41,9 @@ if TYPE_CHECKING:
 #: error and the exact model they do not change the run
 STUDY_KP = 400.0
 STUDY_KV = 40.0
-#: RK4 steps per maneuver (tracking stays exact; peaks are sampled on this grid)
-STUDY_STEPS = 200
+#: RK4 steps per maneuver (tracking stays exact; peaks are sampled on this grid): 200 drifted
+#: 1.4-2.3e-9 (over the 1e-9 guard), 400 left study 4 at 7.3e-10
+STUDY_STEPS = 500
 
 
 @dataclass(frozen=True)

@@ -14,12 +14,13 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import positive, real_array
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant
 from reorient.sim.hold import AppliedInput
 from reorient.sim.loop import PlantEngine, run
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
+from reorient.sim.trajectory import relative_drift
 
 BatchController = Callable[[float, np.ndarray], np.ndarray]
 
@@ -38,6 +39,11 @@ class BatchRollout:
     def final_states(self) -> np.ndarray:
         return self.x[-1]
 
+    def relative_drift(self) -> np.ndarray:
+        """Each row's :func:`~reorient.sim.trajectory.relative_drift` (N,): NaN for a row
+        that diverged. Compare with :data:`~reorient.sim.trajectory.DRIFT_TOL`."""
+        return np.array([relative_drift(self.momentum[:, i]) for i in range(self.x.shape[1])])
+
 
 def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_final: float,
                   dt: float = DEFAULT_DT, control_period: float | None = None) -> BatchRollout:
@@ -52,11 +58,11 @@ def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_f
     """
     t_final = positive("t_final", t_final)
     dt = positive("dt", dt)
-    X = np.array(x0, dtype=float)
+    X = real_array("x0", x0)
     nx, nu = len(model.state_names), len(model.input_names)
     if X.ndim != 2 or X.shape[1] != nx or not np.all(np.isfinite(X)):
         raise InvalidParameterError("x0", X.shape, f"a finite (N, {nx}) array")
     inputs = AppliedInput(controller, (len(X), nu), hold_period(control_period, dt))
-    r = run(PlantEngine(model), inputs, X, Schedule.uniform(t_final, dt),
+    r = run(PlantEngine(model, finite_inputs=False), inputs, X, Schedule.uniform(t_final, dt),
             stop_on_nonfinite=False)
     return BatchRollout(r.t, r.x, r.u, r.momentum)

@@ -23,6 +23,24 @@ its mechanical stop silently.
 :func:`simulate` is :func:`reorient.sim.loop.drive` on a
 :class:`~reorient.sim.loop.PlantEngine` (the model and an integrator of
 :data:`~reorient.sim.integrators.INTEGRATORS`): the loop every engine, MuJoCo included, runs.
+
+**The drift guard.** Every run measures its own momentum drift
+(:func:`~reorient.sim.trajectory.relative_drift`: ``max |H_k - H_0|`` over
+``max(|H_0|, 1 kg m^2/s)``) and is held to ``drift_tol`` (default 1e-9): a run over it ends
+:attr:`Status.INACCURATE` with the drift and a step that would meet it, or raises
+:class:`~reorient.errors.DriftError` with ``on_drift="raise"``.
+
+**The default step.** With ``dt=None`` (the default) a fixed-step run starts at
+:data:`DEFAULT_DT`; if its drift is over the tolerance it is run again from the start at the
+step the guard estimates from the method's order (``dt / k``, an integer ``k``, so a
+``control_period`` stays a whole number of steps), at most :data:`AUTO_RETRIES` times and
+never beyond :data:`AUTO_WORK` times the steps of the first run; the last run is returned,
+flagged if it still misses. A run that meets the tolerance at 1 ms costs nothing more than
+its drift (one pass over the recorded momenta); one that misses costs the re-runs (at most
+``1 + AUTO_RETRIES * AUTO_WORK`` times the first). The controller is called again from
+``t = 0`` in a re-run: a controller that keeps internal state across calls (counters, warm
+starts that change its output) should be given with an explicit ``dt``, which is never
+re-run, only flagged.
 """
 
 from __future__ import annotations
@@ -32,7 +50,8 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from reorient.errors import InvalidParameterError
+from reorient._validate import positive
+from reorient.errors import DriftError, InvalidParameterError
 from reorient.models.contracts import Plant
 from reorient.sim.events import EVENT_ITERATIONS, Event, joint_limit
 from reorient.sim.hold import Controller, SampleHold
@@ -45,11 +64,17 @@ from reorient.sim.integrators import (
     Integrator,
     rk4_step,
 )
-from reorient.sim.loop import PlantEngine, drive
-from reorient.sim.schedule import DEFAULT_DT, sample_times, step_lengths
-from reorient.sim.trajectory import EventRecord, Status, Trajectory
+from reorient.sim.loop import PlantEngine, drift_action, drift_tolerance, drive
+from reorient.sim.schedule import DEFAULT_DT, n_steps, sample_times, step_lengths
+from reorient.sim.trajectory import DRIFT_TOL, EventRecord, Status, Trajectory
 
-__all__ = ["ADAPTIVE_ATOL", "ADAPTIVE_RTOL", "DEFAULT_DT", "EVENT_ITERATIONS", "INTEGRATORS",
+#: re-runs of a default-step run that missed its drift tolerance
+AUTO_RETRIES = 2
+#: a re-run takes at most this many times the steps of the run at :data:`DEFAULT_DT`
+AUTO_WORK = 32
+
+__all__ = ["ADAPTIVE_ATOL", "ADAPTIVE_RTOL", "AUTO_RETRIES", "AUTO_WORK", "DEFAULT_DT", "DRIFT_TOL",
+           "EVENT_ITERATIONS", "INTEGRATORS",
            "RK4", "Adaptive", "Controller", "Event", "EventRecord", "Integrator", "Plant",
            "SampleHold", "Status", "Trajectory", "joint_limit", "rk4_step", "sample_times",
            "simulate", "step_lengths"]
@@ -70,9 +95,10 @@ def _integrator(integrator: str | Integrator, rtol: float, atol: float) -> Integ
 
 
 def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndarray,
-             t_final: float, dt: float = DEFAULT_DT, integrator: str | Integrator = "rk4",
+             t_final: float, dt: float | None = None, integrator: str | Integrator = "rk4",
              events: Sequence[Event] = (), control_period: float | None = None,
-             rtol: float = ADAPTIVE_RTOL, atol: float = ADAPTIVE_ATOL) -> Trajectory:
+             rtol: float = ADAPTIVE_RTOL, atol: float = ADAPTIVE_ATOL,
+             drift_tol: float = DRIFT_TOL, on_drift: str = "flag") -> Trajectory:
     """Integrate ``x_dot = model.forward_dynamics(x, controller(t, x))`` from ``x0``.
 
     Parameters
@@ -84,7 +110,9 @@ def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndar
     t_final
         Duration (s), > 0; the last sample is at ``t_final`` exactly.
     dt
-        RK4 step, and the output sample spacing of the adaptive integrator (s).
+        RK4 step, and the output sample spacing of the adaptive integrator (s). None (the
+        default): :data:`DEFAULT_DT`, refined until the drift meets ``drift_tol`` where the
+        method has an order (module docstring: the default step, and its cost).
     integrator
         ``"rk4"`` (fixed step, default), ``"adaptive"`` (scipy DOP853, restarted at every
         sample), or an :class:`~reorient.sim.integrators.Integrator` instance.
@@ -95,6 +123,27 @@ def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndar
         steps ``dt``.
     rtol, atol
         Tolerances of an integrator that has them (the adaptive one).
+    drift_tol
+        Tolerance of the relative momentum drift (> 0; ``math.inf`` switches the guard off).
+    on_drift
+        ``"flag"`` (default): a run over ``drift_tol`` ends :attr:`Status.INACCURATE`;
+        ``"raise"``: :class:`~reorient.errors.DriftError` (after the default step's re-runs).
     """
     engine = PlantEngine(model, _integrator(integrator, rtol, atol))
-    return drive(engine, controller, x0, t_final, dt, control_period, events)
+    if dt is not None:
+        return drive(engine, controller, x0, t_final, dt, control_period, events, drift_tol,
+                     on_drift)
+    on_drift = drift_action(on_drift)
+    traj = drive(engine, controller, x0, t_final, DEFAULT_DT, control_period, events,
+                 drift_tolerance(drift_tol), "flag")
+    t_final = positive("t_final", t_final)
+    budget = AUTO_WORK * n_steps(t_final, DEFAULT_DT)
+    for _ in range(AUTO_RETRIES):
+        finer = traj.suggested_dt
+        if traj.status is not Status.INACCURATE or finer is None or t_final / finer > budget:
+            break
+        traj = drive(engine, controller, x0, t_final, finer, control_period, events, drift_tol,
+                     "flag")
+    if on_drift == "raise" and traj.status is Status.INACCURATE:
+        raise DriftError(traj.message, traj)
+    return traj

@@ -12,6 +12,11 @@ the recording, failure handling and how a run ends; an engine only
   or once at the start, and locates the ``events`` crossed inside the step,
 * ``momentum(x)``: the conserved angular momentum at a sample it has just returned (a number
   in the plane, a 3-vector in space).
+
+Optionally an engine declares ``order`` (the global order of its method at a fixed step, for
+the drift guard's step estimate) and ``momentum_conserved = False`` when external torques act
+on it (its momentum is then recorded but not held to a drift tolerance). A native plant
+declares the latter as a class attribute ``momentum_conserved = False``.
 """
 
 from __future__ import annotations

@@ -14,7 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient._validate import real
+from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
 from reorient.sim.trajectory import EventRecord
 
 #: iterations of the Illinois root finder that locates an event inside a step
@@ -28,30 +29,71 @@ class Event:
     """A guard ``g(t, x)``, >= 0 where motion is allowed.
 
     ``direction`` selects crossings: -1 only downward (leaving the allowed
-    region), +1 only upward, 0 both. A ``terminal`` event ends the run.
+    region), +1 only upward, 0 both. A ``terminal`` event ends the run. ``index``, if set,
+    is the state coordinate the guard reads (checked against the state when a run starts).
     """
 
     name: str
     function: Callable[[float, np.ndarray], float]
     terminal: bool = True
     direction: float = -1.0
+    index: int | None = None
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.name, str):
+            raise InvalidTypeError("Event.name", self.name, "a str")
+        if not callable(self.function):
+            raise InvalidTypeError("Event.function", self.function, "a callable g(t, x)")
+        if not isinstance(self.terminal, bool | np.bool_):
+            raise InvalidTypeError("Event.terminal", self.terminal, "True or False")
+        direction = real("Event.direction", self.direction)
+        if direction not in (-1.0, 0.0, 1.0):
+            raise InvalidParameterError("Event.direction", self.direction, "-1, 0 or +1")
+        if self.index is not None:
+            _index("Event.index", self.index)
+        object.__setattr__(self, "terminal", bool(self.terminal))
+        object.__setattr__(self, "direction", direction)
+
+
+def _index(field: str, index: object) -> int:
+    """A state coordinate: an int >= 0 (a negative one would count from the end: a rate)."""
+    if isinstance(index, bool | np.bool_) or not isinstance(index, int | np.integer):
+        raise InvalidTypeError(field, index, "an int")
+    if index < 0:
+        raise InvalidParameterError(field, index, ">= 0")
+    return int(index)
 
 
 def joint_limit(index: int, lower: float, upper: float, name: str | None = None,
                 terminal: bool = True) -> Event:
-    """Event for a mechanical stop: coordinate ``x[index]`` must stay in ``[lower, upper]``."""
-    if not lower < upper:
+    """Event for a mechanical stop: coordinate ``x[index]`` (an int >= 0, below the state
+    size of the run) must stay in ``[lower, upper]`` (real, not NaN, ``lower < upper``; an
+    infinite bound is a one-sided stop)."""
+    index = _index("joint_limit.index", index)
+    lower, upper = real("joint_limit.lower", lower), real("joint_limit.upper", upper)
+    if not lower < upper:  # NaN fails too
         raise InvalidParameterError("joint_limit.lower", lower, f"< upper = {upper}")
+    if name is not None and not isinstance(name, str):
+        raise InvalidTypeError("joint_limit.name", name, "a str or None")
+    if not isinstance(terminal, bool | np.bool_):
+        raise InvalidTypeError("joint_limit.terminal", terminal, "True or False")
 
     def margin(t: float, x: np.ndarray) -> float:
         return float(min(x[index] - lower, upper - x[index]))
 
-    return Event(name or f"joint {index} limit [{lower:g}, {upper:g}]", margin, terminal, -1.0)
+    return Event(name or f"joint {index} limit [{lower:g}, {upper:g}]", margin, terminal, -1.0,
+                 index)
 
 
 def check_initial(events: Sequence[Event], x0: np.ndarray) -> None:
-    """Refuse a start already past a terminal stop (``g(0, x0) < 0`` on a downward guard)."""
+    """Refuse an event that is not an :class:`Event` or reads a coordinate past the state,
+    and a start already past a terminal stop (``g(0, x0) < 0`` on a downward guard)."""
     for ev in events:
+        if not isinstance(ev, Event):
+            raise InvalidTypeError("events", ev, "a sequence of Event")
+        if ev.index is not None and ev.index >= len(x0):
+            raise InvalidParameterError(f"{ev.name!r}.index", ev.index,
+                                        f"< the state size {len(x0)}")
         if ev.terminal and ev.direction < 0 and ev.function(0.0, x0) < 0.0:
             raise InfeasibleError(f"initial state already violates {ev.name!r} "
                                   f"(guard = {ev.function(0.0, x0):.6g} < 0)")

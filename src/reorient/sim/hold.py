@@ -16,7 +16,8 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from reorient.errors import InvalidParameterError
+from reorient._validate import REAL_KINDS
+from reorient.errors import InvalidParameterError, InvalidTypeError
 
 Controller = Callable[[float, np.ndarray], np.ndarray | float]
 #: the input an engine applies at a stage: ``u = inputs(t, x)``
@@ -28,10 +29,14 @@ SAMPLE_MATCH = 1e-9
 def as_input(u: np.ndarray | float, shape: tuple[int, ...]) -> np.ndarray:
     """A controller's output as the input array of ``shape``: ``(nu,)`` for one system (a
     number is accepted when ``nu = 1``), ``(N, nu)`` for a batch of ``N`` (a number is
-    broadcast to every input of every system, and ``(N,)`` is a column when ``nu = 1``)."""
-    if shape == (1,) and isinstance(u, float | int):  # fast path for scalar controllers
+    broadcast to every input of every system, and ``(N,)`` is a column when ``nu = 1``).
+    Complex, boolean and non-numeric output raises :class:`~reorient.errors.InvalidTypeError`."""
+    if shape == (1,) and isinstance(u, float | int) and not isinstance(u, bool):  # fast path
         return np.array((float(u),))
-    arr = np.asarray(u, dtype=float)
+    arr = np.asarray(u)
+    if arr.dtype.kind not in REAL_KINDS:  # complex is refused, never truncated
+        raise InvalidTypeError("controller output", u, f"real numbers, not {arr.dtype}")
+    arr = arr.astype(float, copy=False)
     if len(shape) == 1:
         arr = np.atleast_1d(arr)
         if arr.shape == shape:

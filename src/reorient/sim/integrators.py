@@ -22,6 +22,7 @@ from __future__ import annotations
 import abc
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import ClassVar
 
 import numpy as np
 from scipy.integrate import solve_ivp
@@ -54,7 +55,14 @@ def rk4_step(rhs: RHS, t: float, x: np.ndarray, h: float) -> np.ndarray:
 
 
 class Integrator(abc.ABC):
-    """A method that advances a native plant over one step (module docstring: the contract)."""
+    """A method that advances a native plant over one step (module docstring: the contract).
+
+    ``ORDER`` is the method's global order at a fixed step (the drift guard's estimate of a
+    step that meets its tolerance, :func:`reorient.sim.trajectory.step_for_drift`), None for
+    a method that controls its own error.
+    """
+
+    ORDER: ClassVar[int | None] = None
 
     @abc.abstractmethod
     def step(self, rhs: RHS, t: float, x: np.ndarray, h: float, events: Sequence[Event] = (),
@@ -66,6 +74,8 @@ class Integrator(abc.ABC):
 class RK4(Integrator):
     """Classical fourth-order Runge-Kutta at the schedule's step (:func:`rk4_step`); events
     are located by re-running the step over a shorter length (Illinois, to ~1e-13 of a step)."""
+
+    ORDER: ClassVar[int | None] = 4
 
     def step(self, rhs: RHS, t: float, x: np.ndarray, h: float, events: Sequence[Event] = (),
              normalize: Normalize = _identity) -> Step:
@@ -93,7 +103,7 @@ class Adaptive(Integrator):
     rtol: float = ADAPTIVE_RTOL
     atol: float = ADAPTIVE_ATOL
     #: the scipy method (explicit Runge-Kutta: its first stage is ``rhs(t, x)``)
-    METHOD = "DOP853"
+    METHOD: ClassVar[str] = "DOP853"
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "rtol", positive("rtol", self.rtol))

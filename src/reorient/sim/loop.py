@@ -7,28 +7,44 @@ inputs by :class:`~reorient.sim.hold.AppliedInput`
 engine, and one :class:`~reorient.sim.trajectory.Trajectory` back. :func:`reorient.simulate`
 is ``drive(PlantEngine(model, integrator), ...)``; :func:`reorient.sim.batch.rollout_batch`
 and the MuJoCo engines (:mod:`reorient.sim.mujoco`) go through the same :func:`run`.
+
+Every run of :func:`drive` is held to its momentum drift (:mod:`reorient.sim.trajectory`):
+over ``drift_tol`` it ends :attr:`~reorient.sim.trajectory.Status.INACCURATE` with the step
+that would meet the tolerance by the engine's ``order`` (if it declares one), or raises
+:class:`~reorient.errors.DriftError` when ``on_drift="raise"``.
 """
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
-from reorient._validate import positive
-from reorient.errors import InvalidParameterError
+from reorient._validate import positive, real, real_array
+from reorient.errors import DriftError, InvalidParameterError
 from reorient.models.contracts import Plant
 from reorient.sim.engine import Engine, Step
 from reorient.sim.events import Event, check_initial
 from reorient.sim.hold import AppliedInput, Controller, InputFunction
 from reorient.sim.integrators import RK4, Integrator
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
-from reorient.sim.trajectory import EventRecord, Status, Trajectory
+from reorient.sim.trajectory import (
+    DRIFT_TOL,
+    EventRecord,
+    Status,
+    Trajectory,
+    drift_text,
+    relative_drift,
+    step_for_drift,
+)
 
 #: float failures inside a step that end a run as FAILED (math.* raises ValueError on a domain
 #: error); anything else, including typed errors, is the caller's to see
 _FLOAT_FAILURES = (OverflowError, ZeroDivisionError, FloatingPointError)
+#: what :func:`drive` does with a run over its drift tolerance
+ON_DRIFT = ("flag", "raise")
 
 
 class PlantEngine:
@@ -36,15 +52,30 @@ class PlantEngine:
 
     The stage input is ``inputs(t, x)`` inside ``x_dot = model.forward_dynamics(x, u)``;
     ``normalize_state`` (if the model has one) is applied to every state the integrator
-    returns, row by row for a batch of states ``(N, nx)``.
+    returns, row by row for a batch of states ``(N, nx)``. With ``finite_inputs`` a non-finite
+    stage input raises ``FloatingPointError`` (the run then ends FAILED, saying so); a batch,
+    whose rows are independent, turns it off.
     """
 
     default_dt = DEFAULT_DT
 
-    def __init__(self, model: Plant, integrator: Integrator | None = None) -> None:
+    def __init__(self, model: Plant, integrator: Integrator | None = None,
+                 finite_inputs: bool = True) -> None:
         self.model = model
         self.integrator = RK4() if integrator is None else integrator
+        self.finite_inputs = finite_inputs
         self._normalize = getattr(model, "normalize_state", None)
+
+    @property
+    def momentum_conserved(self) -> bool:
+        """False if the model says its ``momentum`` is not conserved (an external torque acts,
+        e.g. gravity about a ground contact): the drift guard then does not apply."""
+        return bool(getattr(self.model, "momentum_conserved", True))
+
+    @property
+    def order(self) -> int | None:
+        """The global order of the integrator at a fixed step (None if error-controlled)."""
+        return self.integrator.ORDER
 
     @property
     def state_names(self) -> tuple[str, ...]:
@@ -66,10 +97,13 @@ class PlantEngine:
 
     def step(self, t: float, x: np.ndarray, h: float, inputs: InputFunction,
              events: Sequence[Event]) -> Step:
-        model = self.model
+        model, check = self.model, self.finite_inputs
 
         def rhs(s: float, y: np.ndarray) -> np.ndarray:
-            return np.asarray(model.forward_dynamics(y, inputs(s, y)), dtype=float)
+            u = inputs(s, y)
+            if check and not np.all(np.isfinite(u)):
+                raise FloatingPointError(f"non-finite controller output {u} at t = {s:.6g} s")
+            return np.asarray(model.forward_dynamics(y, u), dtype=float)
 
         return self.integrator.step(rhs, t, x, h, events, self.normalize)
 
@@ -95,10 +129,12 @@ class Run:
         return self.status.value + (f" ({self.detail})" if self.detail else "") + "".join(
             f"; {r.name} at t = {r.t:.6g} s" for r in self.events)
 
-    def trajectory(self, engine: Engine) -> Trajectory:
+    def trajectory(self, engine: Engine, drift_tol: float = DRIFT_TOL,
+                   suggested_dt: float | None = None) -> Trajectory:
         """The run as the :class:`Trajectory` of ``engine``'s states and inputs."""
         return Trajectory(self.t, self.x, self.u, self.momentum, tuple(engine.state_names),
-                          tuple(engine.input_names), self.status, self.events, self.message)
+                          tuple(engine.input_names), self.status, self.events, self.message,
+                          drift_tol, suggested_dt)
 
 
 def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule,
@@ -108,8 +144,9 @@ def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule
     state and momentum it reaches; stop at a terminal event or a failure. The last sample's
     input is the one due at the final state (a failed run has none).
 
-    A non-finite state is a failure unless ``stop_on_nonfinite`` is False (a batch, whose
-    rows are independent: a row that diverges stays non-finite and the others go on).
+    A non-finite state is a failure unless ``stop_on_nonfinite`` is False (a
+    batch, whose rows are independent: a row that diverges stays non-finite and the others go
+    on).
     """
     times = schedule.times
     x = engine.start(x0)
@@ -144,9 +181,46 @@ def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule
                detail)
 
 
+def drift_tolerance(drift_tol: float) -> float:
+    """``drift_tol`` validated: a real number > 0 (``math.inf`` switches the guard off)."""
+    tol = real("drift_tol", drift_tol)
+    if not tol > 0.0:
+        raise InvalidParameterError("drift_tol", drift_tol, "> 0 (inf to switch the guard off)")
+    return tol
+
+
+def drift_action(on_drift: str) -> str:
+    """``on_drift`` validated: one of :data:`ON_DRIFT`."""
+    if not isinstance(on_drift, str) or on_drift not in ON_DRIFT:
+        raise InvalidParameterError("on_drift", on_drift, f"one of {ON_DRIFT}")
+    return on_drift
+
+
+def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str) -> Trajectory:
+    """The :class:`Trajectory` of run ``r`` (at step ``dt``) held to ``drift_tol``: a run that
+    did not fail and drifted more (or whose momentum is not finite) is
+    :attr:`Status.INACCURATE`, with :func:`step_for_drift` of the engine's ``order``; raised
+    as :class:`DriftError` if ``on_drift == "raise"``. An engine whose ``momentum_conserved``
+    is False (external torques act) is not held to it (``drift_tol = inf`` on the result)."""
+    if not getattr(engine, "momentum_conserved", True):
+        return r.trajectory(engine, math.inf)
+    drift = relative_drift(r.momentum)
+    if r.status is Status.FAILED or drift <= drift_tol:
+        return r.trajectory(engine, drift_tol)
+    suggested = step_for_drift(dt, drift, drift_tol, getattr(engine, "order", None))
+    ended = r.status.value + (f", {r.detail}" if r.detail else "")
+    flagged = replace(r, status=Status.INACCURATE,
+                      detail=f"{drift_text(drift, drift_tol, suggested)}; {ended}"
+                      ).trajectory(engine, drift_tol, suggested)
+    if on_drift == "raise":
+        raise DriftError(flagged.message, flagged)
+    return flagged
+
+
 def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarray,
           t_final: float, dt: float | None = None, control_period: float | None = None,
-          events: Sequence[Event] = ()) -> Trajectory:
+          events: Sequence[Event] = (), drift_tol: float = DRIFT_TOL,
+          on_drift: str = "flag") -> Trajectory:
     """Run ``engine`` from ``x0`` under ``controller`` for ``t_final`` (s) and return its
     :class:`Trajectory`.
 
@@ -167,14 +241,27 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
         held; otherwise it is evaluated at every stage the engine evaluates an input.
     events
         :class:`~reorient.sim.events.Event` guards; a terminal one stops the run at its crossing.
+    drift_tol
+        Tolerance of the run's relative momentum drift (:mod:`reorient.sim.trajectory`).
+    on_drift
+        ``"flag"``: a run over ``drift_tol`` returns :attr:`Status.INACCURATE`; ``"raise"``:
+        it raises :class:`~reorient.errors.DriftError` (carrying the trajectory).
     """
     t_final = positive("t_final", t_final)
     dt = engine.default_dt if dt is None else positive("dt", dt)
+    drift_tol, on_drift = drift_tolerance(drift_tol), drift_action(on_drift)
     names = tuple(engine.state_names)
-    x = np.array(x0, dtype=float)
-    if x.shape != (len(names),) or not np.all(np.isfinite(x)):
-        raise InvalidParameterError("x0", x0, f"{len(names)} finite numbers ({', '.join(names)})")
+    x = initial_state(x0, names)
     period = hold_period(control_period, dt)
+    schedule = Schedule.uniform(t_final, dt)
     check_initial(events, x)
     inputs = AppliedInput(controller, (len(engine.input_names),), period)
-    return run(engine, inputs, x, Schedule.uniform(t_final, dt), events).trajectory(engine)
+    return guard(engine, run(engine, inputs, x, schedule, events), dt, drift_tol, on_drift)
+
+
+def initial_state(x0: object, names: Sequence[str]) -> np.ndarray:
+    """``x0`` as a float state of ``len(names)`` finite real numbers, or a typed error."""
+    x = real_array("x0", x0)
+    if x.shape != (len(names),) or not np.all(np.isfinite(x)):
+        raise InvalidParameterError("x0", x0, f"{len(names)} finite numbers ({', '.join(names)})")
+    return x

@@ -7,7 +7,8 @@ round-off), the last one shortened to ``t_final - (n - 1) dt``. The difference o
 neighbouring samples is exact in floating point (Sterbenz: ``t_k <= t_{k+1} <= 2 t_k`` for
 ``k >= 1``), so ``t_k + h_k == t_{k+1}`` bit for bit: every engine (native RK4, adaptive,
 MuJoCo, batch) steps from sample to sample, records the same times, and a run ends at
-``t_final``, never past it.
+``t_final``, never past it. A schedule has at most :data:`MAX_STEPS` steps (a longer one is
+refused with a typed error before any memory is taken).
 """
 
 from __future__ import annotations
@@ -24,11 +25,20 @@ from reorient.errors import InvalidParameterError
 DEFAULT_DT = 1e-3
 #: a duration within this fraction of a step of a whole number of steps counts as whole
 STEP_MATCH = 1e-9
+#: most steps a run may take (its samples are kept: 1e7 steps of a 4-state plant are ~0.3 GB)
+MAX_STEPS = 10_000_000
 
 
 def n_steps(t_final: float, dt: float) -> int:
-    """Steps of ``dt`` covering ``t_final`` (the last one may be shorter); at least one."""
-    return max(1, math.ceil(t_final / dt - STEP_MATCH))
+    """Steps of ``dt`` covering ``t_final`` (the last one may be shorter); at least one, at
+    most :data:`MAX_STEPS` (else :class:`~reorient.errors.InvalidParameterError` on
+    ``t_final``)."""
+    ratio = t_final / dt
+    n = max(1, math.ceil(ratio - STEP_MATCH)) if ratio <= MAX_STEPS + 1 else MAX_STEPS + 1
+    if n > MAX_STEPS:  # an infinite ratio too
+        raise InvalidParameterError("t_final", t_final,
+                                    f"at most {MAX_STEPS} steps of dt = {dt:g} s")
+    return n
 
 
 def sample_times(t_final: float, dt: float) -> np.ndarray:

@@ -1,9 +1,22 @@
 """What a run returns: :class:`Trajectory` (samples of time, state, input and momentum),
-how it ended (:class:`Status`) and the event crossings it met (:class:`EventRecord`)."""
+how it ended (:class:`Status`) and the event crossings it met (:class:`EventRecord`).
+
+**Momentum drift** (the guard of :func:`reorient.sim.loop.drive`). A run records the engine's
+angular momentum ``H_k`` at every sample (a number in the plane, a 3-vector in space); its
+drift is the largest change from the start relative to a reference,
+
+    drift = max_k |H_k - H_0| / max(|H_0|, DRIFT_FLOOR)        (|.| the Euclidean norm)
+
+so a run with momentum is judged against what it carries and a zero-momentum run (the
+reference then is the floor) against :data:`DRIFT_FLOOR` kg m^2/s: at the default tolerance
+:data:`DRIFT_TOL` that is 1e-9 kg m^2/s absolute, the momentum of a 1 kg m^2 body turning at
+1e-9 rad/s. A run over its tolerance ends with :attr:`Status.INACCURATE`.
+"""
 
 from __future__ import annotations
 
 import enum
+import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
@@ -16,12 +29,44 @@ if TYPE_CHECKING:
     import pandas as pd
 
 
+#: default tolerance of the drift guard (relative, module docstring)
+DRIFT_TOL = 1e-9
+#: reference of the drift of a run with less momentum than this (kg m^2/s, module docstring)
+DRIFT_FLOOR = 1.0
+#: margin of :func:`step_for_drift` over its order estimate
+DRIFT_SAFETY = 0.8
+
+
 class Status(enum.Enum):
-    """How a run ended."""
+    """How a run ended. ``INACCURATE``: it ran to its end (``t_final`` or a terminal event,
+    see :attr:`Trajectory.events`) but its momentum drift is over its tolerance."""
 
     COMPLETED = "reached t_final"
     EVENT = "stopped by a terminal event"
     FAILED = "integrator failed"
+    INACCURATE = "momentum drift over tolerance"
+
+
+def relative_drift(momentum: np.ndarray) -> float:
+    """``max_k |H_k - H_0| / max(|H_0|, DRIFT_FLOOR)`` of samples ``momentum`` (``(T,)`` or
+    ``(T, 3)``; module docstring). NaN if any sample is not finite."""
+    h = np.asarray(momentum, dtype=float).reshape(len(momentum), -1)
+    if not np.all(np.isfinite(h)):
+        return math.nan
+    return float(np.max(np.linalg.norm(h - h[0], axis=1))) / max(float(np.linalg.norm(h[0])),
+                                                                 DRIFT_FLOOR)
+
+
+def step_for_drift(dt: float, drift: float, tol: float, order: int | None) -> float | None:
+    """A step that would bring ``drift`` (measured at step ``dt``) under ``tol`` for a method
+    of global ``order`` (``drift ~ dt^order``): ``dt / k`` with the integer
+    ``k = ceil((drift / tol)^(1/order) / DRIFT_SAFETY)`` (a whole fraction of ``dt``, so a
+    control period that is a multiple of ``dt`` stays one). None if the method has no order
+    or the drift is not finite."""
+    if order is None or not math.isfinite(drift) or drift <= tol:
+        return None
+    return dt / math.ceil((drift / tol) ** (1.0 / order) / DRIFT_SAFETY)
+
 
 
 @dataclass(frozen=True)
@@ -42,7 +87,11 @@ class Trajectory(Result):
     crossing of the terminal event that stopped the run). ``u[k]`` is the input applied from
     ``t[k]`` on: the held sample, or the controller's output at ``(t[k], x[k])``, which is the
     very value the step's first stage used; the last row is the input due at the final state.
-    ``momentum[k]`` is the engine's own angular momentum at ``x[k]``.
+    ``momentum[k]`` is the engine's own angular momentum at ``x[k]``; ``drift_tol`` the
+    tolerance the run's :meth:`relative_drift` was held to (module docstring) and, when that
+    failed (``status`` is :attr:`Status.INACCURATE`), ``suggested_dt`` a step that would meet
+    it by the method's order (None if the method has none, e.g. the adaptive one: tighten
+    ``rtol``/``atol`` instead).
     """
 
     t: np.ndarray
@@ -54,6 +103,8 @@ class Trajectory(Result):
     status: Status = Status.COMPLETED
     events: tuple[EventRecord, ...] = field(default_factory=tuple)
     message: str = ""
+    drift_tol: float = DRIFT_TOL
+    suggested_dt: float | None = None
 
     @property
     def final_state(self) -> np.ndarray:
@@ -70,6 +121,15 @@ class Trajectory(Result):
         """Largest change of momentum from its initial value (norm for a vector)."""
         h = self.momentum.reshape(len(self.t), -1)
         return float(np.max(np.linalg.norm(h - h[0], axis=1)))
+
+    def relative_drift(self) -> float:
+        """:func:`relative_drift` of the run (module docstring)."""
+        return relative_drift(self.momentum)
+
+    @property
+    def accurate(self) -> bool:
+        """Whether the run's momentum drift is within ``drift_tol`` (False if not finite)."""
+        return self.relative_drift() <= self.drift_tol
 
     def to_pandas(self) -> pd.DataFrame:
         import pandas as pd
@@ -90,5 +150,17 @@ class Trajectory(Result):
         return plot_trajectory(self, names=names, ax=ax)
 
     def summary(self) -> str:
-        return (f"{self.status.name.lower()}: {len(self.t)} samples to t = {self.t[-1]:.6g} s, "
-                f"momentum drift {self.momentum_drift():.3g}; {self.message}")
+        """One line; an inaccurate run says so first, with its drift and the step to take."""
+        text = (f"{len(self.t)} samples to t = {self.t[-1]:.6g} s, momentum drift "
+                f"{self.momentum_drift():.3g} kg m^2/s")
+        if self.status is Status.INACCURATE:
+            return f"INACCURATE: {self.message}; {text}"
+        return f"{self.status.name.lower()}: {text}; {self.message}"
+
+
+def drift_text(drift: float, drift_tol: float, suggested_dt: float | None) -> str:
+    """What an inaccurate run reports: its relative ``drift``, the tolerance and the step that
+    would meet it (or what to change when there is none)."""
+    fix = (f"dt <= {suggested_dt:.3g} s would meet it" if suggested_dt is not None
+           else "a smaller step or tighter tolerances")
+    return f"relative drift {drift:.3g} > drift_tol {drift_tol:.3g}; {fix}"
