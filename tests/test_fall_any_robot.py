@@ -76,6 +76,7 @@ def test_two_variable_kernel_and_active_set_kernel_give_the_same_commands(rng):
                 rng.normal(size=3) * 5, rng.normal(size=3) * 0.02, phi, phi_dot,
                 phi_dot + rng.normal(size=2), False)
         status, H, f, lb, ub, G, glo, ghi = qp_module._assemble(*args)
+        assert status in (qp_module.STATUS_OK, qp_module.STATUS_BEYOND_STOP)
         u1, u2, ok = qp_module._qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1],
                                     qp_module._rows2(lb, ub, G, glo, ghi))
         x = np.empty(2)
