@@ -163,6 +163,8 @@ def test_bad_robot_input():
         falling("hybrid")  # type: ignore[arg-type]
     with pytest.raises(InvalidParameterError, match="groups: \\('tail_yaw', 'tail_pitch'\\)"):
         falling(two_axis_tail(), configurations=("wheels",))
+    with pytest.raises(InvalidParameterError, match="at least one appendage group"):
+        falling(dataclasses.replace(two_axis_tail(), appendages=()))
     with pytest.raises(InvalidParameterError, match="rate_limits"):
         # a group with neither motor nor velocity limit gives the QP no rate bound
         ReorientationQP(builders.biped().reduced())

@@ -120,6 +120,9 @@ class FallOptions:
             raise InvalidParameterError("initial_rate", self.initial_rate,
                                         "a finite body angular velocity [wx, wy, wz] (rad/s)")
         positive("gain", self.gain)
+        if not self.spec.appendages:
+            raise InvalidParameterError("robot", self.spec.name, "a robot with at least one appendage "
+                                        "group (RobotSpec.from_urdf(..., appendages=[...]))")
         if isinstance(self.configurations, str):
             raise InvalidParameterError("configurations", self.configurations,
                                         f"a sequence of names among {tuple(configurations(self.spec))}")
