@@ -22,7 +22,8 @@ class InvalidParameterError(ReorientError, ValueError):
 
 
 class UnrealizableError(InvalidParameterError):
-    """A dimensionless parameter set that no positive physical system has (seed 002, eqs. 52-53)."""
+    """A dimensionless parameter set that no positive physical system has (the motor template report,
+    eqs. 52-53)."""
 
 
 class SingularityError(ReorientError, ArithmeticError):

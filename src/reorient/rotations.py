@@ -1,6 +1,6 @@
 """Rotations in 3-D: skew matrices, elementary rotations, ZYX Euler angles, quaternions.
 
-Conventions (seed 000, Table I and eq. 13):
+Conventions (the hybrid robot appendix, Table I and eq. 13):
 
 * ``R`` maps body coordinates to world coordinates, ``p^O = R p^B`` (the seed's ``R_B^O``).
 * ZYX Euler angles ``theta = [theta_1, theta_2, theta_3] = [yaw, pitch, roll]`` with
@@ -53,13 +53,14 @@ def _elementary(angle: np.ndarray | float, i: int, j: int) -> np.ndarray:
 def rot_x(angle: np.ndarray | float) -> np.ndarray:
     """``Rot_x(a) = [[1, 0, 0], [0, c, -s], [0, s, c]]``.
 
-    Seed 000 prints ``R_T^B = Rot_x(phi_2)`` with entry (1,3) = 1 (erratum; not a rotation).
+    The hybrid robot appendix prints ``R_T^B = Rot_x(phi_2)`` with entry (1,3) = 1 (erratum; not a rotation).
     """
     return _elementary(angle, 1, 2)
 
 
 def rot_y(angle: np.ndarray | float) -> np.ndarray:
-    """``Rot_y(a) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]`` (seed 000: wheel rotation ``R_W^B``)."""
+    """``Rot_y(a) = [[c, 0, s], [0, 1, 0], [-s, 0, c]]`` (the hybrid robot appendix: wheel rotation
+    ``R_W^B``)."""
     return _elementary(angle, 2, 0)
 
 
@@ -98,7 +99,7 @@ def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
 
 
 def euler_rate_map(theta: np.ndarray, check: bool = True) -> np.ndarray:
-    """``Q(theta)`` with ``omega^B = Q theta_dot`` for ZYX angles (seed 000, eq. 13).
+    """``Q(theta)`` with ``omega^B = Q theta_dot`` for ZYX angles (the hybrid robot appendix, eq. 13).
 
     ``Q = [[-sin t2, 0, 1], [cos t2 sin t3, cos t3, 0], [cos t2 cos t3, -sin t3, 0]]``
     (the printed matrix is right). ``det Q = -cos t2``: singular at pitch ``t2 = ±pi/2``,

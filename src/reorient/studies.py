@@ -1,4 +1,4 @@
-"""Seed 001's studies, kept at their first address: the scenario lives in
+"""The planar tail paper's studies, kept at their first address: the scenario lives in
 :mod:`reorient.scenarios.studies`."""
 
 from reorient.scenarios.studies import (

@@ -1,4 +1,4 @@
-"""Computed-torque joint control for the wheeled biped (seed 003), with motor limits.
+"""Computed-torque joint control for the wheeled biped (the wheeled biped appendix), with motor limits.
 
 One law serves stance and flight: ``tau = M (q_dd_ref + kd (q_d_ref - q_d) + kp (q_ref - q)) + h``
 with the joint-space ``(M, h)`` of the model at hand (prescribed base: the seed's ``M`` and

@@ -1,4 +1,4 @@
-"""Feedback-linearising control of the planar body + appendage (seed 001, sec. 3).
+"""Feedback-linearising control of the planar body + appendage (the planar tail paper, sec. 3).
 
 Both controllers live on the momentum level set ``h = h0`` of eq. (1), where the
 two-degree-of-freedom system reduces to one equation:
@@ -58,7 +58,7 @@ class _TrackingLaw:
 
 @dataclass(frozen=True)
 class TailAngleController(_TrackingLaw):
-    """Seed 001 eq. (10): track ``trajectory(t) -> (q_d, q_dot_d, q_dd_d)`` with the tail angle.
+    """The planar tail paper eq. (10): track ``trajectory(t) -> (q_d, q_dot_d, q_dd_d)`` with the tail angle.
 
     ``model`` provides ``reduced_tail_dynamics(q, q_dot, h0) -> (D, C, G)`` (eq. (9)); ``kp``
     (1/s^2) and ``kv`` (1/s) are the error-dynamics gains; ``h0`` (kg m^2/s) the momentum.
@@ -74,7 +74,7 @@ class TailAngleController(_TrackingLaw):
 
 @dataclass(frozen=True)
 class BodyAngleController(_TrackingLaw):
-    """Seed 001 eq. (12): track ``trajectory(t) -> (theta_d, theta_dot_d, theta_dd_d)``.
+    """The planar tail paper eq. (12): track ``trajectory(t) -> (theta_d, theta_dot_d, theta_dd_d)``.
 
     ``model`` provides ``mass_matrix`` and ``reduced_body_dynamics(q, q_dot, theta_dot)
     -> (D*, C*)`` (eq. (11)), which raises :class:`~reorient.errors.SingularityError` where

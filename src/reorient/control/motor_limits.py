@@ -5,7 +5,7 @@
 rate ``q_dot`` of the appendage, the motor's output shaft) and can replay a
 finished run to report when, for how long and by how much the request exceeded
 the band. :func:`motor_peaks` gives the peak torque, speed and mechanical power
-``P = tau q_dot`` of a run (seed 001, sec. 5: the quantities that size a motor).
+``P = tau q_dot`` of a run (the planar tail paper, sec. 5: the quantities that size a motor).
 """
 
 from __future__ import annotations

@@ -1,13 +1,13 @@
 """QP reorientation controller for any robot with ``n`` appendage coordinates, and its servo.
 
-The hybrid tail + reaction-wheel appendix (seed 000) names a QP controller but gives only the
+The hybrid tail + reaction-wheel appendix (the hybrid robot appendix) names a QP controller but gives only the
 model; this is the design, for any :class:`~reorient.models.contracts.ReducedModel` (the
 hybrid robot, a robot description's ``RobotSpec.reduced()``, the 2-DOF tail).
 
 **Decision variable.** The next appendage rates ``u = phi_dot_cmd`` (rad/s, one per
 coordinate), held for one control period ``T`` (``horizon``) and tracked by a rate servo.
 
-**Cost.** The body's angular velocity is affine in ``u`` (seed 000, eq. 12 with momentum):
+**Cost.** The body's angular velocity is affine in ``u`` (the hybrid robot appendix, eq. 12 with momentum):
 ``omega^B = Jw u + c``, ``Jw = -A^-1 B``, ``c = A^-1 h^B``, ``h^B = R^T h^O``. The tracking
 error is measured either in ZYX Euler rates (``theta_dot = Q^-1 omega^B``, eq. 13: ``J =
 Q^-1 Jw = -(A Q)^-1 B``), with ``theta_dot_ref = theta_dot_d + K (theta_d - theta)``
@@ -167,7 +167,7 @@ EULER, BODY = 0, 1
 @_jit
 def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """``(Jw, c, M_red)`` of ``omega^B = Jw phi_dot + c`` from the locked inertia ``M``:
-    ``Jw = -A^-1 B``, ``c = A^-1 h^B`` (seed 000, eq. 12 with momentum) and the joint inertia
+    ``Jw = -A^-1 B``, ``c = A^-1 h^B`` (the hybrid robot appendix, eq. 12 with momentum) and the joint inertia
     with the body free ``M_red = C - B^T A^-1 B = C + B^T Jw``."""
     n = M.shape[0] - 3
     a00, a01, a02, a11, a12, a22 = M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2]
@@ -193,7 +193,7 @@ def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 @_jit
 def _euler_rows(theta_2: float, theta_3: float) -> np.ndarray:
-    """``Q^-1`` of ZYX angles (seed 000, eq. 13 inverted): ``theta_dot = Q^-1 omega^B`` with
+    """``Q^-1`` of ZYX angles (the hybrid robot appendix, eq. 13 inverted): ``theta_dot = Q^-1 omega^B`` with
     yaw rate ``(s3 wy + c3 wz) / c2``, pitch rate ``c3 wy - s3 wz``, roll rate ``wx + s2 yaw``."""
     s2, c2 = math.sin(theta_2), math.cos(theta_2)
     s3, c3 = math.sin(theta_3), math.cos(theta_3)

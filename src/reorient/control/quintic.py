@@ -1,9 +1,9 @@
-"""Quintic reference trajectories (seed 001, eq. (13) and its Appendix).
+"""Quintic reference trajectories (the planar tail paper, eq. (13) and its Appendix).
 
 ``p(t) = a0 + a1 t + a2 t^2 + a3 t^3 + a4 t^4 + a5 t^5`` on ``0 <= t <= t_f`` meets
 position, velocity and acceleration at both ends. The coefficients below are
 derived from those six conditions (the Appendix prints ``theta0_dd`` where the
-final acceleration belongs; see docs/errata.md, seed 001, eq. (13)).
+final acceleration belongs; see docs/errata.md, the planar tail paper, eq. (13)).
 """
 
 from __future__ import annotations

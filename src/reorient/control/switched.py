@@ -1,10 +1,10 @@
-"""Bang-bang and saturated-PD reorientation through a motor (seed 002, sec. I-II).
+"""Bang-bang and saturated-PD reorientation through a motor (the motor template report, sec. I-II).
 
 The template turns the body with the motor at its limit: full effort along the
 torque-speed line until a switch, then full braking until the body comes to rest
-at the halting time ``t_h`` (seed 002, eqs. (4), (16)). The switch is either a
+at the halting time ``t_h`` (the motor template report, eqs. (4), (16)). The switch is either a
 time ``t_s`` (the time-switched controller of sec. I) or a guard
-``G = theta - theta_s`` on the body angle (seed 002, eq. (33)). The PD of sec. II-B,
+``G = theta - theta_s`` on the body angle (the motor template report, eq. (33)). The PD of sec. II-B,
 eq. (34), regulates the body angle and lets the motor saturate it.
 
 Sign convention. The input ``tau`` is the torque the body exerts on the
@@ -58,7 +58,8 @@ def _brake_or_rest(motor: Motor, x: np.ndarray, direction: float) -> np.ndarray:
 
 @dataclass(frozen=True)
 class TimeSwitchedBangBang:
-    """Full effort for ``t < t_switch``, then full braking until the body rests (seed 002, eq. 16).
+    """Full effort for ``t < t_switch``, then full braking until the body rests (the motor template
+    report, eq. 16).
 
     ``t_switch`` (s) comes from the template analysis (``reorient.analysis.template``).
     """
@@ -79,7 +80,8 @@ class TimeSwitchedBangBang:
 
 @dataclass(frozen=True)
 class EventSwitchedBangBang:
-    """Full effort until the guard ``G = direction (theta - theta_switch)`` reaches 0 (seed 002, eq. 33).
+    """Full effort until the guard ``G = direction (theta - theta_switch)`` reaches 0 (the motor template
+    report, eq. 33).
 
     ``theta_switch`` (rad) is the absolute body angle of the switch; then full
     braking until the body rests.
@@ -108,7 +110,7 @@ def body_at_rest(direction: float = 1.0) -> Event:
 
 @dataclass(frozen=True)
 class BodyPD:
-    """Body-angle PD of seed 002, eq. (34), as a joint torque (not yet motor-limited).
+    """Body-angle PD of the motor template report, eq. (34), as a joint torque (not yet motor-limited).
 
     The body-side torque ``tau_b = Kp (theta_f - theta) - Kd theta_dot`` is applied
     through the joint as ``tau = -tau_b`` (the body feels ``-tau``).
@@ -129,5 +131,6 @@ class BodyPD:
 
 
 def saturated_pd(motor: Motor, kp: float, kd: float, theta_final: float) -> MotorLimited:
-    """The PD of seed 002, eq. (34), subject to the motor band (eq. 36): saturation is reported."""
+    """The PD of the motor template report, eq. (34), subject to the motor band (eq. 36): saturation is
+    reported."""
     return MotorLimited(BodyPD(kp, kd, theta_final), motor)

@@ -285,7 +285,7 @@ def _vector(field: str, value: np.ndarray, n: int = 3) -> np.ndarray:
 
 @dataclass(frozen=True)
 class WheeledBipedSagittal:
-    """The the wheeled biped appendix model ``tau = M q_dd + C + G a`` on a base with prescribed motion.
+    """The wheeled biped appendix model ``tau = M q_dd + C + G a`` on a base with prescribed motion.
 
     ``q = (theta1, theta2, theta3)`` (wheel motor, knee, hip; relative), ``a`` as in the
     module docstring: ``(x0_dd, y0_dd + g, theta0_dd)``.

@@ -12,7 +12,7 @@ Three small contracts connect a robot description to every stage past it:
   ``xi = [omega^B, phi_dot]`` about the system CoM (``T = xi^T M xi / 2``); every derived term
   is written here once:
 
-      H^B   = A omega^B + B phi_dot,        [[A, B], [B^T, C]] = M(phi)   (seed 000, eq. 11)
+      H^B   = A omega^B + B phi_dot,        [[A, B], [B^T, C]] = M(phi)   (the hybrid robot appendix, eq. 11)
       J     = -(A Q(theta))^-1 B,           theta_dot = J phi_dot + (A Q)^-1 R^T h^O   (eq. 13)
       omega = A^-1 (R^T h^O - B phi_dot)                                  (eq. 12 with momentum)
       M_red = C - B^T A^-1 B                (joint-space inertia seen by the motors, body free)
@@ -223,7 +223,8 @@ class ReducedModel(abc.ABC):
         return arr
 
     def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` about the system CoM (seed 000, eq. 11)."""
+        """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` about the system CoM (the hybrid robot appendix,
+        eq. 11)."""
         M = self.mass_matrix(phi)
         return M[:3, :3], M[:3, 3:]
 
@@ -234,11 +235,13 @@ class ReducedModel(abc.ABC):
 
     @staticmethod
     def euler_rate_map(theta: np.ndarray) -> np.ndarray:
-        """``Q(theta)``, ``omega^B = Q theta_dot`` (seed 000, eq. 13); raises near pitch ±pi/2."""
+        """``Q(theta)``, ``omega^B = Q theta_dot`` (the hybrid robot appendix, eq. 13); raises near pitch
+        ±pi/2."""
         return euler_rate_map(theta)
 
     def jacobian(self, theta: np.ndarray, phi: np.ndarray) -> np.ndarray:
-        """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (seed 000, eq. 13)."""
+        """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (the hybrid robot appendix,
+        eq. 13)."""
         A, B = self.momentum_matrices(phi)
         return -np.linalg.solve(A @ euler_rate_map(theta), B)
 
@@ -251,7 +254,8 @@ class ReducedModel(abc.ABC):
 
     def body_rate(self, R: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
                   h_world: np.ndarray | None = None) -> np.ndarray:
-        """``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000 eq. 12 with momentum ``h^O``)."""
+        """``omega^B = A^-1 (R^T h^O - B phi_dot)`` (the hybrid robot appendix eq. 12 with momentum
+        ``h^O``)."""
         A, B = self.momentum_matrices(phi)
         h_body = np.zeros(3) if h_world is None else np.asarray(R, float).T @ h_world
         return np.linalg.solve(A, h_body - B @ np.asarray(phi_dot, dtype=float))
@@ -264,6 +268,6 @@ class ReducedModel(abc.ABC):
 
     def momentum_world(self, R: np.ndarray, phi: np.ndarray, omega: np.ndarray,
                        phi_dot: np.ndarray) -> np.ndarray:
-        """``H^O = R (A omega^B + B phi_dot)`` (seed 000, eqs. 2 and 11)."""
+        """``H^O = R (A omega^B + B phi_dot)`` (the hybrid robot appendix, eqs. 2 and 11)."""
         A, B = self.momentum_matrices(phi)
         return np.asarray(R, float) @ (A @ omega + B @ np.asarray(phi_dot, dtype=float))

@@ -3,7 +3,7 @@
 Given a Pinocchio model (or a URDF) whose root joint is a free flyer, and a chosen set of
 *appendage* joints, the angular rows of the centroidal momentum map ``A_G(q)``
 (``pinocchio.computeCentroidalMap``; Orin & Goswami's ``h_G = A_G(q) v``) give the same
-matrices as seed 000, eq. (11): with the base at the identity orientation, the free flyer's
+matrices as the hybrid robot appendix, eq. (11): with the base at the identity orientation, the free flyer's
 velocity is ``v = [v_base (local), omega^B, joint rates]`` and
 
     A = A_G[3:6, 3:6],      B = A_G[3:6, joints] S,      J = -(A Q)^-1 B   (eq. 13),
@@ -242,7 +242,8 @@ class FloatingBaseDynamics:
 
     def initial_state(self, quat: np.ndarray, angles: np.ndarray, rates: np.ndarray,
                       h_world: np.ndarray | None = None) -> np.ndarray:
-        """State with body rate ``omega^B = A^-1 (R^T h^O - B phi_dot)`` (seed 000, eq. 12)."""
+        """State with body rate ``omega^B = A^-1 (R^T h^O - B phi_dot)`` (the hybrid robot appendix, eq.
+        12)."""
         quat = np.asarray(quat, dtype=float) / np.linalg.norm(quat)
         omega = self.reduced.body_rate(quat_to_matrix(quat), angles, rates, h_world)
         return np.concatenate([quat, angles, omega, rates])

@@ -162,7 +162,7 @@ class PlanarTwoBody:
         return self.coupling / self.d11
 
     def dimensionless(self) -> DimensionlessTail:
-        """The the motor template report dimensionless pair ``(xi_t, eta)`` of this system."""
+        """The motor template report dimensionless pair ``(xi_t, eta)`` of this system."""
         return DimensionlessTail(self.xi, self.eta)
 
     # -- kinematics ---------------------------------------------------------------------------

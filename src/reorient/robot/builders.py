@@ -1,8 +1,9 @@
 """Builders: every robot family of the package as one :class:`~reorient.robot.spec.RobotSpec`.
 
 Each builder writes the family's geometry and inertias once, as links and joints; the URDF,
-the MJCF, the reduced model and the plant then come from the spec. The planar families (seed
-001's body + appendage of every geometry, seed 002's limb assemblage, seed 003's biped) are
+the MJCF, the reduced model and the plant then come from the spec. The planar families (the planar
+tail paper's body + appendage of every geometry, the motor template report's limb assemblage, the wheeled
+biped appendix's biped) are
 3-D trees whose joints all turn about the world ``z`` axis: their motion in the ``x-y`` plane
 is the planar model's, and the out-of-plane inertias (which never act in the plane) copy the
 in-plane one so every link obeys the triangle inequality.
@@ -37,9 +38,9 @@ def _drive(motor: Motor) -> dict[str, float]:
 
 
 def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
-    """Seed 001's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
+    """The planar tail paper's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
     the body ``x`` axis, the appendage's CoM ``l`` along its own ``x`` axis, joint ``q`` about
-    ``z`` without stops (seed 001 Table 1)."""
+    ``z`` without stops (the planar tail paper Table 1)."""
     links = (Link("body", model.body_mass, inertia=_planar_inertia(model.body_inertia)),
              Link("appendage", model.appendage_mass, (model.appendage_length, 0.0, 0.0),
                   _planar_inertia(model.appendage_inertia)))
@@ -50,7 +51,7 @@ def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
 
 
 def limbs(model: LimbAssemblage, motor: Motor | None = None) -> RobotSpec:
-    """Seed 002's assemblage: limb ``i`` pivots about ``z`` at ``ell_i`` along the body axis,
+    """The motor template report's assemblage: limb ``i`` pivots about ``z`` at ``ell_i`` along the body axis,
     its CoM ``s_i l_i`` along the limb axis; all limbs are one group ``limbs`` (the
     synchronised angle ``theta_r``, ratio 1 each)."""
     links = [Link("body", model.body_mass, inertia=_planar_inertia(model.body_inertia))]
@@ -67,7 +68,7 @@ def limbs(model: LimbAssemblage, motor: Motor | None = None) -> RobotSpec:
 
 
 def hybrid(params: HybridParams, independent_wheels: bool = False) -> RobotSpec:
-    """Seed 000's robot (geometry in :mod:`reorient.models.hybrid`): tail hinge ``P =
+    """The hybrid robot appendix's robot (geometry in :mod:`reorient.models.hybrid`): tail hinge ``P =
     [-l_B, 0, 0]`` about body ``x`` with the tail CoM ``l_T`` along the tail's ``z``; wheels at
     ``W_i`` spinning about body ``y``, real bodies with their own inertia. Groups: ``wheel``
     (all four, one coordinate, driven by four wheel motors in parallel) and ``tail``; or one
@@ -91,7 +92,8 @@ def hybrid(params: HybridParams, independent_wheels: bool = False) -> RobotSpec:
 
 
 def biped(params: BipedParams | None = None, wheel: WheelParams | None = None) -> RobotSpec:
-    """Seed 003's wheeled biped in flight: the wheel (mass ``m0``, inertia ``I0`` at the axle)
+    """The wheeled biped appendix's wheeled biped in flight: the wheel (mass ``m0``, inertia ``I0`` at
+    the axle)
     is the free root; shank, thigh and torso hang in series on joints ``theta1..3`` about
     ``z``. Each link points along its own ``+y``; with the lever table ``Lambda =
     BipedParams.levers`` link ``a``'s CoM is ``Lambda[a, a]`` along it and the next joint

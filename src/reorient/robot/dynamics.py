@@ -6,7 +6,8 @@
 in the description's order. :func:`reduced` is
 :class:`~reorient.models.multibody.ReducedMultibody` on that model over the appendage groups:
 joint ``k`` of a group at ``q_k = ratio_k phi + offset_k``, so ``B = A_G[3:6, joints] S`` with
-``S[k] = ratio_k`` (seed 000, eq. 11), with each group's motor, the range of its coordinate within its joints'
+``S[k] = ratio_k`` (the hybrid robot appendix, eq. 11), with each group's motor, the range of its
+coordinate within its joints'
 limits and its speed within their velocity limits. :func:`plant` is
 :class:`~reorient.models.multibody.FloatingBaseDynamics` on the same model.
 """

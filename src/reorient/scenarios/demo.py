@@ -1,6 +1,6 @@
 """The built-in default job of ``make demo`` / ``reorient demo`` (scenario ``demo``).
 
-The the planar tail paper quadruped (m0 = 30 kg, I0 = 2 kg m², m1 = 1.5 kg, I1 = 0, l = r = 0.4 m)
+The planar tail paper quadruped (m0 = 30 kg, I0 = 2 kg m², m1 = 1.5 kg, I1 = 0, l = r = 0.4 m)
 swings its tail through a smooth rest-to-rest stroke at zero angular momentum. The body
 rotation is measured in a full simulation and compared with the closed form (the planar tail paper, eq. (7)).
 """

@@ -3,7 +3,7 @@
 Scenario ``fall``: inputs and defaults in :class:`FallOptions`, run by :func:`run_fall`
 (:func:`falling` and :func:`fall_setup` take the same inputs as keywords).
 
-A robot -- the hybrid tail + reaction-wheel robot of the hybrid-robot appendix (seed 000) by
+A robot -- the hybrid tail + reaction-wheel robot of the hybrid-robot appendix (the hybrid robot appendix) by
 default, or any :class:`~reorient.robot.RobotSpec` with appendage groups and motors (a builder
 or a URDF) -- is dropped from height ``h``: its CoM falls for ``t_f = sqrt(2 h / g)`` while its
 attitude about the CoM evolves under conserved angular momentum only (uniform gravity exerts no
@@ -63,7 +63,7 @@ from reorient.sim.core import Status, Trajectory, joint_limit, simulate
 if TYPE_CHECKING:
     import pandas as pd
 
-#: the hybrid robot's configurations (seed 000): which groups each one uses
+#: the hybrid robot's configurations (the hybrid robot appendix): which groups each one uses
 HYBRID_CONFIGURATIONS = {"tail": ("tail",), "wheels": ("wheel",), "hybrid": ("wheel", "tail")}
 #: name of the configuration that uses every group of a robot description
 ALL = "all"

@@ -5,17 +5,17 @@ Every MJCF here is the robot description's one writer
 origin and about its axis, every link's inertial (mass, CoM, full inertia) at full double
 precision, contact off, RK4, one motor (gear 1) per joint, wheels as real bodies.
 
-* :func:`planar_mjcf`: seed 001's body + appendage (:func:`reorient.robot.builders.planar`)
+* :func:`planar_mjcf`: the planar tail paper's body + appendage (:func:`reorient.robot.builders.planar`)
   on a planar root (slides ``x``, ``y``, hinge ``theta``), gravity off (a uniform field does
   not act on the attitude about the CoM); the motor applies ``tau`` to the appendage and
-  ``-tau`` to the body, as seed 001's torque.
+  ``-tau`` to the body, as the planar tail paper's torque.
 * :func:`hybrid_mjcf`, :func:`floating_urdf_mjcf`: 3-D trees on a free joint.
   :func:`floating_rollout` / :func:`hybrid_rollout` run them closed loop with the same
   zero-order hold as :func:`reorient.simulate`, :func:`floating_replay` replays a recorded
   :class:`~reorient.sim.core.Trajectory` open loop; both read and write states in
   :class:`~reorient.models.multibody.FloatingBaseDynamics`' layout and record the angular
   momentum about the system CoM that MuJoCo itself computes (``mj_subtreeVel``).
-* :func:`biped_flight_mjcf`: seed 003's free-flying wheeled biped
+* :func:`biped_flight_mjcf`: the wheeled biped appendix's free-flying wheeled biped
   (:func:`reorient.robot.builders.biped`) as a planar chain with gravity ``(0, -g, 0)``:
   slides ``x0``, ``y0`` and hinge ``theta0`` (the wheel), then the shank, thigh and torso
   hinges ``theta1..3``; :func:`biped_flight_rollout` runs it closed loop.
@@ -107,7 +107,7 @@ def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.nd
 
 
 # ---------------------------------------------------------------------------------------
-# 3-D floating-base trees from URDF (the hybrid robot of seed 000)
+# 3-D floating-base trees from URDF (the hybrid robot of the hybrid robot appendix)
 
 def urdf_joint_names(urdf: str) -> tuple[str, ...]:
     """The moving joints of a URDF in Pinocchio's order (:attr:`RobotSpec.moving_joints`)."""
@@ -128,7 +128,7 @@ def floating_urdf_mjcf(urdf: str, dt: float = 1e-3, gravity: float = 0.0,
 
 
 def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> str:
-    """MJCF of the hybrid tail + wheel robot (seed 000) from its description
+    """MJCF of the hybrid tail + wheel robot (the hybrid robot appendix) from its description
     (:func:`reorient.robot.builders.hybrid`): the geometry and inertias Pinocchio reads from
     the same description's URDF, by construction."""
     if not isinstance(params, HybridParams):
@@ -183,7 +183,7 @@ def hybrid_replay(params: HybridParams, trajectory: Trajectory) -> Trajectory:
 
 
 # ---------------------------------------------------------------------------------------
-# the wheeled biped in flight (seed 003)
+# the wheeled biped in flight (the wheeled biped appendix)
 
 def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
     """MJCF of :class:`~reorient.models.biped.FlightModel`: its description

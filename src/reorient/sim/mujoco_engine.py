@@ -291,7 +291,7 @@ class PlanarChain(MujocoEngine):
     (world-axis translations outside the state) are set so that the system CoM is at rest at
     the origin. :meth:`momentum` is MuJoCo's angular momentum about the system CoM (``z``).
 
-    The defaults are seed 003's flying biped (:func:`reorient.sim.mujoco.biped_flight_mjcf`,
+    The defaults are the wheeled biped appendix's flying biped (:func:`reorient.sim.mujoco.biped_flight_mjcf`,
     ``FlightModel``'s layout).
     """
 
