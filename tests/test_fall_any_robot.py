@@ -74,8 +74,8 @@ def test_two_variable_kernel_and_active_set_kernel_give_the_same_commands(rng):
         phi_dot = np.array([rng.uniform(-400, 400), rng.uniform(-15, 15)])
         args = (qp.mass_matrix(phi), qp._consts, qp._groups, qp_module.EULER, theta[1], theta[2],
                 rng.normal(size=3) * 5, rng.normal(size=3) * 0.02, phi, phi_dot,
-                phi_dot + rng.normal(size=2), False)
-        status, H, f, lb, ub, G, glo, ghi = qp_module._assemble(*args)
+                phi_dot + rng.normal(size=2), False, np.empty(qp_module.work_size(2)[0]))
+        status, H, f, lb, ub, G, glo, ghi, _ = qp_module._assemble(*args)
         assert status in (qp_module.STATUS_OK, qp_module.STATUS_BEYOND_STOP)
         u1, u2, ok = qp_module._qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1],
                                     qp_module._rows2(lb, ub, G, glo, ghi))

@@ -76,10 +76,10 @@ def test_mass_table_kernel_matches_model_mass_matrix(rng, isotropic):
 def _rows(qp, theta, phi, phi_dot, ref, h, u_prev, relax):
     """The step's QP from the Python side: assembly kernel on the model's own matrix."""
     M = np.ascontiguousarray(qp.model.mass_matrix(phi))
-    status, H, f, lb, ub, G, glo, ghi = qp_module._assemble(
+    status, H, f, lb, ub, G, glo, ghi, _ = qp_module._assemble(
         M, qp._consts, qp._groups, qp_module.EULER, theta[1], theta[2], np.asarray(ref, float),
         np.asarray(h, float), np.asarray(phi, float), np.asarray(phi_dot, float),
-        np.asarray(u_prev, float), relax)
+        np.asarray(u_prev, float), relax, np.empty(qp_module.work_size(2)[0]))
     assert status == qp_module.STATUS_OK
     return H[0, 0], H[0, 1], H[1, 1], f[0], f[1], qp_module._rows2(lb, ub, G, glo, ghi)
 

@@ -127,20 +127,21 @@ class QPController:
         self.body_mode += mode == BODY
         phi, phi_dot = self.servo.coordinates(joints, rates)
         h_body = R.T @ self.h_world
-        u, status = self.qp.command(theta, phi, phi_dot, ref, h_body, self.u_prev, mode=mode)
+        u, tau, status = self.qp.tick(theta, phi, phi_dot, ref, h_body, self.u_prev, mode=mode)
         if status == STATUS_NO_COMMON_POINT:
             self.relaxed += 1
-            u, status = self.qp.command(theta, phi, phi_dot, ref, h_body, self.u_prev,
-                                        relax_torque=True, mode=mode)
+            u, tau, status = self.qp.tick(theta, phi, phi_dot, ref, h_body, self.u_prev,
+                                          relax_torque=True, mode=mode)
         if status == STATUS_NO_COMMON_POINT:
             self.held += 1
             u = self.u_prev.copy()
+            tau = self.qp.servo_gain(phi) @ (u - phi_dot)
         elif status == STATUS_BEYOND_STOP:
             self.beyond_stop += 1
         elif status != STATUS_OK:
             raise self.qp.error(status, theta, phi, phi_dot, ref, h_body, self.u_prev, mode=mode)
         self.u_prev = u
-        requested, applied = self.servo.command(self.qp.servo_gain(phi), u, phi_dot, rates)
+        requested, applied = self.servo.command(tau, rates)
         limit = max((m.torque_limit for m in self.servo.motors if m is not None), default=np.inf)
         if np.any(np.abs(applied - requested) > CLIP_TOL * limit):
             self.clipped += 1

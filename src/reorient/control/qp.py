@@ -58,7 +58,7 @@ from typing import Any
 import numba
 import numpy as np
 
-from reorient._validate import in_interval, nonnegative, positive
+from reorient._validate import in_interval, nonnegative, positive, real_array
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
 from reorient.errors import (
@@ -165,40 +165,67 @@ EULER, BODY = 0, 1
 
 
 @_jit
-def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``(Jw, c, M_red)`` of ``omega^B = Jw phi_dot + c`` from the locked inertia ``M``:
-    ``Jw = -A^-1 B``, ``c = A^-1 h^B`` (the hybrid robot appendix, eq. 12 with momentum) and the joint inertia
-    with the body free ``M_red = C - B^T A^-1 B = C + B^T Jw``."""
+def _reduced_terms_into(M: np.ndarray, h: np.ndarray, Jw: np.ndarray, c: np.ndarray,
+                        M_red: np.ndarray) -> None:
+    """``Jw``, ``c``, ``M_red`` of :func:`_reduced_terms` written into the given arrays."""
     n = M.shape[0] - 3
     a00, a01, a02, a11, a12, a22 = M[0, 0], M[0, 1], M[0, 2], M[1, 1], M[1, 2], M[2, 2]
     # adjugate of the symmetric A
     i00, i01, i02 = a11 * a22 - a12 * a12, a02 * a12 - a01 * a22, a01 * a12 - a02 * a11
     i11, i12, i22 = a00 * a22 - a02 * a02, a01 * a02 - a00 * a12, a00 * a11 - a01 * a01
     inv = 1.0 / (a00 * i00 + a01 * i01 + a02 * i02)
-    Ai = np.array([[i00, i01, i02], [i01, i11, i12], [i02, i12, i22]]) * inv
-    Jw = np.empty((3, n))
-    for a in range(3):
-        for j in range(n):
-            Jw[a, j] = -(Ai[a, 0] * M[0, 3 + j] + Ai[a, 1] * M[1, 3 + j] + Ai[a, 2] * M[2, 3 + j])
-    c = np.empty(3)
-    for a in range(3):
-        c[a] = Ai[a, 0] * h[0] + Ai[a, 1] * h[1] + Ai[a, 2] * h[2]
-    M_red = np.empty((n, n))
+    i00, i01, i02, i11, i12, i22 = i00 * inv, i01 * inv, i02 * inv, i11 * inv, i12 * inv, i22 * inv
+    for j in range(n):
+        b0, b1, b2 = M[0, 3 + j], M[1, 3 + j], M[2, 3 + j]
+        Jw[0, j] = -(i00 * b0 + i01 * b1 + i02 * b2)
+        Jw[1, j] = -(i01 * b0 + i11 * b1 + i12 * b2)
+        Jw[2, j] = -(i02 * b0 + i12 * b1 + i22 * b2)
+    c[0] = i00 * h[0] + i01 * h[1] + i02 * h[2]
+    c[1] = i01 * h[0] + i11 * h[1] + i12 * h[2]
+    c[2] = i02 * h[0] + i12 * h[1] + i22 * h[2]
     for i in range(n):
         for j in range(n):
             M_red[i, j] = (M[3 + i, 3 + j] + M[0, 3 + i] * Jw[0, j] + M[1, 3 + i] * Jw[1, j]
                            + M[2, 3 + i] * Jw[2, j])
-    return Jw, c, M_red
 
 
 @_jit
-def _euler_rows(theta_2: float, theta_3: float) -> np.ndarray:
-    """``Q^-1`` of ZYX angles (the hybrid robot appendix, eq. 13 inverted): ``theta_dot = Q^-1 omega^B`` with
-    yaw rate ``(s3 wy + c3 wz) / c2``, pitch rate ``c3 wy - s3 wz``, roll rate ``wx + s2 yaw``."""
-    s2, c2 = math.sin(theta_2), math.cos(theta_2)
-    s3, c3 = math.sin(theta_3), math.cos(theta_3)
-    return np.array([[0.0, s3 / c2, c3 / c2], [0.0, c3, -s3],
-                     [1.0, s2 * s3 / c2, s2 * c3 / c2]])
+def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``(Jw, c, M_red)`` of ``omega^B = Jw phi_dot + c`` from the locked inertia ``M``:
+    ``Jw = -A^-1 B``, ``c = A^-1 h^B`` (the hybrid robot appendix, eq. 12 with momentum) and
+    the joint inertia with the body free ``M_red = C - B^T A^-1 B = C + B^T Jw``."""
+    n = M.shape[0] - 3
+    Jw, c, M_red = np.empty((3, n)), np.empty(3), np.empty((n, n))
+    _reduced_terms_into(M, h, Jw, c, M_red)
+    return Jw, c, M_red
+
+
+def work_size(n: int) -> tuple[int, int]:
+    """``(float64, int64)`` lengths of the step kernels' workspace for ``n`` coordinates:
+    the QP's arrays (:func:`_views`) and the active-set kernel's scratch."""
+    nw, niw = work_sizes(n, n)
+    return 3 * n * n + 13 * n + 6 + nw, 2 * n + niw
+
+
+@_jit
+def _views(work: np.ndarray, n: int) -> tuple[np.ndarray, ...]:
+    """``(H, f, lb, ub, G, glo, ghi, Jw, c, M_red, J, d, lam, qp_work)``: views of ``work``."""
+    nn, a = n * n, 0
+    H = work[a:a + nn].reshape((n, n))
+    a += nn
+    f, lb, ub = work[a:a + n], work[a + n:a + 2 * n], work[a + 2 * n:a + 3 * n]
+    a += 3 * n
+    G = work[a:a + nn].reshape((n, n))
+    a += nn
+    glo, ghi = work[a:a + n], work[a + n:a + 2 * n]
+    a += 2 * n
+    Jw, c = work[a:a + 3 * n].reshape((3, n)), work[a + 3 * n:a + 3 * n + 3]
+    a += 3 * n + 3
+    M_red = work[a:a + nn].reshape((n, n))
+    a += nn
+    J, d = work[a:a + 3 * n].reshape((3, n)), work[a + 3 * n:a + 3 * n + 3]
+    a += 3 * n + 3
+    return H, f, lb, ub, G, glo, ghi, Jw, c, M_red, J, d, work[a:a + 2 * n], work[a + 2 * n:]
 
 
 @_jit
@@ -220,34 +247,45 @@ def _torque_band(stall: float, no_load: float, limit: float, speed: float
 @_jit
 def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
               theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
-              phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool
+              phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, work: np.ndarray
               ) -> tuple[int, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray,
-                         np.ndarray, np.ndarray]:
-    """``(status, H, f, lb, ub, G, glo, ghi)`` of one step's QP (module docstring):
+                         np.ndarray, np.ndarray, np.ndarray]:
+    """``(status, H, f, lb, ub, G, glo, ghi, M_red)`` of one step's QP (module docstring):
     ``min 1/2 u^T H u + f^T u`` s.t. ``lb <= u <= ub``, ``glo <= G u <= ghi`` (torque rows with
     unit normals). ``status`` is :data:`_OK`, :data:`_BEYOND_STOP` (a coordinate past a stop by
     more than the tolerance: its box then only allows rates back inside, at the rate limit if
     one period is not enough), :data:`_SINGULAR_PITCH` or :data:`_NONFINITE` (then the arrays
-    are zeros)."""
+    are undefined). The arrays are views of ``work`` (:func:`work_size`); nothing is allocated."""
     n = M.shape[0] - 3
     w_yaw, w_pitch, w_roll, lam, T = consts[0], consts[1], consts[2], consts[3], consts[4]
     braking, stop_tol, singular_cos = consts[5], consts[6], consts[7]
-    H, f = np.zeros((n, n)), np.zeros(n)
-    lb, ub, G = np.zeros(n), np.zeros(n), np.zeros((n, n))
-    glo, ghi = np.zeros(n), np.zeros(n)
+    H, f, lb, ub, G, glo, ghi, Jw, c, M_red, J, d, _, _ = _views(work, n)
     if not (_finite(M) and _finite(ref) and _finite(h) and _finite(phi) and _finite(phi_dot)
             and _finite(prev) and math.isfinite(theta_2) and math.isfinite(theta_3)):
-        return _NONFINITE, H, f, lb, ub, G, glo, ghi
+        return _NONFINITE, H, f, lb, ub, G, glo, ghi, M_red
     if mode == EULER and abs(math.cos(theta_2)) < singular_cos:
-        return _SINGULAR_PITCH, H, f, lb, ub, G, glo, ghi
-    Jw, c, M_red = _reduced_terms(M, h)
+        return _SINGULAR_PITCH, H, f, lb, ub, G, glo, ghi, M_red
+    _reduced_terms_into(M, h, Jw, c, M_red)
     # cost rows: theta_dot = Q^-1 omega (Euler) or omega itself, weights per axis
-    if mode == EULER:
-        Qi = _euler_rows(theta_2, theta_3)
-        J, d = Qi @ Jw, Qi @ c - ref
+    if mode == EULER:  # (small products written out: numba's @ goes through BLAS)
+        # Q^-1 (the hybrid robot appendix, eq. 13 inverted): yaw rate (s3 wy + c3 wz) / c2,
+        # pitch rate c3 wy - s3 wz, roll rate wx + s2 yaw rate
+        s2, c2 = math.sin(theta_2), math.cos(theta_2)
+        s3, c3 = math.sin(theta_3), math.cos(theta_3)
+        q01, q02 = s3 / c2, c3 / c2
+        for j in range(n):
+            J[0, j] = q01 * Jw[1, j] + q02 * Jw[2, j]
+            J[1, j] = c3 * Jw[1, j] - s3 * Jw[2, j]
+            J[2, j] = Jw[0, j] + s2 * J[0, j]
+        d[0] = q01 * c[1] + q02 * c[2] - ref[0]
+        d[1] = c3 * c[1] - s3 * c[2] - ref[1]
+        d[2] = c[0] + s2 * (q01 * c[1] + q02 * c[2]) - ref[2]
         w = (w_yaw, w_pitch, w_roll)
     else:
-        J, d = Jw, c - ref
+        for a in range(3):
+            for j in range(n):
+                J[a, j] = Jw[a, j]
+            d[a] = c[a] - ref[a]
         w = (w_roll, w_pitch, w_yaw)  # body x, y, z: roll, pitch, yaw axes when level
     for i in range(n):
         for j in range(i, n):
@@ -291,7 +329,7 @@ def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
             glo[g], ghi[g] = b + t_lo * T / norm, b + t_hi * T / norm
         else:
             glo[g], ghi[g] = -math.inf, math.inf
-    return status, H, f, lb, ub, G, glo, ghi
+    return status, H, f, lb, ub, G, glo, ghi, M_red
 
 
 @_jit
@@ -410,45 +448,59 @@ def _table_matrix(coef: np.ndarray, phi_w: float, phi_t: float) -> np.ndarray:
 @_jit
 def _tick(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int, theta_2: float,
           theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
-          prev: np.ndarray, relax_torque: bool, out: np.ndarray) -> int:
+          prev: np.ndarray, relax_torque: bool, out: np.ndarray, work: np.ndarray,
+          iwork: np.ndarray) -> int:
     """One control step: :func:`_assemble`, then :func:`_qp2` for two coordinates or the dense
-    active-set kernel :func:`~reorient.control.qpsolve.solve_qp` otherwise; the command is
-    written to ``out`` and the status returned (:data:`_NO_COMMON_POINT` if none)."""
-    status, H, f, lb, ub, G, glo, ghi = _assemble(M, consts, groups, mode, theta_2, theta_3, ref,
-                                                  h, phi, phi_dot, prev, relax_torque)
+    active-set kernel :func:`~reorient.control.qpsolve.solve_qp` otherwise. ``out`` (``2 n``)
+    receives the command ``u`` and the rate servo's coordinate torques ``M_red (u - phi_dot) / T``
+    (the law the torque rows assume); the status is returned (:data:`_NO_COMMON_POINT` if no
+    command exists, ``out`` then NaN)."""
+    status, H, f, lb, ub, G, glo, ghi, M_red = _assemble(M, consts, groups, mode, theta_2, theta_3,
+                                                         ref, h, phi, phi_dot, prev, relax_torque,
+                                                         work)
+    n = M.shape[0] - 3
     if status == _SINGULAR_PITCH or status == _NONFINITE:
         out[:] = math.nan
         return status
-    if M.shape[0] == 5:
+    if n == 2:
         u1, u2, ok = _qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], _rows2(lb, ub, G, glo, ghi))
         out[0], out[1] = u1, u2
     else:
-        n = M.shape[0] - 3
-        nw, niw = work_sizes(n, n)
-        status_qp, _ = solve_qp(H, f, lb, ub, G, glo, ghi, 2 * ITER_PER_BOUND * 2 * n, out,
-                                np.empty(2 * n), np.empty(2 * n, np.int64), np.empty(nw),
-                                np.empty(niw, np.int64))
+        lam, qp_work = _views(work, n)[12:]
+        status_qp, _ = solve_qp(H, f, lb, ub, G, glo, ghi, 2 * ITER_PER_BOUND * 2 * n, out[:n],
+                                lam, iwork[:2 * n], qp_work, iwork[2 * n:])
         ok = status_qp == QP_OK
-    return status if ok else _NO_COMMON_POINT
+    if not ok:
+        out[:] = math.nan
+        return _NO_COMMON_POINT
+    T = consts[4]
+    for i in range(n):
+        acc = 0.0
+        for j in range(n):
+            acc += M_red[i, j] * (out[j] - phi_dot[j])
+        out[n + i] = acc / T
+    return status
 
 
 @_jit
 def _tick_table(coef: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
                 theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
-                phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray) -> int:
+                phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray,
+                work: np.ndarray, iwork: np.ndarray) -> int:
     """:func:`_tick` with the hybrid robot's fitted mass table (:func:`_table_matrix`)."""
     return _tick(_table_matrix(coef, phi[0], phi[1]), consts, groups, mode, theta_2, theta_3,
-                 ref, h, phi, phi_dot, prev, relax_torque, out)
+                 ref, h, phi, phi_dot, prev, relax_torque, out, work, iwork)
 
 
 @_jit
 def _tick_tree(tree: TreeArrays, consts: np.ndarray, groups: np.ndarray, mode: int,
                theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
-               phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray) -> int:
+               phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray,
+               work: np.ndarray, iwork: np.ndarray) -> int:
     """:func:`_tick` with a rigid-body tree's compiled locked inertia
     (:func:`~reorient.models.tree_kernel.locked_inertia`)."""
     return _tick(locked_inertia(tree, phi), consts, groups, mode, theta_2, theta_3, ref, h, phi,
-                 phi_dot, prev, relax_torque, out)
+                 phi_dot, prev, relax_torque, out, work, iwork)
 
 
 def _no_common_point(rows: np.ndarray) -> InfeasibleError:
@@ -499,12 +551,25 @@ class QPMatrices:
     g: np.ndarray
 
 
+def _vec(x: Sequence[float] | np.ndarray, n: int, field: str) -> np.ndarray:
+    """:func:`_vector` with a fast path for a float64 vector of the right length (no copy)."""
+    if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,) and x.flags.c_contiguous:
+        return x
+    return _vector(field, x, n)
+
+
+def _pitch_roll(theta: Sequence[float] | np.ndarray) -> tuple[float, float]:
+    """Pitch and roll of ZYX ``theta = [yaw, pitch, roll]`` as floats."""
+    values = theta.tolist() if type(theta) is np.ndarray else list(theta)
+    if len(values) != 3:
+        raise InvalidParameterError("theta", theta, "3 numbers [yaw, pitch, roll]")
+    return float(values[1]), float(values[2])
+
+
 def _vector(field: str, x: Sequence[float] | np.ndarray, n: int) -> np.ndarray:
-    """``x`` as a contiguous float64 vector of length ``n`` (the kernels' argument type)."""
-    arr = np.ascontiguousarray(x, dtype=np.float64)
-    if arr.shape != (n,):
-        raise InvalidParameterError(field, x, f"{n} numbers")
-    return arr
+    """``x`` as a contiguous float64 vector of length ``n`` (the kernels' argument type); text,
+    complex or boolean entries are refused (:func:`~reorient._validate.real_array`)."""
+    return np.ascontiguousarray(real_array(field, x, (n,)))
 
 
 class ReorientationQP:
@@ -586,7 +651,10 @@ class ReorientationQP:
         # constants of :func:`_assemble`; EULER_SINGULAR_COS comes from another module
         self._consts = np.array([*self.weights, self.regularization, self.horizon,
                                  self.braking_fraction, self.stop_tolerance, EULER_SINGULAR_COS])
-        self._out = np.empty(n)
+        self._zeros = np.zeros(n)
+        #: the step kernels' workspace (one instance is not to be stepped from two threads)
+        nw, niw = work_size(n)
+        self._work, self._iwork = np.empty(nw), np.empty(niw, np.int64)
         #: where the step's locked inertia comes from: the hybrid robot's fitted table, a
         #: tree's compiled kernel, or the model's own ``mass_matrix``
         self._coef = _mass_table(model) if isinstance(model, HybridTailWheel) and n == 2 else None
@@ -621,10 +689,9 @@ class ReorientationQP:
                  h_body: Sequence[float] = (0.0, 0.0, 0.0)) -> tuple[np.ndarray, np.ndarray]:
         """``(J, c)`` of ``theta_dot = J phi_dot + c`` from the step's kernel (for checks)."""
         theta = _vector("theta", theta, 3)
-        euler_rate_map(theta)  # raises SingularityError at pitch ±pi/2
         Jw, c, _ = _reduced_terms(self.mass_matrix(phi), _vector("h_body", h_body, 3))
-        Qi = _euler_rows(theta[1], theta[2])
-        return Qi @ Jw, Qi @ c
+        Q = euler_rate_map(theta)  # raises SingularityError at pitch ±pi/2
+        return np.linalg.solve(Q, Jw), np.linalg.solve(Q, c)
 
     def _args(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
               ref: Sequence[float], h_body: Sequence[float], u_prev: Sequence[float] | None
@@ -635,31 +702,45 @@ class ReorientationQP:
         return (t2, t3, _vector("theta_dot_ref", ref, 3), _vector("h_body", h_body, 3),
                 _vector("phi", phi, n), _vector("phi_dot", phi_dot, n), prev)
 
+    def tick(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
+             ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
+             u_prev: Sequence[float] | None = None, relax_torque: bool = False,
+             mode: int = EULER) -> tuple[np.ndarray, np.ndarray, int]:
+        """``(u, tau, status)``: one control step as one compiled call, without raising (the
+        closed loop's entry point; :meth:`solve` raises instead).
+
+        ``u`` are the commanded rates (rad/s) and ``tau = M_red (u - phi_dot) / T`` the rate
+        servo's coordinate torques (N m), the law the QP's torque rows assume
+        (:meth:`servo_gain`). ``mode`` :data:`EULER`: ``ref`` is the desired ZYX Euler rates;
+        :data:`BODY`: the desired body angular velocity ``omega^B`` (no singularity; the
+        weights then act on body ``x, y, z`` as roll, pitch, yaw). ``status``
+        :data:`STATUS_OK`, :data:`STATUS_BEYOND_STOP` (a coordinate past its stop by more than
+        the tolerance: the command moves it back), :data:`STATUS_NO_COMMON_POINT` (``u`` NaN),
+        :data:`STATUS_SINGULAR` (Euler mode at pitch ±pi/2) or :data:`STATUS_NONFINITE` (NaN
+        or infinite input).
+        """
+        n = self.n
+        t2, t3 = _pitch_roll(theta)
+        phi_ = _vec(phi, n, "phi")
+        args = (self._consts, self._groups, int(mode), t2, t3, _vec(ref, 3, "theta_dot_ref"),
+                _vec(h_body, 3, "h_body"), phi_, _vec(phi_dot, n, "phi_dot"),
+                self._zeros if u_prev is None else _vec(u_prev, n, "u_prev"), bool(relax_torque))
+        out = np.empty(2 * n)
+        if self._coef is not None:
+            status = _tick_table(self._coef, *args, out, self._work, self._iwork)
+        elif self._tree is not None:
+            status = _tick_tree(self._tree, *args, out, self._work, self._iwork)
+        else:
+            status = _tick(self.mass_matrix(phi_), *args, out, self._work, self._iwork)
+        return out[:n], out[n:], int(status)
+
     def command(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
                 ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
                 u_prev: Sequence[float] | None = None, relax_torque: bool = False,
                 mode: int = EULER) -> tuple[np.ndarray, int]:
-        """``(u, status)``: the commanded rates (rad/s) of one step and the kernel's status,
-        without raising (the closed loop's entry point, :meth:`solve` raises instead).
-
-        ``mode`` :data:`EULER`: ``ref`` is the desired ZYX Euler rates; :data:`BODY`: the
-        desired body angular velocity ``omega^B`` (no singularity; the weights then act on body
-        ``x, y, z`` as roll, pitch, yaw). ``status`` :data:`STATUS_OK`, :data:`STATUS_BEYOND_STOP`
-        (a coordinate past its stop by more than the tolerance: the command moves it back),
-        :data:`STATUS_NO_COMMON_POINT` (``u`` NaN), :data:`STATUS_SINGULAR` (Euler mode at pitch
-        ±pi/2) or :data:`STATUS_NONFINITE` (NaN or infinite input).
-        """
-        t2, t3, ref_, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, ref, h_body, u_prev)
-        out = np.empty(self.n)
-        args = (self._consts, self._groups, int(mode), t2, t3, ref_, h, phi_, dphi, prev,
-                bool(relax_torque), out)
-        if self._coef is not None:
-            status = _tick_table(self._coef, *args)
-        elif self._tree is not None:
-            status = _tick_tree(self._tree, *args)
-        else:
-            status = _tick(self.mass_matrix(phi_), *args)
-        return out, int(status)
+        """``(u, status)`` of :meth:`tick` (the commanded rates and the kernel's status)."""
+        u, _, status = self.tick(theta, phi, phi_dot, ref, h_body, u_prev, relax_torque, mode)
+        return u, status
 
     def solve(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
               theta_dot_ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
@@ -713,9 +794,9 @@ class ReorientationQP:
         """The same step's QP as arrays ``G u <= g``, for general solvers (tests, benchmark)."""
         t2, t3, ref, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, theta_dot_ref, h_body,
                                                       u_prev)
-        status, H, f, lb, ub, G, glo, ghi = _assemble(
+        status, H, f, lb, ub, G, glo, ghi, _ = _assemble(
             self.mass_matrix(phi_), self._consts, self._groups, int(mode), t2, t3, ref, h, phi_,
-            dphi, prev, bool(relax_torque))
+            dphi, prev, bool(relax_torque), np.empty(work_size(self.n)[0]))
         if status in (_SINGULAR_PITCH, _NONFINITE):
             raise self.error(status, theta, phi, phi_dot, theta_dot_ref, h_body, u_prev)
         eye = np.eye(self.n)
@@ -844,13 +925,12 @@ class GroupServo:
         dphi = np.array([w @ rates[i] for i, _, w in self._shares])  # type: ignore[attr-defined]
         return phi, dphi
 
-    def command(self, gain: np.ndarray, u: np.ndarray, phi_dot: np.ndarray, rates: np.ndarray
-                ) -> tuple[np.ndarray, np.ndarray]:
-        """``(requested, applied)`` joint torques (N m) for commanded group rates ``u``."""
-        tau_g = np.asarray(gain) @ (np.asarray(u) - phi_dot)
+    def command(self, tau: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(requested, applied)`` joint torques (N m) for coordinate torques ``tau``
+        (:meth:`ReorientationQP.tick`) at the plant's joint ``rates``."""
         requested = np.zeros(self.n_joints)
         applied = np.zeros(self.n_joints)
-        for (idx, r, w), t, m in zip(self._shares, tau_g, self.motors,  # type: ignore[attr-defined]
+        for (idx, r, w), t, m in zip(self._shares, tau, self.motors,  # type: ignore[attr-defined]
                                      strict=True):
             requested[idx] = w * t
             if m is None:
