@@ -25,7 +25,6 @@ from dataclasses import dataclass
 from typing import ClassVar
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from reorient._validate import positive
 from reorient.sim.engine import Step
@@ -112,6 +111,8 @@ class Adaptive(Integrator):
     def step(self, rhs: RHS, t: float, x: np.ndarray, h: float, events: Sequence[Event] = (),
              normalize: Normalize = _identity) -> Step:
         t1 = t + h
+        from scipy.integrate import solve_ivp  # (0.4 s to import: only when used)
+
         sol = solve_ivp(rhs, (t, t1), x, method=self.METHOD, rtol=self.rtol, atol=self.atol,
                         first_step=t1 - t, events=[_scipy_event(ev) for ev in events] or None)
         if sol.status < 0:
