@@ -125,3 +125,14 @@ def test_touchdown_does_not_depend_on_the_initial_yaw():
     near_pi = falling(initial_attitude=(np.pi - 0.01, np.radians(-40.0), np.radians(60.0)),
                       configurations=("hybrid",)).touchdown_error
     np.testing.assert_allclose(near_pi, base, atol=1e-6)
+
+
+@pytest.mark.filterwarnings("ignore:overflow encountered:RuntimeWarning")
+def test_a_failed_run_raises_instead_of_reporting():
+    # a body rate of 1e298 rad/s overflows the plant at the first step: no table from it
+    from reorient.errors import SimulationFailedError
+
+    with pytest.raises(SimulationFailedError, match="configuration 'hybrid': the run failed"):
+        falling(height=0.2, initial_rate=(1e298, 0.0, 0.0), configurations=("hybrid",))
+    with pytest.raises(InvalidParameterError, match=r"height = 1e-300 is invalid: must be >= 1\.96e-05"):
+        falling(height=1e-300)

@@ -17,7 +17,8 @@ from typing import TypeVar
 
 import click
 
-from reorient.errors import ReorientError
+from reorient.errors import DriftError, ReorientError, SimulationFailedError
+from reorient.files import atomic_path, write_csv
 from reorient.scenarios.biped import FlightOptions
 from reorient.scenarios.fall import FallOptions
 
@@ -226,7 +227,7 @@ def _fall_report(options: FallOptions, out: Path) -> str:
     with _working("falling robot: tail, wheels, hybrid ..."):
         result = run("fall", options)
     out.mkdir(parents=True, exist_ok=True)
-    result.table.to_csv(out / "fall.csv")
+    write_csv(result.table, out / "fall.csv")
     cols = ["roll error (deg)", "pitch error (deg)", "yaw error (deg)", "tail limit margin (deg)"]
     _, pitch, roll = options.initial_attitude
     return "\n".join([
@@ -278,8 +279,9 @@ def run_cmd(name: str, assignments: tuple[str, ...], out: Path) -> None:
         result = sc.run(sc.parse(pairs))
     out.mkdir(parents=True, exist_ok=True)
     click.echo(result.summary())
-    result.to_pandas().to_csv(out / f"{name}.csv")
-    (out / f"{name}.json").write_text(json.dumps(result.to_dict(), allow_nan=False))
+    write_csv(result.to_pandas(), out / f"{name}.csv")
+    with atomic_path(out / f"{name}.json") as tmp:
+        tmp.write_text(json.dumps(result.to_dict(), allow_nan=False))
     figure = save(result.plot(), out / f"{name}.png")
     click.echo(f"table: {out / f'{name}.csv'}; data: {out / f'{name}.json'}; figure: {figure}")
 
@@ -291,21 +293,57 @@ def _assignment(text: str) -> tuple[str, str]:
     return key.strip(), value
 
 
+class _Terminated(Exception):
+    """SIGTERM, raised in the main thread so files being written are discarded whole."""
+
+
+def _on_sigterm(signum: int, frame: object) -> None:
+    raise _Terminated
+
+
 def main(argv: list[str] | None = None) -> int:
-    """Entry point; returns the exit status (0 ok, 2 bad input or usage)."""
+    """Entry point; returns the exit status: 0 ok, 1 a run failed or drifted, 2 bad input or
+    usage, 130 interrupted (SIGINT), 143 terminated (SIGTERM). Errors are one line; set
+    ``REORIENT_DEBUG=1`` for the traceback of an unexpected one."""
+    import os
+    import signal
+
+    previous = signal.getsignal(signal.SIGTERM)
+    try:
+        signal.signal(signal.SIGTERM, _on_sigterm)
+    except ValueError:  # not the main thread: leave SIGTERM alone
+        previous = None
     try:
         cli.main(args=argv, prog_name="reorient", standalone_mode=False)
+    except (SimulationFailedError, DriftError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 1
     except ReorientError as exc:
         print(f"error: {exc}", file=sys.stderr)
         return 2
+    except KeyboardInterrupt:
+        print("interrupted: no partial files were left", file=sys.stderr)
+        return 130
+    except _Terminated:
+        print("terminated: no partial files were left", file=sys.stderr)
+        return 143
     except click.exceptions.Exit as exc:
         return int(exc.exit_code or 0)
     except click.ClickException as exc:
         print(f"error: {exc.format_message()}", file=sys.stderr)
         return 2
-    except click.exceptions.Abort:
-        print("aborted", file=sys.stderr)
+    except click.exceptions.Abort:  # click's own Ctrl-C
+        print("interrupted: no partial files were left", file=sys.stderr)
+        return 130
+    except Exception as exc:
+        if os.environ.get("REORIENT_DEBUG"):
+            raise
+        print(f"error: unexpected {type(exc).__name__}: {exc} (REORIENT_DEBUG=1 shows the "
+              "traceback; please report it)", file=sys.stderr)
         return 1
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
     return 0
 
 

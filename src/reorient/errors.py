@@ -43,6 +43,16 @@ class InvalidTypeError(InvalidParameterError, TypeError):
     number where a real number belongs, an array where a scalar belongs)."""
 
 
+class SimulationFailedError(ReorientError, ArithmeticError):
+    """A run a result was to be built from failed (non-finite state or controller output, an
+    integrator failure): the result would be wrong, so it is not built. :attr:`trajectory` is
+    the failed run (:meth:`reorient.sim.trajectory.Trajectory.check`)."""
+
+    def __init__(self, message: str, trajectory: object) -> None:
+        self.trajectory = trajectory
+        super().__init__(message)
+
+
 class DriftError(ReorientError, ArithmeticError):
     """A run's angular momentum drifted past its tolerance and the caller asked to raise
     (``simulate(..., on_drift="raise")``); :attr:`trajectory` is the flagged run."""

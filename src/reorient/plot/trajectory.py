@@ -109,12 +109,16 @@ def plot_demo(demo: Any, ax: Any = None) -> Any:
 def save(fig_or_ax: Any, path: str | Path) -> Path:
     """Save a figure (or the figure of an axes, or of an array of axes) to ``path``, creating
     folders; returns the path."""
+    from reorient.files import atomic_path
+
     p = Path(path)
-    p.parent.mkdir(parents=True, exist_ok=True)
     if isinstance(fig_or_ax, np.ndarray):
         fig_or_ax = fig_or_ax.flat[0]
     fig = fig_or_ax.figure if hasattr(fig_or_ax, "figure") and fig_or_ax.figure else fig_or_ax
     fig.tight_layout()
-    fig.savefig(p, dpi=120)
-    plt.close(fig)
+    try:
+        with atomic_path(p) as tmp:  # written whole or not at all
+            fig.savefig(tmp, dpi=120, format=p.suffix.lstrip(".") or "png")
+    finally:
+        plt.close(fig)
     return p

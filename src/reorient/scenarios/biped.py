@@ -170,7 +170,7 @@ def run_stance(options: StanceOptions) -> StanceResult:
     ctrl = StanceController(biped, base, motors, posture)
     q0 = _posture_q(posture)
     traj = simulate(StanceModel(biped, base), ctrl, np.concatenate([q0, np.zeros(3), [0.0]]),
-                    base.duration + STANCE_SETTLE, dt=options.dt)
+                    base.duration + STANCE_SETTLE, dt=options.dt).check("biped stance")
     theta0 = np.array([base(t)[0] for t in traj.t])
     torso = absolute_angles(_columns(traj, JOINTS), theta0)[:, 2]
     tau = traj.u[:, [traj.input_names.index(n) for n in TORQUES]]
@@ -389,7 +389,7 @@ def run_flight(options: FlightOptions) -> FlightCorrection:
         else:
             amp, reference = _leg_cycle(model, x0, motors, flight_time)
         traj = simulate(model, FlightController(model, reference, motors), x0, flight_time,
-                        dt=options.dt)
+                        dt=options.dt).check(f"biped flight, {name}")
         pitch = model.torso_pitch(traj.x)
         delta = float(pitch[-1] - pitch[0])
         if name == "hold":

@@ -109,7 +109,7 @@ def run_demo(options: DemoOptions) -> PlanarDemo:
     servo = TailAngleController(model, Quintic.rest_to_rest(options.duration, q0, q1),
                                 kp=options.kp, kv=options.kv)
     traj = simulate(model, servo, [0.0, q0, 0.0, 0.0], options.duration + options.settle,
-                    dt=options.dt)
+                    dt=options.dt).check("demo tail stroke")
     th, q = traj.state("theta"), traj.state("q")
     return PlanarDemo(model, traj, float(th[-1] - th[0]),
                       float(body_rotation(model, q[0], q[-1])), traj.momentum_drift(), options)

@@ -108,6 +108,10 @@ class FallOptions:
             raise InvalidParameterError("control_period", self.control_period,
                                         f"a whole multiple of dt = {self.dt:g} s")
         in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
+        shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
+        if self.height < shortest:
+            raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
+                                        f"of at least one control period, {self.control_period:g} s)")
         theta0 = np.array(self.initial_attitude, dtype=float)
         if theta0.shape != (3,):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,
@@ -364,7 +368,8 @@ class FallSetup:
                                               strict=True)
                        if math.isfinite(lo) or math.isfinite(hi))
         traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                        control_period=self.control_period, events=events)
+                        control_period=self.control_period, events=events).check(
+                            f"fall of {self.spec.name}, configuration {configuration!r}")
         run = self._summarise(configuration, traj, dict(ctrl.counters))
         if not self.options.validate:
             return run

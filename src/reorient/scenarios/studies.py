@@ -28,6 +28,7 @@ from reorient._validate import finite, positive
 from reorient.analysis.holonomy import body_rotation
 from reorient.control import BodyAngleController, Quintic, motor_peaks
 from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.files import write_csv
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.results import Result
@@ -263,6 +264,7 @@ def save_machairas(directory: str | Path, studies: tuple[int, ...] = (1, 2, 3, 4
         csv = out / f"machairas_study{n}.csv"
         units = {**TABLE_UNITS, result.spec.parameter: result.spec.unit}
         table = result.table()
-        table.rename(columns={c: f"{c} ({units[c]})" for c in table.columns}).to_csv(csv, index=False)
+        write_csv(table.rename(columns={c: f"{c} ({units[c]})" for c in table.columns}), csv,
+                  index=False)
         paths += [csv, save(result.plot(), out / f"machairas_study{n}.png")]
     return paths

@@ -117,6 +117,17 @@ class Trajectory(Result):
         except ValueError:
             raise KeyError(f"no state {name!r}; states are {self.state_names}") from None
 
+    def check(self, what: str) -> Trajectory:
+        """``self``, or :class:`~reorient.errors.SimulationFailedError` naming ``what`` if the run
+        failed: the guard of every result built from a run (an inaccurate run is returned, its
+        status says so first in its summary)."""
+        if self.status is Status.FAILED:
+            from reorient.errors import SimulationFailedError
+
+            raise SimulationFailedError(f"{what}: the run failed at t = {self.t[-1]:.6g} s "
+                                        f"({self.message})", self)
+        return self
+
     def momentum_drift(self) -> float:
         """Largest change of momentum from its initial value (norm for a vector)."""
         h = self.momentum.reshape(len(self.t), -1)
