@@ -44,7 +44,8 @@ from reorient.scenarios import (
 from reorient.scenarios.biped import default_motors
 from reorient.sim.core import Status, Trajectory
 
-NAMES = {"fall", "biped-stance", "biped-flight", "template-tail", "machairas", "demo"}
+NAMES = {"fall", "biped-stance", "biped-flight", "template-tail", "machairas", "demo",
+         "biped-balance", "biped-jump"}
 
 
 def test_the_registry_holds_every_runner_once() -> None:
@@ -158,6 +159,14 @@ def _flight(d: dict[str, Any]) -> None:
         assert np.abs(h - h[0]).max() < 2e-8  # L_G conserved in flight (RK4 at 1 ms)
 
 
+def _balance(d: dict[str, Any]) -> None:
+    assert d["recovered"] is True and d["max_pitch_error"] < 0.5  # a 1 rad/s push, in MuJoCo
+
+
+def _jump(d: dict[str, Any]) -> None:
+    assert d["landed_upright"] is True and 0.1 < d["apex_height"] < 0.2  # asked 0.15 m
+
+
 def _study(d: dict[str, Any]) -> None:
     for traj in d["runs"]:
         assert np.abs(np.array(traj["momentum"])).max() < 1e-7  # from rest at zero momentum
@@ -170,6 +179,8 @@ CASES = {
     "biped-stance": ({"speed": 0.5, "cruise": 0.0}, _stance),
     "biped-flight": ({"flight_time": 0.3}, _flight),
     "machairas": ({"study": 2}, _study),
+    "biped-balance": ({"push": 1.0, "duration": 0.5}, _balance),
+    "biped-jump": ({"height": 0.15}, _jump),
 }
 
 

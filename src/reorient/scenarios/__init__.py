@@ -19,6 +19,14 @@ from reorient.scenarios.biped import (
     flight_correction,
     stance_demo,
 )
+from reorient.scenarios.biped_ground import (
+    BalanceOptions,
+    BalanceResult,
+    JumpOptions,
+    JumpResult,
+    biped_balance,
+    biped_jump,
+)
 from reorient.scenarios.demo import DemoOptions, PlanarDemo, planar_demo
 from reorient.scenarios.fall import FallOptions, FallResult, FallRun, FallSetup, fall_setup, falling
 from reorient.scenarios.registry import SCENARIOS, Scenario, register, run, scenario
@@ -31,6 +39,8 @@ from reorient.scenarios.template_tail import (
 
 __all__ = [
     "SCENARIOS",
+    "BalanceOptions",
+    "BalanceResult",
     "DemoOptions",
     "FallOptions",
     "FallResult",
@@ -38,6 +48,8 @@ __all__ = [
     "FallSetup",
     "FlightCorrection",
     "FlightOptions",
+    "JumpOptions",
+    "JumpResult",
     "NonlinearTailComparison",
     "PlanarDemo",
     "Scenario",
@@ -46,6 +58,8 @@ __all__ = [
     "StudyOptions",
     "StudyResult",
     "TailComparisonOptions",
+    "biped_balance",
+    "biped_jump",
     "fall_setup",
     "falling",
     "flight_correction",
