@@ -17,6 +17,9 @@ law still makes ``theta`` follow the reference exactly, but then the appendage c
 momentum: when the reference comes to rest the appendage keeps spinning at
 ``q_dot = h0 / M01(q)`` (``M01 = I1 + mu l^2 + mu r l cos q``), which a tail with joint stops
 can only sustain until it reaches them. The tail-angle law, conversely, lets the body drift.
+
+Both laws take one state ``(4,)`` or a batch ``(N, 4)`` (returning ``(N,)``), so
+:func:`reorient.sim.batch.rollout_batch` can run them on many systems.
 """
 
 from __future__ import annotations
@@ -65,7 +68,7 @@ class TailAngleController(_TrackingLaw):
     """
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        q, q_dot = x[Q], x[Q_DOT]
+        q, q_dot = x[..., Q], x[..., Q_DOT]
         q_d, qd_d, qdd_d = self.trajectory(t)
         D, C, G = self.model.reduced_tail_dynamics(q, q_dot, self.h0)
         v = qdd_d + self.kv * (qd_d - q_dot) + self.kp * (q_d - q)
@@ -84,11 +87,11 @@ class BodyAngleController(_TrackingLaw):
     """
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        theta, q, theta_dot = x[THETA], x[Q], x[THETA_DOT]
+        theta, q, theta_dot = x[..., THETA], x[..., Q], x[..., THETA_DOT]
         M = self.model.mass_matrix(q)
         with np.errstate(divide="ignore", invalid="ignore"):
             # eq. (1): M00 theta_dot + M01 q_dot = h0 (M01 = 0 is reported just below)
-            q_dot = (self.h0 - M[0, 0] * theta_dot) / M[0, 1]
+            q_dot = (self.h0 - M[..., 0, 0] * theta_dot) / M[..., 0, 1]
         D_star, C_star = self.model.reduced_body_dynamics(q, q_dot, theta_dot)
         th_d, thd_d, thdd_d = self.trajectory(t)
         v = thdd_d + self.kv * (thd_d - theta_dot) + self.kp * (th_d - theta)

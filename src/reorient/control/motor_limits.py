@@ -60,19 +60,25 @@ class MotorLimited:
 
     The model must have a single input (the joint torque at the motor output).
     ``speed_index`` defaults to 3, ``q_dot`` in the planar state
-    ``[theta, q, theta_dot, q_dot]``.
+    ``[theta, q, theta_dot, q_dot]``. A batch of states ``(N, nx)`` gives ``(N,)`` torques,
+    row by row (the inner controller must take the batch too).
     """
 
     controller: Controller
     motor: Motor
     speed_index: int = Q_DOT
 
-    def requested(self, t: float, x: np.ndarray) -> float:
-        """The inner controller's torque before the motor limits it (N m)."""
-        return float(np.asarray(self.controller(t, x), dtype=float).reshape(-1)[0])
+    def requested(self, t: float, x: np.ndarray) -> float | np.ndarray:
+        """The inner controller's torque before the motor limits it (N m): a number for one
+        state, ``(N,)`` for a batch of states ``(N, nx)``."""
+        u = np.asarray(self.controller(t, x), dtype=float)
+        if np.ndim(x) == 1:
+            return float(u.reshape(-1)[0])
+        n = np.shape(x)[0]
+        return np.broadcast_to(u, (n,)) if u.size == 1 else u.reshape(n, -1)[:, 0]
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        return np.atleast_1d(self.motor.saturate(self.requested(t, x), x[self.speed_index]))
+        return np.atleast_1d(self.motor.saturate(self.requested(t, x), x[..., self.speed_index]))
 
     def saturation(self, traj: Trajectory) -> SaturationReport:
         """Replay ``traj`` (a run of this controller) and report the saturation."""

@@ -13,7 +13,8 @@ appendage is driven with ``tau`` of sign ``-direction``. (This holds while the
 coupling inertia ``I1 + mu l^2 + mu r l cos q`` is positive, i.e. whenever the
 appendage can turn the body; see :class:`~reorient.control.feedback.BodyAngleController`.)
 The state is the planar ``[theta, q, theta_dot, q_dot]``; the motor runs at the
-joint speed ``q_dot``.
+joint speed ``q_dot``. Every law also takes a batch of states ``(N, 4)`` and returns ``(N,)``
+(:func:`reorient.sim.batch.rollout_batch`, which runs them compiled).
 
 Integration. These laws switch discontinuously; fixed-step RK4 smears a switch over the step
 that contains it (an O(dt) error: ~3e-4 rad at dt = 1 ms on the template). Use
@@ -42,18 +43,18 @@ def _direction(value: float) -> float:
 
 
 def _full_effort(motor: Motor, x: np.ndarray, direction: float, accelerate: bool) -> np.ndarray:
-    """The motor bound that accelerates (or brakes) the body along ``direction``."""
-    lo, hi = motor.torque_bounds(x[Q_DOT])
+    """The motor bound that accelerates (or brakes) the body along ``direction``: ``(1,)`` for
+    one state, ``(N,)`` for a batch ``(N, 4)``."""
+    lo, hi = motor.torque_bounds(x[..., Q_DOT])
     # body accelerates along +direction when tau has sign -direction
     towards_negative_tau = (direction > 0) == accelerate
-    return np.atleast_1d(float(lo if towards_negative_tau else hi))
+    return np.atleast_1d(np.asarray(lo if towards_negative_tau else hi, dtype=float))
 
 
 def _brake_or_rest(motor: Motor, x: np.ndarray, direction: float) -> np.ndarray:
     """Brake while the body still turns along ``direction``; zero torque once at rest."""
-    if direction * x[THETA_DOT] > 0.0:
-        return _full_effort(motor, x, direction, accelerate=False)
-    return np.zeros(1)
+    moving = np.atleast_1d(direction * x[..., THETA_DOT] > 0.0)
+    return np.where(moving, _full_effort(motor, x, direction, accelerate=False), 0.0)
 
 
 @dataclass(frozen=True)
@@ -96,9 +97,9 @@ class EventSwitchedBangBang:
         object.__setattr__(self, "direction", _direction(self.direction))
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        if self.direction * (x[THETA] - self.theta_switch) < 0.0:
-            return _full_effort(self.motor, x, self.direction, accelerate=True)
-        return _brake_or_rest(self.motor, x, self.direction)
+        before = np.atleast_1d(self.direction * (x[..., THETA] - self.theta_switch) < 0.0)
+        return np.where(before, _full_effort(self.motor, x, self.direction, accelerate=True),
+                        _brake_or_rest(self.motor, x, self.direction))
 
 
 def body_at_rest(direction: float = 1.0) -> Event:
@@ -126,7 +127,7 @@ class BodyPD:
         finite("theta_final", self.theta_final)
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        tau_body = self.kp * (self.theta_final - x[THETA]) - self.kd * x[THETA_DOT]
+        tau_body = self.kp * (self.theta_final - x[..., THETA]) - self.kd * x[..., THETA_DOT]
         return np.atleast_1d(-tau_body)
 
 

@@ -1,0 +1,110 @@
+"""Where a sweep's chunks run: in this process, in local processes, or on Dask.
+
+An executor maps a picklable ``fn(*args)`` over tasks and yields the results as they finish
+(any order); the runner alone writes the store, so every executor gives the same rows.
+
+* ``inprocess`` (default): one after the other, here;
+* ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` (spawned);
+* ``dask``: a ``distributed`` :class:`~distributed.Client` on a ``LocalCluster`` of
+  ``workers`` single-threaded processes, or on the scheduler at ``scheduler`` (a real cluster;
+  the ``scale`` extra installs Dask).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import logging
+import os
+from collections.abc import Callable, Iterator, Sequence
+from typing import Any
+
+from reorient.errors import InvalidParameterError
+
+#: executor names
+EXECUTORS = ("inprocess", "processes", "dask")
+#: seconds to wait for a Dask scheduler before refusing its address
+CONNECT_TIMEOUT = 10.0
+
+Mapper = Callable[[Callable[..., Any], Sequence[tuple[Any, ...]]], Iterator[Any]]
+
+
+def default_workers() -> int:
+    return max(1, len(os.sched_getaffinity(0)))
+
+
+def _serial(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
+    for args in tasks:
+        yield fn(*args)
+
+
+@contextlib.contextmanager
+def _processes(workers: int) -> Iterator[Mapper]:
+    import multiprocessing
+    from concurrent.futures import ProcessPoolExecutor, as_completed
+
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+        def mapper(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
+            futures = [pool.submit(fn, *args) for args in tasks]
+            try:
+                for f in as_completed(futures):
+                    yield f.result()
+            finally:
+                for f in futures:
+                    f.cancel()
+        yield mapper
+
+
+@contextlib.contextmanager
+def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterator[Mapper]:
+    try:
+        from distributed import Client, LocalCluster, as_completed
+    except ImportError:
+        raise InvalidParameterError("executor", "dask", "installed Dask (pip install "
+                                    "'reorient[scale]')") from None
+    cluster = None
+    if scheduler is None:
+        cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
+                               dashboard_address=None, silence_logs=logging.ERROR)
+        client = Client(cluster)
+    else:
+        try:
+            client = Client(scheduler, timeout=connect_timeout)
+        except (OSError, TimeoutError, ValueError) as exc:
+            raise InvalidParameterError("scheduler", scheduler, f"a reachable Dask scheduler "
+                                        f"address ({type(exc).__name__})") from None
+    try:
+        def mapper(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
+            futures = [client.submit(fn, *args, pure=False) for args in tasks]
+            try:
+                for f in as_completed(futures):
+                    yield f.result()
+            finally:
+                client.cancel(futures)
+        yield mapper
+    finally:
+        client.close()
+        if cluster is not None:
+            cluster.close()
+
+
+@contextlib.contextmanager
+def executor(name: str = "inprocess", workers: int | None = None,
+             scheduler: str | None = None, connect_timeout: float = CONNECT_TIMEOUT
+             ) -> Iterator[Mapper]:
+    """The mapper of executor ``name`` (module docstring) for the duration of the block;
+    ``connect_timeout`` (s) bounds the wait for a Dask ``scheduler``."""
+    if name not in EXECUTORS:
+        raise InvalidParameterError("executor", name, f"one of {EXECUTORS}")
+    if scheduler is not None and name != "dask":
+        raise InvalidParameterError("scheduler", scheduler, "given only with executor 'dask'")
+    n = default_workers() if workers is None else workers
+    if not isinstance(n, int) or n < 1:
+        raise InvalidParameterError("workers", workers, "an integer >= 1")
+    if name == "inprocess":
+        yield _serial
+    elif name == "processes":
+        with _processes(n) as m:
+            yield m
+    else:
+        with _dask(n, scheduler, connect_timeout) as m:
+            yield m

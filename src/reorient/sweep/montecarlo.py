@@ -1,0 +1,65 @@
+"""Monte-Carlo robustness of the fall: random releases as a sweep (same store, same resume).
+
+:func:`fall_releases` is the sweep of scenario ``fall`` over the release roll and pitch
+(``initial_attitude`` items 2 and 1, rad), body rate (``initial_rate`` items 0 and 1, rad/s)
+and height (m), one configuration of the robot, and optionally parameter uncertainty: key
+paths of the robot (masses, inertias, motor constants) drawn within a relative tolerance of
+their value in the scenario (a scenario file that spells the robot out, e.g. the built-in
+``hybrid-fall``); :func:`fall_success` marks the points that
+landed level: roll and pitch errors at touchdown within ``tolerance`` and no joint past its
+stop (every ``limit margin`` >= 0), the run itself feasible.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Mapping
+from typing import TYPE_CHECKING
+
+from reorient._validate import positive
+from reorient.errors import InvalidParameterError
+from reorient.sweep.spec import Axis, SweepSpec, get_path
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+ROLL, PITCH = "initial_attitude.2", "initial_attitude.1"
+
+
+def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi / 3, math.pi / 3),
+                  pitch: tuple[float, float] = (-math.pi / 4, math.pi / 4),
+                  rate: tuple[float, float] = (-1.0, 1.0), height: tuple[float, float] = (0.6, 1.4),
+                  configuration: str = "hybrid", method: str = "sobol", chunk: int = 16,
+                  scenario: str = "fall", uncertainty: Mapping[str, float] | None = None
+                  ) -> SweepSpec:
+    """``n`` releases drawn by ``method`` over the ranges given (rad, rad/s, m) of
+    ``scenario`` (a fall: the registered ``fall`` or a scenario file running it), each key
+    path of ``uncertainty`` drawn uniformly within ``value (1 -+ tolerance)``."""
+    axes = [Axis(ROLL, low=roll[0], high=roll[1]), Axis(PITCH, low=pitch[0], high=pitch[1]),
+            Axis("initial_rate.0", low=rate[0], high=rate[1]),
+            Axis("initial_rate.1", low=rate[0], high=rate[1]),
+            Axis("height", low=height[0], high=height[1])]
+    fixed = (("configurations", (configuration,)),)
+    metric = f"{configuration}: roll error (deg)"
+    if uncertainty:
+        _, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk, fixed).base()
+        for path, tol in uncertainty.items():
+            value = float(get_path(base, path))
+            if not 0.0 <= tol < 1.0:
+                raise InvalidParameterError(f"uncertainty[{path!r}]", tol, "in [0, 1)")
+            axes.append(Axis(path, low=value * (1.0 - tol), high=value * (1.0 + tol)))
+    return SweepSpec(scenario, method, tuple(axes), n, seed, chunk, fixed, metric)
+
+
+def fall_success(table: pd.DataFrame, configuration: str = "hybrid",
+                 tolerance: float = math.radians(5.0)) -> pd.Series:
+    """Per row: landed level (``|roll|``, ``|pitch|`` errors <= ``tolerance`` rad) with every
+    joint within its stops, and the point feasible."""
+    tol = math.degrees(positive("tolerance", tolerance))
+    ok = table["status"] == "ok"
+    level = ((table[f"{configuration}: roll error (deg)"].abs() <= tol)
+             & (table[f"{configuration}: pitch error (deg)"].abs() <= tol))
+    margins = [c for c in table.columns
+               if c.startswith(f"{configuration}: ") and c.endswith("limit margin (deg)")]
+    within = (table[margins] >= 0.0).all(axis=1) if margins else True
+    return (ok & level & within).rename("success")

@@ -1,0 +1,281 @@
+"""A sweep spec: a base scenario, swept key paths and the design points they span.
+
+TOML form::
+
+    scenario = "fall"            # a registered scenario, or a scenario file (path or built-in)
+    method = "sobol"             # grid | random | sobol | lhs
+    n = 64                       # points (grid: points per {low, high} axis)
+    seed = 0
+    chunk = 16                   # optional: points per chunk of the store
+    metric = "hybrid: roll error (deg)"   # optional: the metric of the sweep's figure
+
+    [fixed]                      # optional: key paths set at every point
+    configurations = ["hybrid"]
+
+    [parameters]
+    height = { low = 0.5, high = 1.5 }
+    "initial_attitude.1" = { low = -0.8, high = 0.8 }   # tuple item 1 (pitch)
+    gain = { values = [10.0, 15.0, 20.0] }
+
+A *key path* names an option of the scenario (a field of its options dataclass), then fields
+of nested dataclasses or indices of tuples and arrays, joined by dots
+(``robot.tail_motor.stall_torque``, ``robot.body_inertia.1.1``). ``grid`` is the Cartesian product
+of every ``values`` list and ``n`` evenly spaced points of every ``{low, high}`` range;
+``random`` draws uniform points from ``numpy.random.default_rng(seed)``; ``sobol`` (scrambled)
+and ``lhs`` use :mod:`scipy.stats.qmc` seeded with ``seed``. A ``values`` axis of a sampled
+method takes item ``floor(u * len)`` of the unit coordinate ``u``. Points are a pure function
+of the spec, so a resumed sweep recomputes exactly the points it lacks.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import itertools
+import json
+import math
+import tomllib
+from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from reorient.errors import InvalidParameterError
+from reorient.scenarios.registry import SCENARIOS, Scenario, scenario
+
+#: sampling methods of a spec
+METHODS = ("grid", "random", "sobol", "lhs")
+#: points per chunk when the spec does not say
+DEFAULT_CHUNK = 16
+_KEYS = frozenset({"scenario", "method", "n", "seed", "chunk", "parameters", "fixed", "metric"})
+
+
+@dataclass(frozen=True)
+class Axis:
+    """One swept key path: either ``values`` (a list) or the range ``[low, high]``."""
+
+    path: str
+    values: tuple[Any, ...] | None = None
+    low: float | None = None
+    high: float | None = None
+
+    def __post_init__(self) -> None:
+        if self.values is not None:
+            if self.low is not None or self.high is not None or not self.values:
+                raise InvalidParameterError(f"parameters.{self.path}", self.values,
+                                            "a non-empty { values = [...] } or { low, high }")
+            return
+        if self.low is None or self.high is None:
+            raise InvalidParameterError(f"parameters.{self.path}", (self.low, self.high),
+                                        "{ values = [...] } or { low = ..., high = ... }")
+        lo, hi = float(self.low), float(self.high)
+        if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
+            raise InvalidParameterError(f"parameters.{self.path}", (self.low, self.high),
+                                        "finite low <= high")
+
+    def pick(self, u: np.ndarray) -> list[Any]:
+        """The axis's values at unit coordinates ``u`` in [0, 1)."""
+        if self.values is not None:
+            idx = np.minimum((u * len(self.values)).astype(int), len(self.values) - 1)
+            return [self.values[i] for i in idx]
+        return list(self.low + (self.high - self.low) * u)  # type: ignore[operator]
+
+    def grid(self, n: int) -> list[Any]:
+        if self.values is not None:
+            return list(self.values)
+        return list(np.linspace(self.low, self.high, n))  # type: ignore[arg-type]
+
+
+def get_path(options: Any, path: str) -> Any:
+    """The value at key path ``path`` of ``options`` (module docstring)."""
+    obj = options
+    for part in path.split("."):
+        obj = _child(obj, part, path)
+    return obj
+
+
+def _child(obj: Any, part: str, path: str) -> Any:
+    if dataclasses.is_dataclass(obj) and not isinstance(obj, type):
+        if part in {f.name for f in dataclasses.fields(obj) if f.init}:
+            return getattr(obj, part)
+    elif (isinstance(obj, tuple | list | np.ndarray) and np.ndim(obj) > 0 and part.isdigit()
+          and int(part) < len(obj)):
+        return obj[int(part)]
+    raise InvalidParameterError("parameters", path, "a key path of the scenario's options "
+                                f"(no {part!r} in {type(obj).__name__})")
+
+
+def set_path(options: Any, path: str, value: Any) -> Any:
+    """A copy of ``options`` with the key path ``path`` set to ``value`` (cast to the kind of
+    the value it replaces: an int stays an int), validated by the options' own constructor."""
+    head, _, rest = path.partition(".")
+    current = _child(options, head, path)
+    new = set_path(current, rest, value) if rest else _cast(current, value, path)
+    if isinstance(options, np.ndarray):
+        items = options.copy()
+        items[int(head)] = new
+        return items
+    if isinstance(options, tuple | list):
+        items = list(options)
+        items[int(head)] = new
+        return type(options)(items)
+    return dataclasses.replace(options, **{head: new})
+
+
+def _cast(current: Any, value: Any, path: str) -> Any:
+    if isinstance(current, bool) or isinstance(value, str | bool):
+        return value
+    if isinstance(current, tuple) and isinstance(value, list | tuple):
+        return tuple(value)
+    if isinstance(current, int | np.integer):
+        return round(float(value))
+    if isinstance(current, float | np.floating) or current is None:
+        return float(value)
+    raise InvalidParameterError("parameters", path, f"a number or text option, not a "
+                                f"{type(current).__name__}")
+
+
+@dataclass(frozen=True)
+class SweepSpec:
+    """A validated sweep (module docstring); :meth:`points` are its design points."""
+
+    scenario: str
+    method: str
+    axes: tuple[Axis, ...]
+    n: int | None = None
+    seed: int = 0
+    chunk: int = DEFAULT_CHUNK
+    fixed: tuple[tuple[str, Any], ...] = ()
+    metric: str | None = None
+
+    def __post_init__(self) -> None:
+        _, base = self.base()
+        for path, value in self.fixed:
+            base = set_path(base, path, value)
+        if self.method not in METHODS:
+            raise InvalidParameterError("method", self.method, f"one of {METHODS}")
+        if not self.axes:
+            raise InvalidParameterError("parameters", {}, "at least one swept key path")
+        paths = [a.path for a in self.axes]
+        if len(set(paths)) != len(paths):
+            raise InvalidParameterError("parameters", paths, "distinct key paths")
+        both = sorted(set(paths) & {p for p, _ in self.fixed})
+        if both:
+            raise InvalidParameterError("fixed", both, "key paths not also swept in [parameters]")
+        for a in self.axes:
+            get_path(base, a.path)
+        ranged = any(a.values is None for a in self.axes)
+        if self.n is None and (self.method != "grid" or ranged):
+            raise InvalidParameterError("n", None, "the number of points (grid: per range axis)")
+        if self.n is not None and (not isinstance(self.n, int) or self.n < 1 or
+                                   (self.method == "grid" and ranged and self.n < 2)):
+            raise InvalidParameterError("n", self.n, "an integer >= 1 (>= 2 per grid range axis)")
+        if not isinstance(self.chunk, int) or self.chunk < 1:
+            raise InvalidParameterError("chunk", self.chunk, "an integer >= 1")
+        if not isinstance(self.seed, int):
+            raise InvalidParameterError("seed", self.seed, "an integer")
+
+    @classmethod
+    def from_mapping(cls, data: Mapping[str, Any]) -> SweepSpec:
+        unknown = set(data) - _KEYS
+        if unknown:
+            raise InvalidParameterError("spec", sorted(unknown), f"keys among {sorted(_KEYS)}")
+        if "scenario" not in data:
+            raise InvalidParameterError("scenario", None, "a registered scenario name")
+        params = data.get("parameters", {})
+        if not isinstance(params, Mapping):
+            raise InvalidParameterError("parameters", params, "a table of key path = {...}")
+        axes = []
+        for path, axis in params.items():
+            if not isinstance(axis, Mapping) or set(axis) - {"values", "low", "high"}:
+                raise InvalidParameterError(f"parameters.{path}", axis,
+                                            "{ values = [...] } or { low = ..., high = ... }")
+            values = axis.get("values")
+            axes.append(Axis(path, None if values is None else tuple(values), axis.get("low"),
+                             axis.get("high")))
+        fixed = data.get("fixed", {})
+        if not isinstance(fixed, Mapping):
+            raise InvalidParameterError("fixed", fixed, "a table of key path = value")
+        return cls(data["scenario"], data.get("method", "grid"), tuple(axes), data.get("n"),
+                   data.get("seed", 0), data.get("chunk", DEFAULT_CHUNK),
+                   tuple((str(k), v) for k, v in fixed.items()), data.get("metric"))
+
+    @classmethod
+    def load(cls, path: str | Path) -> SweepSpec:
+        """The spec in the TOML file ``path``."""
+        try:
+            text = Path(path).read_text()
+        except OSError as exc:
+            raise InvalidParameterError("spec", str(path), f"a readable TOML file ({exc.strerror})"
+                                        ) from None
+        try:
+            data = tomllib.loads(text)
+        except tomllib.TOMLDecodeError as exc:
+            raise InvalidParameterError("spec", str(path), f"valid TOML ({exc})") from None
+        name = data.get("scenario")
+        if isinstance(name, str) and name not in SCENARIOS and name.endswith(".toml"):
+            data["scenario"] = str((Path(path).parent / name).resolve())  # beside the spec
+        return cls.from_mapping(data)
+
+    def to_dict(self) -> dict[str, Any]:
+        """The spec as plain data (the TOML keys), what the store records."""
+        params = {a.path: ({"values": list(a.values)} if a.values is not None
+                           else {"low": a.low, "high": a.high}) for a in self.axes}
+        return {"scenario": self.scenario, "method": self.method, "n": self.n, "seed": self.seed,
+                "chunk": self.chunk, "parameters": params, "fixed": dict(self.fixed),
+                "metric": self.metric}
+
+    @property
+    def digest(self) -> str:
+        """SHA-256 of the spec's canonical JSON: a store holds the points of one digest."""
+        return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
+
+    def points(self) -> list[dict[str, Any]]:
+        """The design points, each ``{key path: value}``, in a fixed order."""
+        if self.method == "grid":
+            grids = [a.grid(self.n or 0) for a in self.axes]
+            return [{a.path: _plain(v) for a, v in zip(self.axes, combo, strict=True)}
+                    for combo in itertools.product(*grids)]
+        d, n = len(self.axes), int(self.n or 0)
+        if self.method == "random":
+            u = np.random.default_rng(self.seed).random((n, d))
+        else:
+            from scipy.stats import qmc
+
+            engine = (qmc.Sobol(d, scramble=True, seed=self.seed) if self.method == "sobol"
+                      else qmc.LatinHypercube(d, seed=self.seed))
+            u = engine.random(n)
+        cols = [a.pick(u[:, j]) for j, a in enumerate(self.axes)]
+        return [{a.path: _plain(cols[j][i]) for j, a in enumerate(self.axes)} for i in range(n)]
+
+    def base(self) -> tuple[Scenario[Any], Any]:
+        """The scenario and its base options: a registered name's defaults, or what a
+        scenario file (:func:`reorient.scenarios.files.load`, a path or a built-in file
+        name) fills in."""
+        if self.scenario in SCENARIOS:
+            sc = scenario(self.scenario)
+            return sc, sc.options()
+        try:
+            from reorient.scenarios import files
+        except ImportError:  # pragma: no cover - the scenario files are part of the package
+            scenario(self.scenario)  # raises, naming the registered scenarios
+            raise
+        loaded = files.load(self.scenario)
+        return loaded.scenario, loaded.options
+
+    def options(self, point: Mapping[str, Any], base: Any = None) -> Any:
+        """The scenario's options at ``point``: ``base`` (default: :meth:`base`'s) with the
+        fixed and swept key paths set."""
+        opts = self.base()[1] if base is None else base
+        for path, value in (*self.fixed, *point.items()):
+            opts = set_path(opts, path, value)
+        return opts
+
+    def n_chunks(self) -> int:
+        return math.ceil(len(self.points()) / self.chunk)
+
+
+def _plain(v: Any) -> Any:
+    return v.item() if isinstance(v, np.generic) else v
