@@ -49,7 +49,7 @@ def test_design_command_prints_the_report(capsys):
 
 
 @pytest.mark.parametrize(("argv", "match"), [
-    (["design", "--beta", "2"], "error: beta = 2.0 is invalid: must be in (0.0, 1.0]"),
+    (["design", "--beta", "2"], "error: beta = 2.0 is invalid: must be in [1e-06, 1.0]"),
     (["design", "--angle-deg", "200"], "error: no tail up to mass_max"),
     (["design", "--duration", "-1"], "error: duration = -1.0 is invalid"),
 ])

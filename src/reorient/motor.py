@@ -18,6 +18,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._validate import in_interval, positive
+from reorient.errors import InvalidParameterError, InvalidTypeError
 
 
 @dataclass(frozen=True)
@@ -42,10 +43,18 @@ class Motor:
     current_limit: float = 1.0
 
     def __post_init__(self) -> None:
-        positive("stall_torque", self.stall_torque)
-        positive("no_load_speed", self.no_load_speed)
-        positive("gear_ratio", self.gear_ratio)
-        in_interval("current_limit", self.current_limit, 0.0, 1.0, closed_lo=False)
+        # store the validated floats, never the raw objects (Motor('2', 1.0) is refused)
+        for name in ("stall_torque", "no_load_speed", "gear_ratio"):
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
+        object.__setattr__(self, "current_limit", in_interval(
+            "current_limit", self.current_limit, 0.0, 1.0, closed_lo=False))
+        for name, value in (("output_stall_torque", self.output_stall_torque),
+                            ("output_no_load_speed", self.output_no_load_speed),
+                            ("rated_power", self.rated_power)):
+            if not 0.0 < value < np.inf:
+                raise InvalidParameterError(
+                    "gear_ratio" if name.startswith("output") else "stall_torque", value,
+                    f"such that {name} is finite and > 0 (it is {value:g})")
 
     @classmethod
     def from_output(cls, stall_torque: float, no_load_speed: float,
@@ -60,6 +69,10 @@ class Motor:
         (rad/s): ``tau_s = 4P/omega_0``."""
         P = positive("rated_power", rated_power)
         w0 = positive("no_load_speed", no_load_speed)
+        if not 0.0 < 4.0 * P / w0 < np.inf:
+            raise InvalidParameterError("rated_power", rated_power,
+                                        f"such that the stall torque 4 P / no_load_speed is finite and > 0 "
+                                        f"(no_load_speed = {w0:g})")
         return cls(4.0 * P / w0, w0, 1.0, current_limit)
 
     @classmethod
@@ -77,6 +90,11 @@ class Motor:
         R = positive("resistance", resistance)
         k = positive("torque_constant", torque_constant)
         beta = 1.0 if max_current is None else min(1.0, positive("max_current", max_current) * R / V)
+        if not 0.0 < k * V / R < np.inf or not 0.0 < V / k < np.inf or not beta > 0.0:
+            raise InvalidParameterError("voltage, resistance, torque_constant",
+                                        (voltage, resistance, torque_constant),
+                                        "such that the stall torque k V / R, the no-load speed V / k "
+                                        "and the current limit are finite and > 0")
         return cls(k * V / R, V / k, gear_ratio, beta)
 
     def with_gear_ratio(self, gear_ratio: float) -> Motor:
@@ -86,7 +104,12 @@ class Motor:
     def gear_ratio_for(self, output_no_load_speed: float) -> float:
         """Reduction that puts the output no-load speed at ``output_no_load_speed`` (rad/s),
         e.g. the optimum of :func:`reorient.analysis.template.optimal_no_load_speed`."""
-        return self.no_load_speed / positive("output_no_load_speed", output_no_load_speed)
+        ratio = self.no_load_speed / positive("output_no_load_speed", output_no_load_speed)
+        if not 0.0 < ratio < np.inf:
+            raise InvalidParameterError("output_no_load_speed", output_no_load_speed,
+                                        f"such that the reduction {self.no_load_speed:g} / it is "
+                                        "finite and > 0")
+        return ratio
 
     @property
     def output_stall_torque(self) -> float:
@@ -136,3 +159,10 @@ class Motor:
         w0 = self.output_no_load_speed
         overspeed = np.where(w > 0, ts * (1.0 - w / w0), -ts * (1.0 + w / w0))
         return np.where(lo > hi, overspeed, np.clip(torque, lo, np.maximum(hi, lo)))
+
+
+def check_motor(field: str, value: object) -> Motor:
+    """``value`` if it is a :class:`Motor`, else :class:`InvalidTypeError` naming ``field``."""
+    if not isinstance(value, Motor):
+        raise InvalidTypeError(field, value, f"a reorient.Motor, not {type(value).__name__}")
+    return value

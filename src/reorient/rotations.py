@@ -9,7 +9,9 @@ Conventions (the hybrid robot appendix, Table I and eq. 13):
 * Quaternions are ``[w, x, y, z]`` (scalar first), unit norm, ``R(q)`` as above.
 
 All functions broadcast over leading axes where that is natural (angles of shape ``(...,)``
-give matrices of shape ``(..., 3, 3)``).
+give matrices of shape ``(..., 3, 3)``). They are hot-path kernels: NaN propagates as in numpy,
+but a string, ``None``, complex input or a wrong trailing shape raises
+:class:`~reorient.errors.InvalidParameterError` (:func:`_real`).
 """
 
 from __future__ import annotations
@@ -18,7 +20,8 @@ import math
 
 import numpy as np
 
-from reorient.errors import SingularityError
+from reorient._validate import real_array
+from reorient.errors import InvalidParameterError, SingularityError
 
 #: distance |cos(pitch)| below which the ZYX Euler-rate map is treated as singular
 EULER_SINGULAR_COS = 1e-9
@@ -26,9 +29,19 @@ EULER_SINGULAR_COS = 1e-9
 GIMBAL_LOCK_COS = 1e-12
 
 
+def _real(field: str, value: object, tail: tuple[int, ...] = ()) -> np.ndarray:
+    """``value`` as a real float array whose trailing axes are ``tail``; a float array is taken
+    as is (the hot path), anything else through :func:`~reorient._validate.real_array`."""
+    a = value if isinstance(value, np.ndarray) and value.dtype == np.float64 else real_array(field, value)
+    if a.ndim < len(tail) or a.shape[a.ndim - len(tail):] != tail:
+        want = ", ".join(("...", *map(str, tail)))
+        raise InvalidParameterError(field, a.shape, f"an array of shape ({want})")
+    return a
+
+
 def skew(v: np.ndarray) -> np.ndarray:
     """The matrix ``[v x]`` with ``skew(v) @ w == cross(v, w)``; broadcasts over ``v[..., 3]``."""
-    v = np.asarray(v, dtype=float)
+    v = _real("v", v, (3,))
     z = np.zeros(v.shape[:-1])
     x, y, w = v[..., 0], v[..., 1], v[..., 2]
     return np.stack([np.stack([z, -w, y], -1),
@@ -38,7 +51,7 @@ def skew(v: np.ndarray) -> np.ndarray:
 
 def _elementary(angle: np.ndarray | float, i: int, j: int) -> np.ndarray:
     """Rotation by ``angle`` in the (i, j) coordinate plane (right-handed about the third axis)."""
-    a = np.asarray(angle, dtype=float)
+    a = _real("angle", angle)
     c, s = np.cos(a), np.sin(a)
     R = np.zeros((*a.shape, 3, 3))
     k = 3 - i - j
@@ -71,7 +84,7 @@ def rot_z(angle: np.ndarray | float) -> np.ndarray:
 
 def euler_to_matrix(theta: np.ndarray) -> np.ndarray:
     """``R = Rot_z(yaw) Rot_y(pitch) Rot_x(roll)`` for ``theta[..., 3] = [yaw, pitch, roll]``."""
-    th = np.asarray(theta, dtype=float)
+    th = _real("theta", theta, (3,))
     return rot_z(th[..., 0]) @ rot_y(th[..., 1]) @ rot_x(th[..., 2])
 
 
@@ -83,7 +96,7 @@ def matrix_to_euler(R: np.ndarray) -> np.ndarray:
     ``yaw ∓ roll`` is defined: roll is set to 0 and ``yaw = atan2(-R01, R11)``, which
     reproduces ``R`` exactly.
     """
-    R = np.asarray(R, dtype=float)
+    R = _real("R", R, (3, 3))
     cos_pitch = np.hypot(R[..., 0, 0], R[..., 1, 0])
     pitch = np.arctan2(-R[..., 2, 0], cos_pitch)
     lock = cos_pitch < GIMBAL_LOCK_COS
@@ -95,7 +108,7 @@ def matrix_to_euler(R: np.ndarray) -> np.ndarray:
 
 def wrap_angle(angle: np.ndarray | float) -> np.ndarray:
     """``angle`` wrapped to ``[-pi, pi)`` (attitude errors: yaw may cross ±pi)."""
-    return (np.asarray(angle, dtype=float) + np.pi) % (2.0 * np.pi) - np.pi
+    return (_real("angle", angle) + np.pi) % (2.0 * np.pi) - np.pi
 
 
 def euler_rate_map(theta: np.ndarray, check: bool = True) -> np.ndarray:
@@ -106,7 +119,7 @@ def euler_rate_map(theta: np.ndarray, check: bool = True) -> np.ndarray:
     where this raises :class:`SingularityError` with the angle in the message (unless
     ``check`` is False: ``Q`` itself is defined everywhere, only its inverse is not).
     """
-    th = np.asarray(theta, dtype=float)
+    th = _real("theta", theta, (3,))
     s2, c2 = np.sin(th[..., 1]), np.cos(th[..., 1])
     s3, c3 = np.sin(th[..., 2]), np.cos(th[..., 2])
     if check and np.any(np.abs(c2) < EULER_SINGULAR_COS):
@@ -121,7 +134,7 @@ def euler_rate_map(theta: np.ndarray, check: bool = True) -> np.ndarray:
 
 def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     """Rotation matrix of a quaternion ``[w, x, y, z]`` (normalised first)."""
-    q = np.asarray(q, dtype=float)
+    q = _real("q", q, (4,))
     w, x, y, z = np.moveaxis(q / np.linalg.norm(q, axis=-1, keepdims=True), -1, 0)
     return np.stack([
         np.stack([1 - 2 * (y * y + z * z), 2 * (x * y - w * z), 2 * (x * z + w * y)], -1),
@@ -132,7 +145,9 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
 
 def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     """Unit quaternion ``[w, x, y, z]`` with ``w >= 0`` of a single rotation matrix."""
-    R = np.asarray(R, dtype=float)
+    R = _real("R", R, (3, 3))
+    if R.shape != (3, 3):
+        raise InvalidParameterError("R", R.shape, "a single 3x3 matrix")
     tr = np.trace(R)
     # pick the numerically largest component first (Shepperd's method)
     diag = np.array([tr, R[0, 0], R[1, 1], R[2, 2]])
@@ -155,8 +170,12 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
 
 def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
     """``q_dot = 1/2 q ⊗ [0, omega^B]`` for a body-frame angular velocity."""
-    w, x, y, z = q
-    p, r, s = omega_body
+    try:
+        w, x, y, z = q
+        p, r, s = omega_body
+    except (TypeError, ValueError):
+        raise InvalidParameterError("q, omega_body", (q, omega_body),
+                                    "a quaternion (4 numbers) and an angular velocity (3)") from None
     return 0.5 * np.array([-x * p - y * r - z * s,
                            w * p + y * s - z * r,
                            w * r + z * p - x * s,

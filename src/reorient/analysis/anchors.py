@@ -26,10 +26,10 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from scipy.integrate import quad
 
-from reorient._validate import finite
+from reorient._validate import in_interval
 from reorient.analysis.holonomy import body_rotation
 from reorient.errors import InvalidParameterError, NotApplicableError, SingularityError
-from reorient.models.planar import PlanarTwoBody
+from reorient.models.planar import MAX_ANGLE, PlanarTwoBody, check_planar
 
 
 @dataclass(frozen=True)
@@ -72,7 +72,7 @@ class StrokeAnchorable(Anchorable, Protocol):
     """What :func:`stroke_anchor` needs besides :class:`Anchorable`: the reduced body dynamics
     (the planar tail paper, eq. (11)) and the angles where it is singular (a planar body + appendage)."""
 
-    def uncoupled_angles(self, q0: float, q1: float) -> np.ndarray: ...
+    def first_uncoupled_angle(self, q0: float, q1: float) -> float | None: ...
 
     def reduced_body_dynamics(self, q: float, q_dot: float, theta_dot: float
                               ) -> tuple[np.ndarray, np.ndarray]: ...
@@ -91,16 +91,27 @@ def stroke_anchor(model: PlanarTwoBody, q0: float, q1: float) -> TemplateAnchor:
 
     ``xi = |body_rotation(q0, q1)| / |q1 - q0|`` (the planar tail paper, eq. (7)) and
     ``I_d = (1 / |q1 - q0|) |integral_{q0}^{q1} -D*(q) dq|`` (the planar tail paper, eq. (11)). The
-    stroke must avoid the singularity ``d11 + mu r l cos q = 0`` of ``D*``.
+    stroke must avoid the singularity ``d11 + mu r l cos q = 0`` of ``D*``, and its ends lie
+    within :data:`~reorient.models.planar.MAX_ANGLE`.
     """
-    a, b = finite("q0", q0), finite("q1", q1)
+    check_planar("model", model)
+    a = in_interval("q0", q0, -MAX_ANGLE, MAX_ANGLE)
+    b = in_interval("q1", q1, -MAX_ANGLE, MAX_ANGLE)
     if a == b:
         raise InvalidParameterError("q1", q1, f"!= q0 = {q0}")
-    blind = model.uncoupled_angles(a, b)
-    if blind.size:
-        raise SingularityError(f"the stroke {a:.6g} -> {b:.6g} rad passes q = {blind[0]:.6g} rad, "
+    blind = model.first_uncoupled_angle(a, b)
+    if blind is not None:
+        raise SingularityError(f"the stroke {a:.6g} -> {b:.6g} rad passes q = {blind:.6g} rad, "
                                "where D*(q) of the planar tail paper, eq. (11) is singular (M01 = 0)")
     xi = abs(float(body_rotation(model, a, b))) / abs(b - a)
-    inertia, _ = quad(lambda q: -float(model.reduced_body_dynamics(q, 0.0, 0.0)[0]), a, b,
-                      epsabs=0.0, epsrel=1e-12)
-    return TemplateAnchor(abs(inertia) / abs(b - a), xi, model.eta)
+
+    def integral(lo: float, hi: float) -> float:
+        return quad(lambda q: -float(model.reduced_body_dynamics(q, 0.0, 0.0)[0]), lo, hi,
+                    epsabs=0.0, epsrel=1e-12)[0]
+
+    # D* is 2 pi-periodic: whole turns are one turn's integral times their number
+    turn = 2.0 * np.pi
+    lo, hi = min(a, b), max(a, b)
+    turns = np.floor((hi - lo) / turn)
+    inertia = turns * integral(0.0, turn) + integral(lo + turns * turn, hi) if turns else integral(lo, hi)
+    return TemplateAnchor(abs(inertia) / (hi - lo), xi, model.eta)

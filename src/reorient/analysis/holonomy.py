@@ -14,9 +14,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import finite, positive
-from reorient.errors import NotApplicableError
-from reorient.models.planar import PlanarTwoBody, unwrapped_half_angle_arctan
+from reorient._validate import finite, positive, real_array
+from reorient.errors import InvalidParameterError, NotApplicableError
+from reorient.models.planar import PlanarTwoBody, check_planar, unwrapped_half_angle_arctan
 
 ArrayLike = np.ndarray | float
 
@@ -34,6 +34,7 @@ class Holonomy:
 
 def classify(model: PlanarTwoBody, h0: float = 0.0) -> Holonomy:
     """Holonomic or not, and why (the planar tail paper, sec. 2.3, conclusions list)."""
+    check_planar("model", model)
     h0 = finite("h0", h0)
     if model.appendage_length == 0.0:
         return Holonomy(True, "reaction wheel (l = 0): the inertia matrix is constant, so the "
@@ -68,9 +69,13 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
     Otherwise the constraint is nonholonomic and the rotation depends on the whole path:
     :class:`NotApplicableError`.
     """
+    check_planar("model", model)
     h0 = finite("h0", h0)
-    q0 = np.asarray(q0, dtype=float)
-    q1 = np.asarray(q1, dtype=float)
+    q0, q1 = real_array("q0", q0), real_array("q1", q1)
+    for name, q in (("q0", q0), ("q1", q1)):
+        if not np.all(np.isfinite(q)):
+            raise InvalidParameterError(name, q, "finite")
+    T = None if duration is None else positive("duration", duration)
     d00, d11, k = model.d00, model.d11, model.coupling
     if h0 != 0.0:
         if k != 0.0:
@@ -78,13 +83,19 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
                 f"h0 = {h0:g} with a tail hinged off the CoM (r = {model.hinge_offset:g} m, "
                 f"l = {model.appendage_length:g} m): the constraint is nonholonomic "
                 "(the planar tail paper, sec. 2.3) and no closed form applies; integrate it instead")
-        if duration is None:
+        if T is None:
             raise NotApplicableError("h0 != 0: the body rotation depends on the sweep's "
                                      "duration; pass duration (s)")
-        T = positive("duration", duration)
-        return (h0 * T - d11 * (q1 - q0)) / (d00 + d11)
+        out = (h0 * T - d11 * (q1 - q0)) / (d00 + d11)
+        if not np.all(np.isfinite(out)):
+            raise InvalidParameterError("h0, duration", (h0, T),
+                                        "moderate enough that the rotation is finite")
+        return out
     A = d11 - d00
     B = d00 + d11 - 2.0 * k
-    C = np.sqrt((d00 + d11) ** 2 - (2.0 * k) ** 2)
+    C = np.sqrt(B) * np.sqrt(d00 + d11 + 2.0 * k)  # sqrt((d00 + d11)^2 - (2 k)^2) without overflow
     F = unwrapped_half_angle_arctan
-    return -(q1 - q0) / 2.0 - A / C * (F(B / C, q1) - F(B / C, q0))
+    out = -(q1 - q0) / 2.0 - A / C * (F(B / C, q1) - F(B / C, q0))
+    if not np.all(np.isfinite(out)):
+        raise InvalidParameterError("q1", q1, "within a finite sweep of q0 (the rotation overflows)")
+    return out

@@ -28,13 +28,14 @@ Derived constants (optimal gearing, unit stroke, the task ``theta_bf`` in ``t_f`
 
 from __future__ import annotations
 
+import dataclasses
 import functools
 from dataclasses import dataclass
 
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from reorient._validate import in_interval, nonzero_array, positive_array
+from reorient._validate import in_interval, nonzero_array, positive_array, real, real_array
 from reorient.errors import InvalidParameterError
 
 ArrayLike = np.ndarray | float
@@ -47,20 +48,43 @@ LOG_OMEGA_BOUNDS = (-6.0, 3.0)
 CHUNK = 8192
 #: coarse grid that brackets the optimum before the bounded Brent refinement
 LOG_OMEGA_GRID = 181
+#: smallest current limit: below it the optimal ``omega~*`` (~ 0.8 beta^(1/3)) leaves
+#: :data:`LOG_OMEGA_BOUNDS` and ``k_p ~ 1.7 / beta`` overflows long before ``beta`` reaches 0
+BETA_MIN = 1e-6
 
 
 # -- input checks for array arguments ----------------------------------------------------------
 def check_beta(beta: float) -> float:
     """The current limit ``beta`` (fraction of stall torque) must lie in (0, 1] (the motor
-    template report, eq. (16))."""
-    return in_interval("beta", beta, 0.0, 1.0, closed_lo=False)
+    template report, eq. (16)), and not below :data:`BETA_MIN`, where the optimal gearing is
+    no longer bracketed."""
+    return in_interval("beta", beta, BETA_MIN, 1.0)
+
+
+def nonnegative_array(field: str, value: object) -> np.ndarray:
+    """``value`` as a real float array (:func:`~reorient._validate.real_array`), all finite
+    and >= 0 (a time)."""
+    a = real_array(field, value)
+    if a.size and not (a.min() >= 0.0 and a.max() < np.inf):  # NaN fails both comparisons
+        raise InvalidParameterError(field, value, "finite and >= 0")
+    return a
+
+
+def finite_result(value: np.ndarray, **inputs: object) -> np.ndarray:
+    """``value`` if every entry is finite; else the ``inputs`` are too extreme for the closed
+    form (it overflows or underflows to 0/0): :class:`InvalidParameterError` naming them."""
+    if not np.all(np.isfinite(value)):
+        raise InvalidParameterError(", ".join(inputs), tuple(inputs.values()),
+                                    "moderate enough that the result stays finite (it overflows)")
+    return value
 
 
 # -- dimensionless flows (the motor template report, eqs. (4)-(11), (16)-(31)) ----------------
 def limit_time(omega_m: ArrayLike, beta: float = 1.0) -> np.ndarray:
     """``t~_l = (1 - beta) omega~^2 / beta``: end of the current-limited phase (eq. (19))."""
-    w = np.asarray(omega_m, dtype=float)
-    return (1.0 - beta) / beta * w * w
+    beta = check_beta(beta)
+    w = positive_array("omega_m", omega_m)
+    return finite_result((1.0 - beta) / beta * w * w, omega_m=omega_m, beta=beta)
 
 
 def acceleration_flow(omega_m: ArrayLike, t: ArrayLike, beta: float = 1.0
@@ -72,8 +96,9 @@ def acceleration_flow(omega_m: ArrayLike, t: ArrayLike, beta: float = 1.0
     ``theta~ = (1 - beta)^2 omega~^3 / (2 beta) + omega~ s - beta omega~^3 (1 - E)``,
     ``s = t~ - t~_l``, ``E = exp(-s / omega~^2)`` (eqs. (20)-(23); ``beta = 1``: eqs. (5)-(6)).
     """
-    w = np.asarray(omega_m, dtype=float)
-    t = np.asarray(t, dtype=float)
+    beta = check_beta(beta)
+    w = positive_array("omega_m", omega_m)
+    t = nonnegative_array("t", t)
     w2 = w * w
     tl = limit_time(w, beta)
     s = np.maximum(t - tl, 0.0)
@@ -81,6 +106,7 @@ def acceleration_flow(omega_m: ArrayLike, t: ArrayLike, beta: float = 1.0
     rate = np.where(t < tl, beta * t / w, w * (1.0 - beta * E))
     angle = np.where(t < tl, 0.5 * beta * t * t / w,
                      0.5 * (1.0 - beta) ** 2 / beta * w2 * w + w * s - beta * w2 * w * (1.0 - E))
+    finite_result(angle + rate, omega_m=omega_m, t=t, beta=beta)
     return angle, rate
 
 
@@ -99,8 +125,8 @@ def halting_dimensionless(omega_m: ArrayLike, t_switch: ArrayLike, beta: float =
       ``beta = 1`` (docs/errata.md).
     """
     beta = check_beta(beta)
-    w = np.asarray(omega_m, dtype=float)
-    ts = np.asarray(t_switch, dtype=float)
+    w = positive_array("omega_m", omega_m)
+    ts = nonnegative_array("t_switch", t_switch)
     w2 = w * w
     limited = beta < 1.0
     tl = limit_time(w, beta) if limited else 0.0
@@ -112,6 +138,7 @@ def halting_dimensionless(omega_m: ArrayLike, t_switch: ArrayLike, beta: float =
         sym = ts <= tl
         t_h = np.where(sym, 2.0 * ts, t_h)
         th_h = np.where(sym, beta * ts * ts / w, th_h)
+    finite_result(t_h + th_h, omega_m=omega_m, t_switch=t_switch, beta=beta)
     return t_h, th_h
 
 
@@ -151,7 +178,8 @@ def critical_switch_time(omega_m: ArrayLike, beta: float = 1.0, stroke: ArrayLik
         step = t - f / (w * (1.0 - beta * E) * (1.0 + E))
         inside = (step > lo) & (step < hi)
         t = np.where(inside, step, 0.5 * (lo + hi))
-    return np.where(sym, np.sqrt(target * w / beta), t)
+    return finite_result(np.where(sym, np.sqrt(target * w / beta), t), omega_m=omega_m, beta=beta,
+                         stroke=stroke)
 
 
 def switch_state(omega_m: ArrayLike, beta: float = 1.0) -> tuple[np.ndarray, np.ndarray]:
@@ -264,7 +292,8 @@ def rescaling_rate(body_inertia: ArrayLike, power: ArrayLike, xi: ArrayLike = 1.
     P = positive_array("power", power)
     x = positive_array("xi", xi)
     th = nonzero_array("angle", angle)
-    return np.cbrt(4.0 * P * x / (I * th * th))
+    return finite_result(np.cbrt(4.0 * P * x / (I * th * th)), body_inertia=body_inertia,
+                         power=power, xi=xi, angle=angle)
 
 
 def halting(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
@@ -287,9 +316,7 @@ def halting(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
     P = positive_array("power", power)
     w_m = positive_array("no_load_speed", no_load_speed)
     x = positive_array("xi", xi)
-    ts = np.asarray(t_switch, dtype=float)
-    if ts.size and not (ts.min() >= 0.0 and ts.max() < np.inf):
-        raise InvalidParameterError("t_switch", t_switch, ">= 0 and finite")
+    ts = nonnegative_array("t_switch", t_switch)
     args = [a.ravel() for a in np.broadcast_arrays(I, P, w_m, ts, x)]
     shape = np.broadcast_shapes(I.shape, P.shape, w_m.shape, ts.shape, x.shape)
     t_h, th_h = np.empty(args[0].size), np.empty(args[0].size)
@@ -299,6 +326,8 @@ def halting(body_inertia: ArrayLike, power: ArrayLike, no_load_speed: ArrayLike,
         gamma = np.cbrt(4.0 * Pk * xk / Ik)
         tt, th_h[k:k + CHUNK] = halting_dimensionless(xk * wk / gamma, gamma * tk, beta)
         t_h[k:k + CHUNK] = tt / gamma
+    finite_result(t_h + th_h, body_inertia=body_inertia, power=power, no_load_speed=no_load_speed,
+                  t_switch=t_switch, xi=xi)
     return t_h.reshape(shape), th_h.reshape(shape)
 
 
@@ -323,7 +352,7 @@ def _task(body_inertia: ArrayLike, angle: ArrayLike, duration: ArrayLike, xi: Ar
 
 def _vectorised_gearing(beta: ArrayLike, attribute: str) -> np.ndarray:
     """An :class:`OptimalGearing` attribute for each entry of ``beta`` (one solve per value)."""
-    b = np.asarray(beta, dtype=float)
+    b = real_array("beta", beta)
     values, index = np.unique(b, return_inverse=True)
     table = np.array([getattr(optimal_gearing(float(v)), attribute) for v in values])
     return table[index].reshape(b.shape)
@@ -337,7 +366,8 @@ def required_power(body_inertia: ArrayLike, angle: ArrayLike, duration: ArrayLik
     ``gamma = t~_h* / t_f``). All arguments broadcast; ``beta`` in (0, 1].
     """
     I, th, tf, x = _task(body_inertia, angle, duration, xi)
-    return _vectorised_gearing(beta, "k_p") * I * th * th / (x * tf**3)
+    return finite_result(_vectorised_gearing(beta, "k_p") * I * th * th / (x * tf**3),
+                         body_inertia=body_inertia, angle=angle, duration=duration, xi=xi)
 
 
 def optimal_no_load_speed(angle: ArrayLike, duration: ArrayLike, xi: ArrayLike = 1.0,
@@ -345,14 +375,16 @@ def optimal_no_load_speed(angle: ArrayLike, duration: ArrayLike, xi: ArrayLike =
     """No-load speed (rad/s, at the appendage joint) of the optimally geared motor:
     ``omega_m* = k_s(beta) |theta_bf| / (xi t_f)`` (eq. (1) with ``gamma = t~_h* / t_f``)."""
     _, th, tf, x = _task(1.0, angle, duration, xi)
-    return _vectorised_gearing(beta, "k_s") * np.abs(th) / (x * tf)
+    return finite_result(_vectorised_gearing(beta, "k_s") * np.abs(th) / (x * tf), angle=angle,
+                         duration=duration, xi=xi)
 
 
 def minimum_time(body_inertia: ArrayLike, angle: ArrayLike, power: ArrayLike,
                  xi: ArrayLike = 1.0, beta: ArrayLike = 1.0) -> np.ndarray:
     """Shortest time (s) a motor of peak ``power`` (W), optimally geared, turns ``I_d`` by
     ``angle``: the inverse of :func:`required_power`, ``t_f = (k_p I_d theta^2 / (xi P))^(1/3)``."""
-    return _vectorised_gearing(beta, "t_halt") / rescaling_rate(body_inertia, power, xi, angle)
+    return finite_result(_vectorised_gearing(beta, "t_halt") / rescaling_rate(body_inertia, power, xi, angle),
+                         body_inertia=body_inertia, angle=angle, power=power, xi=xi)
 
 
 @dataclass(frozen=True)
@@ -393,10 +425,17 @@ def plan(body_inertia: float, angle: float, power: float, no_load_speed: float,
     ``K_d / K_p = (K~_d / K~_p) / gamma`` (eqs. (37)-(38)). ``angle`` may be negative.
     """
     beta = check_beta(beta)
+    for name, value in (("body_inertia", body_inertia), ("angle", angle), ("power", power),
+                        ("no_load_speed", no_load_speed), ("xi", xi)):
+        real(name, value)  # scalars only: the plan is one manoeuvre
     gamma = float(rescaling_rate(body_inertia, power, xi, angle))
-    w = float(xi * positive_array("no_load_speed", no_load_speed) / (gamma * abs(angle)))
+    w = float(finite_result(xi * positive_array("no_load_speed", no_load_speed) / (gamma * abs(angle)),
+                            no_load_speed=no_load_speed, xi=xi, angle=angle))
     t_c = float(critical_switch_time(w, beta))
     t_h = float(halting_dimensionless(w, t_c, beta)[0])
     th_s = float(switch_state(w, beta)[0])
-    return TemplatePlan(gamma, w, t_c / gamma, t_h / gamma, angle * th_s,
-                        float(gain_ratio_dimensionless(w, beta)) / gamma, beta)
+    out = TemplatePlan(gamma, w, t_c / gamma, t_h / gamma, float(angle) * th_s,
+                       float(gain_ratio_dimensionless(w, beta)) / gamma, beta)
+    finite_result(np.array(dataclasses.astuple(out)), body_inertia=body_inertia, angle=angle,
+                  power=power, no_load_speed=no_load_speed, xi=xi)
+    return out

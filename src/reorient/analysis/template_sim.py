@@ -19,15 +19,15 @@ from __future__ import annotations
 
 import numpy as np
 
-from reorient._validate import in_interval, positive
+from reorient._validate import in_interval, positive, real
 from reorient.control.switched import (
     EventSwitchedBangBang,
     TimeSwitchedBangBang,
     body_at_rest,
 )
-from reorient.errors import InvalidParameterError
-from reorient.models.planar import PlanarTwoBody
-from reorient.motor import Motor
+from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.models.planar import PlanarTwoBody, check_planar
+from reorient.motor import Motor, check_motor
 from reorient.sim.core import Controller, Trajectory, simulate
 
 
@@ -46,6 +46,8 @@ def bang_bang(motor: Motor, t_switch: float | None = None, theta_switch: float |
     ``theta_switch`` (rad; guard ``G = theta - theta_s`` of eq. (33)). Exactly one is given.
     The controllers are :mod:`reorient.control.switched`'s.
     """
+    check_motor("motor", motor)
+    direction = real("direction", direction)
     if (t_switch is None) == (theta_switch is None):
         raise InvalidParameterError("t_switch", t_switch, "given exactly when theta_switch is not")
     if t_switch is not None:
@@ -56,5 +58,9 @@ def bang_bang(motor: Motor, t_switch: float | None = None, theta_switch: float |
 def run_to_halt(model: PlanarTwoBody, controller: Controller, x0: np.ndarray, t_final: float,
                 direction: float = 1.0, dt: float = 1e-3) -> Trajectory:
     """Adaptive (DOP853) integration until the body halts or ``t_final`` passes."""
+    check_planar("model", model)
+    if not callable(controller):
+        raise InvalidTypeError("controller", controller, "a callable u = controller(t, x)")
+    direction = real("direction", direction)
     return simulate(model, controller, x0, t_final, dt=dt, integrator="adaptive",
                     events=(body_at_rest(direction),))

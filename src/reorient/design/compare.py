@@ -95,7 +95,13 @@ def symmetric_tail_sweep(model: PlanarTwoBody, rotation: float) -> float:
         raise InfeasibleError(f"the tail turns the body by at most "
                               f"{excess(MAX_TAIL_SWEEP) + need:.6g} rad at zero momentum; "
                               f"{need:.6g} rad asked")
-    return float(brentq(excess, 1e-12, MAX_TAIL_SWEEP, xtol=1e-13))
+    lo = 1e-12
+    while excess(lo) >= 0.0:  # a tiny rotation: shrink the bracket until the sweep falls short
+        lo *= 1e-3
+        if lo < 1e-300:
+            raise InvalidParameterError("rotation", rotation, f"at least {excess(lo) + need:.3g} rad "
+                                        "(a sweep of 1e-300 rad turns the body that far)")
+    return float(brentq(excess, lo, MAX_TAIL_SWEEP, xtol=min(1e-13, lo)))
 
 
 def quadruped_appendages(body_mass: float = 30.0, body_inertia: float = 2.0,

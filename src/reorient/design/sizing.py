@@ -13,14 +13,14 @@ nonlinear model.
 from __future__ import annotations
 
 import dataclasses
+import math
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
-from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from reorient._validate import finite, in_interval, nonnegative, positive
+from reorient._validate import finite, in_interval, nonnegative, positive, real
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import (
@@ -33,12 +33,12 @@ from reorient.analysis.template import (
 from reorient.analysis.template_sim import bang_bang
 from reorient.control.motor_limits import motor_peaks
 from reorient.control.switched import body_at_rest
-from reorient.errors import InfeasibleError, InvalidParameterError
-from reorient.models.planar import PlanarTwoBody
-from reorient.motor import Motor
+from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
+from reorient.models.planar import MAX_ANGLE, PlanarTwoBody, check_planar
+from reorient.motor import Motor, check_motor
 from reorient.results import Result
 from reorient.sim.batch import rollout_batch
-from reorient.sim.core import joint_limit, simulate
+from reorient.sim.core import Status, joint_limit, simulate
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -60,18 +60,34 @@ REJECT_GRID = 33
 REJECT_TOL = 1e-3
 #: log-spaced trial masses (fractions of ``mass_max``) that bracket the minimum tail mass
 MASS_GRID = np.geomspace(1e-6, 1.0, 121)
+#: :attr:`DesignReport.verification` of a design not simulated, and of one that passed
+NOT_SIMULATED, PASSED = "not simulated", "passed"
+#: factor by which the lower mass bracket shrinks while even it turns the body too far
+MASS_SHRINK = 1e-3
 
 
 def tail_model(mass: float, body_mass: float, body_inertia: float, length: float,
                hinge_offset: float = 0.0, radius_of_gyration: float = 0.0) -> PlanarTwoBody:
     """Body + tail of ``mass`` (kg) with CoM at ``length`` from the hinge and inertia
-    ``mass * radius_of_gyration^2`` about its CoM, hinged ``hinge_offset`` from the body CoM."""
+    ``mass * radius_of_gyration^2`` about its CoM, hinged ``hinge_offset`` from the body CoM.
+    Errors name these arguments (not the :class:`PlanarTwoBody` fields)."""
+    m = positive("mass", mass)
     k = nonnegative("radius_of_gyration", radius_of_gyration)
-    return PlanarTwoBody(body_mass, body_inertia, mass, mass * k * k, hinge_offset, length)
+    geometry = (positive("body_mass", body_mass), positive("body_inertia", body_inertia),
+                nonnegative("length", length), nonnegative("hinge_offset", hinge_offset))
+    if geometry[2] == 0.0 and k == 0.0:
+        raise InvalidParameterError("radius_of_gyration", radius_of_gyration,
+                                    "> 0 when length = 0 (a point mass on the hinge cannot be driven)")
+    I1 = m * k * k
+    if not math.isfinite(I1):
+        raise InvalidParameterError("radius_of_gyration", radius_of_gyration,
+                                    f"small enough that mass * radius_of_gyration^2 is finite (mass = {m:g})")
+    return PlanarTwoBody(geometry[0], geometry[1], m, I1, geometry[3], geometry[2])
 
 
 def _check_stroke(q_min: float, q_max: float) -> tuple[float, float]:
-    lo, hi = finite("q_min", q_min), finite("q_max", q_max)
+    lo = in_interval("q_min", q_min, -MAX_ANGLE, MAX_ANGLE)
+    hi = in_interval("q_max", q_max, -MAX_ANGLE, MAX_ANGLE)
     if not lo < hi:
         raise InvalidParameterError("q_max", q_max, f"> q_min = {q_min}")
     return lo, hi
@@ -80,10 +96,19 @@ def _check_stroke(q_min: float, q_max: float) -> tuple[float, float]:
 def stroke_rotation(model: PlanarTwoBody, q_min: float, q_max: float) -> float:
     """Largest body rotation magnitude (rad) any sweep inside ``[q_min, q_max]`` gives at zero
     momentum: ``max Phi - min Phi`` over the endpoints and the zeros of the connection, with
-    ``Phi(q) = body_rotation(model, q_min, q)`` (the planar tail paper, eq. (7))."""
+    ``Phi(q) = body_rotation(model, q_min, q)`` (the planar tail paper, eq. (7)).
+
+    The connection is ``2 pi``-periodic, so ``Phi(q + 2 pi) = Phi(q) + Phi(2 pi)``: along each
+    family of zeros ``q* + 2 pi n`` the value is linear in ``n`` and its extremes are the first
+    and the last zero, which lie within a turn of the ends. Only those are evaluated, so a
+    stroke of many turns costs as little as one."""
+    check_planar("model", model)
     lo, hi = _check_stroke(q_min, q_max)
+    two_pi = 2.0 * np.pi
     # the connection -M01/M00 changes sign only where M01 = 0
-    phi = body_rotation(model, lo, np.array([lo, hi, *model.uncoupled_angles(lo, hi)]))
+    ends = (*model.uncoupled_angles(lo, min(hi, lo + two_pi)),
+            *model.uncoupled_angles(max(lo, hi - two_pi), hi))
+    phi = body_rotation(model, lo, np.array([lo, hi, *ends]))
     return float(np.max(phi) - np.min(phi))
 
 
@@ -93,7 +118,10 @@ def _min_tail_mass(rotation: float, body_mass: float, body_inertia: float, lengt
     need = abs(finite("rotation", rotation))
     if need == 0.0:
         raise InvalidParameterError("rotation", rotation, "nonzero")
-    m_max = positive("mass_max", body_mass if mass_max is None else mass_max)
+    m_body = positive("body_mass", body_mass)
+    m_max = m_body if mass_max is None else positive("mass_max", mass_max)
+    tail_model(m_max, body_mass, body_inertia, length, hinge_offset, radius_of_gyration)  # names
+    _check_stroke(q_min, q_max)
 
     def reach(m: float) -> float:
         model = tail_model(m, body_mass, body_inertia, length, hinge_offset, radius_of_gyration)
@@ -110,11 +138,17 @@ def _min_tail_mass(rotation: float, body_mass: float, body_inertia: float, lengt
             f"achievable rotation is {best:.6g} rad ({np.degrees(best):.4g} deg) at "
             f"{masses[int(reached.argmax())]:.6g} kg")
     i = int(enough[0])
-    if i == 0:
-        return float(brentq(lambda m: reach(m) - need, masses[0] * 1e-6, masses[0], xtol=1e-15,
-                            rtol=1e-13))
-    return float(brentq(lambda m: reach(m) - need, masses[i - 1], masses[i], xtol=1e-15,
-                        rtol=1e-13))
+    if i > 0:
+        lo, hi = masses[i - 1], masses[i]
+    else:  # even the lightest trial turns the body far enough: shrink the bracket until not
+        hi = lo = masses[0]
+        while reach(lo) >= need:
+            hi, lo = lo, lo * MASS_SHRINK
+            if lo < m_max * np.finfo(float).eps ** 2:
+                raise InvalidParameterError(
+                    "rotation", rotation, f"at least {reach(lo):.3g} rad, which a tail of "
+                    f"{lo:.3g} kg (1e-32 of the mass cap) already turns the body")
+    return float(brentq(lambda m: reach(m) - need, lo, hi, xtol=min(1e-15, lo * 1e-13), rtol=1e-13))
 
 
 def min_tail_mass(rotation: ArrayLike, body_mass: ArrayLike, body_inertia: ArrayLike,
@@ -170,14 +204,18 @@ def max_rejectable_rate(model: PlanarTwoBody, window: float, q_min: float = -np.
     better (see :func:`max_rejectable_rate_with_motor`). Needs ``M01 > 0`` on the stroke
     (otherwise the tail cannot hold the body there): :class:`InfeasibleError`.
     """
+    check_planar("model", model)
     T = positive("window", window)
     lo, hi = _check_stroke(q_min, q_max)
-    if model.uncoupled_angles(lo, hi).size:
+    if model.first_uncoupled_angle(lo, hi) is not None:
         raise InfeasibleError(f"the tail's coupling inertia M01(q) changes sign in "
                               f"[{q_min:g}, {q_max:g}]: it cannot hold the body still there")
-    swept, _ = quad(lambda q: float(model.mass_matrix(q)[0, 1]), lo, hi, epsabs=0.0,
-                    epsrel=1e-12)
-    return swept / (float(model.locked_inertia(lo)) * T)
+    # integral of M01 = d11 + mu r l cos q (the planar tail paper, eq. (2)) in closed form
+    swept = model.d11 * (hi - lo) + model.coupling * (np.sin(hi) - np.sin(lo))
+    rate = swept / (float(model.locked_inertia(lo)) * T)
+    if not np.isfinite(rate):
+        raise InvalidParameterError("window", window, f"large enough that the rate {rate} is finite")
+    return float(rate)
 
 
 def max_rejectable_rate_with_motor(model: PlanarTwoBody, motor: Motor, window: float,
@@ -199,6 +237,8 @@ def max_rejectable_rate_with_motor(model: PlanarTwoBody, motor: Motor, window: f
     brackets the largest rejected one (growing until one fails), and nested grids refine it
     to ``(1/(REJECT_GRID - 1))^3`` of the first bracket.
     """
+    check_planar("model", model)
+    check_motor("motor", motor)
     T = positive("window", window)
     lo_q, hi_q = _check_stroke(q_min, q_max)
     lam = RATE_GAIN / T
@@ -267,6 +307,11 @@ class DesignReport(Result):
         Largest mechanical power ``|tau q_dot|`` the simulated manoeuvre draws at the joint
         (W, :func:`reorient.control.motor_peaks`); NaN unless ``verify``. It exceeds
         :attr:`rated_power` when the motor brakes the tail at speed (torque against motion).
+    verification
+        How the check on the nonlinear model went, first in :meth:`summary`: ``"not
+        simulated"``, ``"passed"`` (the body halted), or what went wrong (the tail reached its
+        stop, the body did not halt, the run's momentum drift is over its tolerance). A run
+        that failed outright raises :class:`~reorient.errors.SimulationFailedError` instead.
     """
 
     rotation: float
@@ -291,6 +336,12 @@ class DesignReport(Result):
     simulated_rotation: float
     simulated_stroke: float
     peak_power: float
+    verification: str = NOT_SIMULATED
+
+    @property
+    def verified(self) -> bool:
+        """True when the design was simulated and the body halted as planned."""
+        return self.verification == PASSED
 
     @property
     def direction(self) -> float:
@@ -366,7 +417,10 @@ class DesignReport(Result):
                  f"simulated: {np.degrees(self.simulated_rotation):.3g} deg at "
                  f"{self.simulated_time:.3g} s, drawing up to {self.peak_power:.3g} W")
         gear = "" if self.gear_ratio == 1.0 else f" through a {self.gear_ratio:.3g}:1 gearbox"
-        return (f"turn {np.degrees(self.rotation):.3g} deg in {self.duration:g} s: tail "
+        head = {NOT_SIMULATED: "design (not verified on the nonlinear model): ",
+                PASSED: "design verified: "}.get(self.verification,
+                                                 f"DESIGN NOT VERIFIED ({self.verification}): ")
+        return (f"{head}turn {np.degrees(self.rotation):.3g} deg in {self.duration:g} s: tail "
                 f"{self.model.appendage_mass:.3g} kg (minimum {self.min_tail_mass:.3g} kg), motor "
                 f"rated {self.rated_power:.3g} W{gear}, {self.no_load_speed:.3g} rad/s no-load, "
                 f"{self.stall_torque:.3g} N m stall at the joint; {check}")
@@ -401,7 +455,14 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
     beta = check_beta(beta)
     margin = in_interval("mass_margin", mass_margin, 1.0, np.inf, closed_hi=False)
     q_lo, q_hi = _check_stroke(q_min, q_max)
-    cap = positive("mass_max", positive("body_mass", body_mass) if mass_max is None else mass_max)
+    cap = positive("body_mass", body_mass) if mass_max is None else positive("mass_max", mass_max)
+    w_shaft = None if motor_no_load_speed is None else positive("motor_no_load_speed",
+                                                                 motor_no_load_speed)
+    if not isinstance(verify, bool | np.bool_):
+        raise InvalidTypeError("verify", verify, "True or False")
+    for name, value in (("body_inertia", body_inertia), ("length", length),
+                        ("hinge_offset", hinge_offset), ("radius_of_gyration", radius_of_gyration)):
+        real(name, value)  # one design: scalars (min_tail_mass would broadcast an array)
     m_min = float(min_tail_mass(th, body_mass, body_inertia, length, hinge_offset, q_lo, q_hi,
                                 radius_of_gyration, mass_max=cap))
     if m_min * margin > cap:
@@ -413,14 +474,19 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
                        radius_of_gyration)
     # the body turns against the tail (negative connection): +rotation sweeps q downward
     q_start, q_far = (q_hi, q_lo) if th > 0.0 else (q_lo, q_hi)
-    q_end = float(brentq(lambda q: float(body_rotation(model, q_start, q)) - th, q_start, q_far,
-                         xtol=1e-14))
-    blind = model.uncoupled_angles(q_start, q_end)
-    if blind.size:
+    blind = model.first_uncoupled_angle(q_start, q_far)
+    reach = float(body_rotation(model, q_start, q_far if blind is None else blind)) - th
+    if blind is not None and reach * th < 0.0:
         raise InfeasibleError(
-            f"the tail's stroke {q_start:.4g} -> {q_end:.4g} rad passes q = {blind[0]:.4g} rad, "
-            "where M01(q) = 0 and it cannot move the body (the planar tail paper, eq. (11) is singular); "
-            "narrow [q_min, q_max] or shorten the tail's hinge offset")
+            f"the tail's stroke from {q_start:.10g} rad passes q = {blind:.10g} rad, "
+            "where M01(q) = 0 and it cannot move the body (the planar tail paper, eq. (11) is "
+            "singular), before the body has turned by the rotation; narrow [q_min, q_max] or "
+            "shorten the tail's hinge offset")
+    if reach * th < 0.0:
+        raise InfeasibleError(f"one sweep of the stroke from {q_start:.4g} to {q_far:.4g} rad turns "
+                              f"the body by {reach + th:.6g} rad, short of {th:.6g} rad")
+    q_end = float(brentq(lambda q: float(body_rotation(model, q_start, q)) - th, q_start,
+                         q_far if blind is None else blind, xtol=1e-14))
     anc = stroke_anchor(model, q_start, q_end)
     xi, I_d = anc.xi, anc.effective_inertia
     P = float(required_power(I_d, th, tf, xi, beta))
@@ -429,8 +495,7 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
     g = optimal_gearing(beta)
     peak_speed = g.rate_switch * p.gamma * abs(th) / xi
     motor = Motor.from_power(P, w_m, beta)
-    if motor_no_load_speed is not None:
-        w_shaft = positive("motor_no_load_speed", motor_no_load_speed)
+    if w_shaft is not None:
         motor = Motor(4.0 * P / w_shaft, w_shaft, w_shaft / w_m, beta)
     nan = float("nan")
     report = DesignReport(th, tf, beta, model, m_min, q_start, q_end, q_lo, q_hi, xi, I_d, motor,
@@ -438,8 +503,24 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
                           p.kd_over_kp, p.t_halt, nan, nan, nan, nan)
     if not verify:
         return report
-    traj = report.maneuver()
+    traj = report.maneuver().check(
+        "design: the check of the sized tail on the nonlinear model (design(..., verify=False) "
+        "gives the sizing without it)")
     return dataclasses.replace(report, simulated_time=float(traj.t[-1]),
                                simulated_rotation=float(traj.final_state[0]),
                                simulated_stroke=float(traj.final_state[1] - q_start),
-                               peak_power=motor_peaks(traj).peak_power)
+                               peak_power=motor_peaks(traj).peak_power,
+                               verification=_verification(traj, report.direction))
+
+
+def _verification(traj: Trajectory, direction: float) -> str:
+    """:attr:`DesignReport.verification` of the run ``traj`` of :meth:`DesignReport.maneuver`."""
+    if traj.status is Status.INACCURATE:
+        return f"inaccurate run: {traj.message}"
+    halt = body_at_rest(direction).name
+    last = traj.events[-1].name if traj.events else None
+    if traj.status is Status.EVENT and last == halt:
+        return PASSED
+    if traj.status is Status.EVENT:
+        return f"{last} reached at t = {traj.t[-1]:.4g} s before the body halted"
+    return f"the body did not halt within {traj.t[-1]:.4g} s"

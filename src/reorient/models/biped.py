@@ -56,9 +56,9 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import nonnegative, positive
+from reorient._validate import nonnegative, positive, real, real_array
 from reorient.constants import G_EARTH
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import StateLayout, condense
 
 #: which links each coordinate (theta0, theta1, theta2, theta3) rotates: S[k, i] = 1 if i <= k+1
@@ -143,9 +143,8 @@ class WheelParams:
     radius: float
 
     def __post_init__(self) -> None:
-        positive("mass", self.mass)
-        positive("inertia", self.inertia)
-        positive("radius", self.radius)
+        for name in ("mass", "inertia", "radius"):
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
 
     @classmethod
     def default(cls) -> WheelParams:
@@ -183,6 +182,23 @@ class _Bodies:
     jacobian: np.ndarray      # (4, 2, 6) d(CoM velocity)/d(floating velocity)
 
 
+def _check_parts(p: object, wheel: object) -> None:
+    """``p`` must be a :class:`BipedParams` and ``wheel`` a :class:`WheelParams` or None."""
+    if not isinstance(p, BipedParams):
+        raise InvalidTypeError("params", p, "a BipedParams")
+    if wheel is not None and not isinstance(wheel, WheelParams):
+        raise InvalidTypeError("wheel", wheel, "a WheelParams or None")
+
+
+def _joints(field: str, value: object) -> np.ndarray:
+    """The three joint angles (or rates) as a float array; a wrong type or shape raises, NaN
+    passes (a kernel propagates it, as numpy does). A float array of shape (3,) is taken as is
+    (the hot path of a simulation)."""
+    if isinstance(value, np.ndarray) and value.dtype == np.float64 and value.shape == (3,):
+        return value
+    return real_array(field, value, (3,))
+
+
 def _bodies(p: BipedParams, q: np.ndarray, theta0: float,
             wheel: WheelParams | None) -> _Bodies:
     """Raw kinematics of every body (the one place positions and Jacobians are formed).
@@ -192,7 +208,8 @@ def _bodies(p: BipedParams, q: np.ndarray, theta0: float,
     ``d r_k / d psi_i = sum_a Lambda[k, a] e'(phi_a) S[a, i]`` with
     ``psi = (theta0, theta1, theta2, theta3)``.
     """
-    phi = absolute_angles(q, theta0)
+    _check_parts(p, wheel)
+    phi = absolute_angles(_joints("q", q), real("theta0", theta0))
     sin, cos = np.sin(phi), np.cos(phi)
     lam = p.levers
     position = np.zeros((4, 2))
@@ -224,6 +241,7 @@ def floating_terms(p: BipedParams, q: np.ndarray, q_dot: np.ndarray, theta0: flo
     adds ``diag(m0, m0, I0)`` to the base block (its CoM is the base point).
     """
     b = _bodies(p, q, theta0, wheel)
+    q_dot, theta0_dot = _joints("q_dot", q_dot), real("theta0_dot", theta0_dot)
     jac = b.jacobian.reshape(8, 6)
     mass = (jac.T @ (np.repeat(b.mass, 2)[:, None] * jac)
             + _RATE_ROWS.T @ (b.inertia[:, None] * _RATE_ROWS))
@@ -263,21 +281,24 @@ def center_of_mass(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: fl
                    base: np.ndarray) -> np.ndarray:
     """System CoM (m) with the wheel centre at ``base``."""
     b = _bodies(p, q, theta0, wheel)
-    return np.asarray(base, dtype=float) + b.mass @ b.position / b.mass.sum()
+    return real_array("base", base, (2,)) + b.mass @ b.position / b.mass.sum()
 
 
 def link_points(p: BipedParams, q: np.ndarray, theta0: float, base: np.ndarray,
                 torso_length: float | None = None) -> np.ndarray:
     """Axle, knee, hip and torso-top positions (4, 2) for drawing; torso drawn ``2 l3`` long."""
-    phi = absolute_angles(q, theta0)
+    _check_parts(p, None)
+    phi = absolute_angles(_joints("q", q), real("theta0", theta0))
+    torso_length = None if torso_length is None else positive("torso_length", torso_length)
+    base = real_array("base", base, (2,))
     e = np.column_stack([-np.sin(phi), np.cos(phi)])
     lengths = np.array([p.l1, p.l2, torso_length if torso_length is not None else 2 * p.l3])
-    return np.asarray(base, dtype=float) + np.vstack([np.zeros(2),
+    return base + np.vstack([np.zeros(2),
                                                       np.cumsum(lengths[:, None] * e, axis=0)])
 
 
 def _vector(field: str, value: np.ndarray, n: int = 3) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
+    arr = real_array(field, value)
     if arr.shape != (n,) or not np.all(np.isfinite(arr)):
         raise InvalidParameterError(field, value, f"{n} finite numbers")
     return arr
@@ -294,8 +315,7 @@ class WheeledBipedSagittal:
     params: BipedParams
 
     def __post_init__(self) -> None:
-        if not isinstance(self.params, BipedParams):
-            raise InvalidParameterError("params", self.params, "a BipedParams")
+        _check_parts(self.params, None)
 
     def mass_matrix(self, q: np.ndarray, theta0: float) -> np.ndarray:
         """``M(q)`` (3x3, kg m²), the wheeled biped appendix's ``m_ij`` (with ``I_k`` for the
@@ -373,8 +393,11 @@ class RollingBase:
 
     def __post_init__(self) -> None:
         for name in ("radius", "speed", "accel", "decel", "gravity"):
-            positive(name, getattr(self, name))
-        nonnegative("cruise", self.cruise)
+            object.__setattr__(self, name, positive(name, getattr(self, name)))
+        object.__setattr__(self, "cruise", nonnegative("cruise", self.cruise))
+        if not all(np.isfinite(self.phases)):
+            raise InvalidParameterError("speed", self.speed, "small enough against accel and decel "
+                                        "that the phases' end times are finite")
 
     @property
     def phases(self) -> tuple[float, float, float]:
@@ -467,7 +490,10 @@ class FlightModel:
     input_names: ClassVar[tuple[str, ...]] = ("tau1", "tau2", "tau3")
 
     def __post_init__(self) -> None:
-        nonnegative("gravity", self.gravity)
+        _check_parts(self.params, self.wheel)
+        if self.wheel is None:
+            raise InvalidTypeError("wheel", self.wheel, "a WheelParams")
+        object.__setattr__(self, "gravity", nonnegative("gravity", self.gravity))
 
     def terms(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(M6, h6)`` at state ``x``."""

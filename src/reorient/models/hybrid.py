@@ -41,8 +41,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, nonnegative, positive
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite, inertia_matrix, nonnegative, positive, real, real_array
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
 from reorient.rotations import rot_x, rot_y
@@ -112,12 +112,14 @@ class HybridParams:
     wheel_motor: Motor = field(default_factory=lambda: Motor.from_output(0.1, 600.0))
 
     def __post_init__(self) -> None:
-        positive("body_mass", self.body_mass)
+        # store the validated floats, never the raw objects
+        for name, check in (("body_mass", positive), ("tail_mass", positive),
+                            ("wheel_mass", positive), ("l_B", nonnegative), ("l_T", positive),
+                            ("a", finite), ("b", finite), ("c", finite), ("d", finite)):
+            object.__setattr__(self, name, check(name, getattr(self, name)))
         object.__setattr__(self, "body_inertia", inertia_matrix("body_inertia", self.body_inertia,
                                                                 definite=True))
-        positive("tail_mass", self.tail_mass)
-        positive("wheel_mass", self.wheel_mass)
-        w = np.array(self.wheel_inertia, dtype=float)
+        w = real_array("wheel_inertia", self.wheel_inertia)
         if w.shape == (3, 3):
             if np.any(w != np.diag(np.diag(w))):
                 raise InvalidParameterError("wheel_inertia", self.wheel_inertia, "diagonal")
@@ -130,13 +132,11 @@ class HybridParams:
         inertia_matrix("wheel_inertia", np.diag(w))
         w.setflags(write=False)
         object.__setattr__(self, "wheel_inertia", w)
-        nonnegative("l_B", self.l_B)
-        positive("l_T", self.l_T)
-        for name in ("a", "b", "c", "d"):
-            finite(name, getattr(self, name))
         object.__setattr__(self, "tail_inertia", inertia_matrix("tail_inertia", self.tail_inertia))
-        lo, hi = (finite("tail_limits.lower", self.tail_limits[0]),
-                  finite("tail_limits.upper", self.tail_limits[1]))
+        limits = self.tail_limits
+        if isinstance(limits, str | bytes) or not hasattr(limits, "__len__") or len(limits) != 2:
+            raise InvalidParameterError("tail_limits", limits, "a pair (lower, upper)")
+        lo, hi = (finite("tail_limits.lower", limits[0]), finite("tail_limits.upper", limits[1]))
         if not lo < 0.0 < hi:
             raise InvalidParameterError("tail_limits", self.tail_limits, "lower < 0 < upper")
         object.__setattr__(self, "tail_limits", (lo, hi))
@@ -200,8 +200,13 @@ def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) ->
     bodies ordered ``[body, wheel_1..4, tail]``, joints ``[phi_w1..w4, phi_T]``.
 
     ``rho_B = (m_T (pi_PB - pi_PT) + sum m_W (pi_SiB - pi_SiWi)) / m_r`` (eq. 10) and
-    ``rho_k = rho_B + p_k`` for every other body.
+    ``rho_k = rho_B + p_k`` for every other body. Angles may be NaN (propagated, as numpy
+    does); a wrong type or shape raises.
     """
+    if not isinstance(p, HybridParams):
+        raise InvalidTypeError("p", p, "a HybridParams")
+    phi_wheels = real_array("phi_wheels", phi_wheels, (N_WHEELS,))
+    phi_tail = real("phi_tail", phi_tail)
     n = N_WHEELS + 1
     masses = np.concatenate([[p.body_mass], np.full(N_WHEELS, p.wheel_mass), [p.tail_mass]])
     pos = np.zeros((n + 1, 3))
@@ -211,7 +216,7 @@ def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) ->
     inertias = np.zeros((n + 1, 3, 3))
     spin = np.zeros((n + 1, 3, n))
     inertias[0] = p.body_inertia
-    Rw = rot_y(np.asarray(phi_wheels, dtype=float))
+    Rw = rot_y(phi_wheels)
     inertias[1:1 + N_WHEELS] = Rw @ np.diag(p.wheel_inertia) @ np.swapaxes(Rw, -1, -2)
     for i in range(N_WHEELS):
         spin[1 + i, :, i] = _EY
@@ -246,7 +251,9 @@ class HybridTailWheel(ReducedModel):
 
     def __init__(self, params: HybridParams, independent_wheels: bool = False) -> None:
         if not isinstance(params, HybridParams):
-            raise InvalidParameterError("params", params, "a HybridParams")
+            raise InvalidTypeError("params", params, "a HybridParams")
+        if not isinstance(independent_wheels, bool | np.bool_):
+            raise InvalidTypeError("independent_wheels", independent_wheels, "True or False")
         self.params = params
         self.independent_wheels = bool(independent_wheels)
         n = N_WHEELS + 1

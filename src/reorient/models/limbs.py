@@ -46,8 +46,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import quad
 
-from reorient._validate import finite, nonnegative, positive
-from reorient.errors import InvalidParameterError, NotApplicableError
+from reorient._validate import finite, nonnegative, positive, real_array
+from reorient.errors import InvalidParameterError, InvalidTypeError, NotApplicableError
 
 ArrayLike = np.ndarray | float
 
@@ -61,11 +61,12 @@ QUADRATURE_ATOL = 1e-14
 
 def _limb_array(field: str, value: object, check: Callable[[str, float], float],
                 n: int | None) -> np.ndarray:
-    """``value`` as a read-only 1-D float array, each entry passed through ``check``."""
+    """``value`` as a read-only 1-D float array, each entry passed through ``check``
+    (real numbers only: :func:`~reorient._validate.real_array`)."""
     try:
-        a = np.array(value, dtype=float, ndmin=1)
-    except (TypeError, ValueError):
-        raise InvalidParameterError(field, value, "a sequence of numbers") from None
+        a = np.atleast_1d(real_array(field, value))
+    except InvalidTypeError:
+        raise InvalidTypeError(field, value, "a sequence of numbers") from None
     if a.ndim != 1 or a.size == 0:
         raise InvalidParameterError(field, value, "a non-empty 1-D sequence (one entry a limb)")
     if n is not None and a.size != n:
@@ -121,8 +122,8 @@ class LimbAssemblage:
     limb_inertias: np.ndarray
 
     def __post_init__(self) -> None:
-        positive("body_mass", self.body_mass)
-        positive("body_inertia", self.body_inertia)
+        object.__setattr__(self, "body_mass", positive("body_mass", self.body_mass))
+        object.__setattr__(self, "body_inertia", positive("body_inertia", self.body_inertia))
         ell = _limb_array("pivot_positions", self.pivot_positions, finite, None)
         n = ell.size
         arrays = {
@@ -343,8 +344,12 @@ class LimbAssemblage:
         quadrature over whole turns (one period, times their number) plus the remainder, so
         strokes of many turns stay accurate. Broadcasts over its arguments.
         """
-        theta_r0 = np.asarray(theta_r0, dtype=float)
-        theta_r1 = np.asarray(theta_r1, dtype=float)
+        theta_r0, theta_r1 = real_array("theta_r0", theta_r0), real_array("theta_r1", theta_r1)
+        for name, a in (("theta_r0", theta_r0), ("theta_r1", theta_r1)):
+            if not np.all(np.isfinite(a)):
+                raise InvalidParameterError(name, a, "finite")
+        if not np.all(np.isfinite(theta_r1 - theta_r0)):
+            raise InvalidParameterError("theta_r1", theta_r1, "within a finite stroke of theta_r0")
         if self.is_configuration_independent():
             return -self.xi * (theta_r1 - theta_r0)
 

@@ -46,12 +46,25 @@ from typing import ClassVar
 import numpy as np
 
 from reorient._validate import finite, nonnegative, positive
-from reorient.errors import InvalidParameterError, SingularityError, UnrealizableError
+from reorient.errors import InvalidParameterError, InvalidTypeError, SingularityError, UnrealizableError
 
 ArrayLike = np.ndarray | float
 
 #: relative tolerance within which ``mu r l = d11`` counts as equality (``M01`` touches zero)
 COUPLING_RTOL = 1e-12
+#: largest appendage angle (rad) a stroke may reach: beyond it a turn (2 pi) is no longer
+#: resolved to 1e-6 rad in double precision
+MAX_ANGLE = 1e9
+#: most angles :meth:`PlanarTwoBody.uncoupled_angles` lists (two per turn): a longer sweep is
+#: refused rather than filling memory (callers that need the extremes use the periodicity)
+MAX_UNCOUPLED_ANGLES = 100_000
+
+
+def check_planar(field: str, value: object) -> PlanarTwoBody:
+    """``value`` if it is a :class:`PlanarTwoBody`, else :class:`InvalidTypeError` naming ``field``."""
+    if not isinstance(value, PlanarTwoBody):
+        raise InvalidTypeError(field, value, f"a PlanarTwoBody, not {type(value).__name__}")
+    return value
 
 
 @dataclass(frozen=True)
@@ -94,6 +107,11 @@ class PlanarTwoBody:
             raise InvalidParameterError(
                 "appendage_inertia", self.appendage_inertia,
                 "> 0 when appendage_length = 0 (a point mass on the hinge cannot be driven)")
+        for name, value, culprit in (("d00", self.d00, "hinge_offset"), ("d11", self.d11, "appendage_length"),
+                                     ("d00 + d11", self.d00 + self.d11, "body_inertia")):
+            if not value < math.inf:
+                raise InvalidParameterError(culprit, getattr(self, culprit),
+                                            f"small enough that the inertia {name} is finite")
 
     # -- named constructors: the five cases of the planar tail paper, Table 1 ------------------------------
     @classmethod
@@ -130,12 +148,12 @@ class PlanarTwoBody:
     @cached_property
     def d00(self) -> float:
         """``I0 + mu r^2``: body inertia about the hinge-referred point (the planar tail paper, Appendix)."""
-        return self.body_inertia + self.mu * self.hinge_offset**2
+        return self.body_inertia + self.mu * self.hinge_offset * self.hinge_offset
 
     @cached_property
     def d11(self) -> float:
         """``I1 + mu l^2``: appendage inertia term (the planar tail paper, Appendix)."""
-        return self.appendage_inertia + self.mu * self.appendage_length**2
+        return self.appendage_inertia + self.mu * self.appendage_length * self.appendage_length
 
     @cached_property
     def coupling(self) -> float:
@@ -253,7 +271,8 @@ class PlanarTwoBody:
         the planar tail paper, eq. (11) is singular). They exist only when ``mu r l >= d11`` (a tail hinged
         farther from the body CoM than its own radius of gyration): ``q = ±q* + 2 pi n``,
         ``cos q* = -d11 / (mu r l)``. Equality within ``1e-12`` (e.g. ``r = l``, ``I1 = 0``)
-        counts, giving ``q* = pi``.
+        counts, giving ``q* = pi``. A sweep with more than :data:`MAX_UNCOUPLED_ANGLES` of them
+        raises :class:`InvalidParameterError` (naming ``q1``) instead of listing them.
         """
         a, b = finite("q0", q0), finite("q1", q1)
         k = self.coupling
@@ -262,10 +281,24 @@ class PlanarTwoBody:
         q_star = float(np.arccos(max(-self.d11 / k, -1.0)))
         lo, hi = min(a, b), max(a, b)
         two_pi = 2.0 * np.pi
-        roots = {base + two_pi * n for base in (q_star, -q_star)
-                 for n in range(int(np.ceil((lo - base) / two_pi - 1e-12)),
-                                int(np.floor((hi - base) / two_pi + 1e-12)) + 1)}
+        turns = [(base, math.ceil((lo - base) / two_pi - 1e-12), math.floor((hi - base) / two_pi + 1e-12))
+                 for base in (q_star, -q_star)]
+        count = sum(max(n1 - n0 + 1, 0) for _, n0, n1 in turns)
+        if count > MAX_UNCOUPLED_ANGLES:
+            raise InvalidParameterError(
+                "q1", q1, f"a sweep from q0 = {q0!r} with at most {MAX_UNCOUPLED_ANGLES} angles where "
+                f"M01 = 0 (this one has {count}, two per turn)")
+        roots = {base + two_pi * n for base, n0, n1 in turns for n in range(n0, n1 + 1)}
         return np.array(sorted(roots, reverse=b < a))
+
+    def first_uncoupled_angle(self, q0: float, q1: float) -> float | None:
+        """The first angle of the sweep ``q0 -> q1`` where ``M01 = 0``
+        (:meth:`uncoupled_angles`), or None. ``M01`` is ``2 pi``-periodic, so the first one lies
+        within a turn of ``q0`` and only that turn is searched, however long the sweep."""
+        a, b = finite("q0", q0), finite("q1", q1)
+        turn = 2.0 * np.pi
+        blind = self.uncoupled_angles(a, min(b, a + turn) if b >= a else max(b, a - turn))
+        return float(blind[0]) if blind.size else None
 
     # -- reduced dynamics (the planar tail paper, sec. 3 and Appendix) --------------------------------------
     def reduced_tail_dynamics(self, q: ArrayLike, q_dot: ArrayLike, h0: ArrayLike = 0.0
@@ -382,6 +415,8 @@ class DimensionlessTail:
     def __post_init__(self) -> None:
         xi = finite("xi", self.xi)
         eta = finite("eta", self.eta)
+        object.__setattr__(self, "xi", xi)
+        object.__setattr__(self, "eta", eta)
         if not 0.0 < xi < 1.0:
             raise UnrealizableError("xi", self.xi, "in (0, 1) (the motor template report, sec. III-A)")
         if eta < 0.0:

@@ -25,8 +25,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, nonnegative
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite, inertia_matrix, nonnegative, real, real_array
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
 
@@ -41,7 +41,7 @@ UNIT_AXIS_TOL = 1e-12
 
 def vector3(name: str, value: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
     """``value`` as a tuple of three finite floats."""
-    a = np.asarray(value, dtype=float)
+    a = real_array(name, value)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise InvalidParameterError(name, value, "three finite numbers")
     return (float(a[0]), float(a[1]), float(a[2]))
@@ -49,13 +49,16 @@ def vector3(name: str, value: Sequence[float] | np.ndarray) -> tuple[float, floa
 
 def rpy_matrix(rpy: Sequence[float]) -> np.ndarray:
     """URDF ``rpy = (roll, pitch, yaw)``: ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (ZYX angles)."""
-    roll, pitch, yaw = rpy
+    roll, pitch, yaw = vector3("rpy", rpy)
     return euler_to_matrix(np.array([yaw, pitch, roll]))
 
 
 def principal_moments(inertia: np.ndarray) -> np.ndarray:
-    """Eigenvalues of a symmetric inertia, ascending."""
-    return np.linalg.eigvalsh(inertia)
+    """Eigenvalues of a symmetric inertia, ascending (a finite symmetric 3x3 matrix)."""
+    a = real_array("inertia", inertia, (3, 3))
+    if not np.all(np.isfinite(a)) or not np.allclose(a, a.T, rtol=1e-12, atol=0.0):
+        raise InvalidParameterError("inertia", inertia, "a finite symmetric 3x3 matrix")
+    return np.linalg.eigvalsh(a)
 
 
 @dataclass(frozen=True)
@@ -102,7 +105,7 @@ class Mimic:
 
 def _limit(name: str, value: float) -> float:
     """An effort or velocity limit: >= 0, possibly infinite (no limit)."""
-    v = float(value)
+    v = real(name, value)
     if not v >= 0.0:  # NaN fails too
         raise InvalidParameterError(name, value, ">= 0 (inf for none)")
     return v
@@ -135,7 +138,7 @@ class Joint:
         if not isinstance(self.name, str) or not self.name:
             raise InvalidParameterError("joint name", self.name, "a non-empty string")
         where = f"joint {self.name!r}"
-        if self.type not in JOINT_TYPES:
+        if not isinstance(self.type, str) or self.type not in JOINT_TYPES:
             raise InvalidParameterError(f"{where} type", self.type, f"one of {JOINT_TYPES}")
         for attr in ("parent", "child"):
             if not isinstance(getattr(self, attr), str) or not getattr(self, attr):
@@ -148,7 +151,7 @@ class Joint:
         if abs(math.hypot(*axis) - 1.0) > UNIT_AXIS_TOL:
             raise InvalidParameterError(f"{where} axis", self.axis, "a unit vector")
         object.__setattr__(self, "axis", axis)
-        lo, hi = float(self.lower), float(self.upper)
+        lo, hi = real(f"{where} lower", self.lower), real(f"{where} upper", self.upper)
         effort = _limit(f"{where} effort", self.effort)
         velocity = _limit(f"{where} velocity", self.velocity)
         if self.type in LIMITED_TYPES:
@@ -203,12 +206,15 @@ class AppendageGroup:
         if not isinstance(self.name, str) or not self.name:
             raise InvalidParameterError("appendage group name", self.name, "a non-empty string")
         where = f"appendage group {self.name!r}"
-        if isinstance(self.joints, str) or len(self.joints) == 0:
+        if isinstance(self.joints, str) or not hasattr(self.joints, "__len__") or len(self.joints) == 0:
             raise InvalidParameterError(f"{where} joints", self.joints,
                                         "a non-empty tuple of joint names")
         joints = tuple(self.joints)
         if not all(isinstance(j, str) and j for j in joints) or len(set(joints)) != len(joints):
             raise InvalidParameterError(f"{where} joints", self.joints, "distinct joint names")
+        for attr in ("ratios", "offsets"):
+            if isinstance(getattr(self, attr), str) or not hasattr(getattr(self, attr), "__iter__"):
+                raise InvalidTypeError(f"{where} {attr}", getattr(self, attr), "a sequence of numbers")
         ratios = tuple(finite(f"{where} ratio", r) for r in self.ratios) or (1.0,) * len(joints)
         offsets = tuple(finite(f"{where} offset", o) for o in self.offsets) or (0.0,) * len(joints)
         if len(ratios) != len(joints) or any(r == 0.0 for r in ratios):
