@@ -15,6 +15,7 @@ demo: $(STAMP)
 	MPLBACKEND=Agg $(VENV)/bin/reorient demo
 
 test: $(STAMP)
+	sh tools/install_browser.sh
 	MPLBACKEND=Agg $(PY) -m pytest -n 2 --dist loadfile
 
 bench: $(STAMP)

@@ -13,14 +13,19 @@ import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TypeVar
+from typing import TYPE_CHECKING, TypeVar
 
 import click
 
-from reorient.errors import DriftError, ReorientError, SimulationFailedError
-from reorient.files import atomic_path, write_csv
+from reorient.errors import DriftError, InvalidParameterError, ReorientError, SimulationFailedError
+from reorient.files import write_csv
+from reorient.results import jsonable
 from reorient.scenarios.biped import FlightOptions
 from reorient.scenarios.fall import FallOptions
+
+if TYPE_CHECKING:
+    from reorient.report import RunRecord
+    from reorient.scenarios.files import ScenarioFile
 
 T = TypeVar("T")
 
@@ -49,8 +54,32 @@ def _progress(items: Sequence[T], label: str) -> Iterator[T]:
     yield from track(items, description=label, console=Console(stderr=True), transient=True)
 
 
+def _version() -> str:
+    from importlib.metadata import PackageNotFoundError, version
+
+    try:
+        return version("reorient")
+    except PackageNotFoundError:  # a source tree that was never installed
+        return "unknown"
+
+
+#: the environment variable that makes :func:`main` show tracebacks (``--debug`` sets it)
+DEBUG_ENV = "REORIENT_DEBUG"
+
+
+def _debug(ctx: click.Context, param: click.Parameter, value: bool) -> None:
+    if value:
+        import os
+
+        os.environ[DEBUG_ENV] = "1"
+
+
 @click.group(context_settings={"help_option_names": ["-h", "--help"]},
              invoke_without_command=True)
+@click.version_option(_version(), "--version", prog_name="reorient",
+                      message="%(prog)s %(version)s")
+@click.option("--debug", is_flag=True, expose_value=False, is_eager=True, callback=_debug,
+              help="show the traceback of an error (as REORIENT_DEBUG=1 does)")
 @click.pass_context
 def cli(ctx: click.Context) -> None:
     """Inertial reorientation of robots: tails, reaction wheels and limbs.
@@ -239,18 +268,62 @@ def _fall_report(options: FallOptions, out: Path) -> str:
 
 
 @cli.command(name="scenarios")
-def scenarios_cmd() -> None:
-    """List the scenarios and the options `reorient run` can set.
+@click.option("--show", "show", metavar="NAME", default=None,
+              help="print a scenario file (a built-in one, or a registered scenario's defaults)")
+@click.option("--json", "as_json", is_flag=True, help="print a JSON list")
+def scenarios_cmd(show: str | None, as_json: bool) -> None:
+    """List the scenarios and the built-in scenario files.
 
-    Options are in SI units.
+    Options are in SI units. Each registered scenario lists the built-in scenario files that
+    run it (`reorient run NAME`; `reorient scenarios --show NAME` prints one to start from).
     """
     from reorient.scenarios import SCENARIOS
+    from reorient.scenarios.files import builtin, describe, load
 
+    files = {name: load(name) for name in builtin()}
+    if show is not None:
+        click.echo(_show_scenario(show, files), nl=False)
+        return
+    if as_json:
+        listing = [{"name": n, "kind": "file", "scenario": f.scenario.name,
+                    "description": describe(n), "path": str(f.path)} for n, f in files.items()]
+        listing += [{"name": n, "kind": "registered", "scenario": n,
+                     "description": SCENARIOS[n].description,
+                     "options": jsonable(SCENARIOS[n].settable())} for n in sorted(SCENARIOS)]
+        click.echo(json.dumps(listing, indent=2, allow_nan=False))
+        return
     for name in sorted(SCENARIOS):
         sc = SCENARIOS[name]
         click.echo(f"{name}: {sc.description}")
         for key, value in sc.settable().items():
             click.echo(f"    {key} = {_show(value)}")
+        home = "demo" if name == "demo" else name  # planar files sit with the planar demo
+        for fname, f in files.items():
+            kind = f.scenario.name
+            if kind == home or (home == "demo" and kind not in SCENARIOS):
+                note = "" if kind == name else f" (scenario {kind})"
+                click.echo(f"    file {fname}{note}: {describe(fname)}")
+
+
+def _show_scenario(name: str, files: dict[str, object]) -> str:
+    """A built-in file's text, or a registered scenario's defaults as a scenario file."""
+    from reorient.scenarios import SCENARIOS, scenario
+    from reorient.scenarios.files import builtin, written
+
+    if name in files:
+        return builtin()[name].read_text(encoding="utf-8")
+    sc = scenario(name) if name in SCENARIOS else None
+    if sc is None:
+        raise InvalidParameterError("scenario", name, f"one of {sorted(files) + sorted(SCENARIOS)}")
+    lines = [f"# the defaults of the registered scenario {name!r} (SI units)",
+             f'description = "{sc.description}"', "", "[task]", f'scenario = "{name}"']
+    settable = sc.settable()
+    lines += [f"{k} = {written(list(v) if isinstance(v, tuple) else v)}" for k, v in settable.items()
+              if k not in ("dt", "steps")]
+    sim = [f"{k} = {written(settable[k])}" for k in ("dt", "steps") if k in settable]
+    if sim:
+        lines += ["", "[simulation]", *sim]
+    return "\n".join(lines) + "\n"
 
 
 def _show(value: object) -> str:
@@ -259,31 +332,140 @@ def _show(value: object) -> str:
     return f"{value:g}" if isinstance(value, float) else str(value)
 
 
-@cli.command(name="run")
-@click.argument("name")
-@click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
-              help="set an option (repeatable; SI units, tuples comma-separated)")
-@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
-              show_default=True, help="folder for NAME.csv, NAME.json and NAME.png")
-def run_cmd(name: str, assignments: tuple[str, ...], out: Path) -> None:
-    """Run a registered scenario: summary, CSV, JSON and figure.
+def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
+    """A scenario file (a path or a built-in name), or a registered scenario with ``--set``
+    options, checked before any work starts."""
+    from reorient.scenarios import SCENARIOS, scenario
+    from reorient.scenarios.files import DEFAULT_BOUND_DEG, ScenarioFile, builtin, check_size, load
 
-    NAME is one of `reorient scenarios`.
-    """
-    from reorient.plot import save
-    from reorient.scenarios import scenario
-
+    path = Path(name)
+    if name in builtin() or path.is_file():
+        if assignments:
+            raise click.UsageError("--set applies to registered scenarios; edit the scenario file")
+        return load(name)
+    if path.suffix == ".toml" or len(path.parts) > 1:
+        raise InvalidParameterError("scenario file", name, "an existing file")
+    if name not in SCENARIOS:
+        raise InvalidParameterError("scenario", name, f"one of {sorted(builtin()) + sorted(SCENARIOS)}"
+                                    " or a scenario file")
     sc = scenario(name)
     pairs = dict(_assignment(a) for a in assignments)
-    with _working(f"running {name} ..."):
-        result = sc.run(sc.parse(pairs))
-    out.mkdir(parents=True, exist_ok=True)
-    click.echo(result.summary())
-    write_csv(result.to_pandas(), out / f"{name}.csv")
-    with atomic_path(out / f"{name}.json") as tmp:
-        tmp.write_text(json.dumps(result.to_dict(), allow_nan=False))
-    figure = save(result.plot(), out / f"{name}.png")
-    click.echo(f"table: {out / f'{name}.csv'}; data: {out / f'{name}.json'}; figure: {figure}")
+    options = sc.parse(pairs)
+    check_size(name, options)
+    text = "\n".join(["# a registered scenario with options set on the command line", "[task]",
+                      f'scenario = "{name}"', *(f"{k} = {v}" for k, v in pairs.items())])
+    return ScenarioFile(name, sc.description, text + "\n", None, sc, options,
+                        math.radians(DEFAULT_BOUND_DEG), False)
+
+
+def _check_out(out: Path) -> None:
+    """Refuse, before any work, an output folder that cannot be created or written."""
+    import tempfile
+
+    if out.exists() and not out.is_dir():
+        raise InvalidParameterError("--out", str(out), "a folder (it is a file)")
+    probe = out.absolute()
+    while not probe.exists():
+        probe = probe.parent
+    try:  # a real write where the folder will be made, removed at once
+        tempfile.TemporaryDirectory(dir=probe, prefix=".reorient-probe-").cleanup()
+    except OSError as exc:
+        raise InvalidParameterError("--out", str(out), f"a folder that can be created and written "
+                                    f"({probe}: {exc.strerror})") from None
+
+
+def _record(sf: ScenarioFile, argv: Sequence[str] | None) -> RunRecord:
+    import datetime
+    import shlex
+    import time
+
+    from reorient.report import RunRecord
+
+    command = shlex.join(["reorient", *(sys.argv[1:] if argv is None else argv)])
+    start = time.perf_counter()
+    with _working(f"running {sf.name} ..."):
+        result = sf.run()
+    return RunRecord(sf, result, command, _version(),
+                     datetime.datetime.now(datetime.UTC).isoformat(timespec="seconds"),
+                     time.perf_counter() - start)
+
+
+@cli.command(name="run")
+@click.argument("name", metavar="FILE|NAME")
+@click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
+              help="set an option of a registered scenario (repeatable; SI units, tuples "
+                   "comma-separated)")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="report folder  [default: out/NAME]")
+@click.option("--csv", "with_csv", is_flag=True, help="also write trajectory.csv")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+@click.pass_context
+def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Path | None,
+            with_csv: bool, as_json: bool) -> None:
+    """Run a scenario (a file or a name) and write its report folder.
+
+    FILE is a scenario file (TOML), NAME a built-in scenario file or a registered scenario
+    (`reorient scenarios`). The folder holds report.html (open it in a browser),
+    summary.json, trajectory.parquet, and NAME.csv, NAME.json, NAME.png.
+    """
+    from reorient.report import write_report
+
+    sf = _resolve(name, assignments)
+    out = Path("out") / sf.name if out is None else out
+    _check_out(out)
+    record = _record(sf, ctx.obj)
+    try:
+        report = write_report(record, out, csv=with_csv)
+    except OSError as exc:
+        raise InvalidParameterError("--out", str(out), f"a writable folder ({exc})") from None
+    error = record.final_attitude_error()
+    if as_json:
+        click.echo(json.dumps(jsonable({"scenario": sf.name, "final_attitude_error": error,
+                                        "report": str(report), "flagged": record.flagged,
+                                        "status": {k: v.name for k, v in record.statuses().items()},
+                                        "mujoco_difference": record.mujoco_difference()}),
+                              allow_nan=False))
+        return
+    for run, why in record.flagged.items():
+        click.echo(f"FLAGGED {run}: {why}")
+    click.echo(record.result.summary())
+    if error:
+        axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
+        click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
+                                                        for a, v in zip(axes, error, strict=True)))
+    click.echo(f"table: {out / f'{sf.name}.csv'}; data: {out / f'{sf.name}.json'}; "
+               f"figure: {out / f'{sf.name}.png'}")
+    click.echo(f"report: {report}")
+
+
+@cli.command(name="validate")
+@click.argument("name", metavar="FILE|NAME")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def validate_cmd(name: str, as_json: bool) -> None:
+    """Run a scenario in our engine and MuJoCo; check their agreement.
+
+    The bound is the file's validation.bound_deg; the exit status is 1 when a run misses it.
+    """
+    sf = _resolve(name, ()).validating()
+    with _working(f"running {sf.name} in both engines ..."):
+        result = sf.run()
+    from reorient.report import RunRecord
+
+    diffs = RunRecord(sf, result, "", "", "", 0.0).mujoco_difference()
+    bound = math.degrees(sf.bound)
+    rows = [{"run": k, "difference (deg)": math.degrees(v), "bound (deg)": bound,
+             "agrees": math.degrees(v) <= bound} for k, v in diffs.items()]
+    passed = bool(rows) and all(r["agrees"] for r in rows)
+    if as_json:
+        click.echo(json.dumps({"scenario": sf.name, "runs": rows, "passed": passed}, allow_nan=False))
+    else:
+        import pandas as pd
+
+        click.echo(f"{sf.name}: our engine vs MuJoCo, body attitude")
+        click.echo(pd.DataFrame(rows).to_string(index=False, float_format=lambda v: f"{v:.3g}"))
+    if not passed:
+        print(f"error: {sf.name}: MuJoCo agreement misses the bound of {bound:g} deg", file=sys.stderr)
+        raise click.exceptions.Exit(1)
 
 
 def _assignment(text: str) -> tuple[str, str]:
@@ -293,32 +475,61 @@ def _assignment(text: str) -> tuple[str, str]:
     return key.strip(), value
 
 
+def _add_sweep() -> None:
+    """The ``sweep`` command of :mod:`reorient.sweep.cli`."""
+    from reorient.sweep.cli import sweep
+
+    cli.add_command(sweep)
+
+
+_add_sweep()
+
+
 class _Terminated(Exception):
     """SIGTERM, raised in the main thread so files being written are discarded whole."""
 
 
+#: the signal that interrupted this call, if any: an interrupt raised inside a library's
+#: C code can surface as another exception, which must still end as an interruption
+_SIGNALLED: list[int] = []
+
+
 def _on_sigterm(signum: int, frame: object) -> None:
+    _SIGNALLED.append(signum)
     raise _Terminated
+
+
+def _on_sigint(signum: int, frame: object) -> None:
+    _SIGNALLED.append(signum)
+    raise KeyboardInterrupt
 
 
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status: 0 ok, 1 a run failed or drifted, 2 bad input or
-    usage, 130 interrupted (SIGINT), 143 terminated (SIGTERM). Errors are one line; set
-    ``REORIENT_DEBUG=1`` for the traceback of an unexpected one."""
+    usage, 130 interrupted (SIGINT), 143 terminated (SIGTERM). Errors are one line; ``--debug``
+    (or ``REORIENT_DEBUG=1``) adds the traceback, and re-raises an unexpected error."""
     import os
     import signal
 
-    previous = signal.getsignal(signal.SIGTERM)
+    debug_before = os.environ.get(DEBUG_ENV)
+    _SIGNALLED.clear()
+    previous = signal.getsignal(signal.SIGTERM), signal.getsignal(signal.SIGINT)
     try:
         signal.signal(signal.SIGTERM, _on_sigterm)
-    except ValueError:  # not the main thread: leave SIGTERM alone
+        signal.signal(signal.SIGINT, _on_sigint)
+    except ValueError:  # not the main thread: leave the signals alone
         previous = None
     try:
-        cli.main(args=argv, prog_name="reorient", standalone_mode=False)
+        code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
+                        obj=None if argv is None else list(argv))
+        if isinstance(code, int) and not isinstance(code, bool):  # a command's Exit(code)
+            return code
     except (SimulationFailedError, DriftError) as exc:
+        _traceback()
         print(f"error: {exc}", file=sys.stderr)
         return 1
     except ReorientError as exc:
+        _traceback()
         print(f"error: {exc}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
@@ -336,15 +547,31 @@ def main(argv: list[str] | None = None) -> int:
         print("interrupted: no partial files were left", file=sys.stderr)
         return 130
     except Exception as exc:
-        if os.environ.get("REORIENT_DEBUG"):
+        if _SIGNALLED:  # the interrupt surfaced through a library as another exception
+            name = "terminated" if _SIGNALLED[0] == signal.SIGTERM else "interrupted"
+            print(f"{name}: no partial files were left", file=sys.stderr)
+            return 143 if _SIGNALLED[0] == signal.SIGTERM else 130
+        if os.environ.get(DEBUG_ENV):
             raise
-        print(f"error: unexpected {type(exc).__name__}: {exc} (REORIENT_DEBUG=1 shows the "
-              "traceback; please report it)", file=sys.stderr)
+        print(f"error: unexpected {type(exc).__name__}: {exc} (--debug shows the traceback; "
+              "please report it)", file=sys.stderr)
         return 1
     finally:
         if previous is not None:
-            signal.signal(signal.SIGTERM, previous)
+            signal.signal(signal.SIGTERM, previous[0])
+            signal.signal(signal.SIGINT, previous[1])
+        if debug_before is None:
+            os.environ.pop(DEBUG_ENV, None)  # --debug lasts one call
     return 0
+
+
+def _traceback() -> None:
+    """With ``--debug`` (or ``REORIENT_DEBUG``), the traceback of the error being handled."""
+    import os
+    import traceback
+
+    if os.environ.get(DEBUG_ENV):
+        traceback.print_exc()
 
 
 def run() -> None:

@@ -1,0 +1,87 @@
+"""Planner solve times (reorient.plan): the planar tail of the planar tail paper, minimum time with
+its stops (cold, and warm-started from a nearby target), the wheel at the CoM against the
+template's closed form (the peer measured in the same run), the hybrid robot levelling from the
+default fall release (cold, and re-planned warm from a release 1 deg away), the falling cat's
+180 deg roll and the Go2 quadruped's roll by its legs.
+
+Reported per case: IPOPT iterations, solve time (median of repeats for the planar cases) and the
+one-off NLP build (cached: a re-plan of the same structure builds nothing).
+"""
+
+from __future__ import annotations
+
+import time
+
+import numpy as np
+
+from benchmarks._timing import median_time
+from reorient.analysis.holonomy import body_rotation
+from reorient.analysis.template import plan as template_plan
+from reorient.models.planar import PlanarTwoBody
+from reorient.models.presets import machairas_quadruped
+from reorient.motor import Motor
+from reorient.plan import minimum_time
+from reorient.plan.spatial import shape_change, shape_cycles
+from reorient.rotations import euler_to_matrix, matrix_to_euler, quat_to_matrix, rot_x, rotation_log
+from reorient.scenarios.fall import fall_setup
+
+
+def _line(name: str, plan, seconds: float) -> None:
+    print(f"{name}: {plan.duration:.6g} s manoeuvre, {plan.stats.iterations} iterations, solve "
+          f"{plan.stats.solve_time * 1e3:.1f} ms (median call {seconds * 1e3:.1f} ms), build "
+          f"{plan.stats.build_time * 1e3:.0f} ms, feasible {plan.feasible}")
+
+
+def main() -> None:
+    tail, motor = machairas_quadruped(), Motor.from_output(20.0, 30.0)
+    target = 0.98 * float(body_rotation(tail, -2.0, 2.0))
+    cold = minimum_time(tail, target, motor, q0=-2.0, q_limits=(-2.0, 2.0))
+    _line("planar tail, min time with stops (cold, N = 60)", cold,
+          median_time(lambda: minimum_time(tail, target, motor, q0=-2.0, q_limits=(-2.0, 2.0)), 5))
+    warm = minimum_time(tail, 0.97 * target, motor, q0=-2.0, q_limits=(-2.0, 2.0), warm_start=cold)
+    _line("planar tail, re-plan to a 1 % nearer target (warm)", warm,
+          median_time(lambda: minimum_time(tail, 0.97 * target, motor, q0=-2.0,
+                                           q_limits=(-2.0, 2.0), warm_start=cold), 5))
+    wheel = PlanarTwoBody.beanie(5.0, 0.1, 0.5, 0.01)
+    wm = Motor.from_output(0.5, 40.0)
+    p = minimum_time(wheel, 1.0, wm, nodes=80)
+    closed = median_time(lambda: template_plan(wheel.anchor_inertia, 1.0, wm.rated_power,
+                                               wm.output_no_load_speed, wheel.xi), 20)
+    solve = median_time(lambda: minimum_time(wheel, 1.0, wm, nodes=80), 5)
+    tp = template_plan(wheel.anchor_inertia, 1.0, wm.rated_power, wm.output_no_load_speed, wheel.xi)
+    _line("wheel at the CoM (N = 80)", p, solve)
+    print(f"  template closed form {closed * 1e6:.0f} us: ratio planner / closed form "
+          f"{solve / closed:.0f}x; relative difference {p.duration / tp.t_halt - 1:+.2e}")
+    setup = fall_setup()
+    R0 = quat_to_matrix(setup.plant.layout.block(setup.x0, "quat"))
+    start = time.perf_counter()
+    level = shape_change(setup.spec, np.eye(3), start=R0, free_yaw=True, closed=False, nodes=30,
+                         acceleration=1e5)
+    _line("hybrid robot levelling from roll 60, pitch -40 deg (cold, N = 30)", level,
+          time.perf_counter() - start)
+    def replan(offset_deg: float):
+        near = euler_to_matrix(matrix_to_euler(R0) + np.radians([0.0, offset_deg, -offset_deg]))
+        return shape_change(setup.spec, np.eye(3), start=near, free_yaw=True, closed=False,
+                            nodes=30, acceleration=1e5, warm_start=level)
+
+    first = replan(0.5)  # builds the warm-start solver once
+    print(f"  first warm re-plan builds the warm solver: {first.stats.build_time * 1e3:.0f} ms")
+    _line("hybrid robot re-plan from a release 1 deg away (warm)", replan(1.0),
+          median_time(lambda: replan(1.0), 3))
+    from tests.test_fall_any_robot import go2  # the robots live with their tests
+    from tests.test_plan_spatial import falling_cat
+
+    start = time.perf_counter()
+    cat = shape_change(falling_cat(), rot_x(np.pi), cycles=2, nodes=60)
+    _line("falling cat, 180 deg roll at zero momentum (N = 60)", cat, time.perf_counter() - start)
+    print(f"  shape cycles {shape_cycles(cat):.2f}")
+    start = time.perf_counter()
+    dog = shape_change(go2(), rot_x(np.pi / 4), cycles=1, amplitude=0.5, nodes=30, motors=False)
+    _line("Go2, 45 deg roll by its legs in their URDF ranges (kinematic, N = 30)", dog,
+          time.perf_counter() - start)
+    print(f"  roll reached {np.degrees(rotation_log(quat_to_matrix(dog.x[-1, :4]))[0]):.2f} deg, "
+          f"shape cycles {shape_cycles(dog):.2f}")
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,23 @@
+"""Trajectory optimisation of reorientation manoeuvres: minimum time and minimum energy
+(copper losses) under the motor torque-speed bands, joint stops and rate limits, by
+Hermite-Simpson direct collocation with CasADi and IPOPT (:mod:`reorient.plan.collocation`).
+
+* :func:`minimum_time`, :func:`minimum_energy`: a planar body + appendage
+  (:class:`~reorient.models.planar.PlanarTwoBody`), :mod:`reorient.plan.planar`.
+* :func:`resimulate`: the plan re-run on a fine grid through the motor, and its constraints
+  checked between the collocation points (:mod:`reorient.plan.check`).
+* :func:`shape_change`: any tree (:class:`~reorient.robot.spec.RobotSpec`) turned by its
+  appendages at zero angular momentum, minimum time under its motors' bands, joint ranges and
+  rate limits (:mod:`reorient.plan.spatial`).
+* :class:`PlanarTracker`, :class:`PlanReference`: a plan executed with a joint PD through the
+  motor, or as the attitude reference of the n-group QP controller.
+"""
+
+from reorient.plan.check import PlanCheck, resimulate
+from reorient.plan.planar import minimum_energy, minimum_time
+from reorient.plan.result import Plan, SolverStats
+from reorient.plan.spatial import shape_change, shape_cycles
+from reorient.plan.track import PlanarTracker, PlanReference
+
+__all__ = ["Plan", "PlanCheck", "PlanReference", "PlanarTracker", "SolverStats", "minimum_energy",
+           "minimum_time", "resimulate", "shape_change", "shape_cycles"]

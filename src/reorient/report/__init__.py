@@ -1,0 +1,91 @@
+"""Report folders: what one run of a scenario wrote, readable without running anything.
+
+:func:`write_report` writes, for a :class:`RunRecord`:
+
+* ``report.html``: self-contained (:mod:`reorient.report.html`);
+* ``summary.json``: :meth:`RunRecord.summary`;
+* ``trajectory.parquet``: every run's samples (:meth:`RunRecord.trajectory_table`), and
+  ``trajectory.csv`` on request;
+* ``NAME.csv``, ``NAME.json``, ``NAME.png``: the result's table, its fields as JSON and its
+  figure.
+
+The folder is written whole or not at all: everything goes into a hidden sibling folder first,
+which is renamed into place (a new folder) or whose files replace the old ones one rename each
+(an existing folder); on an error the sibling is deleted.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import shutil
+import tempfile
+from pathlib import Path
+
+from reorient.report.record import RunRecord, header, unit
+
+#: the page of a report folder
+REPORT = "report.html"
+SUMMARY = "summary.json"
+TRAJECTORY = "trajectory.parquet"
+
+
+def _png(result: object) -> bytes:
+    from reorient.plot.report import png_bytes
+
+    return png_bytes(result.plot())  # type: ignore[attr-defined]
+
+
+def write_report(record: RunRecord, out: str | Path, csv: bool = False) -> Path:
+    """Write ``record``'s report folder ``out`` (module docstring); returns the path of
+    ``report.html``. ``csv`` adds ``trajectory.csv``."""
+    from reorient.report.html import render
+
+    out = Path(out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent))
+    umask = os.umask(0)
+    os.umask(umask)
+    stage.chmod(0o777 & ~umask)  # a folder as mkdir makes it, not mkdtemp's private one
+    try:
+        name = record.name
+        png = _png(record.result)
+        (stage / f"{name}.png").write_bytes(png)
+        record.result.to_pandas().to_csv(stage / f"{name}.csv")
+        (stage / f"{name}.json").write_text(json.dumps(record.result.to_dict(), allow_nan=False))
+        traj = record.trajectory_table()
+        files = [REPORT, SUMMARY, f"{name}.png", f"{name}.csv", f"{name}.json"]
+        if len(traj):
+            traj.to_parquet(stage / TRAJECTORY, index=False)
+            files.append(TRAJECTORY)
+            if csv:
+                traj.to_csv(stage / "trajectory.csv", index=False)
+                files.append("trajectory.csv")
+        summary = record.summary()
+        summary["report"] = str(out / REPORT)
+        (stage / SUMMARY).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
+        (stage / REPORT).write_text(render(record, {f"{name}: {record.scenario.scenario.name}": png},
+                                           files), encoding="utf-8")
+        _publish(stage, out)
+    except BaseException:
+        shutil.rmtree(stage, ignore_errors=True)
+        raise
+    return out / REPORT
+
+
+def _publish(stage: Path, out: Path) -> None:
+    """Move the staged folder into place: one rename for a new (or empty) folder, else one
+    rename per file."""
+    if out.is_dir() and not any(out.iterdir()):
+        out.rmdir()
+    if not out.exists():
+        os.replace(stage, out)
+        return
+    for path in stage.iterdir():
+        os.replace(path, out / path.name)
+    with contextlib.suppress(OSError):
+        stage.rmdir()
+
+
+__all__ = ["REPORT", "SUMMARY", "TRAJECTORY", "RunRecord", "header", "unit", "write_report"]

@@ -1,0 +1,109 @@
+"""``report.html``: one self-contained page per run (no file or network it depends on).
+
+Figures are embedded as base64 PNG data URIs; tables carry their units in the headers; the
+page shows the scenario file as given, the resolved parameters, the version, the exact
+command and the date, and a flagged run (:attr:`RunRecord.flagged`) in a banner at the top.
+"""
+
+from __future__ import annotations
+
+import base64
+import html
+import math
+from collections.abc import Mapping, Sequence
+from typing import TYPE_CHECKING
+
+from reorient.report.record import RunRecord, header
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+_STYLE = """
+body{font-family:system-ui,sans-serif;max-width:1100px;margin:2em auto;padding:0 1em;color:#222}
+h1{font-size:1.6em}h2{font-size:1.2em;margin-top:1.8em;border-bottom:1px solid #ccc}
+table{border-collapse:collapse;margin:.5em 0;font-size:.9em}
+td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right}
+th{background:#f3f3f3}td.k,th.k{text-align:left}
+pre{background:#f7f7f7;border:1px solid #ddd;padding:.8em;overflow:auto;font-size:.85em}
+img{max-width:100%;border:1px solid #eee}
+.flag{background:#fde2e1;border:2px solid #c62828;padding:.8em;font-weight:bold}
+.ok{background:#e6f4ea;border:1px solid #2e7d32;padding:.6em}
+.meta td{text-align:left}
+"""
+
+
+def _cell(value: object) -> str:
+    if isinstance(value, float):
+        return "" if math.isnan(value) else f"{value:.6g}"
+    return html.escape(str(value))
+
+
+def table(rows: Sequence[Sequence[object]], headers: Sequence[str], key_columns: int = 1,
+          element_id: str = "") -> str:
+    """An HTML table of ``rows`` under ``headers`` (the first ``key_columns`` left-aligned)."""
+    ident = f' id="{element_id}"' if element_id else ""
+    head = "".join(f'<th class="{"k" if i < key_columns else ""}">{html.escape(h)}</th>'
+                   for i, h in enumerate(headers))
+    body = "".join("<tr>" + "".join(f'<td class="{"k" if i < key_columns else ""}">{_cell(v)}</td>'
+                                    for i, v in enumerate(row)) + "</tr>" for row in rows)
+    return f"<table{ident}><thead><tr>{head}</tr></thead><tbody>{body}</tbody></table>"
+
+
+def frame(df: pd.DataFrame, element_id: str = "") -> str:
+    """A DataFrame as :func:`table`, its index as the first column."""
+    rows = [(str(idx), *row) for idx, row in zip(df.index, df.itertuples(index=False), strict=True)]
+    return table(rows, ["", *[str(c) for c in df.columns]], element_id=element_id)
+
+
+def image(png: bytes, alt: str) -> str:
+    """``png`` as an ``<img>`` with a data URI."""
+    data = base64.b64encode(png).decode("ascii")
+    return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"></figure>'
+
+
+def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]) -> str:
+    """The report page of ``record`` with ``figures`` (title -> PNG bytes) and the names of
+    the other ``files`` of its folder."""
+    s = record.summary()
+    name = html.escape(record.name)
+    parts = [f"<h1>reorient report: {name}</h1>"]
+    if record.flagged:
+        items = "".join(f"<li>{html.escape(k)}: {html.escape(v)}</li>" for k, v in record.flagged.items())
+        parts.append(f'<div class="flag" id="status">FLAGGED: a run is not to be trusted as it '
+                     f"stands<ul>{items}</ul></div>")
+    else:
+        parts.append('<div class="ok" id="status">every run completed within its momentum tolerance'
+                     "</div>")
+    if record.scenario.description:
+        parts.append(f"<p>{html.escape(record.scenario.description)}</p>")
+    error = record.final_attitude_error()
+    axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("theta",) * len(error)
+    rows: list[tuple[object, ...]] = [(f"final attitude error, {a}", v, math.degrees(v))
+                                      for a, v in zip(axes, error, strict=True)]
+    rows += [(f"MuJoCo difference, {k}", v, math.degrees(v)) for k, v in record.mujoco_difference().items()]
+    rows += [(f"status, {k}", v.name, "") for k, v in record.statuses().items()]
+    parts += ["<h2>Summary</h2>", table(rows, ["quantity", "value (rad)", "value (deg)"],
+                                         element_id="summary"),
+              f"<pre>{html.escape(record.result.summary())}</pre>"]
+    results = record.results_table()
+    if results is not None:
+        parts += ["<h2>Results</h2>", f'<div style="overflow-x:auto">{frame(results, "results")}</div>']
+    parts.append("<h2>Figures</h2>")
+    parts += [image(png, title) for title, png in figures.items()]
+    parts += ["<h2>Scenario as given</h2>",
+              f"<p>{html.escape(str(s['source'] or 'command line'))}</p>",
+              f'<pre id="scenario">{html.escape(record.scenario.text)}</pre>',
+              "<h2>Resolved parameters</h2>",
+              table(record.parameters(), ["key", "value", "unit"], element_id="parameters"),
+              "<h2>Run</h2>",
+              '<table class="meta">' + "".join(
+                  f"<tr><th>{html.escape(k)}</th><td>{html.escape(str(v))}</td></tr>" for k, v in (
+                      ("reorient version", record.version), ("command", record.command),
+                      ("date (UTC)", record.date), ("wall time", f"{record.elapsed:.3g} s"),
+                      ("files", ", ".join(files)))) + "</table>"]
+    return ("<!DOCTYPE html>\n<html lang=\"en\"><head><meta charset=\"utf-8\">"
+            f"<title>reorient: {name}</title><style>{_STYLE}</style></head><body>\n"
+            + "\n".join(parts) + "\n</body></html>\n")
+
+
+__all__ = ["frame", "header", "image", "render", "table"]

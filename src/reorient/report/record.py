@@ -1,0 +1,235 @@
+"""What a report says about one run: the scenario, the result, how it was made, and the
+numbers drawn from the result (:class:`RunRecord`).
+
+The numbers come from the result's own fields, by kind of result: a fall's touchdown error
+(``[yaw, pitch, roll]``, rad, :attr:`FallResult.touchdown_error`), a planar maneuver's final
+body-angle error, the demo's simulation-minus-closed-form rotation; the trajectories are the
+result's :class:`~reorient.sim.trajectory.Trajectory` objects (one per run, configuration or
+strategy) with the result's own columns (:meth:`Result.to_pandas` of each run).
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Protocol
+
+import numpy as np
+
+from reorient.results import Result, jsonable
+from reorient.sim.trajectory import Status, Trajectory
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+
+class ScenarioLike(Protocol):
+    """What a report reads of a scenario (:class:`reorient.scenarios.files.ScenarioFile`)."""
+
+    name: str
+    description: str
+    text: str
+    path: Path | None
+    options: Any
+    scenario: Any
+
+#: units of option and table fields by name (SI; a name ending in ``_deg`` is in degrees)
+UNITS = {
+    "height": "m", "dt": "s", "control_period": "s", "gain": "1/s", "duration": "s", "settle": "s",
+    "flight_time": "s", "initial_attitude": "rad", "initial_rate": "rad/s", "rotation": "rad",
+    "q0": "rad", "q_end": "rad", "kp": "1/s^2", "kv": "1/s", "initial_momentum": "kg m^2/s",
+    "body_mass": "kg", "tail_mass": "kg", "wheel_mass": "kg", "yoke_mass": "kg", "appendage_mass": "kg",
+    "body_inertia": "kg m^2", "tail_inertia": "kg m^2", "wheel_inertia": "kg m^2",
+    "yoke_inertia": "kg m^2", "appendage_inertia": "kg m^2", "l_B": "m", "l_T": "m", "a": "m",
+    "b": "m", "c": "m", "d": "m", "hinge_offset": "m", "appendage_length": "m",
+    "tail_limits": "rad", "yaw_limits": "rad", "pitch_limits": "rad", "posture": "rad",
+    "stall_torque": "N m", "no_load_speed": "rad/s", "stroke": "rad", "center": "rad",
+    "speed": "m/s", "accel": "m/s^2", "decel": "m/s^2", "cruise": "s",
+    "wheel_stroke": "rad", "knee_stroke": "rad", "hip_stroke": "rad", "delta_pitch": "rad",
+    "correction": "rad", "correction_deg": "deg", "max_tracking_error": "rad",
+    "final_joint_speed": "rad/s", "momentum_drift": "kg m^2/s", "peak_torque": "N m",
+    "peak_speed": "rad/s", "peak_power": "W", "final_error": "rad", "mujoco_difference": "rad",
+    "t": "s", "theta": "rad", "q": "rad", "theta_dot": "rad/s", "q_dot": "rad/s", "tau": "N m",
+}
+
+
+def unit(name: str) -> str:
+    """The unit of field or column ``name`` ("" if unknown or already in the name)."""
+    base = name.rsplit(".", 1)[-1]
+    if "(" in base:
+        return ""
+    if base.endswith("_deg"):
+        return "deg"
+    return UNITS.get(base, "")
+
+
+def header(name: str) -> str:
+    """A column header with its unit: ``flight_time (s)``."""
+    u = unit(name)
+    return f"{name} ({u})" if u else name
+
+
+@dataclass(frozen=True)
+class RunRecord:
+    """One run for its report: the validated :attr:`scenario`, its :attr:`result`, the
+    :attr:`command` that made it, the package :attr:`version`, the UTC :attr:`date` (ISO
+    8601) and the wall time :attr:`elapsed` (s)."""
+
+    scenario: ScenarioLike
+    result: Result
+    command: str
+    version: str
+    date: str
+    elapsed: float
+
+    @property
+    def name(self) -> str:
+        return self.scenario.name
+
+    def trajectories(self) -> dict[str, Trajectory]:
+        """The result's trajectories by run name (module docstring)."""
+        return {name: traj for name, (traj, _) in _runs(self.result).items()}
+
+    def statuses(self) -> dict[str, Status]:
+        return {name: traj.status for name, traj in self.trajectories().items()}
+
+    @property
+    def flagged(self) -> dict[str, str]:
+        """Runs whose status is not to be trusted (INACCURATE or FAILED) and why."""
+        return {name: f"{traj.status.name}: {traj.message}" for name, traj in self.trajectories().items()
+                if traj.status in (Status.INACCURATE, Status.FAILED)}
+
+    def final_attitude_error(self) -> list[float]:
+        """The attitude error at the end of the primary run (rad): ``[yaw, pitch, roll]`` for
+        a fall, ``[theta]`` for a planar maneuver or the demo; empty when the scenario has no
+        attitude target."""
+        return [float(v) for v in _attitude_error(self.result)]
+
+    def mujoco_difference(self) -> dict[str, float]:
+        """The MuJoCo agreement of each run that was replayed (rad)."""
+        out = {}
+        for name, run in _named_runs(self.result).items():
+            diff = getattr(run, "mujoco_difference", None)
+            if diff is not None:
+                out[name] = float(diff)
+        return out
+
+    def trajectory_table(self) -> pd.DataFrame:
+        """Every run's samples, one row per sample, the run's name in column ``run``."""
+        import pandas as pd
+
+        frames = []
+        for name, (_, df) in _runs(self.result).items():
+            df = df.copy()
+            df.insert(0, "run", name)
+            frames.append(df)
+        return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame({"run": []})
+
+    def results_table(self) -> pd.DataFrame | None:
+        """The result's table of figures (one row per run, configuration or strategy), or
+        None when its table is its trajectory."""
+        import pandas as pd
+
+        table = getattr(self.result, "table", None)
+        if isinstance(table, pd.DataFrame):
+            return table
+        r = self.result
+        if hasattr(r, "final_error") and hasattr(r, "trajectory"):  # one run: its figures
+            return pd.DataFrame([{header(k): getattr(r, k) for k in
+                                  ("q_end", "final_error", "peak_torque", "peak_speed", "peak_power",
+                                   "mujoco_difference") if getattr(r, k, None) is not None}])
+        df = self.result.to_pandas()
+        if "t" in df.columns:
+            return None
+        return df.rename(columns={c: header(str(c)) for c in df.columns})
+
+    def parameters(self) -> list[tuple[str, str, str]]:
+        """The resolved options, flattened: ``(key, value, unit)`` rows."""
+        rows: list[tuple[str, str, str]] = []
+        _flatten(jsonable(self.scenario.options), "", rows)
+        return rows
+
+    def summary(self) -> dict[str, Any]:
+        """The contents of ``summary.json`` (JSON types, NaN as null)."""
+        return jsonable({
+            "scenario": self.name, "description": self.scenario.description,
+            "runs": self.scenario.scenario.name,
+            "source": None if self.scenario.path is None else str(self.scenario.path),
+            "final_attitude_error": self.final_attitude_error(),
+            "final_attitude_error_deg": [math.degrees(v) for v in self.final_attitude_error()],
+            "status": {k: v.name for k, v in self.statuses().items()},
+            "flagged": self.flagged,
+            "mujoco_difference": self.mujoco_difference(),
+            "summary": self.result.summary(),
+            "version": self.version, "command": self.command, "date": self.date,
+            "elapsed_s": self.elapsed,
+        })
+
+
+def _flatten(value: Any, key: str, rows: list[tuple[str, str, str]]) -> None:
+    if isinstance(value, dict):
+        kind = value.get("type")
+        if kind and key:
+            rows.append((key, str(kind), ""))
+        for k, v in value.items():
+            if k != "type":
+                _flatten(v, f"{key}.{k}" if key else k, rows)
+        return
+    if isinstance(value, list) and value and all(isinstance(v, dict) for v in value):
+        for i, v in enumerate(value):
+            _flatten(v, f"{key}[{i}]", rows)
+        return
+    text = "null" if value is None else (f"{value:.6g}" if isinstance(value, float) else
+                                         str(np.round(np.array(value, dtype=float), 9).tolist())
+                                         if isinstance(value, list) and _numeric(value) else str(value))
+    rows.append((key, text, unit(key)))
+
+
+def _numeric(value: list[Any]) -> bool:
+    try:
+        np.array(value, dtype=float)
+    except (TypeError, ValueError):
+        return False
+    return True
+
+
+def _named_runs(result: Result) -> dict[str, Any]:
+    """The result's runs by name (the result itself when it is one run)."""
+    if hasattr(result, "runs"):
+        runs = result.runs
+        names = [getattr(r, "name", None) for r in runs]
+        spec = getattr(result, "spec", None)
+        if spec is not None and hasattr(spec, "values"):
+            names = [f"{spec.parameter}={v:g}" for v in spec.values]
+        return {n if n is not None else str(i): r for i, (n, r) in enumerate(zip(names, runs, strict=True))}
+    if hasattr(result, "strokes"):
+        return {s.strategy: s for s in result.strokes}
+    return {"run": result}
+
+
+def _runs(result: Result) -> dict[str, tuple[Trajectory, pd.DataFrame]]:
+    out = {}
+    for name, run in _named_runs(result).items():
+        traj = run if isinstance(run, Trajectory) else getattr(run, "trajectory", None)
+        if not isinstance(traj, Trajectory):
+            continue
+        if isinstance(run, Trajectory) or not hasattr(run, "to_pandas") or hasattr(run, "strokes"):
+            df = traj.to_pandas()
+        else:
+            df = run.to_pandas()
+            if "t" not in df.columns:
+                df = traj.to_pandas()
+        out[name] = (traj, df)
+    return out
+
+
+def _attitude_error(result: Result) -> np.ndarray:
+    if hasattr(result, "touchdown_error"):
+        return np.asarray(result.touchdown_error, dtype=float)
+    if hasattr(result, "final_error"):
+        return np.array([result.final_error])
+    if hasattr(result, "simulated_rotation") and hasattr(result, "closed_form_rotation"):
+        return np.array([result.simulated_rotation - result.closed_form_rotation])
+    return np.array([])
+

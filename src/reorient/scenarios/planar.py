@@ -1,0 +1,178 @@
+"""A planar body rotation in a given time by any planar body + appendage (scenario ``planar``).
+
+The task of the planar tail paper (sec. 4): turn the body by ``rotation`` in ``duration`` from
+rest at zero angular momentum. At ``h0 = 0`` the body angle is a function of the shape
+(the planar tail paper, eq. (7)), so the task is a tail stroke ``q0 -> q1`` with
+``body_rotation(model, q0, q1) = rotation`` (solved by Brent's method on eq. (7)). Controllers:
+
+* ``"quintic"``: the feedback-linearising tail law (eq. (10), :class:`TailAngleController`)
+  tracking a rest-to-rest quintic stroke, clipped to the motor's band when a motor is given
+  (:class:`MotorLimited`);
+* ``"plan"``: the minimum-copper-loss plan of :func:`reorient.plan.planar.minimum_energy` in
+  exactly ``duration``, executed by :class:`~reorient.plan.track.PlanarTracker` (feedforward
+  plus a joint PD of gains ``D(q0) kp`` and ``D(q0) kv``, eq. (9)'s inertia).
+
+``validate=True`` runs the same controller in MuJoCo (:func:`reorient.sim.mujoco.planar_rollout`)
+and reports the largest body-angle difference. :func:`planar_scenario` is the scenario
+(runner + options) the scenario files use; it is not in the registry of :mod:`.registry`.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+from scipy.optimize import brentq
+
+from reorient._validate import finite, nonnegative, positive
+from reorient.analysis.holonomy import body_rotation
+from reorient.control import MotorLimited, Quintic, TailAngleController, motor_peaks
+from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.models.planar import PlanarTwoBody
+from reorient.models.presets import machairas_quadruped
+from reorient.motor import Motor
+from reorient.results import Result
+from reorient.scenarios.registry import Scenario
+from reorient.sim.core import Controller, Trajectory, simulate
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+#: the controllers a planar maneuver can use (module docstring)
+CONTROLLERS = ("quintic", "plan")
+#: widest tail stroke searched for the task (rad): one turn either way
+MAX_STROKE = 2.0 * math.pi
+
+
+@dataclass(frozen=True)
+class PlanarOptions:
+    """A planar maneuver: ``model`` (default the planar tail paper's quadruped), its joint
+    ``motor`` (None: ideal torque source; required by ``"plan"``), the body ``rotation`` (rad)
+    in ``duration`` (s) from the tail angle ``q0`` (rad), the ``controller`` (one of
+    :data:`CONTROLLERS`) with error-dynamics gains ``kp`` (1/s^2) and ``kv`` (1/s), simulated
+    ``settle`` s past ``duration`` with RK4 steps ``dt`` (s); ``validate`` adds the MuJoCo run."""
+
+    model: PlanarTwoBody = field(default_factory=machairas_quadruped)
+    motor: Motor | None = None
+    rotation: float = math.radians(10.0)
+    duration: float = 0.3
+    q0: float = 0.0
+    controller: str = "quintic"
+    kp: float = 400.0
+    kv: float = 40.0
+    settle: float = 0.05
+    dt: float = 5e-4
+    validate: bool = False
+
+    def __post_init__(self) -> None:
+        if not isinstance(self.model, PlanarTwoBody):
+            raise InvalidParameterError("model", self.model, "a PlanarTwoBody")
+        if self.motor is not None and not isinstance(self.motor, Motor):
+            raise InvalidParameterError("motor", self.motor, "a reorient.Motor or None")
+        if finite("rotation", self.rotation) == 0.0:
+            raise InvalidParameterError("rotation", self.rotation, "nonzero")
+        positive("duration", self.duration)
+        finite("q0", self.q0)
+        if self.controller not in CONTROLLERS:
+            raise InvalidParameterError("controller", self.controller, f"one of {CONTROLLERS}")
+        if self.controller == "plan" and self.motor is None:
+            raise InvalidParameterError("motor", None, "a Motor for controller 'plan'")
+        positive("kp", self.kp)
+        positive("kv", self.kv)
+        nonnegative("settle", self.settle)
+        positive("dt", self.dt)
+        if self.dt > self.duration:
+            raise InvalidParameterError("dt", self.dt, f"<= duration = {self.duration:g} s")
+
+
+def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
+    """The tail angle ``q1`` nearest ``q0`` with ``body_rotation(model, q0, q1) = rotation``
+    (eq. (7) at zero momentum; the body turns against the tail). :class:`InfeasibleError` when
+    no stroke within a turn gives it."""
+    def gap(q: float) -> float:
+        return float(body_rotation(model, q0, q)) - rotation
+
+    for far in (q0 - math.copysign(MAX_STROKE, rotation), q0 + math.copysign(MAX_STROKE, rotation)):
+        if gap(q0) * gap(far) < 0.0:
+            return float(brentq(gap, q0, far, xtol=1e-14))
+    reach = max(abs(float(body_rotation(model, q0, q0 + s))) for s in (-MAX_STROKE, MAX_STROKE))
+    raise InfeasibleError(f"a body rotation of {math.degrees(rotation):.4g} deg needs more than a "
+                          f"full tail turn (one turn gives {math.degrees(reach):.4g} deg): use a "
+                          "heavier or longer tail")
+
+
+@dataclass(frozen=True)
+class PlanarManeuver(Result):
+    """A planar maneuver's run: the stroke, the trajectory and how close the body came."""
+
+    options: PlanarOptions
+    q_end: float
+    """Tail angle at the end of the stroke (rad, eq. (7))."""
+    trajectory: Trajectory
+    final_error: float
+    """``theta(end) - rotation`` (rad)."""
+    peak_torque: float
+    peak_speed: float
+    peak_power: float
+    mujoco_difference: float | None = None
+    """Largest ``|theta - theta_MuJoCo|`` over the run (rad), if run."""
+
+    def to_pandas(self) -> pd.DataFrame:
+        """The trajectory's samples (``theta``, ``q``, rates, ``tau``)."""
+        return self.trajectory.to_pandas()
+
+    def plot(self) -> Any:
+        return self.trajectory.plot(["theta", "q"])
+
+    def summary(self) -> str:
+        o = self.options
+        text = (f"planar {o.controller}: body rotation {math.degrees(o.rotation):.4g} deg in "
+                f"{o.duration:g} s by a tail stroke {math.degrees(o.q0):.4g} -> "
+                f"{math.degrees(self.q_end):.4g} deg; final error "
+                f"{math.degrees(self.final_error):+.3g} deg; peak torque {self.peak_torque:.3g} N m, "
+                f"speed {self.peak_speed:.3g} rad/s, power {self.peak_power:.3g} W")
+        if self.mujoco_difference is not None:
+            text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
+        return text
+
+
+def _controller(o: PlanarOptions, q_end: float) -> Controller:
+    if o.controller == "plan":
+        from reorient.plan.planar import minimum_energy
+        from reorient.plan.track import PlanarTracker
+
+        plan = minimum_energy(o.model, o.rotation, o.motor, o.duration, q0=o.q0)  # type: ignore[arg-type]
+        if not plan.feasible:
+            raise InfeasibleError(f"no plan turns the body {math.degrees(o.rotation):.4g} deg in "
+                                  f"{o.duration:g} s within the motor's band: {plan.summary()}")
+        D, _, _ = o.model.reduced_tail_dynamics(o.q0, 0.0, 0.0)  # eq. (9) inertia at the start
+        return PlanarTracker(plan, o.motor, float(D) * o.kp, float(D) * o.kv)  # type: ignore[arg-type]
+    law = TailAngleController(o.model, Quintic.rest_to_rest(o.duration, o.q0, q_end), kp=o.kp, kv=o.kv)
+    return law if o.motor is None else MotorLimited(law, o.motor)
+
+
+def run_planar(o: PlanarOptions) -> PlanarManeuver:
+    """Simulate the maneuver ``o`` describes (module docstring)."""
+    q_end = stroke_end(o.model, o.q0, o.rotation)
+    ctrl = _controller(o, q_end)
+    x0 = np.array([0.0, o.q0, 0.0, 0.0])
+    t_final = o.duration + o.settle
+    # the controller sampled and held every step, as MuJoCo applies it (the same schedule)
+    traj = simulate(o.model, ctrl, x0, t_final, dt=o.dt, control_period=o.dt).check("planar maneuver")
+    peaks = motor_peaks(traj)
+    diff = None
+    if o.validate:
+        from reorient.sim.mujoco import planar_rollout
+
+        _, x_mj = planar_rollout(o.model, _controller(o, q_end), x0, t_final, o.dt)
+        diff = float(np.max(np.abs(x_mj[:, 0] - traj.x[:, 0])))
+    return PlanarManeuver(o, q_end, traj, float(traj.x[-1, 0] - o.rotation), peaks.peak_torque,
+                          peaks.peak_speed, peaks.peak_power, diff)
+
+
+def planar_scenario() -> Scenario[PlanarOptions]:
+    """The ``planar`` scenario (runner + options) for scenario files."""
+    return Scenario("planar", run_planar, PlanarOptions, "a planar body + appendage turns its body "
+                    "by a given angle in a given time (the planar tail paper, sec. 4)")
