@@ -28,19 +28,7 @@ import fuzz_api
 EXAMPLES = 60
 
 #: findings in modules this change does not own (control/, sim/): target -> what is left
-KNOWN = {
-    "control.Quintic": "x0/xf of the wrong kind raise TypeError (control/quintic.py _boundary)",
-    "control.TimeSwitchedBangBang": ("motor not type-checked, direction array raises ValueError "
-                                     "(control/switched.py)"),
-    "control.EventSwitchedBangBang": "motor is not type-checked (control/switched.py)",
-    "control.MotorLimited": "controller, motor, speed_index not checked (control/motor_limits.py)",
-    "control.saturated_pd": "motor is not type-checked (control/switched.py)",
-    "control.body_at_rest": "direction True accepted, complex raises TypeError (control/switched.py)",
-    "control.TailAngleController": "model/trajectory not checked (control/feedback.py)",
-    "control.BodyAngleController": "model/trajectory not checked (control/feedback.py)",
-    "sim.simulate": "model/controller not checked; rtol/atol unchecked for rk4 (sim/core.py)",
-    "sim.simulate(adaptive)": "model not checked (sim/core.py)",
-}
+KNOWN: dict[str, str] = {}
 
 
 def _param(target: fuzz_api.Target):

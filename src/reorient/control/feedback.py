@@ -31,6 +31,7 @@ from typing import Any
 import numpy as np
 
 from reorient._validate import finite, nonnegative
+from reorient.errors import InvalidTypeError
 
 from ._planar import Q_DOT, THETA, THETA_DOT, Q
 
@@ -56,6 +57,13 @@ class _TrackingLaw:
     h0: float = 0.0
 
     def __post_init__(self) -> None:
+        for name in ("reduced_tail_dynamics", "reduced_body_dynamics", "mass_matrix"):
+            if not callable(getattr(self.model, name, None)):
+                raise InvalidTypeError("model", self.model, "a planar model (PlanarTwoBody, "
+                                       "DimensionlessTail) with its inverse dynamics")
+        if not callable(self.trajectory):
+            raise InvalidTypeError("trajectory", self.trajectory,
+                                   "a callable trajectory(t) -> (position, velocity, acceleration)")
         _gains(self.kp, self.kv, self.h0)
 
 

@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
 
@@ -21,6 +22,8 @@ from ._planar import Q_DOT
 
 #: relative tolerance below which a request counts as inside the band
 SATURATION_RTOL = 1e-12
+#: bound on a state index (``speed_index``): far beyond any model's state
+MAX_STATE_INDEX = 10_000
 
 
 @dataclass(frozen=True)
@@ -67,6 +70,18 @@ class MotorLimited:
     controller: Controller
     motor: Motor
     speed_index: int = Q_DOT
+
+    def __post_init__(self) -> None:
+        if not callable(self.controller):
+            raise InvalidTypeError("controller", self.controller, "a callable controller(t, x)")
+        if not isinstance(self.motor, Motor):
+            raise InvalidTypeError("motor", self.motor, "a reorient.Motor")
+        i = self.speed_index
+        if isinstance(i, bool | np.bool_) or not isinstance(i, int | np.integer):
+            raise InvalidTypeError("speed_index", i, "an integer state index")
+        if not 0 <= int(i) < MAX_STATE_INDEX:
+            raise InvalidParameterError("speed_index", i, f"in [0, {MAX_STATE_INDEX})")
+        object.__setattr__(self, "speed_index", int(i))
 
     def requested(self, t: float, x: np.ndarray) -> float | np.ndarray:
         """The inner controller's torque before the motor limits it (N m): a number for one

@@ -17,7 +17,7 @@ from reorient.errors import InvalidParameterError
 
 
 def _boundary(field: str, value: tuple[float, float, float]) -> tuple[float, float, float]:
-    if len(value) != 3:
+    if isinstance(value, str | bytes) or not hasattr(value, "__len__") or len(value) != 3:
         raise InvalidParameterError(field, value, "(position, velocity, acceleration)")
     p, v, a = (finite(f"{field}[{i}]", c) for i, c in enumerate(value))
     return p, v, a
@@ -46,8 +46,9 @@ class Quintic:
 
     def __post_init__(self) -> None:
         positive("t_f", self.t_f)
-        object.__setattr__(self, "x0", _boundary("x0", tuple(self.x0)))
-        object.__setattr__(self, "xf", _boundary("xf", tuple(self.xf)))
+        object.__setattr__(self, "t_f", positive("t_f", self.t_f))
+        object.__setattr__(self, "x0", _boundary("x0", self.x0))
+        object.__setattr__(self, "xf", _boundary("xf", self.xf))
 
     @property
     def coefficients(self) -> np.ndarray:

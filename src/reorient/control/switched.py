@@ -27,8 +27,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite, nonnegative, real
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Event
 
@@ -37,9 +37,16 @@ from .motor_limits import MotorLimited
 
 
 def _direction(value: float) -> float:
-    if value not in (-1.0, 1.0):
+    v = real("direction", value)
+    if v not in (-1.0, 1.0):
         raise InvalidParameterError("direction", value, "+1 or -1")
-    return float(value)
+    return v
+
+
+def _motor(value: object) -> Motor:
+    if not isinstance(value, Motor):
+        raise InvalidTypeError("motor", value, "a reorient.Motor")
+    return value
 
 
 def _full_effort(motor: Motor, x: np.ndarray, direction: float, accelerate: bool) -> np.ndarray:
@@ -71,6 +78,7 @@ class TimeSwitchedBangBang:
 
     def __post_init__(self) -> None:
         nonnegative("t_switch", self.t_switch)
+        _motor(self.motor)
         object.__setattr__(self, "direction", _direction(self.direction))
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
@@ -94,6 +102,7 @@ class EventSwitchedBangBang:
 
     def __post_init__(self) -> None:
         finite("theta_switch", self.theta_switch)
+        _motor(self.motor)
         object.__setattr__(self, "direction", _direction(self.direction))
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:

@@ -51,7 +51,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from reorient._validate import positive
-from reorient.errors import DriftError, InvalidParameterError
+from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import Plant
 from reorient.sim.events import EVENT_ITERATIONS, Event, joint_limit
 from reorient.sim.hold import Controller, SampleHold
@@ -91,6 +91,8 @@ def _integrator(integrator: str | Integrator, rtol: float, atol: float) -> Integ
                                     f"one of {tuple(INTEGRATORS)} or an Integrator")
     tolerances = {"rtol": rtol, "atol": atol}
     names = {f.name for f in dataclasses.fields(cls)} if dataclasses.is_dataclass(cls) else set()
+    for k, v in tolerances.items():  # checked even where the method does not use them
+        positive(k, v)
     return cls(**{k: v for k, v in tolerances.items() if k in names})
 
 
@@ -129,6 +131,11 @@ def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndar
         ``"flag"`` (default): a run over ``drift_tol`` ends :attr:`Status.INACCURATE`;
         ``"raise"``: :class:`~reorient.errors.DriftError` (after the default step's re-runs).
     """
+    if not (isinstance(model, Plant) or callable(getattr(model, "forward_dynamics", None))):
+        raise InvalidTypeError("model", model, "a plant with state_names, input_names, "
+                               "forward_dynamics(x, u) and momentum(x)")
+    if not callable(controller):
+        raise InvalidTypeError("controller", controller, "a callable controller(t, x) -> u")
     engine = PlantEngine(model, _integrator(integrator, rtol, atol))
     if dt is not None:
         return drive(engine, controller, x0, t_final, dt, control_period, events, drift_tol,
