@@ -52,6 +52,8 @@ def test_design_command_prints_the_report(capsys):
     (["design", "--beta", "2"], "error: beta = 2.0 is invalid: must be in [1e-06, 1.0]"),
     (["design", "--angle-deg", "200"], "error: no tail up to mass_max"),
     (["design", "--duration", "-1"], "error: duration = -1.0 is invalid"),
+    # a converted option is named as given, with its value as written (not q_max in rad)
+    (["design", "--q-max-deg", "1e300"], "error: --q-max-deg = 1e+300 is invalid"),
 ])
 def test_design_bad_input_is_one_line(argv, match, capsys):
     assert main(argv) == 2

@@ -166,7 +166,9 @@ def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia
 
     from reorient.design import design
 
-    with _working("sizing and simulating the tail ..."):
+    given = {"angle": ("--angle-deg", angle_deg), "q_min": ("--q-min-deg", q_min_deg),
+             "q_max": ("--q-max-deg", q_max_deg)}
+    with _working("sizing and simulating the tail ..."), _as_given(given):
         report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
                         hinge_offset, math.radians(q_min_deg), math.radians(q_max_deg),
                         beta=beta)
@@ -483,6 +485,20 @@ def _add_sweep() -> None:
 
 
 _add_sweep()
+
+
+@contextmanager
+def _as_given(given: dict[str, tuple[str, float]]) -> Iterator[None]:
+    """Errors on a converted argument name the option and quote the value as the user gave it
+    (``--q-max-deg = 1e300``, not ``q_max`` in radians)."""
+    try:
+        yield
+    except InvalidParameterError as exc:
+        if exc.field not in given:
+            raise
+        option, value = given[exc.field]
+        raise InvalidParameterError(option, value, f"a value whose {exc.field} (rad) is "
+                                    f"{exc.bound}") from exc
 
 
 class _Terminated(Exception):
