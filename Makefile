@@ -1,27 +1,34 @@
 # Two commands on a fresh machine: `make demo` and `make test`.
+# `make demo` installs what the package needs to run (pinned by constraints.txt); `make test`
+# adds the test extras (pytest, sympy, example-robot-data, ...) and Dask on top of it.
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
 PY := $(VENV)/bin/python
-STAMP := $(VENV)/.installed
+RUNTIME := $(VENV)/.installed-runtime
+TESTING := $(VENV)/.installed-test
 
 .PHONY: demo test bench lint clean
 
-$(STAMP): pyproject.toml constraints.txt
+$(RUNTIME): pyproject.toml constraints.txt
 	test -x $(PY) || $(PYTHON) -m venv $(VENV)
-	$(PY) -m pip install -q -c constraints.txt -e '.[test,scale]'
-	touch $(STAMP)
+	$(PY) -m pip install -q -c constraints.txt -e .
+	touch $(RUNTIME)
 
-demo: $(STAMP)
+$(TESTING): $(RUNTIME)
+	$(PY) -m pip install -q -c constraints.txt -e '.[test,scale]'
+	touch $(TESTING)
+
+demo: $(RUNTIME)
 	MPLBACKEND=Agg $(VENV)/bin/reorient demo
 
-test: $(STAMP)
+test: $(TESTING)
 	sh tools/install_browser.sh
 	MPLBACKEND=Agg $(PY) -m pytest -n 2 --dist loadfile
 
-bench: $(STAMP)
+bench: $(TESTING)
 	MPLBACKEND=Agg $(PY) -m benchmarks
 
-lint: $(STAMP)
+lint: $(TESTING)
 	$(VENV)/bin/ruff check src tests benchmarks tools
 	$(PY) tools/check_layers.py src
 

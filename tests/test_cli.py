@@ -112,3 +112,57 @@ def test_help_summaries_are_whole_sentences(capsys):
     listing = capsys.readouterr().out.split("Commands:")[1]
     assert "..." not in listing and "…" not in listing
     assert isinstance(cli, click.Group)
+
+
+def _refused_before_work(argv, match, capsys, monkeypatch):
+    """``argv`` exits 2 with one line starting ``match``, and no scenario ever ran."""
+    import reorient.scenarios
+    import reorient.scenarios.demo
+
+    def never(*args, **kwargs):
+        raise AssertionError("work started before the arguments were checked")
+
+    monkeypatch.setattr(reorient.scenarios, "run", never)
+    monkeypatch.setattr(reorient.scenarios.demo, "planar_demo", never)
+    assert main(argv) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(match) and err.count("\n") == 1 and "Traceback" not in err
+
+
+@pytest.mark.parametrize(("argv", "match"), [
+    (["biped", "--flight-time", "-1"], "error: flight_time = -1.0 is invalid: must be > 0"),
+    (["biped", "--flight-time", "100"], "error: the run would take 500,000 integrator steps"),
+    (["fall", "--height", "1e6"], "error: the run would take 1,354,803 integrator steps"),
+    (["fall", "--height", "-1"], "error: height = -1.0 is invalid"),
+])
+def test_arguments_are_checked_before_work(argv, match, capsys, monkeypatch):
+    _refused_before_work(argv, match, capsys, monkeypatch)
+
+
+@pytest.mark.parametrize("command", [["demo"], ["studies", "-s", "1"], ["biped"], ["fall"]])
+def test_an_output_folder_that_cannot_be_created_is_one_line_exit_2(command, tmp_path, capsys,
+                                                                      monkeypatch):
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    _refused_before_work([*command, "--out", str(blocker / "sub")],
+                         f"error: --out = '{blocker / 'sub'}' is invalid: must be a folder that can be "
+                         "created and written", capsys, monkeypatch)
+    assert [p.name for p in tmp_path.iterdir()] == ["file"]
+
+
+def test_every_study_number_is_checked_before_the_first_runs(tmp_path, capsys):
+    assert main(["studies", "-s", "4", "-s", "9", "--out", str(tmp_path)]) == 2
+    assert capsys.readouterr().err == "error: study = 9 is invalid: must be one of (1, 2, 3, 4, 5)\n"
+    assert list(tmp_path.iterdir()) == []
+
+
+def test_sweep_output_folder_is_checked_before_work(tmp_path, capsys):
+    spec = tmp_path / "s.toml"
+    spec.write_text('scenario = "demo"\nmethod = "random"\nn = 2\n[parameters]\n'
+                    'kp = { low = 1.0, high = 5.0 }\n')
+    blocker = tmp_path / "file"
+    blocker.write_text("")
+    assert main(["sweep", str(spec), "--out", str(blocker / "sub")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith(f"error: --out = '{blocker / 'sub'}' is invalid") and err.count("\n") == 1
+    assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "s.toml"]

@@ -187,3 +187,32 @@ def test_the_readme_robot_runs_as_written(tmp_path, capsys):
     motor = load(tmp_path / "my_robot.toml").options.motor
     # datasheet: stall k V / R times the gear ratio, no-load V / k over it
     assert (motor.output_stall_torque, motor.output_no_load_speed) == pytest.approx((1.8, 40.0), rel=1e-14)
+
+
+def test_set_applies_to_a_scenario_file(tmp_path, capsys):
+    out = tmp_path / "bb"
+    assert main(["run", "quadruped-tail", "-s", "controller.kind=bang-bang", "-s", "task.rotation_deg=12",
+                 "-s", "validation.mujoco=false", "--out", str(out), "--json"]) == 0
+    printed = json.loads(capsys.readouterr().out)
+    # the body angle of the last sample read back from Parquet is the target plus the error
+    traj = pd.read_parquet(out / "trajectory.parquet")
+    assert traj["theta"].iloc[-1] == pytest.approx(math.radians(12) + printed["final_attitude_error"][0],
+                                                   abs=1e-12)
+    direct = load("quadruped-tail", {"controller.kind": "bang-bang", "task.rotation_deg": "12",
+                                     "validation.mujoco": "false"}).run()
+    assert direct.options.controller == "bang-bang"
+    assert printed["final_attitude_error"][0] == pytest.approx(direct.final_error, abs=1e-12)
+    page = html.unescape((out / "report.html").read_text())
+    assert "controller.kind = \"bang-bang\"" in page and "bang-bang" in page
+    err = _one_line_exit_2(["run", "quadruped-tail", "-s", "robot.tail.mass=-1.5"], capsys)
+    assert err == "error: quadruped-tail.toml: robot.tail.mass: must be > 0, got -1.5\n"
+
+
+def test_run_with_animate_writes_and_embeds_the_gif(tmp_path):
+    from PIL import Image
+
+    out = tmp_path / "rep"
+    assert main(["run", "quadruped-tail", "--out", str(out), "--animate"]) == 0
+    gifs = list(out.glob("*.gif"))
+    assert len(gifs) == 1 and Image.open(gifs[0]).n_frames > 10
+    assert "data:image/gif;base64," in (out / "report.html").read_text()

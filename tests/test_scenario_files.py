@@ -175,3 +175,73 @@ def test_infeasible_task_is_a_typed_error():
     sf = loads('[task]\nscenario = "planar"\nrotation_deg = 400\n')
     with pytest.raises(InfeasibleError, match="needs more than a full tail turn"):
         sf.run()
+
+
+def test_bang_bang_reaches_the_target_within_the_templates_known_error():
+    """The planar bang-bang (event switch at the template's theta_s) on the quadruped, with the
+    motor optimally geared for the task: the body misses the target by what the motor template
+    report's dimensionless nonlinear tail (same xi, eta, stroke; another geometry, adaptive
+    integration) says the template misses by, and at zero momentum the body angle is eq. (7)'s."""
+    from reorient.analysis.anchors import stroke_anchor
+    from reorient.analysis.template import optimal_no_load_speed, required_power
+    from reorient.scenarios.planar import PlanarOptions, run_planar, stroke_end
+    from reorient.scenarios.template_tail import nonlinear_tail_comparison
+
+    model, rotation, duration = machairas_quadruped(), math.radians(10.0), 0.3
+    q_end = stroke_end(model, 0.0, rotation)
+    a = stroke_anchor(model, 0.0, q_end)
+    motor = Motor.from_power(float(required_power(a.effective_inertia, rotation, duration, a.xi)),
+                             float(optimal_no_load_speed(rotation, duration, a.xi)))
+    run = run_planar(PlanarOptions(model, motor, rotation, duration, controller="bang-bang", dt=1e-4))
+    known = nonlinear_tail_comparison(model.xi, model.eta, abs(q_end), center=q_end / 2,
+                                      switch="angle", anchoring="stroke")
+    assert 0.01 < abs(known.angle_error) < 0.05  # the template's error on this stroke: ~2.4 %
+    assert run.final_error / rotation == pytest.approx(known.angle_error, abs=5e-4)
+    theta, q = run.trajectory.x[-1, :2]
+    assert theta == pytest.approx(float(body_rotation(model, 0.0, q)), rel=1e-9)
+    assert run.peak_torque <= motor.torque_limit * (1 + 1e-12)
+
+
+def test_bang_bang_from_a_file_and_its_bounds():
+    text = (BUILTIN_DIR / "quadruped-tail.toml").read_text()
+    sf = loads(text, settings={"controller.kind": "bang-bang"})
+    assert sf.options.controller == "bang-bang" and sf.mujoco
+    assert "# controller.kind = \"bang-bang\"" in sf.text  # the setting recorded with the file
+    run = sf.run()  # the file's motor (not optimally geared): MuJoCo runs the same switched law
+    assert run.mujoco_difference < math.radians(1e-9)
+    theta, q = run.trajectory.x[-1, :2]
+    assert theta == pytest.approx(float(body_rotation(sf.options.model, 0.0, q)), rel=1e-9)
+    with pytest.raises(InfeasibleError, match=r"in 0\.1726 s by the template, over the duration"):
+        loads(text, settings={"controller.kind": "bang-bang", "task.duration": "0.1",
+                              "validation.mujoco": "false"}).run()
+    no_motor = "\n".join(line for line in text.splitlines() if not line.startswith(
+        ("[motors.tail]", "stall_torque", "no_load_speed")))
+    with pytest.raises(ScenarioFileError, match="must be a Motor for controller 'bang-bang'"):
+        loads(no_motor, settings={"controller.kind": "bang-bang"})
+
+
+@pytest.mark.parametrize(("settings", "match"), [
+    ({"robot.tail.mass": "-1.5"}, "robot.tail.mass: must be > 0, got -1.5"),
+    ({"task.bogus": "1"}, "task.bogus: must be one of the table's keys"),
+    ({"task.rotation_deg.x": "1"}, "task.rotation_deg.x: must be a key path ending in a table's key"),
+    ({"task.rotation_deg": "ten"}, 'task.rotation_deg: must be a number (degrees), got "ten"'),
+    ({"robot..mass": "1"}, "robot..mass: must be a key path"),
+])
+def test_settings_are_checked_as_the_file_is(settings, match):
+    with pytest.raises(ScenarioFileError, match=f"^f.toml: {match.replace('(', '.').replace(')', '.')}"):
+        loads((BUILTIN_DIR / "quadruped-tail.toml").read_text(), file="f.toml", settings=settings)
+
+
+def test_settings_replace_add_and_index():
+    sf = loads((BUILTIN_DIR / "quadruped-tail.toml").read_text(),
+               settings={"task.rotation_deg": "20", "robot.tail.mass": "2.5", "simulation.settle": "0"})
+    assert sf.options.rotation == pytest.approx(math.radians(20.0))
+    assert sf.options.model.appendage_mass == 2.5 and sf.options.settle == 0.0
+    urdf = load("urdf-fall")
+    first = tomllib.loads(builtin()["urdf-fall"].read_text())["robot"]["appendages"][0]
+    ratios = [-r for r in first.get("ratios", [1.0] * len(first["joints"]))]
+    flipped = load("urdf-fall", {"robot.appendages[0].ratios": str(ratios)})
+    changed, *rest = flipped.options.robot.appendages
+    assert tuple(changed.ratios) == pytest.approx(tuple(ratios))
+    assert tuple(urdf.options.robot.appendages[0].ratios) == pytest.approx(tuple(-r for r in ratios))
+    assert tuple(rest) == urdf.options.robot.appendages[1:]

@@ -24,6 +24,7 @@ from reorient.scenarios.biped import FlightOptions
 from reorient.scenarios.fall import FallOptions
 
 if TYPE_CHECKING:
+    from reorient.design.sizing import DesignReport
     from reorient.report import RunRecord
     from reorient.scenarios.files import ScenarioFile
 
@@ -103,6 +104,7 @@ def demo(out: Path) -> None:
     """
     from reorient.scenarios.demo import FIGURE, planar_demo
 
+    _check_out(out)
     with _working("planar tail stroke ..."):
         result = planar_demo(out)
     click.echo(result.summary())
@@ -123,9 +125,13 @@ def studies(studies: tuple[int, ...], out: Path) -> None:
     """
     import pandas as pd
 
-    from reorient.scenarios.studies import save_machairas
+    from reorient.scenarios.studies import StudyOptions, save_machairas
 
-    for number in _progress(studies or (1, 2, 3, 4, 5), "studies"):
+    numbers = studies or (1, 2, 3, 4, 5)
+    for number in numbers:  # every study number checked before the first runs
+        StudyOptions(study=number)
+    _check_out(out)
+    for number in _progress(numbers, "studies"):
         for path in save_machairas(out, (number,)):
             if path.suffix == ".csv":
                 table = pd.read_csv(path)
@@ -139,40 +145,128 @@ def _table(df: object) -> str:
     return df.to_string(float_format=lambda v: f"{v:.4g}")  # type: ignore[attr-defined]
 
 
+#: default of ``reorient design --tolerance``: shortfall of the simulated rotation (and overrun
+#: of its halting time) tolerated, as a fraction of the task
+DESIGN_TOLERANCE = 0.02
+
+
+def design_flags(report: DesignReport, tolerance: float = DESIGN_TOLERANCE) -> list[str]:
+    """Why the simulated manoeuvre of ``report`` falls short of its task, one line each (empty
+    when it meets it): its :attr:`~DesignReport.verification` if not passed, a body rotation
+    more than ``tolerance`` short of the task, a halting time more than ``tolerance`` past the
+    duration."""
+    if not report.verified:
+        return [f"not verified: {report.verification}"]
+    flags = []
+    task, reached = abs(report.rotation), report.direction * report.simulated_rotation
+    if reached < (1.0 - tolerance) * task:
+        flags.append(f"the simulation turns the body {math.degrees(reached):.4g} deg of the "
+                     f"{math.degrees(task):.4g} deg task ({100 * (1 - reached / task):.3g} % short, "
+                     f"tolerance {100 * tolerance:g} %)")
+    if report.simulated_time > (1.0 + tolerance) * report.duration:
+        flags.append(f"the body halts at {report.simulated_time:.4g} s, "
+                     f"{100 * (report.simulated_time / report.duration - 1):.3g} % past the "
+                     f"{report.duration:g} s allowed (tolerance {100 * tolerance:g} %)")
+    return flags
+
+
 @cli.command(name="design")
 @click.option("--angle-deg", type=float, default=10.0, show_default=True,
               help="required body rotation (deg)")
 @click.option("--duration", type=float, default=0.2, show_default=True, help="time allowed (s)")
 @click.option("--body-mass", type=float, default=30.0, show_default=True, help="kg")
-@click.option("--body-inertia", type=float, default=2.0, show_default=True, help="kg m²")
+@click.option("--body-inertia", type=float, default=2.0, show_default=True,
+              help="kg m², about the body's CoM")
 @click.option("--length", type=float, default=0.4, show_default=True,
               help="hinge to tail CoM (m)")
 @click.option("--hinge-offset", type=float, default=0.4, show_default=True,
-              help="body CoM to hinge (m)")
-@click.option("--q-min-deg", type=float, default=-90.0, show_default=True, help="tail stop (deg)")
+              help="body CoM to the tail's hinge (m)")
+@click.option("--q-min-deg", type=float, default=-90.0, show_default=True,
+              help="tail stop (deg; 0 = tail straight out)")
 @click.option("--q-max-deg", type=float, default=90.0, show_default=True, help="tail stop (deg)")
+@click.option("--radius-of-gyration", type=float, default=0.0, show_default=True,
+              help="tail's radius of gyration about its CoM (m): its inertia is mass × radius²; "
+                   "0 = a point mass")
+@click.option("--mass-margin", type=float, default=None,
+              help="factor (>= 1) on the minimum tail mass, so the tail stops short of its stop  "
+                   "[default: reorient.design.sizing.MASS_MARGIN, 10 % more]")
+@click.option("--mass-max", type=float, default=None,
+              help="heaviest tail considered, with its margin (kg)  [default: the body mass]")
+@click.option("--motor-no-load-speed", type=float, default=None,
+              help="the motor's shaft no-load speed before the gearbox (rad/s; rpm × π/30): "
+                   "gives the gear ratio  [default: a motor at the joint]")
 @click.option("--beta", type=float, default=1.0, show_default=True,
               help="current limit as a fraction of stall torque")
+@click.option("--tolerance", type=float, default=DESIGN_TOLERANCE, show_default=True,
+              help="shortfall of the simulated rotation, and overrun of its halting time, "
+                   "accepted (fraction of the task)")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="folder for the designed manoeuvre's trajectory (Parquet + CSV), the table "
+                   "and the figures")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia: float,
                length: float, hinge_offset: float, q_min_deg: float, q_max_deg: float,
-               beta: float) -> None:
-    """Size a tail and its motor for a rotation in a given time.
+               radius_of_gyration: float, mass_margin: float | None, mass_max: float | None,
+               motor_no_load_speed: float | None, beta: float, tolerance: float, out: Path | None,
+               as_json: bool) -> None:
+    """Size a tail and its motor for a task; verify it by simulation.
 
     Design principles of the planar tail paper (sec. 4) with the optimally geared motor of the
     motor template report (sec. I): tail mass, rated motor power, gearing, and the power the
-    simulated manoeuvre draws.
+    simulated manoeuvre draws. The design is simulated on the nonlinear tail; when the
+    simulation falls short of the task (--tolerance) the first line says so and the exit
+    status is 1.
     """
-    import math
-
     from reorient.design import design
 
+    if not 0.0 <= tolerance < 1.0:
+        raise InvalidParameterError("--tolerance", tolerance, "in [0, 1)")
+    if out is not None:
+        _check_out(out)
     given = {"angle": ("--angle-deg", angle_deg), "q_min": ("--q-min-deg", q_min_deg),
              "q_max": ("--q-max-deg", q_max_deg)}
     with _working("sizing and simulating the tail ..."), _as_given(given):
         report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
                         hinge_offset, math.radians(q_min_deg), math.radians(q_max_deg),
-                        beta=beta)
-    click.echo(_table(report.to_pandas()))
+                        beta=beta, radius_of_gyration=radius_of_gyration,
+                        motor_no_load_speed=motor_no_load_speed, mass_max=mass_max,
+                        **({} if mass_margin is None else {"mass_margin": mass_margin}))
+    flags = design_flags(report, tolerance)
+    written = {} if out is None else _write_design(report, out)
+    table = report.to_pandas()
+    if as_json:
+        click.echo(json.dumps(jsonable({
+            "verified": not flags, "flags": flags, "verification": report.verification,
+            "design": {r.quantity: {"value": r.value, "unit": r.unit} for r in table.itertuples()},
+            "files": {k: str(v) for k, v in written.items()}}), allow_nan=False))
+    else:
+        for flag in flags:
+            click.echo(f"FLAGGED: {flag}")
+        click.echo(report.summary())
+        click.echo(_table(table))
+        for what, path in written.items():
+            click.echo(f"{what}: {path}")
+    if flags:
+        print(f"error: the design falls short of the task: {flags[0]}", file=sys.stderr)
+        raise click.exceptions.Exit(1)
+
+
+def _write_design(report: DesignReport, out: Path) -> dict[str, Path]:
+    """The designed manoeuvre's trajectory (``trajectory.parquet``, ``trajectory.csv``), the
+    report's table (``design.csv``) and figures (``design.png``: the motor band and the peaks;
+    ``motor_use.png``: what the run asks of the motor), each written atomically."""
+    from reorient.files import atomic_path
+    from reorient.plot import plot_design, plot_motor_use, save
+
+    run = report.maneuver()
+    samples = run.to_pandas()
+    with atomic_path(out / "trajectory.parquet") as tmp:
+        samples.to_parquet(tmp, index=False)
+    return {"trajectory": out / "trajectory.parquet",
+            "trajectory (CSV)": write_csv(samples, out / "trajectory.csv", index=False),
+            "table": write_csv(report.to_pandas(), out / "design.csv", index=False),
+            "figure": save(plot_design(report), out / "design.png"),
+            "motor use": save(plot_motor_use(run, report.motor), out / "motor_use.png")}
 
 
 @cli.command()
@@ -205,12 +299,16 @@ def biped(flight_time: float, out: Path) -> None:
     """
     from reorient.plot import save
     from reorient.scenarios import run
+    from reorient.scenarios.files import check_size
 
+    options = FlightOptions(flight_time=flight_time)  # checked before the stance runs
+    check_size("biped-flight", options)
+    _check_out(out)
     with _working("biped stance ..."):
         stance = run("biped-stance")
     click.echo(stance.summary())
     with _working("biped flight ..."):
-        flight = run("biped-flight", flight_time=flight_time)
+        flight = run("biped-flight", options)
     cols = ["strategy", "flight_time", "correction_deg"]
     click.echo(flight.to_pandas()[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
     click.echo(f"figures: {save(stance.plot(), out / 'biped_stance.png')}, "
@@ -243,12 +341,16 @@ def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
     The hybrid tail + reaction-wheel robot of the hybrid robot appendix, levelled with the
     tail, the wheels, or both.
     """
+    from reorient.scenarios.files import check_size
+
     yaw, pitch, roll = _FALL.initial_attitude
     attitude = (yaw, pitch if pitch_deg is None else math.radians(pitch_deg),
                 roll if roll_deg is None else math.radians(roll_deg))
     rate = _FALL.initial_rate if rate_deg is None else tuple(math.radians(r) for r in rate_deg)
-    click.echo(_fall_report(FallOptions(height=height, initial_attitude=attitude,
-                                        initial_rate=rate), out))
+    options = FallOptions(height=height, initial_attitude=attitude, initial_rate=rate)
+    check_size("fall", options)
+    _check_out(out)
+    click.echo(_fall_report(options, out))
 
 
 def _fall_report(options: FallOptions, out: Path) -> str:
@@ -341,17 +443,15 @@ def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
     from reorient.scenarios.files import DEFAULT_BOUND_DEG, ScenarioFile, builtin, check_size, load
 
     path = Path(name)
+    pairs = dict(_assignment(a) for a in assignments)
     if name in builtin() or path.is_file():
-        if assignments:
-            raise click.UsageError("--set applies to registered scenarios; edit the scenario file")
-        return load(name)
+        return load(name, pairs)
     if path.suffix == ".toml" or len(path.parts) > 1:
         raise InvalidParameterError("scenario file", name, "an existing file")
     if name not in SCENARIOS:
         raise InvalidParameterError("scenario", name, f"one of {sorted(builtin()) + sorted(SCENARIOS)}"
                                     " or a scenario file")
     sc = scenario(name)
-    pairs = dict(_assignment(a) for a in assignments)
     options = sc.parse(pairs)
     check_size(name, options)
     text = "\n".join(["# a registered scenario with options set on the command line", "[task]",
@@ -395,15 +495,18 @@ def _record(sf: ScenarioFile, argv: Sequence[str] | None) -> RunRecord:
 @cli.command(name="run")
 @click.argument("name", metavar="FILE|NAME")
 @click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
-              help="set an option of a registered scenario (repeatable; SI units, tuples "
-                   "comma-separated)")
+              help="set a key of a scenario file by its path (task.rotation_deg=20, "
+                   "controller.kind=bang-bang; values as in TOML), or an option of a registered "
+                   "scenario (SI units, tuples comma-separated); repeatable")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="report folder  [default: out/NAME]")
 @click.option("--csv", "with_csv", is_flag=True, help="also write trajectory.csv")
+@click.option("--animate", "with_animation", is_flag=True,
+              help="also write NAME.gif (the maneuver, to scale) and embed it in the report")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 @click.pass_context
 def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Path | None,
-            with_csv: bool, as_json: bool) -> None:
+            with_csv: bool, with_animation: bool, as_json: bool) -> None:
     """Run a scenario (a file or a name) and write its report folder.
 
     FILE is a scenario file (TOML), NAME a built-in scenario file or a registered scenario
@@ -417,7 +520,7 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     _check_out(out)
     record = _record(sf, ctx.obj)
     try:
-        report = write_report(record, out, csv=with_csv)
+        report = write_report(record, out, csv=with_csv, animation=with_animation)
     except OSError as exc:
         raise InvalidParameterError("--out", str(out), f"a writable folder ({exc})") from None
     error = record.final_attitude_error()
@@ -478,10 +581,21 @@ def _assignment(text: str) -> tuple[str, str]:
 
 
 def _add_sweep() -> None:
-    """The ``sweep`` command of :mod:`reorient.sweep.cli`."""
+    """The ``sweep`` command of :mod:`reorient.sweep.cli`, its ``--out`` folder checked first
+    (:func:`_check_out`) as every command's is."""
+    import copy
+
     from reorient.sweep.cli import sweep
 
-    cli.add_command(sweep)
+    command = copy.copy(sweep)
+    run_sweep = sweep.callback
+
+    def checked(**kwargs: object) -> object:
+        _check_out(Path(str(kwargs["out"])))
+        return run_sweep(**kwargs)  # type: ignore[misc]
+
+    command.callback = checked
+    cli.add_command(command)
 
 
 _add_sweep()

@@ -1,7 +1,8 @@
 """Figures. This package is the only place that imports matplotlib; one module per topic.
 
 :func:`figure` draws a :class:`~reorient.results.Result` whose class registers no figure of its
-own (:data:`FIGURES`, by class name), e.g. the design layer's, which may not plot.
+own (:data:`FIGURES`, by class name), e.g. the design layer's, which may not plot;
+:func:`animate` writes the GIF of a result whose class has one (:data:`ANIMATIONS`).
 """
 
 from __future__ import annotations
@@ -9,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from typing import Any
 
+from reorient.plot.animate import ANIMATIONS, animate
 from reorient.plot.design import plot_appendage_comparison, plot_design, plot_motor_use
 from reorient.plot.trajectory import plot_trajectory, save
 
@@ -29,5 +31,5 @@ def figure(result: Any, *args: Any, **kwargs: Any) -> Any:
     return draw(result, *args, **kwargs)
 
 
-__all__ = ["FIGURES", "figure", "plot_appendage_comparison", "plot_design", "plot_motor_use",
-           "plot_trajectory", "save"]
+__all__ = ["ANIMATIONS", "FIGURES", "animate", "figure", "plot_appendage_comparison", "plot_design",
+           "plot_motor_use", "plot_trajectory", "save"]

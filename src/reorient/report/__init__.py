@@ -7,7 +7,9 @@
 * ``trajectory.parquet``: every run's samples (:meth:`RunRecord.trajectory_table`), and
   ``trajectory.csv`` on request;
 * ``NAME.csv``, ``NAME.json``, ``NAME.png``: the result's table, its fields as JSON and its
-  figure.
+  figure;
+* ``NAME.gif``, on request (``animation=True``) and when the result's class has one
+  (:data:`reorient.plot.animate.ANIMATIONS`): the maneuver's animation, embedded in the page too.
 
 The folder is written whole or not at all: everything goes into a hidden sibling folder first,
 which is renamed into place (a new folder) or whose files replace the old ones one rename each
@@ -37,9 +39,21 @@ def _png(result: object) -> bytes:
     return png_bytes(result.plot())  # type: ignore[attr-defined]
 
 
-def write_report(record: RunRecord, out: str | Path, csv: bool = False) -> Path:
+def _gif(result: object, path: Path) -> bytes | None:
+    """The animation of ``result`` written at ``path`` and its bytes, or None when its class
+    has none."""
+    from reorient.plot.animate import animate, can_animate
+
+    if not can_animate(result):
+        return None
+    return animate(result, path).read_bytes()
+
+
+def write_report(record: RunRecord, out: str | Path, csv: bool = False,
+                 animation: bool = False) -> Path:
     """Write ``record``'s report folder ``out`` (module docstring); returns the path of
-    ``report.html``. ``csv`` adds ``trajectory.csv``."""
+    ``report.html``. ``csv`` adds ``trajectory.csv``, ``animation`` the GIF of the maneuver
+    (when the result has one)."""
     from reorient.report.html import render
 
     out = Path(out)
@@ -56,6 +70,9 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False) -> Path:
         (stage / f"{name}.json").write_text(json.dumps(record.result.to_dict(), allow_nan=False))
         traj = record.trajectory_table()
         files = [REPORT, SUMMARY, f"{name}.png", f"{name}.csv", f"{name}.json"]
+        gif = _gif(record.result, stage / f"{name}.gif") if animation else None
+        if gif is not None:
+            files.append(f"{name}.gif")
         if len(traj):
             traj.to_parquet(stage / TRAJECTORY, index=False)
             files.append(TRAJECTORY)
@@ -65,8 +82,10 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False) -> Path:
         summary = record.summary()
         summary["report"] = str(out / REPORT)
         (stage / SUMMARY).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
-        (stage / REPORT).write_text(render(record, {f"{name}: {record.scenario.scenario.name}": png},
-                                           files), encoding="utf-8")
+        title = f"{name}: {record.scenario.scenario.name}"
+        (stage / REPORT).write_text(render(record, {title: png}, files,
+                                           {title: gif} if gif is not None else None),
+                                    encoding="utf-8")
         _publish(stage, out)
     except BaseException:
         shutil.rmtree(stage, ignore_errors=True)

@@ -1,8 +1,9 @@
 """``report.html``: one self-contained page per run (no file or network it depends on).
 
-Figures are embedded as base64 PNG data URIs; tables carry their units in the headers; the
-page shows the scenario file as given, the resolved parameters, the version, the exact
-command and the date, and a flagged run (:attr:`RunRecord.flagged`) in a banner at the top.
+Figures are embedded as base64 PNG data URIs, animations (when given) as GIF ones; tables
+carry their units in the headers; the page shows the scenario file as given, the resolved
+parameters, the version, the exact command and the date, and a flagged run
+(:attr:`RunRecord.flagged`) in a banner at the top.
 """
 
 from __future__ import annotations
@@ -55,15 +56,17 @@ def frame(df: pd.DataFrame, element_id: str = "") -> str:
     return table(rows, ["", *[str(c) for c in df.columns]], element_id=element_id)
 
 
-def image(png: bytes, alt: str) -> str:
-    """``png`` as an ``<img>`` with a data URI."""
+def image(png: bytes, alt: str, mime: str = "image/png") -> str:
+    """``png`` (an image of type ``mime``) as an ``<img>`` with a data URI."""
     data = base64.b64encode(png).decode("ascii")
-    return f'<figure><img alt="{html.escape(alt)}" src="data:image/png;base64,{data}"></figure>'
+    return f'<figure><img alt="{html.escape(alt)}" src="data:{mime};base64,{data}"></figure>'
 
 
-def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]) -> str:
-    """The report page of ``record`` with ``figures`` (title -> PNG bytes) and the names of
-    the other ``files`` of its folder."""
+def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str],
+           animations: Mapping[str, bytes] | None = None) -> str:
+    """The report page of ``record`` with ``figures`` (title -> PNG bytes), ``animations``
+    (title -> GIF bytes, under "Animation") and the names of the other ``files`` of its
+    folder."""
     s = record.summary()
     name = html.escape(record.name)
     parts = [f"<h1>reorient report: {name}</h1>"]
@@ -90,6 +93,9 @@ def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]
         parts += ["<h2>Results</h2>", f'<div style="overflow-x:auto">{frame(results, "results")}</div>']
     parts.append("<h2>Figures</h2>")
     parts += [image(png, title) for title, png in figures.items()]
+    if animations:
+        parts.append('<h2 id="animation">Animation</h2>')
+        parts += [image(gif, f"animation of {title}", "image/gif") for title, gif in animations.items()]
     parts += ["<h2>Scenario as given</h2>",
               f"<p>{html.escape(str(s['source'] or 'command line'))}</p>",
               f'<pre id="scenario">{html.escape(record.scenario.text)}</pre>',

@@ -18,6 +18,8 @@ registered scenario of :mod:`.registry`) and fills its options dataclass from th
   asks for, ``max_steps`` the largest run accepted).
 
 Angles are radians except in keys that end in ``_deg`` (degrees) or ``_deg_s`` (deg/s).
+``reorient run FILE --set key.path=VALUE`` replaces or adds a key (:func:`apply_settings`;
+``robot.tail.mass=0.3``, ``controller.kind=bang-bang``, ``robot.appendages[0].ratios=[1, -1]``).
 Unknown keys are errors; every error names the key path and the bound, quoting the value as
 written (:class:`ScenarioFileError`: ``robot.tail.mass: must be > 0, got -1.5``).
 """
@@ -423,7 +425,7 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
 }
 #: options of the registered scenarios that are angles (rad): ``NAME_deg`` gives them in degrees
 ANGLE_OPTIONS = frozenset({"stroke", "center", "q0", "posture", "initial_attitude", "rotation"})
-_CONTROLLER_KINDS = {"fall": ("qp",), "planar": ("quintic", "plan")}
+_CONTROLLER_KINDS = {"fall": ("qp",), "planar": ("quintic", "plan", "bang-bang")}
 
 
 def _generic_schema(sc: Scenario[Any]) -> dict[str, dict[str, tuple[str, str]]]:
@@ -443,13 +445,71 @@ def _generic_schema(sc: Scenario[Any]) -> dict[str, dict[str, tuple[str, str]]]:
     return schema
 
 
-def loads(text: str, name: str = "scenario", base: Path | None = None, file: str = "") -> ScenarioFile:
+def _setting_value(text: str) -> Any:
+    """A ``--set`` value as a TOML value (``20``, ``[1, 2]``, ``true``, ``"x"``), else the text
+    itself as a string (``bang-bang``)."""
+    try:
+        return tomllib.loads(f"v = {text}")["v"]
+    except tomllib.TOMLDecodeError:
+        return text
+
+
+def _path_steps(key: str) -> list[str | int]:
+    """``robot.appendages[0].name`` as ``["robot", "appendages", 0, "name"]``."""
+    steps: list[str | int] = []
+    for part in key.split("."):
+        name, _, rest = part.partition("[")
+        if not name:
+            raise ScenarioFileError(key, _MISSING, "a key path (table.key, e.g. task.rotation_deg)")
+        steps.append(name)
+        for index in rest.split("[") if rest else ():
+            if not (index.endswith("]") and index[:-1].isdigit()):
+                raise ScenarioFileError(key, _MISSING, "a key path with [N] indices")
+            steps.append(int(index[:-1]))
+    return steps
+
+
+def apply_settings(data: dict[str, Any], settings: Mapping[str, str]) -> None:
+    """Set ``key.path = value`` in the parsed file ``data`` (tables created as needed; the
+    value read as TOML, :func:`_setting_value`); the keys are checked as the file's are."""
+    for key, text in settings.items():
+        node: Any = data
+        steps = _path_steps(key)
+        for i, step in enumerate(steps[:-1]):
+            nxt = steps[i + 1]
+            if isinstance(step, int):
+                ok = isinstance(node, list) and step < len(node)
+            else:
+                ok = isinstance(node, dict)
+                if ok and step not in node:
+                    node[step] = {} if isinstance(nxt, str) else []
+            if not ok:
+                raise ScenarioFileError(key, _MISSING, "a key path into the file's tables (the table "
+                                        "or array it names is not one)")
+            node = node[step]
+        last = steps[-1]
+        if isinstance(last, int) or not isinstance(node, dict):
+            raise ScenarioFileError(key, _MISSING, "a key path ending in a table's key")
+        node[last] = _setting_value(text)
+
+
+def loads(text: str, name: str = "scenario", base: Path | None = None, file: str = "",
+          settings: Mapping[str, str] | None = None) -> ScenarioFile:
     """Validate scenario-file ``text`` (module docstring); ``base`` is the folder relative
-    paths (a URDF) start from, ``file`` the name errors are prefixed with."""
+    paths (a URDF) start from, ``file`` the name errors are prefixed with. ``settings``
+    (``{"task.rotation_deg": "20"}``, ``reorient run FILE --set``) replace or add keys before
+    the file is checked (:func:`apply_settings`); the text then records them as comments."""
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise ScenarioFileError("TOML", _MISSING, f"valid TOML ({exc})", file) from None
+    if settings:
+        try:
+            apply_settings(data, settings)
+        except ScenarioFileError as exc:
+            raise ScenarioFileError(exc.field, exc.value, exc.bound, file) from None
+        text = doc_text(text) + "\n# set on the command line (--set):\n" + "".join(
+            f"# {k} = {written(_setting_value(v))}\n" for k, v in settings.items())
     origin: dict[str, tuple[str, Any]] = {}
     doc = _Table(data, "", origin)
     try:
@@ -605,10 +665,11 @@ def source(name_or_path: str | Path) -> tuple[str, Path]:
         raise ScenarioFileError("scenario", str(name_or_path), f"a readable UTF-8 file ({exc})") from None
 
 
-def load(name_or_path: str | Path) -> ScenarioFile:
-    """Read and validate a scenario file (a path, or a built-in name, :func:`builtin`)."""
+def load(name_or_path: str | Path, settings: Mapping[str, str] | None = None) -> ScenarioFile:
+    """Read and validate a scenario file (a path, or a built-in name, :func:`builtin`), with
+    ``settings`` applied (:func:`loads`)."""
     text, path = source(name_or_path)
-    loaded = loads(text, name=path.stem, base=path.parent, file=path.name)
+    loaded = loads(text, name=path.stem, base=path.parent, file=path.name, settings=settings)
     return dataclasses.replace(loaded, path=path)
 
 
@@ -618,5 +679,5 @@ def describe(name: str) -> str:
     return str(data.get("description", "")).splitlines()[0] if data.get("description") else ""
 
 
-__all__ = ["BUILDERS", "BUILTIN_DIR", "ScenarioFile", "ScenarioFileError", "builtin", "check_size",
-           "describe", "load", "loads", "predicted_steps", "source", "written"]
+__all__ = ["BUILDERS", "BUILTIN_DIR", "ScenarioFile", "ScenarioFileError", "apply_settings", "builtin",
+           "check_size", "describe", "load", "loads", "predicted_steps", "source", "written"]

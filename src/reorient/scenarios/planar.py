@@ -10,7 +10,14 @@ rest at zero angular momentum. At ``h0 = 0`` the body angle is a function of the
   (:class:`MotorLimited`);
 * ``"plan"``: the minimum-copper-loss plan of :func:`reorient.plan.planar.minimum_energy` in
   exactly ``duration``, executed by :class:`~reorient.plan.track.PlanarTracker` (feedforward
-  plus a joint PD of gains ``D(q0) kp`` and ``D(q0) kv``, eq. (9)'s inertia).
+  plus a joint PD of gains ``D(q0) kp`` and ``D(q0) kv``, eq. (9)'s inertia);
+* ``"bang-bang"``: the motor template report's time-optimal law through the motor, full effort
+  then full braking, switched when the body angle reaches the template's ``theta_s``
+  (eq. (33), :class:`~reorient.control.switched.EventSwitchedBangBang`) for the template anchored
+  on the stroke (:func:`template_plan`). It halts the body when the template says
+  (``t_h <= duration``, else :class:`InfeasibleError`) and then rests; the body misses the
+  target by the template's error on the nonlinear tail
+  (:func:`reorient.scenarios.template_tail.nonlinear_tail_comparison`).
 
 ``validate=True`` runs the same controller in MuJoCo (:func:`reorient.sim.mujoco.planar_rollout`)
 and reports the largest body-angle difference. :func:`planar_scenario` is the scenario
@@ -27,7 +34,10 @@ import numpy as np
 from scipy.optimize import brentq
 
 from reorient._validate import finite, nonnegative, positive
+from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import body_rotation
+from reorient.analysis.template import TemplatePlan, plan
+from reorient.analysis.template_sim import bang_bang
 from reorient.control import MotorLimited, Quintic, TailAngleController, motor_peaks
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
@@ -41,7 +51,7 @@ if TYPE_CHECKING:
     import pandas as pd
 
 #: the controllers a planar maneuver can use (module docstring)
-CONTROLLERS = ("quintic", "plan")
+CONTROLLERS = ("quintic", "plan", "bang-bang")
 #: widest tail stroke searched for the task (rad): one turn either way
 MAX_STROKE = 2.0 * math.pi
 
@@ -77,8 +87,8 @@ class PlanarOptions:
         finite("q0", self.q0)
         if self.controller not in CONTROLLERS:
             raise InvalidParameterError("controller", self.controller, f"one of {CONTROLLERS}")
-        if self.controller == "plan" and self.motor is None:
-            raise InvalidParameterError("motor", None, "a Motor for controller 'plan'")
+        if self.controller in ("plan", "bang-bang") and self.motor is None:
+            raise InvalidParameterError("motor", None, f"a Motor for controller {self.controller!r}")
         positive("kp", self.kp)
         positive("kv", self.kv)
         nonnegative("settle", self.settle)
@@ -138,7 +148,27 @@ class PlanarManeuver(Result):
         return text
 
 
+def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,
+                  rotation: float) -> TemplatePlan:
+    """The motor template report's switched manoeuvre (sec. I, eqs. (16), (33)) of ``motor`` on
+    the template of the stroke ``q0 -> q_end`` (:func:`~reorient.analysis.anchors.stroke_anchor`:
+    ``I_d``, ``xi``), for the body ``rotation`` (rad): the motor's rated power, its joint-side
+    no-load speed and its current limit (:func:`reorient.analysis.template.plan`)."""
+    a = stroke_anchor(model, q0, q_end)
+    return plan(a.effective_inertia, rotation, motor.rated_power, motor.output_no_load_speed,
+                a.xi, motor.current_limit)
+
+
 def _controller(o: PlanarOptions, q_end: float) -> Controller:
+    if o.controller == "bang-bang":
+        p = template_plan(o.model, o.motor, o.q0, q_end, o.rotation)  # type: ignore[arg-type]
+        if p.t_halt > o.duration:
+            raise InfeasibleError(f"the motor's bang-bang turns the body {math.degrees(o.rotation):.4g} "
+                                  f"deg in {p.t_halt:.4g} s by the template, over the duration of "
+                                  f"{o.duration:g} s: a stronger motor, a longer duration, or "
+                                  "another controller")
+        return bang_bang(o.motor, theta_switch=p.theta_switch,  # type: ignore[arg-type]
+                         direction=math.copysign(1.0, o.rotation))
     if o.controller == "plan":
         from reorient.plan.planar import minimum_energy
         from reorient.plan.track import PlanarTracker
