@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, TypeVar
 
 import click
 
+from reorient.design.sizing import TASK_TOLERANCE
 from reorient.errors import DriftError, InvalidParameterError, ReorientError, SimulationFailedError
 from reorient.files import write_csv
 from reorient.results import jsonable
@@ -145,31 +146,6 @@ def _table(df: object) -> str:
     return df.to_string(float_format=lambda v: f"{v:.4g}")  # type: ignore[attr-defined]
 
 
-#: default of ``reorient design --tolerance``: shortfall of the simulated rotation (and overrun
-#: of its halting time) tolerated, as a fraction of the task
-DESIGN_TOLERANCE = 0.02
-
-
-def design_flags(report: DesignReport, tolerance: float = DESIGN_TOLERANCE) -> list[str]:
-    """Why the simulated manoeuvre of ``report`` falls short of its task, one line each (empty
-    when it meets it): its :attr:`~DesignReport.verification` if not passed, a body rotation
-    more than ``tolerance`` short of the task, a halting time more than ``tolerance`` past the
-    duration."""
-    if not report.verified:
-        return [f"not verified: {report.verification}"]
-    flags = []
-    task, reached = abs(report.rotation), report.direction * report.simulated_rotation
-    if reached < (1.0 - tolerance) * task:
-        flags.append(f"the simulation turns the body {math.degrees(reached):.4g} deg of the "
-                     f"{math.degrees(task):.4g} deg task ({100 * (1 - reached / task):.3g} % short, "
-                     f"tolerance {100 * tolerance:g} %)")
-    if report.simulated_time > (1.0 + tolerance) * report.duration:
-        flags.append(f"the body halts at {report.simulated_time:.4g} s, "
-                     f"{100 * (report.simulated_time / report.duration - 1):.3g} % past the "
-                     f"{report.duration:g} s allowed (tolerance {100 * tolerance:g} %)")
-    return flags
-
-
 @cli.command(name="design")
 @click.option("--angle-deg", type=float, default=10.0, show_default=True,
               help="required body rotation (deg)")
@@ -197,7 +173,7 @@ def design_flags(report: DesignReport, tolerance: float = DESIGN_TOLERANCE) -> l
                    "gives the gear ratio  [default: a motor at the joint]")
 @click.option("--beta", type=float, default=1.0, show_default=True,
               help="current limit as a fraction of stall torque")
-@click.option("--tolerance", type=float, default=DESIGN_TOLERANCE, show_default=True,
+@click.option("--tolerance", type=float, default=TASK_TOLERANCE, show_default=True,
               help="shortfall of the simulated rotation, and overrun of its halting time, "
                    "accepted (fraction of the task)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
@@ -231,7 +207,7 @@ def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia
                         beta=beta, radius_of_gyration=radius_of_gyration,
                         motor_no_load_speed=motor_no_load_speed, mass_max=mass_max,
                         **({} if mass_margin is None else {"mass_margin": mass_margin}))
-    flags = design_flags(report, tolerance)
+    flags = report.shortfalls(tolerance)
     written = {} if out is None else _write_design(report, out)
     table = report.to_pandas()
     if as_json:
@@ -240,9 +216,7 @@ def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia
             "design": {r.quantity: {"value": r.value, "unit": r.unit} for r in table.itertuples()},
             "files": {k: str(v) for k, v in written.items()}}), allow_nan=False))
     else:
-        for flag in flags:
-            click.echo(f"FLAGGED: {flag}")
-        click.echo(report.summary())
+        click.echo(report.summary(tolerance))  # shortfalls first, as "FLAGGED: ..." lines
         click.echo(_table(table))
         for what, path in written.items():
             click.echo(f"{what}: {path}")

@@ -60,6 +60,9 @@ REJECT_GRID = 33
 REJECT_TOL = 1e-3
 #: log-spaced trial masses (fractions of ``mass_max``) that bracket the minimum tail mass
 MASS_GRID = np.geomspace(1e-6, 1.0, 121)
+#: shortfall of the simulated rotation (and overrun of its halting time) a design tolerates, as
+#: a fraction of the task (:meth:`DesignReport.shortfalls`, ``reorient design --tolerance``)
+TASK_TOLERANCE = 0.02
 #: :attr:`DesignReport.verification` of a design not simulated, and of one that passed
 NOT_SIMULATED, PASSED = "not simulated", "passed"
 #: factor by which the lower mass bracket shrinks while even it turns the body too far
@@ -412,7 +415,34 @@ class DesignReport(Result):
                 ("peak_power", self.peak_power, "W")]
         return pd.DataFrame(rows, columns=["quantity", "value", "unit"])
 
-    def summary(self) -> str:
+    def shortfalls(self, tolerance: float = TASK_TOLERANCE) -> list[str]:
+        """Why the simulated manoeuvre falls short of its task, one line each (empty when it
+        meets it): its :attr:`verification` if not passed, a body rotation more than
+        ``tolerance`` (a fraction of the task) short of it, a halting time more than
+        ``tolerance`` past the duration."""
+        tolerance = nonnegative("tolerance", tolerance)
+        if not self.verified:
+            return [f"not verified: {self.verification}"]
+        flags = []
+        task, reached = abs(self.rotation), self.direction * self.simulated_rotation
+        if reached < (1.0 - tolerance) * task:
+            flags.append(f"the simulation turns the body {math.degrees(reached):.4g} deg of the "
+                         f"{math.degrees(task):.4g} deg task ({100 * (1 - reached / task):.3g} % "
+                         f"short, tolerance {100 * tolerance:g} %)")
+        if self.simulated_time > (1.0 + tolerance) * self.duration:
+            flags.append(f"the body halts at {self.simulated_time:.4g} s, "
+                         f"{100 * (self.simulated_time / self.duration - 1):.3g} % past the "
+                         f"{self.duration:g} s allowed (tolerance {100 * tolerance:g} %)")
+        return flags
+
+    def summary(self, tolerance: float = TASK_TOLERANCE) -> str:
+        """One paragraph; a design verified but short of its task by more than ``tolerance``
+        (:meth:`shortfalls`) says so first."""
+        short = self.shortfalls(tolerance) if self.verified else []
+        # the reader sees a shortfall first
+        return "\n".join([*(f"FLAGGED: {s}" for s in short), self._summary()])
+
+    def _summary(self) -> str:
         check = ("not simulated" if np.isnan(self.simulated_time) else
                  f"simulated: {np.degrees(self.simulated_rotation):.3g} deg at "
                  f"{self.simulated_time:.3g} s, drawing up to {self.peak_power:.3g} W")
