@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import json
 import pytest
 
 from reorient.cli import main
@@ -166,3 +167,14 @@ def test_sweep_output_folder_is_checked_before_work(tmp_path, capsys):
     err = capsys.readouterr().err
     assert err.startswith(f"error: --out = '{blocker / 'sub'}' is invalid") and err.count("\n") == 1
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "s.toml"]
+
+
+@pytest.mark.parametrize("argv", [["compare", "--json"], ["fall", "--height", "0.05", "--json"]])
+def test_json_on_commands_that_print_results(argv, capsys, tmp_path):
+    assert main([*argv, *(["--out", str(tmp_path)] if argv[0] == "fall" else [])]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["command"] == argv[0]
+    if argv[0] == "fall":
+        assert len(data["touchdown_error"]) == 3 and set(data["table"]) == {"tail", "wheels", "hybrid"}
+    else:
+        assert len(data["appendages"]) >= 3

@@ -110,7 +110,7 @@ def demo(out: Path) -> None:
         result = planar_demo(out)
     click.echo(result.summary())
     click.echo(f"figure: {out / FIGURE}\n")
-    click.echo(_fall_report(FallOptions(), out))
+    click.echo(_fall_report(FallOptions(), out)[0])
 
 
 @cli.command()
@@ -247,7 +247,8 @@ def _write_design(report: DesignReport, out: Path) -> dict[str, Path]:
 @click.option("--angle-deg", type=float, default=10.0, show_default=True, help="body rotation (deg)")
 @click.option("--duration", type=float, default=0.2, show_default=True, help="time allowed (s)")
 @click.option("--beta", type=float, default=1.0, show_default=True, help="current limit fraction")
-def compare(angle_deg: float, duration: float, beta: float) -> None:
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def compare(angle_deg: float, duration: float, beta: float, as_json: bool) -> None:
     """Tail vs reaction wheels vs legs at the same mass budget.
 
     On the quadruped of the planar tail paper, each appendage reduced to the template of the
@@ -257,7 +258,11 @@ def compare(angle_deg: float, duration: float, beta: float) -> None:
 
     from reorient.design import compare_appendages
 
-    click.echo(_table(compare_appendages(math.radians(angle_deg), duration, beta=beta).to_pandas()))
+    table = compare_appendages(math.radians(angle_deg), duration, beta=beta).to_pandas()
+    if as_json:
+        _echo_json({"command": "compare", "appendages": table.to_dict(orient="records")})
+        return
+    click.echo(_table(table))
 
 
 @cli.command()
@@ -265,7 +270,8 @@ def compare(angle_deg: float, duration: float, beta: float) -> None:
               help="s")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures")
-def biped(flight_time: float, out: Path) -> None:
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def biped(flight_time: float, out: Path, as_json: bool) -> None:
     """Wheeled biped: braking in stance, pitch correction in flight.
 
     The wheeled biped of the wheeled biped appendix: stance braking with motor limits, and the
@@ -280,13 +286,19 @@ def biped(flight_time: float, out: Path) -> None:
     _check_out(out)
     with _working("biped stance ..."):
         stance = run("biped-stance")
-    click.echo(stance.summary())
     with _working("biped flight ..."):
         flight = run("biped-flight", options)
     cols = ["strategy", "flight_time", "correction_deg"]
+    figures = [save(stance.plot(), out / "biped_stance.png"),
+               save(flight.plot(), out / "biped_flight.png")]
+    if as_json:
+        _echo_json({"command": "biped", "stance": stance.summary(),
+                    "flight": flight.to_pandas()[cols].to_dict(orient="records"),
+                    "figures": [str(f) for f in figures]})
+        return
+    click.echo(stance.summary())
     click.echo(flight.to_pandas()[cols].to_string(index=False, float_format=lambda v: f"{v:.4g}"))
-    click.echo(f"figures: {save(stance.plot(), out / 'biped_stance.png')}, "
-               f"{save(flight.plot(), out / 'biped_flight.png')}")
+    click.echo(f"figures: {figures[0]}, {figures[1]}")
 
 
 def _deg(value: float) -> str:
@@ -308,8 +320,9 @@ _FALL = FallOptions()
               help="initial body angular velocity (deg/s, body x y z)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for the figure and table")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
-         rate_deg: tuple[float, float, float] | None, out: Path) -> None:
+         rate_deg: tuple[float, float, float] | None, out: Path, as_json: bool) -> None:
     """Drop the tail + wheel robot; level it before touchdown.
 
     The hybrid tail + reaction-wheel robot of the hybrid robot appendix, levelled with the
@@ -324,10 +337,19 @@ def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
     options = FallOptions(height=height, initial_attitude=attitude, initial_rate=rate)
     check_size("fall", options)
     _check_out(out)
-    click.echo(_fall_report(options, out))
+    text, data = _fall_report(options, out)
+    if as_json:
+        _echo_json(data)
+    else:
+        click.echo(text)
 
 
-def _fall_report(options: FallOptions, out: Path) -> str:
+def _echo_json(data: object) -> None:
+    """One JSON object on stdout (the ``--json`` of every command that prints results)."""
+    click.echo(json.dumps(jsonable(data), allow_nan=False))
+
+
+def _fall_report(options: FallOptions, out: Path) -> tuple[str, dict[str, object]]:
     from reorient.plot import save
     from reorient.scenarios import run
 
@@ -337,12 +359,17 @@ def _fall_report(options: FallOptions, out: Path) -> str:
     write_csv(result.table, out / "fall.csv")
     cols = ["roll error (deg)", "pitch error (deg)", "yaw error (deg)", "tail limit margin (deg)"]
     _, pitch, roll = options.initial_attitude
-    return "\n".join([
+    figure = save(result.plot(), out / "fall.png")
+    text = "\n".join([
         f"hybrid robot dropped from {options.height:g} m, roll {_deg(roll)} deg, "
         f"pitch {_deg(pitch)} deg:",
         _table(result.table[cols]),
-        f"table: {out / 'fall.csv'}; figure: {save(result.plot(), out / 'fall.png')}",
+        f"table: {out / 'fall.csv'}; figure: {figure}",
     ])
+    data = {"command": "fall", "touchdown_error": result.touchdown_error,
+            "table": result.table.to_dict(orient="index"),
+            "files": {"table": str(out / "fall.csv"), "figure": str(figure)}}
+    return text, data
 
 
 @cli.command(name="scenarios")
