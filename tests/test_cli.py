@@ -170,12 +170,17 @@ def test_sweep_output_folder_is_checked_before_work(tmp_path, capsys):
     assert sorted(p.name for p in tmp_path.iterdir()) == ["file", "s.toml"]
 
 
-@pytest.mark.parametrize("argv", [["compare", "--json"], ["fall", "--height", "0.05", "--json"]])
+@pytest.mark.parametrize("argv", [["compare", "--json"], ["fall", "--height", "0.05", "--json"],
+                                  ["studies", "-s", "2", "--json"], ["demo", "--json"]])
 def test_json_on_commands_that_print_results(argv, capsys, tmp_path):
-    assert main([*argv, *(["--out", str(tmp_path)] if argv[0] == "fall" else [])]) == 0
+    assert main([*argv, *(["--out", str(tmp_path)] if argv[0] != "compare" else [])]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["command"] == argv[0]
-    if argv[0] == "fall":
+    if argv[0] == "demo":
+        assert abs(data["simulated_rotation"] - data["closed_form_rotation"]) < 1e-8
+    elif argv[0] == "studies":
+        assert list(data["studies"]) == ["machairas_study2"]
+    elif argv[0] == "fall":
         assert len(data["touchdown_error"]) == 3 and set(data["table"]) == {"tail", "wheels", "hybrid"}
     else:
         assert len(data["appendages"]) >= 3

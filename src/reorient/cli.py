@@ -97,7 +97,8 @@ def cli(ctx: click.Context) -> None:
 @cli.command()
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures and tables")
-def demo(out: Path) -> None:
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def demo(out: Path, as_json: bool) -> None:
     """Planar tail stroke vs its closed form, then the hybrid fall.
 
     A planar tail stroke (the planar tail paper) checked against its closed form, then the
@@ -108,9 +109,16 @@ def demo(out: Path) -> None:
     _check_out(out)
     with _working("planar tail stroke ..."):
         result = planar_demo(out)
+    text, fall_data = _fall_report(FallOptions(), out)
+    if as_json:
+        _echo_json({"command": "demo", "simulated_rotation": result.simulated_rotation,
+                    "closed_form_rotation": result.closed_form_rotation,
+                    "momentum_drift": result.momentum_drift, "figure": str(out / FIGURE),
+                    "fall": fall_data})
+        return
     click.echo(result.summary())
     click.echo(f"figure: {out / FIGURE}\n")
-    click.echo(_fall_report(FallOptions(), out)[0])
+    click.echo(text)
 
 
 @cli.command()
@@ -118,7 +126,8 @@ def demo(out: Path) -> None:
               help="study number 1-5 (repeatable; default: all five)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path),
               default=Path("out/studies"), show_default=True, help="folder for CSV + PNG")
-def studies(studies: tuple[int, ...], out: Path) -> None:
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def studies(studies: tuple[int, ...], out: Path, as_json: bool) -> None:
     """Reproduce the planar tail paper's five simulation studies.
 
     Section 5 of the planar tail paper: peak motor torque, speed and power per variant, as a
@@ -132,14 +141,20 @@ def studies(studies: tuple[int, ...], out: Path) -> None:
     for number in numbers:  # every study number checked before the first runs
         StudyOptions(study=number)
     _check_out(out)
+    data: dict[str, object] = {}
     for number in _progress(numbers, "studies"):
         for path in save_machairas(out, (number,)):
             if path.suffix == ".csv":
                 table = pd.read_csv(path)
-                click.echo(f"{path.stem}:")
-                click.echo(table[list(table.columns[:4])].to_string(
-                    index=False, float_format=lambda v: f"{v:.4g}"))
-            click.echo(f"wrote {path}")
+                data[path.stem] = {"table": table.to_dict(orient="records"), "csv": str(path)}
+                if not as_json:
+                    click.echo(f"{path.stem}:")
+                    click.echo(table[list(table.columns[:4])].to_string(
+                        index=False, float_format=lambda v: f"{v:.4g}"))
+            if not as_json:
+                click.echo(f"wrote {path}")
+    if as_json:
+        _echo_json({"command": "studies", "studies": data})
 
 
 def _table(df: object) -> str:
