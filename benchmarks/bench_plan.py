@@ -1,7 +1,9 @@
 """Planner solve times (reorient.plan): the planar tail of the planar tail paper, minimum time with
 its stops (cold, and warm-started from a nearby target), the wheel at the CoM against the
 template's closed form (the peer measured in the same run), the hybrid robot levelling from the
-default fall release (cold, and re-planned warm from a release 1 deg away), the falling cat's
+default fall release (cold, and re-planned warm from a release 1 deg away; minimum energy in
+1.25 and 1.6 x the minimum time; released turning, at nonzero momentum; with a too-short
+max_duration, the closest approach), the falling cat's
 180 deg roll and the Go2 quadruped's roll by its legs.
 
 Reported per case: IPOPT iterations, solve time (median of repeats for the planar cases) and the
@@ -21,7 +23,7 @@ from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
 from reorient.plan import minimum_time
-from reorient.plan.spatial import shape_change, shape_cycles
+from reorient.plan.spatial import shape_change, shape_cycles, shape_energy
 from reorient.rotations import euler_to_matrix, matrix_to_euler, quat_to_matrix, rot_x, rotation_log
 from reorient.scenarios.fall import fall_setup
 
@@ -68,6 +70,27 @@ def main() -> None:
     print(f"  first warm re-plan builds the warm solver: {first.stats.build_time * 1e3:.0f} ms")
     _line("hybrid robot re-plan from a release 1 deg away (warm)", replan(1.0),
           median_time(lambda: replan(1.0), 3))
+    for k in (1.25, 1.6):
+        start = time.perf_counter()
+        e = shape_energy(setup.spec, np.eye(3), k * level.duration, start=R0, free_yaw=True,
+                         closed=False, nodes=30, acceleration=1e5, warm_start=level)
+        _line(f"hybrid robot levelling, minimum energy in {k:g} x the minimum time", e,
+              time.perf_counter() - start)
+        print(f"  copper losses {e.energy:.4g} J (minimum time: {level.energy:.4g} J)")
+    turning = fall_setup(initial_rate=(1.0, -0.5, 0.0))
+    R1 = quat_to_matrix(turning.plant.layout.block(turning.x0, "quat"))
+    start = time.perf_counter()
+    spun = shape_change(turning.spec, np.eye(3), start=R1, free_yaw=True, closed=False, nodes=30,
+                        acceleration=1e5, h0=turning.h_world)
+    h = np.round(turning.h_world, 4)
+    _line(f"hybrid robot levelling released at omega = (1, -0.5, 0) rad/s, h = {h} kg m^2/s "
+          "(cold, incl. the zero-momentum continuation)", spun, time.perf_counter() - start)
+    start = time.perf_counter()
+    short = shape_change(setup.spec, np.eye(3), start=R0, free_yaw=True, closed=False, nodes=30,
+                         acceleration=1e5, max_duration=0.8 * level.duration)
+    _line("hybrid robot levelling with max_duration 0.8 x the minimum time (closest approach)", short,
+          time.perf_counter() - start)
+    print(f"  {short.reason}")
     from tests.test_fall_any_robot import go2  # the robots live with their tests
     from tests.test_plan_spatial import falling_cat
 

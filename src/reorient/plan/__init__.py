@@ -6,9 +6,11 @@ Hermite-Simpson direct collocation with CasADi and IPOPT (:mod:`reorient.plan.co
   (:class:`~reorient.models.planar.PlanarTwoBody`), :mod:`reorient.plan.planar`.
 * :func:`resimulate`: the plan re-run on a fine grid through the motor, and its constraints
   checked between the collocation points (:mod:`reorient.plan.check`).
-* :func:`shape_change`: any tree (:class:`~reorient.robot.spec.RobotSpec`) turned by its
-  appendages at zero angular momentum, minimum time under its motors' bands, joint ranges and
-  rate limits (:mod:`reorient.plan.spatial`).
+* :func:`shape_change`, :func:`shape_energy`: any tree (:class:`~reorient.robot.spec.RobotSpec`)
+  turned by its appendages at zero or nonzero angular momentum (``h0``), minimum time or
+  minimum copper losses in a given duration, under its motors' bands, joint ranges and rate
+  limits; an unreachable goal gives the closest approach flagged infeasible with the binding
+  limits (:mod:`reorient.plan.spatial`).
 * :class:`PlanarTracker`, :class:`PlanReference`: a plan executed with a joint PD through the
   motor, or as the attitude reference of the n-group QP controller.
 """
@@ -16,8 +18,8 @@ Hermite-Simpson direct collocation with CasADi and IPOPT (:mod:`reorient.plan.co
 from reorient.plan.check import PlanCheck, resimulate
 from reorient.plan.planar import minimum_energy, minimum_time
 from reorient.plan.result import Plan, SolverStats
-from reorient.plan.spatial import shape_change, shape_cycles
+from reorient.plan.spatial import shape_change, shape_cycles, shape_energy
 from reorient.plan.track import PlanarTracker, PlanReference
 
 __all__ = ["Plan", "PlanCheck", "PlanReference", "PlanarTracker", "SolverStats", "minimum_energy",
-           "minimum_time", "resimulate", "shape_change", "shape_cycles"]
+           "minimum_time", "resimulate", "shape_change", "shape_cycles", "shape_energy"]

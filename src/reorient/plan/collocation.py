@@ -10,7 +10,8 @@ final time, ``T`` itself; the defects are::
     x_{k+1} = x_k + h (f_k + 4 f_m + f_{k+1}) / 6                      (Simpson quadrature)
 
 Path constraints ``lo <= c(x, u) <= hi`` hold at every node and midpoint; a running cost ``L``
-is integrated by the same Simpson rule, ``J = sum h (L_k + 4 L_m + L_{k+1}) / 6``. Between the
+is integrated by the same Simpson rule, ``J = sum h (L_k + 4 L_m + L_{k+1}) / 6`` (``J = T``
+without one), plus an optional terminal cost ``Phi(x_N, p)``. Between the
 points the state is the cubic Hermite interpolant through ``(x_k, f_k), (x_{k+1}, f_{k+1})``
 (which passes through ``x_m``) and the input the quadratic through ``u_k, u_m, u_{k+1}``
 (:func:`interpolate`). Every derivative IPOPT sees (gradient, Jacobian, Hessian of the
@@ -63,6 +64,8 @@ class OCP:
         Length of the parameter vector ``p`` the final constraint reads.
     nodes
         Number of intervals ``N``.
+    terminal_cost
+        ``casadi.Function`` ``(x_N, p) -> Phi`` added to the objective, or None.
     """
 
     f: ca.Function
@@ -73,6 +76,7 @@ class OCP:
     running_cost: ca.Function | None
     n_params: int
     nodes: int
+    terminal_cost: ca.Function | None = None
 
 
 @dataclass(frozen=True)
@@ -144,10 +148,13 @@ class Transcription:
             L = ocp.running_cost.map(N + 1)(X, U)
             Lm = ocp.running_cost.map(N)(Xm, Um)
             J = h / 6.0 * ca.sum2(L[:, :-1] + 4.0 * Lm + L[:, 1:])
+        if ocp.terminal_cost is not None:
+            J = J + ocp.terminal_cost(X[:, -1], p)
         self._nlp = {"x": z, "f": J, "g": ca.vertcat(*g), "p": p}
         self.solver = ca.nlpsol("plan", "ipopt", self._nlp, IPOPT_OPTIONS)
         self._warm: ca.Function | None = None
         self.n_z = z.numel()
+        self.n_g = self._n_eq + self._n_path + self._n_final
         self.path_lo = np.tile(np.asarray(ocp.path_lo, dtype=float), 2 * N + 1)
         self.path_hi = np.tile(np.asarray(ocp.path_hi, dtype=float), 2 * N + 1)
 

@@ -56,6 +56,9 @@ class Plan(Result):
         :class:`SolverStats`.
     z, multipliers
         The NLP decision vector and IPOPT's ``(lam_x, lam_g)`` (a warm start for a re-plan).
+    binding
+        For an infeasible spatial plan, the limits active at its closest approach to the goal
+        (:mod:`reorient.plan.spatial`); else empty.
     """
 
     kind: str
@@ -73,6 +76,7 @@ class Plan(Result):
     input_names: tuple[str, ...]
     z: np.ndarray = field(repr=False)
     multipliers: tuple[np.ndarray, np.ndarray] | None = field(default=None, repr=False)
+    binding: tuple[str, ...] = ()
 
     @property
     def nodes(self) -> int:

@@ -48,7 +48,8 @@ class PlanReference:
     (in place of its minimum-jerk :class:`~reorient.control.attitude.AttitudeReference`): always
     in body-rate mode, ``omega_ref = K log(R^T R_d) + R^T R_d omega_d`` with ``R_d`` the plan's
     attitude and ``omega_d = -A^-1 B phi_dot`` its body rate
-    (:meth:`~reorient.models.contracts.ReducedModel.body_rate` of ``model`` at zero momentum) on
+    (:meth:`~reorient.models.contracts.ReducedModel.body_rate` of ``model``, at the plan's
+    momentum ``h_x, h_y, h_z`` when it has one, else zero: ``A^-1 (R_d^T h - B phi_dot)``) on
     the plan's interpolants; after ``T`` the final attitude is held (``omega_d = 0``).
     ``gain`` ``K`` (1/s) > 0."""
 
@@ -63,7 +64,8 @@ class PlanReference:
         n = len(self.plan.input_names)
         x, _ = self.plan.sample(min(t, self.plan.duration))
         R_d = quat_to_matrix(x[0, :4])
+        h = x[0, 4 + 2 * n:] if "h_x" in self.plan.state_names else None
         omega_d = (np.zeros(3) if t >= self.plan.duration
-                   else self.model.body_rate(R_d, x[0, 4:4 + n], x[0, 4 + n:]))
+                   else self.model.body_rate(R_d, x[0, 4:4 + n], x[0, 4 + n:4 + 2 * n], h))
         R_err = R.T @ R_d
         return BODY, matrix_to_euler(R), self.gain * rotation_log(R_err) + R_err @ omega_d
