@@ -22,6 +22,7 @@ from collections.abc import Callable
 import numpy as np
 import qpsolvers
 
+from reorient.control import qp as qp_module
 from reorient.control.qp import ReorientationQP, solve_qp2
 from reorient.errors import InfeasibleError
 from reorient.models.hybrid import HybridParams, HybridTailWheel
@@ -37,20 +38,33 @@ SOLVER_OPTIONS: dict[str, dict[str, float]] = {
 
 
 def _fall_instances() -> list[tuple]:
-    """Every QP step of the default hybrid fall (``reorient.scenarios.falling``)."""
+    """Every QP step of the default hybrid fall (``reorient.scenarios.falling``), as the
+    arguments of :meth:`ReorientationQP.solve` (the fall's Euler-mode ticks, torque rows on)."""
     log: list[tuple] = []
-    solve = ReorientationQP.solve
+    tick = ReorientationQP.tick
 
-    def logged(self: ReorientationQP, *args: object, **kw: object) -> tuple[float, float]:
-        log.append(tuple(np.asarray(a, dtype=float).tolist() for a in args))
-        return solve(self, *args, **kw)
+    def logged(self: ReorientationQP, *args: object, **kw: object) -> object:
+        if not kw.get("relax_torque") and kw.get("mode", qp_module.EULER) == qp_module.EULER:
+            log.append(tuple(np.zeros(self.n).tolist() if a is None else
+                             np.asarray(a, dtype=float).tolist() for a in args[:6]))
+        return tick(self, *args, **kw)
 
-    ReorientationQP.solve = logged  # type: ignore[method-assign]
+    ReorientationQP.tick = logged  # type: ignore[method-assign]
     try:
         falling(configurations=("hybrid",))
     finally:
-        ReorientationQP.solve = solve  # type: ignore[method-assign]
-    return log[: len(log) // 2]  # the second half is the recording replay
+        ReorientationQP.tick = tick  # type: ignore[method-assign]
+    return log
+
+
+def _qp_data(qp: ReorientationQP, args: tuple) -> tuple:
+    """``(h11, h12, h22, f1, f2, rows)`` of :func:`solve_qp2` for one step (the assembly
+    kernel on the step's mass matrix)."""
+    theta, phi, phi_dot, ref, h, prev = (np.asarray(a, dtype=float) for a in args)
+    _status, H, f, lb, ub, G, glo, ghi, _ = qp_module._assemble(
+        qp.mass_matrix(phi), qp._consts, qp._groups, qp_module.EULER, theta[1], theta[2], ref, h,
+        phi, phi_dot, prev, False, np.empty(qp_module.work_size(2)[0]))
+    return H[0, 0], H[0, 1], H[1, 1], f[0], f[1], qp_module._rows2(lb, ub, G, glo, ghi)
 
 
 def _random_instances(qp: ReorientationQP, model: HybridTailWheel, rng: np.random.Generator
@@ -94,7 +108,7 @@ def _interleaved(cases: dict[str, tuple[Callable, list, int]]) -> dict[str, list
 
 def _compare(title: str, qp: ReorientationQP, model: HybridTailWheel, items: list) -> None:
     mats = [qp.matrices(*a) for a in items]
-    assembled = [qp._qp_data(*a) for a in items]
+    assembled = [_qp_data(qp, a) for a in items]
     diffs, active = [], 0
     for a, M in zip(items, mats, strict=True):
         u = np.array(qp.solve(*a))
