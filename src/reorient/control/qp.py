@@ -552,9 +552,12 @@ class QPMatrices:
 
 
 def _vec(x: Sequence[float] | np.ndarray, n: int, field: str) -> np.ndarray:
-    """:func:`_vector` with a fast path for a float64 vector of the right length (no copy)."""
+    """:func:`_vector` with fast paths for a float64 vector of the right length (no copy) and a
+    list or tuple of ``n`` Python floats (the closed loop's own arguments)."""
     if type(x) is np.ndarray and x.dtype == np.float64 and x.shape == (n,) and x.flags.c_contiguous:
         return x
+    if type(x) in (list, tuple) and len(x) == n and all(type(v) is float for v in x):
+        return np.array(x)
     return _vector(field, x, n)
 
 
