@@ -168,3 +168,21 @@ def test_bad_robot_input():
     with pytest.raises(InvalidParameterError, match="rate_limits"):
         # a group with neither motor nor velocity limit gives the QP no rate bound
         ReorientationQP(builders.biped().reduced())
+
+
+def test_a_coupled_group_read_from_a_urdf_falls_and_plots_like_the_hybrid_robot():
+    # from_urdf names a tuple group by its joints joined with "+": the run, its table and its
+    # figure reach the group's joints through the group, not through its name
+    import matplotlib.pyplot as plt
+
+    p = HybridParams.default()
+    spec = RobotSpec.from_urdf(builders.hybrid(p).to_urdf(),
+                               appendages=[("wheel_1", "wheel_2", "wheel_3", "wheel_4"), "tail"],
+                               motors={"wheel_1+wheel_2+wheel_3+wheel_4": p.wheel_coordinate_motor,
+                                       "tail": p.tail_motor})
+    r = falling(spec, configurations=("all",))
+    reference = falling(configurations=("hybrid",)).touchdown_error
+    assert np.allclose(r.touchdown_error, reference, rtol=0, atol=1e-9)
+    assert r.run("all").joints["wheel_1+wheel_2+wheel_3+wheel_4"][0] == "wheel_1"
+    assert len(r.plot().axes) == 6
+    plt.close("all")

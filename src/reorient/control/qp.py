@@ -922,10 +922,11 @@ class GroupServo:
                    tuple(g.motor for g in groups), len(names))
 
     def coordinates(self, q: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(phi, phi_dot)`` of the groups from the plant's joint angles and rates."""
-        phi = np.array([w @ (q[i] - np.asarray(o)) for (i, _, w), o in
+        """``(phi, phi_dot)`` of the groups from the plant's joint angles and rates (last axis:
+        the plant's joints; leading axes, e.g. the samples of a trajectory, are kept)."""
+        phi = np.array([(q[..., i] - np.asarray(o)) @ w for (i, _, w), o in
                         zip(self._shares, self.offsets, strict=True)])  # type: ignore[attr-defined]
-        dphi = np.array([w @ rates[i] for i, _, w in self._shares])  # type: ignore[attr-defined]
+        dphi = np.array([rates[..., i] @ w for i, _, w in self._shares])  # type: ignore[attr-defined]
         return phi, dphi
 
     def command(self, tau: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:

@@ -59,7 +59,7 @@ def plot_fall_runs(runs: Sequence[Any], limits: dict[str, tuple[float, float]] |
             if g not in groups:
                 groups.append(g)
             c = f"C{3 + groups.index(g) % 7}"
-            joint = _first_joint(traj, g)
+            joint = run.joints[g][0]
             if not limited or g in limited:
                 ax_angle.plot(t, np.degrees(traj.state(joint)), ls, color=c)
             ax_rate.plot(t, traj.state(f"{joint}_dot"), ls, color=c)
@@ -98,9 +98,3 @@ def _label(configuration: str) -> str:
     """A configuration's name in words (``tail`` -> ``tail only``)."""
     return {"tail": "tail only", "wheels": "wheels only", "hybrid": "tail + wheels",
             "all": "all groups"}.get(configuration, configuration.replace("+", " + "))
-
-
-def _first_joint(traj: Any, group: str) -> str:
-    """The first joint of ``group`` in ``traj`` (a group's joints are the trajectory's names)."""
-    names = [n for n in traj.state_names if n == group or n.startswith(group)]
-    return names[0] if names else group

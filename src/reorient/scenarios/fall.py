@@ -32,6 +32,7 @@ same controller in the loop and reports the attitude difference at touchdown.
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass, field
@@ -198,6 +199,8 @@ class FallRun(Result):
     counters: dict[str, int]
     """Control steps relaxed / clipped / past a stop / held / in body-rate mode
     (:class:`~reorient.control.attitude.QPController`)."""
+    joints: dict[str, tuple[str, ...]]
+    """The plant joints of every group of the robot, by group name."""
     mujoco_difference: float | None = None
     """Attitude difference at touchdown between this run and its MuJoCo twin (rad), if run."""
 
@@ -377,7 +380,7 @@ class FallSetup:
         R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
         R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
         diff = float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
-        return FallRun(**{**run.__dict__, "mujoco_difference": diff})
+        return dataclasses.replace(run, mujoco_difference=diff)
 
     def mujoco(self, configuration: str) -> Trajectory:
         """The same fall in MuJoCo (its own integrator and contact-free dynamics) with a fresh
@@ -395,19 +398,22 @@ class FallSetup:
         theta = matrix_to_euler(quat_to_matrix(layout.block(traj.x, "quat")))
         err = wrap_angle(theta[-1] - self.theta_target)
         torque, speed, power, margin = {}, {}, {}, {}
-        for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits, strict=True):
-            q = np.column_stack([traj.x[:, layout.index(j)] for j in g.joints])
-            rates = np.column_stack([traj.x[:, layout.index(f"{j}_dot")] for j in g.joints])
-            tau = np.column_stack([traj.u[:, traj.input_names.index(f"tau_{j}")] for j in g.joints])
+        _, joints, _, rates = layout.split(traj.x)
+        # the group coordinates the controller read, at every sample (one formula: the servo's)
+        phi, _ = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages).coordinates(
+            joints, rates)
+        limits = self.model.coordinate_limits
+        for k, (g, (lo, hi)) in enumerate(zip(self.spec.appendages, limits, strict=True)):
+            idx = [self.plant.joint_names.index(j) for j in g.joints]
+            tau, q_dot = traj.u[:, idx], rates[:, idx]
             torque[g.name] = float(np.abs(tau).max())
-            speed[g.name] = float(np.abs(rates).max())
-            power[g.name] = float(np.abs(tau * rates).max())
+            speed[g.name] = float(np.abs(q_dot).max())
+            power[g.name] = float(np.abs(tau * q_dot).max())
             if math.isfinite(lo) or math.isfinite(hi):
-                r, o = np.asarray(g.ratios), np.asarray(g.offsets)
-                phi = (q - o) @ r / (r @ r)
-                margin[g.name] = float(np.min(np.minimum(phi - lo, hi - phi)))
+                margin[g.name] = float(np.min(np.minimum(phi[k] - lo, hi - phi[k])))
         return FallRun(name, self.configurations[name], traj, theta, self.theta_target, err,
-                       torque, speed, power, margin, counters)
+                       torque, speed, power, margin, counters,
+                       {g.name: g.joints for g in self.spec.appendages})
 
     @classmethod
     def from_options(cls, options: FallOptions) -> FallSetup:
