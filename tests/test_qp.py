@@ -363,3 +363,13 @@ def test_servo_gain_is_the_models_joint_inertia_over_the_period(rng):
         phi = rng.uniform(-3, 3, 2)
         np.testing.assert_allclose(qp.joint_inertia(phi), model.joint_inertia(phi), rtol=1e-12)
         np.testing.assert_allclose(qp.servo_gain(phi), model.joint_inertia(phi) / 2e-3, rtol=1e-12)
+
+
+def test_attitude_of_the_wrong_kind_is_a_typed_error():
+    # the pitch and roll go through the same checked conversion as every other argument
+    from reorient.errors import InvalidTypeError
+
+    qp = ReorientationQP(HybridTailWheel(HybridParams.default()))
+    for bad in (["0", "0.1", "0"], [0.0, 1j, 0.0], None):
+        with pytest.raises(InvalidTypeError, match="theta"):
+            qp.solve(bad, [0.0, 0.1], [0.0, 0.0], [0.0, 0.0, 0.0])

@@ -562,11 +562,9 @@ def _vec(x: Sequence[float] | np.ndarray, n: int, field: str) -> np.ndarray:
 
 
 def _pitch_roll(theta: Sequence[float] | np.ndarray) -> tuple[float, float]:
-    """Pitch and roll of ZYX ``theta = [yaw, pitch, roll]`` as floats."""
-    values = theta.tolist() if type(theta) is np.ndarray else list(theta)
-    if len(values) != 3:
-        raise InvalidParameterError("theta", theta, "3 numbers [yaw, pitch, roll]")
-    return float(values[1]), float(values[2])
+    """Pitch and roll of ZYX ``theta = [yaw, pitch, roll]`` as floats (checked as :func:`_vec`)."""
+    _, pitch, roll = _vec(theta, 3, "theta").tolist()
+    return pitch, roll
 
 
 def _vector(field: str, x: Sequence[float] | np.ndarray, n: int) -> np.ndarray:
@@ -699,11 +697,13 @@ class ReorientationQP:
     def _args(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
               ref: Sequence[float], h_body: Sequence[float], u_prev: Sequence[float] | None
               ) -> tuple[float, float, np.ndarray, np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """The step kernels' arguments ``(pitch, roll, ref, h, phi, phi_dot, u_prev)``, checked
+        and converted (no copy for float64 arrays)."""
         n = self.n
-        _, t2, t3 = _vector("theta", theta, 3)
-        prev = np.zeros(n) if u_prev is None else _vector("u_prev", u_prev, n)
-        return (t2, t3, _vector("theta_dot_ref", ref, 3), _vector("h_body", h_body, 3),
-                _vector("phi", phi, n), _vector("phi_dot", phi_dot, n), prev)
+        t2, t3 = _pitch_roll(theta)
+        return (t2, t3, _vec(ref, 3, "theta_dot_ref"), _vec(h_body, 3, "h_body"),
+                _vec(phi, n, "phi"), _vec(phi_dot, n, "phi_dot"),
+                self._zeros if u_prev is None else _vec(u_prev, n, "u_prev"))
 
     def tick(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
              ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
@@ -723,11 +723,9 @@ class ReorientationQP:
         or infinite input).
         """
         n = self.n
-        t2, t3 = _pitch_roll(theta)
-        phi_ = _vec(phi, n, "phi")
-        args = (self._consts, self._groups, int(mode), t2, t3, _vec(ref, 3, "theta_dot_ref"),
-                _vec(h_body, 3, "h_body"), phi_, _vec(phi_dot, n, "phi_dot"),
-                self._zeros if u_prev is None else _vec(u_prev, n, "u_prev"), bool(relax_torque))
+        t2, t3, ref_, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, ref, h_body, u_prev)
+        args = (self._consts, self._groups, int(mode), t2, t3, ref_, h, phi_, dphi, prev,
+                bool(relax_torque))
         out = np.empty(2 * n)
         if self._coef is not None:
             status = _tick_table(self._coef, *args, out, self._work, self._iwork)
