@@ -35,7 +35,7 @@ from reorient._validate import finite, nonnegative, positive
 from reorient.control.computed_torque import saturate
 from reorient.control.quintic import Quintic
 from reorient.errors import InvalidParameterError
-from reorient.models.biped import BipedParams, FlightModel, absolute_angles, centroidal_momentum_map
+from reorient.models.biped import BipedParams, FlightModel, absolute_angles, pitch_jacobian
 from reorient.models.biped_ground import (
     Linearization,
     RollingStance,
@@ -215,8 +215,7 @@ class FlightPostureController:
 
     def pitch_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(J, phi_dot)``: ``phi_dot = J q_dot + 1 L / A_0`` (module docstring)."""
-        row = centroidal_momentum_map(self.model.params, self.model.wheel, x[3:6], x[2])[2]
-        J = np.tril(np.ones((3, 3))) - np.outer(np.ones(3), row[3:6] / row[2])
+        J = pitch_jacobian(self.model.params, self.model.wheel, x[3:6], x[2])
         return J, absolute_angles(x[9:12], x[8])
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:

@@ -277,6 +277,15 @@ def centroidal_momentum_map(p: BipedParams, wheel: WheelParams, q: np.ndarray,
     return np.vstack([linear, angular])
 
 
+def pitch_jacobian(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float) -> np.ndarray:
+    """``J`` (3x3) of the link pitches ``phi_dot = J q_dot + L_G / A_theta0`` in flight, from the
+    angular row of :func:`centroidal_momentum_map`: ``theta0_dot = (L_G - A_q q_dot) / A_theta0``
+    and ``phi_k = theta0 + theta1 + ... + theta_k`` (:func:`absolute_angles`). Its last row is
+    the torso's pitch rate per joint rate, ``1 - A_j / A_theta0``."""
+    row = centroidal_momentum_map(p, wheel, q, theta0)[2]
+    return np.tril(np.ones((3, 3))) - np.outer(np.ones(3), row[3:6] / row[2])
+
+
 def center_of_mass(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float,
                    base: np.ndarray) -> np.ndarray:
     """System CoM (m) with the wheel centre at ``base``."""

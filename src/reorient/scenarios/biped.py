@@ -35,6 +35,7 @@ from reorient.models.biped import (
     WheelParams,
     absolute_angles,
     centroidal_momentum_map,
+    pitch_jacobian,
 )
 from reorient.motor import Motor
 from reorient.results import Result
@@ -255,8 +256,7 @@ class FlightCorrection(Result):
 def _torso_gain(model: FlightModel, q: np.ndarray) -> np.ndarray:
     """Torso pitch rate per joint rate at ``L = 0``: ``1 - A_j / A_theta0`` (angular row of
     the centroidal map; ``theta0_dot = -A_q q_dot / A_theta0``)."""
-    row = centroidal_momentum_map(model.params, model.wheel, q, 0.0)[2]
-    return 1.0 - row[3:] / row[2]
+    return pitch_jacobian(model.params, model.wheel, q, 0.0)[2]
 
 
 def _limit(motor: Motor, speed_per_amp: float, accel_per_amp: float, inertia: float) -> float:
