@@ -106,6 +106,9 @@ class QPController:
                                         "QP coordinate")
         self.layout, self.qp, self.servo, self.reference = layout, qp, servo, reference
         self.h_world = np.asarray(h_world, dtype=float)
+        #: a requested torque further than this from the applied one counts as clipped (N m)
+        self._clip = CLIP_TOL * max((m.torque_limit for m in servo.motors if m is not None),
+                                    default=np.inf)
         self._reset()
 
     def _reset(self) -> None:
@@ -142,7 +145,6 @@ class QPController:
             raise self.qp.error(status, theta, phi, phi_dot, ref, h_body, self.u_prev, mode=mode)
         self.u_prev = u
         requested, applied = self.servo.command(tau, rates)
-        limit = max((m.torque_limit for m in self.servo.motors if m is not None), default=np.inf)
-        if np.any(np.abs(applied - requested) > CLIP_TOL * limit):
+        if np.any(np.abs(applied - requested) > self._clip):
             self.clipped += 1
         return applied
