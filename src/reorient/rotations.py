@@ -16,17 +16,11 @@ but a string, ``None``, complex input or a wrong trailing shape raises
 
 from __future__ import annotations
 
-import math
-
 import numpy as np
 
 from reorient._validate import real_array
+from reorient.constants import EULER_SINGULAR_COS, GIMBAL_LOCK_COS
 from reorient.errors import InvalidParameterError, SingularityError
-
-#: distance |cos(pitch)| below which the ZYX Euler-rate map is treated as singular
-EULER_SINGULAR_COS = 1e-9
-#: below this |cos(pitch)| a rotation matrix is treated as gimbal-locked by matrix_to_euler
-GIMBAL_LOCK_COS = 1e-12
 
 
 def _real(field: str, value: object, tail: tuple[int, ...] = ()) -> np.ndarray:
@@ -148,24 +142,11 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     R = _real("R", R, (3, 3))
     if R.shape != (3, 3):
         raise InvalidParameterError("R", R.shape, "a single 3x3 matrix")
-    tr = np.trace(R)
-    # pick the numerically largest component first (Shepperd's method)
-    diag = np.array([tr, R[0, 0], R[1, 1], R[2, 2]])
-    k = int(np.argmax(diag))
-    if k == 0:
-        w = 0.5 * np.sqrt(1.0 + tr)
-        q = np.array([w, (R[2, 1] - R[1, 2]) / (4 * w), (R[0, 2] - R[2, 0]) / (4 * w),
-                      (R[1, 0] - R[0, 1]) / (4 * w)])
-    else:
-        i = k - 1
-        j, m = (i + 1) % 3, (i + 2) % 3
-        r = 0.5 * np.sqrt(1.0 + R[i, i] - R[j, j] - R[m, m])
-        q = np.empty(4)
-        q[0] = (R[m, j] - R[j, m]) / (4 * r)
-        q[1 + i] = r
-        q[1 + j] = (R[j, i] + R[i, j]) / (4 * r)
-        q[1 + m] = (R[m, i] + R[i, m]) / (4 * r)
-    return q if q[0] >= 0 else -q
+    from reorient.rotation_kernels import matrix_to_quat_into  # numba: loaded on first use
+
+    q = np.empty(4)
+    matrix_to_quat_into(np.ascontiguousarray(R, dtype=float), q)  # Shepperd's method
+    return q
 
 
 def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
@@ -185,11 +166,11 @@ def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector ``v`` (axis times angle in ``[0, pi]``, rad) with ``R = exp([v x])``, from
     the unit quaternion ``[w, u]`` with ``w >= 0``: ``v = 2 atan2(|u|, w) u / |u|``."""
-    q = matrix_to_quat(R)
-    s = float(np.linalg.norm(q[1:]))
-    if s < 1e-300:
-        return np.zeros(3)
-    return 2.0 * math.atan2(s, q[0]) * q[1:] / s
+    from reorient.rotation_kernels import quat_to_log  # numba: loaded on first use
+
+    out = np.empty(3)
+    quat_to_log(matrix_to_quat(R), out)
+    return out
 
 
 def euler_to_quat(theta: np.ndarray) -> np.ndarray:

@@ -52,7 +52,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Collection, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from typing import Any
 
 import numba
@@ -899,13 +899,26 @@ class GroupServo:
     offsets: tuple[tuple[float, ...], ...]
     motors: tuple[Motor | None, ...]
     n_joints: int
+    rows: np.ndarray = field(init=False, repr=False, compare=False)
+    """Per plant joint ``[group, r_k, r_k / sum r^2, o_k]`` (group -1: in none), the kernels' form."""
+    motor_rows: np.ndarray = field(init=False, repr=False, compare=False)
+    """Per group ``[has motor, output stall torque, output no-load speed, torque limit]``."""
 
     def __post_init__(self) -> None:
         shares = []
-        for idx, r in zip(self.joints, self.ratios, strict=True):
+        rows = np.zeros((self.n_joints, 4))
+        rows[:, 0] = -1.0  # a joint in no group gets no torque
+        for g, (idx, r, o) in enumerate(zip(self.joints, self.ratios, self.offsets, strict=True)):
             r = np.asarray(r, dtype=float)
             shares.append((np.asarray(idx, dtype=int), r, r / (r @ r)))
+            rows[list(idx)] = np.column_stack([np.full(len(r), g), r, r / (r @ r), o])
         object.__setattr__(self, "_shares", tuple(shares))
+        motors = np.zeros((len(self.motors), 4))
+        for g, m in enumerate(self.motors):
+            if m is not None:
+                motors[g] = 1.0, m.output_stall_torque, m.output_no_load_speed, m.torque_limit
+        object.__setattr__(self, "rows", rows)
+        object.__setattr__(self, "motor_rows", motors)
 
     @classmethod
     def for_plant(cls, joint_names: Sequence[str], groups: Sequence[Any]) -> GroupServo:
@@ -921,7 +934,13 @@ class GroupServo:
 
     def coordinates(self, q: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(phi, phi_dot)`` of the groups from the plant's joint angles and rates (last axis:
-        the plant's joints; leading axes, e.g. the samples of a trajectory, are kept)."""
+        the plant's joints; leading axes, e.g. the samples of a trajectory, are kept). One
+        state: the compiled :func:`servo_coordinates` (the control loop's)."""
+        q, rates = np.asarray(q, dtype=float), np.asarray(rates, dtype=float)
+        if q.ndim == 1 and rates.ndim == 1:
+            phi, dphi = np.empty(len(self.joints)), np.empty(len(self.joints))
+            servo_coordinates(self.rows, q, rates, phi, dphi)
+            return phi, dphi
         phi = np.array([(q[..., i] - np.asarray(o)) @ w for (i, _, w), o in
                         zip(self._shares, self.offsets, strict=True)])  # type: ignore[attr-defined]
         dphi = np.array([rates[..., i] @ w for i, _, w in self._shares])  # type: ignore[attr-defined]
@@ -929,16 +948,42 @@ class GroupServo:
 
     def command(self, tau: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(requested, applied)`` joint torques (N m) for coordinate torques ``tau``
-        (:meth:`ReorientationQP.tick`) at the plant's joint ``rates``."""
-        requested = np.zeros(self.n_joints)
-        applied = np.zeros(self.n_joints)
-        for (idx, r, w), t, m in zip(self._shares, tau, self.motors,  # type: ignore[attr-defined]
-                                     strict=True):
-            requested[idx] = w * t
-            if m is None:
-                applied[idx] = w * t
-                continue
-            lo, hi = m.torque_bounds(rates[idx] / r)
-            a, b = w * lo, w * hi
-            applied[idx] = np.clip(w * t, np.minimum(a, b), np.maximum(a, b))
+        (:meth:`ReorientationQP.tick`) at the plant's joint ``rates`` (:func:`servo_torques`)."""
+        requested, applied = np.zeros(self.n_joints), np.zeros(self.n_joints)
+        servo_torques(self.rows, self.motor_rows, np.asarray(tau, dtype=float),
+                      np.asarray(rates, dtype=float), requested, applied)
         return requested, applied
+
+
+@_jit
+def servo_coordinates(rows: np.ndarray, q: np.ndarray, rates: np.ndarray, phi: np.ndarray,
+                      phi_dot: np.ndarray) -> None:
+    """:meth:`GroupServo.coordinates` of one state: ``phi_g = sum_k w_k (q_k - o_k)``,
+    ``phi_dot_g = sum_k w_k q_dot_k`` over the joints of group ``g``, ``w_k = r_k / sum r^2``."""
+    phi[:] = 0.0
+    phi_dot[:] = 0.0
+    for k in range(rows.shape[0]):
+        g = int(rows[k, 0])
+        if g >= 0:
+            phi[g] += (q[k] - rows[k, 3]) * rows[k, 2]
+            phi_dot[g] += rates[k] * rows[k, 2]
+
+
+@_jit
+def servo_torques(rows: np.ndarray, motors: np.ndarray, tau: np.ndarray, rates: np.ndarray,
+                  requested: np.ndarray, applied: np.ndarray) -> None:
+    """:meth:`GroupServo.command`: joint ``k`` of group ``g`` is asked for ``w_k tau_g`` and
+    given it clipped to ``w_k band_g(q_dot_k / r_k)`` (:func:`_torque_band`)."""
+    for k in range(rows.shape[0]):
+        g = int(rows[k, 0])
+        if g < 0:
+            requested[k] = applied[k] = 0.0
+            continue
+        w = rows[k, 2]
+        requested[k] = w * tau[g]
+        if motors[g, 0] > 0.0:
+            lo, hi = _torque_band(motors[g, 1], motors[g, 2], motors[g, 3], rates[k] / rows[k, 1])
+            a, b = w * lo, w * hi
+            applied[k] = min(max(requested[k], min(a, b)), max(a, b))
+        else:
+            applied[k] = requested[k]

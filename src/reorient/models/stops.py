@@ -49,6 +49,7 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
+import numba
 import numpy as np
 
 from reorient._validate import nonnegative, positive
@@ -67,14 +68,34 @@ STOP_DAMPING_RATIO = 1.0
 def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndarray | float,
                 upper: np.ndarray | float, stiffness: np.ndarray | float,
                 damping: np.ndarray | float) -> np.ndarray:
-    """The one-sided stop law of the module docstring, elementwise: ``+max(0, k (L - q) -
-    c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above ``U``, 0 between (N m, or
-    N for a slide). An infinite bound is never reached."""
-    q, q_dot = np.asarray(q, dtype=float), np.asarray(q_dot, dtype=float)
-    below, above = q < lower, q > upper
-    push_up = np.where(below, np.maximum(0.0, stiffness * (lower - q) - damping * q_dot), 0.0)
-    push_down = np.where(above, np.maximum(0.0, stiffness * (q - upper) + damping * q_dot), 0.0)
-    return push_up - push_down
+    """The one-sided stop law of the module docstring, elementwise (broadcasting):
+    ``+max(0, k (L - q) - c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above
+    ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
+    :func:`stop_torque_one`, for this and the compiled loops."""
+    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
+                                 (q, q_dot, lower, upper, stiffness, damping)))
+    flat = [np.ascontiguousarray(a).ravel() for a in args]
+    out = np.empty(flat[0].shape)
+    _stop_torques(*flat, out)
+    return out.reshape(args[0].shape)
+
+
+@numba.njit(cache=True)
+def stop_torque_one(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
+                    damping: float) -> float:
+    """:func:`stop_torque` of one joint (compiled)."""
+    if q < lower:
+        return max(0.0, stiffness * (lower - q) - damping * q_dot)
+    if q > upper:
+        return -max(0.0, stiffness * (q - upper) + damping * q_dot)
+    return 0.0
+
+
+@numba.njit(cache=True)
+def _stop_torques(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                  stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
+    for i in range(q.shape[0]):
+        out[i] = stop_torque_one(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
 
 
 def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.ndarray:

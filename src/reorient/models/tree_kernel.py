@@ -170,6 +170,17 @@ def tree_arrays(model: pin.Model, groups: Sequence[Sequence[str]],
     return t._replace(ancestors=np.ascontiguousarray(t.ancestors[:, :depth]))
 
 
+@numba.njit(cache=True, inline="always")
+def rodrigues(x: float, y: float, z: float, q: float) -> tuple[float, ...]:
+    """Rows of ``Rot = cos q I + sin q [a x] + (1 - cos q) a a^T`` about the unit axis
+    ``a = (x, y, z)`` (Rodrigues' formula), as nine numbers ``r00, r01, ..., r22``."""
+    co, si = np.cos(q), np.sin(q)
+    v = 1.0 - co
+    return (co + v * x * x, v * x * y - si * z, v * x * z + si * y,
+            v * x * y + si * z, co + v * y * y, v * y * z - si * x,
+            v * x * z - si * y, v * y * z + si * x, co + v * z * z)
+
+
 @numba.njit(cache=True)
 def locked_inertia_into(tree: TreeArrays, phi: np.ndarray, out: np.ndarray) -> None:
     """Write the ``(3 + n) x (3 + n)`` locked inertia (module docstring) into ``out``.
@@ -219,12 +230,8 @@ def locked_inertia_into(tree: TreeArrays, phi: np.ndarray, out: np.ndarray) -> N
                     for i in range(3):
                         p[b, i] += q * s[b, i]
                 else:
-                    # R_b <- R_b Rot, Rot = cos I + sin [a x] + (1 - cos) a a^T (Rodrigues)
-                    co, si = np.cos(q), np.sin(q)
-                    v = 1.0 - co
-                    r00, r01, r02 = co + v * x * x, v * x * y - si * z, v * x * z + si * y
-                    r10, r11, r12 = v * x * y + si * z, co + v * y * y, v * y * z - si * x
-                    r20, r21, r22 = v * x * z - si * y, v * y * z + si * x, co + v * z * z
+                    # R_b <- R_b Rot(axis, q)
+                    r00, r01, r02, r10, r11, r12, r20, r21, r22 = rodrigues(x, y, z, q)
                     for i in range(3):
                         e0, e1, e2 = R[b, i, 0], R[b, i, 1], R[b, i, 2]
                         R[b, i, 0] = e0 * r00 + e1 * r10 + e2 * r20

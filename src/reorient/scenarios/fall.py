@@ -60,6 +60,7 @@ from reorient.rotations import (
 )
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, joint_limit, simulate
+from reorient.sim.floating_loop import simulate_qp
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -68,6 +69,9 @@ if TYPE_CHECKING:
 HYBRID_CONFIGURATIONS = {"tail": ("tail",), "wheels": ("wheel",), "hybrid": ("wheel", "tail")}
 #: name of the configuration that uses every group of a robot description
 ALL = "all"
+#: how a fall is simulated: the compiled closed loop (:func:`reorient.sim.floating_loop.simulate_qp`)
+#: or :func:`reorient.simulate` with the Python plant (Pinocchio) and controller
+ENGINES = ("compiled", "python")
 
 
 @dataclass(frozen=True)
@@ -83,7 +87,7 @@ class FallOptions:
     (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
     the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
     minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
-    configuration. Sequences are stored as tuples.
+    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`). Sequences are stored as tuples.
     """
 
     robot: RobotSpec | HybridParams | None = None
@@ -97,8 +101,11 @@ class FallOptions:
     reference_fraction: float = 0.75
     weights: Sequence[float] = (0.02, 1.0, 1.0)
     validate: bool = False
+    engine: str = "compiled"
 
     def __post_init__(self) -> None:
+        if self.engine not in ENGINES:
+            raise InvalidParameterError("engine", self.engine, f"one of {ENGINES}")
         if not (self.robot is None or isinstance(self.robot, RobotSpec | HybridParams)):
             raise InvalidParameterError("robot", self.robot, "a RobotSpec or HybridParams")
         positive("height", self.height)
@@ -140,16 +147,53 @@ class FallOptions:
     @property
     def params(self) -> HybridParams | None:
         """The hybrid robot's parameters, or None for another robot."""
-        if self.robot is None:
-            return HybridParams.default()
-        return self.robot if isinstance(self.robot, HybridParams) else None
+        return _kit(self.robot).params
 
     @property
     def spec(self) -> RobotSpec:
         """The robot description (the hybrid robot's from its parameters)."""
-        if isinstance(self.robot, RobotSpec):
-            return self.robot
-        return builders.hybrid(self.params)  # type: ignore[arg-type]
+        return _kit(self.robot).spec
+
+
+@dataclass
+class _Kit:
+    """What a fall builds from its robot alone (the description, the QP's model, the plant and
+    its stops, the QPs by configuration), kept for the next fall of the same robot object."""
+
+    robot: RobotSpec | HybridParams | None
+    params: HybridParams | None
+    spec: RobotSpec
+    _parts: tuple[ReducedModel, FloatingBaseDynamics, JointStops | None] | None = None
+    qps: dict[tuple[Any, ...], ReorientationQP] = field(default_factory=dict)
+
+    def parts(self) -> tuple[ReducedModel, FloatingBaseDynamics, JointStops | None]:
+        """``(model, plant, stops)``: the hybrid robot's QP reads its mass matrix from an exact
+        fitted table (fast path), any other robot's from its compiled tree."""
+        if self._parts is None:
+            p, spec = self.params, self.spec
+            model: ReducedModel = HybridTailWheel(p) if p is not None else spec.reduced()
+            plant = spec.plant()
+            limits = spec_limits(spec)
+            self._parts = model, plant, JointStops(plant, limits) if limits else None
+        return self._parts
+
+
+#: the kits of the last robots flown, by the identity of the ``robot`` option (a sweep's points
+#: share their base's robot object; frozen descriptions, so a kept kit never goes stale)
+_KITS: dict[int, _Kit] = {}
+_KITS_KEPT = 4
+
+
+def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
+    kit = _KITS.get(id(robot))
+    if kit is None or kit.robot is not robot:
+        params = HybridParams.default() if robot is None else (
+            robot if isinstance(robot, HybridParams) else None)
+        spec = robot if isinstance(robot, RobotSpec) else builders.hybrid(params)  # type: ignore[arg-type]
+        kit = _KITS[id(robot)] = _Kit(robot, params, spec)
+        while len(_KITS) > _KITS_KEPT:
+            del _KITS[next(iter(_KITS))]
+    return kit
 
 
 def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tuple[str, ...]]:
@@ -355,8 +399,12 @@ class FallSetup:
             raise InvalidParameterError("configurations", configuration,
                                         f"one of {tuple(self.configurations)}")
         o = self.options
-        qp = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
-                             actuated=self.configurations[configuration])
+        key = (o.weights, o.control_period, self.configurations[configuration])
+        qps = _kit(o.robot).qps
+        qp = qps.get(key)
+        if qp is None or qp.model is not self.model:
+            qp = qps[key] = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
+                                            actuated=self.configurations[configuration])
         servo = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages)
         reference = AttitudeReference(self.theta0, self.theta_target,
                                       o.reference_fraction * self.flight_time, o.gain)
@@ -365,14 +413,18 @@ class FallSetup:
     def run(self, configuration: str) -> FallRun:
         """Simulate one configuration from release to touchdown (and in MuJoCo if asked)."""
         ctrl = self.controller(configuration)
-        events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi, f"{g.name} stop",
-                                   terminal=False)
-                       for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits,
-                                              strict=True)
-                       if math.isfinite(lo) or math.isfinite(hi))
-        traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                        control_period=self.control_period, events=events).check(
-                            f"fall of {self.spec.name}, configuration {configuration!r}")
+        what = f"fall of {self.spec.name}, configuration {configuration!r}"
+        if self.options.engine == "compiled":
+            traj = simulate_qp(self.stops or self.plant, ctrl, self.x0, self.flight_time, self.dt,
+                               self.control_period).check(what)
+        else:  # the stop crossings are recorded as events (the compiled loop records states only)
+            events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi,
+                                       f"{g.name} stop", terminal=False)
+                           for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits,
+                                                  strict=True)
+                           if math.isfinite(lo) or math.isfinite(hi))
+            traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
+                            control_period=self.control_period, events=events).check(what)
         run = self._summarise(configuration, traj, dict(ctrl.counters))
         if not self.options.validate:
             return run
@@ -419,10 +471,7 @@ class FallSetup:
     def from_options(cls, options: FallOptions) -> FallSetup:
         """The plant, initial state and configurations of the fall ``options`` describes."""
         spec = options.spec
-        p = options.params
-        # the hybrid robot's QP reads its mass matrix from an exact fitted table (fast path)
-        model: ReducedModel = HybridTailWheel(p) if p is not None else spec.reduced()
-        plant = spec.plant()
+        model, plant, stops = _kit(options.robot).parts()
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
@@ -436,7 +485,6 @@ class FallSetup:
                 q0[plant.joint_names.index(j)] = o
         x0 = plant.initial_state(quat0, q0, np.zeros_like(q0), h_world)
         theta_target = np.array([theta0[0], 0.0, 0.0])
-        stops = JointStops.from_spec(spec) if spec_limits(spec) else None
         return cls(options, spec, t_f, model, plant, x0, h_world, theta0, theta_target,
                    configurations(spec, options.configurations), stops)
 
@@ -447,11 +495,12 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
                control_period: float = FallOptions.control_period, gain: float = FallOptions.gain,
                reference_fraction: float = FallOptions.reference_fraction,
                weights: Sequence[float] = FallOptions.weights,
-               configurations: Sequence[str] = (), validate: bool = False) -> FallSetup:
+               configurations: Sequence[str] = (), validate: bool = False,
+               engine: str = FallOptions.engine) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
     return FallSetup.from_options(FallOptions(robot, height, initial_attitude, initial_rate,
                                               configurations, dt, control_period, gain,
-                                              reference_fraction, weights, validate))
+                                              reference_fraction, weights, validate, engine))
 
 
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
@@ -471,15 +520,19 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
             configurations: Sequence[str] = FallOptions.configurations,
             dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
-            weights: Sequence[float] = FallOptions.weights, validate: bool = False) -> FallResult:
+            weights: Sequence[float] = FallOptions.weights, validate: bool = False,
+            engine: str = FallOptions.engine) -> FallResult:
     """Drop ``robot`` from ``height`` (m) and level it by touchdown; one run per configuration.
 
     ``robot`` is a :class:`RobotSpec` with appendage groups and motors, or the hybrid robot's
     :class:`HybridParams` (default). ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad);
     ``initial_rate`` the initial body angular velocity ``omega^B`` (rad/s) with the appendages
     at rest, which sets the conserved momentum ``h^O = R A omega_0``. The target keeps the
-    initial yaw with roll = pitch = 0. Defaults: :class:`FallOptions`.
+    initial yaw with roll = pitch = 0. ``engine`` is :data:`ENGINES`: ``"compiled"`` (default,
+    the whole closed loop in one compiled call) or ``"python"`` (:func:`reorient.simulate`
+    with Pinocchio's ABA and the Python controller, which also records the stop crossings as
+    events); they agree to round-off. Defaults: :class:`FallOptions`.
     """
-    return run_fall(FallOptions(robot, height, initial_attitude, initial_rate,
-                                configurations,
-                                dt, control_period, gain, reference_fraction, weights, validate))
+    return run_fall(FallOptions(robot, height, initial_attitude, initial_rate, configurations,
+                                dt, control_period, gain, reference_fraction, weights, validate,
+                                engine))

@@ -1,0 +1,231 @@
+"""A floating robot under the sampled QP controller, compiled end to end (numba).
+
+:func:`simulate_qp` is :func:`reorient.simulate` of a
+:class:`~reorient.models.multibody.FloatingBaseDynamics` plant (bare or inside its
+:class:`~reorient.models.stops.JointStops`) under a :class:`~reorient.control.attitude.QPController`
+with an :class:`~reorient.control.attitude.AttitudeReference`, sampled every ``control_period``,
+as one compiled call: the same schedule (:class:`~reorient.sim.schedule.Schedule`), the same
+sample-and-hold rule (:class:`~reorient.sim.hold.SampleHold` decides which samples are due), the
+same RK4 step with the quaternion normalised after it, and the same controller step
+(:func:`~reorient.control.attitude.reference_into` and
+:func:`~reorient.control.attitude.control_step`, which the Python controller runs too). The plant
+is the compiled tree of :mod:`reorient.models.floating_kernel` (Pinocchio's ABA to round-off)
+plus the stop law :func:`~reorient.models.stops.stop_torque_one`. The result is the same
+:class:`~reorient.sim.trajectory.Trajectory` with the drift guard applied; non-terminal event
+crossings are not recorded (the states are).
+
+:func:`fall_batch` runs many such loops (one robot, one controller structure, per-run initial
+state, reference, momentum and duration) in parallel threads.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numba
+import numpy as np
+
+from reorient.control.attitude import (
+    _BODY_MODE,
+    COUNTERS,
+    AttitudeReference,
+    QPController,
+    control_step,
+    reference_into,
+)
+from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinates
+from reorient.errors import InvalidParameterError
+from reorient.models.floating_kernel import momentum, plant_arrays, state_derivative, workspace
+from reorient.models.multibody import FloatingBaseDynamics
+from reorient.models.stops import JointStops, stop_torque_one
+from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
+from reorient.rotation_kernels import quat_to_matrix_into
+from reorient.sim.core import Status, Trajectory
+from reorient.sim.hold import SampleHold
+from reorient.sim.loop import PlantEngine, Run, guard
+from reorient.sim.schedule import Schedule, hold_period
+from reorient.sim.trajectory import DRIFT_TOL
+
+#: kernel exit codes beyond the QP's status codes
+_NONFINITE_STATE = -1
+
+
+@dataclass(frozen=True)
+class LoopData:
+    """Everything the compiled loop reads, from a plant and a :class:`QPController`
+    (:meth:`from_controller`)."""
+
+    plant_tree: TreeArrays
+    qp_tree: TreeArrays
+    table: np.ndarray
+    use_table: bool
+    consts: np.ndarray
+    groups: np.ndarray
+    servo_rows: np.ndarray
+    motor_rows: np.ndarray
+    clip: float
+    stop_law: np.ndarray
+    n_qp: int
+    nwork: int
+    niwork: int
+
+    @classmethod
+    def from_controller(cls, plant: FloatingBaseDynamics | JointStops, controller: QPController
+                        ) -> LoopData:
+        inner = plant.plant if isinstance(plant, JointStops) else plant
+        if not isinstance(inner, FloatingBaseDynamics):
+            raise InvalidParameterError("plant", type(plant).__name__, "a FloatingBaseDynamics "
+                                        "(or JointStops around one)")
+        if not isinstance(controller, QPController) or type(controller.reference) is not AttitudeReference:
+            raise InvalidParameterError("controller", type(controller).__name__, "a QPController "
+                                        "with an AttitudeReference")
+        qp = controller.qp
+        tree, table = qp._tree, qp._coef
+        if table is None and tree is None:
+            raise InvalidParameterError("controller", type(qp.model).__name__, "a QP whose model "
+                                        "is a rigid-body tree or the hybrid robot's table")
+        if tree is None:  # the table serves; a one-body tree stands in for the unused argument
+            tree = _placeholder_tree()
+        nj = len(inner.joint_names)
+        law = np.empty((nj, 4))
+        law[:] = (-math.inf, math.inf, 0.0, 0.0)
+        if isinstance(plant, JointStops):
+            for s in plant.stops:
+                law[inner.joint_names.index(s.joint)] = s.lower, s.upper, s.stiffness, s.damping
+        nw, niw = qp._work.shape[0], qp._iwork.shape[0]
+        return cls(plant_arrays(inner), tree, np.zeros((1, 1)) if table is None else table,
+                   table is not None, qp._consts, qp._groups, controller.servo.rows,
+                   controller.servo.motor_rows, controller.clip, law, qp.n, nw, niw)
+
+
+def _placeholder_tree() -> TreeArrays:
+    import pinocchio as pin
+
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
+    model.appendBodyToJoint(1, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    return tree_arrays(model, [], [], [], pin.neutral(model))
+
+
+def sample_flags(times: np.ndarray, period: float | None) -> np.ndarray:
+    """Which samples the controller runs at: :class:`SampleHold`'s rule on ``times`` (every
+    sample without a period)."""
+    if period is None:
+        return np.ones(len(times), dtype=np.bool_)
+    due: list[float] = []
+    hold = SampleHold(lambda t, x: due.append(t) or 0.0, period, 1)
+    for t in times:
+        hold(float(t), np.empty(0))
+    return np.isin(times, due)
+
+
+@numba.njit(cache=True)
+def _rhs(d_plant: TreeArrays, y: np.ndarray, u: np.ndarray, law: np.ndarray, tau: np.ndarray,
+         work: np.ndarray, out: np.ndarray) -> None:
+    """``x_dot`` of the plant inside its stops (:meth:`JointStops.forward_dynamics`)."""
+    nj = u.shape[0]
+    for k in range(nj):
+        tau[k] = u[k] + stop_torque_one(y[4 + k], y[7 + nj + k], law[k, 0], law[k, 1], law[k, 2],
+                                        law[k, 3])
+    state_derivative(d_plant, y, tau, work, out)
+
+
+@numba.njit(cache=True)
+def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_table: bool,
+          consts: np.ndarray, groups: np.ndarray, servo_rows: np.ndarray, motor_rows: np.ndarray,
+          clip: float, law: np.ndarray, ref_row: np.ndarray, h_world: np.ndarray,
+          times: np.ndarray, due: np.ndarray, x0: np.ndarray, n_qp: int, nwork: int, niwork: int,
+          X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray) -> tuple[int, int]:
+    """The closed loop from ``x0`` over ``times``; fills ``X``, ``U``, ``H`` (samples) and
+    ``counts``; returns ``(code, k)``: ``code`` 0 for a complete run, a QP status or
+    :data:`_NONFINITE_STATE` at sample ``k``."""
+    nx, nj = x0.shape[0], U.shape[1]
+    work = workspace(plant_tree)
+    qp_work, qp_iwork = np.empty(nwork), np.empty(niwork, np.int64)
+    R, R3 = np.empty((3, 3)), np.empty((3, 3))
+    theta, ref, h_body = np.empty(3), np.empty(3), np.empty(3)
+    phi, phi_dot, u_prev = np.empty(n_qp), np.empty(n_qp), np.zeros(n_qp)
+    req, u = np.empty(nj), np.zeros(nj)
+    qp_out, tau = np.empty(2 * n_qp), np.empty(nj)
+    k1, k2, k3, k4, y = (np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx))
+    x = x0.copy()
+    norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + x[3] ** 2)
+    for a in range(4):
+        x[a] /= norm
+    T = times.shape[0]
+    for k in range(T):
+        t = times[k]
+        if due[k]:
+            quat_to_matrix_into(x[:4], R)
+            mode = reference_into(ref_row, t, R, theta, ref, R3)
+            if mode == BODY:
+                counts[_BODY_MODE] += 1
+            servo_coordinates(servo_rows, x[4:4 + nj], x[7 + nj:], phi, phi_dot)
+            for a in range(3):
+                h_body[a] = R[0, a] * h_world[0] + R[1, a] * h_world[1] + R[2, a] * h_world[2]
+            M = _table_matrix(table, phi[0], phi[1]) if use_table else locked_inertia(qp_tree, phi)
+            status = control_step(M, consts, groups, mode, theta, ref, h_body, phi, phi_dot,
+                                  x[7 + nj:], servo_rows, motor_rows, clip, u_prev, counts, req, u,
+                                  qp_out, qp_work, qp_iwork)
+            if status != STATUS_OK:
+                return status, k
+        X[k] = x
+        U[k] = u
+        H[k] = momentum(plant_tree, x[:4], x[4:4 + nj], x[4 + nj:7 + nj], x[7 + nj:], work)
+        if k == T - 1:
+            break
+        h = times[k + 1] - t
+        # rk4_step: x + h/6 (k1 + 2 k2 + 2 k3 + k4)
+        _rhs(plant_tree, x, u, law, tau, work, k1)
+        for a in range(nx):
+            y[a] = x[a] + h / 2 * k1[a]
+        _rhs(plant_tree, y, u, law, tau, work, k2)
+        for a in range(nx):
+            y[a] = x[a] + h / 2 * k2[a]
+        _rhs(plant_tree, y, u, law, tau, work, k3)
+        for a in range(nx):
+            y[a] = x[a] + h * k3[a]
+        _rhs(plant_tree, y, u, law, tau, work, k4)
+        finite = True
+        for a in range(nx):
+            x[a] = x[a] + h / 6 * (k1[a] + 2 * k2[a] + 2 * k3[a] + k4[a])
+            finite = finite and math.isfinite(x[a])
+        if not finite:
+            return _NONFINITE_STATE, k + 1
+        norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + x[3] ** 2)
+        for a in range(4):
+            x[a] /= norm
+    return STATUS_OK, T - 1
+
+
+def simulate_qp(plant: FloatingBaseDynamics | JointStops, controller: QPController,
+                x0: Sequence[float] | np.ndarray, t_final: float, dt: float,
+                control_period: float | None, drift_tol: float = DRIFT_TOL) -> Trajectory:
+    """:func:`reorient.simulate` of ``plant`` under ``controller`` sampled every
+    ``control_period`` (module docstring), compiled. A QP step that fails (a status the Python
+    controller raises on) or a non-finite state ends the run :attr:`Status.FAILED` there."""
+    data = LoopData.from_controller(plant, controller)
+    engine = PlantEngine(plant)
+    x = np.array(x0, dtype=float)
+    if x.shape != (len(engine.state_names),) or not np.all(np.isfinite(x)):
+        raise InvalidParameterError("x0", x0, f"{len(engine.state_names)} finite numbers")
+    times = Schedule.uniform(t_final, dt).times
+    due = sample_flags(times, hold_period(control_period, dt))
+    T, nj = len(times), len(plant.input_names)
+    X, U, H = np.empty((T, len(x))), np.empty((T, nj)), np.empty((T, 3))
+    counts = np.zeros(len(COUNTERS), np.int64)
+    d = data
+    code, k = _loop(d.plant_tree, d.qp_tree, d.table, d.use_table, d.consts, d.groups,
+                    d.servo_rows, d.motor_rows, d.clip, d.stop_law, controller.reference.row,
+                    np.asarray(controller.h_world, dtype=float), times, due, x, d.n_qp, d.nwork,
+                    d.niwork, X, U, H, counts)
+    controller.counts[:] = counts
+    status, detail, end = Status.COMPLETED, "", T
+    if code != STATUS_OK:
+        status, end = Status.FAILED, k
+        detail = (f"non-finite state at t = {times[k]:.6g} s" if code == _NONFINITE_STATE
+                  else f"QP step status {code} at t = {times[k]:.6g} s")
+    run = Run(times[:end], X[:end], U[:end], H[:end], status, (), detail)
+    return guard(engine, run, dt, drift_tol, "flag")

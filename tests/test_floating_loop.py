@@ -1,0 +1,139 @@
+"""The compiled closed loop of a falling robot (reorient.sim.floating_loop) against the Python
+route it replaces: reorient.simulate with Pinocchio's ABA plant and the Python QP controller."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+
+from reorient.control.attitude import AttitudeReference, QPController
+from reorient.errors import InvalidParameterError
+from reorient.models.floating_kernel import plant_arrays, state_derivative, workspace
+from reorient.models.hybrid import HybridParams
+from reorient.robot import builders
+from reorient.robot.tail2 import two_axis_tail
+from reorient.rotation_kernels import (
+    euler_to_matrix_into,
+    matrix_to_euler,
+    matrix_to_quat_into,
+    quat_to_matrix_into,
+    wrap_angle,
+)
+from reorient.rotations import euler_to_matrix, matrix_to_quat, quat_to_matrix
+from reorient.rotations import matrix_to_euler as matrix_to_euler_np
+from reorient.rotations import wrap_angle as wrap_np
+from reorient.scenarios.fall import fall_setup, falling
+from reorient.sim.core import simulate
+from reorient.sim.floating_loop import sample_flags, simulate_qp
+
+
+def _both(setup, name):
+    """The same configuration through the compiled loop and through simulate (Python)."""
+    plant = setup.stops or setup.plant
+    fast, slow = setup.controller(name), setup.controller(name)
+    a = simulate_qp(plant, fast, setup.x0, setup.flight_time, setup.dt, setup.control_period)
+    b = simulate(plant, slow, setup.x0, setup.flight_time, dt=setup.dt,
+                 control_period=setup.control_period)
+    return a, b, fast.counters, slow.counters
+
+
+def _scale(traj):
+    return max(1.0, float(np.abs(traj.x).max()))
+
+
+@pytest.mark.parametrize("robot", ["table", "tree"])
+def test_compiled_fall_is_the_python_fall(robot):
+    """Hybrid robot, default release: the QP reads the fitted table (HybridParams) or the
+    compiled tree (its RobotSpec); both loops give the same samples to round-off."""
+    p = HybridParams.default()
+    s = fall_setup(p if robot == "table" else builders.hybrid(p), configurations=("hybrid",))
+    a, b, ca, cb = _both(s, "hybrid")
+    assert a.status == b.status
+    assert a.x.shape == b.x.shape
+    np.testing.assert_allclose(a.t, b.t, rtol=0, atol=1e-15)
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-10 * _scale(b))
+    np.testing.assert_allclose(a.u, b.u, rtol=0, atol=1e-10 * max(1.0, np.abs(b.u).max()))
+    np.testing.assert_allclose(a.momentum, b.momentum, rtol=0, atol=1e-12)
+    assert ca == cb
+
+
+def test_compiled_fall_through_stops_relaxed_and_body_rate_steps():
+    """The old killer release (yaw 2.75, pitch 0.11, roll -3.09 rad): relaxed steps, steps
+    beyond a stop, the tail resting on its compliant stop; and a release at gimbal lock (body-
+    rate mode). Counters and samples equal the Python loop's."""
+    s = fall_setup(height=1.39, initial_attitude=(2.75, 0.11, -3.09), configurations=("hybrid",))
+    a, b, ca, cb = _both(s, "hybrid")
+    assert ca == cb
+    assert ca["relaxed"] > 0 and ca["beyond stop"] > 0
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-9 * _scale(b))
+    g = fall_setup(height=0.2, initial_attitude=(0.0, math.radians(89.9999999), math.radians(60.0)),
+                   configurations=("hybrid",))
+    a, b, ca, cb = _both(g, "hybrid")
+    assert ca == cb and ca["body-rate mode"] > 0
+    np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-10 * _scale(b))
+
+
+def test_compiled_fall_of_a_two_axis_tail_with_stops():
+    s = fall_setup(two_axis_tail(), configurations=())
+    for name in s.configurations:
+        a, b, ca, cb = _both(s, name)
+        assert ca == cb, name
+        np.testing.assert_allclose(a.x, b.x, rtol=0, atol=1e-9 * _scale(b), err_msg=name)
+
+
+def test_the_compiled_plant_is_pinocchios_on_the_run():
+    """At every sample of a compiled fall, the kernel's state derivative (with the applied
+    torques) equals the Pinocchio plant's to 1e-10 relative: the plant the run integrated."""
+    s = fall_setup(configurations=("hybrid",))
+    traj = simulate_qp(s.plant, s.controller("hybrid"), s.x0, s.flight_time, s.dt, s.control_period)
+    tree, work = plant_arrays(s.plant), workspace(plant_arrays(s.plant))
+    out = np.empty(traj.x.shape[1])
+    worst = 0.0
+    for x, u in zip(traj.x, traj.u, strict=True):
+        state_derivative(tree, x, u, work, out)
+        want = s.plant.forward_dynamics(x, u)
+        worst = max(worst, float(np.abs(out - want).max() / max(1.0, np.abs(want).max())))
+    assert worst < 1e-10
+
+
+def test_falling_engines_agree_on_every_figure():
+    compiled = falling(engine="compiled").table
+    python = falling(engine="python").table
+    assert list(compiled.columns) == list(python.columns)
+    np.testing.assert_allclose(compiled.to_numpy(float), python.to_numpy(float), rtol=1e-7,
+                               atol=1e-9)
+    with pytest.raises(InvalidParameterError, match="engine"):
+        falling(engine="fast")
+
+
+def test_sample_flags_follow_the_hold_rule():
+    times = np.array([0.0, 1e-3, 2e-3, 3e-3, 4e-3, 4.5e-3])
+    assert sample_flags(times, 2e-3).tolist() == [True, False, True, False, True, False]
+    assert sample_flags(times, None).all()
+
+
+def test_a_plan_reference_is_refused():
+    s = fall_setup(configurations=("hybrid",))
+    ctrl = s.controller("hybrid")
+    other = QPController(ctrl.layout, ctrl.qp, ctrl.servo, ctrl.reference, ctrl.h_world)
+    other.reference = lambda t, R: ctrl.reference(t, R)  # a reference the kernel cannot read
+    with pytest.raises(InvalidParameterError, match="AttitudeReference"):
+        simulate_qp(s.plant, other, s.x0, s.flight_time, s.dt, s.control_period)
+    assert isinstance(ctrl.reference, AttitudeReference)
+
+
+def test_rotation_kernels_equal_the_numpy_rotations(rng):
+    R, R2, q = np.empty((3, 3)), np.empty((3, 3)), np.empty(4)
+    for _ in range(200):
+        th = rng.uniform(-np.pi, np.pi, 3) * np.array([1.0, 0.5, 1.0])
+        euler_to_matrix_into(*th, R)
+        np.testing.assert_allclose(R, euler_to_matrix(th), rtol=0, atol=1e-15)
+        np.testing.assert_allclose(matrix_to_euler(R), matrix_to_euler_np(R), rtol=0, atol=1e-14)
+        matrix_to_quat_into(R, q)
+        np.testing.assert_array_equal(q, matrix_to_quat(R))
+        quat_to_matrix_into(q * 3.0, R2)  # normalised first
+        np.testing.assert_allclose(R2, quat_to_matrix(q), rtol=0, atol=1e-15)
+        a = float(rng.uniform(-20, 20))
+        assert wrap_angle(a) == pytest.approx(float(wrap_np(a)), abs=1e-15)
