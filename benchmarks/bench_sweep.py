@@ -2,9 +2,10 @@
 
 The sweep points run the ``demo`` scenario (the planar tail paper quadruped's tail stroke, 0.2 s
 at dt = 0.5 ms, one ``simulate`` per point); the falls are scenario ``fall`` of the hybrid
-robot, configuration ``hybrid`` (plant + QP + servo, Python), at Monte-Carlo releases
-(:func:`reorient.sweep.montecarlo.fall_releases`). Executor rates exclude the start of the
-pool / cluster, which is printed apart.
+robot, configuration ``hybrid`` (plant + QP + servo), at Monte-Carlo releases
+(:func:`reorient.sweep.montecarlo.fall_releases`), compiled (the default engine) against the
+Python engine (``reorient.simulate`` with Pinocchio's ABA) measured in the same run. Executor
+rates exclude the start of the pool / cluster, which is printed apart.
 """
 
 from __future__ import annotations
@@ -57,18 +58,24 @@ def main() -> None:
           f"{two:.1f} points/s (start {s2:.1f} s): 2 vs 1 = {two / one:.2f}x (target >= 1.6x); "
           f"processes, 2 workers {proc:.1f} points/s (start {s3:.1f} s)")
     fall = scenario("fall")
-    opts = fall.options(configurations=("hybrid",))
-    fall.run(opts)
-    n_loop = 4
-    t0 = time.perf_counter()
-    for _ in range(n_loop):
+    loops = {}
+    for engine, n_loop in (("python", 4), ("compiled", 40)):
+        opts = fall.options(configurations=("hybrid",), engine=engine)
         fall.run(opts)
-    loop = n_loop / (time.perf_counter() - t0)
-    mc = fall_releases(8, seed=0, chunk=2)
+        t0 = time.perf_counter()
+        for _ in range(n_loop):
+            fall.run(opts)
+        loops[engine] = n_loop / (time.perf_counter() - t0)
+    mc = fall_releases(256, seed=0, chunk=16)
     inproc, _ = _mapped_rate(mc, "inprocess", 1)
+    dask1, _ = _mapped_rate(mc, "dask", 1)
     dask2, _ = _mapped_rate(mc, "dask", 2)
-    print(f"falls/s: loop of falling {loop:.1f}; Monte-Carlo sweep in-process {inproc:.1f}, "
-          f"Dask 2 workers {dask2:.1f} (target 100 falls/s)")
+    proc2, _ = _mapped_rate(mc, "processes", 2)
+    print(f"falls/s: loop of falling, Python engine {loops['python']:.1f}, compiled "
+          f"{loops['compiled']:.1f} ({loops['compiled'] / loops['python']:.0f}x); Monte-Carlo "
+          f"sweep (256 releases, chunks of 16) in-process {inproc:.1f}, Dask 1 worker {dask1:.1f}, "
+          f"Dask 2 workers {dask2:.1f} ({dask2 / dask1:.2f}x), processes 2 workers {proc2:.1f} "
+          f"(target >= 100 falls/s on 2 cores)")
     load = os.getloadavg()
     print(f"machine load after: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
 

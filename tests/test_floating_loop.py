@@ -26,7 +26,9 @@ from reorient.rotations import matrix_to_euler as matrix_to_euler_np
 from reorient.rotations import wrap_angle as wrap_np
 from reorient.scenarios.fall import fall_setup, falling
 from reorient.sim.core import simulate
-from reorient.sim.floating_loop import sample_flags, simulate_qp
+from reorient.sim.floating_loop import simulate_qp
+from reorient.sim.hold import SampleHold, sample_times
+from reorient.sim.schedule import Schedule
 
 
 def _both(setup, name):
@@ -108,10 +110,16 @@ def test_falling_engines_agree_on_every_figure():
         falling(engine="fast")
 
 
-def test_sample_flags_follow_the_hold_rule():
-    times = np.array([0.0, 1e-3, 2e-3, 3e-3, 4e-3, 4.5e-3])
-    assert sample_flags(times, 2e-3).tolist() == [True, False, True, False, True, False]
-    assert sample_flags(times, None).all()
+def test_sample_times_are_the_samples_a_hold_takes():
+    for period, dt, t_final in ((2e-3, 1e-3, 0.4516), (3e-3, 1e-3, 0.1), (1e-3, 1e-3, 0.05),
+                                (0.1, 0.02, 1.0 + 1e-12)):
+        times = Schedule.uniform(t_final, dt).times
+        taken: list[float] = []
+        hold = SampleHold(lambda t, x, taken=taken: taken.append(t) or 0.0, period, 1)
+        for t in times:
+            hold(float(t), np.empty(0))
+        assert times[sample_times(times, period)].tolist() == taken
+    assert sample_times([0.0, 1e-3], None).all()
 
 
 def test_a_plan_reference_is_refused():

@@ -284,3 +284,34 @@ def test_fall_parameter_uncertainty_reaches_the_robot():
         assert robot.body_inertia[1, 1] == p["robot.body_inertia.1.1"]
         assert robot.body_inertia[0, 0] == base.body_inertia[0, 0]
     assert base.body_inertia[1, 1] == files.load("hybrid-fall").options.robot.body_inertia[1, 1]
+
+
+def test_robustness_command_counts_level_landings_and_resumes(tmp_path):
+    """``reorient robustness``: the count it prints is the count of rows whose roll and pitch
+    errors (the fall's own table, read back from Parquet) are within the tolerance with no stop
+    margin below zero; one release's row equals the Python engine's fall at that release; a
+    second run computes nothing; bad input is one line, exit 2."""
+    from reorient.sweep.cli import robustness
+    from reorient.sweep.montecarlo import SUCCESS_FIGURE, fall_releases
+
+    out = tmp_path / "mc"
+    args = ["--out", str(out), "--n", "8", "--seed", "4", "--tolerance-deg", "3", "--no-progress"]
+    r = CliRunner().invoke(robustness, args)
+    assert r.exit_code == 0, r.output
+    df = pd.read_parquet(out).sort_values("point", ignore_index=True)
+    level = ((df["hybrid: roll error (deg)"].abs() <= 3.0) & (df["hybrid: pitch error (deg)"].abs() <= 3.0)
+             & (df[[c for c in df if c.endswith("limit margin (deg)")]] >= 0).all(axis=1))
+    assert f"{int(level.sum())} of 8 releases landed level within 3 deg" in r.output
+    assert (out / SUCCESS_FIGURE).stat().st_size > 0
+    spec = fall_releases(8, seed=4)
+    opts = spec.options(spec.points()[5])
+    slow = scenario("fall").run(opts.__class__(**{**opts.__dict__, "engine": "python"}))
+    np.testing.assert_allclose(df.loc[5, "hybrid: roll error (deg)"],
+                               np.degrees(slow.run("hybrid").touchdown_error[2]), rtol=0, atol=1e-8)
+    again = CliRunner().invoke(robustness, args)
+    assert again.exit_code == 0 and "computed 0, already done 1" in again.output
+    for bad, word in ((["--tolerance-deg", "-1"], "tolerance"), (["--uncertain", "robot"], "KEY=TOL"),
+                      (["--configuration", "legs"], "configurations")):
+        r = CliRunner().invoke(robustness, ["--out", str(tmp_path / "bad"), "--n", "2", *bad])
+        assert r.exit_code == 2 and word in r.output, r.output
+        assert "Traceback" not in r.output

@@ -13,7 +13,7 @@ import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
-from typing import TYPE_CHECKING, TypeVar
+from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
@@ -563,7 +563,7 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
 @click.argument("name", metavar="FILE|NAME")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def validate_cmd(name: str, as_json: bool) -> None:
-    """Run a scenario in our engine and MuJoCo; check their agreement.
+    """Run a scenario in our engine and in MuJoCo; compare.
 
     The bound is the file's validation.bound_deg; the exit status is 1 when a run misses it.
     """
@@ -597,21 +597,21 @@ def _assignment(text: str) -> tuple[str, str]:
 
 
 def _add_sweep() -> None:
-    """The ``sweep`` command of :mod:`reorient.sweep.cli`, its ``--out`` folder checked first
-    (:func:`_check_out`) as every command's is."""
+    """The ``sweep`` and ``robustness`` commands of :mod:`reorient.sweep.cli`, their ``--out``
+    folder checked first (:func:`_check_out`) as every command's is."""
     import copy
 
-    from reorient.sweep.cli import sweep
+    from reorient.sweep.cli import robustness, sweep
 
-    command = copy.copy(sweep)
-    run_sweep = sweep.callback
+    for original in (sweep, robustness):
+        command = copy.copy(original)
 
-    def checked(**kwargs: object) -> object:
-        _check_out(Path(str(kwargs["out"])))
-        return run_sweep(**kwargs)  # type: ignore[misc]
+        def checked(run: Any = original.callback, **kwargs: object) -> object:
+            _check_out(Path(str(kwargs["out"])))
+            return run(**kwargs)
 
-    command.callback = checked
-    cli.add_command(command)
+        command.callback = checked
+        cli.add_command(command)
 
 
 _add_sweep()

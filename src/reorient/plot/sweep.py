@@ -51,9 +51,12 @@ def plot_sweep(table: pd.DataFrame, parameters: Sequence[str], metric: str | Non
     return fig
 
 
-def plot_success(table: pd.DataFrame, success: pd.Series, x: str, y: str, bins: int = 6) -> Any:
+def plot_success(table: pd.DataFrame, success: pd.Series, x: str, y: str, bins: int = 6,
+                 names: tuple[str, str] | None = None) -> Any:
     """Success rate (share of ``success``) over ``bins x bins`` cells of parameters ``x`` and
-    ``y`` (drawn in degrees, the parameters being angles in rad); empty cells blank."""
+    ``y`` (drawn in degrees, the parameters being angles in rad; ``names`` labels them, default
+    the key paths); empty cells blank."""
+    names = names or (x, y)
     xs, ys = np.degrees(table[x].to_numpy(float)), np.degrees(table[y].to_numpy(float))
     s = np.asarray(success, dtype=float)
     ex = np.linspace(xs.min(), xs.max(), bins + 1)
@@ -66,8 +69,8 @@ def plot_success(table: pd.DataFrame, success: pd.Series, x: str, y: str, bins: 
     mesh = ax.pcolormesh(ex, ey, rate.T, vmin=0.0, vmax=1.0, cmap="RdYlGn")
     fig.colorbar(mesh, ax=ax, label="success rate")
     ax.plot(xs[s < 1], ys[s < 1], "x", color="black", ms=4, label="failed")
-    ax.set_xlabel(f"release {x} (deg)")
-    ax.set_ylabel(f"release {y} (deg)")
+    ax.set_xlabel(f"release {names[0]} (deg)")
+    ax.set_ylabel(f"release {names[1]} (deg)")
     ax.set_title(f"{int(s.sum())} of {len(s)} releases landed level")
     fig.tight_layout()
     return fig

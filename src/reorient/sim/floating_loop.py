@@ -43,7 +43,7 @@ from reorient.models.stops import JointStops, stop_torque_one
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
 from reorient.rotation_kernels import quat_to_matrix_into
 from reorient.sim.core import Status, Trajectory
-from reorient.sim.hold import SampleHold
+from reorient.sim.hold import sample_times
 from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.sim.schedule import Schedule, hold_period
 from reorient.sim.trajectory import DRIFT_TOL
@@ -107,18 +107,6 @@ def _placeholder_tree() -> TreeArrays:
     model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
     model.appendBodyToJoint(1, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
     return tree_arrays(model, [], [], [], pin.neutral(model))
-
-
-def sample_flags(times: np.ndarray, period: float | None) -> np.ndarray:
-    """Which samples the controller runs at: :class:`SampleHold`'s rule on ``times`` (every
-    sample without a period)."""
-    if period is None:
-        return np.ones(len(times), dtype=np.bool_)
-    due: list[float] = []
-    hold = SampleHold(lambda t, x: due.append(t) or 0.0, period, 1)
-    for t in times:
-        hold(float(t), np.empty(0))
-    return np.isin(times, due)
 
 
 @numba.njit(cache=True)
@@ -212,7 +200,7 @@ def simulate_qp(plant: FloatingBaseDynamics | JointStops, controller: QPControll
     if x.shape != (len(engine.state_names),) or not np.all(np.isfinite(x)):
         raise InvalidParameterError("x0", x0, f"{len(engine.state_names)} finite numbers")
     times = Schedule.uniform(t_final, dt).times
-    due = sample_flags(times, hold_period(control_period, dt))
+    due = sample_times(times, hold_period(control_period, dt))
     T, nj = len(times), len(plant.input_names)
     X, U, H = np.empty((T, len(x))), np.empty((T, nj)), np.empty((T, 3))
     counts = np.zeros(len(COUNTERS), np.int64)

@@ -12,6 +12,7 @@ first stage applied: one controller call, never a second one after the fact.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Callable, Sequence
 
 import numpy as np
@@ -66,10 +67,35 @@ class SampleHold:
         self._next_k = 0
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        if self.held is None or t >= (self._next_k - SAMPLE_MATCH) * self.period:
+        if self.held is None or due(t, self._next_k, self.period):
             self.held = as_input(self.controller(t, x), self.shape)
-            self._next_k = int(np.floor(t / self.period + SAMPLE_MATCH)) + 1
+            self._next_k = next_sample(t, self.period)
         return self.held
+
+
+def due(t: float, next_k: int, period: float) -> bool:
+    """Whether a sample at ``t`` is due when grid point ``next_k`` (of ``t = k * period``) is
+    the next one: ``t`` within :data:`SAMPLE_MATCH` of a period before it, or past it."""
+    return t >= (next_k - SAMPLE_MATCH) * period
+
+
+def next_sample(t: float, period: float) -> int:
+    """The grid point after a sample taken at ``t``."""
+    return math.floor(t / period + SAMPLE_MATCH) + 1
+
+
+def sample_times(times: Sequence[float], period: float | None) -> np.ndarray:
+    """Which of a run's sample ``times`` a :class:`SampleHold` of ``period`` samples at (the
+    first always; every one without a period), as booleans."""
+    if period is None:
+        return np.ones(len(times), dtype=np.bool_)
+    out = np.zeros(len(times), dtype=np.bool_)
+    next_k = None
+    for k, t in enumerate(np.asarray(times, dtype=float).tolist()):
+        if next_k is None or due(t, next_k, period):
+            out[k] = True
+            next_k = next_sample(t, period)
+    return out
 
 
 class AppliedInput:

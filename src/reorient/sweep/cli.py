@@ -1,7 +1,9 @@
-"""``reorient sweep SPEC --out DIR``: run (or resume) a sweep; one line on bad input, exit 2."""
+"""``reorient sweep SPEC --out DIR`` (run or resume a sweep) and ``reorient robustness --out DIR``
+(Monte-Carlo releases of a fall); one line on bad input, exit 2."""
 
 from __future__ import annotations
 
+import math
 import shlex
 import sys
 
@@ -9,6 +11,7 @@ import click
 
 from reorient.errors import ReorientError
 from reorient.sweep.executors import EXECUTORS
+from reorient.sweep.montecarlo import robustness as run_robustness
 from reorient.sweep.runner import run_sweep
 from reorient.sweep.spec import SweepSpec
 
@@ -40,3 +43,54 @@ def sweep(spec: str, out: str, executor_name: str, workers: int | None, schedule
         click.echo(f"error: {exc}", err=True)
         raise click.exceptions.Exit(2) from None
     click.echo(report.summary())
+
+
+@click.command("robustness")
+@click.option("--out", "out", required=True, type=click.Path(file_okay=False),
+              help="Folder of the releases' Parquet dataset (resumed if it holds this run).")
+@click.option("--n", "n", type=click.IntRange(min=1), default=256, show_default=True,
+              help="Number of releases (Sobol points).")
+@click.option("--seed", type=int, default=0, show_default=True)
+@click.option("--scenario", default="fall", show_default=True,
+              help="The fall to release: 'fall' (the hybrid robot) or a scenario file / name "
+                   "that runs it (e.g. hybrid-fall, urdf-fall).")
+@click.option("--configuration", default="hybrid", show_default=True,
+              help="Which appendage groups the controller uses.")
+@click.option("--tolerance-deg", type=float, default=5.0, show_default=True,
+              help="Largest roll and pitch error at touchdown that counts as level.")
+@click.option("--uncertain", "uncertain", multiple=True, metavar="KEY=TOL",
+              help="Draw robot key path KEY within value (1 -+ TOL), e.g. robot.tail.mass=0.1 "
+                   "(a scenario file that spells the robot out).")
+@click.option("--executor", "executor_name", type=click.Choice(EXECUTORS), default="inprocess",
+              show_default=True, help="Where the chunks run.")
+@click.option("--workers", type=click.IntRange(min=1), default=None,
+              help="Processes or Dask workers (default: the cores available).")
+@click.option("--scheduler", default=None, help="Dask scheduler ADDRESS (default: a LocalCluster).")
+@click.option("--progress/--no-progress", default=None,
+              help="Progress bar (default: when stderr is a terminal).")
+def robustness(out: str, n: int, seed: int, scenario: str, configuration: str,
+               tolerance_deg: float, uncertain: tuple[str, ...], executor_name: str,
+               workers: int | None, scheduler: str | None, progress: bool | None) -> None:
+    """Count the random releases that land level.
+
+    Drops the robot from N random releases (roll, pitch, body rate, height) and reports how
+    many land level; writes DIR (one row per release), DIR/_success.png (success rate over
+    release roll x pitch) and DIR/_sweep.png. Resumes after a kill like ``reorient sweep``."""
+    try:
+        tolerances = {}
+        for text in uncertain:
+            key, sep, value = text.partition("=")
+            try:
+                tolerances[key.strip()] = float(value)
+            except ValueError:
+                sep = ""
+            if not sep or not key.strip():
+                raise click.BadParameter(f"{text!r} is not KEY=TOL", param_hint="--uncertain")
+        result = run_robustness(out, n, seed, configuration, math.radians(tolerance_deg), scenario,
+                                tolerances or None, executor_name, workers, scheduler,
+                                sys.stderr.isatty() if progress is None else progress,
+                                shlex.join(["reorient", *sys.argv[1:]]))
+    except ReorientError as exc:
+        click.echo(f"error: {exc}", err=True)
+        raise click.exceptions.Exit(2) from None
+    click.echo(result.summary())

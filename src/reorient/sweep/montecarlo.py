@@ -7,21 +7,29 @@ paths of the robot (masses, inertias, motor constants) drawn within a relative t
 their value in the scenario (a scenario file that spells the robot out, e.g. the built-in
 ``hybrid-fall``); :func:`fall_success` marks the points that
 landed level: roll and pitch errors at touchdown within ``tolerance`` and no joint past its
-stop (every ``limit margin`` >= 0), the run itself feasible.
+stop (every ``limit margin`` >= 0), the run itself feasible; :func:`robustness` runs the
+sweep (resumable, any executor), counts the successes and draws the success rate over release
+roll x pitch (``DIR/_success.png``): the ``reorient robustness`` command.
 """
 
 from __future__ import annotations
 
 import math
 from collections.abc import Mapping
+from dataclasses import dataclass
+from pathlib import Path
 from typing import TYPE_CHECKING
 
 from reorient._validate import positive
 from reorient.errors import InvalidParameterError
+from reorient.sweep.runner import SweepReport, run_sweep
 from reorient.sweep.spec import Axis, SweepSpec, get_path
 
 if TYPE_CHECKING:
     import pandas as pd
+
+#: the success-rate figure a robustness run writes into its folder
+SUCCESS_FIGURE = "_success.png"
 
 ROLL, PITCH = "initial_attitude.2", "initial_attitude.1"
 
@@ -63,3 +71,53 @@ def fall_success(table: pd.DataFrame, configuration: str = "hybrid",
                if c.startswith(f"{configuration}: ") and c.endswith("limit margin (deg)")]
     within = (table[margins] >= 0.0).all(axis=1) if margins else True
     return (ok & level & within).rename("success")
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """What :func:`robustness` found: ``successes`` of ``n`` releases landed level (within
+    ``tolerance`` rad, no joint past its stop), ``infeasible`` points failed to run, the
+    sweep's :class:`~reorient.sweep.runner.SweepReport` and the success figure's path."""
+
+    configuration: str
+    tolerance: float
+    n: int
+    successes: int
+    infeasible: int
+    report: SweepReport
+    figure: Path
+
+    @property
+    def success_rate(self) -> float:
+        return self.successes / self.n
+
+    def summary(self) -> str:
+        text = (f"{self.successes} of {self.n} releases landed level within "
+                f"{math.degrees(self.tolerance):g} deg ({self.success_rate:.1%}), configuration "
+                f"{self.configuration!r}; success rate over roll x pitch: {self.figure}")
+        if self.infeasible:  # the reader sees it first
+            text = f"[{self.infeasible} releases failed to run] {text}"
+        return f"{text}\n{self.report.summary()}"
+
+
+def robustness(out: str | Path, n: int = 256, seed: int = 0, configuration: str = "hybrid",
+               tolerance: float = math.radians(5.0), scenario: str = "fall",
+               uncertainty: Mapping[str, float] | None = None, executor_name: str = "inprocess",
+               workers: int | None = None, scheduler: str | None = None, progress: bool = False,
+               command: str = "", chunk: int = 16) -> Robustness:
+    """Fly ``n`` releases of :func:`fall_releases` into the sweep folder ``out`` (resumed if it
+    holds them), mark :func:`fall_success` and draw its rate over release roll x pitch."""
+    from reorient.plot.sweep import plot_success
+    from reorient.plot.trajectory import save
+    from reorient.sweep.store import Store
+
+    tolerance = positive("tolerance", tolerance)
+    spec = fall_releases(n, seed, configuration=configuration, chunk=chunk, scenario=scenario,
+                         uncertainty=uncertainty)
+    report = run_sweep(spec, out, executor_name, workers, scheduler, progress, command)
+    table = Store(out).read()
+    ok = fall_success(table, configuration, tolerance)
+    figure = save(plot_success(table, ok, ROLL, PITCH, names=("roll", "pitch")),
+                  Path(out) / SUCCESS_FIGURE)
+    return Robustness(configuration, tolerance, len(table), int(ok.sum()),
+                      int((table["status"] != "ok").sum()), report, figure)
