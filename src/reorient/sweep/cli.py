@@ -6,6 +6,7 @@ from __future__ import annotations
 import math
 import shlex
 import sys
+from collections.abc import Callable
 
 import click
 
@@ -16,17 +17,26 @@ from reorient.sweep.runner import run_sweep
 from reorient.sweep.spec import SweepSpec
 
 
+def _executor_options(command: Callable[..., None]) -> Callable[..., None]:
+    """``--executor``, ``--workers``, ``--scheduler``, ``--progress`` of both commands."""
+    for option in reversed((
+            click.option("--executor", "executor_name", type=click.Choice(EXECUTORS),
+                         default="inprocess", show_default=True, help="Where the chunks run."),
+            click.option("--workers", type=click.IntRange(min=1), default=None,
+                         help="Processes or Dask workers (default: the cores available)."),
+            click.option("--scheduler", default=None,
+                         help="Dask scheduler ADDRESS (default: a LocalCluster)."),
+            click.option("--progress/--no-progress", default=None,
+                         help="Progress bar (default: when stderr is a terminal)."))):
+        command = option(command)
+    return command
+
+
 @click.command("sweep")
 @click.argument("spec", type=click.Path(dir_okay=False))
 @click.option("--out", "out", required=True, type=click.Path(file_okay=False),
               help="Folder of the Parquet dataset (resumed if it holds this sweep).")
-@click.option("--executor", "executor_name", type=click.Choice(EXECUTORS), default="inprocess",
-              show_default=True, help="Where the chunks run.")
-@click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="Processes or Dask workers (default: the cores available).")
-@click.option("--scheduler", default=None, help="Dask scheduler ADDRESS (default: a LocalCluster).")
-@click.option("--progress/--no-progress", default=None,
-              help="Progress bar (default: when stderr is a terminal).")
+@_executor_options
 @click.option("--figure/--no-figure", default=True, show_default=True,
               help="Write the sweep's figure DIR/_sweep.png.")
 def sweep(spec: str, out: str, executor_name: str, workers: int | None, scheduler: str | None,
@@ -61,13 +71,7 @@ def sweep(spec: str, out: str, executor_name: str, workers: int | None, schedule
 @click.option("--uncertain", "uncertain", multiple=True, metavar="KEY=TOL",
               help="Draw robot key path KEY within value (1 -+ TOL), e.g. robot.tail.mass=0.1 "
                    "(a scenario file that spells the robot out).")
-@click.option("--executor", "executor_name", type=click.Choice(EXECUTORS), default="inprocess",
-              show_default=True, help="Where the chunks run.")
-@click.option("--workers", type=click.IntRange(min=1), default=None,
-              help="Processes or Dask workers (default: the cores available).")
-@click.option("--scheduler", default=None, help="Dask scheduler ADDRESS (default: a LocalCluster).")
-@click.option("--progress/--no-progress", default=None,
-              help="Progress bar (default: when stderr is a terminal).")
+@_executor_options
 def robustness(out: str, n: int, seed: int, scenario: str, configuration: str,
                tolerance_deg: float, uncertain: tuple[str, ...], executor_name: str,
                workers: int | None, scheduler: str | None, progress: bool | None) -> None:
