@@ -20,6 +20,7 @@ state, reference, momentum and duration) in parallel threads.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -95,11 +96,25 @@ class LoopData:
             for s in plant.stops:
                 law[inner.joint_names.index(s.joint)] = s.lower, s.upper, s.stiffness, s.damping
         nw, niw = qp._work.shape[0], qp._iwork.shape[0]
-        return cls(plant_arrays(inner), tree, np.zeros((1, 1)) if table is None else table,
+        return cls(_plant_tree(inner), tree, np.zeros((1, 1)) if table is None else table,
                    table is not None, qp._consts, qp._groups, controller.servo.rows,
                    controller.servo.motor_rows, controller.clip, law, qp.n, nw, niw)
 
 
+#: the last plants' compiled trees, by identity (a plant does not change)
+_TREES: dict[int, tuple[FloatingBaseDynamics, TreeArrays]] = {}
+
+
+def _plant_tree(plant: FloatingBaseDynamics) -> TreeArrays:
+    kept = _TREES.get(id(plant))
+    if kept is None or kept[0] is not plant:
+        kept = _TREES[id(plant)] = plant, plant_arrays(plant)
+        while len(_TREES) > 4:
+            del _TREES[next(iter(_TREES))]
+    return kept[1]
+
+
+@functools.cache
 def _placeholder_tree() -> TreeArrays:
     import pinocchio as pin
 
