@@ -22,17 +22,27 @@ from benchmarks._timing import median_time
 from reorient.control.switched import saturated_pd
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
-from reorient.sim.batch import rollout_batch, rollout_metrics
+from reorient.sim.batch import (
+    _constants,
+    _run_compiled,
+    compile_controller,
+    rollout_batch,
+    rollout_metrics,
+)
 from reorient.sim.mujoco import planar_open_loop_batch
 
 T, DT = 0.2, 1e-3
 STEPS = round(T / DT)
 SIZES = (100, 1_000, 10_000, 100_000)
-#: arithmetic operations of one system-step of the saturated PD kernel (counted by hand in
-#: batch_kernels.rollout: per stage plant 25, PD 5, motor band 10, stage state 8; the RK4
-#: combination 28; the per-sample metrics 12), and its sin/cos calls (one pair per stage)
-FLOPS_PER_STEP = 4 * (25 + 5 + 10) + 3 * 8 + 28 + 12
-TRIG_PER_STEP = 8
+#: arithmetic operations of one system-step of the saturated PD kernel, counted by hand in
+#: batch_kernels._advance (vectorised across lanes): per stage the plant 24, the PD 5, the motor
+#: band 21 and a sin/cos pair 77 (batch_kernels._sincos_fast: reduction 17, the two polynomials
+#: 41, the tiny / quadrant / range selects 19); the stage states 3 x 8; the RK4 combination 30;
+#: the per-sample metrics and redo flags 32. No libm call is left in the lanes.
+SINCOS_OPS = 17 + 41 + 19
+FLOPS_PER_STEP = 4 * (24 + 5 + 21 + SINCOS_OPS) + 3 * 8 + 30 + 32
+#: libm sin/cos pairs per system-step of the scalar kernel this one replaced (its floor)
+SCALAR_TRIG_PAIRS = 4
 
 
 @numba.njit(cache=True)
@@ -76,8 +86,8 @@ def main() -> None:
     print(f"peers: MuJoCo rollout (open loop) 1 thread {mj[1] / 1e6:.3f} M, 2 threads "
           f"{mj[2] / 1e6:.3f} M; solve_ivp loop {ivp / 1e6:.3f} M system-steps/s")
 
-    print(f"{'N':>7} | ours 1 thr | ours 2 thr | ours+record | today | x today | x MuJoCo(2) | "
-          "x solve_ivp   (M system-steps/s)")
+    print(f"{'N':>7} | ours 1 thr | ours 2 thr | kernel 2 thr | ours+record | today | x today | "
+          "x MuJoCo(2) | x solve_ivp   (M system-steps/s)")
     for n in SIZES:
         X0 = rng.uniform(-0.3, 0.3, (n, 4))
         reps = 5 if n <= 10_000 else 3
@@ -86,25 +96,35 @@ def main() -> None:
             numba.set_num_threads(th)
             ours[th] = n * STEPS / median_time(lambda X0=X0: rollout_metrics(model, law, X0, T, DT),
                                                repeats=reps)
+        # the kernel alone: without rollout_metrics' per-system Python preparation of its inputs
+        C, compiled = _constants(model, n), compile_controller(law, n)
+        kernel = n * STEPS / median_time(lambda X0=X0, C=C, c=compiled: _run_compiled(
+            C, c, X0, T, DT, None, np.inf, record=False), repeats=reps)
         rec = n * STEPS / median_time(lambda X0=X0: rollout_batch(model, law, X0, T, DT),
                                       repeats=reps)
         today = n * STEPS / median_time(lambda X0=X0: rollout_batch(model, numpy_law, X0, T, DT),
                                         repeats=3 if n <= 10_000 else 1, warmup=0 if n > 10_000
                                         else 1)
         best = max(ours.values())
-        print(f"{n:>7} | {ours[1] / 1e6:10.2f} | {ours[2] / 1e6:10.2f} | {rec / 1e6:11.2f} | "
+        print(f"{n:>7} | {ours[1] / 1e6:10.2f} | {ours[2] / 1e6:10.2f} | {kernel / 1e6:12.2f} | "
+              f"{rec / 1e6:11.2f} | "
               f"{today / 1e6:5.2f} | {best / today:7.1f} | {best / mj[2]:11.0f} | "
               f"{best / ivp:9.0f}")
     trig, flops = _machine_rates()
-    floor = trig / (TRIG_PER_STEP / 2)  # one core: the sin/cos calls alone
-    print(f"per system-step: {FLOPS_PER_STEP} flops + {TRIG_PER_STEP} sin/cos; this machine: "
-          f"{trig / 1e6:.1f} M sin+cos pairs/s on one core, {flops / 1e9:.1f} GFLOP/s BLAS "
-          f"(2 cores); sin/cos floor {floor / 1e6:.1f} M system-steps/s per core, arithmetic "
-          f"floor {flops / FLOPS_PER_STEP / 1e6:.0f} M system-steps/s (2 cores, vectorised)")
+    scalar_floor = trig / SCALAR_TRIG_PAIRS  # one core: the old kernel's libm sin/cos alone
+    print(f"per system-step: {FLOPS_PER_STEP} arithmetic operations ({4 * SINCOS_OPS} of them the "
+          f"4 vectorised sin/cos pairs); this machine: {flops / 1e9:.1f} GFLOP/s BLAS (2 cores), "
+          f"arithmetic floor {flops / FLOPS_PER_STEP / 1e6:.0f} M system-steps/s; "
+          f"{trig / 1e6:.1f} M libm sin+cos pairs/s on one core, the scalar kernel's floor "
+          f"{scalar_floor / 1e6:.1f} M system-steps/s per core")
     numba.set_num_threads(1)
     X0 = rng.uniform(-0.3, 0.3, (10_000, 4))
-    one = 10_000 * STEPS / median_time(lambda: rollout_metrics(model, law, X0, T, DT), repeats=5)
-    print(f"  one thread at N = 1e4: {one / 1e6:.2f} M = {one / floor:.0%} of the sin/cos floor")
+    C, compiled = _constants(model, len(X0)), compile_controller(law, len(X0))
+    one = 10_000 * STEPS / median_time(lambda: _run_compiled(C, compiled, X0, T, DT, None, np.inf,
+                                                             record=False), repeats=5)
+    print(f"  kernel, one thread at N = 1e4: {one / 1e6:.2f} M = {one * FLOPS_PER_STEP / 1e9:.1f} "
+          f"G operations/s = {2 * one * FLOPS_PER_STEP / flops:.0%} of half the BLAS rate, "
+          f"{one / scalar_floor:.1f}x the scalar kernel's libm floor")
     numba.set_num_threads(numba.config.NUMBA_NUM_THREADS)
     load = os.getloadavg()
     print(f"machine load after: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f} "

@@ -33,7 +33,8 @@ def _mapped_rate(spec: SweepSpec, name: str, workers: int) -> tuple[float, float
     t0 = time.perf_counter()
     with executor(name, workers) as mapper:
         started = time.perf_counter() - t0
-        list(mapper(evaluate_chunk, [(payload, 0)]))  # warm the workers (imports)
+        # warm every worker (imports, compiled-kernel caches): one task each, at once
+        list(mapper(evaluate_chunk, [(payload, 0)] * workers))
         t1 = time.perf_counter()
         n = sum(len(rows) for _, rows in mapper(evaluate_chunk, tasks))
         return n / (time.perf_counter() - t1), started

@@ -78,7 +78,7 @@ def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_f
     nu = len(model.input_names)
     compiled = compile_controller(controller, len(X)) if control_period is None else None
     if compiled is not None and type(model) is PlanarTwoBody:
-        out = _run_compiled(_constants([model] * len(X)), compiled, X, t_final, dt, None,
+        out = _run_compiled(_constants(model, len(X)), compiled, X, t_final, dt, None,
                             np.inf, record=True)
         return out.rollout  # type: ignore[return-value]
     inputs = AppliedInput(controller, (len(X), nu), hold_period(control_period, dt))
@@ -157,7 +157,14 @@ def compile_controller(controller: Any, n: int) -> CompiledController | None:
     ``TimeSwitchedBangBang``, ``EventSwitchedBangBang``, ``TailAngleController`` and
     ``BodyAngleController`` tracking a :class:`~reorient.control.Quintic` of a planar model,
     each bare or in a ``MotorLimited`` (bang-bang: bare)."""
-    laws = list(controller) if isinstance(controller, Sequence) else [controller] * n
+    if not isinstance(controller, Sequence):  # one law for all: its rows, repeated
+        part = _one(controller)
+        if part is None:
+            return None
+        P = np.zeros((n, K.P_WIDTH))
+        P[:, :len(part[2])] = part[2]
+        return CompiledController(part[0], part[1], P, np.tile(part[3], (n, 1)))
+    laws = list(controller)
     if len(laws) != n:
         raise InvalidParameterError("controllers", len(laws), f"one controller or {n}")
     parts = [_one(c) for c in laws]
@@ -170,12 +177,18 @@ def compile_controller(controller: Any, n: int) -> CompiledController | None:
     return CompiledController(kind, limited, P, np.array([p[3] for p in parts if p]))
 
 
-def _constants(models: Sequence[PlanarTwoBody]) -> np.ndarray:
-    """Kernel model rows ``[d00, d11, mu r l]`` (the planar tail paper, Appendix)."""
-    for m in models:
+def _constants(models: PlanarTwoBody | Sequence[PlanarTwoBody], n: int) -> np.ndarray:
+    """Kernel model rows ``[d00, d11, mu r l]`` (the planar tail paper, Appendix), one per
+    system: ``models`` one model for all ``n`` or one per system."""
+    one = isinstance(models, PlanarTwoBody)
+    plants = [models] if one else list(models)  # type: ignore[list-item,arg-type]
+    if not one and len(plants) != n:
+        raise InvalidParameterError("models", len(plants), f"one model or {n}")
+    for m in plants:
         if type(m) is not PlanarTwoBody:
             raise InvalidParameterError("model", m, "a PlanarTwoBody (the compiled planar plant)")
-    return np.array([[m.d00, m.d11, m.coupling] for m in models], dtype=float)
+    rows = np.array([[m.d00, m.d11, m.coupling] for m in plants], dtype=float)
+    return np.tile(rows, (n, 1)) if one else rows
 
 
 @dataclass(frozen=True)
@@ -248,9 +261,7 @@ def rollout_metrics(models: PlanarTwoBody | Sequence[PlanarTwoBody], controller:
     rest_rate = nonnegative("rest_rate", rest_rate)
     X = _states(x0, len(PlanarTwoBody.state_names))
     n = len(X)
-    plants = [models] * n if isinstance(models, PlanarTwoBody) else list(models)
-    if len(plants) != n:
-        raise InvalidParameterError("models", len(plants), f"one model or {n}")
+    C = _constants(models, n)
     law = compile_controller(controller, n)
     if law is None:
         raise InvalidParameterError("controller", controller, "a library controller the compiled "
@@ -260,4 +271,4 @@ def rollout_metrics(models: PlanarTwoBody | Sequence[PlanarTwoBody], controller:
         lim = np.broadcast_to(np.asarray(stops, dtype=float), (n, 2))
         if not np.all(lim[:, 0] <= lim[:, 1]):
             raise InvalidParameterError("stops", stops, "(q_min, q_max) with q_min <= q_max")
-    return _run_compiled(_constants(plants), law, X, t_final, dt, lim, rest_rate, record)
+    return _run_compiled(C, law, X, t_final, dt, lim, rest_rate, record)
