@@ -44,6 +44,7 @@ def main() -> None:
     load = os.getloadavg()
     print(f"machine load (1, 5, 15 min) before: {load[0]:.2f} {load[1]:.2f} {load[2]:.2f}")
     with tempfile.TemporaryDirectory() as tmp:
+        run_sweep(_demo(2), Path(tmp) / "warm", figure=False)  # imports and caches, not timed
         rates = []
         for n in (8, 16, 32):
             r = run_sweep(_demo(n), Path(tmp) / f"d{n}", figure=False)
