@@ -145,3 +145,16 @@ def test_rotation_kernels_equal_the_numpy_rotations(rng):
         np.testing.assert_allclose(R2, quat_to_matrix(q), rtol=0, atol=1e-15)
         a = float(rng.uniform(-20, 20))
         assert wrap_angle(a) == pytest.approx(float(wrap_np(a)), abs=1e-15)
+
+
+def test_the_engine_is_a_scenario_file_key(tmp_path):
+    from reorient.scenarios.files import ScenarioFileError, builtin, load
+
+    text = builtin()["hybrid-fall"].read_text()
+    good, bad = tmp_path / "good.toml", tmp_path / "bad.toml"
+    good.write_text(text.replace("[simulation]\n", '[simulation]\nengine = "python"\n'))
+    bad.write_text(text.replace("[simulation]\n", '[simulation]\nengine = "fast"\n'))
+    assert load(good).options.engine == "python"
+    assert load("hybrid-fall").options.engine == "compiled"
+    with pytest.raises(ScenarioFileError, match=r"simulation\.engine"):
+        load(bad)

@@ -22,7 +22,7 @@ from reorient.errors import DriftError, InvalidParameterError, ReorientError, Si
 from reorient.files import write_csv
 from reorient.results import jsonable
 from reorient.scenarios.biped import FlightOptions
-from reorient.scenarios.fall import FallOptions
+from reorient.scenarios.fall import ENGINES, FallOptions
 
 if TYPE_CHECKING:
     from reorient.design.sizing import DesignReport
@@ -335,9 +335,12 @@ _FALL = FallOptions()
               help="initial body angular velocity (deg/s, body x y z)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for the figure and table")
+@click.option("--engine", type=click.Choice(ENGINES), default=_FALL.engine, show_default=True,
+              help="compiled closed loop, or reorient.simulate with Pinocchio (the reference)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
-         rate_deg: tuple[float, float, float] | None, out: Path, as_json: bool) -> None:
+         rate_deg: tuple[float, float, float] | None, out: Path, engine: str,
+         as_json: bool) -> None:
     """Drop the tail + wheel robot; level it before touchdown.
 
     The hybrid tail + reaction-wheel robot of the hybrid robot appendix, levelled with the
@@ -349,7 +352,7 @@ def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
     attitude = (yaw, pitch if pitch_deg is None else math.radians(pitch_deg),
                 roll if roll_deg is None else math.radians(roll_deg))
     rate = _FALL.initial_rate if rate_deg is None else tuple(math.radians(r) for r in rate_deg)
-    options = FallOptions(height=height, initial_attitude=attitude, initial_rate=rate)
+    options = FallOptions(height=height, initial_attitude=attitude, initial_rate=rate, engine=engine)
     check_size("fall", options)
     _check_out(out)
     text, data = _fall_report(options, out)

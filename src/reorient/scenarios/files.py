@@ -414,7 +414,7 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
                  "configurations": ("configurations", "strs")},
         "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
                        "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
-        "simulation": {"dt": ("dt", "float")},
+        "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
     },
     "planar": {
         "task": {"rotation_deg": ("rotation", "deg"), "duration": ("duration", "float"),
