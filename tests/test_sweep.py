@@ -315,3 +315,14 @@ def test_robustness_command_counts_level_landings_and_resumes(tmp_path):
         r = CliRunner().invoke(robustness, ["--out", str(tmp_path / "bad"), "--n", "2", *bad])
         assert r.exit_code == 2 and word in r.output, r.output
         assert "Traceback" not in r.output
+
+
+def test_releases_default_to_the_configuration_using_every_group():
+    from reorient.sweep.montecarlo import fall_releases
+
+    assert dict(fall_releases(2).fixed)["configurations"] == ("hybrid",)
+    two_axis = fall_releases(2, scenario="tail2-fall")
+    assert dict(two_axis.fixed)["configurations"] == ("all",)
+    assert two_axis.metric == "all: roll error (deg)"
+    with pytest.raises(InvalidParameterError, match="scenario"):
+        fall_releases(2, scenario="demo")

@@ -509,9 +509,16 @@ def run_fall(options: FallOptions) -> FallResult:
     """One run per configuration of ``options`` (:func:`falling`)."""
     s = FallSetup.from_options(options)
     runs = tuple(s.run(name) for name in s.configurations)
-    full = [n for n, g in s.configurations.items() if len(g) == len(s.spec.appendages)]
-    primary = full[0] if full else runs[-1].name
-    return FallResult(s.spec, s.params, s.height, s.flight_time, s.h_world, runs, primary)
+    return FallResult(s.spec, s.params, s.height, s.flight_time, s.h_world, runs,
+                      primary_configuration(s.spec, s.configurations))
+
+
+def primary_configuration(spec: RobotSpec, named: dict[str, tuple[str, ...]] | None = None) -> str:
+    """The configuration a fall reports first: the first of ``named`` (default: the robot's
+    default set, :func:`configurations`) that uses every group, else the last one."""
+    named = configurations(spec) if named is None else named
+    full = [n for n, g in named.items() if len(g) == len(spec.appendages)]
+    return full[0] if full else list(named)[-1]
 
 
 def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallOptions.height,

@@ -64,15 +64,16 @@ def sweep(spec: str, out: str, executor_name: str, workers: int | None, schedule
 @click.option("--scenario", default="fall", show_default=True,
               help="The fall to release: 'fall' (the hybrid robot) or a scenario file / name "
                    "that runs it (e.g. hybrid-fall, urdf-fall).")
-@click.option("--configuration", default="hybrid", show_default=True,
-              help="Which appendage groups the controller uses.")
+@click.option("--configuration", default=None,
+              help="Which appendage groups the controller uses (default: every group; 'hybrid' "
+                   "for the hybrid robot).")
 @click.option("--tolerance-deg", type=float, default=5.0, show_default=True,
               help="Largest roll and pitch error at touchdown that counts as level.")
 @click.option("--uncertain", "uncertain", multiple=True, metavar="KEY=TOL",
               help="Draw robot key path KEY within value (1 -+ TOL), e.g. robot.tail.mass=0.1 "
                    "(a scenario file that spells the robot out).")
 @_executor_options
-def robustness(out: str, n: int, seed: int, scenario: str, configuration: str,
+def robustness(out: str, n: int, seed: int, scenario: str, configuration: str | None,
                tolerance_deg: float, uncertain: tuple[str, ...], executor_name: str,
                workers: int | None, scheduler: str | None, progress: bool | None) -> None:
     """Count the random releases that land level.

@@ -37,16 +37,25 @@ ROLL, PITCH = "initial_attitude.2", "initial_attitude.1"
 def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi / 3, math.pi / 3),
                   pitch: tuple[float, float] = (-math.pi / 4, math.pi / 4),
                   rate: tuple[float, float] = (-1.0, 1.0), height: tuple[float, float] = (0.6, 1.4),
-                  configuration: str = "hybrid", method: str = "sobol", chunk: int = 16,
+                  configuration: str | None = None, method: str = "sobol", chunk: int = 16,
                   scenario: str = "fall", uncertainty: Mapping[str, float] | None = None
                   ) -> SweepSpec:
     """``n`` releases drawn by ``method`` over the ranges given (rad, rad/s, m) of
-    ``scenario`` (a fall: the registered ``fall`` or a scenario file running it), each key
-    path of ``uncertainty`` drawn uniformly within ``value (1 -+ tolerance)``."""
+    ``scenario`` (a fall: the registered ``fall`` or a scenario file running it) in
+    ``configuration`` (default: the one using every group, ``hybrid`` for the hybrid robot),
+    each key path of ``uncertainty`` drawn uniformly within ``value (1 -+ tolerance)``."""
     axes = [Axis(ROLL, low=roll[0], high=roll[1]), Axis(PITCH, low=pitch[0], high=pitch[1]),
             Axis("initial_rate.0", low=rate[0], high=rate[1]),
             Axis("initial_rate.1", low=rate[0], high=rate[1]),
             Axis("height", low=height[0], high=height[1])]
+    if configuration is None:
+        from reorient.scenarios.fall import primary_configuration
+
+        _, options = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()
+        spec = getattr(options, "spec", None)
+        if spec is None:
+            raise InvalidParameterError("scenario", scenario, "a fall (its options name a robot)")
+        configuration = primary_configuration(spec)
     fixed = (("configurations", (configuration,)),)
     metric = f"{configuration}: roll error (deg)"
     if uncertainty:
@@ -100,7 +109,7 @@ class Robustness:
         return f"{text}\n{self.report.summary()}"
 
 
-def robustness(out: str | Path, n: int = 256, seed: int = 0, configuration: str = "hybrid",
+def robustness(out: str | Path, n: int = 256, seed: int = 0, configuration: str | None = None,
                tolerance: float = math.radians(5.0), scenario: str = "fall",
                uncertainty: Mapping[str, float] | None = None, executor_name: str = "inprocess",
                workers: int | None = None, scheduler: str | None = None, progress: bool = False,
@@ -114,6 +123,7 @@ def robustness(out: str | Path, n: int = 256, seed: int = 0, configuration: str 
     tolerance = positive("tolerance", tolerance)
     spec = fall_releases(n, seed, configuration=configuration, chunk=chunk, scenario=scenario,
                          uncertainty=uncertainty)
+    configuration = dict(spec.fixed)["configurations"][0]
     report = run_sweep(spec, out, executor_name, workers, scheduler, progress, command)
     table = Store(out).read()
     ok = fall_success(table, configuration, tolerance)
