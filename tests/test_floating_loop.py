@@ -158,3 +158,28 @@ def test_the_engine_is_a_scenario_file_key(tmp_path):
     assert load("hybrid-fall").options.engine == "compiled"
     with pytest.raises(ScenarioFileError, match=r"simulation\.engine"):
         load(bad)
+
+
+def test_the_compiled_loop_refuses_what_it_cannot_run_as_python_would():
+    s = fall_setup(configurations=("hybrid",))
+    ctrl = s.controller("hybrid")
+    with pytest.raises(InvalidParameterError, match="control_period"):
+        simulate_qp(s.plant, ctrl, s.x0, s.flight_time, s.dt, None)
+    other = fall_setup(two_axis_tail(), configurations=("all",))
+    with pytest.raises(InvalidParameterError, match="controller"):  # built for another plant
+        simulate_qp(s.plant, other.controller("all"), s.x0, s.flight_time, s.dt, s.control_period)
+    bad = s.controller("hybrid")
+    bad.h_world = np.array([np.nan, 0.0, 0.0])
+    with pytest.raises(InvalidParameterError, match="h_world"):
+        simulate_qp(s.plant, bad, s.x0, s.flight_time, s.dt, s.control_period)
+
+
+def test_nan_stays_nan_in_the_stop_law_and_the_servo():
+    from reorient.models.stops import stop_torque
+
+    tau = stop_torque([-2.0, -2.0, 3.0, 0.0], [np.nan, 1.0, np.nan, np.nan], -1.0, 1.0,
+                      [100.0, np.nan, 100.0, 100.0], 5.0)
+    assert np.isnan(tau[:3]).all() and tau[3] == 0.0  # inside the stops: no torque at all
+    servo = fall_setup(configurations=("hybrid",)).controller("hybrid").servo
+    requested, applied = servo.command(np.array([0.1, 0.2]), np.array([np.nan, 0.0, 0.0, 0.0, 0.0]))
+    assert np.isnan(applied).sum() == 1 and np.isfinite(requested).all()

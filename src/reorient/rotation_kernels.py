@@ -2,21 +2,22 @@
 
 The same conventions as :mod:`reorient.rotations` (``R`` maps body to world coordinates, ZYX
 angles ``[yaw, pitch, roll]`` with ``R = Rot_z Rot_y Rot_x``, quaternions ``[w, x, y, z]``),
-one attitude at a time and without allocation: matrices are written into given ``(3, 3)``
-arrays. :mod:`reorient.rotations` (the vectorised numpy functions) calls :func:`quat_to_log`
-and :func:`matrix_to_quat_into` for its single-matrix functions, and the tests hold every
-kernel to its numpy twin to round-off. The gimbal-lock threshold is
-:data:`reorient.constants.GIMBAL_LOCK_COS` (a compiled kernel freezes it, and its disk cache
-follows this file only: after changing it, delete the ``__pycache__/*.nbi`` files).
+one attitude at a time, matrices written into given ``(3, 3)`` arrays. :mod:`reorient.rotations`
+(the vectorised numpy functions) calls :func:`quat_to_log` and :func:`matrix_to_quat_into` for
+its single-matrix functions; the others are twins of its numpy functions, held to them to
+round-off by ``tests/test_floating_loop.py``. The gimbal-lock threshold is
+:data:`reorient.constants.GIMBAL_LOCK_COS`. A compiled kernel freezes the constants and the
+kernels it calls, and numba's disk cache follows only the kernel's own file: the package keys
+its cache folder by the kernel sources (:mod:`reorient._numba`).
 """
 
 from __future__ import annotations
 
 import math
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient.constants import GIMBAL_LOCK_COS
 
 _jit = numba.njit(cache=True)

@@ -29,9 +29,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient._validate import positive
 from reorient.control.qp import (
     BODY,

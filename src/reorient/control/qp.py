@@ -55,9 +55,9 @@ from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient._validate import in_interval, nonnegative, positive, real_array
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
@@ -984,6 +984,9 @@ def servo_torques(rows: np.ndarray, motors: np.ndarray, tau: np.ndarray, rates: 
         if motors[g, 0] > 0.0:
             lo, hi = _torque_band(motors[g, 1], motors[g, 2], motors[g, 3], rates[k] / rows[k, 1])
             a, b = w * lo, w * hi
-            applied[k] = min(max(requested[k], min(a, b)), max(a, b))
+            if math.isnan(rates[k]) or math.isnan(requested[k]):  # as np.clip: NaN stays NaN
+                applied[k] = math.nan
+            else:
+                applied[k] = min(max(requested[k], min(a, b)), max(a, b))
         else:
             applied[k] = requested[k]

@@ -58,9 +58,9 @@ from __future__ import annotations
 import math
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient.errors import InfeasibleError, InvalidParameterError, ReorientError
 
 #: status codes of :func:`solve_qp`

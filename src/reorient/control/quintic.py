@@ -12,9 +12,9 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient._validate import finite, positive
 from reorient.errors import InvalidParameterError
 

@@ -50,10 +50,10 @@ from __future__ import annotations
 
 from typing import TYPE_CHECKING
 
-import numba
 import numpy as np
 import pinocchio as pin
 
+from reorient._numba import numba
 from reorient.models.tree_kernel import PRISMATIC, WELDED, TreeArrays, rodrigues, tree_arrays
 from reorient.rotation_kernels import quat_rate_into, quat_to_matrix_into
 

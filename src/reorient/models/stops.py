@@ -49,9 +49,9 @@ from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
@@ -83,11 +83,13 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
 @numba.njit(cache=True)
 def stop_torque_one(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
                     damping: float) -> float:
-    """:func:`stop_torque` of one joint (compiled)."""
+    """:func:`stop_torque` of one joint (compiled); NaN propagates as through ``np.maximum``."""
     if q < lower:
-        return max(0.0, stiffness * (lower - q) - damping * q_dot)
+        push = stiffness * (lower - q) - damping * q_dot
+        return 0.0 if push <= 0.0 else push
     if q > upper:
-        return -max(0.0, stiffness * (q - upper) + damping * q_dot)
+        push = stiffness * (q - upper) + damping * q_dot
+        return 0.0 if push <= 0.0 else -push
     return 0.0
 
 

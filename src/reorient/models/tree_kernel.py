@@ -39,10 +39,10 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import NamedTuple
 
-import numba
 import numpy as np
 import pinocchio as pin
 
+from reorient._numba import numba
 from reorient.errors import InvalidParameterError
 
 #: joint kinds of :attr:`TreeArrays.kind`

@@ -41,9 +41,9 @@ import functools
 import math
 from collections.abc import Callable
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient.control.quintic import horner
 
 #: the kernels' helpers: numba functions that LLVM inlines into each kernel (so its constant

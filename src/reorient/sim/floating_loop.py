@@ -12,10 +12,8 @@ same RK4 step with the quaternion normalised after it, and the same controller s
 is the compiled tree of :mod:`reorient.models.floating_kernel` (Pinocchio's ABA to round-off)
 plus the stop law :func:`~reorient.models.stops.stop_torque_one`. The result is the same
 :class:`~reorient.sim.trajectory.Trajectory` with the drift guard applied; non-terminal event
-crossings are not recorded (the states are).
-
-:func:`fall_batch` runs many such loops (one robot, one controller structure, per-run initial
-state, reference, momentum and duration) in parallel threads.
+crossings are not recorded (the states are). The controller is sampled (a ``control_period``
+is required: the QP's horizon is its period).
 """
 
 from __future__ import annotations
@@ -25,9 +23,9 @@ import math
 from collections.abc import Sequence
 from dataclasses import dataclass
 
-import numba
 import numpy as np
 
+from reorient._numba import numba
 from reorient.control.attitude import (
     _BODY_MODE,
     COUNTERS,
@@ -68,7 +66,6 @@ class LoopData:
     motor_rows: np.ndarray
     clip: float
     stop_law: np.ndarray
-    n_qp: int
     nwork: int
     niwork: int
 
@@ -79,7 +76,7 @@ class LoopData:
         if not isinstance(inner, FloatingBaseDynamics):
             raise InvalidParameterError("plant", type(plant).__name__, "a FloatingBaseDynamics "
                                         "(or JointStops around one)")
-        if not isinstance(controller, QPController) or type(controller.reference) is not AttitudeReference:
+        if type(controller) is not QPController or type(controller.reference) is not AttitudeReference:
             raise InvalidParameterError("controller", type(controller).__name__, "a QPController "
                                         "with an AttitudeReference")
         qp = controller.qp
@@ -98,7 +95,7 @@ class LoopData:
         nw, niw = qp._work.shape[0], qp._iwork.shape[0]
         return cls(_plant_tree(inner), tree, np.zeros((1, 1)) if table is None else table,
                    table is not None, qp._consts, qp._groups, controller.servo.rows,
-                   controller.servo.motor_rows, controller.clip, law, qp.n, nw, niw)
+                   controller.servo.motor_rows, controller.clip, law, nw, niw)
 
 
 #: the last plants' compiled trees, by identity (a plant does not change)
@@ -139,17 +136,20 @@ def _rhs(d_plant: TreeArrays, y: np.ndarray, u: np.ndarray, law: np.ndarray, tau
 def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_table: bool,
           consts: np.ndarray, groups: np.ndarray, servo_rows: np.ndarray, motor_rows: np.ndarray,
           clip: float, law: np.ndarray, ref_row: np.ndarray, h_world: np.ndarray,
-          times: np.ndarray, due: np.ndarray, x0: np.ndarray, n_qp: int, nwork: int, niwork: int,
-          X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray) -> tuple[int, int]:
-    """The closed loop from ``x0`` over ``times``; fills ``X``, ``U``, ``H`` (samples) and
-    ``counts``; returns ``(code, k)``: ``code`` 0 for a complete run, a QP status or
+          times: np.ndarray, due: np.ndarray, x0: np.ndarray, nwork: int, niwork: int,
+          X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray, u_prev: np.ndarray
+          ) -> tuple[int, int]:
+    """The closed loop from ``x0`` over ``times``; fills ``X``, ``U``, ``H`` (samples),
+    ``counts`` and the controller's last command ``u_prev``; returns ``(code, k)``: ``code`` 0
+    for a complete run, a QP status (the state of sample ``k`` written, not its input) or
     :data:`_NONFINITE_STATE` at sample ``k``."""
     nx, nj = x0.shape[0], U.shape[1]
     work = workspace(plant_tree)
     qp_work, qp_iwork = np.empty(nwork), np.empty(niwork, np.int64)
     R, R3 = np.empty((3, 3)), np.empty((3, 3))
     theta, ref, h_body = np.empty(3), np.empty(3), np.empty(3)
-    phi, phi_dot, u_prev = np.empty(n_qp), np.empty(n_qp), np.zeros(n_qp)
+    n_qp = u_prev.shape[0]
+    phi, phi_dot = np.empty(n_qp), np.empty(n_qp)
     req, u = np.empty(nj), np.zeros(nj)
     qp_out, tau = np.empty(2 * n_qp), np.empty(nj)
     k1, k2, k3, k4, y = (np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx))
@@ -160,6 +160,7 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
     T = times.shape[0]
     for k in range(T):
         t = times[k]
+        X[k] = x
         if due[k]:
             quat_to_matrix_into(x[:4], R)
             mode = reference_into(ref_row, t, R, theta, ref, R3)
@@ -174,7 +175,6 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
                                   qp_out, qp_work, qp_iwork)
             if status != STATUS_OK:
                 return status, k
-        X[k] = x
         U[k] = u
         H[k] = momentum(plant_tree, x[:4], x[4:4 + nj], x[4 + nj:7 + nj], x[7 + nj:], work)
         if k == T - 1:
@@ -205,30 +205,45 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
 
 def simulate_qp(plant: FloatingBaseDynamics | JointStops, controller: QPController,
                 x0: Sequence[float] | np.ndarray, t_final: float, dt: float,
-                control_period: float | None, drift_tol: float = DRIFT_TOL) -> Trajectory:
+                control_period: float, drift_tol: float = DRIFT_TOL) -> Trajectory:
     """:func:`reorient.simulate` of ``plant`` under ``controller`` sampled every
-    ``control_period`` (module docstring), compiled. A QP step that fails (a status the Python
-    controller raises on) or a non-finite state ends the run :attr:`Status.FAILED` there."""
+    ``control_period`` (module docstring), compiled. A QP step that fails raises the typed
+    error the Python controller raises there; a non-finite state ends the run
+    :attr:`Status.FAILED`. The controller must be built for this plant (its layout and joints)."""
     data = LoopData.from_controller(plant, controller)
     engine = PlantEngine(plant)
+    if tuple(controller.layout.names) != tuple(engine.state_names):
+        raise InvalidParameterError("controller", "its state layout", f"the plant's state "
+                                    f"{tuple(engine.state_names)}")
+    if controller.servo.n_joints != len(plant.input_names):
+        raise InvalidParameterError("controller", f"a servo of {controller.servo.n_joints} joints",
+                                    f"one of the plant's {len(plant.input_names)} joints")
+    h_world = np.asarray(controller.h_world, dtype=float)
+    if h_world.shape != (3,) or not np.all(np.isfinite(h_world)):
+        raise InvalidParameterError("controller.h_world", controller.h_world,
+                                    "a finite world-frame momentum (3,)")
     x = np.array(x0, dtype=float)
     if x.shape != (len(engine.state_names),) or not np.all(np.isfinite(x)):
         raise InvalidParameterError("x0", x0, f"{len(engine.state_names)} finite numbers")
+    if control_period is None:  # the QP's horizon is its period; a continuous law is not compiled
+        raise InvalidParameterError("control_period", None, "a sampling period (s), a whole "
+                                    "multiple of dt (use reorient.simulate for a continuous law)")
     times = Schedule.uniform(t_final, dt).times
     due = sample_times(times, hold_period(control_period, dt))
     T, nj = len(times), len(plant.input_names)
     X, U, H = np.empty((T, len(x))), np.empty((T, nj)), np.empty((T, 3))
-    counts = np.zeros(len(COUNTERS), np.int64)
+    counts, u_prev = np.zeros(len(COUNTERS), np.int64), np.zeros(controller.qp.n)
     d = data
     code, k = _loop(d.plant_tree, d.qp_tree, d.table, d.use_table, d.consts, d.groups,
                     d.servo_rows, d.motor_rows, d.clip, d.stop_law, controller.reference.row,
-                    np.asarray(controller.h_world, dtype=float), times, due, x, d.n_qp, d.nwork,
-                    d.niwork, X, U, H, counts)
+                    h_world, times, due, x, d.nwork, d.niwork, X, U, H, counts, u_prev)
     controller.counts[:] = counts
     status, detail, end = Status.COMPLETED, "", T
-    if code != STATUS_OK:
-        status, end = Status.FAILED, k
-        detail = (f"non-finite state at t = {times[k]:.6g} s" if code == _NONFINITE_STATE
-                  else f"QP step status {code} at t = {times[k]:.6g} s")
+    if code == _NONFINITE_STATE:
+        status, end, detail = Status.FAILED, k, f"non-finite state at t = {times[k]:.6g} s"
+    elif code != STATUS_OK:  # the Python controller raises its typed error at this very sample
+        controller.u_prev = u_prev
+        controller(float(times[k]), X[k])
+        status, end, detail = Status.FAILED, k, f"QP step status {code} at t = {times[k]:.6g} s"
     run = Run(times[:end], X[:end], U[:end], H[:end], status, (), detail)
     return guard(engine, run, dt, drift_tol, "flag")
