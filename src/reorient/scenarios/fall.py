@@ -158,7 +158,10 @@ class FallOptions:
 @dataclass
 class _Kit:
     """What a fall builds from its robot alone (the description, the QP's model, the plant and
-    its stops, the QPs by configuration), kept for the next fall of the same robot object."""
+    its stops, the QPs by configuration), kept for the next fall of the same robot object. The
+    falls of one robot share them: a plant's Pinocchio model edited in place (``fall_setup(...)
+    .plant.model``) would reach the next falls; build a new robot instead. A QP's workspace is
+    not to be stepped from two threads at once (the sweep executors use processes)."""
 
     robot: RobotSpec | HybridParams | None
     params: HybridParams | None
@@ -185,8 +188,10 @@ _KITS_KEPT = 4
 
 
 def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
-    kit = _KITS.get(id(robot))
-    if kit is None or kit.robot is not robot:
+    kit = _KITS.pop(id(robot), None)  # re-inserted last: the least recently flown goes first
+    if kit is not None and kit.robot is robot:
+        _KITS[id(robot)] = kit
+    else:
         params = HybridParams.default() if robot is None else (
             robot if isinstance(robot, HybridParams) else None)
         spec = robot if isinstance(robot, RobotSpec) else builders.hybrid(params)  # type: ignore[arg-type]
@@ -403,6 +408,8 @@ class FallSetup:
         qps = _kit(o.robot).qps
         qp = qps.get(key)
         if qp is None or qp.model is not self.model:
+            if len(qps) >= _KITS_KEPT * 4:  # a sweep of the QP's own settings keeps a few
+                qps.clear()
             qp = qps[key] = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
                                             actuated=self.configurations[configuration])
         servo = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages)
