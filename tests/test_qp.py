@@ -15,10 +15,10 @@ import qpsolvers
 from scipy.spatial.transform import Rotation
 
 from reorient.control import qp as qp_module
+from reorient.control.motor_limits import torque_band
 from reorient.control.qp import (
     RateServo,
     ReorientationQP,
-    _torque_band,
     reference_rate,
     solve_qp2,
 )
@@ -221,7 +221,7 @@ def test_controller_steps_match_daqp(rng):
 
 
 # --- constraints and priorities ---------------------------------------------------------
-def test_tail_stop_look_ahead_braking_and_torque_band_hold():
+def test_tail_stop_look_ahead_braking_andtorque_band_hold():
     model = HybridTailWheel(HybridParams.default())
     qp = ReorientationQP(model)
     p = model.params
@@ -333,11 +333,11 @@ def test_singular_pitch_and_bad_construction():
 
 
 # --- servo and motor twin ---------------------------------------------------------------
-def test_torque_band_twin_equals_motor(rng):
+def testtorque_band_twin_equals_motor(rng):
     m = Motor(0.05, 900.0, gear_ratio=3.0, current_limit=0.7)
     for w in rng.uniform(-400, 400, 20):
         lo, hi = m.torque_bounds(w)
-        assert np.allclose(_torque_band(m.output_stall_torque, m.output_no_load_speed,
+        assert np.allclose(torque_band(m.output_stall_torque, m.output_no_load_speed,
                                         m.torque_limit, w), (lo, hi), rtol=1e-15)
 
 

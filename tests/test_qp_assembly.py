@@ -4,7 +4,7 @@ The twin rebuilds one control step's QP from the documented math of
 :mod:`reorient.control.qp` and the model's public numpy methods only
 (:meth:`HybridTailWheel.momentum_matrices`, :meth:`~HybridTailWheel.jacobian`,
 :meth:`~HybridTailWheel.joint_inertia`, :meth:`Motor.torque_bounds`), never the compiled
-helpers (fitted mass table, ``_terms``, ``_torque_band``):
+helpers (fitted mass table, ``_terms``, ``torque_band``):
 
 * cost ``1/2 ||W^(1/2) (J u + c - theta_dot_ref)||^2 + 1/2 lambda ||u - u_prev||^2``, so
   ``H = J^T W J + lambda I`` and ``f = J^T W (c - theta_dot_ref) - lambda u_prev`` with

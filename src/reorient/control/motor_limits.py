@@ -14,6 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reorient._numba import numba
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
@@ -129,3 +130,13 @@ def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> 
     tau = traj.u[:, traj.input_names.index(torque)]
     return MotorPeaks(float(np.max(np.abs(tau))), float(np.max(np.abs(traj.state(speed)))),
                       float(np.max(np.abs(motor_power(traj, torque, speed)))))
+
+
+@numba.njit(cache=True, forceinline=True, error_model="numpy")
+def torque_band(stall: float, no_load: float, limit: float, speed: float) -> tuple[float, float]:
+    """:meth:`Motor.torque_bounds` (output side) of one motor at output ``speed``, inside compiled
+    code: ``(max(-limit, -stall (1 + w)), min(limit, stall (1 - w)))``, ``w = speed / no_load``
+    (the motor template report, eq. 36). Inlined, branch-free: the planar batch kernel's lanes
+    vectorise through it."""
+    w = speed / no_load
+    return max(-limit, -stall * (1.0 + w)), min(limit, stall * (1.0 - w))

@@ -59,6 +59,7 @@ import numpy as np
 
 from reorient._numba import numba
 from reorient._validate import in_interval, nonnegative, positive, real_array
+from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
 from reorient.errors import (
@@ -237,14 +238,6 @@ def _finite(x: np.ndarray) -> bool:
 
 
 @_jit
-def _torque_band(stall: float, no_load: float, limit: float, speed: float
-                 ) -> tuple[float, float]:
-    """:meth:`Motor.torque_bounds` (output side) for one motor, inside the step kernel."""
-    w = speed / no_load
-    return max(-limit, -stall * (1.0 + w)), min(limit, stall * (1.0 - w))
-
-
-@_jit
 def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
               theta_2: float, theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
               phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, work: np.ndarray
@@ -324,7 +317,7 @@ def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
             G[g, j] = M_red[g, j] / norm
             b += G[g, j] * phi_dot[j]
         if has_motor and not relax_torque:
-            t_lo, t_hi = _torque_band(groups[_STALL, g], groups[_NO_LOAD, g],
+            t_lo, t_hi = torque_band(groups[_STALL, g], groups[_NO_LOAD, g],
                                       groups[_TORQUE_LIMIT, g], phi_dot[g])
             glo[g], ghi[g] = b + t_lo * T / norm, b + t_hi * T / norm
         else:
@@ -973,7 +966,7 @@ def servo_coordinates(rows: np.ndarray, q: np.ndarray, rates: np.ndarray, phi: n
 def servo_torques(rows: np.ndarray, motors: np.ndarray, tau: np.ndarray, rates: np.ndarray,
                   requested: np.ndarray, applied: np.ndarray) -> None:
     """:meth:`GroupServo.command`: joint ``k`` of group ``g`` is asked for ``w_k tau_g`` and
-    given it clipped to ``w_k band_g(q_dot_k / r_k)`` (:func:`_torque_band`)."""
+    given it clipped to ``w_k band_g(q_dot_k / r_k)`` (:func:`torque_band`)."""
     for k in range(rows.shape[0]):
         g = int(rows[k, 0])
         if g < 0:
@@ -982,7 +975,7 @@ def servo_torques(rows: np.ndarray, motors: np.ndarray, tau: np.ndarray, rates: 
         w = rows[k, 2]
         requested[k] = w * tau[g]
         if motors[g, 0] > 0.0:
-            lo, hi = _torque_band(motors[g, 1], motors[g, 2], motors[g, 3], rates[k] / rows[k, 1])
+            lo, hi = torque_band(motors[g, 1], motors[g, 2], motors[g, 3], rates[k] / rows[k, 1])
             a, b = w * lo, w * hi
             if math.isnan(rates[k]) or math.isnan(requested[k]):  # as np.clip: NaN stays NaN
                 applied[k] = math.nan

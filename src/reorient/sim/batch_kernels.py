@@ -44,6 +44,7 @@ from collections.abc import Callable
 import numpy as np
 
 from reorient._numba import numba
+from reorient.control.motor_limits import torque_band
 from reorient.control.quintic import horner
 
 #: the kernels' helpers: numba functions that LLVM inlines into each kernel (so its constant
@@ -149,12 +150,8 @@ def _trig(fast: bool, x: float) -> tuple[float, float, int]:
 # --- controllers and plant ---------------------------------------------------------------------
 @_inline
 def _bounds(m: np.ndarray, speed: float) -> tuple[float, float]:
-    """:meth:`Motor.torque_bounds` with ``m = [G tau_s, omega_0 / G, beta G tau_s]``."""
-    w = speed / m[1]
-    ts = m[0]
-    hi = min(m[2], ts * (1.0 - w))
-    lo = max(-m[2], -ts * (1.0 + w))
-    return lo, hi
+    """:func:`reorient.control.motor_limits.torque_band` with ``m = [G tau_s, omega_0 / G, beta G tau_s]``."""
+    return torque_band(m[0], m[1], m[2], speed)
 
 
 @_inline
