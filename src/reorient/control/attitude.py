@@ -43,6 +43,7 @@ from reorient.control.qp import (
     ReorientationQP,
     _reduced_terms_into,
     _tick,
+    reference_rate_one,
     servo_torques,
 )
 from reorient.control.quintic import Quintic, horner
@@ -130,7 +131,7 @@ def reference_into(p: np.ndarray, t: float, R: np.ndarray, theta: np.ndarray, re
         s, ds = horner(p, 8, 6, t), horner(p, 14, 5, t)
     if abs(math.cos(pitch)) >= SWITCH_COS:
         for a in range(3):
-            ref[a] = ds * p[3 + a] + gain * wrap_angle(p[a] + s * p[3 + a] - theta[a])
+            ref[a] = reference_rate_one(theta[a], p[a] + s * p[3 + a], ds * p[3 + a], gain)
         return EULER
     rates = np.empty(3)
     for a in range(3):

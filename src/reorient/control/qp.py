@@ -73,7 +73,8 @@ from reorient.models.contracts import ReducedModel
 from reorient.models.hybrid import HybridTailWheel
 from reorient.models.tree_kernel import TreeArrays, locked_inertia
 from reorient.motor import Motor
-from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map, wrap_angle
+from reorient.rotation_kernels import wrap_angle as wrap_one
+from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map
 
 #: default weights on (yaw, pitch, roll) rate errors: roll and pitch first
 DEFAULT_WEIGHTS = (0.02, 1.0, 1.0)
@@ -105,9 +106,17 @@ _jit = numba.njit(cache=True)
 def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarray,
                    gain: np.ndarray | float) -> np.ndarray:
     """``theta_dot_ref = theta_dot_d + K wrap(theta_d - theta)`` (ZYX angles, rad and rad/s);
-    the error is wrapped to ``[-pi, pi)`` so a yaw crossing ±pi is not a 2 pi error."""
-    return (np.asarray(theta_dot_d, dtype=float)
-            + np.asarray(gain, dtype=float) * wrap_angle(np.asarray(theta_d, dtype=float) - theta))
+    the error is wrapped to ``[-pi, pi)`` so a yaw crossing ±pi is not a 2 pi error. Elementwise
+    (broadcasting) :func:`reference_rate_one`, the law the compiled controller step runs."""
+    return np.vectorize(reference_rate_one, otypes=[float])(
+        np.asarray(theta, dtype=float), np.asarray(theta_d, dtype=float),
+        np.asarray(theta_dot_d, dtype=float), np.asarray(gain, dtype=float))
+
+
+@_jit
+def reference_rate_one(theta: float, theta_d: float, theta_dot_d: float, gain: float) -> float:
+    """:func:`reference_rate` of one angle (compiled)."""
+    return theta_dot_d + gain * wrap_one(theta_d - theta)
 
 
 # -- the model: mass-matrix table -------------------------------------------------------
