@@ -235,12 +235,11 @@ class QPController:
         phi, phi_dot = self.servo.coordinates(joints, rates)
         h_body = R.T @ self.h_world
         qp = self.qp
-        u_prev = self.u_prev.copy()
         status = control_step(qp.mass_matrix(phi), qp._consts, qp._groups, int(mode),
                               np.asarray(theta, dtype=float), np.asarray(ref, dtype=float),
                               h_body, phi, phi_dot, np.ascontiguousarray(rates), self.servo.rows,
                               self.servo.motor_rows, self.clip, self.u_prev, self.counts,
                               self._requested, self._applied, self._qp_out, qp._work, qp._iwork)
         if status != STATUS_OK:
-            raise qp.error(status, theta, phi, phi_dot, ref, h_body, u_prev, mode=mode)
+            raise qp.error(status, theta, phi, phi_dot, ref, h_body, self.u_prev, mode=mode)
         return self._applied.copy()

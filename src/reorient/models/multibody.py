@@ -29,6 +29,7 @@ Stable API (used by the hybrid robot and meant for the biped):
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from pathlib import Path
 
@@ -211,6 +212,14 @@ class FloatingBaseDynamics:
         #: ``[quat, joints, omega, rates]`` (:meth:`StateLayout.floating`)
         self.layout = StateLayout.floating(names)
         self.input_names = tuple(f"tau_{n}" for n in names)
+
+    @functools.cached_property
+    def tree(self) -> TreeArrays:
+        """The plant flattened for the compiled kernels, one coordinate per joint
+        (:func:`reorient.models.floating_kernel.plant_arrays`), built on first use."""
+        from reorient.models.floating_kernel import plant_arrays
+
+        return plant_arrays(self)
 
     @property
     def state_names(self) -> tuple[str, ...]:

@@ -36,7 +36,7 @@ from reorient.control.attitude import (
 )
 from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinates
 from reorient.errors import InvalidParameterError
-from reorient.models.floating_kernel import momentum, plant_arrays, state_derivative, workspace
+from reorient.models.floating_kernel import momentum, state_derivative, workspace
 from reorient.models.multibody import FloatingBaseDynamics
 from reorient.models.stops import JointStops, stop_torque_one
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
@@ -93,22 +93,9 @@ class LoopData:
             for s in plant.stops:
                 law[inner.joint_names.index(s.joint)] = s.lower, s.upper, s.stiffness, s.damping
         nw, niw = qp._work.shape[0], qp._iwork.shape[0]
-        return cls(_plant_tree(inner), tree, np.zeros((1, 1)) if table is None else table,
+        return cls(inner.tree, tree, np.zeros((1, 1)) if table is None else table,
                    table is not None, qp._consts, qp._groups, controller.servo.rows,
                    controller.servo.motor_rows, controller.clip, law, nw, niw)
-
-
-#: the last plants' compiled trees, by identity (a plant does not change)
-_TREES: dict[int, tuple[FloatingBaseDynamics, TreeArrays]] = {}
-
-
-def _plant_tree(plant: FloatingBaseDynamics) -> TreeArrays:
-    kept = _TREES.get(id(plant))
-    if kept is None or kept[0] is not plant:
-        kept = _TREES[id(plant)] = plant, plant_arrays(plant)
-        while len(_TREES) > 4:
-            del _TREES[next(iter(_TREES))]
-    return kept[1]
 
 
 @functools.cache
@@ -119,6 +106,14 @@ def _placeholder_tree() -> TreeArrays:
     model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
     model.appendBodyToJoint(1, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
     return tree_arrays(model, [], [], [], pin.neutral(model))
+
+
+@numba.njit(cache=True)
+def _normalize(x: np.ndarray) -> None:
+    """The quaternion block back on the unit sphere (:meth:`FloatingBaseDynamics.normalize_state`)."""
+    norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + x[3] ** 2)
+    for a in range(4):
+        x[a] /= norm
 
 
 @numba.njit(cache=True)
@@ -154,9 +149,7 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
     qp_out, tau = np.empty(2 * n_qp), np.empty(nj)
     k1, k2, k3, k4, y = (np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx))
     x = x0.copy()
-    norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + x[3] ** 2)
-    for a in range(4):
-        x[a] /= norm
+    _normalize(x)
     T = times.shape[0]
     for k in range(T):
         t = times[k]
@@ -197,9 +190,7 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
             finite = finite and math.isfinite(x[a])
         if not finite:
             return _NONFINITE_STATE, k + 1
-        norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + x[3] ** 2)
-        for a in range(4):
-            x[a] /= norm
+        _normalize(x)
     return STATUS_OK, T - 1
 
 
