@@ -183,3 +183,21 @@ def test_nan_stays_nan_in_the_stop_law_and_the_servo():
     servo = fall_setup(configurations=("hybrid",)).controller("hybrid").servo
     requested, applied = servo.command(np.array([0.1, 0.2]), np.array([np.nan, 0.0, 0.0, 0.0, 0.0]))
     assert np.isnan(applied).sum() == 1 and np.isfinite(requested).all()
+
+
+def test_group_coordinates_are_the_least_squares_fit_of_the_joints(rng):
+    """GroupServo.coordinates (the compiled servo_coordinates, state by state) against numpy's
+    least squares of q_k = r_k phi_g + o_k over each group's joints, one state and many."""
+    servo = fall_setup(configurations=("hybrid",)).controller("hybrid").servo
+    q, rates = rng.normal(size=(6, 5)), rng.normal(size=(6, 5))
+    phi, phi_dot = servo.coordinates(q, rates)
+    assert phi.shape == (2, 6)
+    for g, (idx, r, o) in enumerate(zip(servo.joints, servo.ratios, servo.offsets, strict=True)):
+        A = np.array(r)[:, None]
+        fit = np.linalg.lstsq(A, (q[:, list(idx)] - np.array(o)).T, rcond=None)[0][0]
+        rate = np.linalg.lstsq(A, rates[:, list(idx)].T, rcond=None)[0][0]
+        np.testing.assert_allclose(phi[g], fit, rtol=0, atol=1e-14)
+        np.testing.assert_allclose(phi_dot[g], rate, rtol=0, atol=1e-14)
+    one, one_dot = servo.coordinates(q[2], rates[2])
+    np.testing.assert_array_equal(one, phi[:, 2])
+    np.testing.assert_array_equal(one_dot, phi_dot[:, 2])

@@ -907,14 +907,11 @@ class GroupServo:
     """Per group ``[has motor, output stall torque, output no-load speed, torque limit]``."""
 
     def __post_init__(self) -> None:
-        shares = []
         rows = np.zeros((self.n_joints, 4))
         rows[:, 0] = -1.0  # a joint in no group gets no torque
         for g, (idx, r, o) in enumerate(zip(self.joints, self.ratios, self.offsets, strict=True)):
             r = np.asarray(r, dtype=float)
-            shares.append((np.asarray(idx, dtype=int), r, r / (r @ r)))
             rows[list(idx)] = np.column_stack([np.full(len(r), g), r, r / (r @ r), o])
-        object.__setattr__(self, "_shares", tuple(shares))
         motors = np.zeros((len(self.motors), 4))
         for g, m in enumerate(self.motors):
             if m is not None:
@@ -936,17 +933,15 @@ class GroupServo:
 
     def coordinates(self, q: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(phi, phi_dot)`` of the groups from the plant's joint angles and rates (last axis:
-        the plant's joints; leading axes, e.g. the samples of a trajectory, are kept). One
-        state: the compiled :func:`servo_coordinates` (the control loop's)."""
-        q, rates = np.asarray(q, dtype=float), np.asarray(rates, dtype=float)
-        if q.ndim == 1 and rates.ndim == 1:
-            phi, dphi = np.empty(len(self.joints)), np.empty(len(self.joints))
-            servo_coordinates(self.rows, q, rates, phi, dphi)
-            return phi, dphi
-        phi = np.array([(q[..., i] - np.asarray(o)) @ w for (i, _, w), o in
-                        zip(self._shares, self.offsets, strict=True)])  # type: ignore[attr-defined]
-        dphi = np.array([rates[..., i] @ w for i, _, w in self._shares])  # type: ignore[attr-defined]
-        return phi, dphi
+        the plant's joints; leading axes, e.g. the samples of a trajectory, are kept, after the
+        group axis): the compiled :func:`servo_coordinates` of the control loop, state by state."""
+        q, rates = np.broadcast_arrays(np.asarray(q, dtype=float), np.asarray(rates, dtype=float))
+        lead, n = q.shape[:-1], len(self.joints)
+        Q = np.ascontiguousarray(q.reshape(-1, q.shape[-1]))
+        R = np.ascontiguousarray(rates.reshape(-1, rates.shape[-1]))
+        phi, dphi = np.empty((len(Q), n)), np.empty((len(Q), n))
+        _servo_coordinates_rows(self.rows, Q, R, phi, dphi)
+        return phi.T.reshape(n, *lead), dphi.T.reshape(n, *lead)
 
     def command(self, tau: np.ndarray, rates: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(requested, applied)`` joint torques (N m) for coordinate torques ``tau``
@@ -969,6 +964,13 @@ def servo_coordinates(rows: np.ndarray, q: np.ndarray, rates: np.ndarray, phi: n
         if g >= 0:
             phi[g] += (q[k] - rows[k, 3]) * rows[k, 2]
             phi_dot[g] += rates[k] * rows[k, 2]
+
+
+@_jit
+def _servo_coordinates_rows(rows: np.ndarray, Q: np.ndarray, R: np.ndarray, phi: np.ndarray,
+                            phi_dot: np.ndarray) -> None:
+    for i in range(Q.shape[0]):
+        servo_coordinates(rows, Q[i], R[i], phi[i], phi_dot[i])
 
 
 @_jit
