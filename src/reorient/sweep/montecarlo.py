@@ -48,18 +48,18 @@ def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi /
             Axis("initial_rate.0", low=rate[0], high=rate[1]),
             Axis("initial_rate.1", low=rate[0], high=rate[1]),
             Axis("height", low=height[0], high=height[1])]
+    if configuration is None or uncertainty:  # the scenario's own options, read once
+        _, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()
     if configuration is None:
         from reorient.scenarios.fall import primary_configuration
 
-        _, options = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()
-        spec = getattr(options, "spec", None)
+        spec = getattr(base, "spec", None)
         if spec is None:
             raise InvalidParameterError("scenario", scenario, "a fall (its options name a robot)")
         configuration = primary_configuration(spec)
     fixed = (("configurations", (configuration,)),)
     metric = f"{configuration}: roll error (deg)"
     if uncertainty:
-        _, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk, fixed).base()
         for path, tol in uncertainty.items():
             value = float(get_path(base, path))
             if not 0.0 <= tol < 1.0:
