@@ -65,6 +65,9 @@ from reorient.models.contracts import StateLayout, condense
 _ROTATES = np.tril(np.ones((3, 4)), k=1)
 #: base coordinates (x0, y0, theta0) then joints, the floating-base coordinate order
 FLOATING_COORDINATES = ("x0", "y0", "theta0", "theta1", "theta2", "theta3")
+#: the state of a floating-base biped plant (coordinates, then their rates) and its inputs
+FLOATING_STATE = (*FLOATING_COORDINATES, *(f"{n}_dot" for n in FLOATING_COORDINATES))
+JOINT_TORQUES = ("tau1", "tau2", "tau3")
 
 
 @dataclass(frozen=True)
@@ -464,7 +467,7 @@ class StanceModel:
         (("q", ("theta1", "theta2", "theta3")),
          ("v", ("theta1_dot", "theta2_dot", "theta3_dot")), ("clock", ("t",))))
     state_names: ClassVar[tuple[str, ...]] = layout.names
-    input_names: ClassVar[tuple[str, ...]] = ("tau1", "tau2", "tau3")
+    input_names: ClassVar[tuple[str, ...]] = JOINT_TORQUES
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
         q, q_dot, t = self.layout.split(np.asarray(x, dtype=float))
@@ -494,9 +497,8 @@ class FlightModel:
     wheel: WheelParams
     gravity: float = G_EARTH
 
-    state_names: ClassVar[tuple[str, ...]] = (*FLOATING_COORDINATES,
-                                              *(f"{n}_dot" for n in FLOATING_COORDINATES))
-    input_names: ClassVar[tuple[str, ...]] = ("tau1", "tau2", "tau3")
+    state_names: ClassVar[tuple[str, ...]] = FLOATING_STATE
+    input_names: ClassVar[tuple[str, ...]] = JOINT_TORQUES
 
     def __post_init__(self) -> None:
         _check_parts(self.params, self.wheel)
@@ -536,7 +538,9 @@ class FlightModel:
 
 __all__ = [
     "FLOATING_COORDINATES",
+    "FLOATING_STATE",
     "G_EARTH",
+    "JOINT_TORQUES",
     "BaseMotion",
     "BipedParams",
     "FlightModel",

@@ -50,6 +50,8 @@ from reorient.errors import InvalidParameterError
 from reorient.models.biped import (
     _ROTATES,
     FLOATING_COORDINATES,
+    FLOATING_STATE,
+    JOINT_TORQUES,
     BipedParams,
     WheelParams,
     absolute_angles,
@@ -131,9 +133,8 @@ class RollingStance:
     wheel: WheelParams
     gravity: float = G_EARTH
 
-    state_names: ClassVar[tuple[str, ...]] = (*FLOATING_COORDINATES,
-                                              *(f"{n}_dot" for n in FLOATING_COORDINATES))
-    input_names: ClassVar[tuple[str, ...]] = ("tau1", "tau2", "tau3")
+    state_names: ClassVar[tuple[str, ...]] = FLOATING_STATE
+    input_names: ClassVar[tuple[str, ...]] = JOINT_TORQUES
 
     def __post_init__(self) -> None:
         if not isinstance(self.params, BipedParams):

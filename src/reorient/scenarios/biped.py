@@ -27,6 +27,7 @@ from reorient.control.computed_torque import (
 from reorient.control.quintic import Quintic
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import (
+    JOINT_TORQUES,
     BipedParams,
     FlightModel,
     RollingBase,
@@ -66,8 +67,6 @@ SATURATION_TOL = 1e-9
 #: the relative joint angles (wheel motor, knee, hip) and their rates, by state name
 JOINTS = ("theta1", "theta2", "theta3")
 JOINT_RATES = tuple(f"{n}_dot" for n in JOINTS)
-#: the joint torques, by input name
-TORQUES = ("tau1", "tau2", "tau3")
 
 
 def default_motors() -> tuple[Motor, Motor, Motor]:
@@ -174,7 +173,7 @@ def run_stance(options: StanceOptions) -> StanceResult:
                     base.duration + STANCE_SETTLE, dt=options.dt).check("biped stance")
     theta0 = np.array([base(t)[0] for t in traj.t])
     torso = absolute_angles(_columns(traj, JOINTS), theta0)[:, 2]
-    tau = traj.u[:, [traj.input_names.index(n) for n in TORQUES]]
+    tau = traj.u[:, [traj.input_names.index(n) for n in JOINT_TORQUES]]
     rates = _columns(traj, JOINT_RATES)
     lo, hi = zip(*(m.torque_bounds(rates[:, j]) for j, m in enumerate(motors)), strict=True)
     at_bound = (np.isclose(tau, np.array(lo).T, rtol=0, atol=SATURATION_TOL)
