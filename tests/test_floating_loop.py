@@ -201,3 +201,14 @@ def test_group_coordinates_are_the_least_squares_fit_of_the_joints(rng):
     one, one_dot = servo.coordinates(q[2], rates[2])
     np.testing.assert_array_equal(one, phi[:, 2])
     np.testing.assert_array_equal(one_dot, phi_dot[:, 2])
+
+
+def test_the_stop_rows_are_the_stops_of_each_input():
+    s = fall_setup(configurations=("hybrid",))
+    law = s.stops.input_law
+    for stop in s.stops.stops:
+        row = law[s.stops.input_names.index(f"tau_{stop.joint}")]
+        assert tuple(row) == (stop.lower, stop.upper, stop.stiffness, stop.damping)
+    free = [i for i, n in enumerate(s.stops.input_names)
+            if n[4:] not in {stop.joint for stop in s.stops.stops}]
+    assert free and all(tuple(law[i]) == (-math.inf, math.inf, 0.0, 0.0) for i in free)

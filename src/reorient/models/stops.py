@@ -63,6 +63,8 @@ if TYPE_CHECKING:
 STOP_FREQUENCY = 2.0 * math.pi * 50.0
 #: default damping ratio of a stop, ``zeta`` (critical)
 STOP_DAMPING_RATIO = 1.0
+#: the stop law's ``[lower, upper, stiffness, damping]`` of a joint without stops
+NO_STOP = (-math.inf, math.inf, 0.0, 0.0)
 
 
 def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndarray | float,
@@ -209,6 +211,11 @@ class JointStops:
         self._law = tuple(np.array([getattr(s, f) for s in stops], dtype=float)
                           for f in ("lower", "upper", "stiffness", "damping"))
         self._n_inputs = len(inputs)
+        #: ``[lower, upper, stiffness, damping]`` per input, :data:`NO_STOP` where none (the
+        #: compiled loops' form)
+        self.input_law = np.tile(NO_STOP, (len(inputs), 1))
+        if stops:
+            self.input_law[self._u] = np.column_stack(self._law)
         if hasattr(plant, "normalize_state"):
             self.normalize_state = plant.normalize_state
 

@@ -38,7 +38,7 @@ from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinate
 from reorient.errors import InvalidParameterError
 from reorient.models.floating_kernel import momentum, state_derivative, workspace
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import JointStops, stop_torque_one
+from reorient.models.stops import NO_STOP, JointStops, stop_torque_one
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
 from reorient.rotation_kernels import quat_to_matrix_into
 from reorient.sim.core import Status, Trajectory
@@ -86,12 +86,8 @@ class LoopData:
                                         "is a rigid-body tree or the hybrid robot's table")
         if tree is None:  # the table serves; a one-body tree stands in for the unused argument
             tree = _placeholder_tree()
-        nj = len(inner.joint_names)
-        law = np.empty((nj, 4))
-        law[:] = (-math.inf, math.inf, 0.0, 0.0)
-        if isinstance(plant, JointStops):
-            for s in plant.stops:
-                law[inner.joint_names.index(s.joint)] = s.lower, s.upper, s.stiffness, s.damping
+        law = (plant.input_law if isinstance(plant, JointStops)
+               else np.tile(NO_STOP, (len(inner.joint_names), 1)))
         nw, niw = qp._work.shape[0], qp._iwork.shape[0]
         return cls(inner.tree, tree, np.zeros((1, 1)) if table is None else table,
                    table is not None, qp._consts, qp._groups, controller.servo.rows,
