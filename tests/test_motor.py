@@ -69,3 +69,63 @@ def test_saturate_beyond_no_load_speed_gives_the_voltage_limited_torque():
     edge = (1 + 0.5) * 10.0
     assert float(m.saturate(0.0, edge + 1e-9)) == pytest.approx(float(m.saturate(0.0, edge - 1e-9)),
                                                                 abs=1e-9)
+
+
+def test_electrical_side_from_the_armature_equations(rng: np.random.Generator) -> None:
+    """Current, voltage, back-EMF, power and copper loss against ``V = R i + k w``, ``tau = k i``
+    written out from the datasheet values (not through Motor's own constants)."""
+    V, R, k, G, eff = 7.4, 1.1, 0.008, 36.0, 0.8
+    m = Motor.from_datasheet(V, R, k, G, max_current=6.0, gear_efficiency=eff)
+    assert m.torque_constant == pytest.approx(k, rel=1e-14)
+    assert m.resistance == pytest.approx(R, rel=1e-14)
+    assert m.current_bound == pytest.approx(6.0, rel=1e-14)
+    u = rng.uniform(-1, 1, 20) * m.torque_limit
+    w = rng.uniform(-0.5, 0.5, 20) * m.output_no_load_speed
+    e = m.electrical(u, w)
+    i = u / (eff * G * k)  # the output torque is eta_g G k i
+    np.testing.assert_allclose(e.current, i, rtol=1e-14)
+    np.testing.assert_allclose(e.back_emf, k * G * w, rtol=1e-14)
+    np.testing.assert_allclose(e.voltage, R * i + k * G * w, rtol=1e-13, atol=1e-13)
+    np.testing.assert_allclose(e.copper_loss, R * i**2, rtol=1e-14)
+    # energy balance: the supply gives the copper loss plus the shaft power (output power / eta_g)
+    np.testing.assert_allclose(e.power, e.copper_loss + u * w / eff, rtol=1e-12, atol=1e-12)
+    # the torque band is where |i| <= i_max and |v| <= V
+    lo, hi = m.torque_bounds(w)
+    for edge in (lo, hi):
+        s = m.electrical(edge, w)
+        assert np.all(np.abs(s.current) <= 6.0 * (1 + 1e-12))
+        assert np.all(np.abs(s.voltage) <= V * (1 + 1e-12))
+        at_limit = np.isclose(np.abs(s.current), 6.0, rtol=1e-12) | \
+            np.isclose(np.abs(s.voltage), V, rtol=1e-12)
+        assert np.all(at_limit)
+
+
+def test_gear_efficiency_scales_the_output_torque_and_power() -> None:
+    ideal = Motor.from_datasheet(12.0, 1.0, 0.02, 20.0)
+    lossy = Motor.from_datasheet(12.0, 1.0, 0.02, 20.0, gear_efficiency=0.7)
+    assert lossy.output_stall_torque == pytest.approx(0.7 * ideal.output_stall_torque, rel=1e-15)
+    assert lossy.output_no_load_speed == ideal.output_no_load_speed
+    assert lossy.output_rated_power == pytest.approx(0.7 * ideal.rated_power, rel=1e-15)
+    assert ideal.output_rated_power == pytest.approx(ideal.rated_power, rel=1e-15)
+
+
+def test_rotor_terms_and_gear_change_keep_the_actuator() -> None:
+    m = Motor.from_datasheet(12.0, 1.0, 0.02, 10.0, rotor_inertia=2e-6, gear_efficiency=0.9)
+    assert m.rotor_coupling == pytest.approx(2e-5, rel=1e-15)
+    assert m.reflected_inertia == pytest.approx(2e-4, rel=1e-15)
+    g = m.with_gear_ratio(30.0)
+    assert (g.rotor_inertia, g.gear_efficiency, g.voltage) == (2e-6, 0.9, 12.0)
+    assert g.reflected_inertia == pytest.approx(900 * 2e-6, rel=1e-15)
+
+
+@pytest.mark.parametrize(("field", "value"), [("rotor_inertia", -1e-6), ("gear_efficiency", 0.0),
+                                              ("gear_efficiency", 1.2), ("voltage", -3.0),
+                                              ("rotor_inertia", float("nan"))])
+def test_actuator_fields_rejected(field: str, value: float) -> None:
+    with pytest.raises(InvalidParameterError, match=rf"^{field} "):
+        Motor(1.0, 100.0, **{field: value})
+
+
+def test_electrical_side_needs_a_voltage() -> None:
+    with pytest.raises(InvalidParameterError, match=r"^voltage "):
+        Motor(1.0, 100.0).electrical(0.1, 1.0)

@@ -135,7 +135,7 @@ FALL = '[task]\nscenario = "fall"\n'
      "controller.control_period: must be a whole multiple of dt = 0.001 s, got 0.0015"),
     (FALL + '[controller]\nkind = "pid"\n', "controller.kind: must be one of ['qp']"),
     (FALL + '[validation]\nmujoco = "yes"\n', 'validation.mujoco: must be true or false, got "yes"'),
-    ('[robot]\nbuilder = "planar"\n[motors.tail]\nstall_torque = 1\nvoltage = 12\n'
+    ('[robot]\nbuilder = "planar"\n[motors.tail]\nstall_torque = 1\nresistance = 12\n'
      '[task]\nscenario = "planar"\n', "motors.tail: must be either"),
     ('[robot]\nbuilder = "planar"\n[motors.wheel]\nstall_torque = 1\n[task]\nscenario = "planar"\n',
      "motors.wheel: must be a motor of one of the robot's groups ['tail']"),

@@ -11,8 +11,11 @@ registered scenario of :mod:`.registry`) and fills its options dataclass from th
   groups (``name``, ``joints``, optional ``ratios`` and ``offsets_deg``);
 * ``[motors.GROUP]``: ``stall_torque`` (N m) and ``no_load_speed`` (rad/s) at the output
   (:meth:`Motor.from_output`), or ``voltage`` (V), ``resistance`` (ohm), ``torque_constant``
-  (N m/A), ``gear_ratio`` and ``max_current`` (A) (:meth:`Motor.from_datasheet`), or
-  ``from_urdf = true`` (the URDF joint's effort and velocity); ``current_limit`` (fraction);
+  (N m/A), ``gear_ratio`` and ``max_current`` (A) (:meth:`Motor.from_datasheet`) with
+  optionally ``rotor_inertia`` (kg m², the rotor's spin inertia at the motor shaft; it turns at
+  ``gear_ratio`` times the joint rate relative to the body) and ``gear_efficiency`` (in (0, 1]),
+  or ``from_urdf = true`` (the URDF joint's effort and velocity); ``current_limit`` (fraction);
+  ``voltage`` (V) beside the output values gives the electrical side;
 * ``[task]``, ``[controller]``, ``[simulation]``, ``[validation]``: the options (SI units;
   ``mujoco = true`` replays the run in MuJoCo, ``bound_deg`` the agreement ``reorient validate``
   asks for, ``max_steps`` the largest run accepted).
@@ -211,7 +214,10 @@ BUILDER_MOTORS = {"hybrid": {"tail": "tail_motor", "wheel": "wheel_motor"},
 
 _OUTPUT_KEYS = ("stall_torque", "no_load_speed")
 _DATASHEET_KEYS = ("voltage", "resistance", "torque_constant")
-_MOTOR_KEYS = (*_OUTPUT_KEYS, *_DATASHEET_KEYS, "gear_ratio", "max_current", "current_limit", "from_urdf")
+#: a real actuator's keys beside the datasheet's (:class:`reorient.motor.Motor`)
+_ACTUATOR_KEYS = ("rotor_inertia", "gear_efficiency")
+_MOTOR_KEYS = (*_OUTPUT_KEYS, *_DATASHEET_KEYS, "gear_ratio", "max_current", "current_limit",
+               "from_urdf", *_ACTUATOR_KEYS)
 
 
 def _build(factory: Callable[..., Any], fields: Mapping[str, Any], t: _Table, file: str) -> Any:
@@ -237,9 +243,11 @@ def _located(exc: InvalidParameterError, origin: Mapping[str, tuple[str, Any]],
 def _motor(t: _Table, file: str, urdf_joint: Any = None) -> Motor:
     beta = t.value("current_limit", "float", "current_limit", default=None)
     keys = set(t.data)
-    if keys & set(_OUTPUT_KEYS) and keys & set(_DATASHEET_KEYS):
+    datasheet = bool(keys & {"resistance", "torque_constant"})
+    if keys & set(_OUTPUT_KEYS) and datasheet:
         raise ScenarioFileError(t.path, sorted(keys), f"either {list(_OUTPUT_KEYS)} at the output or "
                                 f"{list(_DATASHEET_KEYS)} (+ gear_ratio, max_current), not both", file)
+    actuator = {k: t.value(k, "float", k) for k in _ACTUATOR_KEYS if t.has(k)}
     if t.has("from_urdf"):
         if not t.value("from_urdf", "bool") or urdf_joint is None:
             raise ScenarioFileError(_join(t.path, "from_urdf"), t.data["from_urdf"],
@@ -247,17 +255,25 @@ def _motor(t: _Table, file: str, urdf_joint: Any = None) -> Motor:
         fields = {"stall_torque": urdf_joint.effort, "no_load_speed": urdf_joint.velocity}
         t.origin.update({"stall_torque": (t.path, t.data), "no_load_speed": (t.path, t.data)})
         factory: Callable[..., Motor] = Motor.from_output
-    elif keys & set(_DATASHEET_KEYS):
+    elif datasheet:
         fields = {k: t.value(k, "float", k) for k in _DATASHEET_KEYS}
         fields["gear_ratio"] = t.value("gear_ratio", "float", "gear_ratio", default=1.0)
         fields["max_current"] = t.value("max_current", "float", "max_current", default=None)
+        fields.update(actuator)
         factory = Motor.from_datasheet
         if beta is not None:
             raise ScenarioFileError(_join(t.path, "current_limit"), beta,
                                     "absent with datasheet values (give max_current in A)", file)
     else:
         fields = {k: t.value(k, "float", k) for k in _OUTPUT_KEYS}
+        if t.has("voltage"):
+            fields["voltage"] = t.value("voltage", "float", "voltage")
         factory = Motor.from_output
+    if actuator and not datasheet:
+        key = sorted(actuator)[0]
+        raise ScenarioFileError(_join(t.path, key), t.data[key], "given with the datasheet values "
+                                "(voltage, resistance, torque_constant, gear_ratio): a rotor spins "
+                                "at the motor shaft, behind the gearbox", file)
     if beta is not None:
         fields["current_limit"] = beta
     t.done(_MOTOR_KEYS)
