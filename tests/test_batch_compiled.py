@@ -157,3 +157,24 @@ def test_bad_input_is_refused(model, starts):
         rollout_metrics([model] * 2, BodyPD(1.0, 1.0, 0.0), starts, 0.1)
     # mixed kinds are not one kernel: the numpy path takes them
     assert compile_controller([BodyPD(1.0, 1.0, 0.0), TimeSwitchedBangBang(MOTOR, 0.1)], 2) is None
+
+
+@pytest.mark.parametrize("name", ["tail_limited", "body", "event_bang"])
+def test_compiled_rollout_with_a_motor_rotor_is_simulate(starts, name):
+    """The rotor's G J_r and G^2 J_r reach the compiled plant and the compiled reduced laws
+    (eqs. (9), (11)) as in PlanarTwoBody itself."""
+    rotor = Motor(0.05, 600.0, 40.0, rotor_inertia=2e-4)  # G^2 J_r = 0.32 kg m^2
+    model = machairas_quadruped().with_rotor(rotor)
+    assert model.m11 > 1.5 * model.d11
+    law = _laws(model)[name]
+    X0 = starts.copy()
+    if name == "body":
+        X0[:, [0, 2]] = 0.0
+        X0[:, 3] = 0.01 / model.mass_matrix(X0[:, 1])[:, 0, 1]
+    batch = rollout_batch(model, law, X0, T_FINAL)
+    for i in range(len(X0)):
+        single = simulate(model, law, X0[i], T_FINAL, dt=1e-3)
+        np.testing.assert_allclose(batch.x[:, i], single.x, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(batch.momentum[:, i], single.momentum, rtol=0, atol=1e-12)
+    rotorless = rollout_batch(machairas_quadruped(), _laws(machairas_quadruped())[name], X0, T_FINAL)
+    assert np.max(np.abs(rotorless.x - batch.x)) > 1e-3  # the rotor changes the motion

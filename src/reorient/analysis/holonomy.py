@@ -66,6 +66,10 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
 
     ``h0 != 0``: only where the inertia is constant (``r l = 0``), the planar tail paper, eq. (8) generalised
     to ``r != 0, l = 0``: ``(d00 + d11)(theta - theta0) + d11 (q - q0) = h0 * duration``.
+
+    A motor rotor on the body (:meth:`~reorient.models.planar.PlanarTwoBody.with_rotor`) adds
+    ``G J_r`` to ``M01``: ``d11`` reads ``m01 = d11 + G J_r`` in both forms (``A = 2 m01 -
+    d00 - d11``), since the integrand is ``-M01/M00 = -1/2 - (m01 - (d00 + d11)/2) / M00``.
     Otherwise the constraint is nonholonomic and the rotation depends on the whole path:
     :class:`NotApplicableError`.
     """
@@ -76,7 +80,7 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
         if not np.all(np.isfinite(q)):
             raise InvalidParameterError(name, q, "finite")
     T = None if duration is None else positive("duration", duration)
-    d00, d11, k = model.d00, model.d11, model.coupling
+    d00, d11, k, m01 = model.d00, model.d11, model.coupling, model.m01
     if h0 != 0.0:
         if k != 0.0:
             raise NotApplicableError(
@@ -86,12 +90,12 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
         if T is None:
             raise NotApplicableError("h0 != 0: the body rotation depends on the sweep's "
                                      "duration; pass duration (s)")
-        out = (h0 * T - d11 * (q1 - q0)) / (d00 + d11)
+        out = (h0 * T - m01 * (q1 - q0)) / (d00 + d11)
         if not np.all(np.isfinite(out)):
             raise InvalidParameterError("h0, duration", (h0, T),
                                         "moderate enough that the rotation is finite")
         return out
-    A = d11 - d00
+    A = 2.0 * m01 - d00 - d11  # d11 - d00 without a rotor
     B = d00 + d11 - 2.0 * k
     C = np.sqrt(B) * np.sqrt(d00 + d11 + 2.0 * k)  # sqrt((d00 + d11)^2 - (2 k)^2) without overflow
     F = unwrapped_half_angle_arctan

@@ -22,6 +22,22 @@ and the equations of motion (the planar tail paper, eqs. (2)-(6))::
 
     M(q) [theta_dd, q_dd] + [-s10 (q_dot^2 + 2 q_dot theta_dot), s10 theta_dot^2] = [0, tau].
 
+**A motor's rotor** (:meth:`PlanarTwoBody.with_rotor`): a rotor of spin inertia ``J_r`` carried
+by the body and geared ``G:1`` to the joint spins at ``theta_dot + G q_dot``. Counting its
+locked inertia in ``I0`` (the body as weighed with its motor), it adds
+``J_r ((theta_dot + G q_dot)^2 - theta_dot^2) / 2`` to ``T``, so with ``rho = G J_r``::
+
+    M(q) = [[S, m01 + d10], [m01 + d10, m11]],  S = d00 + d11 + 2 d10,
+    m01 = d11 + rho,  m11 = d11 + G rho,
+
+the bias is unchanged (the rotor terms are constant) and every kernel below reads
+``(S, M01, m11)``; ``J_r = 0`` gives the matrix above exactly.
+
+**Stops** (:attr:`PlanarTwoBody.limits`): past ``[lower, upper]`` the joint feels the
+compliant stop law of :mod:`reorient.models.stops` (``stop_torque_one``, the 3-D robots'
+law), with ``k = m omega_n^2``, ``c = 2 zeta omega_n m`` on the joint's effective inertia
+``m = D(0)`` of eq. (9) (the number MuJoCo scales a joint limit by), added to ``tau``.
+
 The motor template report (Libby et al.) writes the same system in ``(theta_b, theta_t)`` (absolute tail
 angle, eqs. (63)-(64)) and ``(theta_b, theta_r)`` (eq. (65)) with body/tail inertias
 ``I_b, I_t``, reduced mass ``m_r`` and pivot distances ``l_b`` (body CoM to pivot) and
@@ -38,15 +54,19 @@ The motor template report measures ``theta_r`` between the pivot-to-body-CoM and
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass
 from functools import cached_property
-from typing import ClassVar
+from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, positive
+from reorient._validate import finite, nonnegative, positive, real
 from reorient.errors import InvalidParameterError, InvalidTypeError, SingularityError, UnrealizableError
+
+if TYPE_CHECKING:
+    from reorient.motor import Motor
 
 ArrayLike = np.ndarray | float
 
@@ -58,6 +78,48 @@ MAX_ANGLE = 1e9
 #: most angles :meth:`PlanarTwoBody.uncoupled_angles` lists (two per turn): a longer sweep is
 #: refused rather than filling memory (callers that need the extremes use the periodicity)
 MAX_UNCOUPLED_ANGLES = 100_000
+
+
+def accelerations(S0: Any, m01: Any, m11: Any, d10: Any, s10: Any, wb: Any, wq: Any, tau: Any
+                  ) -> tuple[Any, Any]:
+    """``(theta_dd, q_dd)`` of ``M a + c = [0, tau]`` (the planar tail paper, eq. (2); module
+    docstring) from ``S0 = d00 + d11``, ``m01``, ``m11``, ``d10 = mu r l cos q``,
+    ``s10 = mu r l sin q`` and the rates: Cramer's rule on the 2x2 ``M``. Plain arithmetic, so
+    numpy arrays, floats and CasADi symbols alike go through this one formula, and numba
+    compiles it into the batch kernels (:mod:`reorient.sim.batch_kernels`)."""
+    m00 = S0 + 2.0 * d10
+    n = m01 + d10
+    r0 = s10 * (wq * wq + 2.0 * wq * wb)  # right-hand side, first row
+    r1 = tau - s10 * wb * wb
+    det = m00 * m11 - n * n
+    return (m11 * r0 - n * r1) / det, (m00 * r1 - n * r0) / det
+
+
+def tail_terms(S: Any, n: Any, m11: Any, s10: Any, q_dot: Any) -> tuple[Any, Any]:
+    """``(D, C)`` of the planar tail paper, eq. (9) (:meth:`PlanarTwoBody.reduced_tail_dynamics`)
+    from ``S = M00``, ``n = M01``, ``m11``, ``s10 = mu r l sin q``: ``D = (S m11 - n^2) / S``,
+    ``C = n (S - n) s10 q_dot / S^2``. Plain arithmetic (numpy, floats, compiled kernels)."""
+    return (S * m11 - n * n) / S, n * (S - n) * s10 * q_dot / (S * S)
+
+
+def body_terms(S: Any, n: Any, m11: Any, s10: Any, q_dot: Any, theta_dot: Any) -> tuple[Any, Any]:
+    """``(D*, C*)`` of the planar tail paper, eq. (11) (:meth:`PlanarTwoBody.reduced_body_dynamics`):
+    ``D* = n - m11 S / n``, ``C* = m11 s10 (q_dot^2 + 2 q_dot theta_dot) / n + s10 theta_dot^2``."""
+    return (n - m11 * S / n,
+            m11 * s10 * (q_dot * q_dot + 2.0 * q_dot * theta_dot) / n + s10 * theta_dot * theta_dot)
+
+
+def check_limits(field: str, value: object) -> tuple[float, float]:
+    """``(lower, upper)`` joint stops (rad): two real numbers, ``lower < upper`` (one side may
+    be infinite), else :class:`InvalidParameterError` naming ``field``."""
+    if isinstance(value, str | bytes) or np.shape(value) != (2,):
+        raise InvalidParameterError(field, value, "(lower, upper), two angles in rad")
+    lo, hi = (real(f"{field}[{i}]", v) for i, v in enumerate(value))  # type: ignore[union-attr]
+    if not lo < hi:
+        raise InvalidParameterError(field, value, "lower < upper")
+    if math.isinf(lo) and math.isinf(hi):
+        raise InvalidParameterError(field, value, "at least one finite stop (None: no stops)")
+    return lo, hi
 
 
 def check_planar(field: str, value: object) -> PlanarTwoBody:
@@ -85,6 +147,13 @@ class PlanarTwoBody:
         ``r``, body CoM to joint (m), >= 0.
     appendage_length
         ``l``, joint to appendage CoM (m), >= 0 (0 = reaction wheel).
+    rotor_inertia
+        ``J_r``, the spin inertia of a motor rotor carried by the body (kg m²), >= 0 (module
+        docstring; its locked inertia is counted in ``body_inertia``).
+    rotor_ratio
+        ``G``, the rotor's turns per joint turn (the gear ratio), > 0.
+    limits
+        ``(lower, upper)`` joint stops on ``q`` (rad), or None (module docstring).
     """
 
     body_mass: float
@@ -93,6 +162,9 @@ class PlanarTwoBody:
     appendage_inertia: float
     hinge_offset: float
     appendage_length: float
+    rotor_inertia: float = 0.0
+    rotor_ratio: float = 1.0
+    limits: tuple[float, float] | None = None
 
     state_names: ClassVar[tuple[str, ...]] = ("theta", "q", "theta_dot", "q_dot")
     input_names: ClassVar[tuple[str, ...]] = ("tau",)
@@ -101,14 +173,18 @@ class PlanarTwoBody:
         # store the validated floats (a numpy scalar or a numeric string becomes a float)
         for name, check in (("body_mass", positive), ("body_inertia", positive),
                             ("appendage_mass", positive), ("appendage_inertia", nonnegative),
-                            ("hinge_offset", nonnegative), ("appendage_length", nonnegative)):
+                            ("hinge_offset", nonnegative), ("appendage_length", nonnegative),
+                            ("rotor_inertia", nonnegative), ("rotor_ratio", positive)):
             object.__setattr__(self, name, check(name, getattr(self, name)))
+        if self.limits is not None:
+            object.__setattr__(self, "limits", check_limits("limits", self.limits))
         if self.appendage_inertia == 0.0 and self.appendage_length == 0.0:
             raise InvalidParameterError(
                 "appendage_inertia", self.appendage_inertia,
                 "> 0 when appendage_length = 0 (a point mass on the hinge cannot be driven)")
         for name, value, culprit in (("d00", self.d00, "hinge_offset"), ("d11", self.d11, "appendage_length"),
-                                     ("d00 + d11", self.d00 + self.d11, "body_inertia")):
+                                     ("d00 + d11", self.d00 + self.d11, "body_inertia"),
+                                     ("m11", self.m11, "rotor_inertia")):
             if not value < math.inf:
                 raise InvalidParameterError(culprit, getattr(self, culprit),
                                             f"small enough that the inertia {name} is finite")
@@ -156,6 +232,53 @@ class PlanarTwoBody:
         return self.appendage_inertia + self.mu * self.appendage_length * self.appendage_length
 
     @cached_property
+    def rotor_coupling(self) -> float:
+        """``rho = G J_r`` (kg m²): the rotor's momentum per unit joint rate (module docstring)."""
+        return self.rotor_ratio * self.rotor_inertia
+
+    @cached_property
+    def m01(self) -> float:
+        """``d11 + G J_r``: the shape-independent part of ``M01`` (module docstring)."""
+        return self.d11 + self.rotor_coupling
+
+    @cached_property
+    def m11(self) -> float:
+        """``M11 = d11 + G^2 J_r`` (kg m²): the joint's inertia, rotor reflected (module docstring)."""
+        return self.d11 + self.rotor_ratio * self.rotor_coupling
+
+    def with_rotor(self, motor: Motor | None) -> PlanarTwoBody:
+        """This system with ``motor``'s rotor on the body (``J_r``, ``G``; module docstring);
+        itself for None or a rotorless motor."""
+        if motor is None or motor.rotor_inertia == 0.0:
+            return self if self.rotor_inertia == 0.0 else dataclasses.replace(self, rotor_inertia=0.0)
+        return dataclasses.replace(self, rotor_inertia=motor.rotor_inertia, rotor_ratio=motor.gear_ratio)
+
+    def with_limits(self, limits: tuple[float, float] | None) -> PlanarTwoBody:
+        """This system with joint stops ``limits`` (rad) or none."""
+        return dataclasses.replace(self, limits=limits)
+
+    @cached_property
+    def stop(self) -> tuple[float, float, float, float] | None:
+        """``(lower, upper, stiffness, damping)`` of the joint's stop law (module docstring), or
+        None without :attr:`limits`."""
+        if self.limits is None:
+            return None
+        from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY
+
+        m = (self.locked_inertia(0.0) * self.m11 - (self.m01 + self.coupling) ** 2) / self.locked_inertia(0.0)
+        return (*self.limits, float(m * STOP_FREQUENCY**2),
+                float(2.0 * STOP_DAMPING_RATIO * STOP_FREQUENCY * m))
+
+    def stop_torque(self, q: float, q_dot: float) -> float:
+        """The stop's torque on the joint at ``(q, q_dot)`` (0 inside the limits or without
+        them), the law of :func:`reorient.models.stops.stop_torque_one`."""
+        if self.limits is None or self.limits[0] <= q <= self.limits[1]:
+            return 0.0
+        from reorient.models.stops import stop_torque_one
+
+        return float(stop_torque_one(q, q_dot, *self.stop))  # type: ignore[misc]
+
+    @cached_property
     def coupling(self) -> float:
         """``mu r l``: amplitude of the configuration-dependent inertia."""
         return self.mu * self.hinge_offset * self.appendage_length
@@ -164,14 +287,18 @@ class PlanarTwoBody:
     def anchor_inertia(self) -> float:
         """Template ``I_d = d00 = I0 + mu r^2`` (kg m²): the body-side inertia the joint torque
         accelerates where ``d10 = 0`` (the motor template report, sec. I, anchored by the planar
-        tail paper, eq. (1))."""
-        return self.d00
+        tail paper, eq. (1)); with a rotor ``-D*`` there, ``(S m11 - m01^2) / m01`` (eq. (11))."""
+        if self.rotor_inertia == 0.0:
+            return self.d00
+        S = self.d00 + self.d11
+        return (S * self.m11 - self.m01 * self.m01) / self.m01
 
     @cached_property
     def xi(self) -> float:
         """The motor template report's
-        ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1)."""
-        return self.d11 / (self.d00 + self.d11)
+        ``xi_t = (I_t + m_r l_t^2) / (I_b + I_t + m_r (l_b^2 + l_t^2))`` in [0, 1); with a
+        rotor, ``(d11 + G J_r) / (d00 + d11)`` (the connection where ``d10 = 0``)."""
+        return self.m01 / (self.d00 + self.d11)
 
     @cached_property
     def eta(self) -> float:
@@ -180,7 +307,12 @@ class PlanarTwoBody:
         return self.coupling / self.d11
 
     def dimensionless(self) -> DimensionlessTail:
-        """The motor template report dimensionless pair ``(xi_t, eta)`` of this system."""
+        """The motor template report dimensionless pair ``(xi_t, eta)`` of this system (a
+        rotorless one: a rotor adds parameters the pair does not have)."""
+        if self.rotor_inertia != 0.0:
+            raise InvalidParameterError("rotor_inertia", self.rotor_inertia,
+                                        "0 for the dimensionless pair (xi_t, eta) of the motor "
+                                        "template report, sec. III")
         return DimensionlessTail(self.xi, self.eta)
 
     # -- kinematics ---------------------------------------------------------------------------
@@ -197,15 +329,16 @@ class PlanarTwoBody:
 
     # -- dynamics kernels (the planar tail paper, Table 1) --------------------------------------------------
     def _inertia(self, q: ArrayLike) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """``(M00, M01, d10)`` at shape ``q``: ``d10 = mu r l cos q``, ``M01 = d11 + d10``,
-        ``M00 = d00 + d11 + 2 d10`` (the planar tail paper, eq. (2)); every kernel below reads them here."""
+        """``(M00, M01, d10)`` at shape ``q``: ``d10 = mu r l cos q``, ``M01 = m01 + d10``,
+        ``M00 = d00 + d11 + 2 d10`` (the planar tail paper, eq. (2); ``m01 = d11`` without a
+        rotor); every kernel below reads them here."""
         d10 = self.coupling * np.cos(np.asarray(q, dtype=float))
-        return self.d00 + self.d11 + 2.0 * d10, self.d11 + d10, d10
+        return self.d00 + self.d11 + 2.0 * d10, self.m01 + d10, d10
 
     def mass_matrix(self, q: ArrayLike) -> np.ndarray:
         """``M(q)``, shape ``(..., 2, 2)``, coordinates ``(theta, q)`` (the planar tail paper, eq. (2))."""
         m00, m01, d10 = self._inertia(q)
-        m11 = np.broadcast_to(self.d11, np.shape(d10))
+        m11 = np.broadcast_to(self.m11, np.shape(d10))
         return np.stack([np.stack([m00, m01], -1), np.stack([m01, m11], -1)], -2)
 
     def bias(self, q: ArrayLike, theta_dot: ArrayLike, q_dot: ArrayLike) -> np.ndarray:
@@ -217,7 +350,9 @@ class PlanarTwoBody:
     def forward_dynamics(self, x: np.ndarray, tau: ArrayLike) -> np.ndarray:
         """``x_dot = f(x, tau)`` for ``x = [theta, q, theta_dot, q_dot]`` (batched over ``...``).
 
-        Solves the planar tail paper, eq. (2) in closed form; ``det M = d00 d11 - d10^2 > 0``.
+        Solves the planar tail paper, eq. (2) in closed form (:func:`accelerations`); with
+        :attr:`limits` the stop's torque is added to ``tau`` (one state only: a batch with stops
+        goes through the batch rollouts).
         """
         x = np.asarray(x, dtype=float)
         tau = np.asarray(tau, dtype=float)
@@ -227,18 +362,16 @@ class PlanarTwoBody:
         if single:
             q, wb, wq = float(x[1]), float(x[2]), float(x[3])
             tau, cos, sin = float(tau), math.cos, math.sin
+            if self.limits is not None:
+                tau += self.stop_torque(q, wq)
         else:
+            if self.limits is not None:
+                raise InvalidParameterError("x", x.shape, "one state (a 1-D array) for a system with "
+                                            "stops (batches: reorient.sim.batch)")
             q, wb, wq = x[..., 1], x[..., 2], x[..., 3]
             cos, sin = np.cos, np.sin
-        d10 = self.coupling * cos(q)
-        s10 = self.coupling * sin(q)
-        m00 = self.d00 + self.d11 + 2.0 * d10
-        m01 = self.d11 + d10
-        r0 = s10 * (wq**2 + 2.0 * wq * wb)  # right-hand side, first row
-        r1 = tau - s10 * wb**2
-        det = self.d00 * self.d11 - d10**2
-        acc_b = (self.d11 * r0 - m01 * r1) / det
-        acc_q = (m00 * r1 - m01 * r0) / det
+        acc_b, acc_q = accelerations(self.d00 + self.d11, self.m01, self.m11, self.coupling * cos(q),
+                                     self.coupling * sin(q), wb, wq, tau)
         if single:
             return np.array((wb, wq, acc_b, acc_q))
         return np.stack([wb, wq, acc_b, acc_q], -1)
@@ -276,9 +409,9 @@ class PlanarTwoBody:
         """
         a, b = finite("q0", q0), finite("q1", q1)
         k = self.coupling
-        if k == 0.0 or k < self.d11 * (1.0 - COUPLING_RTOL):
+        if k == 0.0 or k < self.m01 * (1.0 - COUPLING_RTOL):
             return np.empty(0)
-        q_star = float(np.arccos(max(-self.d11 / k, -1.0)))
+        q_star = float(np.arccos(max(-self.m01 / k, -1.0)))
         lo, hi = min(a, b), max(a, b)
         two_pi = 2.0 * np.pi
         turns = [(base, math.ceil((lo - base) / two_pi - 1e-12), math.floor((hi - base) / two_pi + 1e-12))
@@ -308,13 +441,14 @@ class PlanarTwoBody:
 
         Appendix (verified as printed): with ``S = d00 + d11 + 2 d10``,
         ``D = (d00 d11 - d10^2) / S``, ``C = (d00 + d10)(d11 + d10) s10 q_dot / S^2``,
-        ``G = s10 h0^2 / S^2``. The terms linear in ``h0`` cancel exactly.
+        ``G = s10 h0^2 / S^2``. The terms linear in ``h0`` cancel exactly. In ``(S, M01, m11)``
+        (rotor included, module docstring) ``D = (S m11 - M01^2) / S`` and
+        ``C = M01 (S - M01) s10 q_dot / S^2``, the printed forms at ``J_r = 0``.
         """
         q = np.asarray(q, dtype=float)
-        S, _, d10 = self._inertia(q)
+        S, n, _ = self._inertia(q)
         s10 = self.coupling * np.sin(q)
-        D = (self.d00 * self.d11 - d10**2) / S
-        C = (self.d00 + d10) * (self.d11 + d10) * s10 * np.asarray(q_dot) / S**2
+        D, C = tail_terms(S, n, self.m11, s10, np.asarray(q_dot))
         G = s10 * np.asarray(h0) ** 2 / S**2
         return D, C, G
 
@@ -324,21 +458,18 @@ class PlanarTwoBody:
         ``D*(q) theta_dd + C*(q, q_dot, theta_dot) = tau``.
 
         Appendix (verified as printed): ``D* = d11 + d10 - d11 S / (d11 + d10)``,
-        ``C* = d11 s10 (q_dot^2 + 2 q_dot theta_dot) / (d11 + d10) + s10 theta_dot^2``.
+        ``C* = d11 s10 (q_dot^2 + 2 q_dot theta_dot) / (d11 + d10) + s10 theta_dot^2``; with a
+        rotor ``d11`` reads ``m11`` and ``d11 + d10`` reads ``M01`` (module docstring).
         Raises :class:`SingularityError` where ``d11 + d10 = 0`` (the appendage's motion
         exerts no torque on the body, possible only when ``mu r l > d11``).
         """
         q = np.asarray(q, dtype=float)
         S, n, _ = self._inertia(q)
         s10 = self.coupling * np.sin(q)
-        if np.any(np.abs(n) <= 1e-12 * (self.d11 + self.coupling)):
+        if np.any(np.abs(n) <= 1e-12 * (self.m01 + self.coupling)):
             raise SingularityError(f"D*(q) is singular at q = {q!r}: d11 + mu r l cos q = 0, "
                                    "the appendage cannot accelerate the body there")
-        qd = np.asarray(q_dot)
-        wb = np.asarray(theta_dot)
-        D_star = n - self.d11 * S / n
-        C_star = self.d11 * s10 * (qd**2 + 2.0 * qd * wb) / n + s10 * wb**2
-        return D_star, C_star
+        return body_terms(S, n, self.m11, s10, np.asarray(q_dot), np.asarray(theta_dot))
 
     # -- the motor template report's forms (eqs. (63)-(65)) ----------------------------------
     def to_seed002(self, x: np.ndarray, coords: str = "br") -> np.ndarray:

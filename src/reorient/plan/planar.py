@@ -8,8 +8,9 @@ at rest; "rest" then means the joint at rest, the body turning at ``h0 / M00(q)`
 tail paper, eq. (1)), at the start and at ``T``.
 
 Dynamics: the planar tail paper, eq. (2), ``M(q) [theta_dd, q_dd] + c = [0, tau]`` solved
-in closed form exactly as :meth:`PlanarTwoBody.forward_dynamics` does (written here with CasADi
-operations so IPOPT gets exact derivatives; the tests hold the two to 1e-12).
+in closed form by the one formula :meth:`PlanarTwoBody.forward_dynamics` uses
+(:func:`~reorient.models.planar.accelerations`, on CasADi symbols so IPOPT gets exact
+derivatives), a motor's rotor included.
 
 Motor (:class:`reorient.motor.Motor`, at the joint, gearbox included): the torque-speed band
 ``max(-beta tau_s, -tau_s (1 + w / w0)) <= tau <= min(beta tau_s, tau_s (1 - w / w0))`` of
@@ -19,9 +20,10 @@ two-sided rows ``|tau / tau_s| <= beta`` and ``|tau / tau_s + w / w0| <= 1``.
 Energy (:func:`minimum_energy`): the motor's copper losses. A DC motor with resistance ``R``
 and torque constant ``k`` has ``tau_s = k V / R`` and ``w0 = V / k`` at the shaft
 (:meth:`Motor.from_datasheet`), so ``R i^2 = R (tau_m / k)^2 = tau_m^2 w0 / tau_s``; through a
-gearbox ``G`` (``tau = G tau_m``) the same expression holds with the *output* stall torque and
-no-load speed: ``P_cu = tau^2 w0_out / tau_s_out`` (W). Minimum copper losses is therefore
-minimum squared torque, weighted by the motor constant ``w0 / tau_s``.
+gearbox ``G`` of efficiency ``eta_g`` (``tau = eta_g G tau_m``) the same expression holds with
+the *output* stall torque and no-load speed: ``P_cu = tau^2 w0_out / (eta_g tau_s_out)`` (W).
+Minimum copper losses is therefore minimum squared torque, weighted by the motor constant
+``w0 / tau_s``.
 """
 
 from __future__ import annotations
@@ -37,7 +39,7 @@ from reorient._validate import finite, positive
 from reorient.analysis.holonomy import body_rotation
 from reorient.control.quintic import Quintic
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
-from reorient.models.planar import PlanarTwoBody
+from reorient.models.planar import PlanarTwoBody, accelerations
 from reorient.motor import Motor
 from reorient.plan.collocation import OCP, Solution, Transcription, simpson
 from reorient.plan.result import Plan, SolverStats
@@ -57,24 +59,15 @@ MIN_DURATION = 1e-6
 
 
 def planar_dynamics(model: PlanarTwoBody) -> ca.Function:
-    """``x_dot = f(x, tau)`` of the planar tail paper, eq. (2), as a ``casadi.Function``:
-    with ``d10 = mu r l cos q``, ``s10 = mu r l sin q``, ``M00 = d00 + d11 + 2 d10``,
-    ``M01 = d11 + d10``, ``r0 = s10 (q_dot^2 + 2 q_dot theta_dot)``,
-    ``r1 = tau - s10 theta_dot^2`` and ``det = d00 d11 - d10^2``:
-    ``theta_dd = (d11 r0 - M01 r1) / det``, ``q_dd = (M00 r1 - M01 r0) / det``."""
+    """``x_dot = f(x, tau)`` of the planar tail paper, eq. (2), as a ``casadi.Function``: the
+    model's own :func:`~reorient.models.planar.accelerations` on CasADi symbols (a motor's rotor
+    included, :meth:`~reorient.models.planar.PlanarTwoBody.with_rotor`)."""
     x = ca.SX.sym("x", 4)
     tau = ca.SX.sym("tau", 1)
     q, wb, wq = x[1], x[2], x[3]
-    d10 = model.coupling * ca.cos(q)
-    s10 = model.coupling * ca.sin(q)
-    m00 = model.d00 + model.d11 + 2.0 * d10
-    m01 = model.d11 + d10
-    r0 = s10 * (wq**2 + 2.0 * wq * wb)
-    r1 = tau - s10 * wb**2
-    det = model.d00 * model.d11 - d10**2
-    return ca.Function("planar", [x, tau],
-                       [ca.vertcat(wb, wq, (model.d11 * r0 - m01 * r1) / det,
-                                   (m00 * r1 - m01 * r0) / det)])
+    acc_b, acc_q = accelerations(model.d00 + model.d11, model.m01, model.m11,
+                                 model.coupling * ca.cos(q), model.coupling * ca.sin(q), wb, wq, tau)
+    return ca.Function("planar", [x, tau], [ca.vertcat(wb, wq, acc_b, acc_q)])
 
 
 def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tuple, tuple]:
@@ -89,9 +82,10 @@ def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tu
 
 
 def copper_loss(motor: Motor, tau: object) -> object:
-    """``P_cu = tau^2 w0 / tau_s`` (W) at the output (module docstring), for numbers, arrays or
+    """``P_cu = R i^2 = tau^2 w0 / (eta_g tau_s)`` (W) at the output (module docstring;
+    ``i = tau / (eta_g G k)``, :meth:`reorient.motor.Motor.electrical`), for numbers, arrays or
     CasADi expressions ``tau`` (N m)."""
-    return tau**2 * motor.output_no_load_speed / motor.output_stall_torque
+    return tau**2 * motor.output_no_load_speed / (motor.output_stall_torque * motor.gear_efficiency)
 
 
 def _copper_cost(motor: Motor) -> ca.Function:

@@ -119,7 +119,7 @@ def _quintic_row(law: TailAngleController | BodyAngleController) -> list[float] 
     a = ref.coefficients
     # the derivative coefficients exactly as Quintic.__call__ forms them
     vel, acc = a[1:] * np.arange(1, 6), a[2:] * np.array([2.0, 6.0, 12.0, 20.0])
-    return [law.kp, law.kv, law.h0, model.d00, model.d11, model.coupling, ref.t_f, *ref.x0,
+    return [law.kp, law.kv, law.h0, *_model_row(model), ref.t_f, *ref.x0,
             *ref.xf, *a, *vel, *acc]
 
 
@@ -177,8 +177,14 @@ def compile_controller(controller: Any, n: int) -> CompiledController | None:
     return CompiledController(kind, limited, P, np.array([p[3] for p in parts if p]))
 
 
+def _model_row(model: PlanarTwoBody) -> list[float]:
+    """``[S0 = d00 + d11, m01, m11, mu r l]``: the planar model's constants as the kernels read
+    them (:data:`~reorient.sim.batch_kernels.C_WIDTH`; a motor's rotor included)."""
+    return [model.d00 + model.d11, model.m01, model.m11, model.coupling]
+
+
 def _constants(models: PlanarTwoBody | Sequence[PlanarTwoBody], n: int) -> np.ndarray:
-    """Kernel model rows ``[d00, d11, mu r l]`` (the planar tail paper, Appendix), one per
+    """Kernel model rows :func:`_model_row` (the planar tail paper, Appendix), one per
     system: ``models`` one model for all ``n`` or one per system."""
     one = isinstance(models, PlanarTwoBody)
     plants = [models] if one else list(models)  # type: ignore[list-item,arg-type]
@@ -187,7 +193,10 @@ def _constants(models: PlanarTwoBody | Sequence[PlanarTwoBody], n: int) -> np.nd
     for m in plants:
         if type(m) is not PlanarTwoBody:
             raise InvalidParameterError("model", m, "a PlanarTwoBody (the compiled planar plant)")
-    rows = np.array([[m.d00, m.d11, m.coupling] for m in plants], dtype=float)
+        if m.limits is not None:
+            raise InvalidParameterError("model", m, "a PlanarTwoBody without limits (the compiled "
+                                        "planar plant has no stops: use reorient.simulate)")
+    rows = np.array([_model_row(m) for m in plants], dtype=float)
     return np.tile(rows, (n, 1)) if one else rows
 
 

@@ -46,19 +46,27 @@ import numpy as np
 from reorient._numba import numba
 from reorient.control.motor_limits import torque_band
 from reorient.control.quintic import horner
+from reorient.models.planar import accelerations, body_terms, tail_terms
 
 #: the kernels' helpers: numba functions that LLVM inlines into each kernel (so its constant
 #: ``kind`` folds and the lane loop vectorises), with IEEE division (no ZeroDivisionError
 #: branch in a lane)
 _inline = numba.njit(cache=True, forceinline=True, error_model="numpy")
 
+# the planar model's formulas, compiled into the lanes (one formula for both paths)
+_accelerations = _inline(accelerations)
+_tail_terms = _inline(tail_terms)
+_body_terms = _inline(body_terms)
+
 #: controller kinds (what row ``P[i]`` holds)
 KIND_PD, KIND_TIME_BANG, KIND_EVENT_BANG, KIND_TAIL, KIND_BODY = range(5)
 #: width of a controller parameter row
 P_WIDTH = 32
 # offsets in a row: PD [kp, kd, theta_final]; bang-bang [switch, direction];
-# tracking [kp, kv, h0, d00, d11, coupling, t_f, x0 (3), xf (3), pos (6), vel (5), acc (4)]
-_TF, _X0, _XF, _POS, _VEL, _ACC = 6, 7, 10, 13, 19, 24
+# tracking [kp, kv, h0, S0, m01, m11, coupling, t_f, x0 (3), xf (3), pos (6), vel (5), acc (4)]
+_TF, _X0, _XF, _POS, _VEL, _ACC = 7, 8, 11, 14, 20, 25
+#: rows of a model: ``[S0 = d00 + d11, m01, m11, mu r l]`` (:mod:`reorient.models.planar`)
+C_WIDTH = 4
 #: per-rollout metrics, the columns of the kernel's ``metrics`` output
 METRICS = ("theta_final", "q_final", "theta_dot_final", "q_dot_final", "peak_torque",
            "peak_speed", "peak_power", "saturated_time", "momentum_drift", "rest_time",
@@ -198,23 +206,21 @@ def control(kind: int, limited: bool, p: np.ndarray, m: np.ndarray, t: float, th
         else:
             tau = 0.0
     else:
-        kp, kv, h0, d00, d11, k = p[0], p[1], p[2], p[3], p[4], p[5]
+        kp, kv, h0, S0, m01, m11, k = p[0], p[1], p[2], p[3], p[4], p[5], p[6]
         d10 = k * cq
-        S = d00 + d11 + 2.0 * d10
+        S = S0 + 2.0 * d10
+        n = m01 + d10
         s10 = k * sq
         pos, vel, acc = _reference(p, t)
         if kind == KIND_TAIL:  # the planar tail paper, eqs. (9)-(10)
-            D = (d00 * d11 - d10**2) / S
-            C = (d00 + d10) * (d11 + d10) * s10 * wq / S**2
+            D, C = _tail_terms(S, n, m11, s10, wq)
             G = s10 * h0**2 / S**2
             v = acc + kv * (vel - wq) + kp * (pos - q)
             tau = D * v + C * wq + G
         else:  # the planar tail paper, eqs. (11)-(12), q_dot from eq. (1)
-            n = d11 + d10
-            singular = abs(n) <= 1e-12 * (d11 + k)
+            singular = abs(n) <= 1e-12 * (m01 + k)
             qd = (h0 - S * wb) / n
-            D_star = n - d11 * S / n
-            C_star = d11 * s10 * (qd**2 + 2.0 * qd * wb) / n + s10 * wb**2
+            D_star, C_star = _body_terms(S, n, m11, s10, qd, wb)
             v = acc + kv * (vel - wb) + kp * (pos - th)
             tau = D_star * v + C_star
     applied = _saturate(m, tau, wq) if limited else tau
@@ -224,34 +230,27 @@ def control(kind: int, limited: bool, p: np.ndarray, m: np.ndarray, t: float, th
 @_inline
 def _plant(c: np.ndarray, cq: float, sq: float, wb: float, wq: float, tau: float
            ) -> tuple[float, float]:
-    """Accelerations of :meth:`PlanarTwoBody.forward_dynamics`, ``c = [d00, d11, mu r l]``,
-    at ``cq, sq = cos q, sin q``."""
-    d00, d11 = c[0], c[1]
-    d10 = c[2] * cq
-    s10 = c[2] * sq
-    m00 = d00 + d11 + 2.0 * d10
-    m01 = d11 + d10
-    r0 = s10 * (wq**2 + 2.0 * wq * wb)
-    r1 = tau - s10 * wb**2
-    det = d00 * d11 - d10**2
-    return (d11 * r0 - m01 * r1) / det, (m00 * r1 - m01 * r0) / det
+    """Accelerations of :meth:`PlanarTwoBody.forward_dynamics` (its own formula,
+    :func:`~reorient.models.planar.accelerations`), ``c = [S0, m01, m11, mu r l]``, at
+    ``cq, sq = cos q, sin q``."""
+    return _accelerations(c[0], c[1], c[2], c[3] * cq, c[3] * sq, wb, wq, tau)
 
 
 @_inline
 def _momentum(c: np.ndarray, cq: float, wb: float, wq: float) -> float:
     """Eq. (1): ``M00 theta_dot + M01 q_dot`` (:meth:`PlanarTwoBody.momentum`), ``cq = cos q``."""
-    d10 = c[2] * cq
-    return (c[0] + c[1] + 2.0 * d10) * wb + (c[1] + d10) * wq
+    d10 = c[3] * cq
+    return (c[0] + 2.0 * d10) * wb + (c[1] + d10) * wq
 
 
 # --- lanes ---------------------------------------------------------------------------------------
-# a block's work array: row r (BLOCK lanes) starts at r * BLOCK: the state, model (3 rows), motor
-# (3), stops, the running metrics, the sample's applied torque and momentum (for the record),
+# a block's work array: row r (BLOCK lanes) starts at r * BLOCK: the state, model (C_WIDTH rows),
+# motor (3), stops, the running metrics, the sample's applied torque and momentum (for the record),
 # the redo flag, then the P_WIDTH controller parameters
 (_TH, _Q, _WB, _WQ, _C, _M, _QMIN, _QMAX, _H0, _PEAK_TAU, _PEAK_W, _PEAK_P, _DRIFT, _MAX_REQ,
  _LAST, _STOP, _SING, _FIN, _TAU, _HK, _REDO, _P) = (BLOCK * r for r in (
-     0, 1, 2, 3, 4, 7, 10, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25))
-_ROWS = 25 + P_WIDTH
+     0, 1, 2, 3, 4, 8, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26))
+_ROWS = 26 + P_WIDTH
 
 
 @_inline
@@ -266,7 +265,7 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
     for j in range(n):
         if not fast and W[_REDO + j] == 0:
             continue
-        c = (W[_C + j], W[_C + B + j], W[_C + 2 * B + j])
+        c = (W[_C + j], W[_C + B + j], W[_C + 2 * B + j], W[_C + 3 * B + j])
         m = (W[_M + j], W[_M + B + j], W[_M + 2 * B + j])
         o = _P + j  # the lane's controller row
         p = (W[o], W[o + B], W[o + 2 * B], W[o + 3 * B], W[o + 4 * B], W[o + 5 * B],
@@ -340,8 +339,10 @@ def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np
     for j in range(n):
         i = i0 + j
         W[_TH + j], W[_Q + j], W[_WB + j], W[_WQ + j] = X0[i, 0], X0[i, 1], X0[i, 2], X0[i, 3]
+        for r in range(C_WIDTH):
+            W[_C + r * BLOCK + j] = C[i, r]
         for r in range(3):
-            W[_C + r * BLOCK + j], W[_M + r * BLOCK + j] = C[i, r], M[i, r]
+            W[_M + r * BLOCK + j] = M[i, r]
         for r in range(P_WIDTH):
             W[_P + r * BLOCK + j] = P[i, r]
         W[_QMIN + j], W[_QMAX + j] = stops[i, 0], stops[i, 1]
