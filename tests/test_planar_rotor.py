@@ -141,3 +141,58 @@ def test_stop_holds_the_tail_and_keeps_the_momentum() -> None:
 def test_bad_rotor_and_limits_are_named(field: str, value: object) -> None:
     with pytest.raises(InvalidParameterError, match=rf"^{field}"):
         lizard(**{field: value})
+
+
+def _connection_integral(m: PlanarTwoBody, q0: float, q1: float) -> float:
+    def connection(q: float) -> float:
+        h_th = three_body_momentum(m, np.array([0.0, q, 1.0, 0.0]))
+        h_q = three_body_momentum(m, np.array([0.0, q, 0.0, 1.0]))
+        return -h_q / h_th
+
+    return quad(connection, q0, q1, epsabs=1e-13, epsrel=1e-13)[0]
+
+
+def test_a_task_the_stops_make_impossible_names_the_best_reachable_rotation() -> None:
+    from reorient.errors import InfeasibleError
+    from reorient.scenarios.planar import PlanarOptions, reachable_rotation, run_planar
+
+    m = lizard(rotor=0.0, limits=(-math.pi / 2, math.pi / 2))
+    motor = Motor.from_datasheet(7.4, 1.1, 0.008, 36.0, max_current=6.0)
+    best, q_best, span = reachable_rotation(m, 0.0, math.radians(60))
+    # the body turns against the tail: the best stroke runs to the lower stop
+    assert q_best == pytest.approx(-math.pi / 2, abs=1e-9)
+    assert best == pytest.approx(_connection_integral(m, 0.0, -math.pi / 2), abs=1e-10)
+    assert span == pytest.approx(_connection_integral(m, math.pi / 2, -math.pi / 2), abs=1e-10)
+    with pytest.raises(InfeasibleError, match=rf"impossible within the tail's stops .* best reachable "
+                       rf"from q0 = 0 deg is {math.degrees(best):.4g} deg"):
+        run_planar(PlanarOptions(m, motor, math.radians(60), 0.3))
+    # a reachable task stays inside the stops and the plant's stop never acts
+    run = run_planar(PlanarOptions(m, motor, math.radians(30), 0.3))
+    assert -math.pi / 2 <= run.trajectory.x[:, 1].min() and run.trajectory.x[:, 1].max() <= 1e-9
+    assert abs(run.final_error) < math.radians(0.5)
+
+
+def test_stops_agree_with_mujoco_soft_limits() -> None:
+    from reorient.sim.mujoco import planar_rollout
+
+    m = lizard(rotor=0.0, limits=(-math.pi / 2, math.pi / 2))
+    traj = simulate(m, lambda t, x: -0.05, [0, 0, 0, 0], 0.4, dt=1e-3, control_period=1e-3)
+    _, x = planar_rollout(m, lambda t, x: -0.05, np.zeros(4), 0.4, 1e-3)
+    assert traj.x[:, 1].min() < -math.pi / 2  # the stop is hit
+    # the same stop law (MuJoCo's soft limit, reorient.robot.mjcf): angles to 1e-5 rad, rates to
+    # 2e-4 rad/s (measured 1.4e-6 rad and 1.0e-4 rad/s: the law's kink meets both steppers)
+    np.testing.assert_allclose(x[:, :2], traj.x[:, :2], atol=1e-5)
+    np.testing.assert_allclose(x[:, 2:], traj.x[:, 2:], atol=2e-4)
+
+
+def test_stops_in_a_scenario_file_are_checked_by_key() -> None:
+    from reorient.scenarios.files import ScenarioFileError, loads
+
+    base = ('name = "t"\n[robot]\nbuilder = "planar"\n[robot.tail]\nlimits_deg = {lim}\n'
+            '[task]\nscenario = "planar"\nrotation_deg = 10\nduration = 0.3\n{extra}')
+    assert loads(base.format(lim="[-90, 90]", extra="")).options.model.limits == \
+        pytest.approx((-math.pi / 2, math.pi / 2))
+    with pytest.raises(ScenarioFileError, match=r"robot\.tail\.limits_deg: must be finite, lower < upper"):
+        loads(base.format(lim="[90, -90]", extra=""))
+    with pytest.raises(ScenarioFileError, match=r"task\.q0_deg: must be within the tail's stops"):
+        loads(base.format(lim="[-90, 90]", extra="q0_deg = 120\n"))

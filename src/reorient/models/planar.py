@@ -110,15 +110,13 @@ def body_terms(S: Any, n: Any, m11: Any, s10: Any, q_dot: Any, theta_dot: Any) -
 
 
 def check_limits(field: str, value: object) -> tuple[float, float]:
-    """``(lower, upper)`` joint stops (rad): two real numbers, ``lower < upper`` (one side may
-    be infinite), else :class:`InvalidParameterError` naming ``field``."""
+    """``(lower, upper)`` joint stops (rad): two finite real numbers, ``lower < upper``, else
+    :class:`InvalidParameterError` naming ``field``."""
     if isinstance(value, str | bytes) or np.shape(value) != (2,):
         raise InvalidParameterError(field, value, "(lower, upper), two angles in rad")
     lo, hi = (real(f"{field}[{i}]", v) for i, v in enumerate(value))  # type: ignore[union-attr]
-    if not lo < hi:
-        raise InvalidParameterError(field, value, "lower < upper")
-    if math.isinf(lo) and math.isinf(hi):
-        raise InvalidParameterError(field, value, "at least one finite stop (None: no stops)")
+    if not (lo < hi and math.isfinite(lo) and math.isfinite(hi)):
+        raise InvalidParameterError(field, value, "finite, lower < upper (None: no stops)")
     return lo, hi
 
 

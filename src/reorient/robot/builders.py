@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import numpy as np
 
+from reorient.errors import InvalidParameterError
 from reorient.models.biped import BipedParams, WheelParams
 from reorient.models.hybrid import TAIL_JOINT, WHEEL_JOINTS, HybridParams, wheel_positions
 from reorient.models.limbs import LimbAssemblage
@@ -37,15 +38,30 @@ def _drive(motor: Motor) -> dict[str, float]:
     return {"effort": motor.torque_limit, "velocity": motor.output_no_load_speed}
 
 
+#: effort (N m) and velocity (rad/s) written for a limited planar joint without a motor
+UNBOUNDED_LIMIT = 1e9
+
+
 def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
     """The planar tail paper's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
     the body ``x`` axis, the appendage's CoM ``l`` along its own ``x`` axis, joint ``q`` about
-    ``z`` without stops (the planar tail paper Table 1)."""
+    ``z`` (the planar tail paper Table 1), revolute within the model's stops if it has them,
+    else continuous. A motor rotor (``model.rotor_inertia``) is refused: a spec has no gear
+    coupling between two joints."""
+    if model.rotor_inertia != 0.0:
+        raise InvalidParameterError("model.rotor_inertia", model.rotor_inertia,
+                                    "0 for a RobotSpec (a geared rotor is not a tree joint)")
     links = (Link("body", model.body_mass, inertia=_planar_inertia(model.body_inertia)),
              Link("appendage", model.appendage_mass, (model.appendage_length, 0.0, 0.0),
                   _planar_inertia(model.appendage_inertia)))
-    joints = (Joint(PLANAR_JOINT, "continuous", "body", "appendage",
-                    xyz=(model.hinge_offset, 0.0, 0.0), axis=_Z),)
+    kind, limits = ("continuous", {}) if model.limits is None else \
+        ("revolute", {"lower": model.limits[0], "upper": model.limits[1],
+                      # a revolute joint's <limit> needs effort and velocity: the motor's, or
+                      # UNBOUNDED_LIMIT (an ideal torque source)
+                      "effort": UNBOUNDED_LIMIT if motor is None else motor.torque_limit,
+                      "velocity": UNBOUNDED_LIMIT if motor is None else motor.output_no_load_speed})
+    joints = (Joint(PLANAR_JOINT, kind, "body", "appendage",
+                    xyz=(model.hinge_offset, 0.0, 0.0), axis=_Z, **limits),)
     return RobotSpec("planar_two_body", links, joints, "body",
                      (AppendageGroup(PLANAR_JOINT, (PLANAR_JOINT,), motor=motor),))
 

@@ -193,7 +193,8 @@ BUILDERS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
     "planar": {
         "body": {"mass": ("body_mass", "float"), "inertia": ("body_inertia", "float")},
         "tail": {"mass": ("appendage_mass", "float"), "inertia": ("appendage_inertia", "float"),
-                 "length": ("appendage_length", "float"), "hinge_offset": ("hinge_offset", "float")},
+                 "length": ("appendage_length", "float"), "hinge_offset": ("hinge_offset", "float"),
+                 "limits_deg": ("limits", "degs")},
     },
     "two_axis_tail": {
         "body": {"mass": ("body_mass", "float"), "inertia": ("body_inertia", "inertia")},

@@ -19,6 +19,13 @@ rest at zero angular momentum. At ``h0 = 0`` the body angle is a function of the
   target by the template's error on the nonlinear tail
   (:func:`reorient.scenarios.template_tail.nonlinear_tail_comparison`).
 
+The plant is ``model`` with the motor's rotor on the body
+(:meth:`~reorient.models.planar.PlanarTwoBody.with_rotor`: the rotor's momentum and reflected
+inertia) and the model's joint stops (:attr:`~reorient.models.planar.PlanarTwoBody.limits`).
+The stroke is sought within the stops: a rotation they make impossible is an
+:class:`InfeasibleError` that gives the best rotation reachable from ``q0`` and over the whole
+range between the stops (:func:`reachable_rotation`).
+
 ``validate=True`` runs the same controller in MuJoCo (:func:`reorient.sim.mujoco.planar_rollout`)
 and reports the largest body-angle difference. :func:`planar_scenario` is the scenario
 (runner + options) the scenario files use; it is not in the registry of :mod:`.registry`.
@@ -26,12 +33,13 @@ and reports the largest body-angle difference. :func:`planar_scenario` is the sc
 
 from __future__ import annotations
 
+import dataclasses
 import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 from reorient._validate import finite, nonnegative, positive
 from reorient.analysis.anchors import stroke_anchor
@@ -85,8 +93,15 @@ class PlanarOptions:
             raise InvalidParameterError("rotation", self.rotation, "nonzero")
         positive("duration", self.duration)
         finite("q0", self.q0)
+        lim = self.model.limits
+        if lim is not None and not lim[0] <= self.q0 <= lim[1]:
+            raise InvalidParameterError("q0", self.q0, f"within the tail's stops [{lim[0]:.6g}, "
+                                        f"{lim[1]:.6g}] rad (limits)")
         if self.controller not in CONTROLLERS:
             raise InvalidParameterError("controller", self.controller, f"one of {CONTROLLERS}")
+        if self.validate and self.motor is not None and self.motor.rotor_inertia != 0.0:
+            raise InvalidParameterError("validate", True, "false for a motor with a rotor (the MuJoCo "
+                                        "twin has no geared rotor body yet: rotor_inertia = 0 to check)")
         if self.controller in ("plan", "bang-bang") and self.motor is None:
             raise InvalidParameterError("motor", None, f"a Motor for controller {self.controller!r}")
         positive("kp", self.kp)
@@ -99,18 +114,49 @@ class PlanarOptions:
 
 def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
     """The tail angle ``q1`` nearest ``q0`` with ``body_rotation(model, q0, q1) = rotation``
-    (eq. (7) at zero momentum; the body turns against the tail). :class:`InfeasibleError` when
-    no stroke within a turn gives it."""
+    (eq. (7) at zero momentum; the body turns against the tail), within the model's stops.
+    :class:`InfeasibleError` when no stroke within a turn (and the stops) gives it, with the
+    best rotation reachable (:func:`reachable_rotation`)."""
     def gap(q: float) -> float:
         return float(body_rotation(model, q0, q)) - rotation
 
+    lo, hi = model.limits if model.limits is not None else (-math.inf, math.inf)
     for far in (q0 - math.copysign(MAX_STROKE, rotation), q0 + math.copysign(MAX_STROKE, rotation)):
-        if gap(q0) * gap(far) < 0.0:
+        far = min(max(far, lo), hi)
+        if far != q0 and gap(q0) * gap(far) < 0.0:
             return float(brentq(gap, q0, far, xtol=1e-14))
-    reach = max(abs(float(body_rotation(model, q0, q0 + s))) for s in (-MAX_STROKE, MAX_STROKE))
-    raise InfeasibleError(f"a body rotation of {math.degrees(rotation):.4g} deg needs more than a "
-                          f"full tail turn (one turn gives {math.degrees(reach):.4g} deg): use a "
-                          "heavier or longer tail")
+    best, q_best, span = reachable_rotation(model, q0, rotation)
+    if model.limits is None:
+        raise InfeasibleError(f"a body rotation of {math.degrees(rotation):.4g} deg needs more than a "
+                              f"full tail turn (one turn gives {math.degrees(best):.4g} deg): use a "
+                              "heavier or longer tail")
+    raise InfeasibleError(
+        f"a body rotation of {math.degrees(rotation):.4g} deg is impossible within the tail's stops "
+        f"[{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg: the best reachable from "
+        f"q0 = {math.degrees(q0):.4g} deg is {math.degrees(best):.4g} deg (tail to "
+        f"{math.degrees(q_best):.4g} deg), and a sweep from stop to stop gives {math.degrees(span):.4g} deg")
+
+
+def reachable_rotation(model: PlanarTwoBody, q0: float, rotation: float
+                       ) -> tuple[float, float, float]:
+    """``(best, q_best, span)``: the largest body rotation in the sense of ``rotation`` that a
+    rest-to-rest stroke from ``q0`` reaches within one turn and the model's stops (rad; eq. (7) at
+    zero momentum), the tail angle that gives it, and the rotation of a full sweep from one
+    stop to the other in that sense (``best`` without stops)."""
+    sign = math.copysign(1.0, rotation)
+    lo, hi = model.limits if model.limits is not None else (q0 - MAX_STROKE, q0 + MAX_STROKE)
+    lo, hi = max(lo, q0 - MAX_STROKE), min(hi, q0 + MAX_STROKE)
+    grid = np.linspace(lo, hi, 2049)
+    turn = sign * np.asarray(body_rotation(model, q0, grid))
+    k = int(np.argmax(turn))
+    a, b = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+    res = minimize_scalar(lambda q: -sign * float(body_rotation(model, q0, q)), bounds=(a, b),
+                          method="bounded", options={"xatol": 1e-12})
+    q_best = float(res.x) if -res.fun >= turn[k] else float(grid[k])
+    best = float(body_rotation(model, q0, q_best))
+    ends = [float(body_rotation(model, lo, hi)), float(body_rotation(model, hi, lo))]
+    span = max(ends, key=lambda v: sign * v) if model.limits is not None else best
+    return best, q_best, span
 
 
 @dataclass(frozen=True)
@@ -154,8 +200,8 @@ def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,
     the template of the stroke ``q0 -> q_end`` (:func:`~reorient.analysis.anchors.stroke_anchor`:
     ``I_d``, ``xi``), for the body ``rotation`` (rad): the motor's rated power, its joint-side
     no-load speed and its current limit (:func:`reorient.analysis.template.plan`)."""
-    a = stroke_anchor(model, q0, q_end)
-    return plan(a.effective_inertia, rotation, motor.rated_power, motor.output_no_load_speed,
+    a = stroke_anchor(model.with_rotor(motor), q0, q_end)
+    return plan(a.effective_inertia, rotation, motor.output_rated_power, motor.output_no_load_speed,
                 a.xi, motor.current_limit)
 
 
@@ -173,7 +219,8 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
         from reorient.plan.planar import minimum_energy
         from reorient.plan.track import PlanarTracker
 
-        plan = minimum_energy(o.model, o.rotation, o.motor, o.duration, q0=o.q0)  # type: ignore[arg-type]
+        plan = minimum_energy(o.model, o.rotation, o.motor, o.duration, q0=o.q0,  # type: ignore[arg-type]
+                              q_limits=o.model.limits)
         if not plan.feasible:
             raise InfeasibleError(f"no plan turns the body {math.degrees(o.rotation):.4g} deg in "
                                   f"{o.duration:g} s within the motor's band: {plan.summary()}")
@@ -185,6 +232,7 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
 
 def run_planar(o: PlanarOptions) -> PlanarManeuver:
     """Simulate the maneuver ``o`` describes (module docstring)."""
+    o = dataclasses.replace(o, model=o.model.with_rotor(o.motor))
     q_end = stroke_end(o.model, o.q0, o.rotation)
     ctrl = _controller(o, q_end)
     x0 = np.array([0.0, o.q0, 0.0, 0.0])

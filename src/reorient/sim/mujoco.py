@@ -64,8 +64,9 @@ PLANAR_ROOT = ("x", "y", "theta")
 
 def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
     """MJCF text of the planar system (:func:`reorient.robot.builders.planar` written with a
-    planar root: slides ``x``, ``y`` and hinge ``theta``), RK4 at step ``dt``."""
-    return builders.planar(model).to_mjcf(dt, planar_root=PLANAR_ROOT)
+    planar root: slides ``x``, ``y`` and hinge ``theta``), RK4 at step ``dt``; the model's stops
+    as MuJoCo soft limits of the same law (:mod:`reorient.robot.mjcf`, "Stops")."""
+    return builders.planar(model).to_mjcf(dt, planar_root=PLANAR_ROOT, stops=model.limits is not None)
 
 
 def planar_engine(model: PlanarTwoBody, dt: float = 1e-3) -> PlanarChain:
