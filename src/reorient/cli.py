@@ -592,6 +592,71 @@ def validate_cmd(name: str, as_json: bool) -> None:
         raise click.exceptions.Exit(1)
 
 
+@cli.command(name="gearing")
+@click.argument("name", metavar="FILE|NAME")
+@click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
+              help="change a key of the file (repeatable)")
+@click.option("--ratios", type=(float, float, int), default=None, metavar="LO HI N",
+              help="sweep N gear ratios log-spaced from LO to HI (default: 200 over a decade "
+                   "either side of the rotorless optimum)")
+@click.option("--no-check", is_flag=True, help="skip the minimum-time planner at the optimum")
+@click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
+              help="write gearing.csv and gearing.png here")
+@click.option("--json", "as_json", is_flag=True, help="print one JSON object")
+def gearing_cmd(name: str, assignments: tuple[str, ...], ratios: tuple[float, float, int] | None,
+                no_check: bool, out: Path | None, as_json: bool) -> None:
+    """Which gear ratio is best for the file's motor, robot and task.
+
+    The motor template report's time to the rotation against gear ratio (the motor's rotor
+    and gearbox efficiency included), the optimal ratio with and without the rotor, the band of
+    ratios that meet the duration, and the minimum-time planner's check at the optimum. Unlike
+    `reorient design`, which sizes a tail and a motor, this keeps your motor. A planar scenario
+    file with a [motors.tail].
+    """
+    import numpy as np
+
+    from reorient.design.gearing import gearing
+    from reorient.scenarios.planar import PlanarOptions
+
+    sf = _resolve(name, assignments)
+    o = sf.options
+    if not isinstance(o, PlanarOptions) or o.motor is None:
+        raise InvalidParameterError("scenario", sf.name, "a planar scenario with a motor "
+                                    "([task] scenario = \"planar\" and [motors.tail])")
+    grid = None
+    if ratios is not None:
+        lo, hi, n = ratios
+        if not (0.0 < lo < hi < math.inf) or n < 2:
+            raise InvalidParameterError("--ratios", ratios, "LO HI N with 0 < LO < HI and N >= 2")
+        grid = np.geomspace(lo, hi, n)
+    if out is not None:
+        _check_out(out)
+    with _working("sweeping gear ratios ..."):
+        study = gearing(o.model, o.motor, o.rotation, o.duration, q0=o.q0, ratios=grid,
+                        check=not no_check)
+    written: dict[str, Path] = {}
+    if out is not None:
+        from reorient.plot import save
+
+        written = {"table": write_csv(study.to_pandas(), out / "gearing.csv", index=False),
+                   "figure": save(study.plot(), out / "gearing.png")}
+    band = study.feasible_gear_ratios
+    if as_json:
+        click.echo(json.dumps(jsonable({
+            "scenario": sf.name, "optimal_gear_ratio": study.optimal_gear_ratio,
+            "minimum_time": study.minimum_time, "feasible_gear_ratios": None if band is None else list(band),
+            "rotorless_optimal_gear_ratio": study.rotorless_optimal_gear_ratio,
+            "rotorless_minimum_time": study.rotorless_minimum_time, "duration": study.duration,
+            "planner_time": study.planner_time, "planner_feasible": study.planner_feasible,
+            "files": {k: str(v) for k, v in written.items()}}), allow_nan=False))
+    else:
+        click.echo(study.summary())
+        rows = study.to_pandas().iloc[:: max(1, len(study.ratios) // 10)]
+        click.echo(_table(rows))
+        for what, path in written.items():
+            click.echo(f"{what}: {path}")
+
+
 def _assignment(text: str) -> tuple[str, str]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():

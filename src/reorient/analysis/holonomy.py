@@ -10,12 +10,14 @@ constraint is nonholonomic exactly when ``h0 != 0`` and ``r l != 0`` (a tail off
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.optimize import brentq, minimize_scalar
 
 from reorient._validate import finite, positive, real_array
-from reorient.errors import InvalidParameterError, NotApplicableError
+from reorient.errors import InfeasibleError, InvalidParameterError, NotApplicableError
 from reorient.models.planar import PlanarTwoBody, check_planar, unwrapped_half_angle_arctan
 
 ArrayLike = np.ndarray | float
@@ -103,3 +105,54 @@ def body_rotation(model: PlanarTwoBody, q0: ArrayLike, q1: ArrayLike, h0: float 
     if not np.all(np.isfinite(out)):
         raise InvalidParameterError("q1", q1, "within a finite sweep of q0 (the rotation overflows)")
     return out
+
+
+#: widest appendage stroke searched for a body rotation (rad): one turn either way
+MAX_STROKE = 2.0 * math.pi
+
+
+def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
+    """The tail angle ``q1`` nearest ``q0`` with ``body_rotation(model, q0, q1) = rotation``
+    (eq. (7) at zero momentum; the body turns against the tail), within the model's stops.
+    :class:`InfeasibleError` when no stroke within a turn (and the stops) gives it, with the
+    best rotation reachable (:func:`reachable_rotation`)."""
+    def gap(q: float) -> float:
+        return float(body_rotation(model, q0, q)) - rotation
+
+    lo, hi = model.limits if model.limits is not None else (-math.inf, math.inf)
+    for far in (q0 - math.copysign(MAX_STROKE, rotation), q0 + math.copysign(MAX_STROKE, rotation)):
+        far = min(max(far, lo), hi)
+        if far != q0 and gap(q0) * gap(far) < 0.0:
+            return float(brentq(gap, q0, far, xtol=1e-14))
+    best, q_best, span = reachable_rotation(model, q0, rotation)
+    if model.limits is None:
+        raise InfeasibleError(f"a body rotation of {math.degrees(rotation):.4g} deg needs more than a "
+                              f"full tail turn (one turn gives {math.degrees(best):.4g} deg): use a "
+                              "heavier or longer tail")
+    raise InfeasibleError(
+        f"a body rotation of {math.degrees(rotation):.4g} deg is impossible within the tail's stops "
+        f"[{math.degrees(lo):.4g}, {math.degrees(hi):.4g}] deg: the best reachable from "
+        f"q0 = {math.degrees(q0):.4g} deg is {math.degrees(best):.4g} deg (tail to "
+        f"{math.degrees(q_best):.4g} deg), and a sweep from stop to stop gives {math.degrees(span):.4g} deg")
+
+
+def reachable_rotation(model: PlanarTwoBody, q0: float, rotation: float
+                       ) -> tuple[float, float, float]:
+    """``(best, q_best, span)``: the largest body rotation in the sense of ``rotation`` that a
+    rest-to-rest stroke from ``q0`` reaches within one turn and the model's stops (rad; eq. (7) at
+    zero momentum), the tail angle that gives it, and the rotation of a full sweep from one
+    stop to the other in that sense (``best`` without stops)."""
+    sign = math.copysign(1.0, rotation)
+    lo, hi = model.limits if model.limits is not None else (q0 - MAX_STROKE, q0 + MAX_STROKE)
+    lo, hi = max(lo, q0 - MAX_STROKE), min(hi, q0 + MAX_STROKE)
+    grid = np.linspace(lo, hi, 2049)
+    turn = sign * np.asarray(body_rotation(model, q0, grid))
+    k = int(np.argmax(turn))
+    a, b = grid[max(k - 1, 0)], grid[min(k + 1, grid.size - 1)]
+    res = minimize_scalar(lambda q: -sign * float(body_rotation(model, q0, q)), bounds=(a, b),
+                          method="bounded", options={"xatol": 1e-12})
+    q_best = float(res.x) if -res.fun >= turn[k] else float(grid[k])
+    best = float(body_rotation(model, q0, q_best))
+    ends = [float(body_rotation(model, lo, hi)), float(body_rotation(model, hi, lo))]
+    span = max(ends, key=lambda v: sign * v) if model.limits is not None else best
+    return best, q_best, span

@@ -387,6 +387,23 @@ def minimum_time(body_inertia: ArrayLike, angle: ArrayLike, power: ArrayLike,
                          body_inertia=body_inertia, angle=angle, power=power, xi=xi)
 
 
+def switched_halting_time(body_inertia: ArrayLike, angle: ArrayLike, power: ArrayLike,
+                          no_load_speed: ArrayLike, xi: ArrayLike = 1.0, beta: float = 1.0
+                          ) -> np.ndarray:
+    """Halting time (s) of the critically switched rest-to-rest turn by ``angle`` (rad) of a
+    motor of peak ``power`` (W) and joint no-load speed ``no_load_speed`` (rad/s), any gearing,
+    broadcast over every argument: ``t_h = t~_h(omega~, t~_c(omega~)) / gamma`` with
+    ``omega~ = xi omega_m / (gamma |theta_bf|)`` (eqs. (1)-(2), (27)-(28), (33)); the
+    ``t_halt`` of :func:`plan`, for a whole sweep of gear ratios at once."""
+    beta = check_beta(beta)
+    gamma = rescaling_rate(body_inertia, power, xi, angle)
+    w = positive_array("xi", xi) * positive_array("no_load_speed", no_load_speed) / \
+        (gamma * np.abs(nonzero_array("angle", angle)))
+    t_h = halting_dimensionless(w, critical_switch_time(w, beta), beta)[0] / gamma
+    return finite_result(t_h, body_inertia=body_inertia, angle=angle, power=power,
+                         no_load_speed=no_load_speed, xi=xi)
+
+
 @dataclass(frozen=True)
 class TemplatePlan:
     """The switched manoeuvre of a given motor on a given template, in SI units.

@@ -11,13 +11,14 @@ from collections.abc import Callable
 from typing import Any
 
 from reorient.plot.animate import ANIMATIONS, animate
-from reorient.plot.design import plot_appendage_comparison, plot_design, plot_motor_use
+from reorient.plot.design import plot_appendage_comparison, plot_design, plot_gearing, plot_motor_use
 from reorient.plot.trajectory import plot_trajectory, save
 
 #: the figure of each result class that does not forward to one itself
 FIGURES: dict[str, Callable[..., Any]] = {
     "DesignReport": plot_design,
     "AppendageComparison": plot_appendage_comparison,
+    "GearingStudy": plot_gearing,
 }
 
 
@@ -32,4 +33,4 @@ def figure(result: Any, *args: Any, **kwargs: Any) -> Any:
 
 
 __all__ = ["ANIMATIONS", "FIGURES", "animate", "figure", "plot_appendage_comparison", "plot_design",
-           "plot_motor_use", "plot_trajectory", "save"]
+           "plot_gearing", "plot_motor_use", "plot_trajectory", "save"]

@@ -102,3 +102,35 @@ def plot_motor_use(traj: Any, motor: Any, torque: str = "tau", speed: str = "q_d
         ax.legend(loc="best", fontsize="small")
     axes[0, 0].figure.tight_layout()
     return axes
+
+
+def plot_gearing(study: Any, ax: Any = None) -> Any:
+    """A :class:`~reorient.design.gearing.GearingStudy`: the template's halting time against
+    gear ratio (log scale) with and without the rotor, the duration asked for, the band of
+    ratios that meet it and the optimum. Returns the axes."""
+    if ax is None:
+        _, ax = plt.subplots(figsize=(7, 4.2))
+    ax.semilogx(study.ratios, study.times, color="C3", lw=2, label="template, rotor included")
+    ax.semilogx(study.ratios, study.rotorless_times, color="C0", lw=1.5, ls="--",
+                label="template, no rotor")
+    ax.axhline(study.duration, color="k", ls=":", lw=1, label=f"duration {study.duration:g} s")
+    if study.feasible_gear_ratios is not None:
+        ax.axvspan(*study.feasible_gear_ratios, color="C2", alpha=0.12, label="ratios that meet it")
+    ax.plot([study.optimal_gear_ratio], [study.minimum_time], "o", color="C3",
+            label=f"optimum {study.optimal_gear_ratio:.3g}:1, {study.minimum_time:.3g} s")
+    ax.plot([study.rotorless_optimal_gear_ratio], [study.rotorless_minimum_time], "s", color="C0",
+            label=f"no rotor {study.rotorless_optimal_gear_ratio:.3g}:1")
+    if study.planner_time is not None:
+        ax.plot([study.optimal_gear_ratio], [study.planner_time], "x", color="k", ms=9,
+                label=f"planner {study.planner_time:.3g} s")
+    finite = study.times[np.isfinite(study.times)]
+    if finite.size:
+        ax.set_ylim(0.0, min(float(np.max(finite)), 4.0 * study.minimum_time))
+    ax.set_xlabel("gear ratio G (motor turns per joint turn)")
+    ax.set_ylabel("time to turn the body (s)")
+    ax.set_title(f"body rotation {np.degrees(study.rotation):.3g} deg: time against gear ratio",
+                 fontsize="medium")
+    ax.grid(True, which="both", alpha=0.3)
+    ax.legend(loc="best", fontsize="small")
+    ax.figure.tight_layout()
+    return ax
