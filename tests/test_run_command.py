@@ -185,8 +185,11 @@ def test_the_readme_robot_runs_as_written(tmp_path, capsys):
     assert printed["scenario"] == "my-robot" and abs(printed["final_attitude_error"][0]) < math.radians(0.01)
     assert main(["validate", str(tmp_path / "my_robot.toml")]) == 0
     motor = load(tmp_path / "my_robot.toml").options.motor
-    # datasheet: stall k V / R times the gear ratio, no-load V / k over it
-    assert (motor.output_stall_torque, motor.output_no_load_speed) == pytest.approx((1.8, 40.0), rel=1e-14)
+    # datasheet: stall k V / R times the gear ratio and the gearbox's 0.9, no-load V / k over it
+    assert (motor.output_stall_torque, motor.output_no_load_speed) == \
+        pytest.approx((0.9 * 1.8, 40.0), rel=1e-14)
+    assert load(tmp_path / "my_robot.toml").options.model.limits == \
+        pytest.approx((-math.radians(150), math.radians(150)), rel=1e-14)
 
 
 def test_set_applies_to_a_scenario_file(tmp_path, capsys):
