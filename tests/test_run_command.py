@@ -57,16 +57,19 @@ def test_run_writes_the_report_folder_and_prints_one_json_object(tmp_path, capsy
 
 def test_a_flagged_run_says_so_at_the_top(tmp_path, capsys):
     """The 2-DOF tail released at roll 30 deg, pitch -20 deg runs into its yaw stop; at
-    dt = 1 ms the contact drifts past the momentum tolerance: INACCURATE."""
+    dt = 1 ms the contact drifts past the momentum tolerance: INACCURATE, and the exit status
+    is 1 (the report written). It also lands 7.8 deg off level past the stop: the task's
+    verdict comes first."""
     text = (BUILTIN_DIR / "tail2-fall.toml").read_text().replace("dt = 5e-4", "dt = 1e-3")
     for old, new in (("roll_deg = 15.0", "roll_deg = 30.0"), ("pitch_deg = -15.0", "pitch_deg = -20.0"),
                      ("mujoco = true", "mujoco = false")):
         text = text.replace(old, new)
     (tmp_path / "coarse.toml").write_text(text)
     out = tmp_path / "out"
-    assert main(["run", str(tmp_path / "coarse.toml"), "--out", str(out)]) == 0
-    printed = capsys.readouterr().out
-    assert printed.startswith("FLAGGED all: INACCURATE")
+    assert main(["run", str(tmp_path / "coarse.toml"), "--out", str(out)]) == 1
+    printed = capsys.readouterr().out.splitlines()
+    assert printed[0].startswith("task MISSED: land level") and "a stop hit (tail_yaw" in printed[0]
+    assert printed[1].startswith("FLAGGED all: INACCURATE")
     summary = json.loads((out / "summary.json").read_text())
     assert summary["status"] == {"all": "INACCURATE"} and "drift" in summary["flagged"]["all"]
     body = (out / "report.html").read_text().split("<body>")[1]

@@ -530,7 +530,9 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
 
     FILE is a scenario file (TOML), NAME a built-in scenario file or a registered scenario
     (`reorient scenarios`). The folder holds report.html (open it in a browser),
-    summary.json, trajectory.parquet, and NAME.csv, NAME.json, NAME.png.
+    summary.json, trajectory.parquet, and NAME.csv, NAME.json, NAME.png. The first line is
+    the task's verdict; the exit status is 1 when the task is missed or a run is flagged
+    (INACCURATE), with the report written.
     """
     from reorient.report import write_report
 
@@ -543,16 +545,21 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     except OSError as exc:
         raise InvalidParameterError("--out", str(out), f"a writable folder ({exc})") from None
     error = record.final_attitude_error()
+    verdict = record.verdict
     if as_json:
-        click.echo(json.dumps(jsonable({"scenario": sf.name, "final_attitude_error": error,
+        click.echo(json.dumps(jsonable({**verdict.fields(), "scenario": sf.name,
+                                        "final_attitude_error": error,
                                         "report": str(report), "flagged": record.flagged,
                                         "status": {k: v.name for k, v in record.statuses().items()},
                                         "mujoco_difference": record.mujoco_difference()}),
                               allow_nan=False))
+        _run_failed(record)
         return
+    summary = record.result.summary()
+    click.echo(verdict.line())  # the verdict first, said once
     for run, why in record.flagged.items():
         click.echo(f"FLAGGED {run}: {why}")
-    click.echo(record.result.summary())
+    click.echo(summary.removeprefix(verdict.line()).lstrip("\n"))
     if error:
         axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
         click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
@@ -560,6 +567,18 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     click.echo(f"table: {out / f'{sf.name}.csv'}; data: {out / f'{sf.name}.json'}; "
                f"figure: {out / f'{sf.name}.png'}")
     click.echo(f"report: {report}")
+    _run_failed(record)
+
+
+def _run_failed(record: RunRecord) -> None:
+    """Exit 1, after the report is written, when the task was missed or a run is flagged
+    (:attr:`RunRecord.failed`), the reason on stderr."""
+    if not record.failed:
+        return
+    why = (record.verdict.line() if record.verdict.met is False else
+           "; ".join(f"{k}: {v}" for k, v in record.flagged.items()))
+    print(f"error: {record.name}: {why}", file=sys.stderr)
+    raise click.exceptions.Exit(1)
 
 
 @cli.command(name="validate")

@@ -3,7 +3,8 @@
 Figures are embedded as base64 PNG data URIs, animations (when given) as GIF ones; tables
 carry their units in the headers; the page shows the scenario file as given, the resolved
 parameters, the version, the exact command and the date, and a flagged run
-(:attr:`RunRecord.flagged`) in a banner at the top.
+(:attr:`RunRecord.flagged`) in a banner at the top, under the task's verdict
+(:attr:`RunRecord.verdict`: green when met, red when missed, grey with no task to verify).
 """
 
 from __future__ import annotations
@@ -29,6 +30,7 @@ pre{background:#f7f7f7;border:1px solid #ddd;padding:.8em;overflow:auto;font-siz
 img{max-width:100%;border:1px solid #eee}
 .flag{background:#fde2e1;border:2px solid #c62828;padding:.8em;font-weight:bold}
 .ok{background:#e6f4ea;border:1px solid #2e7d32;padding:.6em}
+.note{background:#f3f3f3;border:1px solid #999;padding:.6em}
 .meta td{text-align:left}
 """
 
@@ -70,19 +72,26 @@ def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]
     s = record.summary()
     name = html.escape(record.name)
     parts = [f"<h1>reorient report: {name}</h1>"]
+    verdict = record.verdict
+    kind = {True: "ok", False: "flag", None: "note"}[verdict.met]
+    parts.append(f'<div class="{kind}" id="verdict">{html.escape(verdict.line())}</div>')
     if record.flagged:
         items = "".join(f"<li>{html.escape(k)}: {html.escape(v)}</li>" for k, v in record.flagged.items())
         parts.append(f'<div class="flag" id="status">FLAGGED: a run is not to be trusted as it '
                      f"stands<ul>{items}</ul></div>")
-    else:
-        parts.append('<div class="ok" id="status">every run completed within its momentum tolerance'
-                     "</div>")
+    else:  # green only when the task was not missed
+        kind = "note" if verdict.met is False else "ok"
+        parts.append(f'<div class="{kind}" id="status">every run completed within its momentum '
+                     "tolerance</div>")
     if record.scenario.description:
         parts.append(f"<p>{html.escape(record.scenario.description)}</p>")
     error = record.final_attitude_error()
     axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("theta",) * len(error)
-    rows: list[tuple[object, ...]] = [(f"final attitude error, {a}", v, math.degrees(v))
-                                      for a, v in zip(axes, error, strict=True)]
+    rows: list[tuple[object, ...]] = []
+    if verdict.met is not None:
+        rows += [("task met", str(verdict.met), ""), ("task error", verdict.error, verdict.error_deg),
+                 ("task tolerance", verdict.tolerance, math.degrees(verdict.tolerance))]
+    rows += [(f"final attitude error, {a}", v, math.degrees(v)) for a, v in zip(axes, error, strict=True)]
     rows += [(f"MuJoCo difference, {k}", v, math.degrees(v)) for k, v in record.mujoco_difference().items()]
     rows += [(f"status, {k}", v.name, "") for k, v in record.statuses().items()]
     parts += ["<h2>Summary</h2>", table(rows, ["quantity", "value (rad)", "value (deg)"],

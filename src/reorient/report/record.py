@@ -19,6 +19,7 @@ import numpy as np
 
 from reorient.results import Result, jsonable
 from reorient.sim.trajectory import Status, Trajectory
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -95,6 +96,21 @@ class RunRecord:
         return {name: traj.status for name, traj in self.trajectories().items()}
 
     @property
+    def verdict(self) -> Verdict:
+        """Whether the run did its task: the result's ``verdict`` (:mod:`reorient.verdict`), or
+        no task to verify when its class states none."""
+        verdict = getattr(self.result, "verdict", None)
+        if isinstance(verdict, Verdict):
+            return verdict
+        return Verdict.no_task(f"{type(self.result).__name__} states no task")
+
+    @property
+    def failed(self) -> bool:
+        """The task was missed or a run is not to be trusted (:attr:`flagged`): ``reorient run``
+        exits 1."""
+        return self.verdict.met is False or bool(self.flagged)
+
+    @property
     def flagged(self) -> dict[str, str]:
         """Runs whose status is not to be trusted (INACCURATE or FAILED) and why."""
         return {name: f"{traj.status.name}: {traj.message}" for name, traj in self.trajectories().items()
@@ -151,8 +167,10 @@ class RunRecord:
         return rows
 
     def summary(self) -> dict[str, Any]:
-        """The contents of ``summary.json`` (JSON types, NaN as null)."""
+        """The contents of ``summary.json`` (JSON types, NaN as null): the verdict first
+        (:meth:`Verdict.fields`: ``task_met``, ``task_error_deg``, ``task_reason``, ...)."""
         return jsonable({
+            **self.verdict.fields(),
             "scenario": self.name, "description": self.scenario.description,
             "runs": self.scenario.scenario.name,
             "source": None if self.scenario.path is None else str(self.scenario.path),

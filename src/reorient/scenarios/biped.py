@@ -42,6 +42,7 @@ from reorient.motor import Motor
 from reorient.results import Result
 from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory, simulate
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -132,6 +133,12 @@ class StanceResult(Result):
     max_torso_error: float
     peak_torque: np.ndarray
     saturated_fraction: np.ndarray
+
+    @property
+    def verdict(self) -> Verdict:
+        """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
+        return Verdict.no_task("a demonstration of the torso held by computed torque while the base "
+                               "rolls; its figures are the torso error and the motor use")
 
     def to_pandas(self) -> pd.DataFrame:
         df = self.trajectory.to_pandas()
@@ -224,6 +231,12 @@ class FlightCorrection(Result):
             if s.strategy == strategy:
                 return s
         raise KeyError(f"no strategy {strategy!r}")
+
+    @property
+    def verdict(self) -> Verdict:
+        """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
+        return Verdict.no_task("a comparison of the torso pitch each leg strategy corrects in a "
+                               "flight, not a target")
 
     def to_pandas(self) -> pd.DataFrame:
         import pandas as pd

@@ -59,6 +59,7 @@ from reorient.scenarios.biped import HIP_RANGE, KNEE_RANGE, default_motors
 from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory, simulate
 from reorient.sim.mujoco_ground import DEFAULT_FRICTION, ground_rollout
+from reorient.verdict import Reason, Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -176,6 +177,15 @@ class BalanceResult(Result):
     peak_torque: np.ndarray
     peak_speed: np.ndarray
     peak_power: np.ndarray
+
+    @property
+    def verdict(self) -> Verdict:
+        """Recovered from the push: in MuJoCo the torso ends within :data:`RECOVERY_TOL` of its
+        posture, the wheels on the floor and the robot standing; the error is the largest
+        torso pitch error of the run."""
+        reasons = () if self.recovered else (Reason("fell", "not recovered from the push"),)
+        return Verdict("recover from the push", self.recovered, self.max_pitch_error,
+                       RECOVERY_TOL, reasons)
 
     def to_pandas(self) -> pd.DataFrame:
         df = self.trajectory.to_pandas()
@@ -509,6 +519,15 @@ class JumpResult(Result):
     peak_torque: np.ndarray
     peak_speed: np.ndarray
     peak_power: np.ndarray
+
+    @property
+    def verdict(self) -> Verdict:
+        """Landed upright: the torso within :data:`UPRIGHT_TOL` of upright from
+        :data:`UPRIGHT_DELAY` after touchdown on; the error is the torso pitch at touchdown
+        minus its target."""
+        reasons = () if self.landed_upright else (Reason("fell", "did not land upright"),)
+        return Verdict("land upright", self.landed_upright, self.touchdown_pitch_error,
+                       UPRIGHT_TOL, reasons)
 
     def to_pandas(self) -> pd.DataFrame:
         df = self.trajectory.to_pandas()

@@ -23,6 +23,7 @@ from reorient.models.presets import machairas_quadruped
 from reorient.results import Result
 from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory, simulate
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -72,6 +73,11 @@ class PlanarDemo(Result):
         """Body angle at every sample by eq. (7) from the simulated tail angle (rad)."""
         th, q = self.trajectory.state("theta"), self.trajectory.state("q")
         return th[0] + body_rotation(self.model, q[0], q)
+
+    @property
+    def verdict(self) -> Verdict:
+        """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
+        return Verdict.no_task("a check of the simulated body rotation against its closed form (eq. 7)")
 
     def to_pandas(self) -> pd.DataFrame:
         """The trajectory's samples and the closed-form body angle ``theta_closed_form``."""

@@ -61,6 +61,7 @@ from reorient.rotations import (
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, joint_limit, simulate
 from reorient.sim.floating_loop import simulate_qp
+from reorient.verdict import LEVEL_TOLERANCE, Verdict, attitude_verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -87,7 +88,9 @@ class FallOptions:
     (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
     the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
     minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
-    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`). Sequences are stored as tuples.
+    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`); ``tolerance`` (rad,
+    > 0) the roll and pitch error a level landing accepts (:attr:`FallResult.verdict`).
+    Sequences are stored as tuples.
     """
 
     robot: RobotSpec | HybridParams | None = None
@@ -102,8 +105,10 @@ class FallOptions:
     weights: Sequence[float] = (0.02, 1.0, 1.0)
     validate: bool = False
     engine: str = "compiled"
+    tolerance: float = LEVEL_TOLERANCE
 
     def __post_init__(self) -> None:
+        positive("tolerance", self.tolerance)
         if self.engine not in ENGINES:
             raise InvalidParameterError("engine", self.engine, f"one of {ENGINES}")
         if not (self.robot is None or isinstance(self.robot, RobotSpec | HybridParams)):
@@ -327,6 +332,16 @@ class FallResult(Result):
     h_world: np.ndarray
     runs: tuple[FallRun, ...]
     primary: str = field(default="hybrid")
+    tolerance: float = LEVEL_TOLERANCE
+    """Roll and pitch error a level landing accepts (rad, :attr:`verdict`)."""
+
+    @property
+    def verdict(self) -> Verdict:
+        """Whether the primary run landed level within :attr:`tolerance` with no joint past a
+        stop (:func:`reorient.verdict.attitude_verdict`)."""
+        r = self.run(self.primary)
+        return attitude_verdict(r.touchdown_error, self.tolerance, r.limit_margin,
+                                f"land level (roll and pitch), configuration {r.name!r}")
 
     def run(self, name: str) -> FallRun:
         for r in self.runs:
@@ -356,7 +371,7 @@ class FallResult(Result):
         return plot_fall(self)
 
     def summary(self) -> str:
-        return "\n".join([f"{self.robot.name} dropped from {self.height:g} m "
+        return "\n".join([self.verdict.line(), f"{self.robot.name} dropped from {self.height:g} m "
                           f"(t_f = {self.flight_time:.4g} s), "
                           f"momentum |h| = {np.linalg.norm(self.h_world):.3g} kg m^2/s:",
                           *(f"  {r.summary()}" for r in self.runs)])
@@ -517,7 +532,7 @@ def run_fall(options: FallOptions) -> FallResult:
     s = FallSetup.from_options(options)
     runs = tuple(s.run(name) for name in s.configurations)
     return FallResult(s.spec, s.params, s.height, s.flight_time, s.h_world, runs,
-                      primary_configuration(s.spec, s.configurations))
+                      primary_configuration(s.spec, s.configurations), options.tolerance)
 
 
 def primary_configuration(spec: RobotSpec, named: dict[str, tuple[str, ...]] | None = None) -> str:

@@ -17,6 +17,7 @@ registered scenario of :mod:`.registry`) and fills its options dataclass from th
   or ``from_urdf = true`` (the URDF joint's effort and velocity); ``current_limit`` (fraction);
   ``voltage`` (V) beside the output values gives the electrical side;
 * ``[task]``, ``[controller]``, ``[simulation]``, ``[validation]``: the options (SI units;
+  ``[task] tolerance_deg`` the error the task accepts, :mod:`reorient.verdict`;
   ``mujoco = true`` replays the run in MuJoCo, ``bound_deg`` the agreement ``reorient validate``
   asks for, ``max_steps`` the largest run accepted).
 
@@ -427,14 +428,15 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
     "fall": {
         "task": {"height": ("height", "float"), "yaw_deg": ("yaw", "deg"), "pitch_deg": ("pitch", "deg"),
                  "roll_deg": ("roll", "deg"), "rate_deg_s": ("initial_rate", "degs"),
-                 "configurations": ("configurations", "strs")},
+                 "configurations": ("configurations", "strs"),
+                 "tolerance_deg": ("tolerance", "deg")},
         "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
                        "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
         "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
     },
     "planar": {
         "task": {"rotation_deg": ("rotation", "deg"), "duration": ("duration", "float"),
-                 "q0_deg": ("q0", "deg")},
+                 "q0_deg": ("q0", "deg"), "tolerance_deg": ("tolerance", "deg")},
         "controller": {"kp": ("kp", "float"), "kv": ("kv", "float")},
         "simulation": {"dt": ("dt", "float"), "settle": ("settle", "float")},
     },

@@ -46,6 +46,7 @@ from reorient.motor import Motor
 from reorient.results import Result
 from reorient.scenarios.registry import Scenario
 from reorient.sim.core import Controller, Trajectory, simulate
+from reorient.verdict import ROTATION_TOLERANCE, Verdict, planar_verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -62,7 +63,9 @@ class PlanarOptions:
     ``motor`` (None: ideal torque source; required by ``"plan"``), the body ``rotation`` (rad)
     in ``duration`` (s) from the tail angle ``q0`` (rad), the ``controller`` (one of
     :data:`CONTROLLERS`) with error-dynamics gains ``kp`` (1/s^2) and ``kv`` (1/s), simulated
-    ``settle`` s past ``duration`` with RK4 steps ``dt`` (s); ``validate`` adds the MuJoCo run."""
+    ``settle`` s past ``duration`` with RK4 steps ``dt`` (s); ``validate`` adds the MuJoCo run.
+    ``tolerance`` (rad, > 0) is the body-angle error the task accepts at the end
+    (:func:`reorient.verdict.planar_verdict`; default 1 deg)."""
 
     model: PlanarTwoBody = field(default_factory=machairas_quadruped)
     motor: Motor | None = None
@@ -75,6 +78,7 @@ class PlanarOptions:
     settle: float = 0.05
     dt: float = 5e-4
     validate: bool = False
+    tolerance: float = ROTATION_TOLERANCE
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, PlanarTwoBody):
@@ -95,6 +99,7 @@ class PlanarOptions:
         positive("dt", self.dt)
         if self.dt > self.duration:
             raise InvalidParameterError("dt", self.dt, f"<= duration = {self.duration:g} s")
+        positive("tolerance", self.tolerance)
 
 
 def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
@@ -115,19 +120,36 @@ def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
 
 @dataclass(frozen=True)
 class PlanarManeuver(Result):
-    """A planar maneuver's run: the stroke, the trajectory and how close the body came."""
+    """A planar maneuver's run: the stroke planned, the trajectory, how close the body came and
+    whether that did the task (:attr:`verdict`)."""
 
     options: PlanarOptions
     q_end: float
-    """Tail angle at the end of the stroke (rad, eq. (7))."""
+    """Tail angle the stroke was planned to end at (rad, eq. (7)); :attr:`q_reached` is where
+    the run's tail ended."""
     trajectory: Trajectory
     final_error: float
     """``theta(end) - rotation`` (rad)."""
     peak_torque: float
     peak_speed: float
     peak_power: float
+    """Largest mechanical power ``|tau q_dot|`` at the joint (W)."""
     mujoco_difference: float | None = None
     """Largest ``|theta - theta_MuJoCo|`` over the run (rad), if run."""
+
+    @property
+    def q_reached(self) -> float:
+        """The tail angle at the end of the run (rad): the stroke reached."""
+        return float(self.trajectory.state("q")[-1])
+
+    @property
+    def verdict(self) -> Verdict:
+        """Whether the body turned by the rotation within the tolerance and came to rest
+        (:func:`reorient.verdict.planar_verdict`; the joint's stops, when the model has them,
+        :func:`_stops`)."""
+        o = self.options
+        return planar_verdict(self.trajectory, o.rotation, o.duration, o.tolerance, o.motor,
+                              _stops(o.model))
 
     def to_pandas(self) -> pd.DataFrame:
         """The trajectory's samples (``theta``, ``q``, rates, ``tau``)."""
@@ -137,15 +159,26 @@ class PlanarManeuver(Result):
         return self.trajectory.plot(["theta", "q"])
 
     def summary(self) -> str:
+        """The verdict first (:attr:`verdict`), then what the run did: the body rotation and
+        tail stroke reached (and the stroke planned), the peaks."""
         o = self.options
-        text = (f"planar {o.controller}: body rotation {math.degrees(o.rotation):.4g} deg in "
-                f"{o.duration:g} s by a tail stroke {math.degrees(o.q0):.4g} -> "
-                f"{math.degrees(self.q_end):.4g} deg; final error "
+        turned = float(self.trajectory.state("theta")[-1])
+        text = (f"planar {o.controller}: body turned {math.degrees(turned):.4g} deg of "
+                f"{math.degrees(o.rotation):.4g} in {o.duration:g} s (+{o.settle:g} s settle) by a "
+                f"tail stroke {math.degrees(o.q0):.4g} -> {math.degrees(self.q_reached):.4g} deg "
+                f"reached ({math.degrees(self.q_end):.4g} deg planned); final error "
                 f"{math.degrees(self.final_error):+.3g} deg; peak torque {self.peak_torque:.3g} N m, "
-                f"speed {self.peak_speed:.3g} rad/s, power {self.peak_power:.3g} W")
+                f"speed {self.peak_speed:.3g} rad/s, mechanical power {self.peak_power:.3g} W")
         if self.mujoco_difference is not None:
             text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
-        return text
+        return f"{self.verdict.line()}\n{text}"
+
+
+def _stops(model: PlanarTwoBody) -> tuple[float, float] | None:
+    """The appendage joint's stops ``(lo, hi)`` (rad) of ``model``, None when it has none (a
+    model with a ``limits`` pair)."""
+    limits = getattr(model, "limits", None)
+    return None if limits is None else (float(limits[0]), float(limits[1]))
 
 
 def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,

@@ -34,6 +34,7 @@ from reorient.models.presets import machairas_quadruped
 from reorient.results import Result
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, simulate
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -141,6 +142,11 @@ class StudyResult(Result):
                 "asymmetry": profile_asymmetry(traj.state("q_dot")),
             })
         return pd.DataFrame(rows)
+
+    @property
+    def verdict(self) -> Verdict:
+        """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
+        return Verdict.no_task("a study of the peak motor demands as a parameter varies")
 
     def to_pandas(self) -> pd.DataFrame:
         """:meth:`table`."""

@@ -30,6 +30,7 @@ from reorient.motor import Motor
 from reorient.results import Result
 from reorient.scenarios.registry import register
 from reorient.sim.core import Trajectory
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -119,6 +120,12 @@ class NonlinearTailComparison(Result):
     def figures(self) -> dict[str, float | bool]:
         """The scalar figures (:data:`FIGURES`), one row of :func:`nonlinear_tail_error_table`."""
         return {name: getattr(self, name) for name in FIGURES}
+
+    @property
+    def verdict(self) -> Verdict:
+        """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
+        return Verdict.no_task("a comparison of the motor template's prediction with the nonlinear "
+                               "tail")
 
     def to_pandas(self) -> pd.DataFrame:
         import pandas as pd

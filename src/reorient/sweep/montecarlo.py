@@ -24,6 +24,7 @@ from reorient._validate import positive
 from reorient.errors import InvalidParameterError
 from reorient.sweep.runner import SweepReport, run_sweep
 from reorient.sweep.spec import Axis, SweepSpec, get_path
+from reorient.verdict import LEVEL_TOLERANCE
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -69,7 +70,7 @@ def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi /
 
 
 def fall_success(table: pd.DataFrame, configuration: str = "hybrid",
-                 tolerance: float = math.radians(5.0)) -> pd.Series:
+                 tolerance: float = LEVEL_TOLERANCE) -> pd.Series:
     """Per row: landed level (``|roll|``, ``|pitch|`` errors <= ``tolerance`` rad) with every
     joint within its stops, and the point feasible."""
     tol = math.degrees(positive("tolerance", tolerance))
@@ -110,7 +111,7 @@ class Robustness:
 
 
 def robustness(out: str | Path, n: int = 256, seed: int = 0, configuration: str | None = None,
-               tolerance: float = math.radians(5.0), scenario: str = "fall",
+               tolerance: float = LEVEL_TOLERANCE, scenario: str = "fall",
                uncertainty: Mapping[str, float] | None = None, executor_name: str = "inprocess",
                workers: int | None = None, scheduler: str | None = None, progress: bool = False,
                command: str = "", chunk: int = 16) -> Robustness:
