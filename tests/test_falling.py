@@ -86,7 +86,7 @@ def test_comparison_table(default_fall):
     table = default_fall.table
     assert list(table.index) == ["tail", "wheels", "hybrid"]
     for col in ("roll error (deg)", "pitch error (deg)", "peak wheel torque (N m)",
-                "peak tail power (W)", "tail limit margin (deg)"):
+                "peak tail mechanical power (W)", "tail limit margin (deg)"):
         assert col in table.columns
     assert np.isclose(table.loc["hybrid", "roll error (deg)"],
                       math.degrees(default_fall.touchdown_error[2]))

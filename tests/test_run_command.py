@@ -38,7 +38,7 @@ def test_run_writes_the_report_folder_and_prints_one_json_object(tmp_path, capsy
     assert printed["scenario"] == "quadruped-tail" and printed["report"] == str(out / "report.html")
     assert sorted(p.name for p in out.iterdir()) == sorted([
         "report.html", "summary.json", "trajectory.parquet", "trajectory.csv", "quadruped-tail.csv",
-        "quadruped-tail.json", "quadruped-tail.png"])
+        "quadruped-tail.json", "quadruped-tail.png", "motor_use.png"])
     direct = load("quadruped-tail").run()
     assert printed["final_attitude_error"] == pytest.approx([direct.final_error], rel=1e-12)
     traj = pd.read_parquet(out / "trajectory.parquet")

@@ -16,6 +16,7 @@ from reorient.control.switched import (
     body_at_rest,
     saturated_pd,
 )
+from reorient.electrical import MotorUse, motor_use
 
 __all__ = [
     "BodyAngleController",
@@ -23,6 +24,7 @@ __all__ = [
     "EventSwitchedBangBang",
     "MotorLimited",
     "MotorPeaks",
+    "MotorUse",
     "Quintic",
     "SaturationReport",
     "TailAngleController",
@@ -30,5 +32,6 @@ __all__ = [
     "body_at_rest",
     "motor_peaks",
     "motor_power",
+    "motor_use",
     "saturated_pd",
 ]

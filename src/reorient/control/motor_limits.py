@@ -5,7 +5,8 @@
 rate ``q_dot`` of the appendage, the motor's output shaft) and can replay a
 finished run to report when, for how long and by how much the request exceeded
 the band. :func:`motor_peaks` gives the peak torque, speed and mechanical power
-``P = tau q_dot`` of a run (the planar tail paper, sec. 5: the quantities that size a motor).
+``P = tau q_dot`` of a run (the planar tail paper, sec. 5: the quantities that size a motor);
+:func:`motor_use` (:mod:`reorient.electrical`) adds the electrical side and the energy.
 """
 
 from __future__ import annotations
@@ -15,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._numba import numba
+from reorient.electrical import mechanical_power
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
@@ -121,8 +123,9 @@ class MotorPeaks:
 
 
 def motor_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
-    """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample."""
-    return traj.u[:, traj.input_names.index(torque)] * traj.state(speed)
+    """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample
+    (:func:`reorient.electrical.mechanical_power`)."""
+    return mechanical_power(traj, torque, speed)
 
 
 def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> MotorPeaks:

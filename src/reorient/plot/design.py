@@ -54,21 +54,27 @@ def plot_appendage_comparison(comparison: Any, axes: Any = None) -> Any:
 
 
 def plot_motor_use(traj: Any, motor: Any, torque: str = "tau", speed: str = "q_dot",
-                   axes: Any = None) -> Any:
+                   axes: Any = None, angle: str = "q") -> Any:
     """What a run asks of ``motor`` (a :class:`~reorient.motor.Motor`), against what it can give.
 
-    Four panels: (a) the run's path in the torque-speed plane inside the motor's four-quadrant
+    Six panels: (a) the run's path in the torque-speed plane inside the motor's four-quadrant
     band (:meth:`Motor.torque_bounds`); (b) torque against time between the bounds at the
     run's speed; (c) joint speed against time with the no-load speed; (d) mechanical power
-    ``tau q_dot`` against time with the rated power. ``torque`` and ``speed`` name the input
-    and state of ``traj`` the motor drives. Returns the 2 x 2 axes.
+    ``tau q_dot`` against time with the rated power; (e) the motor current against the
+    amplifier's limit and (f) the electrical power drawn and the copper loss, with the energy
+    (:func:`reorient.electrical.motor_use`); without a supply voltage (e) and (f) say so.
+    ``torque``, ``speed`` and ``angle`` name the input and states of ``traj`` the motor drives.
+    Returns the 3 x 2 axes.
     """
+    from reorient.electrical import motor_use
+
     if axes is None:
-        _, axes = plt.subplots(2, 2, figsize=(10, 6.5))
-    (a, b), (c, d) = axes
+        _, axes = plt.subplots(3, 2, figsize=(10, 9.5))
+    (a, b), (c, d), (e, f) = axes
     t = traj.t
     tau = traj.u[:, traj.input_names.index(torque)]
     w = traj.state(speed)
+    use = motor_use(traj, motor, torque, speed, angle)
     w0 = motor.output_no_load_speed
     grid = np.linspace(-w0, w0, 401)
     lo, hi = motor.torque_bounds(grid)
@@ -88,17 +94,36 @@ def plot_motor_use(traj: Any, motor: Any, torque: str = "tau", speed: str = "q_d
         c.axhline(sign * w0, color="k", ls=":", lw=1, label="no-load speed" if sign > 0 else None)
     c.set_ylabel("joint speed (rad/s)")
     c.set_title("(c) speed", fontsize="medium")
-    power = tau * w
-    d.plot(t, power, color="C3", lw=2, label="power τ q̇")
+    power = use.mechanical_power
+    d.plot(t, power, color="C3", lw=2, label="mechanical power τ q̇")
     for sign in (1.0, -1.0):
         d.axhline(sign * motor.rated_power, color="k", ls=":", lw=1,
                   label=f"rated power {motor.rated_power:.3g} W" if sign > 0 else None)
     d.set_ylabel("mechanical power (W)")
-    d.set_title(f"(d) power, peak {np.max(np.abs(power)):.3g} W", fontsize="medium")
-    for ax in (b, c, d):
+    d.set_title(f"(d) mechanical power, peak {np.max(np.abs(power)):.3g} W", fontsize="medium")
+    e.set_ylabel("current (A)")
+    f.set_ylabel("electrical power (W)")
+    if use.electrical is None:
+        for ax, letter in ((e, "e"), (f, "f")):
+            ax.text(0.5, 0.5, "no supply voltage given:\nthe electrical side is unknown",
+                    ha="center", va="center", transform=ax.transAxes)
+            ax.set_title(f"({letter}) electrical side unknown", fontsize="medium")
+    else:
+        el = use.electrical
+        e.plot(t, el.current, color="C3", lw=2, label="current")
+        for sign in (1.0, -1.0):
+            e.axhline(sign * use.current_bound, color="k", ls="--", lw=1,
+                      label=f"limit {use.current_bound:.3g} A" if sign > 0 else None)
+        e.set_title(f"(e) current, peak {use.peak_current:.3g} A", fontsize="medium")
+        f.plot(t, el.power, color="C3", lw=2, label="drawn v i")
+        f.plot(t, el.copper_loss, color="C1", lw=1.5, label="copper loss R i²")
+        f.set_title(f"(f) electrical power, {use.energy:.3g} J drawn "
+                    f"({use.copper_energy:.3g} J lost)", fontsize="medium")
+    for ax in (b, c, d, e, f):
         ax.set_xlabel("time (s)")
     for ax in axes.flat:
         ax.grid(True, alpha=0.3)
-        ax.legend(loc="best", fontsize="small")
+        if ax.get_legend_handles_labels()[0]:
+            ax.legend(loc="best", fontsize="small")
     axes[0, 0].figure.tight_layout()
     return axes

@@ -8,6 +8,9 @@
   ``trajectory.csv`` on request;
 * ``NAME.csv``, ``NAME.json``, ``NAME.png``: the result's table, its fields as JSON and its
   figure;
+* ``motor_use.png`` (``motor_use_JOINT.png`` for several), for a result with motor-driven
+  joints (:meth:`RunRecord.motor_runs`): the torque-speed band, the run's path, the current
+  against its limit and the power drawn (:func:`reorient.plot.plot_motor_use`);
 * ``NAME.gif``, on request (``animation=True``) and when the result's class has one
   (:data:`reorient.plot.animate.ANIMATIONS`): the maneuver's animation, embedded in the page too.
 
@@ -37,6 +40,20 @@ def _png(result: object) -> bytes:
     from reorient.plot.report import png_bytes
 
     return png_bytes(result.plot())  # type: ignore[attr-defined]
+
+
+def _motor_pngs(record: RunRecord) -> dict[str, tuple[str, bytes]]:
+    """Per motor-driven joint: the file name and PNG bytes of its ``motor_use`` figure."""
+    from reorient.plot import plot_motor_use
+    from reorient.plot.report import png_bytes
+
+    runs = record.motor_runs()
+    out = {}
+    for joint, (traj, motor, torque, speed, angle) in runs.items():
+        axes = plot_motor_use(traj, motor, torque, speed, angle=angle)
+        name = "motor_use.png" if len(runs) == 1 else f"motor_use_{joint}.png"
+        out[joint] = (name, png_bytes(axes))
+    return out
 
 
 def _gif(result: object, path: Path) -> bytes | None:
@@ -70,6 +87,11 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
         (stage / f"{name}.json").write_text(json.dumps(record.result.to_dict(), allow_nan=False))
         traj = record.trajectory_table()
         files = [REPORT, SUMMARY, f"{name}.png", f"{name}.csv", f"{name}.json"]
+        figures = {f"{name}: {record.scenario.scenario.name}": png}
+        for joint, (fname, motor_png) in _motor_pngs(record).items():
+            (stage / fname).write_bytes(motor_png)
+            files.append(fname)
+            figures[f"motor use: {joint}"] = motor_png
         gif = _gif(record.result, stage / f"{name}.gif") if animation else None
         if gif is not None:
             files.append(f"{name}.gif")
@@ -83,7 +105,7 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
         summary["report"] = str(out / REPORT)
         (stage / SUMMARY).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
         title = f"{name}: {record.scenario.scenario.name}"
-        (stage / REPORT).write_text(render(record, {title: png}, files,
+        (stage / REPORT).write_text(render(record, figures, files,
                                            {title: gif} if gif is not None else None),
                                     encoding="utf-8")
         _publish(stage, out)

@@ -97,6 +97,24 @@ def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]
     parts += ["<h2>Summary</h2>", table(rows, ["quantity", "value (rad)", "value (deg)"],
                                          element_id="summary"),
               f"<pre>{html.escape(record.result.summary())}</pre>"]
+    motors = record.motor_uses()
+    if motors:
+        parts.append('<h2 id="motor">Motor</h2>')
+        for joint, use in motors.items():
+            if use.electrical is None:
+                parts.append(f"<p>{html.escape(joint)}: mechanical work {use.mechanical_work:.4g} J; "
+                             "the motor has no supply voltage, so its current, voltage, power drawn "
+                             "and copper loss are unknown (give its datasheet values or "
+                             "<code>voltage</code>).</p>")
+                continue
+            rows_m = [(f"{joint}: {label}", value, unit) for label, value, unit in (
+                ("electrical energy drawn", use.energy, "J"),
+                ("copper loss energy", use.copper_energy, "J"),
+                ("mechanical work", use.mechanical_work, "J"),
+                ("peak current", use.peak_current, "A"),
+                ("current limit", use.current_bound, "A"),
+                ("supply voltage", use.supply_voltage, "V"))]
+            parts.append(table(rows_m, ["quantity", "value", "unit"], element_id=f"motor-{joint}"))
     results = record.results_table()
     if results is not None:
         parts += ["<h2>Results</h2>", f'<div style="overflow-x:auto">{frame(results, "results")}</div>']

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from reorient.electrical import MotorUse, motor_use
 from reorient.results import Result, jsonable
 from reorient.sim.trajectory import Status, Trajectory
 from reorient.verdict import Verdict
@@ -52,6 +53,10 @@ UNITS = {
     "final_joint_speed": "rad/s", "momentum_drift": "kg m^2/s", "peak_torque": "N m",
     "peak_speed": "rad/s", "peak_power": "W", "final_error": "rad", "mujoco_difference": "rad",
     "t": "s", "theta": "rad", "q": "rad", "theta_dot": "rad/s", "q_dot": "rad/s", "tau": "N m",
+    "q_reached": "rad", "peak_mechanical_power": "W", "mechanical_power": "W", "current": "A",
+    "terminal_voltage": "V", "back_emf": "V", "electrical_power": "W", "copper_loss": "W",
+    "energy": "J", "copper_energy": "J", "mechanical_work": "J", "peak_current": "A",
+    "current_bound": "A", "voltage": "V", "rotor_inertia": "kg m^2",
 }
 
 
@@ -131,6 +136,29 @@ class RunRecord:
                 out[name] = float(diff)
         return out
 
+    def motor_runs(self) -> dict[str, tuple[Trajectory, Any, str, str, str]]:
+        """The result's motor-driven joints (its ``motor_runs()``: name -> (trajectory, motor,
+        torque input, speed state, angle state)); empty when it reports none."""
+        runs = getattr(self.result, "motor_runs", None)
+        return dict(runs()) if callable(runs) else {}
+
+    def motor_uses(self) -> dict[str, MotorUse]:
+        """What each motor-driven joint's run asked of its motor (:func:`motor_use`)."""
+        return {name: motor_use(*run) for name, run in self.motor_runs().items()}
+
+    def motor_summary(self) -> dict[str, dict[str, Any]]:
+        """Per motor-driven joint: the energy drawn and lost (J), the mechanical work (J), the
+        peak current and its limit (A), or ``"electrical": "unknown ..."`` without a voltage."""
+        out: dict[str, dict[str, Any]] = {}
+        for name, use in self.motor_uses().items():
+            if use.electrical is None:
+                out[name] = {"mechanical_work_J": use.mechanical_work,
+                             "electrical": "unknown: the motor has no supply voltage"}
+            else:
+                out[name] = {f"{k}_{unit(k).replace(' ', '')}": v for k, v in use.figures().items()}
+                out[name]["supply_voltage_V"] = use.supply_voltage
+        return out
+
     def trajectory_table(self) -> pd.DataFrame:
         """Every run's samples, one row per sample, the run's name in column ``run``."""
         import pandas as pd
@@ -151,6 +179,9 @@ class RunRecord:
         if isinstance(table, pd.DataFrame):
             return table
         r = self.result
+        figures = getattr(r, "figures", None)
+        if callable(figures) and hasattr(r, "trajectory"):  # one run: its figures, by name
+            return pd.DataFrame([{header(k): v for k, v in figures().items()}])
         if hasattr(r, "final_error") and hasattr(r, "trajectory"):  # one run: its figures
             return pd.DataFrame([{header(k): getattr(r, k) for k in
                                   ("q_end", "final_error", "peak_torque", "peak_speed", "peak_power",
@@ -179,6 +210,7 @@ class RunRecord:
             "status": {k: v.name for k, v in self.statuses().items()},
             "flagged": self.flagged,
             "mujoco_difference": self.mujoco_difference(),
+            "motor": self.motor_summary(),
             "summary": self.result.summary(),
             "version": self.version, "command": self.command, "date": self.date,
             "elapsed_s": self.elapsed,

@@ -549,7 +549,7 @@ class JumpResult(Result):
                 f"touchdown pitch error {math.degrees(self.touchdown_pitch_error):.3g} deg, "
                 f"{'landed upright' if self.landed_upright else 'did NOT land upright'}; peak torque "
                 f"(wheel, knee, hip) {', '.join(f'{v:.3g}' for v in self.peak_torque)} N m, "
-                f"peak power {', '.join(f'{v:.3g}' for v in self.peak_power)} W")
+                f"peak mechanical power {', '.join(f'{v:.3g}' for v in self.peak_power)} W")
 
 
 def _jump_setup(options: JumpOptions) -> tuple[RollingStance, tuple[Motor, Motor, Motor],

@@ -49,6 +49,7 @@ from reorient.models.contracts import ReducedModel
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
 from reorient.models.stops import JointStops, spec_limits
+from reorient.motor import Motor
 from reorient.results import Result
 from reorient.robot import RobotSpec, builders
 from reorient.rotations import (
@@ -281,7 +282,7 @@ class FallRun(Result):
                                  "yaw error (deg)": yaw}
         for label, values in (("peak {} torque (N m)", self.peak_torque),
                               ("peak {} speed (rad/s)", self.peak_speed),
-                              ("peak {} power (W)", self.peak_power)):
+                              ("peak {} mechanical power (W)", self.peak_power)):
             out.update({label.format(g): v for g, v in values.items()})
         out.update({f"{g} limit margin (deg)": math.degrees(v) for g, v in self.limit_margin.items()})
         out["momentum drift (kg m^2/s)"] = self.trajectory.momentum_drift()
@@ -353,6 +354,15 @@ class FallResult(Result):
     def touchdown_error(self) -> np.ndarray:
         """``[yaw, pitch, roll]`` error at touchdown of the primary run (rad)."""
         return self.run(self.primary).touchdown_error
+
+    def motor_runs(self) -> dict[str, tuple[Trajectory, Motor, str, str, str]]:
+        """For the report's ``motor_use`` figure, each motor-driven group of the primary run by
+        name: (trajectory, motor, torque input, speed state, angle state) of its first joint
+        (one motor of a coupled group, as :attr:`FallRun.peak_torque`)."""
+        r = self.run(self.primary)
+        return {g.name: (r.trajectory, g.motor, f"tau_{g.joints[0]}", f"{g.joints[0]}_dot",
+                         g.joints[0])
+                for g in self.robot.appendages if g.motor is not None and g.name in r.groups}
 
     @property
     def table(self) -> pd.DataFrame:

@@ -38,7 +38,7 @@ from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import TemplatePlan, plan
 from reorient.analysis.template_sim import bang_bang
-from reorient.control import MotorLimited, Quintic, TailAngleController, motor_peaks
+from reorient.control import MotorLimited, MotorUse, Quintic, TailAngleController, motor_peaks, motor_use
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
@@ -151,9 +151,43 @@ class PlanarManeuver(Result):
         return planar_verdict(self.trajectory, o.rotation, o.duration, o.tolerance, o.motor,
                               _stops(o.model))
 
+    @property
+    def motor_use(self) -> MotorUse | None:
+        """What the run asked of its motor, the electrical side and the energy included
+        (:func:`reorient.control.motor_use`); None with an ideal torque source."""
+        motor = self.options.motor
+        return None if motor is None else motor_use(self.trajectory, motor)
+
+    def motor_runs(self) -> dict[str, tuple[Trajectory, Motor, str, str, str]]:
+        """The motor-driven joints for the report's ``motor_use`` figure: name -> (trajectory,
+        motor, torque input, speed state, angle state)."""
+        motor = self.options.motor
+        return {} if motor is None else {"tail": (self.trajectory, motor, "tau", "q_dot", "q")}
+
+    def figures(self) -> dict[str, float]:
+        """The run's figures (SI; names known to the report's units): the stroke planned and
+        reached, the final error, the peaks and, with a motor, its energy and current."""
+        out = {"q_end": self.q_end, "q_reached": self.q_reached, "final_error": self.final_error,
+               "peak_torque": self.peak_torque, "peak_speed": self.peak_speed,
+               "peak_mechanical_power": self.peak_power}
+        use = self.motor_use
+        if use is not None:
+            out.update(use.figures())
+        if self.mujoco_difference is not None:
+            out["mujoco_difference"] = self.mujoco_difference
+        return out
+
     def to_pandas(self) -> pd.DataFrame:
-        """The trajectory's samples (``theta``, ``q``, rates, ``tau``)."""
-        return self.trajectory.to_pandas()
+        """The trajectory's samples (``theta``, ``q``, rates, ``tau``) and, with a motor,
+        ``mechanical_power`` (W) and, when its voltage is known, ``current`` (A),
+        ``terminal_voltage``, ``back_emf`` (V), ``electrical_power`` and ``copper_loss`` (W)
+        (:meth:`MotorUse.columns`)."""
+        df = self.trajectory.to_pandas()
+        use = self.motor_use
+        if use is not None:
+            for name, values in use.columns().items():
+                df[name] = values
+        return df
 
     def plot(self) -> Any:
         return self.trajectory.plot(["theta", "q"])
@@ -169,6 +203,9 @@ class PlanarManeuver(Result):
                 f"reached ({math.degrees(self.q_end):.4g} deg planned); final error "
                 f"{math.degrees(self.final_error):+.3g} deg; peak torque {self.peak_torque:.3g} N m, "
                 f"speed {self.peak_speed:.3g} rad/s, mechanical power {self.peak_power:.3g} W")
+        use = self.motor_use
+        if use is not None:
+            text += f"; {use.summary()}"
         if self.mujoco_difference is not None:
             text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
         return f"{self.verdict.line()}\n{text}"

@@ -163,7 +163,7 @@ class StudyResult(Result):
         for _, row in df.iterrows():
             lines.append(f"  {self.spec.parameter} = {row[self.spec.parameter]:g} {self.spec.unit}: "
                          f"peak torque {row['peak_torque']:.4g} N m, speed "
-                         f"{row['peak_speed']:.4g} rad/s, power {row['peak_power']:.4g} W")
+                         f"{row['peak_speed']:.4g} rad/s, mechanical power {row['peak_power']:.4g} W")
         return "\n".join(lines)
 
 
