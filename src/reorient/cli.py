@@ -458,8 +458,16 @@ def _show(value: object) -> str:
 def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
     """A scenario file (a path or a built-in name), or a registered scenario with ``--set``
     options, checked before any work starts."""
+    from reorient import plausible
     from reorient.scenarios import SCENARIOS, scenario
-    from reorient.scenarios.files import DEFAULT_BOUND_DEG, ScenarioFile, builtin, check_size, load
+    from reorient.scenarios.files import (
+        ANGLE_OPTIONS,
+        DEFAULT_BOUND_DEG,
+        ScenarioFile,
+        builtin,
+        check_size,
+        load,
+    )
 
     path = Path(name)
     pairs = dict(_assignment(a) for a in assignments)
@@ -472,6 +480,9 @@ def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
                                     " or a scenario file")
     sc = scenario(name)
     options = sc.parse(pairs)
+    for key in pairs:
+        if key in ANGLE_OPTIONS:  # options are radians on the command line
+            plausible.check(key, getattr(options, key), degrees=False)
     check_size(name, options)
     text = "\n".join(["# a registered scenario with options set on the command line", "[task]",
                       f'scenario = "{name}"', *(f"{k} = {v}" for k, v in pairs.items())])
@@ -672,6 +683,28 @@ def _on_sigint(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+@contextmanager
+def _notes() -> Iterator[None]:
+    """Print each :class:`~reorient.plausible.PlausibilityWarning` as one ``note:`` line on
+    stderr when it is raised (other warnings as Python shows them)."""
+    import warnings
+
+    from reorient.plausible import PlausibilityWarning
+
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+
+        def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+            if issubclass(category, PlausibilityWarning):
+                print(f"note: {message}", file=sys.stderr)
+            else:
+                shown(message, category, *args, **kwargs)
+
+        warnings.simplefilter("always", PlausibilityWarning)
+        warnings.showwarning = show
+        yield
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status: 0 ok, 1 a run failed or drifted, 2 bad input or
     usage, 130 interrupted (SIGINT), 143 terminated (SIGTERM). Errors are one line; ``--debug``
@@ -688,8 +721,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:  # not the main thread: leave the signals alone
         previous = None
     try:
-        code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
-                        obj=None if argv is None else list(argv))
+        with _notes():
+            code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
+                            obj=None if argv is None else list(argv))
         if isinstance(code, int) and not isinstance(code, bool):  # a command's Exit(code)
             return code
     except (SimulationFailedError, DriftError) as exc:

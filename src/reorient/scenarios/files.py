@@ -21,7 +21,9 @@ registered scenario of :mod:`.registry`) and fills its options dataclass from th
   ``mujoco = true`` replays the run in MuJoCo, ``bound_deg`` the agreement ``reorient validate``
   asks for, ``max_steps`` the largest run accepted).
 
-Angles are radians except in keys that end in ``_deg`` (degrees) or ``_deg_s`` (deg/s).
+Angles are radians except in keys that end in ``_deg`` (degrees) or ``_deg_s`` (deg/s); a
+value that looks given in the other unit is a :class:`~reorient.plausible.PlausibilityWarning`
+(:mod:`reorient.plausible`), not an error.
 ``reorient run FILE --set key.path=VALUE`` replaces or adds a key (:func:`apply_settings`;
 ``robot.tail.mass=0.3``, ``controller.kind=bang-bang``, ``robot.appendages[0].ratios=[1, -1]``).
 Unknown keys are errors; every error names the key path and the bound, quoting the value as
@@ -42,6 +44,7 @@ from typing import Any
 
 import numpy as np
 
+from reorient import plausible
 from reorient.constants import G_EARTH
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.motor import Motor
@@ -147,6 +150,8 @@ def _number(raw: Any, key: str, kind: str) -> float:
 def _convert(raw: Any, kind: str, key: str) -> Any:
     if kind in ("float", "deg"):
         v = _number(raw, key, "degrees" if kind == "deg" else "SI units")
+        if kind == "deg":
+            plausible.check(key, v, degrees=True)
         return math.radians(v) if kind == "deg" else v
     if kind == "int":
         if isinstance(raw, bool) or not isinstance(raw, int):
@@ -168,6 +173,8 @@ def _convert(raw: Any, kind: str, key: str) -> Any:
         if not isinstance(raw, list):
             raise ScenarioFileError(key, raw, "a list of numbers")
         values = [_number(v, key, kind) for v in raw]
+        if kind == "degs":
+            plausible.check(key, values, degrees=True)
         return tuple(math.radians(v) for v in values) if kind == "degs" else tuple(values)
     if kind == "inertia":  # three principal moments, or a 3x3 matrix
         if isinstance(raw, list) and len(raw) == 3 and all(isinstance(r, list) for r in raw):
@@ -597,6 +604,8 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
                     raise ScenarioFileError(_join(section, key), t.data[key],
                                             f"given once (also set as {doc.origin[field][0]})", file)
                 fields[field] = t.value(key, k, field)
+                if field in ANGLE_OPTIONS and k in ("float", "floats"):  # radians
+                    plausible.check(_join(section, key), fields[field], degrees=False)
         extra = {"controller": ("kind",), "simulation": ("max_steps",)}.get(section, ("scenario",))
         t.done((*keys, *extra))
     if kind == "fall" and {"yaw", "pitch", "roll"} & set(fields):
