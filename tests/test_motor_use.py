@@ -75,6 +75,8 @@ def test_the_energy_drawn_is_copper_loss_plus_the_work_over_the_efficiency(run, 
     assert use.energy == pytest.approx(copper + work / ETA, abs=1e-9 * np.max(kinetic) / ETA)
     assert use.peak_current == pytest.approx(np.max(np.abs(i)), rel=1e-12)
     assert use.current_bound == pytest.approx(I_MAX, rel=1e-12)
+    peak_v = np.max(np.abs(R * i + K * G * traj.x[:, 3]))
+    assert use.peak_voltage == pytest.approx(peak_v, rel=1e-12) and use.peak_voltage <= V * (1 + 1e-9)
 
 
 def test_the_run_reports_the_electrical_side_and_the_motor_use_figure(tmp_path, capsys):
@@ -105,6 +107,7 @@ rotation_deg = 10.0
     copper = float(np.sum(R * (samples["current"].to_numpy()[:-1]) ** 2 * np.diff(samples["t"])))
     assert tail["copper_energy_J"] == pytest.approx(copper, rel=1e-12)
     assert tail["current_bound_A"] == pytest.approx(I_MAX) and tail["supply_voltage_V"] == V
+    assert tail["peak_voltage_V"] == pytest.approx(np.max(np.abs(samples["terminal_voltage"])))
     assert f"electrical energy {tail['energy_J']:.3g} J drawn" in printed
     assert "mechanical power" in printed
     page = (out / "report.html").read_text()

@@ -62,6 +62,9 @@ class MotorUse:
         The amplifier's current limit ``beta V / R`` (A), NaN without a voltage.
     supply_voltage
         ``V`` (V), NaN when unknown.
+    peak_voltage
+        Largest ``|v|`` of the terminal voltage (V; the supply bounds it by ``V``), NaN without
+        a voltage.
     """
 
     mechanical_power: np.ndarray
@@ -72,6 +75,7 @@ class MotorUse:
     peak_current: float
     current_bound: float
     supply_voltage: float
+    peak_voltage: float = float("nan")
 
     def columns(self) -> dict[str, np.ndarray]:
         """Per-sample columns: ``mechanical_power`` (W) and, with a voltage, ``current`` (A),
@@ -85,7 +89,7 @@ class MotorUse:
         """The run's electrical figures by name (J, A, V): NaN without a voltage."""
         return {"energy": self.energy, "copper_energy": self.copper_energy,
                 "mechanical_work": self.mechanical_work, "peak_current": self.peak_current,
-                "current_bound": self.current_bound}
+                "current_bound": self.current_bound, "peak_voltage": self.peak_voltage}
 
     def summary(self) -> str:
         """One phrase: the energy drawn and the peak current against its limit, or that the
@@ -95,7 +99,8 @@ class MotorUse:
                     "supply voltage: give the motor's datasheet values or voltage)")
         return (f"electrical energy {self.energy:.3g} J drawn (copper loss {self.copper_energy:.3g} J, "
                 f"mechanical work {self.mechanical_work:.3g} J), peak current "
-                f"{self.peak_current:.3g} A of {self.current_bound:.3g} A at {self.supply_voltage:g} V")
+                f"{self.peak_current:.3g} A of {self.current_bound:.3g} A, peak terminal voltage "
+                f"{self.peak_voltage:.3g} V of {self.supply_voltage:g} V")
 
 
 def motor_use(traj: Trajectory, motor: Motor, torque: str = "tau", speed: str = "q_dot",
@@ -117,7 +122,7 @@ def motor_use(traj: Trajectory, motor: Motor, torque: str = "tau", speed: str = 
     held = motor.electrical(u, mean_speed)  # each step at its mean speed: exact (docstring)
     return MotorUse(power, work, elec, float(np.sum(dt * held.power)),
                     float(np.sum(dt * held.copper_loss)), float(np.max(np.abs(elec.current))),
-                    motor.current_bound, motor.voltage)
+                    motor.current_bound, motor.voltage, float(np.max(np.abs(elec.voltage))))
 
 
 __all__ = ["ELECTRICAL_COLUMNS", "MotorUse", "mechanical_power", "motor_use"]

@@ -114,7 +114,8 @@ def plot_motor_use(traj: Any, motor: Any, torque: str = "tau", speed: str = "q_d
         for sign in (1.0, -1.0):
             e.axhline(sign * use.current_bound, color="k", ls="--", lw=1,
                       label=f"limit {use.current_bound:.3g} A" if sign > 0 else None)
-        e.set_title(f"(e) current, peak {use.peak_current:.3g} A", fontsize="medium")
+        e.set_title(f"(e) current, peak {use.peak_current:.3g} A (terminal voltage peak "
+                    f"{use.peak_voltage:.3g} of {use.supply_voltage:g} V)", fontsize="medium")
         f.plot(t, el.power, color="C3", lw=2, label="drawn v i")
         f.plot(t, el.copper_loss, color="C1", lw=1.5, label="copper loss R i²")
         f.set_title(f"(f) electrical power, {use.energy:.3g} J drawn "

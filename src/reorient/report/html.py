@@ -113,6 +113,7 @@ def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]
                 ("mechanical work", use.mechanical_work, "J"),
                 ("peak current", use.peak_current, "A"),
                 ("current limit", use.current_bound, "A"),
+                ("peak terminal voltage", use.peak_voltage, "V"),
                 ("supply voltage", use.supply_voltage, "V"))]
             parts.append(table(rows_m, ["quantity", "value", "unit"], element_id=f"motor-{joint}"))
     results = record.results_table()

@@ -56,7 +56,7 @@ UNITS = {
     "q_reached": "rad", "peak_mechanical_power": "W", "mechanical_power": "W", "current": "A",
     "terminal_voltage": "V", "back_emf": "V", "electrical_power": "W", "copper_loss": "W",
     "energy": "J", "copper_energy": "J", "mechanical_work": "J", "peak_current": "A",
-    "current_bound": "A", "voltage": "V", "rotor_inertia": "kg m^2",
+    "current_bound": "A", "peak_voltage": "V", "voltage": "V", "rotor_inertia": "kg m^2",
 }
 
 
