@@ -159,3 +159,30 @@ def test_a_fall_reports_the_use_of_each_motor_driven_group(tmp_path):
     work = float(np.sum(df[torque].to_numpy()[:-1] * np.diff(df[angle].to_numpy())))
     assert use.electrical is None and use.mechanical_work == pytest.approx(work, rel=1e-12)
     assert abs(work) > 1e-4
+
+
+def test_a_fall_with_a_datasheet_motor_has_its_current_column(tmp_path, capsys):
+    """The hybrid robot's tail motor given by its datasheet (the output values of the built-in
+    file, at 12 V through 10:1): the primary run's trajectory has ``tail.current`` (A), the
+    datasheet's ``i = tau / (G k)`` of the tail torque column."""
+    from reorient.scenarios.files import BUILTIN_DIR
+
+    text = (BUILTIN_DIR / "hybrid-fall.toml").read_text()
+    k, volts, ratio = 0.02, 12.0, 10.0
+    stall = 0.6  # N m at the output: k V / R * G
+    resistance = k * volts * ratio / stall
+    start = text.index("[motors.tail]")
+    end = text.index("[", start + 1)
+    text = (text[:start] + f"[motors.tail]\nvoltage = {volts}\nresistance = {resistance}\n"
+            f"torque_constant = {k}\ngear_ratio = {ratio}\n\n" + text[end:])
+    path = tmp_path / "fall.toml"
+    path.write_text(text)
+    out = tmp_path / "out"
+    assert main(["run", str(path), "--out", str(out), "-s", "task.configurations=[\"hybrid\"]",
+                 "-s", "validation.mujoco=false"]) == 0
+    df = pd.read_parquet(out / "trajectory.parquet")
+    np.testing.assert_allclose(df["tail.current"], df["tau_tail"] / (ratio * k), rtol=1e-12)
+    assert "tail.mechanical_power" in df.columns and "wheel.current" not in df.columns
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["motor"]["tail"]["supply_voltage_V"] == volts
+    assert summary["motor"]["wheel"]["electrical"].startswith("unknown")

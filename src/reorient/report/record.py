@@ -160,13 +160,21 @@ class RunRecord:
         return out
 
     def trajectory_table(self) -> pd.DataFrame:
-        """Every run's samples, one row per sample, the run's name in column ``run``."""
+        """Every run's samples, one row per sample, the run's name in column ``run``; a run of a
+        motor-driven joint (:meth:`motor_runs`) whose own table has no motor columns gets them as
+        ``JOINT.current`` (A), ``JOINT.mechanical_power`` (W), ... (:meth:`MotorUse.columns`)."""
         import pandas as pd
 
         frames = []
-        for name, (_, df) in _runs(self.result).items():
+        motors = self.motor_runs()
+        for name, (traj, df) in _runs(self.result).items():
             df = df.copy()
             df.insert(0, "run", name)
+            if "mechanical_power" not in df.columns:
+                for joint, run in motors.items():
+                    if run[0] is traj:
+                        for column, values in motor_use(*run).columns().items():
+                            df[f"{joint}.{column}"] = values
             frames.append(df)
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame({"run": []})
 
