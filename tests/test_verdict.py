@@ -33,6 +33,7 @@ from reorient.verdict import (
     attitude_verdict,
     planar_verdict,
     saturated_fraction,
+    saturation,
 )
 
 #: the issue's lizard: a 1.5 kg, 0.004 kg m^2 body, a 0.12 kg point-mass tail 0.12 m from a
@@ -78,7 +79,7 @@ def test_the_lizards_100_to_1_quintic_misses_and_says_by_how_much(tmp_path, caps
     assert 5.0 < short < 20.0 and -200.0 < reached < -150.0  # the geometry misses by a lot
     assert first.startswith("task MISSED: turn the body 60 deg in 0.3 s: short by "
                             f"{short:.3g} deg") and "still turning" in first
-    assert "the motor saturated" in first
+    assert "the motor saturated" in first and "mostly on its voltage line" in first
     # the stroke reached, from the trajectory, beside the one planned (-210 deg)
     assert f"-> {reached:.4g} deg reached (-210 deg planned)" in second
     assert io.err.startswith("error: lizard: task MISSED") and io.err.count("\n") == 1
@@ -209,9 +210,13 @@ def test_saturation_is_the_share_of_the_stroke_on_the_band():
     expected = np.mean(np.arange(n)[stroke] % 2 == 0)
     assert saturated_fraction(traj, motor, 0.2) == pytest.approx(expected)
     assert hi[0] == pytest.approx(1.0)
+    # the lower edge at +5 rad/s is the current limit -1.6 N m (-2 (1 + 0.5) = -3 is beyond it)
     whole = _planar(np.zeros(n), np.zeros(n), q, tau=lo)
+    assert lo[0] == pytest.approx(-1.6)
     missed = planar_verdict(whole, 1.0, 0.2, 0.01, motor)
-    assert missed.reasons[-1] == Reason("saturated", "the motor saturated for the whole stroke")
+    assert missed.reasons[-1] == Reason("saturated", "the motor saturated for the whole stroke "
+                                        "(mostly at its current limit)")
+    assert saturation(traj, motor, 0.2) == (pytest.approx(expected), 0.0)  # the voltage line
 
 
 def test_a_level_landing():

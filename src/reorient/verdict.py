@@ -17,7 +17,8 @@ A verdict's reasons (:class:`Reason`) are the checks a task failed, each of one 
 
 and, when the task is missed, the context that explains it: ``saturated``, the fraction of the
 stroke (``t <= duration``) the applied torque spent on the motor's torque-speed limit
-(:meth:`Motor.torque_bounds`, within :data:`SATURATION_RTOL` of the current-limited torque).
+(:meth:`Motor.torque_bounds`, within :data:`SATURATION_RTOL` of the current-limited torque),
+and whether mostly at the current limit or on the voltage line (:func:`saturation`).
 A new check adds a kind to :data:`REASONS` and a function returning its :class:`Reason` or None.
 
 The fall's task (:func:`attitude_verdict`) is to land level: ``|roll|`` and ``|pitch|`` errors at
@@ -116,16 +117,27 @@ def _deg(value: float) -> str:
     return f"{math.degrees(value):.3g} deg"
 
 
-def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
-                       speed: str = "q_dot") -> float:
-    """The fraction of the samples with ``t <= until`` whose applied ``torque`` lies on
-    ``motor``'s torque-speed limit at the run's ``speed`` (module docstring)."""
+def saturation(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
+               speed: str = "q_dot") -> tuple[float, float]:
+    """The fractions of the samples with ``t <= until`` whose applied ``torque`` lies on
+    ``motor``'s torque-speed limit at the run's ``speed`` (module docstring), and of those on
+    its current limit ``|tau| = beta G tau_s`` (the rest are on the voltage line: back-EMF)."""
     keep = traj.t <= until
     tau = traj.u[keep, traj.input_names.index(torque)]
     lo, hi = motor.torque_bounds(traj.state(speed)[keep])
     edge = SATURATION_RTOL * motor.torque_limit
     on = (tau >= hi - edge) | (tau <= lo + edge)
-    return float(np.mean(on)) if on.size else 0.0
+    if not on.any():
+        return 0.0, 0.0
+    current = on & (np.abs(tau) >= motor.torque_limit - edge)
+    return float(np.mean(on)), float(np.sum(current) / np.sum(on))
+
+
+def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
+                       speed: str = "q_dot") -> float:
+    """The fraction of the samples with ``t <= until`` on the motor's limit
+    (:func:`saturation`)."""
+    return saturation(traj, motor, until, torque, speed)[0]
 
 
 def stop_reason(traj: Trajectory, joint: str = "q",
@@ -170,10 +182,12 @@ def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance
         reasons.append(stop)
     met = not reasons
     if not met and motor is not None:
-        frac = saturated_fraction(traj, motor, duration)
+        frac, current = saturation(traj, motor, duration)
         if frac > 0.0:
             whole = "for the whole stroke" if frac >= 1.0 else f"for {frac:.0%} of the stroke"
-            reasons.append(Reason("saturated", f"the motor saturated {whole}"))
+            which = ("mostly at its current limit" if current >= 0.5 else
+                     "mostly on its voltage line, too fast for its gearing")
+            reasons.append(Reason("saturated", f"the motor saturated {whole} ({which})"))
     return Verdict(task, met, error, tolerance, tuple(reasons))
 
 
@@ -196,4 +210,5 @@ def attitude_verdict(touchdown_error: Sequence[float], tolerance: float,
 
 
 __all__ = ["LEVEL_TOLERANCE", "REASONS", "ROTATION_TOLERANCE", "Reason", "Verdict",
-           "attitude_verdict", "planar_verdict", "saturated_fraction", "stop_reason"]
+           "attitude_verdict", "planar_verdict", "saturated_fraction", "saturation",
+           "stop_reason"]
