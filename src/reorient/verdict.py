@@ -12,7 +12,7 @@ A verdict's reasons (:class:`Reason`) are the checks a task failed, each of one 
 * ``turning``: the body still turning at the end, ``|theta_dot(end)| duration > tolerance``
   (at the rate it still has, it would leave the tolerance within one more task duration: the
   task is rest to rest);
-* ``stop``: the joint touched or passed a stop (a terminal event whose name contains
+* ``stop``: the joint touched or passed a stop (an event crossing whose name contains
   ``"stop"``, or ``q`` within :data:`STOP_MARGIN` of the ``stops`` given);
 
 and, when the task is missed, the context that explains it: ``saturated``, the fraction of the
@@ -142,7 +142,7 @@ def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str
 
 def stop_reason(traj: Trajectory, joint: str = "q",
                 stops: Sequence[float] | None = None) -> Reason | None:
-    """``stop`` when the run met a terminal event named ``*stop*`` or its ``joint`` came within
+    """``stop`` when the run recorded an event crossing named ``*stop*`` or its ``joint`` came within
     :data:`STOP_MARGIN` of ``stops`` ``(lo, hi)`` (rad), else None."""
     for e in traj.events:
         if "stop" in e.name:
