@@ -458,8 +458,16 @@ def _show(value: object) -> str:
 def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
     """A scenario file (a path or a built-in name), or a registered scenario with ``--set``
     options, checked before any work starts."""
+    from reorient import plausible
     from reorient.scenarios import SCENARIOS, scenario
-    from reorient.scenarios.files import DEFAULT_BOUND_DEG, ScenarioFile, builtin, check_size, load
+    from reorient.scenarios.files import (
+        ANGLE_OPTIONS,
+        DEFAULT_BOUND_DEG,
+        ScenarioFile,
+        builtin,
+        check_size,
+        load,
+    )
 
     path = Path(name)
     pairs = dict(_assignment(a) for a in assignments)
@@ -472,6 +480,9 @@ def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
                                     " or a scenario file")
     sc = scenario(name)
     options = sc.parse(pairs)
+    for key in pairs:
+        if key in ANGLE_OPTIONS:  # options are radians on the command line
+            plausible.check(key, getattr(options, key), degrees=False)
     check_size(name, options)
     text = "\n".join(["# a registered scenario with options set on the command line", "[task]",
                       f'scenario = "{name}"', *(f"{k} = {v}" for k, v in pairs.items())])
@@ -530,7 +541,9 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
 
     FILE is a scenario file (TOML), NAME a built-in scenario file or a registered scenario
     (`reorient scenarios`). The folder holds report.html (open it in a browser),
-    summary.json, trajectory.parquet, and NAME.csv, NAME.json, NAME.png.
+    summary.json, trajectory.parquet, and NAME.csv, NAME.json, NAME.png. The first line is
+    the task's verdict; the exit status is 1 when the task is missed or a run is flagged
+    (INACCURATE), with the report written.
     """
     from reorient.report import write_report
 
@@ -543,16 +556,21 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     except OSError as exc:
         raise InvalidParameterError("--out", str(out), f"a writable folder ({exc})") from None
     error = record.final_attitude_error()
+    verdict = record.verdict
     if as_json:
-        click.echo(json.dumps(jsonable({"scenario": sf.name, "final_attitude_error": error,
+        click.echo(json.dumps(jsonable({**verdict.fields(), "scenario": sf.name,
+                                        "final_attitude_error": error,
                                         "report": str(report), "flagged": record.flagged,
                                         "status": {k: v.name for k, v in record.statuses().items()},
                                         "mujoco_difference": record.mujoco_difference()}),
                               allow_nan=False))
+        _run_failed(record)
         return
+    summary = record.result.summary()
+    click.echo(verdict.line())  # the verdict first, said once
     for run, why in record.flagged.items():
         click.echo(f"FLAGGED {run}: {why}")
-    click.echo(record.result.summary())
+    click.echo(summary.removeprefix(verdict.line()).lstrip("\n"))
     if error:
         axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
         click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
@@ -560,6 +578,18 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     click.echo(f"table: {out / f'{sf.name}.csv'}; data: {out / f'{sf.name}.json'}; "
                f"figure: {out / f'{sf.name}.png'}")
     click.echo(f"report: {report}")
+    _run_failed(record)
+
+
+def _run_failed(record: RunRecord) -> None:
+    """Exit 1, after the report is written, when the task was missed or a run is flagged
+    (:attr:`RunRecord.failed`), the reason on stderr."""
+    if not record.failed:
+        return
+    why = (record.verdict.line() if record.verdict.met is False else
+           "; ".join(f"{k}: {v}" for k, v in record.flagged.items()))
+    print(f"error: {record.name}: {why}", file=sys.stderr)
+    raise click.exceptions.Exit(1)
 
 
 @cli.command(name="validate")
@@ -718,6 +748,28 @@ def _on_sigint(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
+@contextmanager
+def _notes() -> Iterator[None]:
+    """Print each :class:`~reorient.plausible.PlausibilityWarning` as one ``note:`` line on
+    stderr when it is raised (other warnings as Python shows them)."""
+    import warnings
+
+    from reorient.plausible import PlausibilityWarning
+
+    with warnings.catch_warnings():
+        shown = warnings.showwarning
+
+        def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
+            if issubclass(category, PlausibilityWarning):
+                print(f"note: {message}", file=sys.stderr)
+            else:
+                shown(message, category, *args, **kwargs)
+
+        warnings.simplefilter("always", PlausibilityWarning)
+        warnings.showwarning = show
+        yield
+
+
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status: 0 ok, 1 a run failed or drifted, 2 bad input or
     usage, 130 interrupted (SIGINT), 143 terminated (SIGTERM). Errors are one line; ``--debug``
@@ -734,8 +786,9 @@ def main(argv: list[str] | None = None) -> int:
     except ValueError:  # not the main thread: leave the signals alone
         previous = None
     try:
-        code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
-                        obj=None if argv is None else list(argv))
+        with _notes():
+            code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
+                            obj=None if argv is None else list(argv))
         if isinstance(code, int) and not isinstance(code, bool):  # a command's Exit(code)
             return code
     except (SimulationFailedError, DriftError) as exc:

@@ -17,8 +17,10 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from reorient.electrical import MotorUse, motor_use
 from reorient.results import Result, jsonable
 from reorient.sim.trajectory import Status, Trajectory
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -51,6 +53,10 @@ UNITS = {
     "final_joint_speed": "rad/s", "momentum_drift": "kg m^2/s", "peak_torque": "N m",
     "peak_speed": "rad/s", "peak_power": "W", "final_error": "rad", "mujoco_difference": "rad",
     "t": "s", "theta": "rad", "q": "rad", "theta_dot": "rad/s", "q_dot": "rad/s", "tau": "N m",
+    "q_reached": "rad", "peak_mechanical_power": "W", "mechanical_power": "W", "current": "A",
+    "terminal_voltage": "V", "back_emf": "V", "electrical_power": "W", "copper_loss": "W",
+    "energy": "J", "copper_energy": "J", "mechanical_work": "J", "peak_current": "A",
+    "current_bound": "A", "peak_voltage": "V", "voltage": "V", "rotor_inertia": "kg m^2",
 }
 
 
@@ -95,6 +101,21 @@ class RunRecord:
         return {name: traj.status for name, traj in self.trajectories().items()}
 
     @property
+    def verdict(self) -> Verdict:
+        """Whether the run did its task: the result's ``verdict`` (:mod:`reorient.verdict`), or
+        no task to verify when its class states none."""
+        verdict = getattr(self.result, "verdict", None)
+        if isinstance(verdict, Verdict):
+            return verdict
+        return Verdict.no_task(f"{type(self.result).__name__} states no task")
+
+    @property
+    def failed(self) -> bool:
+        """The task was missed or a run is not to be trusted (:attr:`flagged`): ``reorient run``
+        exits 1."""
+        return self.verdict.met is False or bool(self.flagged)
+
+    @property
     def flagged(self) -> dict[str, str]:
         """Runs whose status is not to be trusted (INACCURATE or FAILED) and why."""
         return {name: f"{traj.status.name}: {traj.message}" for name, traj in self.trajectories().items()
@@ -115,14 +136,45 @@ class RunRecord:
                 out[name] = float(diff)
         return out
 
+    def motor_runs(self) -> dict[str, tuple[Trajectory, Any, str, str, str]]:
+        """The result's motor-driven joints (its ``motor_runs()``: name -> (trajectory, motor,
+        torque input, speed state, angle state)); empty when it reports none."""
+        runs = getattr(self.result, "motor_runs", None)
+        return dict(runs()) if callable(runs) else {}
+
+    def motor_uses(self) -> dict[str, MotorUse]:
+        """What each motor-driven joint's run asked of its motor (:func:`motor_use`)."""
+        return {name: motor_use(*run) for name, run in self.motor_runs().items()}
+
+    def motor_summary(self) -> dict[str, dict[str, Any]]:
+        """Per motor-driven joint: the energy drawn and lost (J), the mechanical work (J), the
+        peak current and its limit (A), or ``"electrical": "unknown ..."`` without a voltage."""
+        out: dict[str, dict[str, Any]] = {}
+        for name, use in self.motor_uses().items():
+            if use.electrical is None:
+                out[name] = {"mechanical_work_J": use.mechanical_work,
+                             "electrical": "unknown: the motor has no supply voltage"}
+            else:
+                out[name] = {f"{k}_{unit(k).replace(' ', '')}": v for k, v in use.figures().items()}
+                out[name]["supply_voltage_V"] = use.supply_voltage
+        return out
+
     def trajectory_table(self) -> pd.DataFrame:
-        """Every run's samples, one row per sample, the run's name in column ``run``."""
+        """Every run's samples, one row per sample, the run's name in column ``run``; a run of a
+        motor-driven joint (:meth:`motor_runs`) whose own table has no motor columns gets them as
+        ``JOINT.current`` (A), ``JOINT.mechanical_power`` (W), ... (:meth:`MotorUse.columns`)."""
         import pandas as pd
 
         frames = []
-        for name, (_, df) in _runs(self.result).items():
+        motors = self.motor_runs()
+        for name, (traj, df) in _runs(self.result).items():
             df = df.copy()
             df.insert(0, "run", name)
+            if "mechanical_power" not in df.columns:
+                for joint, run in motors.items():
+                    if run[0] is traj:
+                        for column, values in motor_use(*run).columns().items():
+                            df[f"{joint}.{column}"] = values
             frames.append(df)
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame({"run": []})
 
@@ -135,6 +187,9 @@ class RunRecord:
         if isinstance(table, pd.DataFrame):
             return table
         r = self.result
+        figures = getattr(r, "figures", None)
+        if callable(figures) and hasattr(r, "trajectory"):  # one run: its figures, by name
+            return pd.DataFrame([{header(k): v for k, v in figures().items()}])
         if hasattr(r, "final_error") and hasattr(r, "trajectory"):  # one run: its figures
             return pd.DataFrame([{header(k): getattr(r, k) for k in
                                   ("q_end", "final_error", "peak_torque", "peak_speed", "peak_power",
@@ -151,8 +206,10 @@ class RunRecord:
         return rows
 
     def summary(self) -> dict[str, Any]:
-        """The contents of ``summary.json`` (JSON types, NaN as null)."""
+        """The contents of ``summary.json`` (JSON types, NaN as null): the verdict first
+        (:meth:`Verdict.fields`: ``task_met``, ``task_error_deg``, ``task_reason``, ...)."""
         return jsonable({
+            **self.verdict.fields(),
             "scenario": self.name, "description": self.scenario.description,
             "runs": self.scenario.scenario.name,
             "source": None if self.scenario.path is None else str(self.scenario.path),
@@ -161,6 +218,7 @@ class RunRecord:
             "status": {k: v.name for k, v in self.statuses().items()},
             "flagged": self.flagged,
             "mujoco_difference": self.mujoco_difference(),
+            "motor": self.motor_summary(),
             "summary": self.result.summary(),
             "version": self.version, "command": self.command, "date": self.date,
             "elapsed_s": self.elapsed,

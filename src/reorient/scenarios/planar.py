@@ -45,7 +45,7 @@ from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import reachable_rotation, stroke_end
 from reorient.analysis.template import TemplatePlan, plan
 from reorient.analysis.template_sim import bang_bang
-from reorient.control import MotorLimited, Quintic, TailAngleController, motor_peaks
+from reorient.control import MotorLimited, MotorUse, Quintic, TailAngleController, motor_peaks, motor_use
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
@@ -53,6 +53,7 @@ from reorient.motor import Motor
 from reorient.results import Result
 from reorient.scenarios.registry import Scenario
 from reorient.sim.core import Controller, Trajectory, simulate
+from reorient.verdict import ROTATION_TOLERANCE, Verdict, planar_verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -67,7 +68,9 @@ class PlanarOptions:
     ``motor`` (None: ideal torque source; required by ``"plan"``), the body ``rotation`` (rad)
     in ``duration`` (s) from the tail angle ``q0`` (rad), the ``controller`` (one of
     :data:`CONTROLLERS`) with error-dynamics gains ``kp`` (1/s^2) and ``kv`` (1/s), simulated
-    ``settle`` s past ``duration`` with RK4 steps ``dt`` (s); ``validate`` adds the MuJoCo run."""
+    ``settle`` s past ``duration`` with RK4 steps ``dt`` (s); ``validate`` adds the MuJoCo run.
+    ``tolerance`` (rad, > 0) is the body-angle error the task accepts at the end
+    (:func:`reorient.verdict.planar_verdict`; default 1 deg)."""
 
     model: PlanarTwoBody = field(default_factory=machairas_quadruped)
     motor: Motor | None = None
@@ -80,6 +83,7 @@ class PlanarOptions:
     settle: float = 0.05
     dt: float = 5e-4
     validate: bool = False
+    tolerance: float = ROTATION_TOLERANCE
 
     def __post_init__(self) -> None:
         if not isinstance(self.model, PlanarTwoBody):
@@ -107,41 +111,107 @@ class PlanarOptions:
         positive("dt", self.dt)
         if self.dt > self.duration:
             raise InvalidParameterError("dt", self.dt, f"<= duration = {self.duration:g} s")
+        positive("tolerance", self.tolerance)
 
 
 @dataclass(frozen=True)
 class PlanarManeuver(Result):
-    """A planar maneuver's run: the stroke, the trajectory and how close the body came."""
+    """A planar maneuver's run: the stroke planned, the trajectory, how close the body came and
+    whether that did the task (:attr:`verdict`)."""
 
     options: PlanarOptions
     q_end: float
-    """Tail angle at the end of the stroke (rad, eq. (7))."""
+    """Tail angle the stroke was planned to end at (rad, eq. (7)); :attr:`q_reached` is where
+    the run's tail ended."""
     trajectory: Trajectory
     final_error: float
     """``theta(end) - rotation`` (rad)."""
     peak_torque: float
     peak_speed: float
     peak_power: float
+    """Largest mechanical power ``|tau q_dot|`` at the joint (W)."""
     mujoco_difference: float | None = None
     """Largest ``|theta - theta_MuJoCo|`` over the run (rad), if run."""
 
+    @property
+    def q_reached(self) -> float:
+        """The tail angle at the end of the run (rad): the stroke reached."""
+        return float(self.trajectory.state("q")[-1])
+
+    @property
+    def verdict(self) -> Verdict:
+        """Whether the body turned by the rotation within the tolerance and came to rest
+        (:func:`reorient.verdict.planar_verdict`; the joint's stops, when the model has them,
+        :func:`_stops`)."""
+        o = self.options
+        return planar_verdict(self.trajectory, o.rotation, o.duration, o.tolerance, o.motor,
+                              _stops(o.model))
+
+    @property
+    def motor_use(self) -> MotorUse | None:
+        """What the run asked of its motor, the electrical side and the energy included
+        (:func:`reorient.control.motor_use`); None with an ideal torque source."""
+        motor = self.options.motor
+        return None if motor is None else motor_use(self.trajectory, motor)
+
+    def motor_runs(self) -> dict[str, tuple[Trajectory, Motor, str, str, str]]:
+        """The motor-driven joints for the report's ``motor_use`` figure: name -> (trajectory,
+        motor, torque input, speed state, angle state)."""
+        motor = self.options.motor
+        return {} if motor is None else {"tail": (self.trajectory, motor, "tau", "q_dot", "q")}
+
+    def figures(self) -> dict[str, float]:
+        """The run's figures (SI; names known to the report's units): the stroke planned and
+        reached, the final error, the peaks and, with a motor, its energy and current."""
+        out = {"q_end": self.q_end, "q_reached": self.q_reached, "final_error": self.final_error,
+               "peak_torque": self.peak_torque, "peak_speed": self.peak_speed,
+               "peak_mechanical_power": self.peak_power}
+        use = self.motor_use
+        if use is not None:
+            out.update(use.figures())
+        if self.mujoco_difference is not None:
+            out["mujoco_difference"] = self.mujoco_difference
+        return out
+
     def to_pandas(self) -> pd.DataFrame:
-        """The trajectory's samples (``theta``, ``q``, rates, ``tau``)."""
-        return self.trajectory.to_pandas()
+        """The trajectory's samples (``theta``, ``q``, rates, ``tau``) and, with a motor,
+        ``mechanical_power`` (W) and, when its voltage is known, ``current`` (A),
+        ``terminal_voltage``, ``back_emf`` (V), ``electrical_power`` and ``copper_loss`` (W)
+        (:meth:`MotorUse.columns`)."""
+        df = self.trajectory.to_pandas()
+        use = self.motor_use
+        if use is not None:
+            for name, values in use.columns().items():
+                df[name] = values
+        return df
 
     def plot(self) -> Any:
         return self.trajectory.plot(["theta", "q"])
 
     def summary(self) -> str:
+        """The verdict first (:attr:`verdict`), then what the run did: the body rotation and
+        tail stroke reached (and the stroke planned), the peaks."""
         o = self.options
-        text = (f"planar {o.controller}: body rotation {math.degrees(o.rotation):.4g} deg in "
-                f"{o.duration:g} s by a tail stroke {math.degrees(o.q0):.4g} -> "
-                f"{math.degrees(self.q_end):.4g} deg; final error "
+        turned = float(self.trajectory.state("theta")[-1])
+        text = (f"planar {o.controller}: body turned {math.degrees(turned):.4g} deg of "
+                f"{math.degrees(o.rotation):.4g} in {o.duration:g} s (+{o.settle:g} s settle) by a "
+                f"tail stroke {math.degrees(o.q0):.4g} -> {math.degrees(self.q_reached):.4g} deg "
+                f"reached ({math.degrees(self.q_end):.4g} deg planned); final error "
                 f"{math.degrees(self.final_error):+.3g} deg; peak torque {self.peak_torque:.3g} N m, "
-                f"speed {self.peak_speed:.3g} rad/s, power {self.peak_power:.3g} W")
+                f"speed {self.peak_speed:.3g} rad/s, mechanical power {self.peak_power:.3g} W")
+        use = self.motor_use
+        if use is not None:
+            text += f"; {use.summary()}"
         if self.mujoco_difference is not None:
             text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
-        return text
+        return f"{self.verdict.line()}\n{text}"
+
+
+def _stops(model: PlanarTwoBody) -> tuple[float, float] | None:
+    """The appendage joint's stops ``(lo, hi)`` (rad) of ``model``, None when it has none (a
+    model with a ``limits`` pair)."""
+    limits = getattr(model, "limits", None)
+    return None if limits is None else (float(limits[0]), float(limits[1]))
 
 
 def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,

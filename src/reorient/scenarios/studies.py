@@ -34,6 +34,7 @@ from reorient.models.presets import machairas_quadruped
 from reorient.results import Result
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, simulate
+from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -142,6 +143,11 @@ class StudyResult(Result):
             })
         return pd.DataFrame(rows)
 
+    @property
+    def verdict(self) -> Verdict:
+        """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
+        return Verdict.no_task("a study of the peak motor demands as a parameter varies")
+
     def to_pandas(self) -> pd.DataFrame:
         """:meth:`table`."""
         return self.table()
@@ -157,7 +163,7 @@ class StudyResult(Result):
         for _, row in df.iterrows():
             lines.append(f"  {self.spec.parameter} = {row[self.spec.parameter]:g} {self.spec.unit}: "
                          f"peak torque {row['peak_torque']:.4g} N m, speed "
-                         f"{row['peak_speed']:.4g} rad/s, power {row['peak_power']:.4g} W")
+                         f"{row['peak_speed']:.4g} rad/s, mechanical power {row['peak_power']:.4g} W")
         return "\n".join(lines)
 
 
