@@ -141,11 +141,10 @@ class PlanarManeuver(Result):
     @property
     def verdict(self) -> Verdict:
         """Whether the body turned by the rotation within the tolerance and came to rest
-        (:func:`reorient.verdict.planar_verdict`; the joint's stops, when the model has them,
-        :func:`_stops`)."""
+        (:func:`reorient.verdict.planar_verdict`; the joint's stops, when the model has them)."""
         o = self.options
         return planar_verdict(self.trajectory, o.rotation, o.duration, o.tolerance, o.motor,
-                              _stops(o.model))
+                              o.model.limits)
 
     @property
     def motor_use(self) -> MotorUse | None:
@@ -205,13 +204,6 @@ class PlanarManeuver(Result):
         if self.mujoco_difference is not None:
             text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
         return f"{self.verdict.line()}\n{text}"
-
-
-def _stops(model: PlanarTwoBody) -> tuple[float, float] | None:
-    """The appendage joint's stops ``(lo, hi)`` (rad) of ``model``, None when it has none (a
-    model with a ``limits`` pair)."""
-    limits = getattr(model, "limits", None)
-    return None if limits is None else (float(limits[0]), float(limits[1]))
 
 
 def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,
