@@ -7,7 +7,8 @@ Rules (README, "Layout"; docs DESIGN "Where the house is going"):
 2. ``analysis`` and ``design`` import no plotting (``reorient.plot``, matplotlib).
 3. Only ``reorient.plot`` imports matplotlib.
 4. Nothing below the runners imports them: no layer other than ``scenarios`` itself, the
-   runner re-exports and ``cli`` imports ``scenarios`` or ``cli``.
+   runner re-exports and ``cli`` imports ``scenarios`` or ``cli``; ``explore`` (the export
+   and the browser app of a scenario file) is a runner too.
 5. No import cycles inside the package.
 6. Every import inside the package names a module that exists (a stale import in a function
    body fails only when it runs).
@@ -34,7 +35,7 @@ from pathlib import Path
 
 PACKAGE = "reorient"
 #: layers (second component of a module's name) that may not import the listed layers
-RUNNERS = frozenset({"scenarios", "cli", "studies", "demo"})
+RUNNERS = frozenset({"scenarios", "cli", "studies", "demo", "explore"})
 FORBIDDEN: Mapping[str, frozenset[str]] = {
     "models": frozenset({"analysis", "design", "control", "sim", "plot"}) | RUNNERS,
     "robot": frozenset({"analysis", "design", "control", "sim", "plot"}) | RUNNERS,

@@ -592,6 +592,33 @@ def validate_cmd(name: str, as_json: bool) -> None:
         raise click.exceptions.Exit(1)
 
 
+@cli.command(name="export")
+@click.argument("name", metavar="FILE|NAME")
+@click.option("--urdf", "fmt", flag_value="urdf", help="write URDF (Pinocchio, ROS tools)")
+@click.option("--mjcf", "fmt", flag_value="mjcf", help="write MJCF (MuJoCo)")
+@click.argument("out", metavar="OUT", type=click.Path(dir_okay=False, path_type=Path))
+def export_cmd(name: str, fmt: str | None, out: Path) -> None:
+    """Write the robot of a scenario file (or a built-in NAME) as URDF or MJCF to OUT.
+
+    The MJCF is the model the scenario's MuJoCo check runs; open it with
+    `python -m mujoco.viewer --mjcf OUT`.
+    """
+    from reorient.explore.export import export
+
+    if fmt is None:
+        raise click.UsageError("give --urdf or --mjcf")
+    if out.exists() and out.is_dir():
+        raise InvalidParameterError("OUT", str(out), "a file path (it is a folder)")
+    sf = _resolve(name, ())
+    try:
+        path = export(sf, fmt, out)
+    except OSError as exc:
+        raise InvalidParameterError("OUT", str(out), f"a writable file ({exc.strerror})") from None
+    click.echo(f"{fmt.upper()} of {sf.name}: {path}")
+    if fmt == "mjcf":
+        click.echo(f"open it in MuJoCo's viewer: python -m mujoco.viewer --mjcf {path}")
+
+
 def _assignment(text: str) -> tuple[str, str]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
