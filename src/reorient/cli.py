@@ -619,6 +619,36 @@ def export_cmd(name: str, fmt: str | None, out: Path) -> None:
         click.echo(f"open it in MuJoCo's viewer: python -m mujoco.viewer --mjcf {path}")
 
 
+@cli.command(name="explore")
+@click.argument("name", metavar="[FILE|NAME]", required=False)
+@click.option("--port", type=click.IntRange(1, 65535), default=None,
+              help="port on 127.0.0.1  [default: a free one]")
+@click.option("--no-browser", is_flag=True, help="do not open a browser")
+@click.option("--dir", "folder", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
+              show_default=True, help="the only folder 'Save as scenario file' writes into")
+def explore_cmd(name: str | None, port: int | None, no_browser: bool, folder: Path) -> None:
+    """Explore a planar design in the browser: live template prediction, simulation, save.
+
+    FILE|NAME is a planar scenario file with a tail motor (default: the README's robot). The
+    page is served on 127.0.0.1 until Ctrl-C.
+    """
+    import time
+
+    start = time.perf_counter()
+    if not folder.is_dir():
+        raise InvalidParameterError("--dir", str(folder), "an existing folder")
+    from reorient.explore.app import serve
+
+    def ready(url: str) -> None:
+        click.echo(f"reorient explore: {url} (started in {time.perf_counter() - start:.2f} s; "
+                   "Ctrl-C stops)")
+
+    try:
+        serve(name, folder, port, not no_browser, ready=ready)
+    except KeyboardInterrupt:
+        click.echo("stopped")
+
+
 def _assignment(text: str) -> tuple[str, str]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
