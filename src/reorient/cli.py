@@ -646,7 +646,8 @@ def explore_cmd(name: str | None, port: int | None, no_browser: bool, folder: Pa
     try:
         serve(name, folder, port, not no_browser, ready=ready)
     except KeyboardInterrupt:
-        click.echo("stopped")
+        pass  # Ctrl-C: the server is stopped (serve's finally); nothing was being written
+    click.echo("stopped")
 
 
 def _assignment(text: str) -> tuple[str, str]:

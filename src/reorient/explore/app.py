@@ -17,6 +17,7 @@ predicted time to the rotation, s), ``reorient-gear`` (the optimal gear ratio),
 
 from __future__ import annotations
 
+import html
 import math
 import socket
 from pathlib import Path
@@ -76,7 +77,7 @@ class Page:
                 sizing_mode="stretch_width")
             w.param.watch(lambda event, key=c.key: self.on_change(key, event.new), "value")
             self.widgets[c.key] = w
-            self.errors[c.key] = pn.pane.HTML("", css_classes=[css(c.key)], styles={"color": "#b00"},
+            self.errors[c.key] = pn.pane.HTML(_span(css(c.key), ""), styles={"color": "#b00"},
                                               sizing_mode="stretch_width")
             groups.setdefault(c.group, []).extend([w, self.errors[c.key]])
         self.band = ColumnDataSource(motor_band(session.scenario.options.motor))
@@ -84,12 +85,12 @@ class Page:
         self.motion = ColumnDataSource({"t": [], "theta": [], "q": []})
         self.simulate_button = pn.widgets.Button(name="Simulate the manoeuvre", button_type="primary")
         self.simulate_button.on_click(lambda event: self.on_simulate())
-        self.sim_text = pn.pane.HTML("", css_classes=["reorient-simulated"])
+        self.sim_text = pn.pane.HTML(_span("reorient-simulated", ""))
         self.filename = pn.widgets.TextInput(name=f"file name (in {session.folder})",
                                              value=f"{session.name}.toml")
         self.save_button = pn.widgets.Button(name="Save as scenario file", button_type="success")
         self.save_button.on_click(lambda event: self.on_save())
-        self.saved = pn.pane.HTML("", css_classes=["reorient-saved"])
+        self.saved = pn.pane.HTML(_span("reorient-saved", ""))
         self.layout = pn.Row(
             pn.Column(*[item for g, ws in groups.items() for item in (pn.pane.Markdown(f"#### {g}"), *ws)],
                       width=360),
@@ -116,7 +117,8 @@ class Page:
 
     def on_change(self, key: str, value: float) -> None:
         error = self.session.try_set(key, float(value))
-        self.errors[key].object = "" if error is None else f"error: {error} (last valid design kept)"
+        self.errors[key].object = _span(css(key), "" if error is None else
+                                        f"error: {error} (last valid design kept)")
         if error is None:
             self.result.object = _result_html(self.session)
             self.band.data = motor_band(self.session.scenario.options.motor)
@@ -126,21 +128,27 @@ class Page:
         try:
             run = self.session.simulate()
         except ReorientError as exc:
-            self.sim_text.object = f'<span style="color:#b00">error: {exc}</span>'
+            self.sim_text.object = _span("reorient-simulated", f"error: {exc}", error=True)
             return
         traj = run.trajectory
         self.motion.data = {"t": traj.t, "theta": [math.degrees(v) for v in traj.x[:, 0]],
                             "q": [math.degrees(v) for v in traj.x[:, 1]]}
-        self.demand.data = {"speed": traj.x[:-1, 3], "torque": traj.u[:, 0]}
-        self.sim_text.object = run.summary()
+        self.demand.data = {"speed": traj.x[:, 3], "torque": traj.u[:, 0]}  # u: one row per sample
+        self.sim_text.object = _span("reorient-simulated", run.summary())
 
     def on_save(self) -> None:
         try:
             path = self.session.save(self.filename.value)
         except (ReorientError, OSError) as exc:
-            self.saved.object = f'<span style="color:#b00">error: {exc}</span>'
+            self.saved.object = _span("reorient-saved", f"error: {exc}", error=True)
             return
-        self.saved.object = f"saved <code>{path}</code>; run it: <code>reorient run {path}</code>"
+        self.saved.object = _span("reorient-saved", f"saved {path}; run it: reorient run {path}")
+
+
+def _span(cls: str, text: str, error: bool = False) -> str:
+    """``text`` (escaped) in a span of class ``cls``, red for an error."""
+    style = ' style="color:#b00"' if error else ""
+    return f'<span class="{cls}"{style}>{html.escape(text)}</span>'
 
 
 def _step(value: float) -> float:
