@@ -598,9 +598,9 @@ def validate_cmd(name: str, as_json: bool) -> None:
 @click.option("--mjcf", "fmt", flag_value="mjcf", help="write MJCF (MuJoCo)")
 @click.argument("out", metavar="OUT", type=click.Path(dir_okay=False, path_type=Path))
 def export_cmd(name: str, fmt: str | None, out: Path) -> None:
-    """Write the robot of a scenario file (or a built-in NAME) as URDF or MJCF to OUT.
+    """Write a scenario's robot as URDF or MJCF to OUT.
 
-    The MJCF is the model the scenario's MuJoCo check runs; open it with
+    FILE is a scenario file, NAME a built-in one. The MJCF is the model the scenario's MuJoCo check runs; open it with
     `python -m mujoco.viewer --mjcf OUT`.
     """
     from reorient.explore.export import export
@@ -627,9 +627,10 @@ def export_cmd(name: str, fmt: str | None, out: Path) -> None:
 @click.option("--dir", "folder", type=click.Path(file_okay=False, path_type=Path), default=Path("."),
               show_default=True, help="the only folder 'Save as scenario file' writes into")
 def explore_cmd(name: str | None, port: int | None, no_browser: bool, folder: Path) -> None:
-    """Explore a planar design in the browser: live template prediction, simulation, save.
+    """Explore a planar design in the browser.
 
-    FILE|NAME is a planar scenario file with a tail motor (default: the README's robot). The
+    Live template prediction on every control change, the simulated manoeuvre on request,
+    "Save as scenario file" into --dir. FILE|NAME is a planar scenario file with a tail motor (default: the README's robot). The
     page is served on 127.0.0.1 until Ctrl-C.
     """
     import time
