@@ -46,6 +46,19 @@ CHANGED = """([sel, old]) => {
   const e = find(document);
   return e !== null && e.textContent.trim() !== old;
 }"""
+#: in the page: the trace names of the Plotly figure (in any shadow root), null while empty
+PLOT_NAMES = """() => {
+  const find = (root) => {
+    const hit = root.querySelector(".js-plotly-plot");
+    if (hit) return hit;
+    for (const el of root.querySelectorAll("*")) {
+      if (el.shadowRoot) { const f = find(el.shadowRoot); if (f) return f; }
+    }
+    return null;
+  };
+  const p = find(document);
+  return p && p.data && p.data.length ? p.data.map(t => t.name) : null;
+}"""
 CANDIDATES = ("chromium", "chromium-browser", "google-chrome", "google-chrome-stable")
 
 
@@ -147,6 +160,10 @@ def test_explore_in_chromium(browser_path, server, tmp_path, capsys):
                                                                                 timeout=20_000)
             measured.append(f"simulation request -> page: {time.perf_counter() - start:.2f} s")
             simulated = _text(page, ".reorient-simulated")
+            page.get_by_role("button", name="3-D replay of the manoeuvre").click()
+            page.wait_for_function(PLOT_NAMES, timeout=20_000)
+            traces = page.evaluate(PLOT_NAMES)
+            assert traces is not None and {"body", "appendage"} <= set(traces)
 
             # save, then run the saved file
             name = page.get_by_label("file name", exact=False)

@@ -600,8 +600,8 @@ def validate_cmd(name: str, as_json: bool) -> None:
 def export_cmd(name: str, fmt: str | None, out: Path) -> None:
     """Write a scenario's robot as URDF or MJCF to OUT.
 
-    FILE is a scenario file, NAME a built-in one. The MJCF is the model the scenario's MuJoCo check runs; open it with
-    `python -m mujoco.viewer --mjcf OUT`.
+    FILE is a scenario file, NAME a built-in one. The MJCF is the model the scenario's
+    MuJoCo check runs; open it with `python -m mujoco.viewer --mjcf OUT`.
     """
     from reorient.explore.export import export
 
@@ -630,8 +630,8 @@ def explore_cmd(name: str | None, port: int | None, no_browser: bool, folder: Pa
     """Explore a planar design in the browser.
 
     Live template prediction on every control change, the simulated manoeuvre on request,
-    "Save as scenario file" into --dir. FILE|NAME is a planar scenario file with a tail motor (default: the README's robot). The
-    page is served on 127.0.0.1 until Ctrl-C.
+    "Save as scenario file" into --dir. FILE|NAME is a planar scenario file with a tail
+    motor (default: the README's robot). The page is served on 127.0.0.1 until Ctrl-C.
     """
     import time
 
@@ -649,6 +649,37 @@ def explore_cmd(name: str | None, port: int | None, no_browser: bool, folder: Pa
     except KeyboardInterrupt:
         pass  # Ctrl-C: the server is stopped (serve's finally); nothing was being written
     click.echo("stopped")
+
+
+@cli.command(name="replay")
+@click.argument("name", metavar="FILE|NAME")
+@click.option("--out", type=click.Path(dir_okay=False, path_type=Path), required=True,
+              help="the HTML file to write (self-contained; open it in a browser)")
+@click.option("--run", "run_name", default=None, help="which run of a fall  [default: the primary]")
+def replay_cmd(name: str, out: Path, run_name: str | None) -> None:
+    """Run a scenario and write its 3-D replay (HTML).
+
+    Every link of the robot at each sample, as its inertia-equivalent box, with a play button
+    and a time slider. FILE|NAME is a fall or a planar scenario file.
+    """
+    from reorient.explore.export import scenario_robot
+    from reorient.explore.replay import result_run, write_replay
+
+    if out.exists() and out.is_dir():
+        raise InvalidParameterError("--out", str(out), "a file path (it is a folder)")
+    sf = _resolve(name, ())
+    scenario_robot(sf)  # a scenario with a robot of its own, before the run
+    with _working(f"running {sf.name} ..."):
+        result = sf.run()
+    try:
+        spec, traj, height, title = result_run(result, run_name)
+    except KeyError as exc:
+        raise InvalidParameterError("--run", run_name, f"a run of the scenario ({exc.args[0]})") from None
+    try:
+        path = write_replay(spec, traj, out, height, title=title)
+    except OSError as exc:
+        raise InvalidParameterError("--out", str(out), f"a writable file ({exc.strerror})") from None
+    click.echo(f"3-D replay of {sf.name} ({title}): {path}")
 
 
 def _assignment(text: str) -> tuple[str, str]:

@@ -7,7 +7,8 @@ or type a value) sets its key; the page then shows the template's prediction at 
 the rotation, the optimal gear ratio and its time, the stroke, what binds) and the motor's
 torque-speed band. A bad value shows the reader's one-line error beside the control and
 keeps the last valid design. "Simulate" runs the manoeuvre (body and tail angle against time,
-and the torque and speed it demands drawn over the band); "Save as scenario file" writes the
+and the torque and speed it demands drawn over the band), "3-D replay" then shows it in 3-D
+(:mod:`reorient.explore.replay`); "Save as scenario file" writes the
 design as ``NAME.toml`` into the folder the app was started with, and only there.
 
 The page's elements carry CSS classes the browser test reads: ``reorient-time`` (the
@@ -86,6 +87,10 @@ class Page:
         self.simulate_button = pn.widgets.Button(name="Simulate the manoeuvre", button_type="primary")
         self.simulate_button.on_click(lambda event: self.on_simulate())
         self.sim_text = pn.pane.HTML(_span("reorient-simulated", ""))
+        self.replay_button = pn.widgets.Button(name="3-D replay of the manoeuvre", disabled=True)
+        self.replay_button.on_click(lambda event: self.on_replay())
+        self.replay = pn.pane.Plotly(None, height=500, sizing_mode="stretch_width")
+        self.last_run: Any = None
         self.filename = pn.widgets.TextInput(name=f"file name (in {session.folder})",
                                              value=f"{session.name}.toml")
         self.save_button = pn.widgets.Button(name="Save as scenario file", button_type="success")
@@ -96,7 +101,8 @@ class Page:
                       width=360),
             pn.Column(pn.pane.Markdown(f"## {session.name}\n{session.data.get('description', '')}"),
                       self.result, pn.pane.Bokeh(self._band_figure()), self.simulate_button,
-                      self.sim_text, pn.pane.Bokeh(self._motion_figure()), self.filename,
+                      self.sim_text, pn.pane.Bokeh(self._motion_figure()), self.replay_button,
+                      self.replay, self.filename,
                       self.save_button, self.saved, sizing_mode="stretch_width"))
 
     def _band_figure(self) -> Any:
@@ -135,6 +141,16 @@ class Page:
                             "q": [math.degrees(v) for v in traj.x[:, 1]]}
         self.demand.data = {"speed": traj.x[:, 3], "torque": traj.u[:, 0]}  # u: one row per sample
         self.sim_text.object = _span("reorient-simulated", run.summary())
+        self.last_run = run
+        self.replay_button.disabled = False
+
+    def on_replay(self) -> None:
+        """The last simulated manoeuvre in 3-D (:func:`reorient.explore.replay.replay_figure`)."""
+        from reorient.explore.replay import replay_figure, result_run
+
+        if self.last_run is not None:
+            spec, traj, height, title = result_run(self.last_run)
+            self.replay.object = replay_figure(spec, traj, height, frames=40, title=title)
 
     def on_save(self) -> None:
         try:
