@@ -112,3 +112,9 @@ def test_a_port_in_use_is_one_line_and_exit_2(capsys):
         assert main(["explore", "--no-browser", "--port", str(port)]) == 2
     err = capsys.readouterr().err
     assert err.startswith(f"error: --port = {port} is invalid: must be a free port") and err.count("\n") == 1
+
+
+def test_mujoco_check_on_request_agrees(session):
+    run = session.simulate(mujoco=True)
+    assert run.mujoco_difference is not None and run.mujoco_difference < 1e-9
+    assert session.simulate().mujoco_difference is None

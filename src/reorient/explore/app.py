@@ -86,6 +86,7 @@ class Page:
         self.motion = ColumnDataSource({"t": [], "theta": [], "q": []})
         self.simulate_button = pn.widgets.Button(name="Simulate the manoeuvre", button_type="primary")
         self.simulate_button.on_click(lambda event: self.on_simulate())
+        self.mujoco = pn.widgets.Checkbox(name="with the MuJoCo check", value=False)
         self.sim_text = pn.pane.HTML(_span("reorient-simulated", ""))
         self.replay_button = pn.widgets.Button(name="3-D replay of the manoeuvre", disabled=True)
         self.replay_button.on_click(lambda event: self.on_replay())
@@ -100,7 +101,8 @@ class Page:
             pn.Column(*[item for g, ws in groups.items() for item in (pn.pane.Markdown(f"#### {g}"), *ws)],
                       width=360),
             pn.Column(pn.pane.Markdown(f"## {session.name}\n{session.data.get('description', '')}"),
-                      self.result, pn.pane.Bokeh(self._band_figure()), self.simulate_button,
+                      self.result, pn.pane.Bokeh(self._band_figure()),
+                      pn.Row(self.simulate_button, self.mujoco),
                       self.sim_text, pn.pane.Bokeh(self._motion_figure()), self.replay_button,
                       self.replay, self.filename,
                       self.save_button, self.saved, sizing_mode="stretch_width"))
@@ -127,12 +129,14 @@ class Page:
                                         f"error: {error} (last valid design kept)")
         if error is None:
             self.result.object = _result_html(self.session)
-            self.band.data = motor_band(self.session.scenario.options.motor)
-            self.demand.data = {"speed": [], "torque": []}
+            if key.startswith("motors."):  # the band is the motor's alone
+                self.band.data = motor_band(self.session.scenario.options.motor)
+            if len(self.demand.data["speed"]):  # a simulated demand is of the old design
+                self.demand.data = {"speed": [], "torque": []}
 
     def on_simulate(self) -> None:
         try:
-            run = self.session.simulate()
+            run = self.session.simulate(self.mujoco.value)
         except ReorientError as exc:
             self.sim_text.object = _span("reorient-simulated", f"error: {exc}", error=True)
             return

@@ -290,10 +290,10 @@ class Session:
             return str(exc)
         return None
 
-    def simulate(self) -> Any:
+    def simulate(self, mujoco: bool = False) -> Any:
         """The scenario's simulated manoeuvre (:func:`reorient.scenarios.planar.run_planar`),
-        without the MuJoCo replay the file may ask for."""
-        options = dataclasses.replace(self.scenario.options, validate=False)
+        with the MuJoCo check (the same controller in MuJoCo) only if ``mujoco``."""
+        options = dataclasses.replace(self.scenario.options, validate=bool(mujoco))
         return self.scenario.scenario.run(options)
 
     def text(self) -> str:
