@@ -1,5 +1,6 @@
 #!/bin/sh
-# Headless Chromium for tests/test_report_browser.py (Debian's package), run by `make test`.
+# Headless Chromium for the browser tests (tests/test_report_browser.py; tests/test_explore_browser.py
+# and tests/test_replay.py drive it with Playwright) -- Debian's package, run by `make test`.
 # Installs it when /usr/bin/chromium is missing and apt-get is usable (root); otherwise does
 # nothing and the browser test skips with a message.
 set -u
