@@ -152,16 +152,22 @@ def rotorless_optimum(model: PlanarTwoBody, motor: Motor, rotation: float, q0: f
     return xi * motor.no_load_speed / (optimal_gearing(motor.current_limit).omega_m * gamma * abs(rotation))
 
 
-def _refine(f: Any, ratios: np.ndarray, times: np.ndarray) -> tuple[float, float]:
-    """The minimum of ``f`` (a ratio's time) near the grid's best ratio, bounded Brent in log G."""
-    k = int(np.argmin(times))
-    lo, hi = np.log(ratios[max(k - 1, 0)]), np.log(ratios[min(k + 1, ratios.size - 1)])
-    if lo == hi:
-        return float(ratios[k]), float(times[k])
-    res = minimize_scalar(lambda u: float(f(math.exp(u))), bounds=(lo, hi), method="bounded",
+def optimal_ratio(model: PlanarTwoBody, motor: Motor, rotation: float, q0: float = 0.0
+                  ) -> tuple[float, float]:
+    """``(G*, t_h(G*))``: the gear ratio at which ``motor`` turns the body by ``rotation`` (rad)
+    fastest, and that time (s) (module docstring). Without a rotor the closed form; with one,
+    bounded Brent in ``log G`` over ``[G0 / SPAN, 2 G0]`` about the rotorless ``G0`` (the
+    reflected inertia pulls the optimum below it, the rotor's momentum a little above)."""
+    g0 = rotorless_optimum(model, motor, rotation, q0)
+    if motor.rotor_inertia == 0.0:
+        return g0, float(halting_times(model, motor, rotation, np.array([g0]), q0)[0])
+
+    def time_at(u: float) -> float:
+        return float(halting_times(model, motor, rotation, np.array([math.exp(u)]), q0)[0])
+
+    res = minimize_scalar(time_at, bounds=(math.log(g0 / SPAN), math.log(2.0 * g0)), method="bounded",
                           options={"xatol": 1e-10})
-    return (float(math.exp(res.x)), float(res.fun)) if res.fun <= times[k] else \
-        (float(ratios[k]), float(times[k]))
+    return float(math.exp(res.x)), float(res.fun)
 
 
 def _band(f: Any, ratios: np.ndarray, times: np.ndarray, duration: float, best: float
@@ -195,7 +201,7 @@ def gearing(model: PlanarTwoBody, motor: Motor, rotation: float, duration: float
     ``rotation`` (rad) in ``duration`` (s) from the tail angle ``q0`` (module docstring).
 
     ``ratios`` (default :data:`RATIOS` log-spaced over :data:`SPAN` either side of the
-    rotorless optimum) are swept; the optimum is refined between them. ``check`` runs the
+    rotorless optimum) are swept; the optimum is :func:`optimal_ratio`'s. ``check`` runs the
     minimum-time planner (:func:`reorient.plan.planar.minimum_time`) at the optimal ratio, on
     the nonlinear tail within the motor band and the stops. The gear ratio of ``motor`` itself
     is ignored; its rotor and efficiency are kept.
@@ -223,7 +229,7 @@ def gearing(model: PlanarTwoBody, motor: Motor, rotation: float, duration: float
     if not np.isfinite(times).any():
         raise InfeasibleError(f"no gear ratio in [{G[0]:.4g}, {G[-1]:.4g}] leaves a stroke that turns "
                               f"the body {math.degrees(theta):.4g} deg")
-    best, t_best = _refine(time_at, G, times)
+    best, t_best = optimal_ratio(model, motor, theta, q0)
     t0 = float(halting_times(model, motor, theta, np.array([g0]), q0, rotor=False)[0])
     band = _band(time_at, G, times, T, best)
     planner_time = planner_ok = None
