@@ -179,6 +179,14 @@ def condense(M: np.ndarray, k: int, h: np.ndarray | None = None
     return M_red, None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
 
 
+def nearest_admissible(lower: Sequence[float] | np.ndarray, upper: Sequence[float] | np.ndarray,
+                       value: Sequence[float] | np.ndarray | float = 0.0) -> np.ndarray:
+    """The admissible value nearest ``value`` (default 0) of each coordinate within
+    ``[lower, upper]``: the rest shape of a plan and of a fall, the held value of a joint."""
+    return np.clip(np.asarray(value, dtype=float), np.asarray(lower, dtype=float),
+                   np.asarray(upper, dtype=float))
+
+
 class ReducedModel(abc.ABC):
     """Attitude model of a floating body with ``n`` appendage coordinates (module docstring).
 
@@ -205,6 +213,13 @@ class ReducedModel(abc.ABC):
     def rate_limits(self) -> tuple[float, ...]:
         """Largest ``|phi_dot_k|`` of each coordinate (rad/s or m/s; default unlimited)."""
         return (np.inf,) * self.n_appendages
+
+    @property
+    def rest_shape(self) -> np.ndarray:
+        """Each coordinate's admissible value nearest 0 (:func:`nearest_admissible`): where a
+        plan rests and a fall starts unless told otherwise."""
+        lims = np.asarray(self.coordinate_limits, dtype=float).reshape(-1, 2)
+        return nearest_admissible(lims[:, 0], lims[:, 1])
 
     @abc.abstractmethod
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:

@@ -46,6 +46,7 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.errors import InvalidParameterError
+from reorient.models.contracts import nearest_admissible
 from reorient.plan.collocation import OCP, Transcription, interpolate, simpson
 from reorient.plan.planar import copper_loss
 from reorient.plan.result import Plan, SolverStats
@@ -408,7 +409,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
     R_0 = np.eye(3) if start is None else _rotation("start", start)
     a_max = positive("acceleration", acceleration)
     R_t = _rotation("target", target)
-    p0 = np.clip(np.zeros(n), space.lower, space.upper) if phi0 is None else np.asarray(phi0, float)
+    p0 = nearest_admissible(space.lower, space.upper) if phi0 is None else np.asarray(phi0, float)
     if p0.shape != (n,) or np.any(p0 < space.lower) or np.any(p0 > space.upper):
         raise InvalidParameterError("phi0", phi0, f"shape ({n},) within the coordinate limits")
     h = _momentum(h0)

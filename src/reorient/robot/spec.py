@@ -29,6 +29,7 @@ from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal, overload
 
 from reorient.errors import InvalidParameterError
+from reorient.models.contracts import nearest_admissible
 from reorient.models.multibody import MissingJointError, ReducedMultibody
 from reorient.models.stops import JointStops
 from reorient.motor import Motor
@@ -252,7 +253,7 @@ class RobotSpec:
             if not math.isfinite(value):
                 raise InvalidParameterError(f"held {j.name!r}", given[j.name], "finite")
         else:
-            value = min(max(0.0, j.lower), j.upper)
+            value = float(nearest_admissible(j.lower, j.upper))
         if not j.admits(value):
             raise InvalidParameterError(f"held {j.name!r}", value,
                                         f"within its limits [{j.lower}, {j.upper}]")

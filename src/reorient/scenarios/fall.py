@@ -8,9 +8,10 @@ default, or any :class:`~reorient.robot.RobotSpec` with appendage groups and mot
 or a URDF) -- is dropped from height ``h``: its CoM falls for ``t_f = sqrt(2 h / g)`` while its
 attitude about the CoM evolves under conserved angular momentum only (uniform gravity exerts no
 torque about the CoM). It starts with an attitude error (default roll 60 deg, pitch -40 deg),
-the appendages at their reference shape (``phi = 0``: each joint at its group offset) and at
-rest, and optionally a body angular velocity, i.e. a nonzero momentum ``h^O = R A omega_0``;
-the goal is roll = pitch = 0 at touchdown with the initial yaw.
+the appendages at rest at their initial shape (``initial_shape``; default each group's
+admissible value nearest its reference ``phi = 0``, where each joint sits at its group offset,
+so no joint starts outside its limits), and optionally a body angular velocity, i.e. a
+nonzero momentum ``h^O = R A omega_0``; the goal is roll = pitch = 0 at touchdown with the initial yaw.
 
 Plant: full multibody dynamics (Pinocchio ABA, :meth:`RobotSpec.plant`), attitude as a
 quaternion, one DOF per driven joint, motor torques as inputs, inside compliant joint stops at
@@ -34,18 +35,18 @@ from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import in_interval, positive
+from reorient._validate import finite, in_interval, positive
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
 from reorient.control.qp import GroupServo, ReorientationQP
 from reorient.errors import InvalidParameterError
-from reorient.models.contracts import ReducedModel
+from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
 from reorient.models.stops import JointStops, spec_limits
@@ -87,7 +88,10 @@ class FallOptions:
     (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
     the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
     minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
-    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`). Sequences are stored as tuples.
+    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`); ``initial_shape``
+    each group's coordinate at release, one per group or ``{group: value}`` (rad or m; default
+    each group's admissible value nearest 0, :func:`release_shape`; stored completed, one per
+    group). Sequences are stored as tuples.
     """
 
     robot: RobotSpec | HybridParams | None = None
@@ -102,6 +106,7 @@ class FallOptions:
     weights: Sequence[float] = (0.02, 1.0, 1.0)
     validate: bool = False
     engine: str = "compiled"
+    initial_shape: Sequence[float] | Mapping[str, float] | None = None
 
     def __post_init__(self) -> None:
         if self.engine not in ENGINES:
@@ -143,6 +148,9 @@ class FallOptions:
         object.__setattr__(self, "initial_attitude", tuple(float(v) for v in theta0))
         object.__setattr__(self, "initial_rate", tuple(float(v) for v in omega0))
         object.__setattr__(self, "weights", tuple(self.weights))
+        if self.initial_shape is not None:
+            object.__setattr__(self, "initial_shape",  # a mapping completed with the defaults
+                               tuple(float(v) for v in release_shape(self.spec, self.initial_shape)))
 
     @property
     def params(self) -> HybridParams | None:
@@ -199,6 +207,55 @@ def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
         while len(_KITS) > _KITS_KEPT:
             del _KITS[next(iter(_KITS))]
     return kit
+
+
+class InitialShapeError(InvalidParameterError):
+    """A fall's initial shape has the wrong size, an unknown group, or a group outside its
+    joints' limits."""
+
+
+def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] | None = None
+                  ) -> np.ndarray:
+    """Each group's coordinate ``phi`` at release, in :attr:`RobotSpec.appendage_names` order:
+    ``shape`` gives one value per group (rad or m), or ``{group: value}`` for some of them;
+    the others (all, for None) start at their admissible value nearest 0
+    (:func:`~reorient.models.contracts.nearest_admissible`, as the planner rests), so no joint
+    starts outside its limits. A value outside the range that keeps every joint of its group
+    within its limits (:meth:`~reorient.robot.parts.AppendageGroup.coordinate_range`) raises
+    :class:`InitialShapeError` naming the group."""
+    joints = {j.name: j for j in spec.joints}
+    groups = spec.appendages
+    ranges = [g.coordinate_range(joints) for g in groups]
+    empty = [g.name for g, (lo, hi) in zip(groups, ranges, strict=True) if lo > hi]
+    if empty:
+        raise InitialShapeError("appendage groups", empty, "groups whose ratios and offsets "
+                                "admit a coordinate within every joint's limits")
+    lower, upper = (np.array([r[i] for r in ranges]) for i in (0, 1))
+    phi = nearest_admissible(lower, upper)
+    names = [g.name for g in groups]
+    if isinstance(shape, Mapping):
+        unknown = sorted(str(k) for k in shape if k not in names)
+        if unknown:
+            raise InitialShapeError("initial_shape", unknown, f"group names among {names}")
+        items = [(names.index(k), k, v) for k, v in shape.items()]
+    elif shape is not None:
+        if isinstance(shape, str | bytes) or not isinstance(shape, Sequence | np.ndarray) \
+                or len(shape) != len(names):
+            raise InitialShapeError("initial_shape", shape, f"{len(names)} values, one per group "
+                                    f"{names} (rad or m), or {{group: value}}")
+        items = [(k, n, v) for k, (n, v) in enumerate(zip(names, shape, strict=True))]
+    else:
+        items = []
+    for k, name, value in items:
+        try:
+            v = finite(f"initial_shape {name!r}", value)
+        except InvalidParameterError as exc:
+            raise InitialShapeError(exc.field, value, exc.bound) from None
+        if not lower[k] <= v <= upper[k]:
+            raise InitialShapeError(f"initial_shape {name!r}", v, f"within [{lower[k]:.6g}, "
+                                    f"{upper[k]:.6g}] (the group's joints' limits)")
+        phi[k] = v
+    return phi
 
 
 def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tuple[str, ...]]:
@@ -483,13 +540,13 @@ class FallSetup:
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
         quat0 = euler_to_quat(theta0)
-        phi0 = np.zeros(model.n_appendages)
+        phi0 = release_shape(spec, options.initial_shape)
         A0, _ = model.momentum_matrices(phi0)
         h_world = quat_to_matrix(quat0) @ A0 @ omega0
         q0 = np.zeros(len(plant.joint_names))
-        for g in spec.appendages:
-            for j, o in zip(g.joints, g.offsets, strict=True):
-                q0[plant.joint_names.index(j)] = o
+        for g, p in zip(spec.appendages, phi0, strict=True):
+            for j, r, o in zip(g.joints, g.ratios, g.offsets, strict=True):
+                q0[plant.joint_names.index(j)] = r * p + o
         x0 = plant.initial_state(quat0, q0, np.zeros_like(q0), h_world)
         theta_target = np.array([theta0[0], 0.0, 0.0])
         return cls(options, spec, t_f, model, plant, x0, h_world, theta0, theta_target,
@@ -503,11 +560,13 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
                reference_fraction: float = FallOptions.reference_fraction,
                weights: Sequence[float] = FallOptions.weights,
                configurations: Sequence[str] = (), validate: bool = False,
-               engine: str = FallOptions.engine) -> FallSetup:
+               engine: str = FallOptions.engine,
+               initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
     return FallSetup.from_options(FallOptions(robot, height, initial_attitude, initial_rate,
                                               configurations, dt, control_period, gain,
-                                              reference_fraction, weights, validate, engine))
+                                              reference_fraction, weights, validate, engine,
+                                              initial_shape))
 
 
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
@@ -535,7 +594,8 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
             dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
             weights: Sequence[float] = FallOptions.weights, validate: bool = False,
-            engine: str = FallOptions.engine) -> FallResult:
+            engine: str = FallOptions.engine,
+            initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallResult:
     """Drop ``robot`` from ``height`` (m) and level it by touchdown; one run per configuration.
 
     ``robot`` is a :class:`RobotSpec` with appendage groups and motors, or the hybrid robot's
@@ -545,8 +605,10 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
     initial yaw with roll = pitch = 0. ``engine`` is :data:`ENGINES`: ``"compiled"`` (default,
     the whole closed loop in one compiled call) or ``"python"`` (:func:`reorient.simulate`
     with Pinocchio's ABA and the Python controller, which also records the stop crossings as
-    events); they agree to round-off. Defaults: :class:`FallOptions`.
+    events); they agree to round-off. ``initial_shape`` is each group's coordinate at release
+    (:func:`release_shape`; default: its admissible value nearest 0). Defaults:
+    :class:`FallOptions`.
     """
     return run_fall(FallOptions(robot, height, initial_attitude, initial_rate, configurations,
                                 dt, control_period, gain, reference_fraction, weights, validate,
-                                engine))
+                                engine, initial_shape))

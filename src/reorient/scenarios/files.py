@@ -411,7 +411,9 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
     "fall": {
         "task": {"height": ("height", "float"), "yaw_deg": ("yaw", "deg"), "pitch_deg": ("pitch", "deg"),
                  "roll_deg": ("roll", "deg"), "rate_deg_s": ("initial_rate", "degs"),
-                 "configurations": ("configurations", "strs")},
+                 "configurations": ("configurations", "strs"),
+                 "initial_shape": ("initial_shape", "floats"),
+                 "initial_shape_deg": ("initial_shape", "degs")},
         "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
                        "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
         "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
