@@ -8,17 +8,23 @@ from __future__ import annotations
 
 import dataclasses
 import math
+import warnings
 from importlib.metadata import distribution
 from pathlib import Path
 
+import mujoco
 import numpy as np
+import pinocchio as pin
 import pytest
 
+from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
-from reorient.robot import RobotSpec
+from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, rigid_bodies
 from reorient.robot.parts import AppendageGroup
+from reorient.scenarios import falling
 from reorient.scenarios.fall import FallOptions, InitialShapeError, fall_setup, release_shape
 from reorient.scenarios.files import ScenarioFileError, builtin, loads
+from test_robot_tree import pinocchio_matrices
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file(
     "cmeel.prefix/share/example-robot-data/robots")))
@@ -100,3 +106,168 @@ def test_initial_shape_in_a_scenario_file():
     with pytest.raises(ScenarioFileError, match=r"task.initial_shape_deg: must be 2 values, one per "
                        r"group \['tail', 'wheel'\]"):
         loads(bad, base=base)
+
+
+# -- rigid bodies, placeholders, name clashes ---------------------------------------------------
+
+#: robots the per-link check refused, each with three groups of its own joints
+PLACEHOLDER_ROBOTS = {
+    "go1": ("go1_description/urdf/go1.urdf", ["FL_calf_joint", "FR_thigh_joint", "RL_hip_joint"]),
+    "b1": ("b1_description/urdf/b1.urdf", ["FL_calf_joint", "FR_thigh_joint", "RL_hip_joint"]),
+    "anymal_b": ("anymal_b_simple_description/robots/anymal.urdf", ["LF_HAA", "LF_HFE", "RH_KFE"]),
+    "anymal_c": ("anymal_c_simple_description/urdf/anymal.urdf", ["LF_HAA", "LF_HFE", "RH_KFE"]),
+    "hyq": ("hyq_description/robots/hyq_no_sensors.urdf", ["lf_haa_joint", "lf_hfe_joint", "rh_kfe_joint"]),
+    "pr2": ("pr2_description/urdf/pr2.urdf", ["l_shoulder_pan_joint", "r_elbow_flex_joint",
+                                              "head_pan_joint"]),
+    "tiago": ("tiago_description/robots/tiago.urdf", ["arm_1_joint", "arm_4_joint", "head_1_joint"]),
+    "talos_reduced": ("talos_data/robots/talos_reduced.urdf", ["arm_left_4_joint", "arm_right_4_joint",
+                                                               "torso_1_joint"]),
+}
+
+
+def load(path: Path, appendages=()) -> RobotSpec:
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DescriptionWarning)
+        return RobotSpec.from_urdf(path, appendages=appendages)
+
+
+@pytest.mark.parametrize("name", sorted(PLACEHOLDER_ROBOTS))
+def test_rigid_bodies_are_pinocchios_and_the_robot_falls(name):
+    path, groups = PLACEHOLDER_ROBOTS[name]
+    spec = with_urdf_motors(load(ROBOTS / path, groups))
+    # oracle: Pinocchio's own merge of the raw file's links across fixed joints
+    model = pin.buildModelFromUrdf(str(ROBOTS / path), pin.JointModelFreeFlyer())
+    bodies = rigid_bodies(spec.root, spec.links, spec.joints)
+    assert len(bodies) == model.njoints - 1
+    for body, inertia in zip(bodies, model.inertias[1:], strict=True):
+        scale = max(1.0, np.abs(body.inertia).max())
+        assert math.isclose(inertia.mass, body.mass, rel_tol=1e-12, abs_tol=1e-15)
+        np.testing.assert_allclose(inertia.lever, body.com, rtol=0, atol=1e-12)
+        np.testing.assert_allclose(inertia.inertia, body.inertia, rtol=0, atol=1e-12 * scale)
+    # a link named like a joint (ANYmal C's LF_HAA) reaches Pinocchio renamed: the momentum
+    # matrices are the raw file's (no joint locked, the held ones at their values)
+    phi = np.array([0.1, -0.2, 0.3])
+    phi = np.clip(phi, *np.array(spec.reduced().coordinate_limits).T)
+    A, B = spec.reduced().momentum_matrices(phi)
+    A_pin, B_pin = pinocchio_matrices(model, spec, phi)
+    np.testing.assert_allclose(A, A_pin, rtol=0, atol=1e-12 * np.abs(A_pin).max())
+    np.testing.assert_allclose(B, B_pin, rtol=0, atol=1e-12 * np.abs(A_pin).max())
+    result = falling(spec, height=0.3, configurations=("all",))
+    run = result.run("all")
+    assert run.trajectory.status.name in ("COMPLETED", "INACCURATE")  # reached touchdown
+    assert np.all(np.isfinite(run.trajectory.x[-1]))
+    _, q0, _, _ = fall_setup(spec, height=0.3).plant.split(run.trajectory.x[0])
+    for n, q in zip(spec.driven_joints, q0, strict=True):
+        assert spec.joint(n).admits(q), n
+
+
+def test_placeholder_base_link_is_merged_with_a_warning_giving_its_change():
+    with pytest.warns(DescriptionWarning) as record:
+        spec = RobotSpec.from_urdf(ROBOTS / PLACEHOLDER_ROBOTS["go1"][0])
+    (w,) = [r for r in record if "link 'base'" in str(r.message)]
+    text = str(w.message)
+    assert "merged with 'trunk'" in text and "into the rigid body 'base'" in text
+    # the reported change: the root body (Pinocchio's merge of the raw file) with and without
+    # the 1 mg placeholder, which sits at the root frame
+    change = float(text.split("inertia by ")[1].split(" ")[0])
+    base = spec.link("base")
+    assert base.mass == pytest.approx(1e-6)
+    model = pin.buildModelFromUrdf(str(ROBOTS / PLACEHOLDER_ROBOTS["go1"][0]), pin.JointModelFreeFlyer())
+    body = model.inertias[1]
+    without = body - pin.Inertia(base.mass, np.array(base.com), base.inertia_matrix)
+    expected = np.linalg.norm(body.inertia - without.inertia, 2) / np.linalg.norm(body.inertia, 2)
+    assert change == pytest.approx(expected, rel=2e-3)  # printed to 3 digits
+
+
+def test_every_unphysical_body_is_named_at_once():
+    with pytest.raises(UnphysicalBodyError) as info:
+        RobotSpec.from_urdf(ROBOTS / "romeo_description/urdf/romeo_small.urdf")
+    text = str(info.value)
+    assert "rigid bodies = ['RShoulderYawLink', 'RElbowYawLink']" in text
+    assert text.count("breaking the triangle inequality") == 2
+    # a negative principal moment inside a merged body, with its links
+    with pytest.raises(UnphysicalBodyError, match=r"body 'base_link' \(links base_link, body, .*"
+                       r"a negative moment"):
+        RobotSpec.from_urdf(ROBOTS / "romeo_description/urdf/romeo_laas_small.urdf")
+
+
+def test_mimic_on_a_fixed_joint_is_ignored_with_a_warning():
+    with pytest.warns(DescriptionWarning, match=r"joint 'gripper_left_inner_double_joint': <mimic> "
+                      r"on a fixed joint ignored"):
+        spec = RobotSpec.from_urdf(ROBOTS / "talos_data/robots/talos_reduced.urdf")
+    assert spec.joint("gripper_left_inner_double_joint").mimic is None
+
+
+def test_xacro_stub_is_refused():
+    with pytest.raises(InvalidParameterError, match=r"urdf links.*a xacro stub, expand the xacro first"):
+        RobotSpec.from_urdf(ROBOTS / "ur_description/urdf/ur3.urdf")
+
+
+PLACEHOLDERS = """<robot name="caster">
+  <link name="body"><inertial><mass value="2"/><inertia ixx="0.02" iyy="0.02" izz="0.02"
+    ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="arm"><inertial><origin xyz="0.1 0 0"/><mass value="0.3"/><inertia ixx="1e-4"
+    iyy="1e-3" izz="1e-3" ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <link name="wheel"><inertial><mass value="0.2"/><inertia ixx="1e-4" iyy="1e-4" izz="2e-4"
+    ixy="0" ixz="0" iyz="0"/></inertial></link>
+  <joint name="swing" type="revolute"><parent link="body"/><child link="arm"/>
+    <origin xyz="0.1 0 0"/><axis xyz="0 0 1"/>
+    <limit lower="0.5" upper="0.5" effort="3" velocity="0"/></joint>
+  <joint name="spin" type="continuous"><parent link="body"/><child link="wheel"/>
+    <origin xyz="0 0.1 0"/><axis xyz="1 0 0"/></joint>
+</robot>"""
+
+
+def test_placeholder_limits_read_as_the_urdf_world_reads_them(tmp_path):
+    spec = RobotSpec.from_urdf(PLACEHOLDERS, appendages=["swing", "spin"])
+    swing, spin = spec.joint("swing"), spec.joint("spin")
+    assert (swing.lower, swing.upper) == (-math.inf, math.inf)  # lower == upper: no limit
+    assert swing.effort == 3.0 and swing.velocity == math.inf  # 0: unknown
+    assert spin.effort == spin.velocity == math.inf  # no <limit>: unknown
+    assert RobotSpec.from_urdf(spec.to_urdf(), appendages=["swing", "spin"]) == spec
+    # MuJoCo's own URDF import reads lower == upper as no limit too
+    path = tmp_path / "caster.urdf"
+    path.write_text(PLACEHOLDERS)
+    mj = mujoco.MjModel.from_xml_path(str(path))
+    assert not mj.jnt_limited[mj.joint("swing").id]
+    # unknown velocity and effort: the group needs the user's motor, named with the joint and key
+    with pytest.raises(InvalidParameterError, match=r"appendage group 'swing' motor.*motors.swing.*"
+                       r"joint 'swing' has no known <limit velocity>"):
+        FallOptions(spec)
+    with pytest.raises(InvalidParameterError, match=r"joint 'swing'.*known <limit velocity>"):
+        spec.appendages[0].urdf_limits({j.name: j for j in spec.joints})
+    with pytest.raises(InvalidParameterError, match=r"joint 'spin'.*known <limit effort>"):
+        spec.appendages[1].urdf_limits({j.name: j for j in spec.joints})
+
+
+def test_urdf_group_motor_sums_the_efforts_along_the_ratios(tmp_path):
+    # A1's four thighs as one group: four 33.5 N m joints give the coordinate 134 N m
+    toml = f"""
+[robot]
+builder = "urdf"
+urdf = "{A1}"
+[[robot.appendages]]
+name = "thighs"
+joints = ["FL_thigh_joint", "FR_thigh_joint", "RL_thigh_joint", "RR_thigh_joint"]
+ratios = [1.0, -1.0, 0.5, 2.0]
+[motors.thighs]
+from_urdf = true
+[task]
+scenario = "fall"
+"""
+    spec = loads(toml).options.spec
+    efforts = [spec.joint(f"{leg}_thigh_joint").effort for leg in LEGS]
+    motor = spec.appendages[0].motor
+    assert motor.stall_torque == pytest.approx(sum(np.abs([1.0, -1.0, 0.5, 2.0]) * efforts), rel=1e-15)
+    assert motor.stall_torque == pytest.approx(4.5 * 33.5)
+    velocity = min(spec.joint(f"{leg}_thigh_joint").velocity / abs(r)
+                   for leg, r in zip(LEGS, [1.0, -1.0, 0.5, 2.0], strict=True))
+    assert motor.no_load_speed == pytest.approx(velocity)
+    # a joint with a placeholder velocity gives no motor: the error names the joint and key
+    (tmp_path / "caster.urdf").write_text(PLACEHOLDERS)
+    caster = toml.replace(f'urdf = "{A1}"', 'urdf = "caster.urdf"').replace(
+        '["FL_thigh_joint", "FR_thigh_joint", "RL_thigh_joint", "RR_thigh_joint"]', '["swing"]').replace(
+        "ratios = [1.0, -1.0, 0.5, 2.0]\n", "")
+    with pytest.raises(ScenarioFileError, match=r"motors.thighs.from_urdf.*joint 'swing'.*"
+                       r"<limit velocity>"):
+        loads(caster, base=tmp_path)

@@ -32,20 +32,26 @@ def test_link_keeps_a_rotated_box_and_a_thin_disc(rng):
     Link("frame")  # massless
 
 
-def test_link_refuses_a_non_physical_inertia_naming_the_link():
+def test_link_checked_alone_refuses_a_non_physical_inertia_naming_the_link():
+    # a link holds any finite symmetric inertia (its rigid body is checked, robot.bodies);
+    # check_physical is the test of a link alone
     with pytest.raises(InvalidParameterError, match=r"link 'tail' inertia.*triangle inequality"):
-        Link("tail", 1.0, (0, 0, 0), np.diag([1.0, 1.0, 2.0 + 1e-9]))
+        Link("tail", 1.0, (0, 0, 0), np.diag([1.0, 1.0, 2.0 + 1e-9])).check_physical()
     # a placeholder with every entry equal (ANYmal's base): moments (0, 0, 3e-6)
     with pytest.raises(InvalidParameterError, match=r"link 'base' inertia"):
-        Link("base", 1e-6, (0, 0, 0), np.full((3, 3), 1e-6))
-    with pytest.raises(InvalidParameterError, match=r"link 'x' inertia.*semi-definite"):
+        Link("base", 1e-6, (0, 0, 0), np.full((3, 3), 1e-6)).check_physical()
+    with pytest.raises(InvalidParameterError, match=r"(?s)link 'x' inertia.*semi-definite"):
+        Link("x", 1.0, (0, 0, 0), [[1.0, 0.5, 0], [0.5, 1.0, 0], [0, 0, -1.0]]).check_physical()
+    with pytest.raises(InvalidParameterError, match=r"(?s)link 'x' inertia.*symmetric"):
         Link("x", 1.0, (0, 0, 0), [[1.0, 0.5, 0], [0, 1.0, 0], [0, 0, 1.0]])
+    with pytest.raises(InvalidParameterError, match=r"(?s)link 'x' inertia.*finite"):
+        Link("x", 1.0, (0, 0, 0), np.diag([1.0, math.inf, 1.0]))
     with pytest.raises(InvalidParameterError, match=r"link 'x' mass.*>= 0"):
         Link("x", -1.0)
     with pytest.raises(InvalidParameterError, match=r"link 'x' com"):
         Link("x", 1.0, (0, math.nan, 0))
     # round-off on the bound passes
-    Link("ok", 1.0, (0, 0, 0), np.diag([1.0, 1.0, 2.0 * (1 + INERTIA_RTOL / 4)]))
+    Link("ok", 1.0, (0, 0, 0), np.diag([1.0, 1.0, 2.0 * (1 + INERTIA_RTOL / 4)])).check_physical()
 
 
 def test_joint_validation():
@@ -57,12 +63,16 @@ def test_joint_validation():
         Joint("j", "continuous", "a", "b", axis=(0, 0, 2))
     with pytest.raises(InvalidParameterError, match=r"joint 'j' limits.*lower <= upper"):
         Joint("j", "revolute", "a", "b", lower=1, upper=-1, effort=1, velocity=1)
-    with pytest.raises(InvalidParameterError, match=r"joint 'j' effort and velocity.*finite"):
-        Joint("j", "prismatic", "a", "b", lower=-1, upper=1)
+    # unknown effort and velocity (inf) and no position limit are URDF's placeholders
+    Joint("j", "prismatic", "a", "b", lower=-1, upper=1)
+    Joint("j", "revolute", "a", "b", lower=-math.inf, upper=math.inf, effort=1, velocity=1)
+    with pytest.raises(InvalidParameterError, match=r"joint 'j' limits.*or \(-inf, inf\) for none"):
+        Joint("j", "revolute", "a", "b", lower=-1, upper=math.inf)
     with pytest.raises(InvalidParameterError, match=r"joint 'j' limits.*\(-inf, inf\)"):
         Joint("j", "continuous", "a", "b", lower=-1, upper=1)
-    with pytest.raises(InvalidParameterError, match=r"both finite or both inf"):
-        Joint("j", "continuous", "a", "b", effort=1.0)
+    assert Joint("j", "continuous", "a", "b", effort=1.0).velocity == math.inf  # unknown
+    with pytest.raises(InvalidParameterError, match=r"joint 'j' velocity.*>= 0"):
+        Joint("j", "continuous", "a", "b", velocity=-1.0)
     with pytest.raises(InvalidParameterError, match=r"joint 'j' mimic.*fixed joint"):
         Joint("j", "fixed", "a", "b", mimic=Mimic("k"))
     with pytest.raises(InvalidParameterError, match=r"joint 'j' child.*other than its parent"):

@@ -3,9 +3,10 @@
 A quadruped (Solo12) and two humanoids (Talos, with its mimic-jointed grippers, and
 Unitree G1) are parsed from their URDF files; the joint order, the masses and inertias, and
 the reduced momentum matrices are checked against Pinocchio reading the same files, and the
-matrices against MuJoCo on ``spec.to_mjcf()``. ANYmal B is refused: its ``base`` link
-carries a placeholder inertia (every entry 1e-6) whose principal moments (0, 0, 3e-6) no
-rigid body has. A UR5 arm is refused: it is bolted to the world.
+matrices against MuJoCo on ``spec.to_mjcf()``. ANYmal B's ``base`` link carries a placeholder
+inertia (every entry 1e-6) whose principal moments (0, 0, 3e-6) no rigid body has; welded to
+the trunk, it is merged into a physical rigid body with a warning. A UR5 arm is refused: it is
+bolted to the world.
 """
 
 from __future__ import annotations
@@ -19,8 +20,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
-from reorient.errors import InvalidParameterError
-from reorient.robot import ROOT_JOINT, FixedBaseError, RobotSpec
+from reorient.robot import ROOT_JOINT, DescriptionWarning, FixedBaseError, RobotSpec
 from test_robot_tree import mujoco_matrices, pinocchio_matrices, welded_inertia
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file(
@@ -110,8 +110,10 @@ def group_ranges(spec: RobotSpec) -> list[tuple[float, float]]:
     return out
 
 
-def test_anymal_placeholder_inertia_is_refused():
-    with pytest.raises(InvalidParameterError, match=r"link 'base' inertia.*triangle inequality"):
+def test_anymal_placeholder_base_link_is_merged_into_its_rigid_body():
+    # ANYmal B's 'base' (every entry 1e-6: moments (0, 0, 3e-6)) is welded to the trunk: the
+    # rigid body is physical and the placeholder is taken with a warning
+    with pytest.warns(DescriptionWarning, match=r"link 'base'.*merged with 'base_inertia'"):
         RobotSpec.from_urdf(ROBOTS / "anymal_b_simple_description/robots/anymal.urdf",
                             appendages=["LF_HAA"])
 

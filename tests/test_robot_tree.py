@@ -400,7 +400,8 @@ def test_non_physical_link_inertia_is_refused_naming_the_link():
     bad = TREE.replace('<inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.0005"/>',
                        '<inertia ixx="0.001" ixy="0" ixz="0" iyy="0.001" iyz="0" izz="0.0025"/>')
     assert bad != TREE
-    with pytest.raises(InvalidParameterError, match=r"link 'b2' inertia.*triangle inequality"):
+    with pytest.raises(InvalidParameterError, match=r"rigid bodies = \['b2'\].*body 'b2': principal "
+                       r"moments \[0.001, 0.001, 0.0025\] kg m\^2, breaking the triangle inequality"):
         RobotSpec.from_urdf(bad, appendages=["eta"])
 
 

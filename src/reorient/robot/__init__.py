@@ -6,6 +6,7 @@ written for each engine from there: :meth:`RobotSpec.to_urdf` (Pinocchio),
 and :meth:`RobotSpec.plant` (the forward dynamics about the CoM).
 """
 
+from reorient.robot.bodies import DescriptionWarning, RigidBody, UnphysicalBodyError, rigid_bodies
 from reorient.robot.mjcf import INERTIA_FLOOR, ROOT_JOINT
 from reorient.robot.parts import JOINT_TYPES, AppendageGroup, Joint, Link, Mimic
 from reorient.robot.spec import RobotSpec, pinocchio_order
@@ -16,10 +17,14 @@ __all__ = [
     "JOINT_TYPES",
     "ROOT_JOINT",
     "AppendageGroup",
+    "DescriptionWarning",
     "FixedBaseError",
     "Joint",
     "Link",
     "Mimic",
+    "RigidBody",
     "RobotSpec",
+    "UnphysicalBodyError",
     "pinocchio_order",
+    "rigid_bodies",
 ]

@@ -1,6 +1,7 @@
 """Pinocchio models of a robot description: the model, the reduced attitude model, the plant.
 
-:func:`pinocchio_model` reads :meth:`RobotSpec.to_urdf` with a free-flyer root
+:func:`pinocchio_model` reads :meth:`RobotSpec.to_urdf` (links named apart from the joints,
+:func:`reorient.robot.urdf.pinocchio_link_names`) with a free-flyer root
 (``pinocchio.JointModelFreeFlyer``), locks the held joints at their values
 (``pinocchio.buildReducedModel``) and turns gravity off, so its joints are the driven joints
 in the description's order. :func:`reduced` is
@@ -20,6 +21,7 @@ import numpy as np
 import pinocchio as pin
 
 from reorient.models.multibody import FloatingBaseDynamics, ReducedMultibody
+from reorient.robot import urdf
 
 if TYPE_CHECKING:
     from reorient.robot.spec import RobotSpec
@@ -31,7 +33,7 @@ def _velocity_index(model: pin.Model, joint: str) -> int:
 
 def pinocchio_model(spec: RobotSpec) -> pin.Model:
     """Free-flyer model of ``spec`` with its held joints locked at their values, no gravity."""
-    full = pin.buildModelFromXML(spec.to_urdf(), pin.JointModelFreeFlyer())
+    full = pin.buildModelFromXML(urdf.write_urdf(spec, pinocchio=True), pin.JointModelFreeFlyer())
     step = np.zeros(full.nv)
     for name, value in spec.held.items():  # type: ignore[union-attr]
         step[_velocity_index(full, name)] = value

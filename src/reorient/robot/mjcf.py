@@ -14,7 +14,9 @@ them as Pinocchio does:
   limits unless asked for (``stops``, below);
 * fixed joints and held joints weld their child on, a held joint at its held value (the
   child body placed at ``origin * motion(value)``);
-* each link's mass, CoM and full inertia are copied at full double precision. Wheels and
+* each rigid body's mass, CoM and full inertia (its links merged across fixed joints,
+  :func:`~reorient.robot.bodies.rigid_bodies`, as Pinocchio merges them) are written at full
+  double precision on the body of its moving link; the links welded to it carry none. Wheels and
   rotors are bodies like any other (MuJoCo's armature reacts against the world, so a wheel
   modelled as armature would not turn the body in flight);
 * gravity ``g`` along world ``-z``, or a gravity vector (default 0: a uniform field does not
@@ -62,6 +64,7 @@ from scipy.spatial.transform import Rotation
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, JointStops, spec_limits
+from reorient.robot.bodies import rigid_bodies
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
 from reorient.robot.urdf import format_number, format_vector
 from reorient.rotations import matrix_to_quat
@@ -172,8 +175,12 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
     below: dict[str, list[Joint]] = {}
     for j in spec.joints:  # Pinocchio order: each link's children in order
         below.setdefault(j.parent, []).append(j)
-    links = {x.name: x for x in spec.links}
-    inertias = {name: _mujoco_inertia(x) for name, x in links.items()}
+    # one inertial per rigid body (links merged across fixed joints, as Pinocchio merges them),
+    # on the body of the link its joint moves; the links welded to it carry none
+    bodies = {b.name: b for b in rigid_bodies(spec.root, spec.links, spec.joints)}  # type: ignore[arg-type]
+    inertias = {x.name: None for x in spec.links}
+    inertias.update({name: _mujoco_inertia(Link(name, b.mass, b.com, b.inertia))
+                     for name, b in bodies.items()})
 
     def massive(link: str) -> bool:
         """MuJoCo's test of a moving body: it, or a body welded below it, has mass and
@@ -212,7 +219,7 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
             inertia = max(mass, INERTIA_FLOOR), I
         if inertia is not None:
             mass, I = inertia
-            ET.SubElement(element, "inertial", pos=format_vector(links[link].com), mass=format_number(mass),
+            ET.SubElement(element, "inertial", pos=format_vector(bodies[link].com), mass=format_number(mass),
                           fullinertia=format_vector([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
         for j in below.get(link, ()):
             body(element, j.child, j)

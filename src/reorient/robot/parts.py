@@ -4,9 +4,12 @@ Each part is a frozen dataclass validated on construction, in SI units, with vec
 matrices stored as tuples of floats (so two descriptions compare equal field by field):
 
 * :class:`Link`: mass ``m >= 0``, CoM ``c`` in the link frame, and the full inertia ``I_c``
-  about the CoM in link axes. ``I_c`` must be a physical inertia: symmetric, with principal
-  moments ``I_1 <= I_2 <= I_3`` obeying the triangle inequality ``I_1 + I_2 >= I_3``
-  (which also makes them non-negative), up to :data:`reorient._validate.INERTIA_RTOL` of ``I_3``.
+  about the CoM in link axes, a finite symmetric matrix. It is the *rigid body* that must be
+  physical (principal moments ``I_1 <= I_2 <= I_3`` obeying the triangle inequality
+  ``I_1 + I_2 >= I_3``, which also makes them non-negative, up to
+  :data:`reorient._validate.INERTIA_RTOL` of ``I_3``), not each link: links welded by fixed
+  joints are one body (:mod:`reorient.robot.bodies`, checked by every
+  :class:`~reorient.robot.RobotSpec`; :meth:`Link.check_physical` checks a link alone).
 * :class:`Joint`: one URDF joint, ``revolute``, ``continuous``, ``prismatic`` or ``fixed``,
   placed at ``origin = (xyz, rpy)`` in the parent link frame with
   ``R = Rz(yaw) Ry(pitch) Rx(roll)`` (URDF's ``rpy``, :func:`rpy_matrix`), moving along or
@@ -78,7 +81,10 @@ class Link:
         where = f"link {self.name!r}"
         object.__setattr__(self, "mass", nonnegative(f"{where} mass", self.mass))
         object.__setattr__(self, "com", vector3(f"{where} com", self.com))
-        I = inertia_matrix(f"{where} inertia", self.inertia)
+        I = real_array(f"{where} inertia", self.inertia)
+        if I.shape != (3, 3) or not np.all(np.isfinite(I)) or not np.allclose(I, I.T, rtol=1e-12,
+                                                                              atol=1e-15):
+            raise InvalidParameterError(f"{where} inertia", self.inertia, "a finite symmetric 3x3 matrix")
         I = (I + I.T) / 2.0  # exactly symmetric, as URDF's six entries are
         object.__setattr__(self, "inertia", tuple(tuple(float(x) for x in row) for row in I))
 
@@ -86,6 +92,12 @@ class Link:
     def inertia_matrix(self) -> np.ndarray:
         """The inertia about the CoM as a 3x3 array (kg m^2)."""
         return np.array(self.inertia)
+
+    def check_physical(self) -> Link:
+        """This link as a rigid body on its own: its inertia physical (module docstring), else
+        :class:`~reorient.errors.InvalidParameterError` naming the link."""
+        inertia_matrix(f"link {self.name!r} inertia", self.inertia_matrix)
+        return self
 
 
 @dataclass(frozen=True)
@@ -115,10 +127,12 @@ def _limit(name: str, value: float) -> float:
 class Joint:
     """One joint of the tree (module docstring).
 
-    ``lower``/``upper`` are position limits (rad or m): finite for revolute and prismatic
-    joints (URDF requires them), ``-inf``/``inf`` for continuous and fixed ones. ``effort``
-    (N m or N) and ``velocity`` (rad/s or m/s) limits are finite for revolute and prismatic
-    joints; elsewhere both finite or both ``inf`` (URDF's ``<limit>`` carries both).
+    ``lower``/``upper`` are position limits (rad or m): for revolute and prismatic joints
+    finite with ``lower <= upper``, or ``-inf``/``inf`` for none (URDF's placeholder
+    ``lower == upper``, which urdfdom and MuJoCo read as no limit); ``-inf``/``inf`` for
+    continuous and fixed ones. ``effort`` (N m or N) and ``velocity`` (rad/s or m/s) are
+    ``>= 0``, ``inf`` where unknown (URDF's placeholder 0, or no ``<limit>``): a group with
+    such a joint needs a motor from the user (:meth:`AppendageGroup.urdf_limits`).
     """
 
     name: str
@@ -155,19 +169,13 @@ class Joint:
         effort = _limit(f"{where} effort", self.effort)
         velocity = _limit(f"{where} velocity", self.velocity)
         if self.type in LIMITED_TYPES:
-            if not (math.isfinite(lo) and math.isfinite(hi) and lo <= hi):
+            if not ((math.isfinite(lo) and math.isfinite(hi) and lo <= hi)
+                    or (lo, hi) == (-math.inf, math.inf)):
                 raise InvalidParameterError(f"{where} limits", (self.lower, self.upper),
-                                            "finite with lower <= upper")
-            if not (math.isfinite(effort) and math.isfinite(velocity)):
-                raise InvalidParameterError(f"{where} effort and velocity", (effort, velocity),
-                                            f"finite for a {self.type} joint (URDF <limit>)")
-        else:
-            if (lo, hi) != (-math.inf, math.inf):
-                raise InvalidParameterError(f"{where} limits", (self.lower, self.upper),
-                                            f"(-inf, inf) for a {self.type} joint")
-            if math.isfinite(effort) != math.isfinite(velocity):
-                raise InvalidParameterError(f"{where} effort and velocity", (effort, velocity),
-                                            "both finite or both inf (URDF <limit> has both)")
+                                            "finite with lower <= upper, or (-inf, inf) for none")
+        elif (lo, hi) != (-math.inf, math.inf):
+            raise InvalidParameterError(f"{where} limits", (self.lower, self.upper),
+                                        f"(-inf, inf) for a {self.type} joint")
         object.__setattr__(self, "lower", lo)
         object.__setattr__(self, "upper", hi)
         object.__setattr__(self, "effort", effort)
@@ -239,6 +247,32 @@ class AppendageGroup:
             lo, hi = max(lo, a), min(hi, b)
         return lo, hi
 
+    def urdf_limits(self, joints: Mapping[str, Joint]) -> GroupLimits:
+        """The group's motor as its joints' ``<limit>`` give it: stall torque on ``phi`` the sum
+        of the joints' efforts along the ratios, ``sum_k |ratio_k| effort_k`` (the coordinate's
+        generalised force is ``sum_k ratio_k tau_k``), and no-load speed
+        :meth:`coordinate_speed`. A joint whose effort or velocity is unknown (``inf``: URDF's
+        placeholder 0, or no ``<limit>``) raises, naming the joint and the key."""
+        for name in self.joints:
+            for key in ("effort", "velocity"):
+                if not math.isfinite(getattr(joints[name], key)):
+                    raise InvalidParameterError(
+                        f"appendage group {self.name!r} motor from the URDF", f"joint {name!r}",
+                        f"a joint with a known <limit {key}> (it is 0 or missing: a placeholder); "
+                        "give the group's motor instead")
+        effort = math.fsum(abs(r) * joints[n].effort for n, r in zip(self.joints, self.ratios,
+                                                                     strict=True))
+        return GroupLimits(effort, self.coordinate_speed(joints))
+
     def coordinate_speed(self, joints: Mapping[str, Joint]) -> float:
         """Largest ``|phi_dot|`` within every joint's velocity limit, ``velocity_k / |ratio_k|``."""
         return min(joints[n].velocity / abs(r) for n, r in zip(self.joints, self.ratios, strict=True))
+
+
+@dataclass(frozen=True)
+class GroupLimits:
+    """A group's output limits from its joints' URDF ``<limit>``: ``effort`` (N m or N, on
+    ``phi``) and ``velocity`` (rad/s or m/s, of ``phi``); :meth:`AppendageGroup.urdf_limits`."""
+
+    effort: float
+    velocity: float

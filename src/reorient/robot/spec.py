@@ -34,6 +34,7 @@ from reorient.models.multibody import MissingJointError, ReducedMultibody
 from reorient.models.stops import JointStops
 from reorient.motor import Motor
 from reorient.robot import dynamics, mjcf, urdf
+from reorient.robot.bodies import check_bodies
 from reorient.robot.parts import AppendageGroup, Joint, Link
 
 if TYPE_CHECKING:
@@ -151,8 +152,9 @@ class RobotSpec:
             lost = sorted(set(jnames) - {j.name for j in ordered})
             raise InvalidParameterError("joints", lost, f"joints of the tree below {roots[0]!r}")
         link_by_name = {x.name: x for x in links}
-        return ((link_by_name[roots[0]], *(link_by_name[j.child] for j in ordered)), ordered,
-                roots[0])
+        links = (link_by_name[roots[0]], *(link_by_name[j.child] for j in ordered))
+        check_bodies(roots[0], links, ordered)
+        return links, ordered, roots[0]
 
     def _missing(self, field: str, name: str, by_name: Mapping[str, Joint]) -> MissingJointError:
         moving = [j.name for j in by_name.values() if j.moving]

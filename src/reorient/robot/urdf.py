@@ -10,7 +10,14 @@
   massless frame (zero mass and inertia);
 * a joint's axis is normalised (URDF does not require a unit axis; Pinocchio normalises it);
   a continuous or fixed joint has no position limits, whatever its ``<limit>`` says;
-* ``<mimic joint multiplier offset>`` is kept (multiplier 1 and offset 0 by default);
+* URDF's placeholders read as the URDF world reads them: ``lower == upper`` is no position
+  limit (urdfdom, MuJoCo), and an ``effort`` or ``velocity`` of 0 or absent is unknown
+  (``inf``; a group with such a joint needs a motor from the user); :func:`write_urdf` writes
+  them back the same way;
+* ``<mimic joint multiplier offset>`` is kept (multiplier 1 and offset 0 by default); on a
+  fixed joint it is ignored with a :class:`~reorient.robot.bodies.DescriptionWarning`, as
+  urdfdom, Pinocchio and MuJoCo ignore it;
+* a file without a ``<link>`` (an unexpanded xacro stub) is refused;
 * a robot whose root link is ``world`` is bolted to the world (URDF's convention for a fixed
   base) and refused with :class:`FixedBaseError`: it cannot reorient in flight.
 
@@ -20,7 +27,9 @@ double, so ``read_urdf(write_urdf(spec))`` gives back the same links and joints.
 
 from __future__ import annotations
 
+import dataclasses
 import math
+import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
@@ -31,6 +40,7 @@ import numpy as np
 
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
+from reorient.robot.bodies import DescriptionWarning
 from reorient.robot.parts import (
     JOINT_TYPES,
     LIMITED_TYPES,
@@ -169,12 +179,19 @@ def _read_joint(element: ET.Element) -> Joint:
         raise InvalidParameterError(f"urdf {where}", "no <limit>",
                                     f"a <limit> (URDF requires one on a {kind} joint)")
     if limit is not None:
-        effort = _number(limit, "effort", f"{where} limit")
-        velocity = _number(limit, "velocity", f"{where} limit")
+        # 0 is URDF's placeholder for an unknown effort or velocity: inf (unknown) here
+        effort = _number(limit, "effort", f"{where} limit", 0.0) or math.inf
+        velocity = _number(limit, "velocity", f"{where} limit", 0.0) or math.inf
         if kind in LIMITED_TYPES:
             lower = _number(limit, "lower", f"{where} limit", 0.0)
             upper = _number(limit, "upper", f"{where} limit", 0.0)
+            if lower == upper:  # urdfdom's and MuJoCo's reading: no limit
+                lower, upper = -math.inf, math.inf
     mimic_el = element.find("mimic")
+    if mimic_el is not None and kind == "fixed":
+        warnings.warn(f"urdf {where}: <mimic> on a fixed joint ignored (as urdfdom, Pinocchio and "
+                      "MuJoCo ignore it)", DescriptionWarning, stacklevel=4)
+        mimic_el = None
     mimic = None if mimic_el is None else Mimic(
         _required(mimic_el, "joint", f"{where} mimic"),
         _number(mimic_el, "multiplier", f"{where} mimic", 1.0),
@@ -184,13 +201,17 @@ def _read_joint(element: ET.Element) -> Joint:
 
 def read_urdf(path_or_text: str | Path) -> UrdfTree:
     """Links, joints and root of a URDF (text or file path); see the module docstring."""
+    text = _text(path_or_text)
     try:
-        robot = ET.fromstring(_text(path_or_text))
+        robot = ET.fromstring(text)
     except ET.ParseError as e:
         raise InvalidParameterError("urdf", str(e), "well-formed XML") from None
     if robot.tag != "robot":
         raise InvalidParameterError("urdf root element", robot.tag, "<robot>")
     links = tuple(_read_link(e) for e in robot.findall("link"))
+    if not links:
+        xacro = ": a xacro stub, expand the xacro first" if "xacro" in text else ""
+        raise InvalidParameterError("urdf links", "none", f"at least one <link>{xacro}")
     joints = tuple(_read_joint(e) for e in robot.findall("joint"))
     children = {j.child for j in joints}
     roots = [x.name for x in links if x.name not in children]
@@ -252,12 +273,16 @@ def _joint_element(joint: Joint) -> ET.Element:
     ET.SubElement(element, "parent", link=joint.parent)
     ET.SubElement(element, "child", link=joint.child)
     ET.SubElement(element, "axis", xyz=format_vector(joint.axis))
+    # URDF's placeholders: lower == upper for no position limit, 0 for an unknown effort or
+    # velocity (read back as such)
+    known = {k: format_number(v) if math.isfinite(v) else "0"
+             for k, v in (("effort", joint.effort), ("velocity", joint.velocity))}
     if joint.type in LIMITED_TYPES:
-        ET.SubElement(element, "limit", lower=format_number(joint.lower), upper=format_number(joint.upper),
-                      effort=format_number(joint.effort), velocity=format_number(joint.velocity))
-    elif math.isfinite(joint.effort):
-        ET.SubElement(element, "limit", effort=format_number(joint.effort),
-                      velocity=format_number(joint.velocity))
+        bounds = ((joint.lower, joint.upper) if math.isfinite(joint.lower) else (0.0, 0.0))
+        ET.SubElement(element, "limit", lower=format_number(bounds[0]), upper=format_number(bounds[1]),
+                      **known)
+    elif math.isfinite(joint.effort) or math.isfinite(joint.velocity):
+        ET.SubElement(element, "limit", **known)
     if joint.mimic is not None:
         ET.SubElement(element, "mimic", joint=joint.mimic.joint,
                       multiplier=format_number(joint.mimic.multiplier),
@@ -265,10 +290,37 @@ def _joint_element(joint: Joint) -> ET.Element:
     return element
 
 
-def write_urdf(spec: RobotSpec) -> str:
-    """URDF text of ``spec``'s tree, links and joints in its (Pinocchio's) order."""
+#: frame names Pinocchio gives itself: the world and a free-flyer root joint
+PINOCCHIO_FRAMES = ("universe", "root_joint")
+
+
+def pinocchio_link_names(spec: RobotSpec) -> dict[str, str]:
+    """``{link: name in the description written for Pinocchio}``: a link named like a joint
+    (ANYmal C's ``LF_HAA``, SO-100's ``gripper``) or like one of Pinocchio's own frames
+    (:data:`PINOCCHIO_FRAMES`) gets the suffix ``__link`` (repeated until the name is free),
+    since Pinocchio looks frames up by name alone and refuses a name two frames share."""
+    taken = {j.name for j in spec.joints} | set(PINOCCHIO_FRAMES)
+    names = {x.name for x in spec.links}
+    out = {}
+    for x in spec.links:
+        new = x.name
+        while new in taken:
+            new += "__link"
+        if new != x.name and new in names:  # keep clear of another link's own name
+            while new in taken or new in names:
+                new += "__link"
+        taken.add(new)
+        out[x.name] = new
+    return out
+
+
+def write_urdf(spec: RobotSpec, pinocchio: bool = False) -> str:
+    """URDF text of ``spec``'s tree, links and joints in its (Pinocchio's) order; with
+    ``pinocchio``, the links renamed apart from the joints (:func:`pinocchio_link_names`)."""
+    rename = pinocchio_link_names(spec) if pinocchio else {x.name: x.name for x in spec.links}
     robot = ET.Element("robot", name=spec.name)
-    robot.extend(_link_element(x) for x in spec.links)
-    robot.extend(_joint_element(j) for j in spec.joints)
+    robot.extend(_link_element(dataclasses.replace(x, name=rename[x.name])) for x in spec.links)
+    robot.extend(_joint_element(dataclasses.replace(j, parent=rename[j.parent], child=rename[j.child]))
+                 for j in spec.joints)
     ET.indent(robot)
     return ET.tostring(robot, encoding="unicode") + "\n"

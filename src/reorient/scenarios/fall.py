@@ -140,6 +140,7 @@ class FallOptions:
         if not self.spec.appendages:
             raise InvalidParameterError("robot", self.spec.name, "a robot with at least one appendage "
                                         "group (RobotSpec.from_urdf(..., appendages=[...]))")
+        _check_actuation(self.spec)
         if isinstance(self.configurations, str):
             raise InvalidParameterError("configurations", self.configurations,
                                         f"a sequence of names among {tuple(configurations(self.spec))}")
@@ -207,6 +208,20 @@ def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
         while len(_KITS) > _KITS_KEPT:
             del _KITS[next(iter(_KITS))]
     return kit
+
+
+def _check_actuation(spec: RobotSpec) -> None:
+    """Every group without a motor has a known speed bound from its joints' velocities (the
+    QP's rate limit); a joint whose velocity is unknown (URDF's placeholder 0, or no
+    ``<limit>``) leaves the group needing a motor, named with the joint and the key."""
+    joints = {j.name: j for j in spec.joints}
+    for g in spec.appendages:
+        if g.motor is None and not math.isfinite(g.coordinate_speed(joints)):
+            unknown = [n for n in g.joints if not math.isfinite(joints[n].velocity)]
+            raise InvalidParameterError(
+                f"appendage group {g.name!r} motor", None,
+                f"a motor (motors.{g.name} in a scenario file): joint {unknown[0]!r} has no known "
+                "<limit velocity> (0 or missing in the URDF), so nothing bounds the group's speed")
 
 
 class InitialShapeError(InvalidParameterError):

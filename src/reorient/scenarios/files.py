@@ -27,6 +27,7 @@ written (:class:`ScenarioFileError`: ``robot.tail.mass: must be > 0, got -1.5``)
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import math
 import tomllib
@@ -234,17 +235,21 @@ def _located(exc: InvalidParameterError, origin: Mapping[str, tuple[str, Any]],
     return ScenarioFileError(name, exc.value, exc.bound, file)
 
 
-def _motor(t: _Table, file: str, urdf_joint: Any = None) -> Motor:
+def _motor(t: _Table, file: str, urdf_limits: Any = None) -> Motor:
     beta = t.value("current_limit", "float", "current_limit", default=None)
     keys = set(t.data)
     if keys & set(_OUTPUT_KEYS) and keys & set(_DATASHEET_KEYS):
         raise ScenarioFileError(t.path, sorted(keys), f"either {list(_OUTPUT_KEYS)} at the output or "
                                 f"{list(_DATASHEET_KEYS)} (+ gear_ratio, max_current), not both", file)
     if t.has("from_urdf"):
-        if not t.value("from_urdf", "bool") or urdf_joint is None:
+        if not t.value("from_urdf", "bool") or urdf_limits is None:
             raise ScenarioFileError(_join(t.path, "from_urdf"), t.data["from_urdf"],
                                     "true, on a URDF robot's group")
-        fields = {"stall_torque": urdf_joint.effort, "no_load_speed": urdf_joint.velocity}
+        try:  # the group's joints' efforts summed along its ratios (AppendageGroup.urdf_limits)
+            limits = urdf_limits()
+        except InvalidParameterError as exc:
+            raise ScenarioFileError(_join(t.path, "from_urdf"), True, f"false: {exc}", file) from None
+        fields = {"stall_torque": limits.effort, "no_load_speed": limits.velocity}
         t.origin.update({"stall_torque": (t.path, t.data), "no_load_speed": (t.path, t.data)})
         factory: Callable[..., Motor] = Motor.from_output
     elif keys & set(_DATASHEET_KEYS):
@@ -265,7 +270,7 @@ def _motor(t: _Table, file: str, urdf_joint: Any = None) -> Motor:
 
 
 def _read_motors(doc: _Table, groups: Sequence[str], file: str,
-                 urdf_joints: Mapping[str, Any] | None = None) -> dict[str, Motor]:
+                 urdf_limits: Mapping[str, Any] | None = None) -> dict[str, Motor]:
     motors = doc.table("motors")
     if motors is None:
         return {}
@@ -275,7 +280,7 @@ def _read_motors(doc: _Table, groups: Sequence[str], file: str,
             raise ScenarioFileError(_join("motors", name), _MISSING,
                                     f"a motor of one of the robot's groups {list(groups)}", file)
         t = motors.table(name)
-        out[name] = _motor(t, file, None if urdf_joints is None else urdf_joints[name])  # type: ignore[arg-type]
+        out[name] = _motor(t, file, None if urdf_limits is None else urdf_limits[name])  # type: ignore[arg-type]
     motors.done()
     return out
 
@@ -339,7 +344,7 @@ def _read_urdf(doc: _Table, robot: _Table, base: Path, file: str) -> Any:
         spec = RobotSpec.from_urdf(path)
     except InvalidParameterError as exc:
         raise ScenarioFileError("robot.urdf", rel, f"a readable URDF ({exc})", file) from None
-    groups, first_joint = [], {}
+    groups = []
     for i, g in enumerate(raw_groups):
         t = _Table(g, f"robot.appendages[{i}]", robot.origin)
         name = t.value("name", "str")
@@ -356,17 +361,20 @@ def _read_urdf(doc: _Table, robot: _Table, base: Path, file: str) -> Any:
                 "offset": "offsets_deg"}  # AppendageGroup's error fields -> the file's keys
         groups.append((name, joints, ratios, offsets, {f"{where} {k}": (f"{t.path}.{v}", g.get(v))
                                                       for k, v in keys.items()}))
-        first_joint[name] = spec.joint(joints[0])
     robot.done(("builder", "urdf", "appendages"))
-    motors = _read_motors(doc, [g[0] for g in groups], file, first_joint)
     parts = []
     for name, joints, ratios, offsets, origin in groups:
         robot.origin.update(origin)
         parts.append(_build(AppendageGroup, {"name": name, "joints": joints, "ratios": ratios,
-                                             "offsets": offsets, "motor": motors.get(name)}, robot, file))
+                                             "offsets": offsets}, robot, file))
     grouped = RobotSpec.from_urdf(path, appendages=[tuple(g[1]) for g in groups])
-    return _build(lambda **kw: dataclasses.replace(grouped, **kw), {"appendages": tuple(parts)}, robot,
-                  file)
+    grouped = _build(lambda **kw: dataclasses.replace(grouped, **kw), {"appendages": tuple(parts)},
+                     robot, file)
+    by_name = {j.name: j for j in grouped.joints}
+    limits = {g.name: functools.partial(g.urdf_limits, by_name) for g in grouped.appendages}
+    motors = _read_motors(doc, [g[0] for g in groups], file, limits)
+    return dataclasses.replace(grouped, appendages=tuple(
+        dataclasses.replace(g, motor=motors.get(g.name)) for g in grouped.appendages))
 
 
 @dataclass(frozen=True)

@@ -1,0 +1,148 @@
+"""The rigid bodies of a description: links merged across fixed joints, as Pinocchio merges them.
+
+A fixed joint welds its child link to its parent: the two move as one rigid body, and it is the
+body, not each link, that must have a physical inertia (symmetric, positive semi-definite, with
+principal moments obeying ``I_1 + I_2 >= I_3``; :func:`reorient._validate.inertia_matrix`). A
+body is named by the link a moving joint moves (or the root link) and holds every link welded
+below it. Its mass, CoM and inertia about its CoM, in that link's axes, are the sums
+
+    m = sum m_k,     c = sum m_k c_k / m,
+    I = sum R_k I_k R_k^T + m_k (|d_k|^2 1 - d_k d_k^T),     d_k = c_k - c,
+
+with ``(R_k, p_k)`` the placement of link ``k`` in the body's link frame and
+``c_k = p_k + R_k com_k`` (the parallel-axis theorem; Pinocchio's ``appendBodyToJoint`` does the
+same). URDF files commonly carry placeholder links (KDL's 1 mg root "base" link welded to the real
+trunk, sensor and cover links with sloppy inertias): unphysical alone, they are harmless once
+merged. :func:`check_bodies` takes them with a :class:`DescriptionWarning` giving the change each
+makes to its body's inertia, and refuses the bodies that are unphysical as a whole in one
+:class:`UnphysicalBodyError` that lists every one of them.
+"""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from reorient._validate import inertia_matrix
+from reorient.errors import InvalidParameterError
+from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix
+
+
+class DescriptionWarning(UserWarning):
+    """A robot file says something the description reads in a way the file may not mean (a
+    placeholder link merged into its body, a ``<mimic>`` on a fixed joint)."""
+
+
+class UnphysicalBodyError(InvalidParameterError):
+    """One or more rigid bodies (links merged across fixed joints) have no physical inertia."""
+
+
+@dataclass(frozen=True)
+class RigidBody:
+    """Links welded together: ``name`` the link a moving joint (or nothing: the root) moves,
+    ``links`` every link of the body (``name`` first), ``mass`` (kg), ``com`` (m) and
+    ``inertia`` (kg m^2, about the CoM) in the frame of link ``name``."""
+
+    name: str
+    links: tuple[str, ...]
+    mass: float
+    com: np.ndarray
+    inertia: np.ndarray
+
+
+def _parts(link: str, links: Mapping[str, Link], below: Mapping[str, Sequence[Joint]]
+           ) -> list[tuple[str, float, np.ndarray, np.ndarray]]:
+    """``(name, m_k, c_k, R_k I_k R_k^T)`` of every link welded to ``link``, in its frame."""
+    out = []
+    stack = [(link, np.eye(3), np.zeros(3))]
+    while stack:
+        name, R, p = stack.pop()
+        x = links[name]
+        out.append((name, x.mass, p + R @ np.array(x.com), R @ x.inertia_matrix @ R.T))
+        for j in reversed(below.get(name, ())):
+            if j.type == "fixed":
+                stack.append((j.child, R @ rpy_matrix(j.rpy), p + R @ np.array(j.xyz)))
+    return out
+
+
+def _composite(parts: Sequence[tuple[str, float, np.ndarray, np.ndarray]]
+               ) -> tuple[float, np.ndarray, np.ndarray]:
+    """``(m, c, I about c)`` of ``parts`` (module docstring)."""
+    m = float(sum(k[1] for k in parts))
+    c = sum(k[1] * k[2] for k in parts) / m if m > 0.0 else np.zeros(3)
+    I = np.zeros((3, 3))
+    for _, mk, ck, Ik in parts:
+        d = ck - c
+        I += Ik + mk * (float(d @ d) * np.eye(3) - np.outer(d, d))
+    return m, np.asarray(c, dtype=float), (I + I.T) / 2.0
+
+
+def rigid_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> tuple[RigidBody, ...]:
+    """The rigid bodies of the tree (module docstring), the root's first, then one per moving
+    joint in the order of ``joints``."""
+    by_name = {x.name: x for x in links}
+    below: dict[str, list[Joint]] = {}
+    for j in joints:
+        below.setdefault(j.parent, []).append(j)
+    out = []
+    for name in (root, *(j.child for j in joints if j.moving)):
+        parts = _parts(name, by_name, below)
+        m, c, I = _composite(parts)
+        out.append(RigidBody(name, tuple(p[0] for p in parts), m, c, I))
+    return tuple(out)
+
+
+def _physical(field: str, I: np.ndarray) -> str | None:
+    """None if ``I`` is a physical inertia, else why not."""
+    try:
+        inertia_matrix(field, I)
+    except InvalidParameterError as exc:
+        return exc.bound
+    return None
+
+
+def check_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> tuple[RigidBody, ...]:
+    """The rigid bodies, each checked (module docstring): a link unphysical alone inside a
+    physical body gives a :class:`DescriptionWarning` with its change to the body's inertia,
+    ``|I - I_without| / |I|`` (spectral norms) and its mass; unphysical bodies raise one
+    :class:`UnphysicalBodyError` naming every one, its links and its principal moments."""
+    bodies = rigid_bodies(root, links, joints)
+    by_name = {x.name: x for x in links}
+    below: dict[str, list[Joint]] = {}
+    for j in joints:
+        below.setdefault(j.parent, []).append(j)
+    bad = []
+    for body in bodies:
+        why = _physical(f"rigid body {body.name!r}", body.inertia)
+        if why is not None:
+            merged = f" (links {', '.join(body.links)})" if len(body.links) > 1 else ""
+            w = principal_moments(body.inertia)
+            what = ("a negative moment" if "semi-definite" in why
+                    else "breaking the triangle inequality I_1 + I_2 >= I_3")
+            bad.append(f"body {body.name!r}{merged}: principal moments "
+                       f"[{', '.join(f'{x:.6g}' for x in w)}] kg m^2, {what}")
+            continue
+        parts = _parts(body.name, by_name, below)
+        for k, (name, mk, _, _) in enumerate(parts):
+            if _physical(f"link {name!r}", by_name[name].inertia_matrix) is None:
+                continue
+            _, _, I_without = _composite(parts[:k] + parts[k + 1:])
+            change = float(np.linalg.norm(body.inertia - I_without, 2)
+                           / max(np.linalg.norm(body.inertia, 2), np.finfo(float).tiny))
+            rest = [repr(n) for n in body.links if n != name]
+            others = ", ".join(rest[:3]) + (f" and {len(rest) - 3} more" if len(rest) > 3 else "")
+            w = principal_moments(by_name[name].inertia_matrix)
+            warnings.warn(
+                f"link {name!r}: its inertia (principal moments "
+                f"[{', '.join(f'{x:.3g}' for x in w)}] kg m^2) is no rigid body's alone; merged "
+                f"with {others} (welded by fixed joints) into the rigid body {body.name!r}, which "
+                f"is physical; the link changes the body's inertia by {change:.3g} of its norm "
+                f"and its mass by {mk:.3g} kg", DescriptionWarning, stacklevel=4)
+    if bad:
+        raise UnphysicalBodyError("rigid bodies", [b.split("'")[1] for b in bad],
+                                  "physical inertias (links merged across fixed joints); not so: "
+                                  + "; ".join(bad))
+    return bodies
