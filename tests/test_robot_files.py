@@ -21,6 +21,7 @@ from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, rigid_bodies
 from reorient.robot.parts import AppendageGroup
+from reorient.rotations import quat_to_matrix, rotation_log
 from reorient.scenarios import falling
 from reorient.scenarios.fall import FallOptions, InitialShapeError, fall_setup, release_shape
 from reorient.scenarios.files import ScenarioFileError, builtin, loads
@@ -271,3 +272,92 @@ scenario = "fall"
     with pytest.raises(ScenarioFileError, match=r"motors.thighs.from_urdf.*joint 'swing'.*"
                        r"<limit velocity>"):
         loads(caster, base=tmp_path)
+
+
+# -- mimic couplings held in every engine -------------------------------------------------------
+
+def _inertial(mass: float, xyz: str, moments: str) -> str:
+    ixx, iyy, izz = moments.split()
+    return (f'<inertial><origin xyz="{xyz}"/><mass value="{mass}"/><inertia ixx="{ixx}" '
+            f'iyy="{iyy}" izz="{izz}" ixy="0" ixz="0" iyz="0"/></inertial>')
+
+
+#: a body with a tail (joint "boom"), a flap that mimics it (q_flap = -0.8 q_boom + 0.1) and a
+#: tilted wheel (joint "rotor"): a three-link flap-and-tail toy
+FLAP_TAIL = f"""<robot name="flap_tail">
+  <link name="body">{_inertial(2.0, "0 0 0", "0.02 0.03 0.04")}</link>
+  <link name="tail">{_inertial(0.3, "-0.2 0 0", "1e-4 2e-3 2e-3")}</link>
+  <link name="flap">{_inertial(0.2, "0 0.15 0", "1e-3 1e-4 1e-3")}</link>
+  <link name="wheel">{_inertial(0.2, "0 0 0", "2e-4 1e-4 1e-4")}</link>
+  <joint name="boom" type="revolute"><parent link="body"/><child link="tail"/>
+    <origin xyz="-0.15 0 0"/><axis xyz="0 1 0"/>
+    <limit lower="-1.5" upper="1.5" effort="3" velocity="30"/></joint>
+  <joint name="flap" type="revolute"><parent link="body"/><child link="flap"/>
+    <origin xyz="0 0.1 0.05"/><axis xyz="1 0 0"/>
+    <limit lower="-1.0" upper="1.4" effort="3" velocity="30"/>
+    <mimic joint="boom" multiplier="-0.8" offset="0.1"/></joint>
+  <joint name="rotor" type="continuous"><parent link="body"/><child link="wheel"/>
+    <origin xyz="0 0 0.1" rpy="0.3 0 0.2"/><axis xyz="1 0 0"/>
+    <limit effort="0.5" velocity="400"/></joint>
+</robot>"""
+
+
+#: a mimic follower off its leader in MuJoCo through a fall: its joint equality leaks 1e-4 of
+#: the load (robot.mjcf, "Mimic joints"; measured 1.84e-8 rad on the flap-and-tail toy)
+MUJOCO_MIMIC_TOL = 5e-8
+
+
+def flap_tail() -> RobotSpec:
+    return with_urdf_motors(RobotSpec.from_urdf(FLAP_TAIL, appendages=["boom", "rotor"]))
+
+
+def test_mimic_follower_is_no_coordinate_of_the_plant():
+    spec = flap_tail()
+    assert spec.appendages[0].joints == ("boom", "flap")
+    assert spec.followers == {"flap": ("boom", -0.8, 0.1)}
+    assert spec.plant_joints == ("boom", "rotor") == spec.plant().joint_names
+    # the flap's limits bound the boom's coordinate: -0.8 q + 0.1 in [-1.0, 1.4], q in [-1.5, 1.5]
+    assert spec.plant_limits()["boom"] == pytest.approx((-1.5, (0.1 + 1.0) / 0.8))
+    mj = mujoco.MjModel.from_xml_string(spec.to_mjcf())
+    assert [mj.actuator(i).name for i in range(mj.nu)] == ["tau_boom", "tau_rotor"]
+    assert mj.neq == 1 and mj.joint(mj.eq_obj1id[0]).name == "flap"
+    np.testing.assert_array_equal(mj.eq_data[0][:5], [0.1, -0.8, 0, 0, 0])
+
+
+@pytest.mark.parametrize("engine", ["compiled", "python"])
+def test_mimic_follower_stays_on_its_leader_through_a_fall_in_both_engines(engine):
+    from reorient.sim.mujoco import floating_rollout
+    from reorient.sim.mujoco_engine import FloatingTree
+
+    spec = flap_tail()
+    s = fall_setup(spec, height=0.5, engine=engine, configurations=("all",))
+    run = s.run("all")
+    assert run.trajectory.status.name in ("COMPLETED", "INACCURATE")
+    # our engines: the flap is no state; the plant's full configuration (what Pinocchio and
+    # the compiled kernel move) has it on the boom at every sample, to round-off
+    model = s.plant.model
+    iq_flap = model.joints[model.getJointId("flap")].idx_q
+    iq_boom = model.joints[model.getJointId("boom")].idx_q
+    off = max(abs(q[iq_flap] - (-0.8 * q[iq_boom] + 0.1))
+              for q in (s.plant._qv(x)[0] for x in run.trajectory.x))
+    assert off < 1e-15
+    boom = run.trajectory.x[:, s.plant.layout.index("boom")]
+    assert np.ptp(boom) > 0.2  # and it moved
+    # MuJoCo: the flap is a joint of its own, held by the joint equality; record it every step
+    engine_mj = FloatingTree(spec.to_mjcf(s.dt, stops=s.stops or False), spec.plant_joints)
+    flap, lead = engine_mj.model.joint("flap"), engine_mj.model.joint("boom")
+    worst = [0.0]
+    advance = engine_mj._advance
+
+    def recording(h):
+        x = advance(h)
+        d = engine_mj.data
+        worst[0] = max(worst[0], abs(d.qpos[flap.qposadr[0]] - (-0.8 * d.qpos[lead.qposadr[0]] + 0.1)))
+        return x
+
+    engine_mj._advance = recording
+    twin = floating_rollout(engine_mj, s.controller("all"), s.x0, s.flight_time, s.dt, s.control_period)
+    assert worst[0] < MUJOCO_MIMIC_TOL, worst[0]
+    R_ours = quat_to_matrix(s.plant.layout.block(run.trajectory.x[-1], "quat"))
+    R_mj = quat_to_matrix(s.plant.layout.block(twin.x[-1], "quat"))
+    assert math.degrees(np.linalg.norm(rotation_log(R_ours.T @ R_mj))) < 0.01

@@ -26,12 +26,10 @@ from reorient.rotations import euler_rate_map, quat_to_matrix
 
 #: exact algebra through two parsers and two engines (measured 9e-16)
 ALGEBRA_TOL = 1e-12
-#: joint angles and all rates after 0.5 s: MuJoCo and the plant integrate the same ODE in
-#: the same coordinates with RK4 (measured 4e-14)
-JOINT_TOL = 1e-10
-#: attitude after 0.5 s: the two RK4 variants on SO(3) differ at high order in dt (measured
-#: 1e-13 in the rotation matrix)
-ATTITUDE_TOL = 1e-10
+#: a mimic follower on its leader in MuJoCo, and the plant's and MuJoCo's joints and attitude
+#: after 0.5 s on a tree with one: MuJoCo's equality leaks 1e-4 of the load (measured 5.2e-10
+#: rad off the leader, 8e-10 between the states)
+MIMIC_TOL = 1e-9
 
 
 def _inertial(mass: float, xyz: str, rpy: str, moments: tuple[float, ...]) -> str:
@@ -114,7 +112,9 @@ def test_joint_order_is_pinocchios_not_the_documents(spec, full_model):
     mj = mujoco.MjModel.from_xml_string(spec.to_mjcf())
     assert [mj.joint(i).name for i in range(mj.njnt)] == [ROOT_JOINT, *spec.driven_joints]
     assert spec.driven_joints == ("alpha", "beta", "eta", "theta")  # zeta is held
-    assert [mj.actuator(i).name for i in range(mj.nu)] == [f"tau_{n}" for n in spec.driven_joints]
+    # beta mimics alpha: a joint held on it by an equality, with no motor of its own
+    assert [mj.actuator(i).name for i in range(mj.nu)] == [f"tau_{n}" for n in spec.plant_joints]
+    assert spec.plant_joints == ("alpha", "eta", "theta")
 
 
 def test_transmission_and_gazebo_are_ignored(spec):
@@ -292,8 +292,8 @@ T_FINAL = 0.5
 
 
 def torques(t: float) -> np.ndarray:
-    """One distinct signal per driven joint (alpha, beta, eta, theta)."""
-    return np.array([0.3 * math.sin(11 * t), -0.1 + 0.2 * t, 0.05 * math.cos(17 * t),
+    """One distinct signal per joint of the plant (alpha, carrying beta; eta; theta)."""
+    return np.array([0.3 * math.sin(11 * t) - 0.1 + 0.2 * t, 0.05 * math.cos(17 * t),
                      0.4 * math.sin(7 * t + 0.2)])
 
 
@@ -311,7 +311,7 @@ def mujoco_run(spec: RobotSpec, x0: np.ndarray, n_steps: int) -> np.ndarray:
     mj = mujoco.MjModel.from_xml_string(spec.to_mjcf(DT))
     assert mj.opt.integrator == mujoco.mjtIntegrator.mjINT_RK4 and mj.opt.timestep == DT
     d = mujoco.MjData(mj)
-    names = spec.driven_joints
+    names = spec.plant_joints
     qadr = [mj.joint(n).qposadr[0] for n in names]
     vadr = [mj.joint(n).dofadr[0] for n in names]
     act = [mj.actuator(f"tau_{n}").id for n in names]
@@ -320,33 +320,42 @@ def mujoco_run(spec: RobotSpec, x0: np.ndarray, n_steps: int) -> np.ndarray:
     d.qpos[qadr] = x0[4:4 + n]
     d.qvel[3:6] = x0[4 + n:7 + n]
     d.qvel[vadr] = x0[7 + n:]
+    beta, alpha = mj.joint("beta"), mj.joint("alpha")  # the follower on its leader
+    d.qpos[beta.qposadr[0]] = -0.5 * d.qpos[alpha.qposadr[0]] + 0.1
+    d.qvel[beta.dofadr[0]] = -0.5 * d.qvel[alpha.dofadr[0]]
     mujoco.mj_forward(mj, d)
     mujoco.mj_subtreeVel(mj, d)
     d.qvel[:3] -= d.subtree_linvel[1]  # zero linear momentum, as the plant assumes
+    off = 0.0
     for k in range(n_steps):
         d.ctrl[act] = torques(k * DT)
         mujoco.mj_step(mj, d)
+        off = max(off, abs(d.qpos[beta.qposadr[0]] - (-0.5 * d.qpos[alpha.qposadr[0]] + 0.1)))
+    mujoco_run.follower_off = off  # type: ignore[attr-defined]
     return np.concatenate([d.qpos[3:7], d.qpos[qadr], d.qvel[3:6], d.qvel[vadr]])
 
 
 def test_plant_and_mujoco_agree_over_half_a_second(spec, rng):
     plant = spec.plant()
-    assert plant.joint_names == spec.driven_joints
-    assert plant.input_names == tuple(f"tau_{n}" for n in spec.driven_joints)
+    assert plant.joint_names == spec.plant_joints == ("alpha", "eta", "theta")  # beta follows alpha
+    assert plant.input_names == tuple(f"tau_{n}" for n in spec.plant_joints)
     quat = rng.normal(size=4)
     quat /= np.linalg.norm(quat)
-    x = plant.initial_state(quat, rng.uniform(-1, 1, 4), rng.uniform(-3, 3, 4),
+    x = plant.initial_state(quat, rng.uniform(-1, 1, 3), rng.uniform(-3, 3, 3),
                             h_world=np.array([0.02, -0.01, 0.03]))
     x0 = x.copy()
     n_steps = round(T_FINAL / DT)
     for k in range(n_steps):
         x = plant.normalize_state(rk4(plant.forward_dynamics, x, torques(k * DT), DT))
     theirs = mujoco_run(spec, x0, n_steps)
-    np.testing.assert_allclose(theirs[4:], x[4:], rtol=0, atol=JOINT_TOL)
+    # beta is held on alpha exactly in the plant (no coordinate of its own) and by MuJoCo's
+    # joint equality, which leaks 1e-4 of the load (robot.mjcf, "Mimic joints")
+    assert mujoco_run.follower_off < MIMIC_TOL  # type: ignore[attr-defined]
+    np.testing.assert_allclose(theirs[4:], x[4:], rtol=0, atol=MIMIC_TOL)
     np.testing.assert_allclose(quat_to_matrix(theirs[:4]), quat_to_matrix(x[:4]), rtol=0,
-                               atol=ATTITUDE_TOL)
-    assert np.abs(x[4:8] - x0[4:8]).min() > 0.05  # every joint really moved
-    assert np.linalg.norm(x[8:11]) > 0.1  # and the body turns
+                               atol=MIMIC_TOL)
+    assert np.abs(x[4:7] - x0[4:7]).min() > 0.05  # every joint really moved
+    assert np.linalg.norm(x[7:10]) > 0.1  # and the body turns
 
 
 # -- refusals ---------------------------------------------------------------------------------

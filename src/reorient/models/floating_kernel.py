@@ -69,12 +69,13 @@ _PER_BODY = 68
 
 def plant_arrays(plant: FloatingBaseDynamics) -> TreeArrays:
     """The tree of ``plant`` with each driven joint its own coordinate (``phi`` = the plant's
-    joint angles, in ``plant.joint_names`` order: one group per joint, ratio 1, offset 0).
-    The plant drives every joint of its model (a robot's held joints are locked into the model's
-    placements by :func:`reorient.robot.dynamics.pinocchio_model`), so nothing is welded."""
-    names = plant.joint_names
-    return tree_arrays(plant.model, [(n,) for n in names], [(1.0,)] * len(names),
-                       [(0.0,)] * len(names), pin.neutral(plant.model))
+    joint angles, in ``plant.joint_names`` order: one group per joint, ratio 1, offset 0, with
+    the joints that follow it, URDF ``<mimic>``, at their multipliers and offsets: the
+    constrained dynamics of the module docstring). The plant drives every joint of its model (a
+    robot's held joints are locked into the model's placements by
+    :func:`reorient.robot.dynamics.pinocchio_model`), so nothing is welded."""
+    return tree_arrays(plant.model, plant.coupled, plant.coupled_ratios, plant.coupled_offsets,
+                       pin.neutral(plant.model))
 
 
 @numba.njit(cache=True)

@@ -30,7 +30,7 @@ Stable API (used by the hybrid robot and meant for the biped):
 from __future__ import annotations
 
 import functools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from pathlib import Path
 
 import numpy as np
@@ -192,23 +192,59 @@ class ReducedMultibody(ReducedModel):
 
 
 class FloatingBaseDynamics:
-    """Forward dynamics of a free-flying tree about its CoM (Pinocchio ABA), attitude as quaternion.
+    """Forward dynamics of a free-flying tree about its CoM (Pinocchio), attitude as quaternion.
 
     State ``[q_w, q_x, q_y, q_z, joints..., omega_x, omega_y, omega_z, joint rates...]`` with
     the body-frame angular velocity ``omega^B``; inputs are the joint torques. The base linear
     velocity is not a state: total linear momentum is zero in the CoM frame, which fixes it.
     Every non-root joint must have one DOF (revolute or prismatic).
+
+    ``couplings`` ``{follower: (leader, multiplier, offset)}`` holds joints on others (URDF
+    ``<mimic>``): a follower is no coordinate of the state, it sits at ``q_f = multiplier q_l
+    + offset`` with ``q_f_dot = multiplier q_l_dot``, so the model's velocity is ``v = S
+    [v_base; q_dot]`` with ``S`` the identity plus ``multiplier`` in the follower's row of its
+    leader's column, and the dynamics are ``S^T M S a = S^T (tau - b)`` (Pinocchio's CRBA
+    ``M`` and bias ``b``; without couplings, Pinocchio's ABA). The leader's input is the
+    generalized force on its coordinate (its motor's torque, and the follower's through the
+    coupling).
     """
 
-    def __init__(self, model: pin.Model) -> None:
+    def __init__(self, model: pin.Model,
+                 couplings: Mapping[str, tuple[str, float, float]] | None = None) -> None:
         _check_free_flyer(model)
         self.model = pin.Model(model)
         self.model.gravity = pin.Motion.Zero()
         self.data = self.model.createData()
-        names = list(self.model.names)[2:]
+        couplings = dict(couplings or {})
+        everything = list(self.model.names)[2:]
+        for f, (leader, _, _) in couplings.items():
+            if f not in everything or leader not in everything or leader in couplings:
+                raise MissingJointError("couplings", (f, leader), "a joint of the model following "
+                                        "a joint of the model that follows none")
+        names = [n for n in everything if n not in couplings]
         self.joint_names = tuple(names)
+        self.couplings = couplings
         self._idx = [_joint_index(self.model, n) for n in names]
-        self.reduced = ReducedMultibody(self.model, names)
+        #: ``(follower index (idx_q, nq, idx_v), coordinate, multiplier, offset)``
+        self._followers = [(_joint_index(self.model, f), names.index(leader), float(m), float(o))
+                           for f, (leader, m, o) in couplings.items()]
+        #: each coordinate's joints with their ratios and offsets (the joint, then its followers)
+        self.coupled = tuple((n, *(f for f, c in couplings.items() if c[0] == n)) for n in names)
+        ratios = [(1.0, *(couplings[f][1] for f in g[1:])) for g in self.coupled]
+        offsets = [(0.0, *(couplings[f][2] for f in g[1:])) for g in self.coupled]
+        self.coupled_ratios, self.coupled_offsets = tuple(ratios), tuple(offsets)
+        self.reduced = ReducedMultibody(self.model, self.coupled, ratios=ratios, offsets=offsets,
+                                        names=names)
+        if couplings:
+            S = np.zeros((self.model.nv, 6 + len(names)))
+            S[:6, :6] = np.eye(6)
+            for k, (_, _, iv) in enumerate(self._idx):
+                S[iv, 6 + k] = 1.0
+            for (_, _, iv), k, m, _ in self._followers:
+                S[iv, 6 + k] = m
+            self._S: np.ndarray | None = S
+        else:
+            self._S = None
         #: ``[quat, joints, omega, rates]`` (:meth:`StateLayout.floating`)
         self.layout = StateLayout.floating(names)
         self.input_names = tuple(f"tau_{n}" for n in names)
@@ -244,6 +280,9 @@ class FloatingBaseDynamics:
         v[3:6] = omega
         for rate, (_, _, iv) in zip(rates, self._idx, strict=True):
             v[iv] = rate
+        for (iq, nq, iv), k, m, o in self._followers:
+            _set_joint(q, iq, nq, m * angles[k] + o)
+            v[iv] = m * rates[k]
         # zero linear momentum: A_G[:3, :3] v_base = -A_G[:3, 3:] v[3:]
         Ag = pin.computeCentroidalMap(self.model, self.data, q)
         v[:3] = np.linalg.solve(Ag[:3, :3], -Ag[:3, 3:] @ v[3:])
@@ -263,10 +302,18 @@ class FloatingBaseDynamics:
         tau = np.zeros(self.model.nv)
         for t, (_, _, iv) in zip(np.asarray(u, dtype=float), self._idx, strict=True):
             tau[iv] = t
-        a = pin.aba(self.model, self.data, q, v, tau)
         quat, _, omega, rates = self.split(np.asarray(x, dtype=float))
-        acc = np.array([a[iv] for _, _, iv in self._idx])
-        return np.concatenate([quat_rate(quat, omega), rates, a[3:6], acc])
+        if self._S is None:
+            a = pin.aba(self.model, self.data, q, v, tau)
+            acc = np.array([a[iv] for _, _, iv in self._idx])
+            return np.concatenate([quat_rate(quat, omega), rates, a[3:6], acc])
+        # constrained to the couplings: S^T M S a_c = S^T (tau - b) (class docstring)
+        S = self._S
+        M = pin.crba(self.model, self.data, q)
+        M = np.triu(M) + np.triu(M, 1).T
+        b = pin.nonLinearEffects(self.model, self.data, q, v)
+        a = np.linalg.solve(S.T @ M @ S, S.T @ (tau - b))
+        return np.concatenate([quat_rate(quat, omega), rates, a[3:6], a[6:]])
 
     def momentum(self, x: np.ndarray) -> np.ndarray:
         """Angular momentum about the CoM in world axes, ``h^O`` (kg m^2/s)."""

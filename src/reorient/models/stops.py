@@ -147,15 +147,13 @@ class Stop:
 
 
 def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
-    """``{joint: (lower, upper)}`` of the driven joints of ``spec`` with finite limits (its
-    revolute and prismatic joints), in :attr:`~reorient.robot.spec.RobotSpec.driven_joints`
-    order: the joints that get stops in the plant and in the MJCF."""
-    out = {}
-    for name in spec.driven_joints:
-        j = spec.joint(name)
-        if math.isfinite(j.lower) and math.isfinite(j.upper):
-            out[name] = (j.lower, j.upper)
-    return out
+    """``{joint: (lower, upper)}`` of the plant's joints of ``spec`` with finite limits (its
+    revolute and prismatic joints, and those whose mimic followers have limits:
+    :meth:`~reorient.robot.spec.RobotSpec.plant_limits`), in
+    :attr:`~reorient.robot.spec.RobotSpec.plant_joints` order: the joints that get stops in
+    the plant and in the MJCF."""
+    return {name: (lo, hi) for name, (lo, hi) in spec.plant_limits().items()
+            if math.isfinite(lo) and math.isfinite(hi)}
 
 
 class JointStops:

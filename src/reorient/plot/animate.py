@@ -14,10 +14,10 @@ At most :data:`MAX_FRAMES` frames are drawn, at sample times spread evenly over 
   :func:`~reorient.models.biped.link_points` (axle, knee, hip, torso top), the wheel a circle
   of its radius with a spoke at ``theta0`` rolling on the floor ``y = 0``, the phase of each
   frame written on it and the torso pitch beside it.
-* :func:`animate_fall`: a falling robot's body as the uniform box of its root link's mass and
-  inertia (:func:`box_size`), turned by the run's quaternion and projected on the side
-  (``x-z``) and front (``y-z``) planes, the appendage CoMs on the root's joints with it, roll
-  and pitch beside it.
+* :func:`animate_fall`: a falling robot's body as the uniform box of its root rigid body's
+  mass and inertia (:func:`box_size`; a massless one as its axes alone), turned by the run's
+  quaternion and projected on the side (``x-z``) and front (``y-z``) planes, the appendage
+  CoMs on the root's joints with it (a mimic follower on its leader), roll and pitch beside it.
 
 :func:`animate` draws any result of :data:`ANIMATIONS` (by class name, as
 :data:`reorient.plot.FIGURES`).
@@ -44,6 +44,7 @@ from reorient.files import atomic_path
 from reorient.models.biped import BipedParams, WheelParams, link_points
 from reorient.models.planar import PlanarTwoBody
 from reorient.plot.biped_ground import PHASE_COLORS
+from reorient.robot.bodies import rigid_bodies
 from reorient.robot.parts import rpy_matrix
 from reorient.rotations import matrix_to_euler, quat_to_matrix
 
@@ -349,8 +350,11 @@ def animate_balance(result: Any, path: str | Path, params: BipedParams | None = 
 def box_size(mass: float, inertia: np.ndarray) -> np.ndarray:
     """Edges ``(a, b, c)`` (m) of the uniform box of ``mass`` and the diagonal of ``inertia``
     (its axes): ``I_xx = m (b^2 + c^2) / 12`` etc., so ``a^2 = 6 (I_yy + I_zz - I_xx) / m``
-    (an edge the inertia makes negative is drawn flat)."""
+    (an edge the inertia makes negative is drawn flat; a massless body is a point, all edges
+    0)."""
     d = np.diag(np.asarray(inertia, dtype=float))
+    if not mass > 0.0:
+        return np.zeros(3)
     return np.sqrt(np.maximum(6.0 * (d.sum() - 2.0 * d) / mass, 0.0))
 
 
@@ -364,16 +368,23 @@ VIEWS = (("side (x-z)", (0, 2)), ("front (y-z)", (1, 2)))
 def _appendage_points(spec: Any, layout_names: Sequence[str], x: np.ndarray) -> np.ndarray:
     """Hinge and CoM (body frame, relative to the body CoM) of each link on a joint of the
     root, at each state of ``x``: shape (n, joints, 2, 3). A joint not in the state is at
-    its held value."""
-    root = spec.link(spec.root)
+    its held value, or on its leader (a mimic follower). Positions are relative to the root
+    rigid body's CoM (:func:`~reorient.robot.bodies.rigid_bodies`)."""
+    root_com = rigid_bodies(spec.root, spec.links, spec.joints)[0].com
     held = dict(spec.held or {})
+    followers = spec.followers
     out = []
     for j in (j for j in spec.joints if j.parent == spec.root and j.type != "fixed"):
-        values = (x[:, layout_names.index(j.name)] if j.name in layout_names
-                  else np.full(len(x), held.get(j.name, 0.0)))
+        if j.name in layout_names:
+            values = x[:, layout_names.index(j.name)]
+        elif j.name in followers and followers[j.name][0] in layout_names:
+            leader, m, o = followers[j.name]
+            values = m * x[:, layout_names.index(leader)] + o
+        else:
+            values = np.full(len(x), held.get(j.name, 0.0))
         child = np.array(spec.link(j.child).com)
         turn = rpy_matrix(j.rpy)
-        hinge = np.array(j.xyz) - np.array(root.com)
+        hinge = np.array(j.xyz) - root_com
         if j.type == "prismatic":  # the child slides along the axis: hinge + R (axis value + com)
             com = hinge + (np.outer(values, j.axis) + child) @ turn.T
         else:  # the child turns about the axis: hinge + R_rpy R(axis, value) com
@@ -393,11 +404,14 @@ def fall_movie(result: Any, run: str | None = None, max_frames: int = MAX_FRAMES
     samples = frame_samples(traj.t, max_frames)
     quat = traj.x[:, [names.index(n) for n in ("q_w", "q_x", "q_y", "q_z")]]
     R = quat_to_matrix(quat[samples])
-    root = result.robot.link(result.robot.root)
-    half = box_size(root.mass, root.inertia_matrix) / 2.0
+    spec = result.robot
+    body = rigid_bodies(spec.root, spec.links, spec.joints)[0]
+    # a massless root body (every link welded to it a frame) is drawn as its axes alone
+    half = box_size(body.mass, body.inertia) / 2.0 if body.mass > 0.0 else np.zeros(3)
     corners = np.einsum("nij,kj->nki", R, _BOX_CORNERS * half)
-    links = np.einsum("nij,nakj->naki", R, _appendage_points(result.robot, names, traj.x[samples]))
-    reach = float(max(np.max(np.abs(corners)), np.max(np.abs(links), initial=0.0)))
+    links = np.einsum("nij,nakj->naki", R, _appendage_points(spec, names, traj.x[samples]))
+    reach = float(max(np.max(np.abs(corners)), np.max(np.abs(links), initial=0.0))) or 1.0
+    nose_length = 1.5 * half[0] if half[0] > 0.0 else 0.5 * reach
     fig = _figure()
     grid = fig.add_gridspec(1, 3, width_ratios=(1.0, 1.0, 1.3), wspace=0.45)
     fig.suptitle(f"{result.robot.name} falling from {result.height:g} m: {fall_run.name} "
@@ -429,7 +443,7 @@ def fall_movie(result: Any, run: str | None = None, max_frames: int = MAX_FRAMES
         for v, (_, (h, u)) in enumerate(VIEWS):
             artists[f"box {v}"].set_segments([corners[k][[a, b]][:, [h, u]] for a, b in _BOX_EDGES])
             artists[f"appendages {v}"].set_segments([seg[:, [h, u]] for seg in links[k]])
-            nose = R[k][:, 0] * half[0] * 1.5  # the body x axis from the CoM
+            nose = R[k][:, 0] * nose_length  # the body x axis from the CoM
             artists[f"nose {v}"].set_data([0.0, nose[h]], [0.0, nose[u]])
             changed += [artists[f"box {v}"], artists[f"appendages {v}"], artists[f"nose {v}"]]
         cursor.set_xdata([traj.t[i], traj.t[i]])

@@ -57,5 +57,6 @@ def reduced(spec: RobotSpec) -> ReducedMultibody:
 
 
 def plant(spec: RobotSpec) -> FloatingBaseDynamics:
-    """Forward dynamics of ``spec`` about its CoM (Pinocchio ABA), one DOF per driven joint."""
-    return FloatingBaseDynamics(pinocchio_model(spec))
+    """Forward dynamics of ``spec`` about its CoM (Pinocchio), one DOF per driven joint that
+    mimics none (:attr:`RobotSpec.plant_joints`), its followers held on it."""
+    return FloatingBaseDynamics(pinocchio_model(spec), spec.followers)

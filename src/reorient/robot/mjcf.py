@@ -45,6 +45,18 @@ load leaks through (the static deflection under a torque is ``(1 - d) tau / k``)
 torque is off by a factor ``1 / (1 - d + d A / A_hat)``. MuJoCo's ``refsafe`` would
 silently lengthen a time constant under two steps, so the writer refuses one.
 
+**Mimic joints** (:attr:`RobotSpec.followers <reorient.robot.spec.RobotSpec.followers>`,
+URDF ``<mimic>``): a follower is a joint of its own with no motor, held on its leader by a
+joint ``<equality>`` ``q_f = offset + multiplier q_l`` (``polycoef``), as hard as MuJoCo
+makes a constraint: impedance :data:`MIMIC_IMPEDANCE` and a critically damped reference
+``aref = -b v - k r`` given directly (``solref = (-k, -b)``, which ``refsafe`` leaves alone)
+with ``omega_n dt`` = :data:`MIMIC_POLE` (``k = omega_n^2``, ``b = 2 omega_n``; the
+constraint's double pole ``-omega_n`` stays inside RK4's stability interval). What is left
+is MuJoCo's leak ``1 - d = 1e-4`` of the load: measured on the mimic tree of
+``tests/test_robot_tree.py`` over 0.5 s, the follower stays within 5e-10 rad of its leader
+(8e-9 at the time constant of two steps ``refsafe`` allows). The motors are those of the plant's joints
+(:attr:`RobotSpec.plant_joints <reorient.robot.spec.RobotSpec.plant_joints>`).
+
 MuJoCo refuses inertias that Pinocchio takes: ``fullinertia`` needs positive principal
 moments that obey ``A + B >= C`` by its own eigen-decomposition, and a moving body needs
 mass and principal moments above ``mjMINVAL`` in itself or in a body welded below it. There,
@@ -85,6 +97,11 @@ DIAGONAL_MARGIN_RTOL = 1e-12
 STOP_IMPEDANCE = 1e-4
 #: ``solimp`` width of a stop (MuJoCo's default); a flat impedance does not use it
 STOP_IMPEDANCE_WIDTH = 1e-3
+#: impedance of a mimic coupling's joint equality (MuJoCo's greatest, ``mjMAXIMP``): as hard
+#: as MuJoCo's soft constraints get (module docstring, "Mimic joints")
+MIMIC_IMPEDANCE = 0.9999
+#: ``omega_n dt`` of a mimic equality's critically damped reference (module docstring)
+MIMIC_POLE = 2.0
 #: MuJoCo's ``refsafe`` floor on a time constant, in steps
 REFSAFE_STEPS = 2.0
 #: MuJoCo joint type of each moving URDF joint type
@@ -230,8 +247,17 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
                            gravity=format_vector(g))
     ET.SubElement(option, "flag", contact="disable")
     body(ET.SubElement(root, "worldbody"), spec.root, None)  # type: ignore[arg-type]
+    followers = spec.followers
+    if followers:
+        equality = ET.SubElement(root, "equality")
+        for f, (leader, m, o) in followers.items():
+            ET.SubElement(equality, "joint", name=f"mimic_{f}", joint1=f, joint2=leader,
+                          polycoef=format_vector([o, m, 0.0, 0.0, 0.0]),
+                          solref=format_vector([-(MIMIC_POLE / dt) ** 2, -2.0 * MIMIC_POLE / dt]),
+                          solimp=format_vector([MIMIC_IMPEDANCE, MIMIC_IMPEDANCE,
+                                                STOP_IMPEDANCE_WIDTH, 0.5, 2.0]))
     actuators = ET.SubElement(root, "actuator")
-    for name in spec.driven_joints:
+    for name in spec.plant_joints:
         ET.SubElement(actuators, "motor", name=f"tau_{name}", joint=name, gear="1")
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"

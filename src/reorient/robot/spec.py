@@ -276,6 +276,52 @@ class RobotSpec:
         return tuple(j.name for j in self.joints if j.name in driven)
 
     @property
+    def followers(self) -> dict[str, tuple[str, float, float]]:
+        """``{joint: (leader, multiplier, offset)}`` of the driven joints that mimic another
+        (URDF ``<mimic>``, ``q = multiplier * q_leader + offset``; the leader is driven in the
+        same group): the couplings every engine holds (:attr:`plant_joints`)."""
+        driven = set(self.driven_joints)
+        return {j.name: (j.mimic.joint, j.mimic.multiplier, j.mimic.offset)
+                for j in self.joints if j.name in driven and j.mimic is not None}
+
+    @property
+    def plant_joints(self) -> tuple[str, ...]:
+        """The driven joints that mimic none, in Pinocchio's order: the coordinates (state,
+        motor torque inputs) of :meth:`plant` and of the MuJoCo twin, each carrying its
+        :attr:`followers` along (``q_f = multiplier q + offset``, ``q_f_dot = multiplier
+        q_dot``)."""
+        followers = self.followers
+        return tuple(n for n in self.driven_joints if n not in followers)
+
+    @property
+    def plant_groups(self) -> tuple[AppendageGroup, ...]:
+        """The groups over :attr:`plant_joints` (their followers dropped, which move with
+        their leaders): what a servo on the plant's joints drives."""
+        followers = self.followers
+        out = []
+        for g in self.appendages:
+            keep = [k for k, n in enumerate(g.joints) if n not in followers]
+            out.append(AppendageGroup(g.name, tuple(g.joints[k] for k in keep),
+                                      tuple(g.ratios[k] for k in keep),
+                                      tuple(g.offsets[k] for k in keep), g.motor))
+        return tuple(out)
+
+    def plant_limits(self) -> dict[str, tuple[float, float]]:
+        """``{joint: (lower, upper)}`` of each of :attr:`plant_joints`: the range that keeps it
+        and its followers within their limits
+        (:meth:`~reorient.robot.parts.AppendageGroup.coordinate_range` of the joint with its
+        followers at their multipliers and offsets)."""
+        joints = {j.name: j for j in self.joints}
+        followers = self.followers
+        out = {}
+        for n in self.plant_joints:
+            mine = [(f, m, o) for f, (leader, m, o) in followers.items() if leader == n]
+            coupled = AppendageGroup(n, (n, *(f for f, _, _ in mine)), (1.0, *(m for _, m, _ in mine)),
+                                     (0.0, *(o for _, _, o in mine)))
+            out[n] = coupled.coordinate_range(joints)
+        return out
+
+    @property
     def appendage_names(self) -> tuple[str, ...]:
         """Names of the groups: the reduced coordinates ``phi``, in order."""
         return tuple(g.name for g in self.appendages)

@@ -484,7 +484,7 @@ class FallSetup:
                 qps.clear()
             qp = qps[key] = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
                                             actuated=self.configurations[configuration])
-        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages)
+        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
         reference = AttitudeReference(self.theta0, self.theta_target,
                                       o.reference_fraction * self.flight_time, o.gain)
         return QPController(self.plant.layout, qp, servo, reference, self.h_world)
@@ -520,7 +520,7 @@ class FallSetup:
         from reorient.sim.mujoco_engine import FloatingTree
 
         engine = FloatingTree(self.spec.to_mjcf(self.dt, stops=self.stops or False),
-                              self.spec.driven_joints)
+                              self.spec.plant_joints)
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
 
@@ -531,10 +531,10 @@ class FallSetup:
         torque, speed, power, margin = {}, {}, {}, {}
         _, joints, _, rates = layout.split(traj.x)
         # the group coordinates the controller read, at every sample (one formula: the servo's)
-        phi, _ = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages).coordinates(
+        phi, _ = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups).coordinates(
             joints, rates)
         limits = self.model.coordinate_limits
-        for k, (g, (lo, hi)) in enumerate(zip(self.spec.appendages, limits, strict=True)):
+        for k, (g, (lo, hi)) in enumerate(zip(self.spec.plant_groups, limits, strict=True)):
             idx = [self.plant.joint_names.index(j) for j in g.joints]
             tau, q_dot = traj.u[:, idx], rates[:, idx]
             torque[g.name] = float(np.abs(tau).max())
@@ -559,7 +559,7 @@ class FallSetup:
         A0, _ = model.momentum_matrices(phi0)
         h_world = quat_to_matrix(quat0) @ A0 @ omega0
         q0 = np.zeros(len(plant.joint_names))
-        for g, p in zip(spec.appendages, phi0, strict=True):
+        for g, p in zip(spec.plant_groups, phi0, strict=True):
             for j, r, o in zip(g.joints, g.ratios, g.offsets, strict=True):
                 q0[plant.joint_names.index(j)] = r * p + o
         x0 = plant.initial_state(quat0, q0, np.zeros_like(q0), h_world)

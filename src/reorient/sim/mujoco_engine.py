@@ -270,17 +270,34 @@ class FloatingTree(MujocoEngine):
         super().__init__(model, StateLayout.floating(names), [f"tau_{n}" for n in names],
                          blocks, int(model.jnt_bodyid[root]),
                          [(q0 + i, v0 + i) for i in range(3)])
+        #: joints held on a named joint by a joint equality (``polycoef`` linear): (follower
+        #: qpos and dof addresses, leader qpos and dof addresses, offset, multiplier)
+        self._followers = []
+        for e in range(model.neq):
+            if int(model.eq_type[e]) != int(mujoco.mjtEq.mjEQ_JOINT) or model.eq_obj2id[e] < 0:
+                continue
+            f, leader = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+            if model.joint(leader).name in names and model.joint(f).name not in names:
+                self._followers.append((int(model.jnt_qposadr[f]), int(model.jnt_dofadr[f]),
+                                        int(model.jnt_qposadr[leader]), int(model.jnt_dofadr[leader]),
+                                        float(model.eq_data[e][0]), float(model.eq_data[e][1])))
 
     @classmethod
     def from_spec(cls, spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
         """The engine of a robot description: :meth:`RobotSpec.to_mjcf
         <reorient.robot.spec.RobotSpec.to_mjcf>` in the layout of :meth:`RobotSpec.plant
-        <reorient.robot.spec.RobotSpec.plant>` (its driven joints, in order)."""
-        return cls(spec.to_mjcf(dt, gravity), spec.driven_joints)
+        <reorient.robot.spec.RobotSpec.plant>` (its joints that mimic none, in order)."""
+        return cls(spec.to_mjcf(dt, gravity), spec.plant_joints)
 
     def _normalize(self) -> None:
+        """The quaternion onto the unit sphere, and every follower of a joint equality onto its
+        leader (``q_f = a0 + a1 q_l``, ``q_f_dot = a1 q_l_dot``; qpos0 is 0 for the writers'
+        hinges and slides)."""
         quat = self._blocks["quat"][1]
         self.data.qpos[quat] /= np.linalg.norm(self.data.qpos[quat])
+        for fq, fv, lq, lv, a0, a1 in self._followers:
+            self.data.qpos[fq] = a0 + a1 * self.data.qpos[lq]
+            self.data.qvel[fv] = a1 * self.data.qvel[lv]
 
 
 class PlanarChain(MujocoEngine):
