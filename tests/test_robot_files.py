@@ -361,3 +361,39 @@ def test_mimic_follower_stays_on_its_leader_through_a_fall_in_both_engines(engin
     R_ours = quat_to_matrix(s.plant.layout.block(run.trajectory.x[-1], "quat"))
     R_mj = quat_to_matrix(s.plant.layout.block(twin.x[-1], "quat"))
     assert math.degrees(np.linalg.norm(rotation_log(R_ours.T @ R_mj))) < 0.01
+
+
+# -- the independent validation route: MuJoCo's own import of the raw file -----------------------
+
+def test_raw_file_replay_agrees_and_catches_a_flaw_the_plant_and_the_writer_share():
+    result = falling(flap_tail(), height=0.5, configurations=("all",), validate=True)
+    run = result.run("all")
+    assert math.degrees(run.raw_difference) < 0.01  # measured 4.4e-6 deg
+    assert math.degrees(run.mujoco_difference) < 0.01
+    assert "raw-file MuJoCo attitude difference (deg)" in run.figures()
+    # the old flaw: the flap driven as a joint of its own (its <mimic> dropped from the
+    # description, not from the file); the writer's twin shares it, the raw file does not
+    spec = flap_tail()
+    joints = tuple(dataclasses.replace(j, mimic=None) for j in spec.joints)
+    groups = (*spec.plant_groups, AppendageGroup("flap", ("flap",), motor=Motor.from_output(3.0, 30.0)))
+    flawed = RobotSpec(spec.name, spec.links, joints, spec.root, groups, source=spec.source)
+    run = falling(flawed, height=0.5, configurations=("all",), validate=True).run("all")
+    assert math.degrees(run.mujoco_difference) < 0.01
+    assert math.degrees(run.raw_difference) > 1.0
+
+
+def test_raw_file_replay_reports_why_it_did_not_run():
+    from reorient.models.hybrid import HybridParams
+    from reorient.robot import builders
+    from reorient.sim.mujoco import RawImportError, raw_urdf_mjcf
+
+    with pytest.raises(RawImportError, match="no raw file"):
+        raw_urdf_mjcf(builders.hybrid(HybridParams.default()))
+    go1 = with_urdf_motors(load(ROBOTS / PLACEHOLDER_ROBOTS["go1"][0], ["FL_calf_joint"]))
+    # MuJoCo checks each link: Go1's 1 mg placeholder base is refused (in one line)
+    with pytest.raises(RawImportError, match=r"MuJoCo imports \(Error: inertia must satisfy A \+ B "
+                       r">= C; use 'balanceinertia' to fix; Element name 'base', id 1\)"):
+        raw_urdf_mjcf(go1)
+    run = falling(go1, height=0.2, validate=True).run("FL_calf_joint")
+    assert run.raw_difference is None and "inertia must satisfy A + B >= C" in run.raw_note
+    assert "no raw-file replay" in run.summary()

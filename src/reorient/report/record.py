@@ -107,12 +107,16 @@ class RunRecord:
         return [float(v) for v in _attitude_error(self.result)]
 
     def mujoco_difference(self) -> dict[str, float]:
-        """The MuJoCo agreement of each run that was replayed (rad)."""
+        """The MuJoCo agreement of each run that was replayed (rad); a fall from a URDF file
+        also has ``"<run> (raw URDF)"``, MuJoCo's own import of the file."""
         out = {}
         for name, run in _named_runs(self.result).items():
             diff = getattr(run, "mujoco_difference", None)
             if diff is not None:
                 out[name] = float(diff)
+            raw = getattr(run, "raw_difference", None)  # MuJoCo from the raw URDF file
+            if raw is not None:
+                out[f"{name} (raw URDF)"] = float(raw)
         return out
 
     def trajectory_table(self) -> pd.DataFrame:

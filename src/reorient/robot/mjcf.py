@@ -139,6 +139,20 @@ def _placement(joint: Joint, value: float | None) -> tuple[np.ndarray, np.ndarra
     return pos, matrix_to_quat(R)
 
 
+def limit_parameters(timeconst: float, zeta: float) -> tuple[list[float], list[float]]:
+    """``(solreflimit, solimplimit)`` of a stop of time constant ``1 / (zeta omega_n)`` and
+    damping ratio ``zeta`` (module docstring, "Stops")."""
+    return [timeconst, zeta], [STOP_IMPEDANCE, STOP_IMPEDANCE, STOP_IMPEDANCE_WIDTH, 0.5, 2.0]
+
+
+def mimic_parameters(dt: float) -> tuple[list[float], list[float]]:
+    """``(solref, solimp)`` of a mimic joint equality at step ``dt`` (module docstring,
+    "Mimic joints")."""
+    omega = MIMIC_POLE / dt
+    return [-omega**2, -2.0 * omega], [MIMIC_IMPEDANCE, MIMIC_IMPEDANCE, STOP_IMPEDANCE_WIDTH,
+                                       0.5, 2.0]
+
+
 def _gravity(gravity: float | Sequence[float]) -> tuple[float, float, float]:
     """World gravity: ``g >= 0`` along ``-z``, or a vector (m/s^2)."""
     if np.ndim(gravity) == 0:
@@ -146,7 +160,7 @@ def _gravity(gravity: float | Sequence[float]) -> tuple[float, float, float]:
     return vector3("gravity", gravity)  # type: ignore[arg-type]
 
 
-def _stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
+def stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
                ) -> dict[str, tuple[float, float, float, float]]:
     """``{joint: (lower, upper, timeconst, dampratio)}`` of the limits to write (module
     docstring, "Stops"): the spec's limits at the default frequency and damping ratio, or
@@ -185,7 +199,7 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
     limits (module docstring, "Stops")."""
     dt = positive("dt", dt)
     g = _gravity(gravity)
-    limits = _stop_laws(spec, stops, dt)
+    limits = stop_laws(spec, stops, dt)
     if planar_root is not None and (isinstance(planar_root, str) or len(planar_root) != 3):
         raise InvalidParameterError("planar_root", planar_root, "three joint names (x, y, theta)")
     driven = set(spec.driven_joints)
@@ -224,11 +238,11 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
                                       type=MJCF_JOINTS[joint.type], axis=format_vector(joint.axis))
                 if joint.name in limits:
                     lo, hi, timeconst, zeta = limits[joint.name]
+                    solref, solimp = limit_parameters(timeconst, zeta)
                     hinge.set("range", format_vector([lo, hi]))
                     hinge.set("limited", "true")
-                    hinge.set("solreflimit", format_vector([timeconst, zeta]))
-                    hinge.set("solimplimit", format_vector([STOP_IMPEDANCE, STOP_IMPEDANCE,
-                                                            STOP_IMPEDANCE_WIDTH, 0.5, 2.0]))
+                    hinge.set("solreflimit", format_vector(solref))
+                    hinge.set("solimplimit", format_vector(solimp))
         inertia = inertias[link]
         moving = joint is None or joint.name in driven
         if moving and not massive(link):
@@ -250,12 +264,11 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
     followers = spec.followers
     if followers:
         equality = ET.SubElement(root, "equality")
+        solref, solimp = mimic_parameters(dt)
         for f, (leader, m, o) in followers.items():
             ET.SubElement(equality, "joint", name=f"mimic_{f}", joint1=f, joint2=leader,
                           polycoef=format_vector([o, m, 0.0, 0.0, 0.0]),
-                          solref=format_vector([-(MIMIC_POLE / dt) ** 2, -2.0 * MIMIC_POLE / dt]),
-                          solimp=format_vector([MIMIC_IMPEDANCE, MIMIC_IMPEDANCE,
-                                                STOP_IMPEDANCE_WIDTH, 0.5, 2.0]))
+                          solref=format_vector(solref), solimp=format_vector(solimp))
     actuators = ET.SubElement(root, "actuator")
     for name in spec.plant_joints:
         ET.SubElement(actuators, "motor", name=f"tau_{name}", joint=name, gear="1")

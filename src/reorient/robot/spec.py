@@ -23,7 +23,7 @@ from __future__ import annotations
 
 import math
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal, overload
@@ -89,6 +89,10 @@ class RobotSpec:
     held
         Value (rad or m) of every moving joint outside the groups; those not given are held
         at the admissible value nearest 0 (mimic joints: at their leader's image).
+    source
+        The URDF text the tree was read from (:meth:`from_urdf`), or None: what the
+        independent validation route gives MuJoCo's own URDF import
+        (:func:`reorient.sim.mujoco.raw_urdf_engine`); not compared.
     """
 
     name: str
@@ -97,6 +101,7 @@ class RobotSpec:
     root: str | None = None
     appendages: tuple[AppendageGroup, ...] = ()
     held: Mapping[str, float] | None = None
+    source: str | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -362,7 +367,7 @@ class RobotSpec:
         """
         tree = urdf.read_urdf(path_or_text)
         groups = urdf.appendage_groups(tree.joints, appendages, motors)
-        return cls(tree.name, tree.links, tree.joints, tree.root, groups, held)
+        return cls(tree.name, tree.links, tree.joints, tree.root, groups, held, tree.text)
 
     def to_urdf(self) -> str:
         """URDF text of the tree (:func:`reorient.robot.urdf.write_urdf`); the groups and held

@@ -68,12 +68,14 @@ class FixedBaseError(InvalidParameterError):
 
 @dataclass(frozen=True)
 class UrdfTree:
-    """What a URDF says about the tree: robot name, links, joints and the root link."""
+    """What a URDF says about the tree: robot name, links, joints and the root link, and the
+    text it was read from."""
 
     name: str
     links: tuple[Link, ...]
     joints: tuple[Joint, ...]
     root: str
+    text: str = ""
 
 
 def format_number(x: float) -> str:
@@ -222,7 +224,7 @@ def read_urdf(path_or_text: str | Path) -> UrdfTree:
                              "to it): a robot fixed to the world cannot reorient in flight")
     if len(roots) != 1:
         raise InvalidParameterError("urdf links", roots, "exactly one root link (one tree)")
-    return UrdfTree(robot.get("name", "robot"), links, joints, roots[0])
+    return UrdfTree(robot.get("name", "robot"), links, joints, roots[0], text)
 
 
 def appendage_groups(joints: Sequence[Joint], appendages: Sequence[str | Sequence[str]],

@@ -28,7 +28,10 @@ A *configuration* is the same robot with only some groups used (the others held 
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
 alone and all together (``"all"``); for the hybrid robot the names ``tail``, ``wheels`` and
 ``hybrid`` of the seed. ``validate=True`` flies each configuration again in MuJoCo with the
-same controller in the loop and reports the attitude difference at touchdown.
+same controller in the loop and reports the attitude difference at touchdown, twice: against
+the MJCF of the description's own writer, and (a robot read from a URDF file) against MuJoCo's
+own import of the raw file, so a flaw shared by the plant and the writer cannot pass
+unnoticed.
 """
 
 from __future__ import annotations
@@ -324,6 +327,11 @@ class FallRun(Result):
     """The plant joints of every group of the robot, by group name."""
     mujoco_difference: float | None = None
     """Attitude difference at touchdown between this run and its MuJoCo twin (rad), if run."""
+    raw_difference: float | None = None
+    """The same against MuJoCo built from the robot's raw URDF file by MuJoCo's own import
+    (rad; :func:`reorient.sim.mujoco.raw_urdf_mjcf`), if run and MuJoCo takes the file."""
+    raw_note: str = ""
+    """Why the raw-file replay did not run (no file, or MuJoCo's refusal), if asked for."""
 
     @property
     def relaxed_steps(self) -> int:
@@ -355,6 +363,8 @@ class FallRun(Result):
         out.update({f"{k} steps": v for k, v in self.counters.items()})
         if self.mujoco_difference is not None:
             out["MuJoCo attitude difference (deg)"] = math.degrees(self.mujoco_difference)
+        if self.raw_difference is not None:
+            out["raw-file MuJoCo attitude difference (deg)"] = math.degrees(self.raw_difference)
         return out
 
     def to_pandas(self) -> pd.DataFrame:
@@ -382,6 +392,10 @@ class FallRun(Result):
             text += f"; steps: {counts}"
         if self.mujoco_difference is not None:
             text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
+        if self.raw_difference is not None:
+            text += f", MuJoCo from the raw file by {math.degrees(self.raw_difference):.3g} deg"
+        elif self.raw_note:
+            text += f" (no raw-file replay: {self.raw_note})"
         if self.trajectory.status is not Status.COMPLETED:  # the reader sees it first
             text = f"[{self.trajectory.status.name}: {self.trajectory.message}] {text}"
         return text
@@ -507,20 +521,33 @@ class FallSetup:
         run = self._summarise(configuration, traj, dict(ctrl.counters))
         if not self.options.validate:
             return run
-        twin = self.mujoco(configuration)
-        R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
-        R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
-        diff = float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
-        return dataclasses.replace(run, mujoco_difference=diff)
+        from reorient.sim.mujoco import RawImportError
 
-    def mujoco(self, configuration: str) -> Trajectory:
+        R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
+
+        def difference(twin: Trajectory) -> float:
+            R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
+            return float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
+
+        diff = difference(self.mujoco(configuration))
+        try:
+            raw, note = difference(self.mujoco(configuration, raw=True)), ""
+        except RawImportError as exc:
+            raw, note = None, exc.bound
+        return dataclasses.replace(run, mujoco_difference=diff, raw_difference=raw, raw_note=note)
+
+    def mujoco(self, configuration: str, raw: bool = False) -> Trajectory:
         """The same fall in MuJoCo (its own integrator and contact-free dynamics) with a fresh
-        controller of ``configuration`` in the loop."""
-        from reorient.sim.mujoco import floating_rollout
+        controller of ``configuration`` in the loop: the MJCF of the description's writer, or
+        with ``raw`` the robot's own URDF file through MuJoCo's own import
+        (:func:`reorient.sim.mujoco.raw_urdf_engine`, which raises
+        :class:`~reorient.sim.mujoco.RawImportError` when there is none or MuJoCo refuses it)."""
+        from reorient.sim.mujoco import floating_rollout, raw_urdf_engine
         from reorient.sim.mujoco_engine import FloatingTree
 
-        engine = FloatingTree(self.spec.to_mjcf(self.dt, stops=self.stops or False),
-                              self.spec.plant_joints)
+        stops = self.stops or False
+        engine = (raw_urdf_engine(self.spec, self.dt, stops) if raw else
+                  FloatingTree(self.spec.to_mjcf(self.dt, stops=stops), self.spec.plant_joints))
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
 

@@ -15,6 +15,9 @@ precision, contact off, RK4, one motor (gear 1) per joint, wheels as real bodies
   :class:`~reorient.sim.core.Trajectory` open loop; both read and write states in
   :class:`~reorient.models.multibody.FloatingBaseDynamics`' layout and record the angular
   momentum about the system CoM that MuJoCo itself computes (``mj_subtreeVel``).
+* :func:`raw_urdf_mjcf` / :func:`raw_urdf_engine`: the independent route, a robot's own URDF
+  file through MuJoCo's own URDF import (not the writer), so a flaw the plant and the writer
+  share cannot pass unnoticed.
 * :func:`biped_flight_mjcf`: the wheeled biped appendix's free-flying wheeled biped
   (:func:`reorient.robot.builders.biped`) as a planar chain with gravity ``(0, -g, 0)``:
   slides ``x0``, ``y0`` and hinge ``theta0`` (the wheel), then the shank, thigh and torso
@@ -44,6 +47,7 @@ from reorient.errors import InvalidParameterError
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
 from reorient.models.hybrid import HybridParams
 from reorient.models.planar import PlanarTwoBody
+from reorient.models.stops import JointStops
 from reorient.robot import INERTIA_FLOOR, RobotSpec, builders
 from reorient.sim.hold import AppliedInput, Controller, RecordedInput
 from reorient.sim.loop import drive, run
@@ -51,11 +55,29 @@ from reorient.sim.mujoco_engine import ROOT_JOINT, FloatingTree, MujocoEngine, P
 from reorient.sim.schedule import Schedule
 from reorient.sim.trajectory import Trajectory
 
-__all__ = ["INERTIA_FLOOR", "ROOT_JOINT", "FloatingTree", "MujocoEngine", "PlanarChain",
-           "biped_flight_mjcf", "biped_flight_rollout", "floating_replay", "floating_rollout",
-           "floating_urdf_mjcf", "hybrid_engine", "hybrid_mjcf", "hybrid_replay", "hybrid_rollout",
-           "planar_engine", "planar_mjcf", "planar_open_loop_batch", "planar_rollout",
-           "urdf_joint_names"]
+__all__ = [
+    "INERTIA_FLOOR",
+    "ROOT_JOINT",
+    "FloatingTree",
+    "MujocoEngine",
+    "PlanarChain",
+    "biped_flight_mjcf",
+    "biped_flight_rollout",
+    "floating_replay",
+    "floating_rollout",
+    "floating_urdf_mjcf",
+    "hybrid_engine",
+    "hybrid_mjcf",
+    "hybrid_replay",
+    "hybrid_rollout",
+    "planar_engine",
+    "planar_mjcf",
+    "planar_open_loop_batch",
+    "planar_rollout",
+    "raw_urdf_engine",
+    "raw_urdf_mjcf",
+    "urdf_joint_names",
+]
 
 #: the planar body's root joints in MuJoCo: slides along x and y, hinge about z
 PLANAR_ROOT = ("x", "y", "theta")
@@ -125,6 +147,114 @@ def floating_urdf_mjcf(urdf: str, dt: float = 1e-3, gravity: float = 0.0,
     if name is not None:
         spec = replace(spec, name=name)
     return spec.to_mjcf(dt, gravity)
+
+
+#: URDF elements MuJoCo's import would load meshes for and a contact-free fall never uses
+_GEOMETRY = ("visual", "collision")
+
+
+class RawImportError(InvalidParameterError):
+    """MuJoCo's own URDF import refuses the robot's file (the independent route is not
+    available for it)."""
+
+
+def raw_urdf_mjcf(spec: RobotSpec, dt: float = 1e-3, stops: bool | JointStops = False) -> str:
+    """MJCF of ``spec``'s own URDF file (:attr:`RobotSpec.source`) through MuJoCo's **own URDF
+    import** (``mujoco.MjSpec.from_string``), not this package's writer: the independent
+    validation route. Only what the description reads differently is set on the imported
+    model: ``<visual>`` and ``<collision>`` are dropped (no meshes to find; contact is off);
+    a free joint :data:`ROOT_JOINT` on the root body; the held joints removed and their child
+    bodies placed at the held values (with the mimic equalities that name them); motors
+    ``tau_<joint>`` on :attr:`RobotSpec.plant_joints`; the URDF's ``<dynamics>`` damping and
+    friction zeroed (the description ignores them); each mimic equality MuJoCo made from a
+    ``<mimic>`` given the writer's stiffness (:func:`~reorient.robot.mjcf.mimic_parameters`);
+    the joint limits: none, or with ``stops`` those of the plant (on its joints, softness of
+    :func:`~reorient.robot.mjcf.limit_parameters`; a follower's limits are its leader's stop);
+    and MuJoCo's own ``boundmass``/``boundinertia`` at the writer's
+    :data:`~reorient.robot.mjcf.INERTIA_FLOOR` (a point-mass link MuJoCo would refuse).
+    RK4 at ``dt``, no gravity, contact off. Raises :class:`RawImportError` when there is no
+    file or MuJoCo refuses it (its message)."""
+    import xml.etree.ElementTree as ET
+
+    from reorient.robot.mjcf import limit_parameters, mimic_parameters, stop_laws
+
+    if spec.source is None:
+        raise RawImportError("robot", spec.name, "a description read from a URDF file "
+                             "(RobotSpec.from_urdf): it has no raw file")
+    robot = ET.fromstring(spec.source)
+    for parent in list(robot.iter()):
+        for child in [c for c in parent if c.tag in _GEOMETRY]:
+            parent.remove(child)
+    try:
+        ms = mujoco.MjSpec.from_string(ET.tostring(robot, encoding="unicode"))
+    except ValueError as exc:
+        raise RawImportError("urdf", spec.name, f"a file MuJoCo imports ({_one_line(exc)})") from None
+    ms.option.timestep = dt
+    ms.compiler.boundmass = ms.compiler.boundinertia = INERTIA_FLOOR  # the writer's floor
+    ms.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
+    ms.option.gravity = [0.0, 0.0, 0.0]
+    ms.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
+    root = ms.body(spec.root)
+    if root is None:
+        raise RawImportError("urdf root link", spec.root, "a body of MuJoCo's import")
+    root.add_freejoint(name=ROOT_JOINT)
+    held = dict(spec.held or {})
+    for eq in list(ms.equalities):
+        if eq.name1 in held or eq.name2 in held:
+            ms.delete(eq)
+        elif eq.type == mujoco.mjtEq.mjEQ_JOINT:
+            eq.solref, eq.solimp = mimic_parameters(dt)
+    for name, value in held.items():
+        joint = ms.joint(name)
+        body = joint.parent
+        axis, p = np.array(joint.axis, dtype=float), np.array(joint.pos, dtype=float)
+        axis /= np.linalg.norm(axis)
+        q_body = np.array(body.quat, dtype=float)
+        R_body = np.empty(9)
+        mujoco.mju_quat2Mat(R_body, q_body / np.linalg.norm(q_body))
+        R_body = R_body.reshape(3, 3)
+        if joint.type == mujoco.mjtJoint.mjJNT_SLIDE:
+            body.pos = np.array(body.pos) + R_body @ (axis * value)
+        else:  # turn the child about the joint axis through the joint's position
+            turn = np.empty(4)
+            mujoco.mju_axisAngle2Quat(turn, axis, value)
+            R_turn = np.empty(9)
+            mujoco.mju_quat2Mat(R_turn, turn)
+            body.pos = np.array(body.pos) + R_body @ (p - R_turn.reshape(3, 3) @ p)
+            out = np.empty(4)
+            mujoco.mju_mulQuat(out, q_body, turn)
+            body.quat = out
+        ms.delete(joint)
+    laws = stop_laws(spec, stops, dt)
+    for joint in ms.joints:
+        if joint.type == mujoco.mjtJoint.mjJNT_FREE:
+            continue
+        joint.damping = np.zeros_like(joint.damping)
+        joint.frictionloss, joint.armature = 0.0, 0.0
+        joint.limited = mujoco.mjtLimited.mjLIMITED_FALSE
+        if joint.name in laws:
+            lo, hi, timeconst, zeta = laws[joint.name]
+            joint.limited = mujoco.mjtLimited.mjLIMITED_TRUE
+            joint.range = [lo, hi]
+            joint.solref_limit, joint.solimp_limit = limit_parameters(timeconst, zeta)
+    for name in spec.plant_joints:
+        ms.add_actuator(name=f"tau_{name}", target=name, trntype=mujoco.mjtTrn.mjTRN_JOINT,
+                        gear=[1, 0, 0, 0, 0, 0])
+    try:
+        ms.compile()
+    except ValueError as exc:
+        raise RawImportError("urdf", spec.name, f"a file MuJoCo imports ({_one_line(exc)})") from None
+    return ms.to_xml()
+
+
+def _one_line(exc: Exception) -> str:
+    return "; ".join(part.strip() for part in str(exc).splitlines() if part.strip())
+
+
+def raw_urdf_engine(spec: RobotSpec, dt: float = 1e-3,
+                    stops: bool | JointStops = False) -> FloatingTree:
+    """:class:`FloatingTree` of :func:`raw_urdf_mjcf` in the layout of :meth:`RobotSpec.plant`."""
+    return FloatingTree(raw_urdf_mjcf(spec, dt, stops), spec.plant_joints)
 
 
 def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> str:
