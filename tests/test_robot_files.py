@@ -17,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 import pytest
 
+import example_robots
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, rigid_bodies
@@ -389,11 +390,62 @@ def test_raw_file_replay_reports_why_it_did_not_run():
 
     with pytest.raises(RawImportError, match="no raw file"):
         raw_urdf_mjcf(builders.hybrid(HybridParams.default()))
-    go1 = with_urdf_motors(load(ROBOTS / PLACEHOLDER_ROBOTS["go1"][0], ["FL_calf_joint"]))
-    # MuJoCo checks each link: Go1's 1 mg placeholder base is refused (in one line)
-    with pytest.raises(RawImportError, match=r"MuJoCo imports \(Error: inertia must satisfy A \+ B "
-                       r">= C; use 'balanceinertia' to fix; Element name 'base', id 1\)"):
-        raw_urdf_mjcf(go1)
-    run = falling(go1, height=0.2, validate=True).run("FL_calf_joint")
-    assert run.raw_difference is None and "inertia must satisfy A + B >= C" in run.raw_note
+    # MuJoCo checks each link: TIAGo's antenna links have a negative principal moment, which
+    # its balanceinertia does not mend (refused, in one line); Go1's 1 mg base it balances
+    tiago = with_urdf_motors(load(ROBOTS / PLACEHOLDER_ROBOTS["tiago"][0], ["arm_1_joint"]))
+    with pytest.raises(RawImportError, match=r"MuJoCo imports \(Error: error 'inertia must have "
+                       r"positive eigenvalues' in fullinertia; Element name 'base_antenna_left_link'"):
+        raw_urdf_mjcf(tiago)
+    run = falling(tiago, height=0.2, validate=True).run("arm_1_joint")
+    assert run.raw_difference is None and "positive eigenvalues" in run.raw_note
     assert "no raw-file replay" in run.summary()
+    go1 = with_urdf_motors(load(ROBOTS / PLACEHOLDER_ROBOTS["go1"][0], ["FL_calf_joint"]))
+    run = falling(go1, height=0.2, validate=True).run("FL_calf_joint")
+    assert math.degrees(run.raw_difference) < 0.01
+
+
+# -- every example-robot-data URDF ------------------------------------------------------------
+
+#: the files refused, and why (tests/example_robots.py picks the groups of the others)
+REFUSED = {
+    "alex_description/urdf/alex_psyonic_hands.urdf": "a <mimic> of a joint the file does not have",
+    "asr_twodof_description/urdf/TwoDofs.urdf": "fixed to the world",
+    "hector_description/robots/quadrotor_base.urdf": "no moving joint",
+    "iris_description/robots/iris_simple.urdf": "no moving joint",
+    "romeo_description/urdf/romeo_laas_small.urdf": "an unphysical moving body",
+    "romeo_description/urdf/romeo_small.urdf": "an unphysical moving body",
+    "ur_description/urdf/ur3.urdf": "no links (an unexpanded xacro)",
+    **{f"ur_description/urdf/{n}.urdf": "fixed to the world"
+       for n in ("ur10_joint_limited_robot", "ur10_robot", "ur3_gripper", "ur3_joint_limited_robot",
+                 "ur3_robot", "ur5_gripper", "ur5_joint_limited_robot", "ur5_robot")},
+    "xarm_description/urdf/xarm7.urdf": "fixed to the world",
+    "z1_description/urdf/z1.urdf": "fixed to the world",
+}
+#: the files whose fall the default suite runs (the rest: tools/robot_table.py, a few minutes)
+FALLS = ("a1_description/urdf/a1.urdf", "double_pendulum_description/urdf/double_pendulum.urdf",
+         "iris_description/robots/iris.urdf", "talos_data/robots/talos_left_arm.urdf",
+         "so_arm_description/urdf/so100.urdf")
+
+
+def test_every_example_robot_loads_or_is_refused_for_a_stated_reason():
+    paths = example_robots.files()
+    assert len(paths) == 69
+    cases = {c.name: c for c in map(example_robots.case, paths)}
+    refused = {n: c.refusal for n, c in cases.items() if c.spec is None}
+    assert refused == REFUSED
+    loaded = [c for c in cases.values() if c.spec is not None]
+    assert len(loaded) == 69 - len(REFUSED) == 52
+    for c in loaded:  # every fall starts within the joints' limits
+        s = fall_setup(c.spec, configurations=("all",))
+        _, q0, _, _ = s.plant.split(s.x0)
+        assert all(c.spec.joint(n).admits(q) for n, q in zip(s.plant.joint_names, q0, strict=True))
+
+
+@pytest.mark.parametrize("name", FALLS)
+def test_example_robot_falls(name):
+    c = example_robots.case(example_robots.ROBOTS / name)
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DescriptionWarning)
+        run = falling(c.spec, height=0.3, configurations=("all",)).run("all")
+    assert run.trajectory.status.name in ("COMPLETED", "INACCURATE")
+    assert np.all(np.isfinite(run.trajectory.x))

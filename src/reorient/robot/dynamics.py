@@ -8,13 +8,14 @@ in the description's order. :func:`reduced` is
 :class:`~reorient.models.multibody.ReducedMultibody` on that model over the appendage groups:
 joint ``k`` of a group at ``q_k = ratio_k phi + offset_k``, so ``B = A_G[3:6, joints] S`` with
 ``S[k] = ratio_k`` (the hybrid robot appendix, eq. 11), with each group's motor, the range of its
-coordinate within its joints'
-limits and its speed within their velocity limits. :func:`plant` is
+coordinate within its joints' limits and its speed within their velocity limits and its motor's
+no-load speed. :func:`plant` is
 :class:`~reorient.models.multibody.FloatingBaseDynamics` on the same model.
 """
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 import numpy as np
@@ -22,6 +23,7 @@ import pinocchio as pin
 
 from reorient.models.multibody import FloatingBaseDynamics, ReducedMultibody
 from reorient.robot import urdf
+from reorient.robot.parts import AppendageGroup, Joint
 
 if TYPE_CHECKING:
     from reorient.robot.spec import RobotSpec
@@ -53,7 +55,15 @@ def reduced(spec: RobotSpec) -> ReducedMultibody:
                             ratios=[g.ratios for g in groups], offsets=[g.offsets for g in groups],
                             names=[g.name for g in groups], motors=[g.motor for g in groups],
                             coordinate_limits=[g.coordinate_range(joints) for g in groups],
-                            rate_limits=[g.coordinate_speed(joints) for g in groups])
+                            rate_limits=[_rate_limit(g, joints) for g in groups])
+
+
+def _rate_limit(group: AppendageGroup, joints: Mapping[str, Joint]) -> float:
+    """Largest ``|phi_dot|`` of a group: within its joints' velocity limits and its motor's
+    no-load speed (the motor gives no torque beyond it; the only bound when the joints'
+    velocities are URDF placeholders)."""
+    speed = group.coordinate_speed(joints)
+    return speed if group.motor is None else min(speed, group.motor.no_load_speed)
 
 
 def plant(spec: RobotSpec) -> FloatingBaseDynamics:

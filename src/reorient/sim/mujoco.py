@@ -170,8 +170,11 @@ def raw_urdf_mjcf(spec: RobotSpec, dt: float = 1e-3, stops: bool | JointStops = 
     ``<mimic>`` given the writer's stiffness (:func:`~reorient.robot.mjcf.mimic_parameters`);
     the joint limits: none, or with ``stops`` those of the plant (on its joints, softness of
     :func:`~reorient.robot.mjcf.limit_parameters`; a follower's limits are its leader's stop);
-    and MuJoCo's own ``boundmass``/``boundinertia`` at the writer's
-    :data:`~reorient.robot.mjcf.INERTIA_FLOOR` (a point-mass link MuJoCo would refuse).
+    MuJoCo's own ``boundmass``/``boundinertia`` at the writer's
+    :data:`~reorient.robot.mjcf.INERTIA_FLOOR` (a point-mass link MuJoCo would refuse) and its
+    ``balanceinertia`` (MuJoCo checks each link, not each rigid body: a placeholder link such as
+    Go1's 1 mg base is balanced, by far less than it weighs in its body; a genuinely
+    unphysical body is refused before, by :class:`~reorient.robot.UnphysicalBodyError`).
     RK4 at ``dt``, no gravity, contact off. Raises :class:`RawImportError` when there is no
     file or MuJoCo refuses it (its message)."""
     import xml.etree.ElementTree as ET
@@ -191,6 +194,9 @@ def raw_urdf_mjcf(spec: RobotSpec, dt: float = 1e-3, stops: bool | JointStops = 
         raise RawImportError("urdf", spec.name, f"a file MuJoCo imports ({_one_line(exc)})") from None
     ms.option.timestep = dt
     ms.compiler.boundmass = ms.compiler.boundinertia = INERTIA_FLOOR  # the writer's floor
+    # a placeholder link (unphysical alone, merged into a physical body by the description)
+    # is balanced by MuJoCo's own remedy; a genuinely unphysical body never gets here
+    ms.compiler.balanceinertia = True
     ms.option.integrator = mujoco.mjtIntegrator.mjINT_RK4
     ms.option.gravity = [0.0, 0.0, 0.0]
     ms.option.disableflags |= int(mujoco.mjtDisableBit.mjDSBL_CONTACT)
