@@ -19,8 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from reorient.errors import InvalidParameterError
+from reorient.models.stops import STOP_STEP_LIMIT, JointStops
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, FixedBaseError, RobotSpec, UnphysicalBodyError
+from reorient.scenarios.fall import FallOptions
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file(
     "cmeel.prefix/share/example-robot-data/robots")))
@@ -58,6 +60,18 @@ class Case:
     @property
     def name(self) -> str:
         return str(self.path.relative_to(ROBOTS))
+
+    @property
+    def dt(self) -> float:
+        """The fall's step: the default 1 ms, halved until every stop takes it
+        (:func:`reorient.models.stops.check_step`: a stop that holds a strong motor on a light
+        link rings fast)."""
+        stops = JointStops.from_spec(self.spec).stops if self.spec is not None else ()
+        fastest = max((s.frequency for s in stops), default=0.0)
+        dt = FallOptions.dt
+        while fastest * dt > STOP_STEP_LIMIT:
+            dt /= 2.0
+        return dt
 
 
 def case(path: Path) -> Case:

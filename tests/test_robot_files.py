@@ -19,6 +19,7 @@ import pytest
 
 import example_robots
 from reorient.errors import InvalidParameterError
+from reorient.models.stops import STOP_DEFLECTION, STOP_FREQUENCY, JointStops, joint_torques
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, rigid_bodies
 from reorient.robot.parts import AppendageGroup
@@ -435,8 +436,18 @@ def test_every_example_robot_loads_or_is_refused_for_a_stated_reason():
     assert refused == REFUSED
     loaded = [c for c in cases.values() if c.spec is not None]
     assert len(loaded) == 69 - len(REFUSED) == 52
+    shorter = {c.name: c.dt for c in loaded if c.dt < FallOptions.dt}
+    # a stop holding a strong motor on a light link needs a shorter step (refused at 1 ms): the
+    # Allegro fingers, and the robots whose URDF efforts are 1000 N m placeholders
+    assert set(shorter) == {"allegro_hand_description/urdf/allegro_left_hand.urdf",
+                            "allegro_hand_description/urdf/allegro_right_hand.urdf",
+                            "bolt_description/robots/bolt.urdf",
+                            "finger_edu_description/robots/finger_edu.urdf",
+                            "quadruped_description/urdf/quadruped.urdf",
+                            "solo_description/robots/solo.urdf",
+                            "solo_description/robots/solo12.urdf"}, shorter
     for c in loaded:  # every fall starts within the joints' limits
-        s = fall_setup(c.spec, configurations=("all",))
+        s = fall_setup(c.spec, configurations=("all",), dt=c.dt)
         _, q0, _, _ = s.plant.split(s.x0)
         assert all(c.spec.joint(n).admits(q) for n, q in zip(s.plant.joint_names, q0, strict=True))
 
@@ -446,6 +457,38 @@ def test_example_robot_falls(name):
     c = example_robots.case(example_robots.ROBOTS / name)
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DescriptionWarning)
-        run = falling(c.spec, height=0.3, configurations=("all",)).run("all")
+        run = falling(c.spec, height=0.3, configurations=("all",), dt=c.dt).run("all")
     assert run.trajectory.status.name in ("COMPLETED", "INACCURATE")
     assert np.all(np.isfinite(run.trajectory.x))
+
+
+# -- stops that hold their motors ---------------------------------------------------------------
+
+def test_a_stop_holds_its_joints_stall_torque_within_a_degree():
+    # an Allegro joint: 15 N m on a 2e-4 kg m^2 effective inertia; a 50 Hz stop would let stall
+    # torque push it 42 deg past its stop, this one ~1 deg. Oracle: RK4 of the plant
+    # inside its stops, the motor at stall from the stop onwards, the penetration measured
+    c = example_robots.case(example_robots.ROBOTS / "allegro_hand_description/urdf/allegro_left_hand.urdf")
+    stops = JointStops.from_spec(c.spec)
+    joint = "joint_14.0"
+    (stop,) = [s for s in stops.stops if s.joint == joint]
+    tau = joint_torques(c.spec)[joint]
+    assert stop.stiffness == pytest.approx(tau / STOP_DEFLECTION)
+    assert math.degrees(tau / (stop.inertia * STOP_FREQUENCY**2)) > 40.0  # the 50 Hz stop
+    plant = stops.plant
+    q0 = np.array([c.spec.joint(n).upper if n == joint else 0.0 for n in plant.joint_names])
+    x = plant.initial_state(np.array([1.0, 0, 0, 0]), q0, np.zeros_like(q0))
+    u = np.array([tau if n == joint else 0.0 for n in plant.joint_names])
+    k = plant.joint_names.index(joint)
+    dt, worst = c.dt, 0.0
+    for _ in range(round(0.05 / dt)):
+        k1 = stops.forward_dynamics(x, u)
+        k2 = stops.forward_dynamics(x + dt / 2 * k1, u)
+        k3 = stops.forward_dynamics(x + dt / 2 * k2, u)
+        k4 = stops.forward_dynamics(x + dt * k3, u)
+        x = plant.normalize_state(x + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4))
+        worst = max(worst, x[4 + k] - stop.upper)
+    # about a degree: measured 1.39 deg (the stiffness is scaled on the effective inertia at
+    # phi = 0; at the stop, with the finger's other joints and the palm free, it is another)
+    assert math.degrees(worst) < 1.5, math.degrees(worst)
+    assert math.degrees(worst) > 0.5  # it does press on the stop

@@ -261,9 +261,10 @@ def test_bad_stops_are_refused():
         JointStops(plant, {"tail": (-1.0, 1.0)}, frequency=0.0)
     with pytest.raises(InvalidParameterError, match="ReducedModel"):
         JointStops(object(), {"tail": (-1.0, 1.0)})  # type: ignore[arg-type]
-    # the stop's time constant 1 / (zeta omega_n) = 3.2 ms is under MuJoCo's refsafe floor at 2 ms
-    with pytest.raises(InvalidParameterError, match="refsafe"):
-        HYBRID.to_mjcf(2e-3, stops=True)
+    # a 50 Hz stop (omega_n = 314 rad/s) takes no step over STOP_STEP_LIMIT / omega_n = 6.4 ms
+    with pytest.raises(InvalidParameterError, match=r"dt = 0.007 is invalid: must be <= 0.00637 s "
+                       r"for the stop of joint 'tail'"):
+        HYBRID.to_mjcf(7e-3, stops=True)
     with pytest.raises(InvalidParameterError, match="dampratio"):
         HYBRID.to_mjcf(stops=JointStops(plant, {"tail": (-1.0, 1.0)}, damping_ratio=0.0))
     # an explicit stiffness keeps the reference inertia, so the writer can still match it

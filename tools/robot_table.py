@@ -34,7 +34,7 @@ def row(path: Path) -> str:
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", DescriptionWarning)
         try:
-            result = falling(c.spec, configurations=("all",), validate=True)
+            result = falling(c.spec, configurations=("all",), validate=True, dt=c.dt)
         except Exception as exc:  # a finding for the table, not a crash of the tool
             return f"| {c.name} | loads | fall raised {type(exc).__name__}: {str(exc)[:120]} | | | | |"
     run = result.run("all")
@@ -44,8 +44,9 @@ def row(path: Path) -> str:
            else "MuJoCo refuses the file: " + run.raw_note.split("(Error: ")[-1].rstrip(")")[:80])
     groups = ", ".join(g.name for g in c.spec.appendages) + (" (user motor)" if c.user_motor else "")
     load = f"loads ({c.warnings} warnings)" if c.warnings else "loads"
-    return (f"| {c.name} | {load} | {groups} | {run.trajectory.status.name} | {err:.3g} | {mj} | {raw} |"
-            f" {time.perf_counter() - t0:.1f} s")
+    step = "" if c.dt == 1e-3 else f" (dt {c.dt * 1e3:g} ms)"
+    return (f"| {c.name} | {load} | {groups} | {run.trajectory.status.name}{step} | {err:.3g} | {mj} |"
+            f" {raw} | {time.perf_counter() - t0:.1f} s")
 
 
 def main() -> None:

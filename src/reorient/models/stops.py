@@ -25,12 +25,21 @@ free. It is the number MuJoCo scales a joint limit by (``dof_invweight0 = (M^-1)
 ``qpos0``, every joint at 0), so a limit written by :mod:`reorient.robot.mjcf` with
 ``(timeconst, dampratio) = (1 / (zeta omega_n), zeta)`` has this ``k`` and ``c`` (see there).
 
+**A stop that holds its motor.** A light link on a strong motor (a finger) would sink far into
+a stop of that stiffness: a 15 N m motor on a 1e-6 kg m^2 finger deflects a 50 Hz stop by
+~150 rad. So the stiffness is also at least what holds the joint's stall torque ``tau_s`` (its
+motor's, through the group's ratios: :func:`joint_torques`) within :data:`STOP_DEFLECTION` (1
+degree), ``k = max(m omega_n^2, tau_s / delta)``: the stop's own frequency is then
+``sqrt(k / m)``, which the integration step must resolve (a fall refuses a step too long for
+it, naming the joint).
+
 ``omega_n`` defaults to :data:`STOP_FREQUENCY`, ``2 pi 50 Hz``: at the package's RK4 step
 ``h = 1 ms`` (:data:`reorient.sim.schedule.DEFAULT_DT`) ``omega_n h = pi / 10``, twenty steps
 per undamped period; RK4's relative error on the stop's critically damped mode
 ``exp(-omega_n h)`` is ``(omega_n h)^5 / 120 ~ 3e-5`` a step, far inside its stability
-interval (``|lambda h| < 2.78``), and MuJoCo's time constant ``1 / (zeta omega_n) = 3.2 ms``
-clears its ``refsafe`` floor of two steps. ``zeta`` defaults to :data:`STOP_DAMPING_RATIO`,
+interval (``|lambda h| < 2.78``). A stiffer stop (above) needs ``omega_n h <=``
+:data:`STOP_STEP_LIMIT` (:func:`check_step`; the fall and the MJCF writer refuse a longer
+step). ``zeta`` defaults to :data:`STOP_DAMPING_RATIO`,
 1: critical damping, the stop does not ring.
 
 A fixed step follows a slam to about 1e-3 of its motion, not to round-off: the damper's
@@ -45,7 +54,7 @@ Run a slam that matters adaptively, or at the step the drift guard suggests.
 from __future__ import annotations
 
 import math
-from collections.abc import Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from typing import TYPE_CHECKING, Any
 
@@ -63,6 +72,14 @@ if TYPE_CHECKING:
 STOP_FREQUENCY = 2.0 * math.pi * 50.0
 #: default damping ratio of a stop, ``zeta`` (critical)
 STOP_DAMPING_RATIO = 1.0
+#: largest deflection of a stop under its joint's stall torque (rad): 1 degree (module
+#: docstring, "A stop that holds its motor")
+STOP_DEFLECTION = math.radians(1.0)
+#: longest step a stop takes, as ``omega_n dt``: its critically damped double pole ``-omega_n``
+#: inside RK4's real stability interval (``|lambda dt| < 2.78``) with room. The stop's own fast
+#: mode is then integrated stably, not accurately (RK4's error on it ``(omega_n dt)^5 / 120`` a
+#: step); what that costs the fall the momentum drift guard judges
+STOP_STEP_LIMIT = 2.0
 #: the stop law's ``[lower, upper, stiffness, damping]`` of a joint without stops
 NO_STOP = (-math.inf, math.inf, 0.0, 0.0)
 
@@ -156,6 +173,35 @@ def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
             if math.isfinite(lo) and math.isfinite(hi)}
 
 
+def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
+    """Refuse a step ``dt`` (s) longer than :data:`STOP_STEP_LIMIT` ``/ omega_n`` of any of
+    ``stops``, naming the joint, its frequency and the step it needs."""
+    for s in stops:
+        if s.frequency * dt > STOP_STEP_LIMIT:
+            raise InvalidParameterError(
+                field, dt, f"<= {STOP_STEP_LIMIT / s.frequency:.3g} s: the stop of joint {s.joint!r} "
+                f"rings at omega_n = {s.frequency:.4g} rad/s (stiffness {s.stiffness:.4g} on an "
+                f"effective inertia {s.inertia:.3g}, holding its motor within "
+                f"{math.degrees(STOP_DEFLECTION):g} deg)")
+
+
+def joint_torques(spec: RobotSpec) -> dict[str, float]:
+    """``{joint: largest drive torque}`` (N m or N) of each of the plant's joints of ``spec``
+    (:attr:`~reorient.robot.spec.RobotSpec.plant_groups`): its group's motor's stall torque
+    through the servo's split ``tau_k = r_k tau / sum r^2`` (the least-norm joint torques
+    giving the coordinate ``tau``), ``|r_k| tau_s / sum r^2``; without a motor, the joint's URDF
+    effort when known; neither: absent."""
+    out = {}
+    for g in spec.plant_groups:
+        norm = math.fsum(r * r for r in g.ratios)
+        for name, r in zip(g.joints, g.ratios, strict=True):
+            if g.motor is not None:
+                out[name] = abs(r) * g.motor.stall_torque / norm
+            elif math.isfinite(spec.joint(name).effort):
+                out[name] = spec.joint(name).effort
+    return out
+
+
 class JointStops:
     """A plant with one-sided compliant stops on its limited joints (module docstring).
 
@@ -164,8 +210,10 @@ class JointStops:
     :class:`ReducedModel` over its joints (as
     :class:`~reorient.models.multibody.FloatingBaseDynamics` does). ``limits`` maps joint
     names to ``(lower, upper)``. ``stiffness`` (N m/rad, one number or one per joint) replaces
-    the default ``m_j frequency^2`` of the joints it names; the damping is
-    ``2 damping_ratio sqrt(k_j m_j)``. :attr:`stops` holds the result, in state order.
+    the default ``max(m_j frequency^2, torques_j / deflection)`` of the joints it names
+    (``torques``: each joint's largest drive torque, :func:`joint_torques`; module docstring);
+    the damping is ``2 damping_ratio sqrt(k_j m_j)``. :attr:`stops` holds the result, in state
+    order.
 
     The decorator meets the :class:`~reorient.models.contracts.Plant` contract (and has
     ``normalize_state`` when the inner plant has one); the inner plant is :attr:`plant`.
@@ -174,7 +222,9 @@ class JointStops:
     def __init__(self, plant: Plant, limits: Mapping[str, tuple[float, float]],
                  stiffness: float | Mapping[str, float] | None = None,
                  damping_ratio: float = STOP_DAMPING_RATIO,
-                 frequency: float = STOP_FREQUENCY) -> None:
+                 frequency: float = STOP_FREQUENCY,
+                 torques: Mapping[str, float] | None = None,
+                 deflection: float = STOP_DEFLECTION) -> None:
         layout = getattr(plant, "layout", None)
         reduced = getattr(plant, "reduced", None)
         if not isinstance(layout, StateLayout) or not isinstance(reduced, ReducedModel):
@@ -187,6 +237,8 @@ class JointStops:
         inputs = tuple(plant.input_names)
         inertia = dict(zip(reduced.appendage_names, effective_inertia(reduced), strict=True))
         given = self._stiffness(stiffness, limits)
+        delta = positive("deflection", deflection)
+        torques = {n: nonnegative(f"torques[{n!r}]", t) for n, t in (torques or {}).items()}
         for name in limits:
             if (name not in layout.names or f"{name}_dot" not in layout.names
                     or f"tau_{name}" not in inputs or name not in inertia):
@@ -199,7 +251,7 @@ class JointStops:
                 raise InvalidParameterError(f"limits of {name!r}", limits[name], "(lower, upper)")
             lower, upper = limits[name]
             m = float(inertia[name])
-            k = given.get(name, m * omega**2)
+            k = given.get(name, max(m * omega**2, torques.get(name, 0.0) / delta))
             stops.append(Stop(name, lower, upper, k, 2.0 * zeta * math.sqrt(k * m), m))
         #: the stops, in state order
         self.stops: tuple[Stop, ...] = tuple(stops)
@@ -235,8 +287,9 @@ class JointStops:
                   damping_ratio: float = STOP_DAMPING_RATIO,
                   frequency: float = STOP_FREQUENCY) -> JointStops:
         """``spec.plant()`` with stops at the limits of its revolute and prismatic driven
-        joints (:func:`spec_limits`)."""
-        return cls(spec.plant(), spec_limits(spec), stiffness, damping_ratio, frequency)
+        joints (:func:`spec_limits`), holding its motors (:func:`joint_torques`)."""
+        return cls(spec.plant(), spec_limits(spec), stiffness, damping_ratio, frequency,
+                   joint_torques(spec))
 
     @property
     def state_names(self) -> tuple[str, ...]:

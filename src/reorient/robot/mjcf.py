@@ -38,12 +38,16 @@ rate), ``b = 2 / (d_max tau)``, ``k = d / (d_max^2 tau^2 zeta^2)`` for
 ``d -> 0``, ``R >> A`` and ``f -> (-(2 / tau) v - r / (tau zeta)^2) / A_hat - d a0 / A_hat``:
 a spring-damper ``k_s = omega_n^2 m``, ``c_s = 2 zeta omega_n m`` with ``m = 1 / A_hat``
 (the plant's effective inertia, :func:`~reorient.models.stops.effective_inertia`) and
-``omega_n = 1 / (tau zeta)``. So the writer sets ``solreflimit = (1 / (zeta omega_n), zeta)``
+``omega_n = 1 / (tau zeta)``. So the writer sets ``solreflimit = (1 / (zeta omega_n), zeta)``,
+written in MuJoCo's direct form ``(-omega_n^2, -2 zeta omega_n)`` (MuJoCo reads it as
+``k = omega_n^2 / d_max^2``, ``b = 2 zeta omega_n / d_max``: the same reference, which its
+``refsafe`` does not lengthen when the time constant is under two steps, as a stop that holds
+its motor's stall torque often is, :mod:`reorient.models.stops`),
 and ``solimplimit = (d, d, width, 0.5, 2)`` with ``d`` = :data:`STOP_IMPEDANCE`, MuJoCo's
 least; what is left differs from the plant at order ``d``: a fraction ``d`` of the applied
 load leaks through (the static deflection under a torque is ``(1 - d) tau / k``) and the stop
-torque is off by a factor ``1 / (1 - d + d A / A_hat)``. MuJoCo's ``refsafe`` would
-silently lengthen a time constant under two steps, so the writer refuses one.
+torque is off by a factor ``1 / (1 - d + d A / A_hat)``. A step longer than
+:data:`~reorient.models.stops.STOP_STEP_LIMIT` ``/ omega_n`` is refused.
 
 **Mimic joints** (:attr:`RobotSpec.followers <reorient.robot.spec.RobotSpec.followers>`,
 URDF ``<mimic>``): a follower is a joint of its own with no motor, held on its leader by a
@@ -75,7 +79,7 @@ from scipy.spatial.transform import Rotation
 
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
-from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, JointStops, spec_limits
+from reorient.models.stops import STOP_STEP_LIMIT, JointStops
 from reorient.robot.bodies import rigid_bodies
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
 from reorient.robot.urdf import format_number, format_vector
@@ -102,8 +106,6 @@ STOP_IMPEDANCE_WIDTH = 1e-3
 MIMIC_IMPEDANCE = 0.9999
 #: ``omega_n dt`` of a mimic equality's critically damped reference (module docstring)
 MIMIC_POLE = 2.0
-#: MuJoCo's ``refsafe`` floor on a time constant, in steps
-REFSAFE_STEPS = 2.0
 #: MuJoCo joint type of each moving URDF joint type
 MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
 
@@ -141,8 +143,12 @@ def _placement(joint: Joint, value: float | None) -> tuple[np.ndarray, np.ndarra
 
 def limit_parameters(timeconst: float, zeta: float) -> tuple[list[float], list[float]]:
     """``(solreflimit, solimplimit)`` of a stop of time constant ``1 / (zeta omega_n)`` and
-    damping ratio ``zeta`` (module docstring, "Stops")."""
-    return [timeconst, zeta], [STOP_IMPEDANCE, STOP_IMPEDANCE, STOP_IMPEDANCE_WIDTH, 0.5, 2.0]
+    damping ratio ``zeta`` (module docstring, "Stops"): ``solref`` in MuJoCo's direct form
+    ``(-omega_n^2, -2 zeta omega_n)``, the same reference as ``(timeconst, zeta)`` without the
+    ``refsafe`` clamp."""
+    omega = 1.0 / (zeta * timeconst)
+    return ([-omega * omega, -2.0 * zeta * omega],
+            [STOP_IMPEDANCE, STOP_IMPEDANCE, STOP_IMPEDANCE_WIDTH, 0.5, 2.0])
 
 
 def mimic_parameters(dt: float) -> tuple[list[float], list[float]]:
@@ -167,9 +173,9 @@ def stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
     those of ``stops``."""
     if isinstance(stops, JointStops):
         laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio) for s in stops.stops}
-    elif stops is True:
-        laws = {n: (lo, hi, STOP_FREQUENCY, STOP_DAMPING_RATIO)
-                for n, (lo, hi) in spec_limits(spec).items()}
+    elif stops is True:  # the plant's own stops (plant(stops=True))
+        laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio)
+                for s in JointStops.from_spec(spec).stops}
     elif stops is False:
         return {}
     else:
@@ -183,10 +189,10 @@ def stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
             raise InvalidParameterError(f"stop damping ratio of {name!r}", zeta,
                                         "> 0 (MuJoCo's dampratio)")
         timeconst = 1.0 / (zeta * omega)
-        if timeconst < REFSAFE_STEPS * dt:
+        if omega * dt > STOP_STEP_LIMIT:
             raise InvalidParameterError(
-                f"stop time constant 1 / (zeta omega_n) of {name!r}", timeconst,
-                f">= {REFSAFE_STEPS:g} dt = {REFSAFE_STEPS * dt:g} s (MuJoCo's refsafe floor)")
+                "dt", dt, f"<= {STOP_STEP_LIMIT / omega:.3g} s for the stop of joint {name!r} "
+                f"(omega_n = {omega:.4g} rad/s; models.stops.STOP_STEP_LIMIT)")
         out[name] = (lo, hi, timeconst, zeta)
     return out
 

@@ -52,7 +52,7 @@ from reorient.errors import InvalidParameterError
 from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import JointStops, spec_limits
+from reorient.models.stops import JointStops, check_step, joint_torques, spec_limits
 from reorient.results import Result
 from reorient.robot import RobotSpec, builders
 from reorient.rotations import (
@@ -189,7 +189,8 @@ class _Kit:
             model: ReducedModel = HybridTailWheel(p) if p is not None else spec.reduced()
             plant = spec.plant()
             limits = spec_limits(spec)
-            self._parts = model, plant, JointStops(plant, limits) if limits else None
+            stops = JointStops(plant, limits, torques=joint_torques(spec)) if limits else None
+            self._parts = model, plant, stops
         return self._parts
 
 
@@ -578,6 +579,8 @@ class FallSetup:
         """The plant, initial state and configurations of the fall ``options`` describes."""
         spec = options.spec
         model, plant, stops = _kit(options.robot).parts()
+        if stops is not None:  # a stop that holds its motor may ring too fast for the step
+            check_step(stops.stops, options.dt)
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
