@@ -492,3 +492,33 @@ def test_a_stop_holds_its_joints_stall_torque_within_a_degree():
     # phi = 0; at the stop, with the finger's other joints and the palm free, it is another)
     assert math.degrees(worst) < 1.5, math.degrees(worst)
     assert math.degrees(worst) > 0.5  # it does press on the stop
+
+
+# -- parsing is linear in the number of links ---------------------------------------------------
+
+def _many_fixed_links(n: int) -> str:
+    """A body with ``n`` small links welded on in a binary tree, and one tail."""
+    inertia = 'ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"'
+    links = [f'<link name="l{i}"><inertial><mass value="0.01"/><inertia {inertia}/></inertial></link>'
+             for i in range(n)]
+    joints = [f'<joint name="j{i}" type="fixed"><parent link="l{(i - 1) // 2}"/><child link="l{i}"/>'
+              '<origin xyz="0.01 0 0"/></joint>' for i in range(1, n)]
+    tail = (f'<link name="tail"><inertial><mass value="0.1"/><inertia {inertia}/></inertial></link>'
+            '<joint name="swing" type="revolute"><parent link="l0"/><child link="tail"/>'
+            '<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="10"/></joint>')
+    return f'<robot name="many">{"".join(links)}{"".join(joints)}{tail}</robot>'
+
+
+def test_reading_a_urdf_is_linear_in_its_links():
+    import time
+
+    seconds = {}
+    for n in (2000, 8000):
+        text = _many_fixed_links(n)
+        t0 = time.perf_counter()
+        spec = RobotSpec.from_urdf(text, appendages=["swing"])
+        seconds[n] = time.perf_counter() - t0
+        assert len(rigid_bodies(spec.root, spec.links, spec.joints)[0].links) == n
+    # four times the links: about four times the time (a quadratic reader takes sixteen);
+    # measured 20,000 fixed links in 3.6 s
+    assert seconds[8000] / seconds[2000] < 7.0, seconds

@@ -109,13 +109,16 @@ def check_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> t
     physical body gives a :class:`DescriptionWarning` with its change to the body's inertia,
     ``|I - I_without| / |I|`` (spectral norms) and its mass; unphysical bodies raise one
     :class:`UnphysicalBodyError` naming every one, its links and its principal moments."""
-    bodies = rigid_bodies(root, links, joints)
     by_name = {x.name: x for x in links}
     below: dict[str, list[Joint]] = {}
     for j in joints:
         below.setdefault(j.parent, []).append(j)
-    bad = []
-    for body in bodies:
+    bad, bodies = [], []
+    for name in (root, *(j.child for j in joints if j.moving)):
+        parts = _parts(name, by_name, below)
+        m, c, I = _composite(parts)
+        body = RigidBody(name, tuple(p[0] for p in parts), m, c, I)
+        bodies.append(body)
         why = _physical(f"rigid body {body.name!r}", body.inertia)
         if why is not None:
             merged = f" (links {', '.join(body.links)})" if len(body.links) > 1 else ""
@@ -125,7 +128,8 @@ def check_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> t
             bad.append(f"body {body.name!r}{merged}: principal moments "
                        f"[{', '.join(f'{x:.6g}' for x in w)}] kg m^2, {what}")
             continue
-        parts = _parts(body.name, by_name, below)
+        if len(parts) == 1:  # the link is the body
+            continue
         for k, (name, mk, _, _) in enumerate(parts):
             if _physical(f"link {name!r}", by_name[name].inertia_matrix) is None:
                 continue
@@ -145,4 +149,4 @@ def check_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> t
         raise UnphysicalBodyError("rigid bodies", [b.split("'")[1] for b in bad],
                                   "physical inertias (links merged across fixed joints); not so: "
                                   + "; ".join(bad))
-    return bodies
+    return tuple(bodies)

@@ -22,6 +22,7 @@ in the same walk, gives MuJoCo (which numbers joints in document order) the same
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -131,11 +132,11 @@ class RobotSpec:
             raise InvalidParameterError("joints", self.joints, "a sequence of Joint")
         names = [x.name for x in links]
         if len(set(names)) != len(names):
-            raise InvalidParameterError("links", sorted(n for n in names if names.count(n) > 1),
+            raise InvalidParameterError("links", sorted(n for n, k in Counter(names).items() if k > 1),
                                         "distinct link names")
         jnames = [j.name for j in joints]
         if len(set(jnames)) != len(jnames):
-            raise InvalidParameterError("joints", sorted(n for n in jnames if jnames.count(n) > 1),
+            raise InvalidParameterError("joints", sorted(n for n, k in Counter(jnames).items() if k > 1),
                                         "distinct joint names")
         link_names = set(names)
         for j in joints:
@@ -143,11 +144,11 @@ class RobotSpec:
                 if end not in link_names:
                     raise InvalidParameterError(f"joint {j.name!r} link", end,
                                                 f"one of the links {sorted(link_names)}")
-        children = [j.child for j in joints]
-        twice = sorted({c for c in children if children.count(c) > 1})
+        children = Counter(j.child for j in joints)
+        twice = sorted(c for c, k in children.items() if k > 1)
         if twice:
             raise InvalidParameterError("joints", twice, "a tree: each link the child of one joint")
-        roots = [n for n in names if n not in set(children)]
+        roots = [n for n in names if n not in children]
         if len(roots) != 1:
             raise InvalidParameterError("links", roots, "exactly one root link (one tree)")
         if self.root is not None and self.root != roots[0]:

@@ -321,8 +321,10 @@ def write_urdf(spec: RobotSpec, pinocchio: bool = False) -> str:
     ``pinocchio``, the links renamed apart from the joints (:func:`pinocchio_link_names`)."""
     rename = pinocchio_link_names(spec) if pinocchio else {x.name: x.name for x in spec.links}
     robot = ET.Element("robot", name=spec.name)
-    robot.extend(_link_element(dataclasses.replace(x, name=rename[x.name])) for x in spec.links)
-    robot.extend(_joint_element(dataclasses.replace(j, parent=rename[j.parent], child=rename[j.child]))
+    robot.extend(_link_element(x if rename[x.name] == x.name else dataclasses.replace(x, name=rename[x.name]))
+                 for x in spec.links)
+    robot.extend(_joint_element(j if (rename[j.parent], rename[j.child]) == (j.parent, j.child) else
+                                dataclasses.replace(j, parent=rename[j.parent], child=rename[j.child]))
                  for j in spec.joints)
     ET.indent(robot)
     return ET.tostring(robot, encoding="unicode") + "\n"
