@@ -522,3 +522,44 @@ def test_reading_a_urdf_is_linear_in_its_links():
     # four times the links: about four times the time (a quadratic reader takes sixteen);
     # measured 20,000 fixed links in 3.6 s
     assert seconds[8000] / seconds[2000] < 7.0, seconds
+
+
+# -- animation of any robot ---------------------------------------------------------------------
+
+def test_a_robot_with_a_massless_root_link_is_animated(tmp_path):
+    from reorient.plot.animate import box_size, fall_movie, save_movie
+
+    # A1's root link 'base' is massless; its rigid body (the trunk welded on) is the box
+    c = example_robots.case(A1)
+    assert c.spec.link(c.spec.root).mass == 0.0
+    result = falling(c.spec, height=0.2, configurations=("all",))
+    movie = fall_movie(result, max_frames=5)
+    body = rigid_bodies(c.spec.root, c.spec.links, c.spec.joints)[0]
+    edges = box_size(body.mass, body.inertia)
+    assert np.all(edges > 0.0)
+    segments = np.array(movie.artists["box 0"].get_segments())
+    assert segments.shape == (12, 2, 2) and np.all(np.isfinite(segments))
+    assert save_movie(movie, tmp_path / "a1.gif").stat().st_size > 0
+    assert np.all(box_size(0.0, np.zeros((3, 3))) == 0.0)  # a massless body is a point
+
+
+def test_an_animation_failure_keeps_the_rest_of_the_report(tmp_path, monkeypatch):
+    import sys
+
+    from reorient.report import RunRecord, write_report
+
+    animate_module = sys.modules["reorient.plot.animate"]
+
+    def broken(result, path):
+        path.write_bytes(b"half a gif")
+        raise ValueError("cannot draw")
+
+    monkeypatch.setattr(animate_module, "animate", broken)
+    sf = loads(builtin()["urdf-fall"].read_text(), base=builtin()["urdf-fall"].parent)
+    sf = dataclasses.replace(sf, options=dataclasses.replace(sf.options, height=0.2))
+    record = RunRecord(sf, sf.run(), "reorient run urdf-fall --animate", "0", "2026-01-01T00:00:00Z", 0.0)
+    with pytest.warns(RuntimeWarning, match=r"animation not written \(ValueError: cannot draw\)"):
+        page = write_report(record, tmp_path / "out", animation=True)
+    files = {p.name for p in (tmp_path / "out").iterdir()}
+    assert {"report.html", "summary.json", f"{sf.name}.png", f"{sf.name}.json"} <= files
+    assert f"{sf.name}.gif" not in files and page.exists()

@@ -41,12 +41,20 @@ def _png(result: object) -> bytes:
 
 def _gif(result: object, path: Path) -> bytes | None:
     """The animation of ``result`` written at ``path`` and its bytes, or None when its class
-    has none."""
+    has none or drawing it fails (a warning says why: the run's other outputs are kept)."""
+    import warnings
+
     from reorient.plot.animate import animate, can_animate
 
     if not can_animate(result):
         return None
-    return animate(result, path).read_bytes()
+    try:
+        return animate(result, path).read_bytes()
+    except Exception as exc:  # an animation never costs the report
+        path.unlink(missing_ok=True)
+        warnings.warn(f"animation not written ({type(exc).__name__}: {exc}); the report is "
+                      "written without it", RuntimeWarning, stacklevel=2)
+        return None
 
 
 def write_report(record: RunRecord, out: str | Path, csv: bool = False,
