@@ -21,7 +21,8 @@ them as Pinocchio does:
   modelled as armature would not turn the body in flight);
 * gravity ``g`` along world ``-z``, or a gravity vector (default 0: a uniform field does not
   act on the attitude about the CoM), contact off, RK4 at step ``dt``, and one motor ``tau_<joint>`` (gear 1,
-  unbounded) per driven joint, applying ``tau`` to the child and ``-tau`` to the parent.
+  unbounded) per joint of the plant (a driven joint that mimics none), applying ``tau`` to the
+  child and ``-tau`` to the parent.
 
 **Stops** (``stops=True``, or a :class:`~reorient.models.stops.JointStops` to copy): each
 driven joint with finite limits gets ``range`` and ``limited="true"``, with a soft limit

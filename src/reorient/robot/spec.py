@@ -379,8 +379,10 @@ class RobotSpec:
                 planar_root: Sequence[str] | None = None,
                 stops: bool | JointStops = False) -> str:
         """MJCF text (:func:`reorient.robot.mjcf.write_mjcf`): free joint ``root`` (or the
-        ``planar_root`` slides and hinge), then one joint and one motor ``tau_<joint>`` per
-        driven joint, in :attr:`driven_joints` order. ``stops`` (True, or the
+        ``planar_root`` slides and hinge), then one joint per driven joint, in
+        :attr:`driven_joints` order, and one motor ``tau_<joint>`` per joint of
+        :attr:`plant_joints` (a mimic follower is held on its leader by a joint equality).
+        ``stops`` (True, or the
         :class:`~reorient.models.stops.JointStops` of a plant) writes the limits as soft
         limits equal to the plant's stops (``plant(stops=True)`` for True)."""
         return mjcf.write_mjcf(self, dt, gravity, planar_root, stops)
@@ -402,9 +404,10 @@ class RobotSpec:
     def plant(self, stops: Literal[True]) -> JointStops: ...
 
     def plant(self, stops: bool = False) -> FloatingBaseDynamics | JointStops:
-        """Forward dynamics about the CoM (Pinocchio ABA) with one DOF per driven joint; with
+        """Forward dynamics about the CoM (Pinocchio) with one DOF per driven joint that mimics
+        none (:attr:`plant_joints`, its followers held on it); with
         ``stops``, inside :class:`~reorient.models.stops.JointStops` at the limits of the
-        revolute and prismatic joints (default stiffness and damping)."""
+        revolute and prismatic joints (default stiffness and damping, holding the motors)."""
         if stops:
             return JointStops.from_spec(self)
         return dynamics.plant(self)

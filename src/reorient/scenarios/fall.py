@@ -14,7 +14,8 @@ so no joint starts outside its limits), and optionally a body angular velocity, 
 nonzero momentum ``h^O = R A omega_0``; the goal is roll = pitch = 0 at touchdown with the initial yaw.
 
 Plant: full multibody dynamics (Pinocchio ABA, :meth:`RobotSpec.plant`), attitude as a
-quaternion, one DOF per driven joint, motor torques as inputs, inside compliant joint stops at
+quaternion, one DOF per driven joint (a URDF ``<mimic>`` follower held on its leader), motor
+torques as inputs, inside compliant joint stops at
 the joints' limits (:class:`~reorient.models.stops.JointStops`; the MuJoCo twin has the same
 stops as soft joint limits), so an appendage driven into a stop rests on it in both engines. Controller
 (:class:`~reorient.control.attitude.QPController`), sampled at ``control_period``: a
