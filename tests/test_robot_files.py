@@ -25,7 +25,13 @@ from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, r
 from reorient.robot.parts import AppendageGroup
 from reorient.rotations import quat_to_matrix, rotation_log
 from reorient.scenarios import falling
-from reorient.scenarios.fall import FallOptions, InitialShapeError, fall_setup, release_shape
+from reorient.scenarios.fall import (
+    FALL_DRIFT_TOL,
+    FallOptions,
+    InitialShapeError,
+    fall_setup,
+    release_shape,
+)
 from reorient.scenarios.files import ScenarioFileError, builtin, loads
 from test_robot_tree import pinocchio_matrices
 
@@ -563,3 +569,28 @@ def test_an_animation_failure_keeps_the_rest_of_the_report(tmp_path, monkeypatch
     files = {p.name for p in (tmp_path / "out").iterdir()}
     assert {"report.html", "summary.json", f"{sf.name}.png", f"{sf.name}.json"} <= files
     assert f"{sf.name}.gif" not in files and page.exists()
+
+
+# -- an accuracy flag relative to the motion ----------------------------------------------------
+
+def test_the_drift_guard_measures_against_the_momentum_the_motion_moves():
+    # Solo12 with its real motors (2.7 N m; its URDF says 1000): a default fall COMPLETES, and
+    # its touchdown attitude is that of an eighth of the step to 2.5e-4 deg (< 0.01 deg)
+    legs = [f"{leg}_{j}" for leg in ("FL", "FR", "HL", "HR") for j in ("HAA", "HFE", "KFE")]
+    spec = load(ROBOTS / "solo_description/robots/solo12.urdf", legs)
+    spec = dataclasses.replace(spec, appendages=tuple(
+        dataclasses.replace(g, motor=Motor.from_output(2.7, 30.0)) for g in spec.appendages))
+    s = fall_setup(spec, configurations=("all",))
+    run = s.run("all")
+    assert run.trajectory.status.name == "COMPLETED"
+    fine = falling(spec, configurations=("all",), dt=s.dt / 8).run("all")
+    assert np.degrees(np.abs(run.touchdown_error - fine.touchdown_error)).max() < 0.01
+    # the scale is |B phi_dot|, the legs' momentum with the body held (oracle: Pinocchio's
+    # centroidal momentum of the plant's state with omega zeroed)
+    x = run.trajectory.x.copy()
+    x[:, s.plant.layout.slice("omega")] = 0.0
+    legs_momentum = max(np.linalg.norm(s.plant.momentum(row)) for row in x)
+    assert run.trajectory.drift_floor == pytest.approx(legs_momentum, rel=1e-9)
+    assert run.trajectory.relative_drift() == pytest.approx(
+        run.trajectory.momentum_drift() / legs_momentum, rel=1e-9)
+    assert run.trajectory.drift_tol == FALL_DRIFT_TOL

@@ -56,12 +56,19 @@ def test_run_writes_the_report_folder_and_prints_one_json_object(tmp_path, capsy
 
 
 def test_a_flagged_run_says_so_at_the_top(tmp_path, capsys):
-    """The 2-DOF tail released at roll 30 deg, pitch -20 deg runs into its yaw stop; at
-    dt = 1 ms the contact drifts past the momentum tolerance: INACCURATE."""
-    text = (BUILTIN_DIR / "tail2-fall.toml").read_text().replace("dt = 5e-4", "dt = 1e-3")
-    for old, new in (("roll_deg = 15.0", "roll_deg = 30.0"), ("pitch_deg = -15.0", "pitch_deg = -20.0"),
-                     ("mujoco = true", "mujoco = false")):
-        text = text.replace(old, new)
+    """Unitree Go2 from its URDF, every leg joint a group with its URDF motor, its calves
+    starting on their stops: at dt = 1 ms the drift is 1.3e-4 of the momentum the legs move,
+    over the fall's tolerance (the touchdown attitude is 0.01 deg off the one at an eighth of
+    the step): INACCURATE."""
+    from importlib.metadata import distribution
+
+    robots = Path(str(distribution("example-robot-data").locate_file(
+        "cmeel.prefix/share/example-robot-data/robots")))
+    legs = [f"{leg}_{j}_joint" for leg in ("FL", "FR", "RL", "RR") for j in ("hip", "thigh", "calf")]
+    groups = "".join(f'[[robot.appendages]]\nname = "{j}"\njoints = ["{j}"]\n' for j in legs)
+    motors = "".join(f"[motors.{j}]\nfrom_urdf = true\n" for j in legs)
+    text = (f'[robot]\nbuilder = "urdf"\nurdf = "{robots}/go2_description/urdf/go2.urdf"\n{groups}'
+            f'{motors}[task]\nscenario = "fall"\nconfigurations = ["all"]\n')
     (tmp_path / "coarse.toml").write_text(text)
     out = tmp_path / "out"
     assert main(["run", str(tmp_path / "coarse.toml"), "--out", str(out)]) == 0

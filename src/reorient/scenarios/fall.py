@@ -25,6 +25,15 @@ group rates, and the group servo turning them into joint torques clipped to the 
 torque-speed bands. Near pitch ±90 deg the reference switches to body rates on SO(3), so a
 release at gimbal lock is levelled like any other.
 
+**Accuracy.** A fall's momentum drift is measured against the momentum its motion moves, the
+appendages' own ``|B phi_dot|`` at its largest (:meth:`FallSetup.motion_momentum`; or ``|H_0|``
+if larger), not against 1 kg m^2/s: an attitude error from a momentum error ``dh`` grows as
+``dh / A`` over the flight and the motion as ``|B phi_dot| / A``, so the ratio is about the
+attitude error relative to the motion. Over :data:`FALL_DRIFT_TOL` the run is INACCURATE,
+with the RK4 step that would meet it. Measured (1 ms, the suggested step meets it): the hybrid
+robot and Solo12 (real motors) COMPLETE within 1e-8 and 2.5e-4 deg of an eighth of the step;
+Go2 with its URDF motors is flagged (1.3e-4, 0.0115 deg off), and at 0.33 ms completes.
+
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
 alone and all together (``"all"``); for the hybrid robot the names ``tail``, ``wheels`` and
@@ -66,6 +75,7 @@ from reorient.rotations import (
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, joint_limit, simulate
 from reorient.sim.floating_loop import simulate_qp
+from reorient.sim.loop import PlantEngine, Run, guard
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -74,6 +84,13 @@ if TYPE_CHECKING:
 HYBRID_CONFIGURATIONS = {"tail": ("tail",), "wheels": ("wheel",), "hybrid": ("wheel", "tail")}
 #: name of the configuration that uses every group of a robot description
 ALL = "all"
+#: the drift guard of a fall: the momentum's drift relative to the larger of ``|H_0|`` and the
+#: momentum the motion moves (:meth:`FallSetup.motion_momentum`, ``|B phi_dot|``). An attitude
+#: error from a momentum error ``dh`` grows as ``dh / A`` over the flight, the motion's as
+#: ``|B phi_dot| / A``: this is about the attitude error relative to the motion (module docstring)
+FALL_DRIFT_TOL = 1e-5
+#: the least motion momentum a drift is measured against (kg m^2/s): a fall that moves nothing
+MOTION_FLOOR = 1e-12
 #: how a fall is simulated: the compiled closed loop (:func:`reorient.sim.floating_loop.simulate_qp`)
 #: or :func:`reorient.simulate` with the Python plant (Pinocchio) and controller
 ENGINES = ("compiled", "python")
@@ -511,7 +528,7 @@ class FallSetup:
         what = f"fall of {self.spec.name}, configuration {configuration!r}"
         if self.options.engine == "compiled":
             traj = simulate_qp(self.stops or self.plant, ctrl, self.x0, self.flight_time, self.dt,
-                               self.control_period).check(what)
+                               self.control_period, drift_tol=math.inf).check(what)
         else:  # the stop crossings are recorded as events (the compiled loop records states only)
             events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi,
                                        f"{g.name} stop", terminal=False)
@@ -519,7 +536,9 @@ class FallSetup:
                                                   strict=True)
                            if math.isfinite(lo) or math.isfinite(hi))
             traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                            control_period=self.control_period, events=events).check(what)
+                            control_period=self.control_period, events=events,
+                            drift_tol=math.inf).check(what)
+        traj = self._judged(traj)
         run = self._summarise(configuration, traj, dict(ctrl.counters))
         if not self.options.validate:
             return run
@@ -552,6 +571,24 @@ class FallSetup:
                   FloatingTree(self.spec.to_mjcf(self.dt, stops=stops), self.spec.plant_joints))
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
+
+    def motion_momentum(self, traj: Trajectory) -> float:
+        """The momentum the run's motion moves (kg m^2/s): the largest ``|B(phi) phi_dot|``, the
+        appendages' own momentum in the body (the hybrid robot appendix, eq. 11), over its
+        samples; the drift guard's scale (:data:`FALL_DRIFT_TOL`)."""
+        _, joints, _, rates = self.plant.layout.split(traj.x)
+        phi, phi_dot = GroupServo.for_plant(self.plant.joint_names,
+                                            self.spec.plant_groups).coordinates(joints, rates)
+        return max(float(np.linalg.norm(self.model.momentum_matrices(p)[1] @ v))
+                   for p, v in zip(phi.T, phi_dot.T, strict=True))
+
+    def _judged(self, traj: Trajectory) -> Trajectory:
+        """``traj`` (run with the guard off) held to :data:`FALL_DRIFT_TOL` of the larger of
+        its initial momentum and :meth:`motion_momentum` (module docstring)."""
+        scale = max(self.motion_momentum(traj), MOTION_FLOOR)
+        run = Run(traj.t, traj.x, traj.u, traj.momentum, traj.status, traj.events, "")
+        return guard(PlantEngine(self.stops or self.plant), run, self.dt, FALL_DRIFT_TOL, "flag",
+                     scale)
 
     def _summarise(self, name: str, traj: Trajectory, counters: dict[str, int]) -> FallRun:
         layout = self.plant.layout

@@ -31,6 +31,7 @@ from reorient.sim.hold import AppliedInput, Controller, InputFunction
 from reorient.sim.integrators import RK4, Integrator
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
 from reorient.sim.trajectory import (
+    DRIFT_FLOOR,
     DRIFT_TOL,
     EventRecord,
     Status,
@@ -130,11 +131,12 @@ class Run:
             f"; {r.name} at t = {r.t:.6g} s" for r in self.events)
 
     def trajectory(self, engine: Engine, drift_tol: float = DRIFT_TOL,
-                   suggested_dt: float | None = None) -> Trajectory:
+                   suggested_dt: float | None = None,
+                   drift_floor: float = DRIFT_FLOOR) -> Trajectory:
         """The run as the :class:`Trajectory` of ``engine``'s states and inputs."""
         return Trajectory(self.t, self.x, self.u, self.momentum, tuple(engine.state_names),
                           tuple(engine.input_names), self.status, self.events, self.message,
-                          drift_tol, suggested_dt)
+                          drift_tol, suggested_dt, drift_floor)
 
 
 def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule,
@@ -196,22 +198,25 @@ def drift_action(on_drift: str) -> str:
     return on_drift
 
 
-def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str) -> Trajectory:
+def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
+          drift_floor: float = DRIFT_FLOOR) -> Trajectory:
     """The :class:`Trajectory` of run ``r`` (at step ``dt``) held to ``drift_tol``: a run that
     did not fail and drifted more (or whose momentum is not finite) is
     :attr:`Status.INACCURATE`, with :func:`step_for_drift` of the engine's ``order``; raised
     as :class:`DriftError` if ``on_drift == "raise"``. An engine whose ``momentum_conserved``
-    is False (external torques act) is not held to it (``drift_tol = inf`` on the result)."""
+    is False (external torques act) is not held to it (``drift_tol = inf`` on the result).
+    ``drift_floor`` is the momentum a drift is measured against when ``|H_0|`` is smaller
+    (:func:`~reorient.sim.trajectory.relative_drift`)."""
     if not getattr(engine, "momentum_conserved", True):
         return r.trajectory(engine, math.inf)
-    drift = relative_drift(r.momentum)
+    drift = relative_drift(r.momentum, drift_floor)
     if r.status is Status.FAILED or drift <= drift_tol:
-        return r.trajectory(engine, drift_tol)
+        return r.trajectory(engine, drift_tol, None, drift_floor)
     suggested = step_for_drift(dt, drift, drift_tol, getattr(engine, "order", None))
     ended = r.status.value + (f", {r.detail}" if r.detail else "")
     flagged = replace(r, status=Status.INACCURATE,
                       detail=f"{drift_text(drift, drift_tol, suggested)}; {ended}"
-                      ).trajectory(engine, drift_tol, suggested)
+                      ).trajectory(engine, drift_tol, suggested, drift_floor)
     if on_drift == "raise":
         raise DriftError(flagged.message, flagged)
     return flagged

@@ -47,14 +47,16 @@ class Status(enum.Enum):
     INACCURATE = "momentum drift over tolerance"
 
 
-def relative_drift(momentum: np.ndarray) -> float:
-    """``max_k |H_k - H_0| / max(|H_0|, DRIFT_FLOOR)`` of samples ``momentum`` (``(T,)`` or
-    ``(T, 3)``; module docstring). NaN if any sample is not finite."""
+def relative_drift(momentum: np.ndarray, floor: float = DRIFT_FLOOR) -> float:
+    """``max_k |H_k - H_0| / max(|H_0|, floor)`` of samples ``momentum`` (``(T,)`` or
+    ``(T, 3)``; module docstring; ``floor`` default :data:`DRIFT_FLOOR`, or a scale of the
+    momentum the run moves, e.g. a fall's appendages' ``|B phi_dot|``). NaN if any sample is
+    not finite."""
     h = np.asarray(momentum, dtype=float).reshape(len(momentum), -1)
     if not np.all(np.isfinite(h)):
         return math.nan
     return float(np.max(np.linalg.norm(h - h[0], axis=1))) / max(float(np.linalg.norm(h[0])),
-                                                                 DRIFT_FLOOR)
+                                                                 floor)
 
 
 def step_for_drift(dt: float, drift: float, tol: float, order: int | None) -> float | None:
@@ -105,6 +107,8 @@ class Trajectory(Result):
     message: str = ""
     drift_tol: float = DRIFT_TOL
     suggested_dt: float | None = None
+    drift_floor: float = DRIFT_FLOOR
+    """The momentum (kg m^2/s) a drift is measured against when ``|H_0|`` is smaller."""
 
     @property
     def final_state(self) -> np.ndarray:
@@ -134,8 +138,8 @@ class Trajectory(Result):
         return float(np.max(np.linalg.norm(h - h[0], axis=1)))
 
     def relative_drift(self) -> float:
-        """:func:`relative_drift` of the run (module docstring)."""
-        return relative_drift(self.momentum)
+        """:func:`relative_drift` of the run against its :attr:`drift_floor`."""
+        return relative_drift(self.momentum, self.drift_floor)
 
     @property
     def accurate(self) -> bool:
