@@ -326,6 +326,9 @@ def test_mimic_follower_is_no_coordinate_of_the_plant():
     assert spec.plant_joints == ("boom", "rotor") == spec.plant().joint_names
     # the flap's limits bound the boom's coordinate: -0.8 q + 0.1 in [-1.0, 1.4], q in [-1.5, 1.5]
     assert spec.plant_limits()["boom"] == pytest.approx((-1.5, (0.1 + 1.0) / 0.8))
+    # the group's URDF motor is the boom's: the flap is moved through it (no effort of its own)
+    limits = spec.appendages[0].urdf_limits({j.name: j for j in spec.joints})
+    assert limits.effort == 3.0 and limits.velocity == pytest.approx(min(30.0, 30.0 / 0.8))
     mj = mujoco.MjModel.from_xml_string(spec.to_mjcf())
     assert [mj.actuator(i).name for i in range(mj.nu)] == ["tau_boom", "tau_rotor"]
     assert mj.neq == 1 and mj.joint(mj.eq_obj1id[0]).name == "flap"

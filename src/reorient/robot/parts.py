@@ -249,19 +249,24 @@ class AppendageGroup:
 
     def urdf_limits(self, joints: Mapping[str, Joint]) -> GroupLimits:
         """The group's motor as its joints' ``<limit>`` give it: stall torque on ``phi`` the sum
-        of the joints' efforts along the ratios, ``sum_k |ratio_k| effort_k`` (the coordinate's
-        generalised force is ``sum_k ratio_k tau_k``), and no-load speed
-        :meth:`coordinate_speed`. A joint whose effort or velocity is unknown (``inf``: URDF's
-        placeholder 0, or no ``<limit>``) raises, naming the joint and the key."""
+        of its actuated joints' efforts along the ratios, ``sum_k |ratio_k| effort_k`` (the
+        coordinate's generalised force is ``sum_k ratio_k tau_k``) over the joints that mimic
+        none in the group (a ``<mimic>`` follower is moved by its leader's actuator, as MuJoCo's
+        URDF import has it: its effort adds nothing), and no-load speed
+        :meth:`coordinate_speed` (every joint's velocity bounds it). A joint whose effort or
+        velocity is unknown (``inf``: URDF's placeholder 0, or no ``<limit>``) raises, naming
+        the joint and the key."""
+        actuated = [(n, r) for n, r in zip(self.joints, self.ratios, strict=True)
+                    if joints[n].mimic is None or joints[n].mimic.joint not in self.joints]
         for name in self.joints:
-            for key in ("effort", "velocity"):
+            keys = ("effort", "velocity") if any(n == name for n, _ in actuated) else ("velocity",)
+            for key in keys:
                 if not math.isfinite(getattr(joints[name], key)):
                     raise InvalidParameterError(
                         f"appendage group {self.name!r} motor from the URDF", f"joint {name!r}",
                         f"a joint with a known <limit {key}> (it is 0 or missing: a placeholder); "
                         "give the group's motor instead")
-        effort = math.fsum(abs(r) * joints[n].effort for n, r in zip(self.joints, self.ratios,
-                                                                     strict=True))
+        effort = math.fsum(abs(r) * joints[n].effort for n, r in actuated)
         return GroupLimits(effort, self.coordinate_speed(joints))
 
     def coordinate_speed(self, joints: Mapping[str, Joint]) -> float:
