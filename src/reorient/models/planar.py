@@ -35,8 +35,11 @@ the bias is unchanged (the rotor terms are constant) and every kernel below read
 
 **Stops** (:attr:`PlanarTwoBody.limits`): past ``[lower, upper]`` the joint feels the
 compliant stop law of :mod:`reorient.models.stops` (``stop_torque_one``, the 3-D robots'
-law), with ``k = m omega_n^2``, ``c = 2 zeta omega_n m`` on the joint's effective inertia
-``m = D(0)`` of eq. (9) (the number MuJoCo scales a joint limit by), added to ``tau``.
+law), with ``k = max(m omega_n^2, tau_h / delta)``, ``c = 2 zeta sqrt(k m)`` on the joint's
+effective inertia ``m = D(0)`` of eq. (9) (the number MuJoCo scales a joint limit by) and the
+torque the stop must hold within ``delta = STOP_DEFLECTION`` (``tau_h``,
+:attr:`PlanarTwoBody.stop_holding_torque`: the motor's stall torque in a scenario), added to
+``tau``.
 
 The motor template report (Libby et al.) writes the same system in ``(theta_b, theta_t)`` (absolute tail
 angle, eqs. (63)-(64)) and ``(theta_b, theta_r)`` (eq. (65)) with body/tail inertias
@@ -152,6 +155,9 @@ class PlanarTwoBody:
         ``G``, the rotor's turns per joint turn (the gear ratio), > 0.
     limits
         ``(lower, upper)`` joint stops on ``q`` (rad), or None (module docstring).
+    stop_holding_torque
+        ``tau_h`` (N m), >= 0: the torque the stops hold within 1 degree (module docstring);
+        0 for the 50 Hz stop alone.
     """
 
     body_mass: float
@@ -163,6 +169,7 @@ class PlanarTwoBody:
     rotor_inertia: float = 0.0
     rotor_ratio: float = 1.0
     limits: tuple[float, float] | None = None
+    stop_holding_torque: float = 0.0
 
     state_names: ClassVar[tuple[str, ...]] = ("theta", "q", "theta_dot", "q_dot")
     input_names: ClassVar[tuple[str, ...]] = ("tau",)
@@ -172,7 +179,8 @@ class PlanarTwoBody:
         for name, check in (("body_mass", positive), ("body_inertia", positive),
                             ("appendage_mass", positive), ("appendage_inertia", nonnegative),
                             ("hinge_offset", nonnegative), ("appendage_length", nonnegative),
-                            ("rotor_inertia", nonnegative), ("rotor_ratio", positive)):
+                            ("rotor_inertia", nonnegative), ("rotor_ratio", positive),
+                            ("stop_holding_torque", nonnegative)):
             object.__setattr__(self, name, check(name, getattr(self, name)))
         if self.limits is not None:
             object.__setattr__(self, "limits", check_limits("limits", self.limits))
@@ -251,9 +259,11 @@ class PlanarTwoBody:
             return self if self.rotor_inertia == 0.0 else dataclasses.replace(self, rotor_inertia=0.0)
         return dataclasses.replace(self, rotor_inertia=motor.rotor_inertia, rotor_ratio=motor.gear_ratio)
 
-    def with_limits(self, limits: tuple[float, float] | None) -> PlanarTwoBody:
-        """This system with joint stops ``limits`` (rad) or none."""
-        return dataclasses.replace(self, limits=limits)
+    def with_limits(self, limits: tuple[float, float] | None, holding_torque: float = 0.0
+                    ) -> PlanarTwoBody:
+        """This system with joint stops ``limits`` (rad) or none, holding ``holding_torque``
+        (N m) within 1 degree (module docstring)."""
+        return dataclasses.replace(self, limits=limits, stop_holding_torque=holding_torque)
 
     @cached_property
     def stop(self) -> tuple[float, float, float, float] | None:
@@ -261,11 +271,12 @@ class PlanarTwoBody:
         None without :attr:`limits`."""
         if self.limits is None:
             return None
-        from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY
+        from reorient.models.stops import STOP_DAMPING_RATIO, STOP_DEFLECTION, STOP_FREQUENCY
 
-        m = (self.locked_inertia(0.0) * self.m11 - (self.m01 + self.coupling) ** 2) / self.locked_inertia(0.0)
-        return (*self.limits, float(m * STOP_FREQUENCY**2),
-                float(2.0 * STOP_DAMPING_RATIO * STOP_FREQUENCY * m))
+        S = float(self.locked_inertia(0.0))
+        m = (S * self.m11 - (self.m01 + self.coupling) ** 2) / S  # D(0), eq. (9)
+        k = max(m * STOP_FREQUENCY**2, self.stop_holding_torque / STOP_DEFLECTION)
+        return (*self.limits, k, 2.0 * STOP_DAMPING_RATIO * math.sqrt(k * m))
 
     def stop_torque(self, q: float, q_dot: float) -> float:
         """The stop's torque on the joint at ``(q, q_dot)`` (0 inside the limits or without

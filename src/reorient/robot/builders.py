@@ -11,6 +11,8 @@ in-plane one so every link obeys the triangle inequality.
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from reorient.errors import InvalidParameterError
@@ -38,10 +40,6 @@ def _drive(motor: Motor) -> dict[str, float]:
     return {"effort": motor.torque_limit, "velocity": motor.output_no_load_speed}
 
 
-#: effort (N m) and velocity (rad/s) written for a limited planar joint without a motor
-UNBOUNDED_LIMIT = 1e9
-
-
 def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
     """The planar tail paper's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
     the body ``x`` axis, the appendage's CoM ``l`` along its own ``x`` axis, joint ``q`` about
@@ -56,10 +54,8 @@ def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
                   _planar_inertia(model.appendage_inertia)))
     kind, limits = ("continuous", {}) if model.limits is None else \
         ("revolute", {"lower": model.limits[0], "upper": model.limits[1],
-                      # a revolute joint's <limit> needs effort and velocity: the motor's, or
-                      # UNBOUNDED_LIMIT (an ideal torque source)
-                      "effort": UNBOUNDED_LIMIT if motor is None else motor.torque_limit,
-                      "velocity": UNBOUNDED_LIMIT if motor is None else motor.output_no_load_speed})
+                      # the torque its stop holds (models.stops.joint_torques reads it)
+                      "effort": model.stop_holding_torque or math.inf})
     joints = (Joint(PLANAR_JOINT, kind, "body", "appendage",
                     xyz=(model.hinge_offset, 0.0, 0.0), axis=_Z, **limits),)
     return RobotSpec("planar_two_body", links, joints, "body",

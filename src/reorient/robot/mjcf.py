@@ -14,12 +14,15 @@ them as Pinocchio does:
   limits unless asked for (``stops``, below);
 * fixed joints and held joints weld their child on, a held joint at its held value (the
   child body placed at ``origin * motion(value)``);
-* each link's mass, CoM and full inertia are copied at full double precision. Wheels and
+* each rigid body's mass, CoM and full inertia (its links merged across fixed joints,
+  :func:`~reorient.robot.bodies.rigid_bodies`, as Pinocchio merges them) are written at full
+  double precision on the body of its moving link; the links welded to it carry none. Wheels and
   rotors are bodies like any other (MuJoCo's armature reacts against the world, so a wheel
   modelled as armature would not turn the body in flight);
 * gravity ``g`` along world ``-z``, or a gravity vector (default 0: a uniform field does not
   act on the attitude about the CoM), contact off, RK4 at step ``dt``, and one motor ``tau_<joint>`` (gear 1,
-  unbounded) per driven joint, applying ``tau`` to the child and ``-tau`` to the parent.
+  unbounded) per joint of the plant (a driven joint that mimics none), applying ``tau`` to the
+  child and ``-tau`` to the parent.
 
 **Stops** (``stops=True``, or a :class:`~reorient.models.stops.JointStops` to copy): each
 driven joint with finite limits gets ``range`` and ``limited="true"``, with a soft limit
@@ -36,12 +39,28 @@ rate), ``b = 2 / (d_max tau)``, ``k = d / (d_max^2 tau^2 zeta^2)`` for
 ``d -> 0``, ``R >> A`` and ``f -> (-(2 / tau) v - r / (tau zeta)^2) / A_hat - d a0 / A_hat``:
 a spring-damper ``k_s = omega_n^2 m``, ``c_s = 2 zeta omega_n m`` with ``m = 1 / A_hat``
 (the plant's effective inertia, :func:`~reorient.models.stops.effective_inertia`) and
-``omega_n = 1 / (tau zeta)``. So the writer sets ``solreflimit = (1 / (zeta omega_n), zeta)``
+``omega_n = 1 / (tau zeta)``. So the writer sets ``solreflimit = (1 / (zeta omega_n), zeta)``,
+written in MuJoCo's direct form ``(-omega_n^2, -2 zeta omega_n)`` (MuJoCo reads it as
+``k = omega_n^2 / d_max^2``, ``b = 2 zeta omega_n / d_max``: the same reference, which its
+``refsafe`` does not lengthen when the time constant is under two steps, as a stop that holds
+its motor's stall torque often is, :mod:`reorient.models.stops`),
 and ``solimplimit = (d, d, width, 0.5, 2)`` with ``d`` = :data:`STOP_IMPEDANCE`, MuJoCo's
 least; what is left differs from the plant at order ``d``: a fraction ``d`` of the applied
 load leaks through (the static deflection under a torque is ``(1 - d) tau / k``) and the stop
-torque is off by a factor ``1 / (1 - d + d A / A_hat)``. MuJoCo's ``refsafe`` would
-silently lengthen a time constant under two steps, so the writer refuses one.
+torque is off by a factor ``1 / (1 - d + d A / A_hat)``. A step longer than
+:data:`~reorient.models.stops.STOP_STEP_LIMIT` ``/ omega_n`` is refused.
+
+**Mimic joints** (:attr:`RobotSpec.followers <reorient.robot.spec.RobotSpec.followers>`,
+URDF ``<mimic>``): a follower is a joint of its own with no motor, held on its leader by a
+joint ``<equality>`` ``q_f = offset + multiplier q_l`` (``polycoef``), as hard as MuJoCo
+makes a constraint: impedance :data:`MIMIC_IMPEDANCE` and a critically damped reference
+``aref = -b v - k r`` given directly (``solref = (-k, -b)``, which ``refsafe`` leaves alone)
+with ``omega_n dt`` = :data:`MIMIC_POLE` (``k = omega_n^2``, ``b = 2 omega_n``; the
+constraint's double pole ``-omega_n`` stays inside RK4's stability interval). What is left
+is MuJoCo's leak ``1 - d = 1e-4`` of the load: measured on the mimic tree of
+``tests/test_robot_tree.py`` over 0.5 s, the follower stays within 5e-10 rad of its leader
+(8e-9 at the time constant of two steps ``refsafe`` allows). The motors are those of the plant's joints
+(:attr:`RobotSpec.plant_joints <reorient.robot.spec.RobotSpec.plant_joints>`).
 
 MuJoCo refuses inertias that Pinocchio takes: ``fullinertia`` needs positive principal
 moments that obey ``A + B >= C`` by its own eigen-decomposition, and a moving body needs
@@ -61,7 +80,8 @@ from scipy.spatial.transform import Rotation
 
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
-from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, JointStops, spec_limits
+from reorient.models.stops import STOP_STEP_LIMIT, JointStops
+from reorient.robot.bodies import rigid_bodies
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
 from reorient.robot.urdf import format_number, format_vector
 from reorient.rotations import matrix_to_quat
@@ -82,8 +102,11 @@ DIAGONAL_MARGIN_RTOL = 1e-12
 STOP_IMPEDANCE = 1e-4
 #: ``solimp`` width of a stop (MuJoCo's default); a flat impedance does not use it
 STOP_IMPEDANCE_WIDTH = 1e-3
-#: MuJoCo's ``refsafe`` floor on a time constant, in steps
-REFSAFE_STEPS = 2.0
+#: impedance of a mimic coupling's joint equality (MuJoCo's greatest, ``mjMAXIMP``): as hard
+#: as MuJoCo's soft constraints get (module docstring, "Mimic joints")
+MIMIC_IMPEDANCE = 0.9999
+#: ``omega_n dt`` of a mimic equality's critically damped reference (module docstring)
+MIMIC_POLE = 2.0
 #: MuJoCo joint type of each moving URDF joint type
 MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
 
@@ -119,6 +142,24 @@ def _placement(joint: Joint, value: float | None) -> tuple[np.ndarray, np.ndarra
     return pos, matrix_to_quat(R)
 
 
+def limit_parameters(timeconst: float, zeta: float) -> tuple[list[float], list[float]]:
+    """``(solreflimit, solimplimit)`` of a stop of time constant ``1 / (zeta omega_n)`` and
+    damping ratio ``zeta`` (module docstring, "Stops"): ``solref`` in MuJoCo's direct form
+    ``(-omega_n^2, -2 zeta omega_n)``, the same reference as ``(timeconst, zeta)`` without the
+    ``refsafe`` clamp."""
+    omega = 1.0 / (zeta * timeconst)
+    return ([-omega * omega, -2.0 * zeta * omega],
+            [STOP_IMPEDANCE, STOP_IMPEDANCE, STOP_IMPEDANCE_WIDTH, 0.5, 2.0])
+
+
+def mimic_parameters(dt: float) -> tuple[list[float], list[float]]:
+    """``(solref, solimp)`` of a mimic joint equality at step ``dt`` (module docstring,
+    "Mimic joints")."""
+    omega = MIMIC_POLE / dt
+    return [-omega**2, -2.0 * omega], [MIMIC_IMPEDANCE, MIMIC_IMPEDANCE, STOP_IMPEDANCE_WIDTH,
+                                       0.5, 2.0]
+
+
 def _gravity(gravity: float | Sequence[float]) -> tuple[float, float, float]:
     """World gravity: ``g >= 0`` along ``-z``, or a vector (m/s^2)."""
     if np.ndim(gravity) == 0:
@@ -126,16 +167,16 @@ def _gravity(gravity: float | Sequence[float]) -> tuple[float, float, float]:
     return vector3("gravity", gravity)  # type: ignore[arg-type]
 
 
-def _stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
+def stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
                ) -> dict[str, tuple[float, float, float, float]]:
     """``{joint: (lower, upper, timeconst, dampratio)}`` of the limits to write (module
     docstring, "Stops"): the spec's limits at the default frequency and damping ratio, or
     those of ``stops``."""
     if isinstance(stops, JointStops):
         laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio) for s in stops.stops}
-    elif stops is True:
-        laws = {n: (lo, hi, STOP_FREQUENCY, STOP_DAMPING_RATIO)
-                for n, (lo, hi) in spec_limits(spec).items()}
+    elif stops is True:  # the plant's own stops (plant(stops=True))
+        laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio)
+                for s in JointStops.from_spec(spec).stops}
     elif stops is False:
         return {}
     else:
@@ -149,10 +190,10 @@ def _stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
             raise InvalidParameterError(f"stop damping ratio of {name!r}", zeta,
                                         "> 0 (MuJoCo's dampratio)")
         timeconst = 1.0 / (zeta * omega)
-        if timeconst < REFSAFE_STEPS * dt:
+        if omega * dt > STOP_STEP_LIMIT:
             raise InvalidParameterError(
-                f"stop time constant 1 / (zeta omega_n) of {name!r}", timeconst,
-                f">= {REFSAFE_STEPS:g} dt = {REFSAFE_STEPS * dt:g} s (MuJoCo's refsafe floor)")
+                "dt", dt, f"<= {STOP_STEP_LIMIT / omega:.3g} s for the stop of joint {name!r} "
+                f"(omega_n = {omega:.4g} rad/s; models.stops.STOP_STEP_LIMIT)")
         out[name] = (lo, hi, timeconst, zeta)
     return out
 
@@ -165,15 +206,19 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
     limits (module docstring, "Stops")."""
     dt = positive("dt", dt)
     g = _gravity(gravity)
-    limits = _stop_laws(spec, stops, dt)
+    limits = stop_laws(spec, stops, dt)
     if planar_root is not None and (isinstance(planar_root, str) or len(planar_root) != 3):
         raise InvalidParameterError("planar_root", planar_root, "three joint names (x, y, theta)")
     driven = set(spec.driven_joints)
     below: dict[str, list[Joint]] = {}
     for j in spec.joints:  # Pinocchio order: each link's children in order
         below.setdefault(j.parent, []).append(j)
-    links = {x.name: x for x in spec.links}
-    inertias = {name: _mujoco_inertia(x) for name, x in links.items()}
+    # one inertial per rigid body (links merged across fixed joints, as Pinocchio merges them),
+    # on the body of the link its joint moves; the links welded to it carry none
+    bodies = {b.name: b for b in rigid_bodies(spec.root, spec.links, spec.joints)}  # type: ignore[arg-type]
+    inertias = {x.name: None for x in spec.links}
+    inertias.update({name: _mujoco_inertia(Link(name, b.mass, b.com, b.inertia))
+                     for name, b in bodies.items()})
 
     def massive(link: str) -> bool:
         """MuJoCo's test of a moving body: it, or a body welded below it, has mass and
@@ -200,11 +245,11 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
                                       type=MJCF_JOINTS[joint.type], axis=format_vector(joint.axis))
                 if joint.name in limits:
                     lo, hi, timeconst, zeta = limits[joint.name]
+                    solref, solimp = limit_parameters(timeconst, zeta)
                     hinge.set("range", format_vector([lo, hi]))
                     hinge.set("limited", "true")
-                    hinge.set("solreflimit", format_vector([timeconst, zeta]))
-                    hinge.set("solimplimit", format_vector([STOP_IMPEDANCE, STOP_IMPEDANCE,
-                                                            STOP_IMPEDANCE_WIDTH, 0.5, 2.0]))
+                    hinge.set("solreflimit", format_vector(solref))
+                    hinge.set("solimplimit", format_vector(solimp))
         inertia = inertias[link]
         moving = joint is None or joint.name in driven
         if moving and not massive(link):
@@ -212,7 +257,7 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
             inertia = max(mass, INERTIA_FLOOR), I
         if inertia is not None:
             mass, I = inertia
-            ET.SubElement(element, "inertial", pos=format_vector(links[link].com), mass=format_number(mass),
+            ET.SubElement(element, "inertial", pos=format_vector(bodies[link].com), mass=format_number(mass),
                           fullinertia=format_vector([I[0, 0], I[1, 1], I[2, 2], I[0, 1], I[0, 2], I[1, 2]]))
         for j in below.get(link, ()):
             body(element, j.child, j)
@@ -223,8 +268,16 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
                            gravity=format_vector(g))
     ET.SubElement(option, "flag", contact="disable")
     body(ET.SubElement(root, "worldbody"), spec.root, None)  # type: ignore[arg-type]
+    followers = spec.followers
+    if followers:
+        equality = ET.SubElement(root, "equality")
+        solref, solimp = mimic_parameters(dt)
+        for f, (leader, m, o) in followers.items():
+            ET.SubElement(equality, "joint", name=f"mimic_{f}", joint1=f, joint2=leader,
+                          polycoef=format_vector([o, m, 0.0, 0.0, 0.0]),
+                          solref=format_vector(solref), solimp=format_vector(solimp))
     actuators = ET.SubElement(root, "actuator")
-    for name in spec.driven_joints:
+    for name in spec.plant_joints:
         ET.SubElement(actuators, "motor", name=f"tau_{name}", joint=name, gear="1")
     ET.indent(root)
     return ET.tostring(root, encoding="unicode") + "\n"

@@ -22,17 +22,20 @@ in the same walk, gives MuJoCo (which numbers joints in document order) the same
 from __future__ import annotations
 
 import math
+from collections import Counter
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal, overload
 
 from reorient.errors import InvalidParameterError
+from reorient.models.contracts import nearest_admissible
 from reorient.models.multibody import MissingJointError, ReducedMultibody
 from reorient.models.stops import JointStops
 from reorient.motor import Motor
 from reorient.robot import dynamics, mjcf, urdf
+from reorient.robot.bodies import check_bodies
 from reorient.robot.parts import AppendageGroup, Joint, Link
 
 if TYPE_CHECKING:
@@ -87,6 +90,10 @@ class RobotSpec:
     held
         Value (rad or m) of every moving joint outside the groups; those not given are held
         at the admissible value nearest 0 (mimic joints: at their leader's image).
+    source
+        The URDF text the tree was read from (:meth:`from_urdf`), or None: what the
+        independent validation route gives MuJoCo's own URDF import
+        (:func:`reorient.sim.mujoco.raw_urdf_engine`); not compared.
     """
 
     name: str
@@ -95,6 +102,7 @@ class RobotSpec:
     root: str | None = None
     appendages: tuple[AppendageGroup, ...] = ()
     held: Mapping[str, float] | None = None
+    source: str | None = field(default=None, compare=False, repr=False)
 
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
@@ -124,11 +132,11 @@ class RobotSpec:
             raise InvalidParameterError("joints", self.joints, "a sequence of Joint")
         names = [x.name for x in links]
         if len(set(names)) != len(names):
-            raise InvalidParameterError("links", sorted(n for n in names if names.count(n) > 1),
+            raise InvalidParameterError("links", sorted(n for n, k in Counter(names).items() if k > 1),
                                         "distinct link names")
         jnames = [j.name for j in joints]
         if len(set(jnames)) != len(jnames):
-            raise InvalidParameterError("joints", sorted(n for n in jnames if jnames.count(n) > 1),
+            raise InvalidParameterError("joints", sorted(n for n, k in Counter(jnames).items() if k > 1),
                                         "distinct joint names")
         link_names = set(names)
         for j in joints:
@@ -136,11 +144,11 @@ class RobotSpec:
                 if end not in link_names:
                     raise InvalidParameterError(f"joint {j.name!r} link", end,
                                                 f"one of the links {sorted(link_names)}")
-        children = [j.child for j in joints]
-        twice = sorted({c for c in children if children.count(c) > 1})
+        children = Counter(j.child for j in joints)
+        twice = sorted(c for c, k in children.items() if k > 1)
         if twice:
             raise InvalidParameterError("joints", twice, "a tree: each link the child of one joint")
-        roots = [n for n in names if n not in set(children)]
+        roots = [n for n in names if n not in children]
         if len(roots) != 1:
             raise InvalidParameterError("links", roots, "exactly one root link (one tree)")
         if self.root is not None and self.root != roots[0]:
@@ -150,8 +158,9 @@ class RobotSpec:
             lost = sorted(set(jnames) - {j.name for j in ordered})
             raise InvalidParameterError("joints", lost, f"joints of the tree below {roots[0]!r}")
         link_by_name = {x.name: x for x in links}
-        return ((link_by_name[roots[0]], *(link_by_name[j.child] for j in ordered)), ordered,
-                roots[0])
+        links = (link_by_name[roots[0]], *(link_by_name[j.child] for j in ordered))
+        check_bodies(roots[0], links, ordered)
+        return links, ordered, roots[0]
 
     def _missing(self, field: str, name: str, by_name: Mapping[str, Joint]) -> MissingJointError:
         moving = [j.name for j in by_name.values() if j.moving]
@@ -252,7 +261,7 @@ class RobotSpec:
             if not math.isfinite(value):
                 raise InvalidParameterError(f"held {j.name!r}", given[j.name], "finite")
         else:
-            value = min(max(0.0, j.lower), j.upper)
+            value = float(nearest_admissible(j.lower, j.upper))
         if not j.admits(value):
             raise InvalidParameterError(f"held {j.name!r}", value,
                                         f"within its limits [{j.lower}, {j.upper}]")
@@ -271,6 +280,52 @@ class RobotSpec:
         :meth:`pinocchio_model`, :meth:`plant` and :meth:`to_mjcf`."""
         driven = {n for g in self.appendages for n in g.joints}
         return tuple(j.name for j in self.joints if j.name in driven)
+
+    @property
+    def followers(self) -> dict[str, tuple[str, float, float]]:
+        """``{joint: (leader, multiplier, offset)}`` of the driven joints that mimic another
+        (URDF ``<mimic>``, ``q = multiplier * q_leader + offset``; the leader is driven in the
+        same group): the couplings every engine holds (:attr:`plant_joints`)."""
+        driven = set(self.driven_joints)
+        return {j.name: (j.mimic.joint, j.mimic.multiplier, j.mimic.offset)
+                for j in self.joints if j.name in driven and j.mimic is not None}
+
+    @property
+    def plant_joints(self) -> tuple[str, ...]:
+        """The driven joints that mimic none, in Pinocchio's order: the coordinates (state,
+        motor torque inputs) of :meth:`plant` and of the MuJoCo twin, each carrying its
+        :attr:`followers` along (``q_f = multiplier q + offset``, ``q_f_dot = multiplier
+        q_dot``)."""
+        followers = self.followers
+        return tuple(n for n in self.driven_joints if n not in followers)
+
+    @property
+    def plant_groups(self) -> tuple[AppendageGroup, ...]:
+        """The groups over :attr:`plant_joints` (their followers dropped, which move with
+        their leaders): what a servo on the plant's joints drives."""
+        followers = self.followers
+        out = []
+        for g in self.appendages:
+            keep = [k for k, n in enumerate(g.joints) if n not in followers]
+            out.append(AppendageGroup(g.name, tuple(g.joints[k] for k in keep),
+                                      tuple(g.ratios[k] for k in keep),
+                                      tuple(g.offsets[k] for k in keep), g.motor))
+        return tuple(out)
+
+    def plant_limits(self) -> dict[str, tuple[float, float]]:
+        """``{joint: (lower, upper)}`` of each of :attr:`plant_joints`: the range that keeps it
+        and its followers within their limits
+        (:meth:`~reorient.robot.parts.AppendageGroup.coordinate_range` of the joint with its
+        followers at their multipliers and offsets)."""
+        joints = {j.name: j for j in self.joints}
+        followers = self.followers
+        out = {}
+        for n in self.plant_joints:
+            mine = [(f, m, o) for f, (leader, m, o) in followers.items() if leader == n]
+            coupled = AppendageGroup(n, (n, *(f for f, _, _ in mine)), (1.0, *(m for _, m, _ in mine)),
+                                     (0.0, *(o for _, _, o in mine)))
+            out[n] = coupled.coordinate_range(joints)
+        return out
 
     @property
     def appendage_names(self) -> tuple[str, ...]:
@@ -313,7 +368,7 @@ class RobotSpec:
         """
         tree = urdf.read_urdf(path_or_text)
         groups = urdf.appendage_groups(tree.joints, appendages, motors)
-        return cls(tree.name, tree.links, tree.joints, tree.root, groups, held)
+        return cls(tree.name, tree.links, tree.joints, tree.root, groups, held, tree.text)
 
     def to_urdf(self) -> str:
         """URDF text of the tree (:func:`reorient.robot.urdf.write_urdf`); the groups and held
@@ -324,8 +379,10 @@ class RobotSpec:
                 planar_root: Sequence[str] | None = None,
                 stops: bool | JointStops = False) -> str:
         """MJCF text (:func:`reorient.robot.mjcf.write_mjcf`): free joint ``root`` (or the
-        ``planar_root`` slides and hinge), then one joint and one motor ``tau_<joint>`` per
-        driven joint, in :attr:`driven_joints` order. ``stops`` (True, or the
+        ``planar_root`` slides and hinge), then one joint per driven joint, in
+        :attr:`driven_joints` order, and one motor ``tau_<joint>`` per joint of
+        :attr:`plant_joints` (a mimic follower is held on its leader by a joint equality).
+        ``stops`` (True, or the
         :class:`~reorient.models.stops.JointStops` of a plant) writes the limits as soft
         limits equal to the plant's stops (``plant(stops=True)`` for True)."""
         return mjcf.write_mjcf(self, dt, gravity, planar_root, stops)
@@ -347,9 +404,10 @@ class RobotSpec:
     def plant(self, stops: Literal[True]) -> JointStops: ...
 
     def plant(self, stops: bool = False) -> FloatingBaseDynamics | JointStops:
-        """Forward dynamics about the CoM (Pinocchio ABA) with one DOF per driven joint; with
+        """Forward dynamics about the CoM (Pinocchio) with one DOF per driven joint that mimics
+        none (:attr:`plant_joints`, its followers held on it); with
         ``stops``, inside :class:`~reorient.models.stops.JointStops` at the limits of the
-        revolute and prismatic joints (default stiffness and damping)."""
+        revolute and prismatic joints (default stiffness and damping, holding the motors)."""
         if stops:
             return JointStops.from_spec(self)
         return dynamics.plant(self)

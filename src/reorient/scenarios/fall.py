@@ -8,12 +8,14 @@ default, or any :class:`~reorient.robot.RobotSpec` with appendage groups and mot
 or a URDF) -- is dropped from height ``h``: its CoM falls for ``t_f = sqrt(2 h / g)`` while its
 attitude about the CoM evolves under conserved angular momentum only (uniform gravity exerts no
 torque about the CoM). It starts with an attitude error (default roll 60 deg, pitch -40 deg),
-the appendages at their reference shape (``phi = 0``: each joint at its group offset) and at
-rest, and optionally a body angular velocity, i.e. a nonzero momentum ``h^O = R A omega_0``;
-the goal is roll = pitch = 0 at touchdown with the initial yaw.
+the appendages at rest at their initial shape (``initial_shape``; default each group's
+admissible value nearest its reference ``phi = 0``, where each joint sits at its group offset,
+so no joint starts outside its limits), and optionally a body angular velocity, i.e. a
+nonzero momentum ``h^O = R A omega_0``; the goal is roll = pitch = 0 at touchdown with the initial yaw.
 
 Plant: full multibody dynamics (Pinocchio ABA, :meth:`RobotSpec.plant`), attitude as a
-quaternion, one DOF per driven joint, motor torques as inputs, inside compliant joint stops at
+quaternion, one DOF per driven joint (a URDF ``<mimic>`` follower held on its leader), motor
+torques as inputs, inside compliant joint stops at
 the joints' limits (:class:`~reorient.models.stops.JointStops`; the MuJoCo twin has the same
 stops as soft joint limits), so an appendage driven into a stop rests on it in both engines. Controller
 (:class:`~reorient.control.attitude.QPController`), sampled at ``control_period``: a
@@ -23,32 +25,44 @@ group rates, and the group servo turning them into joint torques clipped to the 
 torque-speed bands. Near pitch ±90 deg the reference switches to body rates on SO(3), so a
 release at gimbal lock is levelled like any other.
 
+**Accuracy.** A fall's momentum drift is measured against the momentum its motion moves, the
+appendages' own ``|B phi_dot|`` at its largest (:meth:`FallSetup.motion_momentum`; or ``|H_0|``
+if larger), not against 1 kg m^2/s: an attitude error from a momentum error ``dh`` grows as
+``dh / A`` over the flight and the motion as ``|B phi_dot| / A``, so the ratio is about the
+attitude error relative to the motion. Over :data:`FALL_DRIFT_TOL` the run is INACCURATE,
+with the RK4 step that would meet it. Measured (1 ms, the suggested step meets it): the hybrid
+robot and Solo12 (real motors) COMPLETE within 1e-8 and 2.5e-4 deg of an eighth of the step;
+Go2 with its URDF motors is flagged (1.3e-4, 0.0115 deg off), and at 0.33 ms completes.
+
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
 alone and all together (``"all"``); for the hybrid robot the names ``tail``, ``wheels`` and
 ``hybrid`` of the seed. ``validate=True`` flies each configuration again in MuJoCo with the
-same controller in the loop and reports the attitude difference at touchdown.
+same controller in the loop and reports the attitude difference at touchdown, twice: against
+the MJCF of the description's own writer, and (a robot read from a URDF file) against MuJoCo's
+own import of the raw file, so a flaw shared by the plant and the writer cannot pass
+unnoticed.
 """
 
 from __future__ import annotations
 
 import dataclasses
 import math
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import in_interval, positive
+from reorient._validate import finite, in_interval, positive
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
 from reorient.control.qp import GroupServo, ReorientationQP
 from reorient.errors import InvalidParameterError
-from reorient.models.contracts import ReducedModel
+from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import JointStops, spec_limits
+from reorient.models.stops import JointStops, check_step, joint_torques, spec_limits
 from reorient.motor import Motor
 from reorient.results import Result
 from reorient.robot import RobotSpec, builders
@@ -62,6 +76,7 @@ from reorient.rotations import (
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, joint_limit, simulate
 from reorient.sim.floating_loop import simulate_qp
+from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.verdict import LEVEL_TOLERANCE, Verdict, attitude_verdict
 
 if TYPE_CHECKING:
@@ -71,6 +86,13 @@ if TYPE_CHECKING:
 HYBRID_CONFIGURATIONS = {"tail": ("tail",), "wheels": ("wheel",), "hybrid": ("wheel", "tail")}
 #: name of the configuration that uses every group of a robot description
 ALL = "all"
+#: the drift guard of a fall: the momentum's drift relative to the larger of ``|H_0|`` and the
+#: momentum the motion moves (:meth:`FallSetup.motion_momentum`, ``|B phi_dot|``). An attitude
+#: error from a momentum error ``dh`` grows as ``dh / A`` over the flight, the motion's as
+#: ``|B phi_dot| / A``: this is about the attitude error relative to the motion (module docstring)
+FALL_DRIFT_TOL = 1e-5
+#: the least motion momentum a drift is measured against (kg m^2/s): a fall that moves nothing
+MOTION_FLOOR = 1e-12
 #: how a fall is simulated: the compiled closed loop (:func:`reorient.sim.floating_loop.simulate_qp`)
 #: or :func:`reorient.simulate` with the Python plant (Pinocchio) and controller
 ENGINES = ("compiled", "python")
@@ -89,9 +111,11 @@ class FallOptions:
     (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
     the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
     minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
-    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`); ``tolerance`` (rad,
-    > 0) the roll and pitch error a level landing accepts (:attr:`FallResult.verdict`).
-    Sequences are stored as tuples.
+    configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`); ``initial_shape``
+    each group's coordinate at release, one per group or ``{group: value}`` (rad or m; default
+    each group's admissible value nearest 0, :func:`release_shape`; stored completed, one per
+    group); ``tolerance`` (rad, > 0) the roll and pitch error a level landing accepts
+    (:attr:`FallResult.verdict`). Sequences are stored as tuples.
     """
 
     robot: RobotSpec | HybridParams | None = None
@@ -106,6 +130,7 @@ class FallOptions:
     weights: Sequence[float] = (0.02, 1.0, 1.0)
     validate: bool = False
     engine: str = "compiled"
+    initial_shape: Sequence[float] | Mapping[str, float] | None = None
     tolerance: float = LEVEL_TOLERANCE
 
     def __post_init__(self) -> None:
@@ -141,6 +166,7 @@ class FallOptions:
         if not self.spec.appendages:
             raise InvalidParameterError("robot", self.spec.name, "a robot with at least one appendage "
                                         "group (RobotSpec.from_urdf(..., appendages=[...]))")
+        _check_actuation(self.spec)
         if isinstance(self.configurations, str):
             raise InvalidParameterError("configurations", self.configurations,
                                         f"a sequence of names among {tuple(configurations(self.spec))}")
@@ -149,6 +175,9 @@ class FallOptions:
         object.__setattr__(self, "initial_attitude", tuple(float(v) for v in theta0))
         object.__setattr__(self, "initial_rate", tuple(float(v) for v in omega0))
         object.__setattr__(self, "weights", tuple(self.weights))
+        if self.initial_shape is not None:
+            object.__setattr__(self, "initial_shape",  # a mapping completed with the defaults
+                               tuple(float(v) for v in release_shape(self.spec, self.initial_shape)))
 
     @property
     def params(self) -> HybridParams | None:
@@ -183,7 +212,8 @@ class _Kit:
             model: ReducedModel = HybridTailWheel(p) if p is not None else spec.reduced()
             plant = spec.plant()
             limits = spec_limits(spec)
-            self._parts = model, plant, JointStops(plant, limits) if limits else None
+            stops = JointStops(plant, limits, torques=joint_torques(spec)) if limits else None
+            self._parts = model, plant, stops
         return self._parts
 
 
@@ -205,6 +235,69 @@ def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
         while len(_KITS) > _KITS_KEPT:
             del _KITS[next(iter(_KITS))]
     return kit
+
+
+def _check_actuation(spec: RobotSpec) -> None:
+    """Every group without a motor has a known speed bound from its joints' velocities (the
+    QP's rate limit); a joint whose velocity is unknown (URDF's placeholder 0, or no
+    ``<limit>``) leaves the group needing a motor, named with the joint and the key."""
+    joints = {j.name: j for j in spec.joints}
+    for g in spec.appendages:
+        if g.motor is None and not math.isfinite(g.coordinate_speed(joints)):
+            unknown = [n for n in g.joints if not math.isfinite(joints[n].velocity)]
+            raise InvalidParameterError(
+                f"appendage group {g.name!r} motor", None,
+                f"a motor (motors.{g.name} in a scenario file): joint {unknown[0]!r} has no known "
+                "<limit velocity> (0 or missing in the URDF), so nothing bounds the group's speed")
+
+
+class InitialShapeError(InvalidParameterError):
+    """A fall's initial shape has the wrong size, an unknown group, or a group outside its
+    joints' limits."""
+
+
+def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] | None = None
+                  ) -> np.ndarray:
+    """Each group's coordinate ``phi`` at release, in :attr:`RobotSpec.appendage_names` order:
+    ``shape`` gives one value per group (rad or m), or ``{group: value}`` for some of them;
+    the others (all, for None) start at their admissible value nearest 0
+    (:func:`~reorient.models.contracts.nearest_admissible`, as the planner rests), so no joint
+    starts outside its limits. A value outside the range that keeps every joint of its group
+    within its limits (:meth:`~reorient.robot.parts.AppendageGroup.coordinate_range`) raises
+    :class:`InitialShapeError` naming the group."""
+    joints = {j.name: j for j in spec.joints}
+    groups = spec.appendages
+    ranges = [g.coordinate_range(joints) for g in groups]
+    empty = [g.name for g, (lo, hi) in zip(groups, ranges, strict=True) if lo > hi]
+    if empty:
+        raise InitialShapeError("appendage groups", empty, "groups whose ratios and offsets "
+                                "admit a coordinate within every joint's limits")
+    lower, upper = (np.array([r[i] for r in ranges]) for i in (0, 1))
+    phi = nearest_admissible(lower, upper)
+    names = [g.name for g in groups]
+    if isinstance(shape, Mapping):
+        unknown = sorted(str(k) for k in shape if k not in names)
+        if unknown:
+            raise InitialShapeError("initial_shape", unknown, f"group names among {names}")
+        items = [(names.index(k), k, v) for k, v in shape.items()]
+    elif shape is not None:
+        if isinstance(shape, str | bytes) or not isinstance(shape, Sequence | np.ndarray) \
+                or len(shape) != len(names):
+            raise InitialShapeError("initial_shape", shape, f"{len(names)} values, one per group "
+                                    f"{names} (rad or m), or {{group: value}}")
+        items = [(k, n, v) for k, (n, v) in enumerate(zip(names, shape, strict=True))]
+    else:
+        items = []
+    for k, name, value in items:
+        try:
+            v = finite(f"initial_shape {name!r}", value)
+        except InvalidParameterError as exc:
+            raise InitialShapeError(exc.field, value, exc.bound) from None
+        if not lower[k] <= v <= upper[k]:
+            raise InitialShapeError(f"initial_shape {name!r}", v, f"within [{lower[k]:.6g}, "
+                                    f"{upper[k]:.6g}] (the group's joints' limits)")
+        phi[k] = v
+    return phi
 
 
 def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tuple[str, ...]]:
@@ -258,6 +351,11 @@ class FallRun(Result):
     """The plant joints of every group of the robot, by group name."""
     mujoco_difference: float | None = None
     """Attitude difference at touchdown between this run and its MuJoCo twin (rad), if run."""
+    raw_difference: float | None = None
+    """The same against MuJoCo built from the robot's raw URDF file by MuJoCo's own import
+    (rad; :func:`reorient.sim.mujoco.raw_urdf_mjcf`), if run and MuJoCo takes the file."""
+    raw_note: str = ""
+    """Why the raw-file replay did not run (no file, or MuJoCo's refusal), if asked for."""
 
     @property
     def relaxed_steps(self) -> int:
@@ -289,6 +387,8 @@ class FallRun(Result):
         out.update({f"{k} steps": v for k, v in self.counters.items()})
         if self.mujoco_difference is not None:
             out["MuJoCo attitude difference (deg)"] = math.degrees(self.mujoco_difference)
+        if self.raw_difference is not None:
+            out["raw-file MuJoCo attitude difference (deg)"] = math.degrees(self.raw_difference)
         return out
 
     def to_pandas(self) -> pd.DataFrame:
@@ -316,6 +416,10 @@ class FallRun(Result):
             text += f"; steps: {counts}"
         if self.mujoco_difference is not None:
             text += f"; MuJoCo differs by {math.degrees(self.mujoco_difference):.3g} deg"
+        if self.raw_difference is not None:
+            text += f", MuJoCo from the raw file by {math.degrees(self.raw_difference):.3g} deg"
+        elif self.raw_note:
+            text += f" (no raw-file replay: {self.raw_note})"
         if self.trajectory.status is not Status.COMPLETED:  # the reader sees it first
             text = f"[{self.trajectory.status.name}: {self.trajectory.message}] {text}"
         return text
@@ -437,7 +541,7 @@ class FallSetup:
                 qps.clear()
             qp = qps[key] = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
                                             actuated=self.configurations[configuration])
-        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages)
+        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
         reference = AttitudeReference(self.theta0, self.theta_target,
                                       o.reference_fraction * self.flight_time, o.gain)
         return QPController(self.plant.layout, qp, servo, reference, self.h_world)
@@ -448,7 +552,7 @@ class FallSetup:
         what = f"fall of {self.spec.name}, configuration {configuration!r}"
         if self.options.engine == "compiled":
             traj = simulate_qp(self.stops or self.plant, ctrl, self.x0, self.flight_time, self.dt,
-                               self.control_period).check(what)
+                               self.control_period, drift_tol=math.inf).check(what)
         else:  # the stop crossings are recorded as events (the compiled loop records states only)
             events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi,
                                        f"{g.name} stop", terminal=False)
@@ -456,26 +560,59 @@ class FallSetup:
                                                   strict=True)
                            if math.isfinite(lo) or math.isfinite(hi))
             traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                            control_period=self.control_period, events=events).check(what)
+                            control_period=self.control_period, events=events,
+                            drift_tol=math.inf).check(what)
+        traj = self._judged(traj)
         run = self._summarise(configuration, traj, dict(ctrl.counters))
         if not self.options.validate:
             return run
-        twin = self.mujoco(configuration)
-        R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
-        R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
-        diff = float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
-        return dataclasses.replace(run, mujoco_difference=diff)
+        from reorient.sim.mujoco import RawImportError
 
-    def mujoco(self, configuration: str) -> Trajectory:
+        R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
+
+        def difference(twin: Trajectory) -> float:
+            R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
+            return float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
+
+        diff = difference(self.mujoco(configuration))
+        try:
+            raw, note = difference(self.mujoco(configuration, raw=True)), ""
+        except RawImportError as exc:
+            raw, note = None, exc.bound
+        return dataclasses.replace(run, mujoco_difference=diff, raw_difference=raw, raw_note=note)
+
+    def mujoco(self, configuration: str, raw: bool = False) -> Trajectory:
         """The same fall in MuJoCo (its own integrator and contact-free dynamics) with a fresh
-        controller of ``configuration`` in the loop."""
-        from reorient.sim.mujoco import floating_rollout
+        controller of ``configuration`` in the loop: the MJCF of the description's writer, or
+        with ``raw`` the robot's own URDF file through MuJoCo's own import
+        (:func:`reorient.sim.mujoco.raw_urdf_engine`, which raises
+        :class:`~reorient.sim.mujoco.RawImportError` when there is none or MuJoCo refuses it)."""
+        from reorient.sim.mujoco import floating_rollout, raw_urdf_engine
         from reorient.sim.mujoco_engine import FloatingTree
 
-        engine = FloatingTree(self.spec.to_mjcf(self.dt, stops=self.stops or False),
-                              self.spec.driven_joints)
+        stops = self.stops or False
+        engine = (raw_urdf_engine(self.spec, self.dt, stops) if raw else
+                  FloatingTree(self.spec.to_mjcf(self.dt, stops=stops), self.spec.plant_joints))
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
+
+    def motion_momentum(self, traj: Trajectory) -> float:
+        """The momentum the run's motion moves (kg m^2/s): the largest ``|B(phi) phi_dot|``, the
+        appendages' own momentum in the body (the hybrid robot appendix, eq. 11), over its
+        samples; the drift guard's scale (:data:`FALL_DRIFT_TOL`)."""
+        _, joints, _, rates = self.plant.layout.split(traj.x)
+        phi, phi_dot = GroupServo.for_plant(self.plant.joint_names,
+                                            self.spec.plant_groups).coordinates(joints, rates)
+        return max(float(np.linalg.norm(self.model.momentum_matrices(p)[1] @ v))
+                   for p, v in zip(phi.T, phi_dot.T, strict=True))
+
+    def _judged(self, traj: Trajectory) -> Trajectory:
+        """``traj`` (run with the guard off) held to :data:`FALL_DRIFT_TOL` of the larger of
+        its initial momentum and :meth:`motion_momentum` (module docstring)."""
+        scale = max(self.motion_momentum(traj), MOTION_FLOOR)
+        run = Run(traj.t, traj.x, traj.u, traj.momentum, traj.status, traj.events, "")
+        return guard(PlantEngine(self.stops or self.plant), run, self.dt, FALL_DRIFT_TOL, "flag",
+                     scale)
 
     def _summarise(self, name: str, traj: Trajectory, counters: dict[str, int]) -> FallRun:
         layout = self.plant.layout
@@ -484,10 +621,10 @@ class FallSetup:
         torque, speed, power, margin = {}, {}, {}, {}
         _, joints, _, rates = layout.split(traj.x)
         # the group coordinates the controller read, at every sample (one formula: the servo's)
-        phi, _ = GroupServo.for_plant(self.plant.joint_names, self.spec.appendages).coordinates(
+        phi, _ = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups).coordinates(
             joints, rates)
         limits = self.model.coordinate_limits
-        for k, (g, (lo, hi)) in enumerate(zip(self.spec.appendages, limits, strict=True)):
+        for k, (g, (lo, hi)) in enumerate(zip(self.spec.plant_groups, limits, strict=True)):
             idx = [self.plant.joint_names.index(j) for j in g.joints]
             tau, q_dot = traj.u[:, idx], rates[:, idx]
             torque[g.name] = float(np.abs(tau).max())
@@ -504,17 +641,19 @@ class FallSetup:
         """The plant, initial state and configurations of the fall ``options`` describes."""
         spec = options.spec
         model, plant, stops = _kit(options.robot).parts()
+        if stops is not None:  # a stop that holds its motor may ring too fast for the step
+            check_step(stops.stops, options.dt)
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
         quat0 = euler_to_quat(theta0)
-        phi0 = np.zeros(model.n_appendages)
+        phi0 = release_shape(spec, options.initial_shape)
         A0, _ = model.momentum_matrices(phi0)
         h_world = quat_to_matrix(quat0) @ A0 @ omega0
         q0 = np.zeros(len(plant.joint_names))
-        for g in spec.appendages:
-            for j, o in zip(g.joints, g.offsets, strict=True):
-                q0[plant.joint_names.index(j)] = o
+        for g, p in zip(spec.plant_groups, phi0, strict=True):
+            for j, r, o in zip(g.joints, g.ratios, g.offsets, strict=True):
+                q0[plant.joint_names.index(j)] = r * p + o
         x0 = plant.initial_state(quat0, q0, np.zeros_like(q0), h_world)
         theta_target = np.array([theta0[0], 0.0, 0.0])
         return cls(options, spec, t_f, model, plant, x0, h_world, theta0, theta_target,
@@ -528,11 +667,13 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
                reference_fraction: float = FallOptions.reference_fraction,
                weights: Sequence[float] = FallOptions.weights,
                configurations: Sequence[str] = (), validate: bool = False,
-               engine: str = FallOptions.engine) -> FallSetup:
+               engine: str = FallOptions.engine,
+               initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
     return FallSetup.from_options(FallOptions(robot, height, initial_attitude, initial_rate,
                                               configurations, dt, control_period, gain,
-                                              reference_fraction, weights, validate, engine))
+                                              reference_fraction, weights, validate, engine,
+                                              initial_shape))
 
 
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
@@ -560,7 +701,8 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
             dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
             weights: Sequence[float] = FallOptions.weights, validate: bool = False,
-            engine: str = FallOptions.engine) -> FallResult:
+            engine: str = FallOptions.engine,
+            initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallResult:
     """Drop ``robot`` from ``height`` (m) and level it by touchdown; one run per configuration.
 
     ``robot`` is a :class:`RobotSpec` with appendage groups and motors, or the hybrid robot's
@@ -570,8 +712,10 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
     initial yaw with roll = pitch = 0. ``engine`` is :data:`ENGINES`: ``"compiled"`` (default,
     the whole closed loop in one compiled call) or ``"python"`` (:func:`reorient.simulate`
     with Pinocchio's ABA and the Python controller, which also records the stop crossings as
-    events); they agree to round-off. Defaults: :class:`FallOptions`.
+    events); they agree to round-off. ``initial_shape`` is each group's coordinate at release
+    (:func:`release_shape`; default: its admissible value nearest 0). Defaults:
+    :class:`FallOptions`.
     """
     return run_fall(FallOptions(robot, height, initial_attitude, initial_rate, configurations,
                                 dt, control_period, gain, reference_fraction, weights, validate,
-                                engine))
+                                engine, initial_shape))

@@ -244,7 +244,10 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
 
 def run_planar(o: PlanarOptions) -> PlanarManeuver:
     """Simulate the maneuver ``o`` describes (module docstring)."""
-    o = dataclasses.replace(o, model=o.model.with_rotor(o.motor))
+    model = o.model.with_rotor(o.motor)
+    if model.limits is not None and o.motor is not None:  # the stops hold the motor's stall torque
+        model = model.with_limits(model.limits, o.motor.output_stall_torque)
+    o = dataclasses.replace(o, model=model)
     q_end = stroke_end(o.model, o.q0, o.rotation)
     ctrl = _controller(o, q_end)
     x0 = np.array([0.0, o.q0, 0.0, 0.0])
