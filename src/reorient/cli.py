@@ -532,10 +532,12 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     (`reorient scenarios`). The folder holds report.html (open it in a browser),
     summary.json, trajectory.parquet, and NAME.csv, NAME.json, NAME.png.
     """
+    from reorient.files import file_stem
     from reorient.report import write_report
 
     sf = _resolve(name, assignments)
-    out = Path("out") / sf.name if out is None else out
+    stem = file_stem(sf.name)
+    out = Path("out") / stem if out is None else out
     _check_out(out)
     record = _record(sf, ctx.obj)
     try:
@@ -557,8 +559,8 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
         axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
         click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
                                                         for a, v in zip(axes, error, strict=True)))
-    click.echo(f"table: {out / f'{sf.name}.csv'}; data: {out / f'{sf.name}.json'}; "
-               f"figure: {out / f'{sf.name}.png'}")
+    click.echo(f"table: {out / f'{stem}.csv'}; data: {out / f'{stem}.json'}; "
+               f"figure: {out / f'{stem}.png'}")
     click.echo(f"report: {report}")
 
 

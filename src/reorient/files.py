@@ -5,15 +5,48 @@ temporary file replaces the target in one rename (``os.replace``, atomic on POSI
 it raises -- including ``KeyboardInterrupt`` (SIGINT) and the CLI's SIGTERM -- the temporary
 file is deleted, so an interrupted command leaves neither a truncated file nor a mix of old
 and new results.
+
+:func:`file_stem` turns a user's name (a scenario's ``name``) into the stem of the files named
+after it: a slug of ASCII letters, digits, ``.``, ``_`` and ``-`` that cannot leave its folder
+(no ``/``, no leading dot, so no ``..``) and that every file system holds.
 """
 
 from __future__ import annotations
 
 import contextlib
 import os
+import re
 import tempfile
 from collections.abc import Iterator
 from pathlib import Path
+
+from reorient.errors import InvalidParameterError, InvalidTypeError
+
+#: longest file stem :func:`file_stem` gives (bytes): a file system's 255-byte name less room
+#: for a suffix and for the hidden temporary names (``.NAME.XXXXXXXX.tmp.json``,
+#: ``.NAME.XXXXXXXX.partial``) files are staged under
+MAX_STEM = 200
+
+_UNSAFE = re.compile(r"[^A-Za-z0-9._-]+")
+
+
+def file_stem(name: object, field: str = "name") -> str:
+    """The file stem of ``name``: every run of characters other than ASCII letters, digits,
+    ``.``, ``_`` and ``-`` replaced by one ``-``, runs of ``-`` made one, leading and trailing ``.`` and ``-``
+    stripped (``"../escaped"`` -> ``"escaped"``, ``"</script>"`` -> ``"script"``). Raises
+    :class:`~reorient.errors.InvalidParameterError` naming ``field`` when ``name`` is not a
+    string, has no letter or digit, or gives a stem longer than :data:`MAX_STEM` bytes."""
+    if not isinstance(name, str):
+        raise InvalidTypeError(field, name, "a string")
+    stem = re.sub(r"-{2,}", "-", _UNSAFE.sub("-", name)).strip(".-")
+    if not any(c.isalnum() for c in stem):
+        raise InvalidParameterError(field, name, "a name with a letter or a digit (it names the "
+                                    "report's files)")
+    if len(stem) > MAX_STEM:
+        raise InvalidParameterError(field, f"{name[:40]}... ({len(name.encode())} bytes)",
+                                    f"at most {MAX_STEM} characters of letters, digits, '.', '_' "
+                                    f"and '-' (it names the report's files)")
+    return stem
 
 
 @contextlib.contextmanager

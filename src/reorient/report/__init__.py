@@ -7,7 +7,8 @@
 * ``trajectory.parquet``: every run's samples (:meth:`RunRecord.trajectory_table`), and
   ``trajectory.csv`` on request;
 * ``NAME.csv``, ``NAME.json``, ``NAME.png``: the result's table, its fields as JSON and its
-  figure;
+  figure, ``NAME`` the scenario's name as a file stem (:func:`reorient.files.file_stem`: no
+  ``/``, no leading dot, so nothing is written outside the folder);
 * ``NAME.gif``, on request (``animation=True``) and when the result's class has one
   (:data:`reorient.plot.animate.ANIMATIONS`): the maneuver's animation, embedded in the page too.
 
@@ -25,6 +26,7 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from reorient.files import file_stem
 from reorient.report.record import RunRecord, header, unit
 
 #: the page of a report folder
@@ -56,6 +58,7 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
     (when the result has one)."""
     from reorient.report.html import render
 
+    name = file_stem(record.name)  # before any work: a name no file can carry is refused
     out = Path(out)
     out.parent.mkdir(parents=True, exist_ok=True)
     stage = Path(tempfile.mkdtemp(prefix=f".{out.name}.", suffix=".partial", dir=out.parent))
@@ -63,7 +66,6 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
     os.umask(umask)
     stage.chmod(0o777 & ~umask)  # a folder as mkdir makes it, not mkdtemp's private one
     try:
-        name = record.name
         png = _png(record.result)
         (stage / f"{name}.png").write_bytes(png)
         record.result.to_pandas().to_csv(stage / f"{name}.csv")
@@ -82,7 +84,8 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
         summary = record.summary()
         summary["report"] = str(out / REPORT)
         (stage / SUMMARY).write_text(json.dumps(summary, indent=2, allow_nan=False) + "\n")
-        title = f"{name}: {record.scenario.scenario.name}"
+        _inside(stage, files)
+        title = f"{record.name}: {record.scenario.scenario.name}"
         (stage / REPORT).write_text(render(record, {title: png}, files,
                                            {title: gif} if gif is not None else None),
                                     encoding="utf-8")
@@ -91,6 +94,14 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
         shutil.rmtree(stage, ignore_errors=True)
         raise
     return out / REPORT
+
+
+def _inside(stage: Path, files: list[str]) -> None:
+    """Assert that every file listed and every file in ``stage`` lies directly in it (the
+    boundary :func:`file_stem` keeps; checked, not assumed)."""
+    for f in [*files, *(p.name for p in stage.iterdir())]:
+        if (stage / f).resolve().parent != stage.resolve():
+            raise AssertionError(f"report file {f!r} is outside the report folder")
 
 
 def _publish(stage: Path, out: Path) -> None:

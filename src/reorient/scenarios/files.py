@@ -40,6 +40,7 @@ import numpy as np
 
 from reorient.constants import G_EARTH
 from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.files import file_stem
 from reorient.motor import Motor
 from reorient.results import Result
 from reorient.scenarios.registry import SCENARIOS, Scenario, scenario
@@ -522,6 +523,10 @@ def loads(text: str, name: str = "scenario", base: Path | None = None, file: str
 
 def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioFile:
     name = doc.value("name", "str", default=name)
+    try:
+        file_stem(name)  # the report's files are named after it
+    except InvalidParameterError as exc:
+        raise ScenarioFileError("name", exc.value, exc.bound, file) from None
     description = doc.value("description", "str", default="")
     task = doc.table("task")
     if task is None:
