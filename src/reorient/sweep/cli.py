@@ -14,7 +14,7 @@ from reorient.errors import ReorientError
 from reorient.sweep.executors import EXECUTORS
 from reorient.sweep.montecarlo import robustness as run_robustness
 from reorient.sweep.runner import run_sweep
-from reorient.sweep.spec import SweepSpec
+from reorient.sweep.spec import MAX_POINTS, SweepSpec
 
 
 def _executor_options(command: Callable[..., None]) -> Callable[..., None]:
@@ -39,20 +39,31 @@ def _executor_options(command: Callable[..., None]) -> Callable[..., None]:
 @_executor_options
 @click.option("--figure/--no-figure", default=True, show_default=True,
               help="Write the sweep's figure DIR/_sweep.png.")
+@click.option("--max-points", type=click.IntRange(min=1), default=MAX_POINTS, show_default=True,
+              help="Refuse a spec spanning more design points than this, before any work.")
 def sweep(spec: str, out: str, executor_name: str, workers: int | None, scheduler: str | None,
-          progress: bool | None, figure: bool) -> None:
+          progress: bool | None, figure: bool, max_points: int) -> None:
     """Run (or resume) the sweep of the TOML file SPEC into DIR.
 
     Killed and restarted with the same SPEC and DIR, it computes only the points DIR lacks;
-    ``pandas.read_parquet(DIR)`` reads the rows (one per design point)."""
+    ``pandas.read_parquet(DIR)`` reads the rows (one per design point). Exits 1 when any
+    point failed (its row's status says why)."""
     try:
-        report = run_sweep(SweepSpec.load(spec), out, executor_name, workers, scheduler,
+        report = run_sweep(SweepSpec.load(spec, max_points), out, executor_name, workers, scheduler,
                            sys.stderr.isatty() if progress is None else progress,
                            shlex.join(["reorient", *sys.argv[1:]]), figure)
     except ReorientError as exc:  # one line, exit 2, standalone or under reorient.cli.main
         click.echo(f"error: {exc}", err=True)
         raise click.exceptions.Exit(2) from None
     click.echo(report.summary())
+    _exit_on_failures(report.failed, report.n_points, report.first_failure)
+
+
+def _exit_on_failures(failed: int, total: int, first: str) -> None:
+    """One line on stderr and exit 1 when ``failed`` of ``total`` points failed."""
+    if failed:
+        click.echo(f"error: {failed} of {total} points failed (first: {first})", err=True)
+        raise click.exceptions.Exit(1)
 
 
 @click.command("robustness")
@@ -99,3 +110,4 @@ def robustness(out: str, n: int, seed: int, scenario: str, configuration: str | 
         click.echo(f"error: {exc}", err=True)
         raise click.exceptions.Exit(2) from None
     click.echo(result.summary())
+    _exit_on_failures(result.report.failed, result.report.n_points, result.report.first_failure)

@@ -4,7 +4,11 @@ An executor maps a picklable ``fn(*args)`` over tasks and yields the results as 
 (any order); the runner alone writes the store, so every executor gives the same rows.
 
 * ``inprocess`` (default): one after the other, here;
-* ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` (spawned);
+* ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` (spawned),
+  each tied to its parent (:func:`_tie_to_parent`): on Linux the kernel kills it when the
+  parent dies (``PR_SET_PDEATHSIG``, so even a SIGKILLed parent leaves no worker, and with the
+  workers gone multiprocessing's resource tracker exits too), elsewhere a watchdog thread
+  exits it within :data:`WATCHDOG_PERIOD`;
 * ``dask``: a ``distributed`` :class:`~distributed.Client` on a ``LocalCluster`` of
   ``workers`` single-threaded processes, or on the scheduler at ``scheduler`` (a real cluster;
   the ``scale`` extra installs Dask).
@@ -25,6 +29,11 @@ EXECUTORS = ("inprocess", "processes", "dask")
 #: seconds to wait for a Dask scheduler before refusing its address
 CONNECT_TIMEOUT = 10.0
 
+#: seconds between a worker's checks that its parent lives (where there is no PDEATHSIG)
+WATCHDOG_PERIOD = 1.0
+#: ``prctl`` option: the signal the kernel sends a process when its parent exits (linux/prctl.h)
+PR_SET_PDEATHSIG = 1
+
 Mapper = Callable[[Callable[..., Any], Sequence[tuple[Any, ...]]], Iterator[Any]]
 
 
@@ -37,12 +46,38 @@ def _serial(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterato
         yield fn(*args)
 
 
+def _tie_to_parent(parent: int) -> None:
+    """Worker initializer: end this process when ``parent`` (the pid that started it) dies."""
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+            if os.getppid() != parent:  # the parent died before the call
+                os._exit(1)
+            return
+
+    def watch() -> None:
+        import time
+
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_PERIOD)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="reorient-parent-watchdog", daemon=True).start()
+
+
 @contextlib.contextmanager
 def _processes(workers: int) -> Iterator[Mapper]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_tie_to_parent, initargs=(os.getpid(),)) as pool:
         def mapper(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
             futures = [pool.submit(fn, *args) for args in tasks]
             try:

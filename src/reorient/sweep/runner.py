@@ -2,9 +2,11 @@
 
 Each design point runs the spec's scenario (:meth:`reorient.scenarios.Scenario.run`) at its
 options and becomes one row: ``point`` (its index), the swept key paths, ``status`` (``"ok"``
-or the typed error that made the point infeasible) and the result's metrics
-(:func:`metrics_of`). Chunks are independent pure functions of ``(spec, k)``, so a resumed
-sweep computes only the chunks the store lacks (:meth:`Store.missing
+or the error that made the point fail, on one line: a typed error of an infeasible point, or
+any other exception, which is a point that errored all the same) and the result's metrics
+(:func:`metrics_of`). The :class:`SweepReport` counts the failed points of the whole store and
+``reorient sweep`` exits 1 when there are any. Chunks are independent pure functions of
+``(spec, k)``, so a resumed sweep computes only the chunks the store lacks (:meth:`Store.missing
 <reorient.sweep.store.Store.missing>`) and every executor writes the same rows.
 """
 
@@ -13,6 +15,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import sys
 import time
 from collections.abc import Mapping
 from dataclasses import dataclass
@@ -21,7 +24,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient.errors import ReorientError
 from reorient.sweep.executors import executor
 from reorient.sweep.spec import SweepSpec
 from reorient.sweep.store import Store
@@ -66,27 +68,29 @@ def metrics_of(result: Any) -> dict[str, float]:
 
 def evaluate_chunk(spec: Mapping[str, Any], k: int) -> tuple[int, list[dict[str, Any]]]:
     """The rows of chunk ``k`` of ``spec`` (a :meth:`SweepSpec.to_dict`), in point order."""
-    s = SweepSpec.from_mapping(spec)
-    points = s.points()
+    s = SweepSpec.from_mapping(spec, max_points=sys.maxsize)  # the runner held it to its limit
+    start = k * s.chunk
     runner, base = s.base()
     rows = []
-    for i in range(k * s.chunk, min(len(points), (k + 1) * s.chunk)):
-        row: dict[str, Any] = {"point": i, **points[i]}
+    for i, point in enumerate(s.points(start, start + s.chunk), start):
+        row: dict[str, Any] = {"point": i, **point}
         try:
-            result = runner.run(s.options(points[i], base))
+            result = runner.run(s.options(point, base))
             row["status"] = "ok"
             row.update(metrics_of(result))
-        except ReorientError as exc:
-            row["status"] = f"{type(exc).__name__}: {exc}"
+        except Exception as exc:  # a failed point is a row (module docstring), not a lost sweep
+            row["status"] = " ".join(f"{type(exc).__name__}: {exc}".split())
         rows.append(row)
     return k, rows
+
 
 
 @dataclass(frozen=True)
 class SweepReport:
     """What a run of :func:`run_sweep` did: ``computed`` chunks (this run), ``skipped`` (already
     complete), ``corrupted`` (found damaged and recomputed), ``seconds`` of wall time and
-    ``points_per_second`` over the points computed."""
+    ``points_per_second`` over the points computed; ``failed`` points of the whole store
+    (a status other than ``"ok"``) and the status of the first of them."""
 
     out: Path
     n_points: int
@@ -96,13 +100,19 @@ class SweepReport:
     corrupted: tuple[int, ...]
     seconds: float
     points_per_second: float
+    failed: int = 0
+    first_failure: str = ""
 
     def summary(self) -> str:
         text = (f"{self.n_points} points in {self.n_chunks} chunks under {self.out}: computed "
                 f"{len(self.computed)}, already done {len(self.skipped)}")
         if self.corrupted:
             text += f", corrupted and recomputed {list(self.corrupted)}"
-        return text + f" ({self.seconds:.2f} s, {self.points_per_second:.3g} points/s)"
+        text += f" ({self.seconds:.2f} s, {self.points_per_second:.3g} points/s)"
+        if self.failed:  # the reader sees it first
+            text = (f"[{self.failed} of {self.n_points} points failed; first: "
+                    f"{self.first_failure}] {text}")
+        return text
 
 
 def _progress(total: int, enabled: bool) -> Any:
@@ -131,12 +141,12 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor_name: str = "inprocess"
     """Compute what ``out`` lacks of ``spec`` on the executor (:func:`~reorient.sweep.
     executors.executor`), write each chunk as it finishes, and draw the sweep's figure."""
     start = time.perf_counter()
-    points = spec.points()
-    chunks = {k: range(k * spec.chunk, min(len(points), (k + 1) * spec.chunk))
-              for k in range(math.ceil(len(points) / spec.chunk))}
+    n_points = spec.n_points  # counted, not drawn: each chunk draws its own points
+    chunks = {k: range(k * spec.chunk, min(n_points, (k + 1) * spec.chunk))
+              for k in range(math.ceil(n_points / spec.chunk))}
     store = Store(out)
     store.open({"digest": spec.digest, "spec": spec.to_dict(), "version": package_version(),
-                "command": command, "n_points": len(points)})
+                "command": command, "n_points": n_points})
     missing = store.missing(chunks)
     for k in missing.corrupted:
         store.discard(k)
@@ -156,9 +166,23 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor_name: str = "inprocess"
     done = sum(len(chunks[k]) for k in todo)
     if figure:
         _draw(store, spec)
-    return SweepReport(store.root, len(points), len(chunks), tuple(sorted(todo)),
+    failed, first = _failures(store)
+    return SweepReport(store.root, n_points, len(chunks), tuple(sorted(todo)),
                        tuple(k for k in chunks if k not in todo), missing.corrupted, seconds,
-                       done / seconds if seconds > 0 else math.inf)
+                       done / seconds if seconds > 0 else math.inf, failed, first)
+
+
+def _failures(store: Store) -> tuple[int, str]:
+    """How many rows of the store failed, and the status of the first (by point)."""
+    import pyarrow.compute as pc
+    import pyarrow.parquet as pq
+
+    table = pq.read_table(store.root, columns=["point", "status"])
+    bad = table.filter(pc.not_equal(table.column("status"), "ok"))
+    if not bad.num_rows:
+        return 0, ""
+    first = bad.take([pc.index(bad.column("point"), pc.min(bad.column("point"))).as_py()])
+    return bad.num_rows, str(first.column("status")[0].as_py())
 
 
 def _table(rows: list[dict[str, Any]]) -> pd.DataFrame:

@@ -25,16 +25,23 @@ of every ``values`` list and ``n`` evenly spaced points of every ``{low, high}``
 and ``lhs`` use :mod:`scipy.stats.qmc` seeded with ``seed``. A ``values`` axis of a sampled
 method takes item ``floor(u * len)`` of the unit coordinate ``u``. Points are a pure function
 of the spec, so a resumed sweep recomputes exactly the points it lacks.
+
+A spec is counted before anything is drawn (:attr:`SweepSpec.n_points`, a product of Python
+integers): more than ``max_points`` (default :data:`MAX_POINTS`; ``reorient sweep
+--max-points`` lifts it) is refused at construction, naming ``n`` (or ``parameters`` for a
+grid of ``values`` lists only). A chunk draws only its own points (:meth:`SweepSpec.points`
+with ``start``/``stop``): the grid by index, ``random`` and ``sobol`` by skipping ahead in
+their streams; ``lhs`` has no stream and draws all ``n`` coordinates (``n x d`` floats).
 """
 
 from __future__ import annotations
 
 import dataclasses
 import hashlib
-import itertools
 import json
 import math
 import tomllib
+import warnings
 from collections.abc import Mapping
 from dataclasses import dataclass
 from pathlib import Path
@@ -42,13 +49,17 @@ from typing import Any
 
 import numpy as np
 
-from reorient.errors import InvalidParameterError
+from reorient._validate import real
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.scenarios.registry import SCENARIOS, Scenario, scenario
 
 #: sampling methods of a spec
 METHODS = ("grid", "random", "sobol", "lhs")
 #: points per chunk when the spec does not say
 DEFAULT_CHUNK = 16
+#: most design points a spec may span unless its ``max_points`` says otherwise: a million runs
+#: of the fastest scenario take hours, and the store holds one row per point
+MAX_POINTS = 10**6
 _KEYS = frozenset({"scenario", "method", "n", "seed", "chunk", "parameters", "fixed", "metric"})
 
 
@@ -62,7 +73,11 @@ class Axis:
     high: float | None = None
 
     def __post_init__(self) -> None:
+        if not isinstance(self.path, str) or not self.path:
+            raise InvalidTypeError("path", self.path, "a key path (text)")
         if self.values is not None:
+            if not isinstance(self.values, tuple):
+                raise InvalidTypeError(f"parameters.{self.path}", self.values, "a tuple of values")
             if self.low is not None or self.high is not None or not self.values:
                 raise InvalidParameterError(f"parameters.{self.path}", self.values,
                                             "a non-empty { values = [...] } or { low, high }")
@@ -70,7 +85,10 @@ class Axis:
         if self.low is None or self.high is None:
             raise InvalidParameterError(f"parameters.{self.path}", (self.low, self.high),
                                         "{ values = [...] } or { low = ..., high = ... }")
-        lo, hi = float(self.low), float(self.high)
+        lo, hi = real(f"parameters.{self.path}.low", self.low), real(f"parameters.{self.path}.high",
+                                                                     self.high)
+        object.__setattr__(self, "low", lo)
+        object.__setattr__(self, "high", hi)
         if not (math.isfinite(lo) and math.isfinite(hi)) or lo > hi:
             raise InvalidParameterError(f"parameters.{self.path}", (self.low, self.high),
                                         "finite low <= high")
@@ -149,36 +167,60 @@ class SweepSpec:
     chunk: int = DEFAULT_CHUNK
     fixed: tuple[tuple[str, Any], ...] = ()
     metric: str | None = None
+    #: the most points this spec may span (module docstring); not part of the spec's digest
+    max_points: int = dataclasses.field(default=MAX_POINTS, compare=False)
 
     def __post_init__(self) -> None:
-        _, base = self.base()
-        for path, value in self.fixed:
-            base = set_path(base, path, value)
-        if self.method not in METHODS:
+        if not isinstance(self.scenario, str):
+            raise InvalidTypeError("scenario", self.scenario, "a scenario name or file")
+        if not isinstance(self.method, str) or self.method not in METHODS:
             raise InvalidParameterError("method", self.method, f"one of {METHODS}")
+        if not isinstance(self.axes, tuple) or not all(isinstance(a, Axis) for a in self.axes):
+            raise InvalidTypeError("axes", self.axes, "a tuple of Axis")
         if not self.axes:
             raise InvalidParameterError("parameters", {}, "at least one swept key path")
+        for key in ("n", "seed", "chunk", "max_points"):
+            v = getattr(self, key)
+            if isinstance(v, bool) or not (isinstance(v, int) or (v is None and key == "n")):
+                raise InvalidTypeError(key, v, "an integer")
+        if self.metric is not None and not isinstance(self.metric, str):
+            raise InvalidTypeError("metric", self.metric, "a column name")
+        if self.max_points < 1:
+            raise InvalidParameterError("max_points", self.max_points, "an integer >= 1")
+        if not isinstance(self.fixed, tuple) or not all(
+                isinstance(f, tuple) and len(f) == 2 and isinstance(f[0], str) for f in self.fixed):
+            raise InvalidTypeError("fixed", self.fixed, "a tuple of (key path, value) pairs")
         paths = [a.path for a in self.axes]
         if len(set(paths)) != len(paths):
             raise InvalidParameterError("parameters", paths, "distinct key paths")
         both = sorted(set(paths) & {p for p, _ in self.fixed})
         if both:
             raise InvalidParameterError("fixed", both, "key paths not also swept in [parameters]")
-        for a in self.axes:
-            get_path(base, a.path)
         ranged = any(a.values is None for a in self.axes)
         if self.n is None and (self.method != "grid" or ranged):
             raise InvalidParameterError("n", None, "the number of points (grid: per range axis)")
-        if self.n is not None and (not isinstance(self.n, int) or self.n < 1 or
-                                   (self.method == "grid" and ranged and self.n < 2)):
+        if self.n is not None and (self.n < 1 or (self.method == "grid" and ranged and self.n < 2)):
             raise InvalidParameterError("n", self.n, "an integer >= 1 (>= 2 per grid range axis)")
-        if not isinstance(self.chunk, int) or self.chunk < 1:
+        if self.chunk < 1:
             raise InvalidParameterError("chunk", self.chunk, "an integer >= 1")
-        if not isinstance(self.seed, int):
-            raise InvalidParameterError("seed", self.seed, "an integer")
+        if self.n_points > self.max_points:
+            key = "n" if self.method != "grid" or ranged else "parameters"
+            raise InvalidParameterError(key, self.n if key == "n" else [a.path for a in self.axes],
+                                        f"a spec of at most {self.max_points} points (it spans "
+                                        f"{self.n_points}; max_points, reorient sweep "
+                                        f"--max-points, lifts the limit)")
+        _, base = self.base()
+        for path, value in self.fixed:
+            base = set_path(base, path, value)
+        for a in self.axes:
+            get_path(base, a.path)
 
     @classmethod
-    def from_mapping(cls, data: Mapping[str, Any]) -> SweepSpec:
+    def from_mapping(cls, data: Mapping[str, Any], max_points: int = MAX_POINTS) -> SweepSpec:
+        """The spec of the TOML keys ``data`` (module docstring), spanning at most
+        ``max_points`` points."""
+        if not isinstance(data, Mapping):
+            raise InvalidTypeError("spec", data, "a table of the spec's keys")
         unknown = set(data) - _KEYS
         if unknown:
             raise InvalidParameterError("spec", sorted(unknown), f"keys among {sorted(_KEYS)}")
@@ -200,11 +242,11 @@ class SweepSpec:
             raise InvalidParameterError("fixed", fixed, "a table of key path = value")
         return cls(data["scenario"], data.get("method", "grid"), tuple(axes), data.get("n"),
                    data.get("seed", 0), data.get("chunk", DEFAULT_CHUNK),
-                   tuple((str(k), v) for k, v in fixed.items()), data.get("metric"))
+                   tuple((str(k), v) for k, v in fixed.items()), data.get("metric"), max_points)
 
     @classmethod
-    def load(cls, path: str | Path) -> SweepSpec:
-        """The spec in the TOML file ``path``."""
+    def load(cls, path: str | Path, max_points: int = MAX_POINTS) -> SweepSpec:
+        """The spec in the TOML file ``path`` (at most ``max_points`` points)."""
         try:
             text = Path(path).read_text()
         except OSError as exc:
@@ -217,7 +259,7 @@ class SweepSpec:
         name = data.get("scenario")
         if isinstance(name, str) and name not in SCENARIOS and name.endswith(".toml"):
             data["scenario"] = str((Path(path).parent / name).resolve())  # beside the spec
-        return cls.from_mapping(data)
+        return cls.from_mapping(data, max_points)
 
     def to_dict(self) -> dict[str, Any]:
         """The spec as plain data (the TOML keys), what the store records."""
@@ -232,21 +274,50 @@ class SweepSpec:
         """SHA-256 of the spec's canonical JSON: a store holds the points of one digest."""
         return hashlib.sha256(json.dumps(self.to_dict(), sort_keys=True).encode()).hexdigest()
 
-    def points(self) -> list[dict[str, Any]]:
-        """The design points, each ``{key path: value}``, in a fixed order."""
+    @property
+    def n_points(self) -> int:
+        """How many design points the spec spans, counted without drawing them."""
+        if self.method == "grid":
+            return math.prod(len(a.values) if a.values is not None else int(self.n or 0)
+                             for a in self.axes)
+        return int(self.n or 0)
+
+    def points(self, start: int = 0, stop: int | None = None) -> list[dict[str, Any]]:
+        """The design points ``start .. stop - 1`` (default: all), each ``{key path: value}``,
+        in a fixed order; a slice draws only its own points (module docstring)."""
+        total = self.n_points
+        stop = total if stop is None else min(stop, total)
+        start = max(0, min(start, stop))
         if self.method == "grid":
             grids = [a.grid(self.n or 0) for a in self.axes]
-            return [{a.path: _plain(v) for a, v in zip(self.axes, combo, strict=True)}
-                    for combo in itertools.product(*grids)]
-        d, n = len(self.axes), int(self.n or 0)
+            sizes = [len(g) for g in grids]
+            out = []
+            for i in range(start, stop):  # row-major, as itertools.product enumerates
+                combo, rest = [], i
+                for g, m in zip(reversed(grids), reversed(sizes), strict=True):
+                    rest, j = divmod(rest, m)
+                    combo.append(g[j])
+                out.append({a.path: _plain(v) for a, v in zip(self.axes, reversed(combo),
+                                                               strict=True)})
+            return out
+        d, n = len(self.axes), stop - start
         if self.method == "random":
-            u = np.random.default_rng(self.seed).random((n, d))
+            rng = np.random.default_rng(self.seed)
+            rng.bit_generator.advance(start * d)  # one 64-bit draw per double
+            u = rng.random((n, d))
         else:
             from scipy.stats import qmc
 
-            engine = (qmc.Sobol(d, scramble=True, seed=self.seed) if self.method == "sobol"
-                      else qmc.LatinHypercube(d, seed=self.seed))
-            u = engine.random(n)
+            if self.method == "sobol":
+                engine = qmc.Sobol(d, scramble=True, seed=self.seed)
+                if start:
+                    engine.fast_forward(start)
+                with warnings.catch_warnings():  # a chunk's slice need not be a power of 2
+                    if (start, stop) != (0, total):
+                        warnings.simplefilter("ignore", UserWarning)
+                    u = engine.random(n)
+            else:
+                u = qmc.LatinHypercube(d, seed=self.seed).random(total)[start:stop]
         cols = [a.pick(u[:, j]) for j, a in enumerate(self.axes)]
         return [{a.path: _plain(cols[j][i]) for j, a in enumerate(self.axes)} for i in range(n)]
 
@@ -274,7 +345,7 @@ class SweepSpec:
         return opts
 
     def n_chunks(self) -> int:
-        return math.ceil(len(self.points()) / self.chunk)
+        return math.ceil(self.n_points / self.chunk)
 
 
 def _plain(v: Any) -> Any:

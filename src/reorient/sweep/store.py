@@ -10,7 +10,9 @@ the Parquet dataset reader). Beside them:
 
 Writes are atomic: a chunk is written to a hidden temporary file, flushed to disk, its digest
 written (same way), then both renamed into place, digest first (``os.replace``). A kill at any
-moment leaves either the previous state or a complete chunk, never a partial one that counts.
+moment leaves either the previous state or a complete chunk, never a partial one that counts;
+an interrupted write deletes its temporary file, and the temporary file of a SIGKILLed writer
+(its pid in the name) is deleted by the next :meth:`Store.open`.
 A chunk whose file, digest or rows do not check is *corrupted*: :meth:`Store.missing` reports
 it and the runner recomputes it.
 """
@@ -59,11 +61,15 @@ def _alive(pid: int) -> bool:
 
 def _atomic_write(path: Path, data: bytes) -> None:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    with open(tmp, "wb") as f:
-        f.write(data)
-        f.flush()
-        os.fsync(f.fileno())
-    os.replace(tmp, path)
+    try:
+        with open(tmp, "wb") as f:
+            f.write(data)
+            f.flush()
+            os.fsync(f.fileno())
+        os.replace(tmp, path)
+    except BaseException:  # an interrupt (SIGINT, the CLI's SIGTERM) included: no temporary left
+        tmp.unlink(missing_ok=True)
+        raise
 
 
 @dataclass(frozen=True)
