@@ -149,13 +149,19 @@ def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule
     on).
     """
     times = schedule.times
+    steps = np.diff(times)
     x = engine.start(x0)
-    ts, xs, us, hs = [float(times[0])], [x], [], [engine.momentum(x)]
+    n = len(steps) + 1  # the most samples the run can record
+    ts, xs, us, hs = _Rows(n), _Rows(n), _Rows(n), _Rows(n)
+    ts.add(times[0])
+    xs.add(x)
+    hs.add(engine.momentum(x))
     records: list[EventRecord] = []
     status, detail = Status.COMPLETED, ""
-    for k, h in enumerate(schedule.steps):
-        t = float(times[k])
-        us.append(inputs.sample(t, x))
+    t_end = float(times[0])
+    for k in range(n - 1):
+        t, h = float(times[k]), float(steps[k])
+        us.add(inputs.sample(t, x))
         try:
             step = engine.step(t, x, h, inputs, events)
         except (*_FLOAT_FAILURES, ValueError) as exc:
@@ -169,16 +175,41 @@ def run(engine: Engine, inputs: AppliedInput, x0: np.ndarray, schedule: Schedule
             break
         records.extend(step.events)
         x = step.x
-        ts.append(step.events[-1].t if step.stopped else float(times[k + 1]))
-        xs.append(x)
-        hs.append(engine.momentum(x))
+        t_end = step.events[-1].t if step.stopped else float(times[k + 1])
+        ts.add(t_end)
+        xs.add(x)
+        hs.add(engine.momentum(x))
         if step.stopped:
             status = Status.EVENT
             break
     if status is not Status.FAILED:
-        us.append(inputs.sample(ts[-1], x))
-    return Run(np.array(ts), np.array(xs), np.array(us), np.array(hs), status, tuple(records),
-               detail)
+        us.add(inputs.sample(t_end, x))
+    return Run(ts.array(), xs.array(), us.array(), hs.array(), status, tuple(records), detail)
+
+
+class _Rows:
+    """The samples of one quantity in one array preallocated for ``n`` rows, allocated at the
+    first row (whose shape every row has): a run of ``n`` steps holds ``4 n`` arrays' worth of
+    numbers, not ``4 n`` Python objects (issue 26: 10^6 RK4 steps 619 MB peak before)."""
+
+    def __init__(self, n: int) -> None:
+        self.n, self.k = n, 0
+        self.buf: np.ndarray | None = None
+
+    def add(self, row: object) -> None:
+        a = np.asarray(row)
+        if self.buf is None:
+            self.buf = np.empty((self.n, *a.shape), dtype=np.result_type(a.dtype, np.float64))
+        elif a.shape != self.buf.shape[1:]:  # never broadcast a row into shape
+            raise ValueError(f"a sample of shape {a.shape} among samples of {self.buf.shape[1:]}")
+        self.buf[self.k] = a
+        self.k += 1
+
+    def array(self) -> np.ndarray:
+        """The rows added (a copy when fewer than ``n``, so a short run keeps no spare rows)."""
+        if self.buf is None:
+            return np.empty(0)
+        return self.buf if self.k == self.n else self.buf[:self.k].copy()
 
 
 def drift_tolerance(drift_tol: float) -> float:

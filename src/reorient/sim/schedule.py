@@ -25,7 +25,9 @@ from reorient.errors import InvalidParameterError
 DEFAULT_DT = 1e-3
 #: a duration within this fraction of a step of a whole number of steps counts as whole
 STEP_MATCH = 1e-9
-#: most steps a run may take (its samples are kept: 1e7 steps of a 4-state plant are ~0.3 GB)
+#: most steps a run may take. Its samples are kept in preallocated arrays: 7 float64 a step for a
+#: 4-state, 1-input plant (t, x, u, momentum), so 10^7 steps hold 0.56 GB; 10^6 RK4 steps of
+#: ``simulate`` peak at 119 MB resident (``benchmarks/bench_memory.py``)
 MAX_STEPS = 10_000_000
 
 
