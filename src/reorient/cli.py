@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -214,7 +215,7 @@ def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia
         raise InvalidParameterError("--tolerance", tolerance, "in [0, 1)")
     if out is not None:
         _check_out(out)
-    given = {"angle": ("--angle-deg", angle_deg), "q_min": ("--q-min-deg", q_min_deg),
+    given = {"rotation": ("--angle-deg", angle_deg), "q_min": ("--q-min-deg", q_min_deg),
              "q_max": ("--q-max-deg", q_max_deg)}
     with _working("sizing and simulating the tail ..."), _as_given(given):
         report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
@@ -670,18 +671,27 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGINT, _on_sigint)
     except ValueError:  # not the main thread: leave the signals alone
         previous = None
+    caught = warnings.catch_warnings(record=True)
     try:
-        code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
-                        obj=None if argv is None else list(argv))
+        with caught as seen:
+            warnings.simplefilter("default")
+            try:
+                code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
+                                obj=None if argv is None else list(argv))
+            except BaseException:
+                if os.environ.get(DEBUG_ENV):
+                    _warned(seen)
+                raise
+        _warned(seen)  # a command that succeeded: its warnings, one line each, after its output
         if isinstance(code, int) and not isinstance(code, bool):  # a command's Exit(code)
             return code
     except (SimulationFailedError, DriftError) as exc:
         _traceback()
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 1
     except ReorientError as exc:
         _traceback()
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted: no partial files were left", file=sys.stderr)
@@ -704,8 +714,8 @@ def main(argv: list[str] | None = None) -> int:
             return 143 if _SIGNALLED[0] == signal.SIGTERM else 130
         if os.environ.get(DEBUG_ENV):
             raise
-        print(f"error: unexpected {type(exc).__name__}: {exc} (--debug shows the traceback; "
-              "please report it)", file=sys.stderr)
+        print(f"error: unexpected {type(exc).__name__}: {one_line(exc)} (--debug shows the "
+              "traceback; please report it)", file=sys.stderr)
         return 1
     finally:
         if previous is not None:
@@ -714,6 +724,22 @@ def main(argv: list[str] | None = None) -> int:
         if debug_before is None:
             os.environ.pop(DEBUG_ENV, None)  # --debug lasts one call
     return 0
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line (runs of whitespace, newlines included, made one space)."""
+    return " ".join(str(exc).split())
+
+
+def _warned(seen: list[warnings.WarningMessage] | None) -> None:
+    """The warnings a command raised, each distinct one once, on one line of stderr: after an
+    error none is shown (the error is the one line), except with ``--debug``."""
+    shown = set()
+    for w in seen or ():
+        text = f"warning: {w.category.__name__}: {one_line(w.message)}"  # type: ignore[arg-type]
+        if text not in shown:
+            shown.add(text)
+            print(text, file=sys.stderr)
 
 
 def _traceback() -> None:

@@ -11,6 +11,24 @@ class ReorientError(Exception):
     """Base class of every error this package raises on purpose."""
 
 
+#: longest quoted value in a message (characters); a longer repr is cut in the middle
+MAX_QUOTE = 200
+
+
+def quoted(value: object) -> str:
+    """``repr(value)`` on one line (an array's rows joined by spaces) and at most
+    :data:`MAX_QUOTE` characters, so every message prints as one line."""
+    try:
+        text = repr(value)
+    except Exception:  # a value whose repr fails is still named
+        text = f"<{type(value).__name__}>"
+    if "\n" in text or "\r" in text:
+        text = " ".join(text.split())
+    if len(text) > MAX_QUOTE:
+        text = f"{text[:MAX_QUOTE // 2]}...({len(text)} characters)...{text[-20:]}"
+    return text
+
+
 class InvalidParameterError(ReorientError, ValueError):
     """A parameter is NaN, of the wrong shape, or outside its physical bound."""
 
@@ -18,7 +36,7 @@ class InvalidParameterError(ReorientError, ValueError):
         self.field = field
         self.value = value
         self.bound = bound
-        super().__init__(f"{field} = {value!r} is invalid: must be {bound}")
+        super().__init__(f"{field} = {quoted(value)} is invalid: must be {' '.join(str(bound).split())}")
 
 
 class UnrealizableError(InvalidParameterError):
@@ -32,6 +50,11 @@ class SingularityError(ReorientError, ArithmeticError):
 
 class InfeasibleError(ReorientError):
     """A task or a constrained problem has no solution within the stated limits."""
+
+
+class SolverError(ReorientError, RuntimeError):
+    """An external solver (IPOPT through CasADi) failed on the problem it was given rather than
+    returning a status: the message names the problem and quotes the solver on one line."""
 
 
 class NotApplicableError(ReorientError, ValueError):

@@ -51,13 +51,18 @@ class MissingJointError(InvalidParameterError):
 
 
 def _load_urdf(urdf: str | Path) -> pin.Model:
-    text = str(urdf)
-    if "<robot" in text:
+    """Pinocchio's free-flyer model of ``urdf`` (text or a path, read as
+    :func:`reorient.robot.urdf.read_urdf` reads it); Pinocchio's refusal of the text is an
+    :class:`InvalidParameterError` naming ``urdf``."""
+    from reorient.robot.urdf import urdf_text
+
+    text = urdf_text(urdf)
+    try:
         return pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
-    path = Path(text)
-    if not path.is_file():
-        raise InvalidParameterError("urdf", text, "URDF text or the path of a URDF file")
-    return pin.buildModelFromUrdf(str(path), pin.JointModelFreeFlyer())
+    except (ValueError, RuntimeError) as exc:
+        shown = str(urdf) if isinstance(urdf, Path) or "<robot" not in str(urdf) else "the URDF text"
+        raise InvalidParameterError("urdf", shown, f"a URDF model Pinocchio reads (it says: "
+                                    f"{' '.join(str(exc).split())})") from None
 
 
 def _check_free_flyer(model: pin.Model) -> None:

@@ -142,8 +142,14 @@ class PlanarTwoBody:
     @cached_property
     def mu(self) -> float:
         """Effective (reduced) mass ``m0 m1 / (m0 + m1)`` (the planar tail paper, sec. 2.1; the
-        motor template report, eq. (50))."""
-        return self.body_mass * self.appendage_mass / self.total_mass
+        motor template report, eq. (50)); as ``m_small / (1 + m_small / m_large)`` when the
+        product overflows (a 1e308 kg tail on a 2 kg body: ``mu`` is 2 kg, not infinite)."""
+        m0, m1 = self.body_mass, self.appendage_mass
+        product = m0 * m1
+        if product < math.inf:
+            return product / self.total_mass
+        small, large = min(m0, m1), max(m0, m1)
+        return small / (1.0 + small / large)
 
     @cached_property
     def d00(self) -> float:

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, SolverError, quoted
 
 #: IPOPT options of every plan: quiet, exact Hessian, MUMPS; the NLP's functions with common
 #: subexpressions eliminated (halves the evaluation time of a tree's kinematics)
@@ -218,7 +218,12 @@ class Transcription:
             solver = self.warm_solver()
             warm = {"lam_x0": multipliers[0], "lam_g0": multipliers[1]}
         start = time.perf_counter()
-        out = solver(x0=z0, p=params, lbx=lo, ubx=hi, lbg=glo, ubg=ghi, **warm)
+        try:
+            out = solver(x0=z0, p=params, lbx=lo, ubx=hi, lbg=glo, ubg=ghi, **warm)
+        except RuntimeError as exc:  # CasADi's own error, e.g. a non-finite bound or guess
+            raise SolverError(f"the collocation problem (parameters {quoted(params.tolist())}, "
+                              f"start {quoted(np.asarray(x0).tolist())}) failed in IPOPT: "
+                              f"{' '.join(str(exc).split())[:300]}") from None
         elapsed = time.perf_counter() - start
         stats = solver.stats()
         z = np.asarray(out["x"]).ravel()

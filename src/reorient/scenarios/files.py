@@ -253,6 +253,8 @@ def _motor(t: _Table, file: str, urdf_joint: Any = None) -> Motor:
         fields["gear_ratio"] = t.value("gear_ratio", "float", "gear_ratio", default=1.0)
         fields["max_current"] = t.value("max_current", "float", "max_current", default=None)
         factory = Motor.from_datasheet
+        # the output line is derived from every datasheet value: its errors name the table
+        t.origin.update({k: (t.path, t.data) for k in ("stall_torque", "no_load_speed")})
         if beta is not None:
             raise ScenarioFileError(_join(t.path, "current_limit"), beta,
                                     "absent with datasheet values (give max_current in A)", file)
@@ -611,7 +613,12 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
         fields["validate"] = mujoco
     doc.done(("name", "description", "robot", "motors", "task", "controller", "simulation", "validation"))
     options = _build(sc.options, fields, doc, file)
-    check_size(kind, options, max_steps, file)
+    try:
+        check_size(kind, options, max_steps, file)
+    except ScenarioFileError:
+        raise
+    except InvalidParameterError as exc:
+        raise _located(exc, doc.origin, file) from None
     return ScenarioFile(name, description, doc_text(text), None, sc, options,
                         math.radians(bound_deg), mujoco)
 
@@ -623,19 +630,31 @@ def doc_text(text: str) -> str:
 
 def predicted_steps(kind: str, options: Any) -> int:
     """Integrator steps the run of ``options`` will take (every configuration of a fall, every
-    strategy of a flight); 0 for the scenarios not counted."""
+    strategy of a flight); 0 for the scenarios not counted. A count too large to be a number
+    (``height = 1e308``) is an :class:`InvalidParameterError` naming the option that makes it."""
     if kind == "fall":
         from reorient.scenarios.fall import configurations
 
         runs = len(configurations(options.spec, options.configurations))
-        return math.ceil(math.sqrt(2.0 * options.height / G_EARTH) / options.dt) * runs
+        return _steps("height", options.height, math.sqrt(2.0 * options.height / G_EARTH),
+                      options.dt) * runs
     if kind == "planar":
-        return math.ceil((options.duration + options.settle) / options.dt)
+        return _steps("duration", options.duration, options.duration + options.settle, options.dt)
     if kind == "biped-flight":
         from reorient.scenarios.biped import STRATEGIES
 
-        return math.ceil(options.flight_time / options.dt) * len(STRATEGIES)
+        return _steps("flight_time", options.flight_time, options.flight_time,
+                      options.dt) * len(STRATEGIES)
     return 0
+
+
+def _steps(field: str, value: float, seconds: float, dt: float) -> int:
+    """``ceil(seconds / dt)``, or a typed error naming ``field`` when it is not finite."""
+    ratio = seconds / dt
+    if not math.isfinite(ratio):
+        raise InvalidParameterError(field, value, f"small enough that the run takes a finite "
+                                    f"number of steps of dt = {dt:g} s")
+    return math.ceil(ratio)
 
 
 def check_size(kind: str, options: Any, max_steps: int = DEFAULT_MAX_STEPS, file: str = "") -> None:
@@ -644,9 +663,10 @@ def check_size(kind: str, options: Any, max_steps: int = DEFAULT_MAX_STEPS, file
     n = predicted_steps(kind, options)
     if n > max_steps:
         prefix = f"{file}: " if file else ""
-        raise InfeasibleError(f"{prefix}the run would take {n:,} integrator steps, over the limit of "
+        count = f"{n:,}" if n < 10**12 else f"{float(n):.3g}"
+        raise InfeasibleError(f"{prefix}the run would take {count} integrator steps, over the limit of "
                               f"{max_steps:,}: shorten it, take a larger dt, or lift the limit with "
-                              f"simulation.max_steps = {n} in a scenario file")
+                              f"simulation.max_steps = {count.replace(',', '')} in a scenario file")
 
 
 def builtin() -> dict[str, Path]:

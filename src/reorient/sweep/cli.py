@@ -53,7 +53,7 @@ def sweep(spec: str, out: str, executor_name: str, workers: int | None, schedule
                            sys.stderr.isatty() if progress is None else progress,
                            shlex.join(["reorient", *sys.argv[1:]]), figure)
     except ReorientError as exc:  # one line, exit 2, standalone or under reorient.cli.main
-        click.echo(f"error: {exc}", err=True)
+        click.echo(f"error: {' '.join(str(exc).split())}", err=True)
         raise click.exceptions.Exit(2) from None
     click.echo(report.summary())
     _exit_on_failures(report.failed, report.n_points, report.first_failure)
@@ -107,7 +107,7 @@ def robustness(out: str, n: int, seed: int, scenario: str, configuration: str | 
                                 sys.stderr.isatty() if progress is None else progress,
                                 shlex.join(["reorient", *sys.argv[1:]]))
     except ReorientError as exc:
-        click.echo(f"error: {exc}", err=True)
+        click.echo(f"error: {' '.join(str(exc).split())}", err=True)
         raise click.exceptions.Exit(2) from None
     click.echo(result.summary())
     _exit_on_failures(result.report.failed, result.report.n_points, result.report.first_failure)
