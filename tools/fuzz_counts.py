@@ -1,6 +1,14 @@
-"""Fuzz the public API with a bigger budget and print counts per package (issue 14).
+"""Fuzz the public API with a bigger budget and print counts per package (issues 14, 26).
 
     .venv/bin/python tools/fuzz_counts.py [--examples N] [--details]
+    .venv/bin/python tools/fuzz_counts.py --walk [--examples N] [--all] [--details] [--write-allowance]
+
+``--walk`` fuzzes every public callable found by walking the package (``tests/fuzz_walk.py``)
+and counts ``named`` (a typed error naming the argument), ``wrong`` (a typed error naming
+another field), ``untyped``, ``silent`` and ``ok`` (an edge value with a valid result) per
+package; ``--all`` includes the targets whose valid call is slow; ``--write-allowance``
+rewrites ``tests/fuzz_allowance.json`` (what ``tests/test_fuzz_walk.py`` holds each target to)
+from this run.
 
 Inputs tried, and how they ended: ``typed`` (a ReorientError), ``ok`` (an edge value accepted
 with a valid result), ``untyped`` (another exception, a hang, a blown memory cap), ``silent`` (a
@@ -81,12 +89,61 @@ def run(examples: int, details: bool) -> int:
     return 0
 
 
+def run_walk(examples: int, every: bool, details: bool, write: bool) -> int:
+    import json
+
+    import fuzz_walk
+
+    t0 = time.perf_counter()
+    walked, excluded = fuzz_walk.walk(None if every else 1.0)
+    failures: dict[str, list[str]] = {}
+    counts = fuzz_walk.fuzz(walked, examples, None if every else fuzz_walk.FAST, failures)
+    per: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
+    for name, c in counts.items():
+        per[name.split(".")[1] if name.count(".") > 1 else "reorient"].update(c)
+    width = max(len(p) for p in per) + 2
+    print(f"{'package':<{width}}{'inputs':>7}" + "".join(f"{v:>9}" for v in fuzz_walk.VERDICTS))
+    total: collections.Counter = collections.Counter()
+    for package, c in sorted(per.items()):
+        total.update(c)
+        print(f"{package:<{width}}{sum(c.values()):>7}" + "".join(f"{c[v]:>9}" for v in fuzz_walk.VERDICTS))
+    print(f"{'total':<{width}}{sum(total.values()):>7}"
+          + "".join(f"{total[v]:>9}" for v in fuzz_walk.VERDICTS))
+    bad = sum(total.values()) - total["ok"]
+    print(f"bad inputs (ok edges excluded): {bad}, named {total['named'] / max(bad, 1):.1%}")
+    unbuilt = [w for w in walked if w.target is None and w.why != "slow"]
+    slow = [w for w in walked if w.why == "slow" or (w.target is not None and w.name not in counts)]
+    print(f"callables found: {len(walked)} ({len(excluded)} classes not callables to fuzz); fuzzed "
+          f"{len(counts)}, slow {len(slow)}, no valid call built {len(unbuilt)}; "
+          f"{time.perf_counter() - t0:.0f} s")
+    if details:
+        for w in unbuilt:
+            print(f"  unbuilt {w.name}: {w.why}")
+        for name, lines in failures.items():
+            print(f"\n{name}")
+            for line, n in collections.Counter(lines).most_common(8):
+                print(f"  {n:3d} x {line}")
+    if write:
+        path = Path(__file__).resolve().parents[1] / "tests" / "fuzz_allowance.json"
+        allowance = {n: c["untyped"] + c["silent"] for n, c in sorted(counts.items())
+                     if c["untyped"] + c["silent"]}
+        path.write_text(json.dumps(allowance, indent=1, sort_keys=True) + "\n")
+        print(f"wrote {path} ({len(allowance)} targets with findings)")
+    return 0
+
+
 def main() -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--examples", type=int, default=150, help="examples per target (scaled by its budget)")
     ap.add_argument("--details", action="store_true", help="list the failing inputs per target")
+    ap.add_argument("--walk", action="store_true", help="every public callable found by walking")
+    ap.add_argument("--all", action="store_true", help="with --walk: the slow targets too")
+    ap.add_argument("--write-allowance", action="store_true",
+                    help="with --walk: rewrite tests/fuzz_allowance.json from this run")
     a = ap.parse_args()
     warnings.simplefilter("ignore")  # numpy/scipy warnings of bad inputs: the verdicts count them
+    if a.walk:
+        return run_walk(a.examples, a.all, a.details, a.write_allowance)
     return run(a.examples, a.details)
 
 

@@ -1,0 +1,400 @@
+"""Every public callable of ``reorient``, found by walking the package, fuzzed (issue 26).
+
+:func:`discover` imports every public module (no part of its dotted name starts with ``_``)
+and takes each public class and function it defines (``obj.__module__`` is the module). Each
+becomes a :class:`fuzz_api.Target` with a valid call built from its signature
+(:func:`baseline`): a hand-written call of :data:`fuzz_api.TARGETS` when there is one, else
+every parameter's default, and for a parameter without one a value of its annotation (a
+number, a flag, an instance of a ``reorient`` class from :data:`FACTORIES`, the class's
+``default()`` or its own baseline). Each argument's domain of bad values is the kind of its
+annotation (:func:`kind_of`: a real, an optional real, an integer, a flag, a choice, an object,
+a callable, an array of the baseline's shape). A callable with no valid call found is
+*unbuilt* (listed with why, not counted); one whose valid call is slow is fuzzed by
+``tools/fuzz_counts.py --walk`` only.
+
+:func:`judge` sorts one bad call into ``named`` (a typed error naming the argument: its
+``field`` is the argument, a key under it, or the argument's name appears in the message),
+``wrong`` (a typed error naming something else), ``untyped``, ``silent`` (a value that must be
+refused accepted, or an invalid result) and ``ok`` (an edge value, e.g. a huge number, with a
+valid result): the counts of the issue's closing note.
+"""
+
+from __future__ import annotations
+
+import enum
+import importlib
+import inspect
+import math
+import pkgutil
+import re
+import time
+import types
+import typing
+from collections.abc import Callable
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+from hypothesis import strategies as st
+
+import fuzz_api
+from fuzz_api import REJECT, Arg, Target
+
+#: modules not walked: the command line (its commands are click objects, fuzzed through their
+#: own tests) and the figures (a figure of a valid result; no inputs of their own)
+SKIP_MODULES = ("reorient.cli", "reorient.sweep.cli", "reorient.plot", "reorient.__main__")
+#: seconds a baseline call may take for the target to be fuzzed in the suite
+FAST = 0.25
+
+
+def _is_public(name: str) -> bool:
+    return not any(p.startswith("_") for p in name.split("."))
+
+
+def modules() -> list[types.ModuleType]:
+    import reorient
+
+    found = [reorient]
+    for m in pkgutil.walk_packages(reorient.__path__, "reorient."):
+        if _is_public(m.name) and not m.name.startswith(SKIP_MODULES):
+            found.append(importlib.import_module(m.name))
+    return found
+
+
+def _kind_of_class(obj: type) -> str | None:
+    """Why a class is not a target (an exception, a protocol, an enum, an abstract base), or None."""
+    if issubclass(obj, BaseException):
+        return "an exception"
+    if issubclass(obj, enum.Enum):
+        return "an enum"
+    if getattr(obj, "_is_protocol", False):
+        return "a protocol"
+    if inspect.isabstract(obj):
+        return "abstract"
+    return None
+
+
+def discover() -> tuple[list[tuple[str, str, Callable[..., Any]]], list[tuple[str, str]]]:
+    """``(package, qualified name, callable)`` of every public class and function, and
+    ``(qualified name, why)`` of the public classes that are not callables to fuzz."""
+    out, excluded = [], []
+    for mod in modules():
+        package = mod.__name__.split(".")[1] if "." in mod.__name__ else "reorient"
+        for name, obj in sorted(vars(mod).items()):
+            if name.startswith("_") or getattr(obj, "__module__", None) != mod.__name__:
+                continue
+            if inspect.isclass(obj):
+                why = _kind_of_class(obj)
+                if why:
+                    excluded.append((f"{mod.__name__}.{name}", why))
+                    continue
+            elif not inspect.isfunction(obj):
+                continue
+            out.append((package, f"{mod.__name__}.{name}", obj))
+    return out, excluded
+
+
+# -- valid values ---------------------------------------------------------------------------------
+
+def _factories() -> dict[str, Callable[[], object]]:
+    from reorient.models.presets import machairas_quadruped
+    from reorient.motor import Motor
+
+    def spec():
+        from reorient.models.hybrid import HybridParams
+        from reorient.robot import builders
+        return builders.hybrid(HybridParams.default())
+
+    return {"PlanarTwoBody": machairas_quadruped, "Motor": lambda: Motor(0.5, 30.0),
+            "RobotSpec": spec}
+
+
+#: instances of ``reorient`` classes by class name, for parameters annotated with them
+FACTORIES: dict[str, Callable[[], object]] = {}
+
+
+class Unbuilt(Exception):
+    """No valid value was found for a parameter."""
+
+
+def _instance(cls: type, depth: int) -> object:
+    if not FACTORIES:
+        FACTORIES.update(_factories())
+    if cls.__name__ in FACTORIES:
+        return FACTORIES[cls.__name__]()
+    if callable(getattr(cls, "default", None)) and isinstance(inspect.getattr_static(cls, "default"),
+                                                               classmethod):
+        return cls.default()
+    if depth > 2:
+        raise Unbuilt(f"no instance of {cls.__name__}")
+    args = baseline_args(cls, depth + 1)
+    return cls(**{k: a.value for k, a in args.items()})
+
+
+def _hints(fn: Callable[..., Any]) -> dict[str, Any]:
+    try:
+        target = fn.__init__ if inspect.isclass(fn) else fn
+        return typing.get_type_hints(target)
+    except Exception:
+        return {}
+
+
+def _members(tp: Any) -> tuple[Any, ...]:
+    if typing.get_origin(tp) in (typing.Union, types.UnionType):
+        return typing.get_args(tp)
+    return (tp,)
+
+
+def kind_of(tp: Any, value: object) -> str:
+    """The fuzz kind (:data:`fuzz_api.KINDS`) of an argument annotated ``tp`` whose valid
+    value is ``value``."""
+    members = _members(tp)
+    optional = type(None) in members or value is None
+    real = [m for m in members if m is not type(None)]
+    base = real[0] if len(real) == 1 else None
+    if isinstance(value, bool) or base is bool:
+        return "flag"
+    if isinstance(value, np.ndarray) and value.dtype.kind in "iuf" and value.size <= 16:
+        key = f"arr{value.shape}"
+        if key not in fuzz_api.KINDS:
+            fuzz_api.KINDS[key] = fuzz_api.array_of(value.shape)
+        return key
+    if base is float or (isinstance(value, float) and not real):
+        return "optional" if optional else "scalar"
+    if base is int or (isinstance(value, int) and not real):
+        return "index"
+    if base is str or isinstance(value, str):
+        return "choice"
+    if typing.get_origin(base) is tuple and all(a is float for a in typing.get_args(base)):
+        n = len(typing.get_args(base))
+        key = f"arr({n},)"
+        if key not in fuzz_api.KINDS:
+            fuzz_api.KINDS[key] = fuzz_api.array_of((n,))
+        return key
+    if inspect.isclass(base) and base.__module__.startswith("reorient"):
+        return "object"
+    if typing.get_origin(base) in (Callable, typing.get_origin(Callable[[], None])):
+        return "callable"
+    if value is not None and getattr(type(value), "__module__", "").startswith("reorient"):
+        return "object"
+    return "object"
+
+
+#: valid values of required parameters by name, where the annotation alone gives none (an
+#: array's shape, a string's meaning); a callable's own defaults and annotations come first
+NAME_VALUES: dict[str, Callable[[], object]] = {
+    "theta": lambda: np.array([0.1, -0.2, 0.3]), "theta0": lambda: np.array([0.1, -0.2, 0.3]),
+    "R": lambda: np.eye(3), "v": lambda: np.array([0.1, 0.2, 0.3]),
+    "q": lambda: np.array([0.3, -0.6, 0.3]), "phi": lambda: np.array([0.1, 0.2]),
+    "phi_wheels": lambda: np.zeros(4), "posture": lambda: (0.3, -0.6, 0.3),
+    "name": lambda: "body", "field": lambda: "x", "text": lambda: "abc",
+    "A": lambda: np.array([[0.0, 1.0], [0.0, 0.0]]), "B": lambda: np.array([[0.0], [1.0]]),
+    "Q": lambda: np.eye(2), "tau": lambda: np.array([0.1, 0.2]),
+    "t": lambda: np.linspace(0.0, 1.0, 5),
+}
+#: quaternion arguments of the rotation kernels (w, x, y, z)
+QUATERNION = ("reorient.rotations.quat_rate", "reorient.rotations.quat_to_matrix")
+
+
+def _value_for(tp: Any, name: str, depth: int) -> object:
+    if name in NAME_VALUES:
+        return NAME_VALUES[name]()
+    for m in _members(tp):
+        if m is float:
+            return 1e-3 if name in ("dt", "h") else 1.0
+        if m is int:
+            return 2
+        if m is bool:
+            return True
+        if inspect.isclass(m) and m.__module__.startswith("reorient") and not issubclass(m, enum.Enum):
+            return _instance(m, depth)
+    raise Unbuilt(f"no value for {name}: {tp!r}")
+
+
+def baseline_args(fn: Callable[..., Any], depth: int = 0) -> dict[str, Arg]:
+    """A valid call of ``fn`` as ``{name: Arg}`` (module docstring), or :class:`Unbuilt`."""
+    try:
+        sig = inspect.signature(fn)
+    except (TypeError, ValueError) as exc:
+        raise Unbuilt(f"no signature ({exc})") from None
+    hints = _hints(fn)
+    args = {}
+    for p in sig.parameters.values():
+        if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) or p.name == "self":
+            continue
+        tp = hints.get(p.name, Any)
+        if p.default is not p.empty:
+            value = p.default
+        else:
+            value = _value_for(tp, p.name, depth)
+        kind = kind_of(tp, value)
+        # None where it is the default is valid; a big integer is valid where any count is
+        allow = frozenset({"none"} if value is None else ()) | frozenset(
+            {"index"} if kind == "index" else ())
+        args[p.name] = Arg(value, kind, allow)
+    return args
+
+
+def _hand_written() -> dict[int, Target]:
+    """:data:`fuzz_api.TARGETS` by the id of their callable's function (the valid calls
+    written by hand win over built ones)."""
+    out = {}
+    for t in fuzz_api.TARGETS:
+        try:
+            fn, _ = t.get()
+        except Exception:
+            continue
+        out.setdefault(id(getattr(fn, "__func__", fn)), t)
+    return out
+
+
+@dataclass
+class Walked:
+    """One discovered callable: its target (None if unbuilt), why not built, and the
+    seconds its valid call took."""
+
+    package: str
+    name: str
+    target: Target | None
+    why: str = ""
+    seconds: float = 0.0
+    #: what :func:`fuzz_api.invalid_result` says of the valid call's result (an infinity it
+    #: documents), not held against a bad call
+    accepted: str = ""
+
+
+def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, str]]]:
+    """Every discovered callable with its valid call checked (module docstring); a valid call
+    that outlives ``timeout`` seconds (default: the target's own alarm) is *slow*, not fuzzed."""
+    found, excluded = discover()
+    hand = _hand_written()
+    out = []
+    for package, name, fn in found:
+        if id(fn) in hand:
+            target = hand[id(fn)]
+            target = Target(package, name, target.build, target.budget, target.kernel, target.inf_ok,
+                            target.timeout)
+        else:
+            def build(fn=fn, name=name):
+                args = baseline_args(fn)
+                if name in QUATERNION:
+                    args["q"] = Arg(np.array([0.9, 0.1, 0.3, 0.3]) / np.linalg.norm([0.9, 0.1, 0.3, 0.3]),
+                                    "vec4")
+                return fn, args
+            target = Target(package, name, build)
+        try:
+            with fuzz_api.guarded(target.timeout if timeout is None else min(timeout, target.timeout)):
+                start = time.perf_counter()
+                call, args = target.get()
+                result = call(**{k: a.value for k, a in args.items()})
+                seconds = time.perf_counter() - start
+        except BaseException as exc:  # Hang included
+            if isinstance(exc, KeyboardInterrupt):
+                raise
+            slow = isinstance(exc, fuzz_api.Hang)
+            out.append(Walked(package, name, None, "slow" if slow else f"{type(exc).__name__}: {exc}"[:160],
+                              math.inf if slow else 0.0))
+            continue
+        why = fuzz_api.invalid_result(result)
+        if why and "nan" in why.lower():
+            out.append(Walked(package, name, None, f"valid call gave an invalid result: {why}"))
+            continue
+        # an infinity the valid call gives too is a documented value (no stop, no tolerance)
+        out.append(Walked(package, name, target, "", seconds, why or ""))
+    return out, excluded
+
+
+# -- judging --------------------------------------------------------------------------------------
+
+VERDICTS = ("named", "wrong", "untyped", "silent", "ok")
+
+
+def _names(arg: str, field: str, message: str) -> bool:
+    if field == arg or field.startswith((f"{arg}.", f"{arg}[", f"{arg} ", f"{arg}:")):
+        return True
+    words = set(re.split(r"[^A-Za-z0-9_]+", f"{field} {message}"))
+    return arg in words
+
+
+def judge(target: Target, arg: str, tag: str, value: object, accepted: str = "") -> fuzz_api.Outcome:
+    """:func:`fuzz_api.classify`, with a typed error split into ``named`` and ``wrong``."""
+    from reorient.errors import ReorientError
+
+    fn, args = target.get()
+    kwargs = {k: a.value for k, a in args.items()}
+    kwargs[arg] = value
+    must_reject = tag in REJECT and tag not in args[arg].allow and not (
+        target.kernel and tag in fuzz_api.KERNEL_NAN)
+    try:
+        with fuzz_api.guarded(target.timeout):
+            result = fn(**kwargs)
+            why = fuzz_api.invalid_result(result)
+    except ReorientError as e:
+        field = str(getattr(e, "field", ""))
+        verdict = "named" if _names(arg, field, str(e)) else "wrong"
+        return fuzz_api.Outcome(verdict, f"{type(e).__name__}: {e}"[:200])
+    except fuzz_api.Hang as e:
+        return fuzz_api.Outcome("untyped", f"hang: {e}")
+    except Exception as e:
+        return fuzz_api.Outcome("untyped", f"{type(e).__name__}: {e}"[:200])
+    if must_reject:
+        return fuzz_api.Outcome("silent", f"accepted {tag} {value!r:.60}")
+    if why and why != accepted and not (target.kernel and "non-finite" in why):
+        return fuzz_api.Outcome("silent", why)
+    return fuzz_api.Outcome("ok", "")
+
+
+def inputs(target: Target) -> st.SearchStrategy:
+    return fuzz_api.inputs(target)
+
+
+
+
+def fuzz(walked: list[Walked], examples: int, max_seconds: float | None = FAST,
+         failures: dict[str, list[str]] | None = None) -> dict[str, dict[str, int]]:
+    """Fuzz every built target (those whose valid call took at most ``max_seconds``; None: all)
+    with ``examples`` hypothesis examples (scaled by the target's budget), each distinct input
+    judged once; returns per-target verdict counts and fills ``failures`` with the untyped and
+    silent inputs of each target."""
+
+    from hypothesis import HealthCheck, given, settings
+
+    counts: dict[str, dict[str, int]] = {}
+    for w in walked:
+        if w.target is None or (max_seconds is not None and w.seconds > max_seconds):
+            continue
+        target, c = w.target, dict.fromkeys(VERDICTS, 0)
+        if not target.get()[1]:  # nothing to give a bad value
+            continue
+        seen: set[tuple[str, str, str]] = set()
+
+        probe = _prober(w, c, seen, failures)
+
+        run = settings(max_examples=max(3, int(examples * target.budget)), deadline=None,
+                       database=None, derandomize=True, suppress_health_check=list(HealthCheck))(
+            given(inputs(target))(probe))
+        run()
+        counts[w.name] = c
+    return counts
+
+
+def _prober(w: Walked, c: dict[str, int], seen: set[tuple[str, str, str]],
+            failures: dict[str, list[str]] | None) -> Callable[[tuple[str, str, object]], None]:
+    import warnings
+
+    assert w.target is not None
+
+    def probe(case: tuple[str, str, object]) -> None:
+        arg, tag, value = case
+        key = (arg, tag, repr(value)[:80])
+        if key in seen:
+            return
+        seen.add(key)
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            out = judge(w.target, arg, tag, value, w.accepted)  # type: ignore[arg-type]
+        c[out.verdict] += 1
+        if failures is not None and out.verdict in ("untyped", "silent"):
+            failures.setdefault(w.name, []).append(f"{out.verdict} {arg}={tag}: {out.detail[:110]}")
+
+    return probe
