@@ -145,7 +145,11 @@ def _members(tp: Any) -> tuple[Any, ...]:
     return (tp,)
 
 
-def kind_of(tp: Any, value: object) -> str:
+#: string parameters that are free labels (any non-empty text), not a choice among names
+LABELS = frozenset({"name", "field", "what", "title", "text", "caption", "description"})
+
+
+def kind_of(tp: Any, value: object, name: str = "") -> str:
     """The fuzz kind (:data:`fuzz_api.KINDS`) of an argument annotated ``tp`` whose valid
     value is ``value``."""
     members = _members(tp)
@@ -159,12 +163,14 @@ def kind_of(tp: Any, value: object) -> str:
         if key not in fuzz_api.KINDS:
             fuzz_api.KINDS[key] = fuzz_api.array_of(value.shape)
         return key
+    if float in real and any(m is np.ndarray or "ArrayLike" in str(m) for m in real):
+        return "broadcast"  # a number or an array of them
     if base is float or (isinstance(value, float) and not real):
         return "optional" if optional else "scalar"
     if base is int or (isinstance(value, int) and not real):
         return "index"
     if base is str or isinstance(value, str):
-        return "choice"
+        return "name" if name in LABELS else "choice"
     if typing.get_origin(base) is tuple and all(a is float for a in typing.get_args(base)):
         n = len(typing.get_args(base))
         key = f"arr({n},)"
@@ -192,6 +198,10 @@ NAME_VALUES: dict[str, Callable[[], object]] = {
     "Q": lambda: np.eye(2), "tau": lambda: np.array([0.1, 0.2]),
     "t": lambda: np.linspace(0.0, 1.0, 5),
 }
+#: modules of array kernels documented to propagate NaN and infinities like numpy (they must
+#: still refuse wrong kinds and shapes): ``tests/test_robustness.py`` holds the rotations to it
+KERNEL_MODULES = ("reorient.rotations", "reorient.rotation_kernels", "reorient.models.floating_kernel",
+                  "reorient.models.tree_kernel")
 #: quaternion arguments of the rotation kernels (w, x, y, z)
 QUATERNION = ("reorient.rotations.quat_rate", "reorient.rotations.quat_to_matrix")
 
@@ -227,7 +237,7 @@ def baseline_args(fn: Callable[..., Any], depth: int = 0) -> dict[str, Arg]:
             value = p.default
         else:
             value = _value_for(tp, p.name, depth)
-        kind = kind_of(tp, value)
+        kind = kind_of(tp, value, p.name)
         # None where it is the default is valid; a big integer is valid where any count is
         allow = frozenset({"none"} if value is None else ()) | frozenset(
             {"index"} if kind == "index" else ())
@@ -281,12 +291,12 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
                     args["q"] = Arg(np.array([0.9, 0.1, 0.3, 0.3]) / np.linalg.norm([0.9, 0.1, 0.3, 0.3]),
                                     "vec4")
                 return fn, args
-            target = Target(package, name, build)
+            target = Target(package, name, build, kernel=name.startswith(KERNEL_MODULES))
         try:
             with fuzz_api.guarded(target.timeout if timeout is None else min(timeout, target.timeout)):
                 start = time.perf_counter()
                 call, args = target.get()
-                result = call(**{k: a.value for k, a in args.items()})
+                result = _entered(call(**{k: a.value for k, a in args.items()}))
                 seconds = time.perf_counter() - start
         except BaseException as exc:  # Hang included
             if isinstance(exc, KeyboardInterrupt):
@@ -302,6 +312,15 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
         # an infinity the valid call gives too is a documented value (no stop, no tolerance)
         out.append(Walked(package, name, target, "", seconds, why or ""))
     return out, excluded
+
+
+def _entered(result: object) -> object:
+    """A context manager's value, entered and left (a ``contextmanager`` function checks its
+    arguments only when entered); any other result as it is."""
+    if hasattr(result, "__enter__") and hasattr(result, "__exit__"):
+        with result as value:  # type: ignore[attr-defined]
+            return value
+    return result
 
 
 # -- judging --------------------------------------------------------------------------------------
@@ -327,7 +346,7 @@ def judge(target: Target, arg: str, tag: str, value: object, accepted: str = "")
         target.kernel and tag in fuzz_api.KERNEL_NAN)
     try:
         with fuzz_api.guarded(target.timeout):
-            result = fn(**kwargs)
+            result = _entered(fn(**kwargs))
             why = fuzz_api.invalid_result(result)
     except ReorientError as e:
         field = str(getattr(e, "field", ""))

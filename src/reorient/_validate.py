@@ -13,8 +13,13 @@ array) so a constructor stores that and never the raw object. Nothing is convert
 
 from __future__ import annotations
 
+import dataclasses
+import functools
 import math
 import numbers
+import types
+import typing
+from typing import Any
 
 import numpy as np
 
@@ -151,3 +156,114 @@ def nonzero_array(field: str, value: object) -> np.ndarray:
     if not np.all(np.isfinite(a)) or not np.all(a != 0.0):
         raise InvalidParameterError(field, value, "finite and nonzero")
     return a
+
+
+def instance(field: str, value: object, cls: type | tuple[type, ...]) -> Any:
+    """``value`` if it is an instance of ``cls``, else :class:`InvalidTypeError` naming
+    ``field`` (an object argument: a model, a motor, an options dataclass)."""
+    if not isinstance(value, cls):
+        names = " or ".join(c.__name__ for c in (cls if isinstance(cls, tuple) else (cls,)))
+        raise InvalidTypeError(field, value, f"a {names}, not {type(value).__name__}")
+    return value
+
+
+def flag(field: str, value: object) -> bool:
+    """``value`` as a bool if it is one (``True``/``False``, a numpy bool), else
+    :class:`InvalidTypeError` naming ``field``: ``"no"``, ``2`` or ``None`` is not a flag."""
+    if isinstance(value, bool | np.bool_):
+        return bool(value)
+    raise InvalidTypeError(field, value, f"True or False, not {type(value).__name__}")
+
+
+def integer(field: str, value: object) -> int:
+    """``value`` as an int if it is an integer (a numpy integer too; not a bool, not ``2.0``),
+    else :class:`InvalidTypeError` naming ``field``."""
+    if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
+        raise InvalidTypeError(field, value, f"an integer, not {type(value).__name__}")
+    return int(value)
+
+
+@functools.cache
+def _field_hints(cls: type) -> dict[str, Any]:
+    """The resolved annotations of ``cls`` (none if a name is only imported for type checking)."""
+    try:
+        return typing.get_type_hints(cls)
+    except NameError:
+        return {}
+
+
+def typed_fields(obj: Any) -> None:
+    """Check every init field of the dataclass ``obj`` against its annotation and store the
+    validated value (the one set of type checks of every options and result dataclass):
+
+    * ``float``: :func:`real` (a Python float; NaN and infinities are the class's to bound);
+    * ``int``: :func:`integer`; ``bool``: :func:`flag`; ``str``: a string;
+    * ``tuple[X, ...]`` / ``tuple[X, Y]``: a sequence (not a string) of that length, each item
+      checked as its annotation, stored as a tuple; ``np.ndarray``: :func:`real_array`;
+    * ``X | None``: None, or checked as ``X``; ``Literal[...]``: one of the values;
+    * a class: an instance of it; anything else (``Any``, callables, mappings) is left.
+
+    A wrong kind raises :class:`InvalidTypeError` naming the field (``field[i]`` for an item)."""
+    hints = _field_hints(type(obj))
+    for f in dataclasses.fields(obj):
+        if not f.init or f.name not in hints:
+            continue
+        value = getattr(obj, f.name)
+        checked = _conform(f.name, value, hints[f.name])
+        if checked is not value:
+            object.__setattr__(obj, f.name, checked)
+
+
+def _conform(field: str, value: Any, tp: Any) -> Any:
+    origin, args = typing.get_origin(tp), typing.get_args(tp)
+    if origin in (typing.Union, types.UnionType):
+        if value is None and type(None) in args:
+            return None
+        members = [a for a in args if a is not type(None)]
+        if len(members) == 1:
+            return _conform(field, value, members[0])
+        for m in members:  # the first kind that holds it
+            try:
+                return _conform(field, value, m)
+            except InvalidParameterError:
+                continue
+        raise InvalidTypeError(field, value, " or ".join(getattr(m, "__name__", str(m)) for m in members))
+    if origin is typing.Literal:
+        if value not in args or isinstance(value, bool) != isinstance(args[0], bool):
+            raise InvalidParameterError(field, value, f"one of {list(args)}")
+        return value
+    if tp is float:
+        return real(field, value)
+    if tp is int:
+        return integer(field, value)
+    if tp is bool:
+        return flag(field, value)
+    if tp is str:
+        if not isinstance(value, str):
+            raise InvalidTypeError(field, value, f"a string, not {type(value).__name__}")
+        return value
+    if tp is np.ndarray:
+        if isinstance(value, np.ndarray) and value.dtype.kind == "f":
+            return value
+        return real_array(field, value)
+    if origin is tuple:
+        if isinstance(value, str | bytes) or not isinstance(value, tuple | list | np.ndarray) or (
+                isinstance(value, np.ndarray) and value.ndim != 1):
+            raise InvalidTypeError(field, value, "a sequence")
+        items = list(value)
+        if len(args) == 2 and args[1] is Ellipsis:
+            kinds = [args[0]] * len(items)
+        elif args == ((),) or not args:
+            return tuple(items)
+        else:
+            if len(items) != len(args):
+                raise InvalidParameterError(field, value, f"{len(args)} items")
+            kinds = list(args)
+        out = tuple(_conform(f"{field}[{i}]", v, k)
+                    for i, (v, k) in enumerate(zip(items, kinds, strict=True)))
+        same = isinstance(value, tuple) and all(a is b for a, b in zip(out, value, strict=True))
+        return value if same else out
+    if isinstance(tp, type) and origin is None and tp is not object:
+        if not isinstance(value, tp):
+            raise InvalidTypeError(field, value, f"a {tp.__name__}, not {type(value).__name__}")
+    return value

@@ -36,6 +36,8 @@ def file_stem(name: object, field: str = "name") -> str:
     stripped (``"../escaped"`` -> ``"escaped"``, ``"</script>"`` -> ``"script"``). Raises
     :class:`~reorient.errors.InvalidParameterError` naming ``field`` when ``name`` is not a
     string, has no letter or digit, or gives a stem longer than :data:`MAX_STEM` bytes."""
+    if not isinstance(field, str) or not field:
+        raise InvalidTypeError("field", field, "the name of the field the name is given in")
     if not isinstance(name, str):
         raise InvalidTypeError(field, name, "a string")
     stem = re.sub(r"-{2,}", "-", _UNSAFE.sub("-", name)).strip(".-")

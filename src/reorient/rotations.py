@@ -18,7 +18,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from reorient._validate import real_array
+from reorient._validate import flag, real_array
 from reorient.constants import EULER_SINGULAR_COS, GIMBAL_LOCK_COS
 from reorient.errors import InvalidParameterError, SingularityError
 
@@ -116,7 +116,7 @@ def euler_rate_map(theta: np.ndarray, check: bool = True) -> np.ndarray:
     th = _real("theta", theta, (3,))
     s2, c2 = np.sin(th[..., 1]), np.cos(th[..., 1])
     s3, c3 = np.sin(th[..., 2]), np.cos(th[..., 2])
-    if check and np.any(np.abs(c2) < EULER_SINGULAR_COS):
+    if flag("check", check) and np.any(np.abs(c2) < EULER_SINGULAR_COS):
         bad = np.atleast_1d(th[..., 1])[np.abs(np.atleast_1d(c2)) < EULER_SINGULAR_COS][0]
         raise SingularityError(f"ZYX Euler-rate map Q(theta) is singular at pitch theta_2 = "
                                f"{bad:.12g} rad (|cos(pitch)| < {EULER_SINGULAR_COS:g})")

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import positive, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
@@ -118,6 +118,7 @@ class StanceOptions:
     dt: float = 2e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "posture", _posture(self.posture))
 
 
@@ -359,6 +360,7 @@ class FlightOptions:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "flight_time", positive("flight_time", self.flight_time))
         posture = _posture(self.posture)
         _check_leg_posture(posture)

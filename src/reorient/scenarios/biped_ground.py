@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_fields
 from reorient.control.balance import (
     BalanceController,
     FlightPostureController,
@@ -152,6 +152,7 @@ class BalanceOptions:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "push", finite("push", self.push))
         object.__setattr__(self, "duration", positive("duration", self.duration))
         object.__setattr__(self, "friction", positive("friction", self.friction))
@@ -482,6 +483,7 @@ class JumpOptions:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "height", positive("height", self.height))
         object.__setattr__(self, "initial_pitch_rate",
                            finite("initial_pitch_rate", self.initial_pitch_rate))

@@ -14,7 +14,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_fields
 from reorient.analysis.holonomy import body_rotation
 from reorient.control import Quintic, TailAngleController
 from reorient.errors import InvalidParameterError
@@ -48,6 +48,7 @@ class DemoOptions:
     kv: float = 40.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         stroke = tuple(finite("stroke", v) for v in self.stroke)
         if len(stroke) != 2:
             raise InvalidParameterError("stroke", self.stroke, "(q0, q1) in rad")

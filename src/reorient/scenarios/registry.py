@@ -14,12 +14,14 @@ from __future__ import annotations
 
 import collections.abc
 import dataclasses
+import functools
 import typing
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
 from types import MappingProxyType
 from typing import Any, Generic, TypeVar
 
+from reorient._validate import instance
 from reorient.errors import InvalidParameterError
 from reorient.results import Result
 
@@ -41,8 +43,7 @@ class Scenario(Generic[O]):
         """Run with ``options`` (default: the options dataclass's defaults), fields replaced
         by ``overrides``."""
         opts = self.options() if options is None else options
-        if not isinstance(opts, self.options):
-            raise InvalidParameterError("options", opts, f"a {self.options.__name__}")
+        instance("options", opts, self.options)
         return self.runner(dataclasses.replace(opts, **overrides) if overrides else opts)  # type: ignore[type-var]
 
     def settable(self) -> dict[str, Any]:
@@ -104,8 +105,14 @@ def register(name: str, options: type[O], description: str
     def add(runner: Callable[[O], R]) -> Callable[[O], R]:
         if name in _REGISTRY:
             raise InvalidParameterError("name", name, "a scenario name not yet registered")
-        _REGISTRY[name] = Scenario(name, runner, options, description)
-        return runner
+
+        @functools.wraps(runner)
+        def checked(opts: O) -> R:  # called directly too: the options' kind checked here
+            instance("options", opts, options)
+            return runner(opts)
+
+        _REGISTRY[name] = Scenario(name, checked, options, description)
+        return checked
 
     return add
 

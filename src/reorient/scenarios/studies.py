@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_fields
 from reorient.analysis.holonomy import body_rotation
 from reorient.control import BodyAngleController, Quintic, motor_peaks
 from reorient.errors import InfeasibleError, InvalidParameterError
@@ -64,6 +64,7 @@ class StudySpec:
     unit: str
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         finite("delta_theta", self.delta_theta)
         positive("maneuver_time", self.maneuver_time)
         for v in self.values:
@@ -102,6 +103,7 @@ class StudyOptions:
     steps: int = STUDY_STEPS
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         if not (isinstance(self.steps, int) and self.steps >= 2):
             raise InvalidParameterError("steps", self.steps, "an integer >= 2")
         _spec(self.study)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import positive, typed_fields
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.template import (
     check_beta,
@@ -64,6 +64,7 @@ class TailComparisonOptions:
     anchoring: str = "local"
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         DimensionlessTail(self.xi, self.eta)
         positive("stroke", self.stroke)
         check_beta(self.beta)

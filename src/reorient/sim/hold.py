@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from reorient._validate import REAL_KINDS
+from reorient._validate import REAL_KINDS, positive, real_array
 from reorient.errors import InvalidParameterError, InvalidTypeError
 
 Controller = Callable[[float, np.ndarray], np.ndarray | float]
@@ -34,6 +34,11 @@ def as_input(u: np.ndarray | float, shape: tuple[int, ...]) -> np.ndarray:
     Complex, boolean and non-numeric output raises :class:`~reorient.errors.InvalidTypeError`."""
     if shape == (1,) and isinstance(u, float | int) and not isinstance(u, bool):  # fast path
         return np.array((float(u),))
+    if not (isinstance(shape, tuple) and len(shape) in (1, 2) and all(
+            isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in shape)):
+        raise InvalidTypeError("shape", shape, "(nu,) or (N, nu), positive integers")
+    if isinstance(u, bool | np.bool_):
+        raise InvalidTypeError("controller output", u, "real numbers, not a bool")
     arr = np.asarray(u)
     if arr.dtype.kind not in REAL_KINDS:  # complex is refused, never truncated
         raise InvalidTypeError("controller output", u, f"real numbers, not {arr.dtype}")
@@ -67,19 +72,19 @@ class SampleHold:
         self._next_k = 0
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        if self.held is None or due(t, self._next_k, self.period):
+        if self.held is None or _due(t, self._next_k, self.period):
             self.held = as_input(self.controller(t, x), self.shape)
-            self._next_k = next_sample(t, self.period)
+            self._next_k = _next_sample(t, self.period)
         return self.held
 
 
-def due(t: float, next_k: int, period: float) -> bool:
+def _due(t: float, next_k: int, period: float) -> bool:
     """Whether a sample at ``t`` is due when grid point ``next_k`` (of ``t = k * period``) is
     the next one: ``t`` within :data:`SAMPLE_MATCH` of a period before it, or past it."""
     return t >= (next_k - SAMPLE_MATCH) * period
 
 
-def next_sample(t: float, period: float) -> int:
+def _next_sample(t: float, period: float) -> int:
     """The grid point after a sample taken at ``t``."""
     return math.floor(t / period + SAMPLE_MATCH) + 1
 
@@ -87,14 +92,16 @@ def next_sample(t: float, period: float) -> int:
 def sample_times(times: Sequence[float], period: float | None) -> np.ndarray:
     """Which of a run's sample ``times`` a :class:`SampleHold` of ``period`` samples at (the
     first always; every one without a period), as booleans."""
+    grid = real_array("times", times, (None,))
     if period is None:
-        return np.ones(len(times), dtype=np.bool_)
-    out = np.zeros(len(times), dtype=np.bool_)
+        return np.ones(len(grid), dtype=np.bool_)
+    period = positive("period", period)
+    out = np.zeros(len(grid), dtype=np.bool_)
     next_k = None
-    for k, t in enumerate(np.asarray(times, dtype=float).tolist()):
-        if next_k is None or due(t, next_k, period):
+    for k, t in enumerate(grid.tolist()):
+        if next_k is None or _due(t, next_k, period):
             out[k] = True
-            next_k = next_sample(t, period)
+            next_k = _next_sample(t, period)
     return out
 
 

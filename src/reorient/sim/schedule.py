@@ -35,6 +35,7 @@ def n_steps(t_final: float, dt: float) -> int:
     """Steps of ``dt`` covering ``t_final`` (the last one may be shorter); at least one, at
     most :data:`MAX_STEPS` (else :class:`~reorient.errors.InvalidParameterError` on
     ``t_final``)."""
+    t_final, dt = positive("t_final", t_final), positive("dt", dt)
     ratio = t_final / dt
     n = max(1, math.ceil(ratio - STEP_MATCH)) if ratio <= MAX_STEPS + 1 else MAX_STEPS + 1
     if n > MAX_STEPS:  # an infinite ratio too
@@ -80,6 +81,7 @@ class Schedule:
 
 def hold_period(control_period: float | None, dt: float) -> float | None:
     """A sample-and-hold period, validated as a whole number (>= 1) of steps ``dt``."""
+    dt = positive("dt", dt)
     if control_period is None:
         return None
     period = positive("control_period", control_period)

@@ -23,6 +23,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from reorient._validate import integer, positive, real, real_array
+from reorient.errors import InvalidParameterError
 from reorient.results import Result
 
 if TYPE_CHECKING:
@@ -50,7 +52,10 @@ class Status(enum.Enum):
 def relative_drift(momentum: np.ndarray) -> float:
     """``max_k |H_k - H_0| / max(|H_0|, DRIFT_FLOOR)`` of samples ``momentum`` (``(T,)`` or
     ``(T, 3)``; module docstring). NaN if any sample is not finite."""
-    h = np.asarray(momentum, dtype=float).reshape(len(momentum), -1)
+    h = real_array("momentum", momentum)
+    if h.ndim not in (1, 2) or len(h) == 0:
+        raise InvalidParameterError("momentum", h.shape, "samples of shape (T,) or (T, 3), T >= 1")
+    h = h.reshape(len(h), -1)
     if not np.all(np.isfinite(h)):
         return math.nan
     return float(np.max(np.linalg.norm(h - h[0], axis=1))) / max(float(np.linalg.norm(h[0])),
@@ -63,6 +68,9 @@ def step_for_drift(dt: float, drift: float, tol: float, order: int | None) -> fl
     ``k = ceil((drift / tol)^(1/order) / DRIFT_SAFETY)`` (a whole fraction of ``dt``, so a
     control period that is a multiple of ``dt`` stays one). None if the method has no order
     or the drift is not finite."""
+    dt, drift, tol = positive("dt", dt), real("drift", drift), positive("tol", tol)
+    if order is not None and integer("order", order) < 1:
+        raise InvalidParameterError("order", order, "an integer >= 1 or None")
     if order is None or not math.isfinite(drift) or drift <= tol:
         return None
     return dt / math.ceil((drift / tol) ** (1.0 / order) / DRIFT_SAFETY)
@@ -172,6 +180,8 @@ class Trajectory(Result):
 def drift_text(drift: float, drift_tol: float, suggested_dt: float | None) -> str:
     """What an inaccurate run reports: its relative ``drift``, the tolerance and the step that
     would meet it (or what to change when there is none)."""
+    drift, drift_tol = real("drift", drift), positive("drift_tol", drift_tol)
+    suggested_dt = None if suggested_dt is None else positive("suggested_dt", suggested_dt)
     fix = (f"dt <= {suggested_dt:.3g} s would meet it" if suggested_dt is not None
            else "a smaller step or tighter tolerances")
     return f"relative drift {drift:.3g} > drift_tol {drift_tol:.3g}; {fix}"

@@ -22,6 +22,7 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from reorient._validate import integer, positive
 from reorient.errors import InvalidParameterError
 
 #: executor names
@@ -128,13 +129,14 @@ def executor(name: str = "inprocess", workers: int | None = None,
              ) -> Iterator[Mapper]:
     """The mapper of executor ``name`` (module docstring) for the duration of the block;
     ``connect_timeout`` (s) bounds the wait for a Dask ``scheduler``."""
-    if name not in EXECUTORS:
+    if not isinstance(name, str) or name not in EXECUTORS:
         raise InvalidParameterError("executor", name, f"one of {EXECUTORS}")
-    if scheduler is not None and name != "dask":
-        raise InvalidParameterError("scheduler", scheduler, "given only with executor 'dask'")
-    n = default_workers() if workers is None else workers
-    if not isinstance(n, int) or n < 1:
+    if scheduler is not None and (name != "dask" or not isinstance(scheduler, str)):
+        raise InvalidParameterError("scheduler", scheduler, "an address, given only with executor 'dask'")
+    n = default_workers() if workers is None else integer("workers", workers)
+    if n < 1:
         raise InvalidParameterError("workers", workers, "an integer >= 1")
+    connect_timeout = positive("connect_timeout", connect_timeout)
     if name == "inprocess":
         yield _serial
     elif name == "processes":

@@ -27,6 +27,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
+from reorient._validate import integer
 from reorient.errors import InvalidParameterError
 
 if TYPE_CHECKING:
@@ -36,11 +37,19 @@ MANIFEST = "_sweep.json"
 
 
 def chunk_name(k: int) -> str:
-    return f"chunk-{k:05d}.parquet"
+    """The file of chunk ``k`` (an integer >= 0)."""
+    return f"chunk-{_index(k):05d}.parquet"
+
+
+def _index(k: object) -> int:
+    k = integer("k", k)
+    if k < 0:
+        raise InvalidParameterError("k", k, "a chunk index >= 0")
+    return k
 
 
 def _digest_name(k: int) -> str:
-    return f"_chunk-{k:05d}.sha256"
+    return f"_chunk-{_index(k):05d}.sha256"
 
 
 def _sha256(path: Path) -> str:
