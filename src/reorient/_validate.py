@@ -263,7 +263,11 @@ def _conform(field: str, value: Any, tp: Any) -> Any:
                     for i, (v, k) in enumerate(zip(items, kinds, strict=True)))
         same = isinstance(value, tuple) and all(a is b for a, b in zip(out, value, strict=True))
         return value if same else out
-    if isinstance(tp, type) and origin is None and tp is not object:
-        if not isinstance(value, tp):
+    if isinstance(tp, type) and origin is None and tp not in (object, Any):
+        try:
+            ok = isinstance(value, tp)
+        except TypeError:  # a special form that is a class (typing.Any, a protocol)
+            return value
+        if not ok:
             raise InvalidTypeError(field, value, f"a {tp.__name__}, not {type(value).__name__}")
     return value

@@ -56,8 +56,15 @@ class Result(abc.ABC):
     """What every run returns: its table, its figure, a short text and a JSON-ready dict.
 
     Subclasses are frozen dataclasses of arrays, numbers and other dataclasses; one holding
-    anything else overrides :meth:`to_dict`.
+    anything else overrides :meth:`to_dict`. Every field is checked against its annotation
+    when the result is made (:func:`reorient._validate.typed_fields`; a subclass with its own
+    ``__post_init__`` calls it there), so a result never holds a string as a number.
     """
+
+    def __post_init__(self) -> None:
+        from reorient._validate import typed_fields
+
+        typed_fields(self)
 
     @abc.abstractmethod
     def to_pandas(self) -> pd.DataFrame:

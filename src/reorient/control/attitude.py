@@ -32,7 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import positive
+from reorient._validate import positive, typed_fields
 from reorient.control.qp import (
     BODY,
     EULER,
@@ -85,6 +85,7 @@ class AttitudeReference:
     gain: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("theta0", "theta_target"):
             v = np.array(getattr(self, name), dtype=float)
             if v.shape != (3,) or not np.all(np.isfinite(v)):

@@ -31,7 +31,7 @@ from typing import ClassVar
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
-from reorient._validate import finite, nonnegative, positive
+from reorient._validate import finite, nonnegative, positive, typed_fields
 from reorient.control.computed_torque import saturate
 from reorient.control.quintic import Quintic
 from reorient.errors import InvalidParameterError
@@ -83,6 +83,7 @@ class KneeStroke:
     STEP: ClassVar[float] = 1e-4
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("start", "end", "t0", "torso_pitch", "torso_slope"):
             object.__setattr__(self, name, finite(name, getattr(self, name)))
         object.__setattr__(self, "duration", positive("duration", self.duration))
@@ -132,6 +133,7 @@ class BalanceController:
     gain: np.ndarray = field(init=False, repr=False)
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _check_motors(self.motors)
         object.__setattr__(self, "speed", finite("speed", self.speed))
         lin = self.model.linearize(self.posture, self.theta0)
@@ -178,6 +180,7 @@ class LandingImpedance:
     damping: float = 4.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         positive("stiffness", self.stiffness)
         nonnegative("damping", self.damping)
 
@@ -208,6 +211,7 @@ class FlightPostureController:
     regularization: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _check_motors(self.motors)
         positive("kp", self.kp)
         positive("kd", self.kd)

@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import positive, typed_fields
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import BaseMotion, FlightModel, StanceModel, WheeledBipedSagittal
 from reorient.motor import Motor
@@ -61,6 +61,7 @@ class StanceController:
     kd: float = 40.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _gains(self.kp, self.kd, self.motors)
 
     def reference(self, t: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -89,6 +90,7 @@ class FlightController:
     kd: float = 40.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _gains(self.kp, self.kd, self.motors)
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:

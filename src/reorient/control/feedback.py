@@ -30,7 +30,7 @@ from typing import Any
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative
+from reorient._validate import finite, nonnegative, typed_fields
 from reorient.errors import InvalidTypeError
 
 from ._planar import Q_DOT, THETA, THETA_DOT, Q
@@ -57,6 +57,7 @@ class _TrackingLaw:
     h0: float = 0.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("reduced_tail_dynamics", "reduced_body_dynamics", "mass_matrix"):
             if not callable(getattr(self.model, name, None)):
                 raise InvalidTypeError("model", self.model, "a planar model (PlanarTwoBody, "

@@ -15,6 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._numba import numba
+from reorient._validate import typed_fields
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
@@ -73,6 +74,7 @@ class MotorLimited:
     speed_index: int = Q_DOT
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         if not callable(self.controller):
             raise InvalidTypeError("controller", self.controller, "a callable controller(t, x)")
         if not isinstance(self.motor, Motor):

@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import in_interval, nonnegative, positive, real_array
+from reorient._validate import in_interval, nonnegative, positive, real_array, typed_fields
 from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
@@ -907,6 +907,7 @@ class GroupServo:
     """Per group ``[has motor, output stall torque, output no-load speed, torque limit]``."""
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         rows = np.zeros((self.n_joints, 4))
         rows[:, 0] = -1.0  # a joint in no group gets no torque
         for g, (idx, r, o) in enumerate(zip(self.joints, self.ratios, self.offsets, strict=True)):

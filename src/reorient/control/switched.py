@@ -27,7 +27,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, real
+from reorient._validate import finite, nonnegative, real, typed_fields
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Event
@@ -77,6 +77,7 @@ class TimeSwitchedBangBang:
     direction: float = 1.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         nonnegative("t_switch", self.t_switch)
         _motor(self.motor)
         object.__setattr__(self, "direction", _direction(self.direction))
@@ -101,6 +102,7 @@ class EventSwitchedBangBang:
     direction: float = 1.0
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         finite("theta_switch", self.theta_switch)
         _motor(self.motor)
         object.__setattr__(self, "direction", _direction(self.direction))
@@ -131,6 +133,7 @@ class BodyPD:
     theta_final: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         nonnegative("kp", self.kp)
         nonnegative("kd", self.kd)
         finite("theta_final", self.theta_final)

@@ -56,7 +56,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import nonnegative, positive, real, real_array
+from reorient._validate import nonnegative, positive, real, real_array, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import StateLayout, condense
@@ -101,6 +101,7 @@ class BipedParams:
     I3: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for f in fields(self):
             check = nonnegative if f.name in ("x1c", "x2c") else positive
             object.__setattr__(self, f.name, check(f.name, getattr(self, f.name)))
@@ -146,6 +147,7 @@ class WheelParams:
     radius: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("mass", "inertia", "radius"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
 
@@ -327,6 +329,7 @@ class WheeledBipedSagittal:
     params: BipedParams
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _check_parts(self.params, None)
 
     def mass_matrix(self, q: np.ndarray, theta0: float) -> np.ndarray:
@@ -404,6 +407,7 @@ class RollingBase:
     gravity: float = G_EARTH
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("radius", "speed", "accel", "decel", "gravity"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         object.__setattr__(self, "cruise", nonnegative("cruise", self.cruise))
@@ -501,6 +505,7 @@ class FlightModel:
     input_names: ClassVar[tuple[str, ...]] = JOINT_TORQUES
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _check_parts(self.params, self.wheel)
         if self.wheel is None:
             raise InvalidTypeError("wheel", self.wheel, "a WheelParams")

@@ -44,7 +44,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import (
@@ -137,6 +137,7 @@ class RollingStance:
     input_names: ClassVar[tuple[str, ...]] = JOINT_TORQUES
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         if not isinstance(self.params, BipedParams):
             raise InvalidParameterError("params", self.params, "a BipedParams")
         if not isinstance(self.wheel, WheelParams):

@@ -32,6 +32,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
+from reorient._validate import integer, real_array, typed_fields
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
 from reorient.rotations import euler_rate_map, euler_to_matrix, skew
@@ -51,6 +52,7 @@ class StateLayout:
     blocks: tuple[tuple[str, tuple[str, ...]], ...]
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         names = self.names
         if len(set(names)) != len(names):
             raise InvalidParameterError("StateLayout.names", names, "unique element names")
@@ -104,15 +106,15 @@ class StateLayout:
 
     def split(self, x: np.ndarray) -> tuple[np.ndarray, ...]:
         """The blocks of ``x`` (last axis), in order."""
-        x = np.asarray(x)
-        if x.shape[-1] != self.size:
+        x = real_array("x", x)
+        if x.ndim == 0 or x.shape[-1] != self.size:
             raise InvalidParameterError("x", x.shape, f"last axis of length {self.size} "
                                         f"({', '.join(self.names)})")
         return tuple(x[..., self._slices[name]] for name, _ in self.blocks)
 
     def block(self, x: np.ndarray, block: str) -> np.ndarray:
         """The block called ``block`` of ``x`` (last axis)."""
-        return np.asarray(x)[..., self.slice(block)]
+        return real_array("x", x)[..., self.slice(block)]
 
 
 @runtime_checkable
@@ -153,6 +155,16 @@ class BodyKinematics:
     inertias: np.ndarray
     spin: np.ndarray
 
+    def __post_init__(self) -> None:
+        typed_fields(self)  # real arrays
+        k = len(self.masses) if self.masses.ndim == 1 else -1
+        n = self.drho.shape[-1] if self.drho.ndim == 3 else -1
+        for name, shape in (("masses", (k,)), ("rho", (k, 3)), ("drho", (k, 3, n)),
+                            ("inertias", (k, 3, 3)), ("spin", (k, 3, n))):
+            if getattr(self, name).shape != shape or k < 1:
+                raise InvalidParameterError(name, getattr(self, name).shape,
+                                            f"shape {shape} (k bodies, n joints)")
+
     def locked_inertia(self) -> np.ndarray:
         """``M = sum_k m_k Jv_k^T Jv_k + Jw_k^T I_k Jw_k`` in ``xi = [omega^B, phi_dot]`` with
         ``Jv_k = [-[rho_k x], d rho_k / d phi]`` and ``Jw_k = [I_3, spin_k]``: the kinetic energy
@@ -172,6 +184,14 @@ def condense(M: np.ndarray, k: int, h: np.ndarray | None = None
     ``M_red = M_qq - M_qb M_bb^-1 M_bq`` and ``h_red = h_q - M_qb M_bb^-1 h_b`` with
     ``tau = M_red a_q + h_red`` (``h_red`` is None when ``h`` is).
     """
+    M = real_array("M", M)
+    if M.ndim != 2 or M.shape[0] != M.shape[1]:
+        raise InvalidParameterError("M", M.shape, "a square matrix")
+    k = integer("k", k)
+    if not 1 <= k < M.shape[0]:
+        raise InvalidParameterError("k", k, f"in [1, {M.shape[0] - 1}] (free coordinates of M)")
+    if h is not None:
+        h = real_array("h", h, (M.shape[0],))
     rhs = M[:k, k:] if h is None else np.column_stack([M[:k, k:], h[:k]])
     sol = np.linalg.solve(M[:k, :k], rhs)
     n = M.shape[0] - k
@@ -215,23 +235,23 @@ class ReducedModel(abc.ABC):
     def n_appendages(self) -> int:
         return len(self.appendage_names)
 
-    def _check_phi(self, phi: np.ndarray | Sequence[float]) -> np.ndarray:
-        arr = np.asarray(phi, dtype=float)
+    def _check_phi(self, phi: np.ndarray | Sequence[float], field: str = "phi") -> np.ndarray:
+        arr = real_array(field, phi)
         if arr.shape != (self.n_appendages,):
-            raise InvalidParameterError("phi", phi, f"shape ({self.n_appendages},): "
+            raise InvalidParameterError(field, phi, f"shape ({self.n_appendages},): "
                                         f"{', '.join(self.appendage_names)}")
         return arr
 
     def momentum_matrices(self, phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(A, B)`` of ``H^B = A omega^B + B phi_dot`` about the system CoM (the hybrid robot appendix,
         eq. 11)."""
-        M = self.mass_matrix(phi)
+        M = self.mass_matrix(self._check_phi(phi))
         return M[:3, :3], M[:3, 3:]
 
     def joint_inertia(self, phi: np.ndarray) -> np.ndarray:
         """``M_red = C - B^T A^-1 B``: joint-space inertia with the body free and momentum
         conserved (what the motors accelerate)."""
-        return condense(self.mass_matrix(phi), 3)[0]
+        return condense(self.mass_matrix(self._check_phi(phi)), 3)[0]
 
     @staticmethod
     def euler_rate_map(theta: np.ndarray) -> np.ndarray:
@@ -243,26 +263,29 @@ class ReducedModel(abc.ABC):
         """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (the hybrid robot appendix,
         eq. 13)."""
         A, B = self.momentum_matrices(phi)
-        return -np.linalg.solve(A @ euler_rate_map(theta), B)
+        return -np.linalg.solve(A @ euler_rate_map(real_array("theta", theta, (3,))), B)
 
     def drift(self, theta: np.ndarray, phi: np.ndarray, h_world: np.ndarray) -> np.ndarray:
         """Momentum drift of the Euler rates, ``(A Q)^-1 R^T h^O`` (the term added to
         ``J phi_dot`` when the momentum is not zero)."""
         A, _ = self.momentum_matrices(phi)
+        theta = real_array("theta", theta, (3,))
         R = euler_to_matrix(theta)
-        return np.linalg.solve(A @ euler_rate_map(theta), R.T @ np.asarray(h_world, dtype=float))
+        return np.linalg.solve(A @ euler_rate_map(theta), R.T @ real_array("h_world", h_world, (3,)))
 
     def body_rate(self, R: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
                   h_world: np.ndarray | None = None) -> np.ndarray:
         """``omega^B = A^-1 (R^T h^O - B phi_dot)`` (the hybrid robot appendix eq. 12 with momentum
         ``h^O``)."""
         A, B = self.momentum_matrices(phi)
-        h_body = np.zeros(3) if h_world is None else np.asarray(R, float).T @ h_world
-        return np.linalg.solve(A, h_body - B @ np.asarray(phi_dot, dtype=float))
+        R = real_array("R", R, (3, 3))
+        h_body = np.zeros(3) if h_world is None else R.T @ real_array("h_world", h_world, (3,))
+        return np.linalg.solve(A, h_body - B @ self._check_phi(phi_dot, "phi_dot"))
 
     def euler_rates(self, theta: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
                     h_world: np.ndarray | None = None) -> np.ndarray:
         """``theta_dot = Q^-1 omega^B = J phi_dot + (A Q)^-1 R^T h^O``."""
+        theta = real_array("theta", theta, (3,))
         omega = self.body_rate(euler_to_matrix(theta), phi, phi_dot, h_world)
         return np.linalg.solve(euler_rate_map(theta), omega)
 
@@ -270,4 +293,5 @@ class ReducedModel(abc.ABC):
                        phi_dot: np.ndarray) -> np.ndarray:
         """``H^O = R (A omega^B + B phi_dot)`` (the hybrid robot appendix, eqs. 2 and 11)."""
         A, B = self.momentum_matrices(phi)
-        return np.asarray(R, float) @ (A @ omega + B @ np.asarray(phi_dot, dtype=float))
+        return real_array("R", R, (3, 3)) @ (A @ real_array("omega", omega, (3,))
+                                             + B @ self._check_phi(phi_dot, "phi_dot"))

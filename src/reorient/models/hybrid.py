@@ -41,7 +41,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, nonnegative, positive, real, real_array
+from reorient._validate import finite, inertia_matrix, nonnegative, positive, real, real_array, typed_fields
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
@@ -112,6 +112,7 @@ class HybridParams:
     wheel_motor: Motor = field(default_factory=lambda: Motor.from_output(0.1, 600.0))
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         # store the validated floats, never the raw objects
         for name, check in (("body_mass", positive), ("tail_mass", positive),
                             ("wheel_mass", positive), ("l_B", nonnegative), ("l_T", positive),

@@ -8,7 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import nonnegative, positive
+from reorient._validate import nonnegative, positive, typed_fields
 from reorient.control._planar import Q_DOT, Q
 from reorient.control.qp import BODY
 from reorient.motor import Motor
@@ -32,6 +32,7 @@ class PlanarTracker:
     kd: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         nonnegative("kp", self.kp)
         nonnegative("kd", self.kd)
 
@@ -58,6 +59,7 @@ class PlanReference:
     gain: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         positive("gain", self.gain)
 
     def __call__(self, t: float, R: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
