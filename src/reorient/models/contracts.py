@@ -33,7 +33,7 @@ from typing import Any, Protocol, runtime_checkable
 import numpy as np
 
 from reorient._validate import integer, real_array, typed_fields
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, SingularityError
 from reorient.motor import Motor
 from reorient.rotations import euler_rate_map, euler_to_matrix, skew
 
@@ -193,10 +193,21 @@ def condense(M: np.ndarray, k: int, h: np.ndarray | None = None
     if h is not None:
         h = real_array("h", h, (M.shape[0],))
     rhs = M[:k, k:] if h is None else np.column_stack([M[:k, k:], h[:k]])
-    sol = np.linalg.solve(M[:k, :k], rhs)
+    sol = _solve(M[:k, :k], rhs, f"M's free block (its first {k} rows and columns)")
     n = M.shape[0] - k
     M_red = M[k:, k:] - M[k:, :k] @ sol[:, :n]
     return M_red, None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
+
+
+def _solve(a: np.ndarray, b: np.ndarray, what: str) -> np.ndarray:
+    """``np.linalg.solve(a, b)``, a singular ``a`` raised as :class:`SingularityError` saying
+    which matrix (a model whose parameters differ by many orders of magnitude, or a map at its
+    singularity)."""
+    try:
+        return np.linalg.solve(a, b)
+    except np.linalg.LinAlgError:
+        raise SingularityError(f"{what} is singular to working precision (condition number "
+                               f"{np.linalg.cond(a):.3g})") from None
 
 
 class ReducedModel(abc.ABC):
@@ -263,7 +274,8 @@ class ReducedModel(abc.ABC):
         """``J = -(A Q)^-1 B`` of ``theta_dot = J phi_dot`` at zero momentum (the hybrid robot appendix,
         eq. 13)."""
         A, B = self.momentum_matrices(phi)
-        return -np.linalg.solve(A @ euler_rate_map(real_array("theta", theta, (3,))), B)
+        return -_solve(A @ euler_rate_map(real_array("theta", theta, (3,))), B,
+                       "A Q (the locked inertia times the Euler rate map)")
 
     def drift(self, theta: np.ndarray, phi: np.ndarray, h_world: np.ndarray) -> np.ndarray:
         """Momentum drift of the Euler rates, ``(A Q)^-1 R^T h^O`` (the term added to
@@ -271,7 +283,8 @@ class ReducedModel(abc.ABC):
         A, _ = self.momentum_matrices(phi)
         theta = real_array("theta", theta, (3,))
         R = euler_to_matrix(theta)
-        return np.linalg.solve(A @ euler_rate_map(theta), R.T @ real_array("h_world", h_world, (3,)))
+        return _solve(A @ euler_rate_map(theta), R.T @ real_array("h_world", h_world, (3,)),
+                      "A Q (the locked inertia times the Euler rate map)")
 
     def body_rate(self, R: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
                   h_world: np.ndarray | None = None) -> np.ndarray:
@@ -280,14 +293,14 @@ class ReducedModel(abc.ABC):
         A, B = self.momentum_matrices(phi)
         R = real_array("R", R, (3, 3))
         h_body = np.zeros(3) if h_world is None else R.T @ real_array("h_world", h_world, (3,))
-        return np.linalg.solve(A, h_body - B @ self._check_phi(phi_dot, "phi_dot"))
+        return _solve(A, h_body - B @ self._check_phi(phi_dot, "phi_dot"), "A (the locked inertia)")
 
     def euler_rates(self, theta: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
                     h_world: np.ndarray | None = None) -> np.ndarray:
         """``theta_dot = Q^-1 omega^B = J phi_dot + (A Q)^-1 R^T h^O``."""
         theta = real_array("theta", theta, (3,))
         omega = self.body_rate(euler_to_matrix(theta), phi, phi_dot, h_world)
-        return np.linalg.solve(euler_rate_map(theta), omega)
+        return _solve(euler_rate_map(theta), omega, "Q (the Euler rate map)")
 
     def momentum_world(self, R: np.ndarray, phi: np.ndarray, omega: np.ndarray,
                        phi_dot: np.ndarray) -> np.ndarray:

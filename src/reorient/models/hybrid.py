@@ -37,6 +37,7 @@ Errata of the printed matrices are in ``docs/errata.md`` (the hybrid robot appen
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -118,6 +119,12 @@ class HybridParams:
                             ("wheel_mass", positive), ("l_B", nonnegative), ("l_T", positive),
                             ("a", finite), ("b", finite), ("c", finite), ("d", finite)):
             object.__setattr__(self, name, check(name, getattr(self, name)))
+        total = self.body_mass + self.tail_mass + N_WHEELS * self.wheel_mass
+        for name in ("l_B", "l_T", "a", "b", "c", "d"):  # m L^2 enters the locked inertia
+            value = getattr(self, name)
+            if not math.isfinite(total * value * value):
+                raise InvalidParameterError(name, value, f"small enough that (total mass) x {name}^2 "
+                                            f"is finite (total mass {total:g} kg)")
         object.__setattr__(self, "body_inertia", inertia_matrix("body_inertia", self.body_inertia,
                                                                 definite=True))
         w = real_array("wheel_inertia", self.wheel_inertia)
