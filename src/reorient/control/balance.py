@@ -31,10 +31,10 @@ from typing import ClassVar
 import numpy as np
 from scipy.linalg import solve_continuous_are
 
-from reorient._validate import finite, nonnegative, positive, typed_fields
+from reorient._validate import finite, nonnegative, positive, real_array, typed_fields
 from reorient.control.computed_torque import saturate
 from reorient.control.quintic import Quintic
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.biped import BipedParams, FlightModel, absolute_angles, pitch_jacobian
 from reorient.models.biped_ground import (
     Linearization,
@@ -53,9 +53,14 @@ DEFAULT_R = (10.0, 1.0, 1.0)
 def lqr_gain(lin: Linearization, q: tuple[float, ...] = DEFAULT_Q,
              r: tuple[float, ...] = DEFAULT_R) -> np.ndarray:
     """LQR gain ``K`` (3x8) of ``lin`` with diagonal weights ``q`` (8) and ``r`` (3)."""
-    Q, R = np.diag(np.asarray(q, dtype=float)), np.diag(np.asarray(r, dtype=float))
-    if Q.shape != (8, 8) or R.shape != (3, 3) or np.any(np.diag(Q) < 0) or np.any(np.diag(R) <= 0):
-        raise InvalidParameterError("weights", (q, r), "8 weights >= 0 and 3 weights > 0")
+    if not isinstance(lin, Linearization):
+        raise InvalidTypeError("lin", lin, "a Linearization")
+    qv, rv = real_array("q", q), real_array("r", r)
+    if qv.shape != (8,) or not (np.all(np.isfinite(qv)) and np.all(qv >= 0)):
+        raise InvalidParameterError("q", q, "8 finite weights >= 0")
+    if rv.shape != (3,) or not (np.all(np.isfinite(rv)) and np.all(rv > 0)):
+        raise InvalidParameterError("r", r, "3 finite weights > 0")
+    Q, R = np.diag(qv), np.diag(rv)
     P = solve_continuous_are(lin.A, lin.B, Q, R)
     return np.linalg.solve(R, lin.B.T @ P)
 

@@ -14,8 +14,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import positive, typed_fields
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite, positive, real_array, typed_fields
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.biped import BaseMotion, FlightModel, StanceModel, WheeledBipedSagittal
 from reorient.motor import Motor
 
@@ -26,13 +26,27 @@ JointReference = Callable[[float], tuple[np.ndarray, np.ndarray, np.ndarray]]
 def computed_torque(mass: np.ndarray, bias: np.ndarray, q: np.ndarray, q_dot: np.ndarray,
                     reference: tuple[np.ndarray, np.ndarray, np.ndarray], kp: float,
                     kd: float) -> np.ndarray:
-    """``tau = M (q_dd_r + kd (q_d_r - q_d) + kp (q_r - q)) + h`` (N m)."""
-    q_r, qd_r, qdd_r = reference
+    """``tau = M (q_dd_r + kd (q_d_r - q_d) + kp (q_r - q)) + h`` (N m); every array by shape
+    (``n`` joints: ``mass`` (n, n), the others (n,)) and dtype, the gains finite."""
+    mass = real_array("mass", mass)
+    if mass.ndim != 2 or mass.shape[0] != mass.shape[1]:
+        raise InvalidParameterError("mass", mass.shape, "a square matrix (n joints)")
+    n = len(mass)
+    if isinstance(reference, str | bytes) or not isinstance(reference, tuple | list) or len(reference) != 3:
+        raise InvalidTypeError("reference", reference, "(q_ref, q_dot_ref, q_ddot_ref)")
+    q_r, qd_r, qdd_r = (real_array(f"reference[{i}]", r, (n,)) for i, r in enumerate(reference))
+    bias, q, q_dot = (real_array(k, v, (n,)) for k, v in (("bias", bias), ("q", q), ("q_dot", q_dot)))
+    kp, kd = finite("kp", kp), finite("kd", kd)
     return mass @ (qdd_r + kd * (qd_r - q_dot) + kp * (q_r - q)) + bias
 
 
 def saturate(motors: Sequence[Motor], tau: np.ndarray, q_dot: np.ndarray) -> np.ndarray:
     """Clip each joint torque to its motor's band at the joint speed."""
+    if isinstance(motors, str | bytes) or not isinstance(motors, Sequence) or not all(
+            isinstance(m, Motor) for m in motors):
+        raise InvalidTypeError("motors", motors, "a sequence of Motor, one per joint")
+    n = len(motors)
+    tau, q_dot = real_array("tau", tau, (n,)), real_array("q_dot", q_dot, (n,))
     return np.array([float(m.saturate(t, w)) for m, t, w in zip(motors, tau, q_dot, strict=True)])
 
 

@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import in_interval, nonnegative, positive, real_array, typed_fields
+from reorient._validate import in_interval, nonnegative, positive, real, real_array, typed_fields
 from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
@@ -108,9 +108,14 @@ def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarr
     """``theta_dot_ref = theta_dot_d + K wrap(theta_d - theta)`` (ZYX angles, rad and rad/s);
     the error is wrapped to ``[-pi, pi)`` so a yaw crossing ±pi is not a 2 pi error. Elementwise
     (broadcasting) :func:`reference_rate_one`, the law the compiled controller step runs."""
-    return np.vectorize(reference_rate_one, otypes=[float])(
-        np.asarray(theta, dtype=float), np.asarray(theta_d, dtype=float),
-        np.asarray(theta_dot_d, dtype=float), np.asarray(gain, dtype=float))
+    args = [real_array(k, v) for k, v in (("theta", theta), ("theta_d", theta_d),
+                                           ("theta_dot_d", theta_dot_d), ("gain", gain))]
+    try:
+        np.broadcast_shapes(*(a.shape for a in args))
+    except ValueError:
+        raise InvalidParameterError("theta, theta_d, theta_dot_d, gain", [a.shape for a in args],
+                                    "shapes that broadcast together") from None
+    return np.vectorize(reference_rate_one, otypes=[float])(*args)
 
 
 @_jit
@@ -526,9 +531,11 @@ def solve_qp2(h11: float, h12: float, h22: float, f1: float, f2: float,
     the enumeration; no candidate passing means the constraints have no common point.
     The compiled kernel is :func:`_qp2`.
     """
-    R = np.asarray(rows, dtype=np.float64)
+    R = real_array("rows", rows)
     if R.shape != (4, 4):
         raise InvalidParameterError("rows", rows, "four rows (n1, n2, lo, hi)")
+    h11, h12, h22 = (real(k, v) for k, v in (("h11", h11), ("h12", h12), ("h22", h22)))
+    f1, f2 = real("f1", f1), real("f2", f2)
     # checks in plain floats: this wrapper is also timed against general solvers
     if not (h11 > 0.0 and h11 * h22 - h12 * h12 > 0.0):
         raise InvalidParameterError("H", (h11, h12, h22), "positive definite (h11 > 0, det > 0)")
