@@ -105,8 +105,17 @@ def _factories() -> dict[str, Callable[[], object]]:
         from reorient.robot import builders
         return builders.hybrid(HybridParams.default())
 
+    def hybrid():
+        from reorient.models.hybrid import HybridParams, HybridTailWheel
+        return HybridTailWheel(HybridParams.default())
+
+    def trajectory():
+        from reorient.sim.core import simulate
+        return simulate(machairas_quadruped(), lambda t, x: 0.01, np.zeros(4), 0.02)
+
     return {"PlanarTwoBody": machairas_quadruped, "Motor": lambda: Motor(0.5, 30.0),
-            "RobotSpec": spec}
+            "RobotSpec": spec, "ReducedModel": hybrid, "HybridTailWheel": hybrid,
+            "Trajectory": trajectory}
 
 
 #: instances of ``reorient`` classes by class name, for parameters annotated with them
@@ -197,7 +206,14 @@ NAME_VALUES: dict[str, Callable[[], object]] = {
     "A": lambda: np.array([[0.0, 1.0], [0.0, 0.0]]), "B": lambda: np.array([[0.0], [1.0]]),
     "Q": lambda: np.eye(2), "tau": lambda: np.array([0.1, 0.2]),
     "t": lambda: np.linspace(0.0, 1.0, 5),
+    "controller": lambda: (lambda t, x: 0.0), "motors": lambda: (Motor_(), Motor_(), Motor_()),
+    "scenario": lambda: "demo", "kind": lambda: "time", "what": lambda: "run",
 }
+
+
+def Motor_() -> object:
+    from reorient.motor import Motor
+    return Motor(0.5, 30.0)
 #: modules of array kernels documented to propagate NaN and infinities like numpy (they must
 #: still refuse wrong kinds and shapes): ``tests/test_robustness.py`` holds the rotations to it
 KERNEL_MODULES = ("reorient.rotations", "reorient.rotation_kernels", "reorient.models.floating_kernel",

@@ -183,7 +183,7 @@ def test_flight_correction_rejects_bad_inputs() -> None:
         flight_correction(-1.0)
     with pytest.raises(InvalidParameterError, match=r"posture = .* knee in"):
         flight_correction(0.3, posture=(0.5, 0.0, 0.0))
-    with pytest.raises(KeyError, match="no strategy 'tail'"):
+    with pytest.raises(KeyError, match=r"^strategy = 'tail' is invalid: must be one of"):
         FlightCorrection(0.3, 0.0).stroke("tail")
 
 

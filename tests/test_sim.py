@@ -161,7 +161,7 @@ def test_trajectory_table():
     assert list(df.columns) == ["t", "theta", "q", "theta_dot", "q_dot", "tau", "momentum"]
     assert len(df) == 51
     assert df["tau"].iloc[10] == pytest.approx(chirp(df["t"].iloc[10], None))
-    with pytest.raises(KeyError, match="no state 'phi'"):
+    with pytest.raises(KeyError, match=r"^state = 'phi' is invalid: must be one of the states"):
         traj.state("phi")
 
 

@@ -15,10 +15,12 @@ from __future__ import annotations
 
 import dataclasses
 import functools
+import inspect
 import math
 import numbers
 import types
 import typing
+from collections.abc import Callable
 from typing import Any
 
 import numpy as np
@@ -271,3 +273,49 @@ def _conform(field: str, value: Any, tp: Any) -> Any:
         if not ok:
             raise InvalidTypeError(field, value, f"a {tp.__name__}, not {type(value).__name__}")
     return value
+
+
+#: annotations :func:`typed_args` checks (a number's or an array's checks stay the function's:
+#: it may broadcast)
+_ARG_KINDS = (bool, int, str)
+
+
+def typed_args(fn: Callable[..., Any]) -> Callable[..., Any]:
+    """Decorator: check the arguments of ``fn`` whose annotation is a class of this package
+    (a model, a motor, parameters), ``bool``, ``int`` or ``str`` (``X | None`` included), as
+    :func:`typed_fields` checks a field, before the call; a wrong kind is an
+    :class:`InvalidTypeError` naming the argument. Numbers and arrays are left to ``fn``."""
+    sig = inspect.signature(fn)
+    names = list(sig.parameters)
+    checks: dict[str, Any] | None = None
+
+    def plan() -> dict[str, Any]:
+        try:
+            hints = typing.get_type_hints(fn)
+        except NameError:
+            return {}
+        out = {}
+        for name in names:
+            tp = hints.get(name)
+            members = typing.get_args(tp) if typing.get_origin(tp) in (typing.Union, types.UnionType) \
+                else (tp,)
+            real = [m for m in members if m is not type(None)]
+            if len(real) == 1 and (real[0] in _ARG_KINDS or (
+                    isinstance(real[0], type) and real[0].__module__.startswith("reorient."))):
+                out[name] = tp
+        return out
+
+    @functools.wraps(fn)
+    def checked(*args: Any, **kwargs: Any) -> Any:
+        nonlocal checks
+        if checks is None:
+            checks = plan()
+        for name, value in zip(names, args, strict=False):
+            if name in checks:
+                _conform(name, value, checks[name])
+        for name, value in kwargs.items():
+            if name in checks:
+                _conform(name, value, checks[name])
+        return fn(*args, **kwargs)
+
+    return checked

@@ -39,6 +39,13 @@ class InvalidParameterError(ReorientError, ValueError):
         super().__init__(f"{field} = {quoted(value)} is invalid: must be {' '.join(str(bound).split())}")
 
 
+class UnknownNameError(InvalidParameterError, KeyError):
+    """A name looked up among the names an object has (a state, a strategy, a run) is not
+    one of them; a ``KeyError`` too, for code that looks names up."""
+
+    __str__ = InvalidParameterError.__str__  # not KeyError's quoted repr
+
+
 class UnrealizableError(InvalidParameterError):
     """A dimensionless parameter set that no positive physical system has (the motor template report,
     eqs. 52-53)."""

@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import typed_fields
+from reorient._validate import typed_args, typed_fields
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
@@ -122,11 +122,13 @@ class MotorPeaks:
     peak_power: float
 
 
+@typed_args
 def motor_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
     """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample."""
     return traj.u[:, traj.input_names.index(torque)] * traj.state(speed)
 
 
+@typed_args
 def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> MotorPeaks:
     """Largest ``|tau|``, ``|q_dot|`` and ``|tau q_dot|`` over the samples of ``traj``."""
     tau = traj.u[:, traj.input_names.index(torque)]

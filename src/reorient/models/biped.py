@@ -56,7 +56,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import nonnegative, positive, real, real_array, typed_fields
+from reorient._validate import nonnegative, positive, real, real_array, typed_args, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import StateLayout, condense
@@ -158,6 +158,7 @@ class WheelParams:
         return cls(mass=m, inertia=0.7 * m * r**2, radius=r)
 
 
+@typed_args
 def absolute_angles(q: np.ndarray, theta0: np.ndarray | float) -> np.ndarray:
     """Link pitches ``phi_k = theta0 + theta1 + ... + theta_k`` (the wheeled biped appendix: ``c_0123`` etc.).
 
@@ -229,6 +230,7 @@ def _bodies(p: BipedParams, q: np.ndarray, theta0: float,
                    np.array([i0, p.I1, p.I2, p.I3]), position, jacobian)
 
 
+@typed_args
 def floating_terms(p: BipedParams, q: np.ndarray, q_dot: np.ndarray, theta0: float,
                    theta0_dot: float, wheel: WheelParams | None = None
                    ) -> tuple[np.ndarray, np.ndarray]:
@@ -264,6 +266,7 @@ def floating_mass_matrix(p: BipedParams, q: np.ndarray, theta0: float,
     return floating_terms(p, q, np.zeros(3), theta0, 0.0, wheel)[0]
 
 
+@typed_args
 def centroidal_momentum_map(p: BipedParams, wheel: WheelParams, q: np.ndarray,
                             theta0: float) -> np.ndarray:
     """3x6 map from the floating velocity to ``(p_x, p_y, L_G)``.
@@ -282,6 +285,7 @@ def centroidal_momentum_map(p: BipedParams, wheel: WheelParams, q: np.ndarray,
     return np.vstack([linear, angular])
 
 
+@typed_args
 def pitch_jacobian(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float) -> np.ndarray:
     """``J`` (3x3) of the link pitches ``phi_dot = J q_dot + L_G / A_theta0`` in flight, from the
     angular row of :func:`centroidal_momentum_map`: ``theta0_dot = (L_G - A_q q_dot) / A_theta0``
@@ -291,6 +295,7 @@ def pitch_jacobian(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: fl
     return np.tril(np.ones((3, 3))) - np.outer(np.ones(3), row[3:6] / row[2])
 
 
+@typed_args
 def center_of_mass(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float,
                    base: np.ndarray) -> np.ndarray:
     """System CoM (m) with the wheel centre at ``base``."""
@@ -298,6 +303,7 @@ def center_of_mass(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: fl
     return real_array("base", base, (2,)) + b.mass @ b.position / b.mass.sum()
 
 
+@typed_args
 def link_points(p: BipedParams, q: np.ndarray, theta0: float, base: np.ndarray,
                 torso_length: float | None = None) -> np.ndarray:
     """Axle, knee, hip and torso-top positions (4, 2) for drawing; torso drawn ``2 l3`` long."""

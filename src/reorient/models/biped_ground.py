@@ -44,7 +44,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import finite, positive, typed_fields
+from reorient._validate import finite, positive, typed_args, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import (
@@ -75,11 +75,13 @@ def rolling_map(radius: float) -> np.ndarray:
     return T
 
 
+@typed_args
 def weights(p: BipedParams) -> np.ndarray:
     """``c_a = sum_k m_k Lambda[k, a]`` (kg m): the mass-weighted levers of each link's direction."""
     return np.array([p.m1, p.m2, p.m3]) @ p.levers
 
 
+@typed_args
 def upright_posture(p: BipedParams, knee: float, torso_pitch: float = 0.0) -> tuple[float, float, float]:
     """Absolute pitches ``(phi1, phi2, phi3)`` with the knee at ``knee`` (``phi2 - phi1``), the
     torso at ``torso_pitch`` and the system CoM straight above the axle.
@@ -100,6 +102,7 @@ def upright_posture(p: BipedParams, knee: float, torso_pitch: float = 0.0) -> tu
     return phi1, phi1 + knee, torso_pitch
 
 
+@typed_args
 def posture_joints(posture: tuple[float, float, float], theta0: float = 0.0) -> np.ndarray:
     """Relative joints ``(theta1, theta2, theta3)`` of the absolute pitches ``posture`` with the
     wheel at ``theta0``."""

@@ -42,7 +42,16 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, nonnegative, positive, real, real_array, typed_fields
+from reorient._validate import (
+    finite,
+    inertia_matrix,
+    nonnegative,
+    positive,
+    real,
+    real_array,
+    typed_args,
+    typed_fields,
+)
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
@@ -186,6 +195,7 @@ class HybridParams:
                    wheel_inertia=I_W, l_B=0.10, l_T=0.25, a=0.12, b=0.10, c=0.02, d=0.03)
 
 
+@typed_args
 def wheel_positions(p: HybridParams) -> np.ndarray:
     """CoMs ``W_i`` of the four wheels in the body frame (m), shape (4, 3) (the hybrid robot
     appendix, eq. 8)."""
@@ -193,6 +203,7 @@ def wheel_positions(p: HybridParams) -> np.ndarray:
     return np.column_stack([xy, np.full(N_WHEELS, -p.d)])
 
 
+@typed_args
 def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndarray]:
     """Tail CoM ``P + Rot_x(phi_T) [0, 0, l_T]`` in the body frame and its derivative in phi_T.
 
@@ -203,6 +214,7 @@ def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndar
             np.array([0.0, -p.l_T * c, -p.l_T * s]))
 
 
+@typed_args
 def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> BodyKinematics:
     """CoM positions from the system CoM and their joint derivatives (the hybrid robot appendix, eqs. 5-10),
     bodies ordered ``[body, wheel_1..4, tail]``, joints ``[phi_w1..w4, phi_T]``.

@@ -33,7 +33,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_args
 from reorient.analysis.holonomy import body_rotation
 from reorient.control.quintic import Quintic
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
@@ -56,6 +56,7 @@ GUESS_MARGIN = 1.3
 MIN_DURATION = 1e-6
 
 
+@typed_args
 def planar_dynamics(model: PlanarTwoBody) -> ca.Function:
     """``x_dot = f(x, tau)`` of the planar tail paper, eq. (2), as a ``casadi.Function``:
     with ``d10 = mu r l cos q``, ``s10 = mu r l sin q``, ``M00 = d00 + d11 + 2 d10``,
@@ -77,6 +78,7 @@ def planar_dynamics(model: PlanarTwoBody) -> ca.Function:
                                    (m00 * r1 - m01 * r0) / det)])
 
 
+@typed_args
 def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tuple, tuple]:
     """The torque-speed band of ``motor`` at state ``x[speed_index]`` as path rows
     ``[tau / tau_s, tau / tau_s + w / w0]`` in ``[-beta, beta] x [-1, 1]`` (module docstring)."""
@@ -88,6 +90,7 @@ def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tu
     return ca.Function("band", [x, tau], [rows]), (-b, -1.0), (b, 1.0)
 
 
+@typed_args
 def copper_loss(motor: Motor, tau: object) -> object:
     """``P_cu = tau^2 w0 / tau_s`` (W) at the output (module docstring), for numbers, arrays or
     CasADi expressions ``tau`` (N m)."""
@@ -163,6 +166,7 @@ def _stroke_end(model: PlanarTwoBody, target: float, q0: float, lo: float, hi: f
     return float(q[near[np.argmin(np.abs(q[near] - q0))]])
 
 
+@typed_args
 def quintic_guess(model: PlanarTwoBody, motor: Motor, target: float, q0: float, q1: float,
                   h0: float, nodes: int) -> tuple[float, np.ndarray, np.ndarray]:
     """Warm start from a quintic stroke ``q0 -> q1`` (:class:`Quintic`, the planar tail paper,

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
+from reorient._validate import typed_args
 from reorient.results import Result, jsonable
 from reorient.sim.trajectory import Status, Trajectory
 
@@ -54,6 +55,7 @@ UNITS = {
 }
 
 
+@typed_args
 def unit(name: str) -> str:
     """The unit of field or column ``name`` ("" if unknown or already in the name)."""
     base = name.rsplit(".", 1)[-1]
@@ -64,6 +66,7 @@ def unit(name: str) -> str:
     return UNITS.get(base, "")
 
 
+@typed_args
 def header(name: str) -> str:
     """A column header with its unit: ``flight_time (s)``."""
     u = unit(name)

@@ -25,7 +25,7 @@ from reorient.control.computed_torque import (
     StanceController,
 )
 from reorient.control.quintic import Quintic
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, UnknownNameError
 from reorient.models.biped import (
     JOINT_TORQUES,
     BipedParams,
@@ -224,7 +224,7 @@ class FlightCorrection(Result):
         for s in self.strokes:
             if s.strategy == strategy:
                 return s
-        raise KeyError(f"no strategy {strategy!r}")
+        raise UnknownNameError("strategy", strategy, f"one of {STRATEGIES}")
 
     def to_pandas(self) -> pd.DataFrame:
         import pandas as pd

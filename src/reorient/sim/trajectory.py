@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from reorient._validate import integer, positive, real, real_array
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, UnknownNameError
 from reorient.results import Result
 
 if TYPE_CHECKING:
@@ -120,10 +120,9 @@ class Trajectory(Result):
 
     def state(self, name: str) -> np.ndarray:
         """The time series of the state called ``name``."""
-        try:
-            return self.x[:, self.state_names.index(name)]
-        except ValueError:
-            raise KeyError(f"no state {name!r}; states are {self.state_names}") from None
+        if not isinstance(name, str) or name not in self.state_names:
+            raise UnknownNameError("state", name, f"one of the states {self.state_names}")
+        return self.x[:, self.state_names.index(name)]
 
     def check(self, what: str) -> Trajectory:
         """``self``, or :class:`~reorient.errors.SimulationFailedError` naming ``what`` if the run
