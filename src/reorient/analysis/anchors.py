@@ -26,7 +26,7 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from scipy.integrate import quad
 
-from reorient._validate import in_interval
+from reorient._validate import in_interval, typed_fields
 from reorient.analysis.holonomy import body_rotation
 from reorient.errors import InvalidParameterError, NotApplicableError, SingularityError
 from reorient.models.planar import MAX_ANGLE, PlanarTwoBody, check_planar
@@ -49,6 +49,9 @@ class TemplateAnchor:
     effective_inertia: float
     xi: float
     eta: float
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
 
 
 @runtime_checkable

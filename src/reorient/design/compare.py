@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_fields
 from reorient.analysis.anchors import StrokeAnchorable, TemplateAnchor, anchor, stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import (
@@ -57,6 +57,9 @@ class AppendageRow:
     no_load_speed: float
     peak_torque: float
     time_at_budget: float
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
 
 
 @dataclass(frozen=True)

@@ -294,6 +294,9 @@ class TakeoffPlan:
     max_apex: float           # the shortest stroke within the motor limits gives this (m)
     liftoff_momentum: float   # angular momentum at liftoff after the torso slope (kg m^2/s)
 
+    def __post_init__(self) -> None:
+        typed_fields(self)
+
 
 def _stroke_prediction(model: RollingStance, motors: tuple[Motor, Motor, Motor], crouch: float,
                        extended: float, landing: tuple[float, float, float], duration: float,

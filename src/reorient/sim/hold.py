@@ -66,8 +66,15 @@ class SampleHold:
 
     def __init__(self, controller: Controller, period: float, shape: tuple[int, ...] | int
                  ) -> None:
-        self.controller, self.period = controller, period
-        self.shape = (shape,) if isinstance(shape, int) else tuple(shape)
+        if not callable(controller):
+            raise InvalidTypeError("controller", controller, "a callable u = controller(t, x)")
+        self.controller, self.period = controller, positive("period", period)
+        if isinstance(shape, int) and not isinstance(shape, bool):
+            shape = (shape,)
+        if not (isinstance(shape, tuple) and shape and all(
+                isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in shape)):
+            raise InvalidTypeError("shape", shape, "a number of inputs or a shape of positive integers")
+        self.shape = shape
         self.held: np.ndarray | None = None
         self._next_k = 0
 
