@@ -129,6 +129,10 @@ class HybridParams:
                             ("a", finite), ("b", finite), ("c", finite), ("d", finite)):
             object.__setattr__(self, name, check(name, getattr(self, name)))
         total = self.body_mass + self.tail_mass + N_WHEELS * self.wheel_mass
+        if not math.isfinite(total):
+            heaviest = max(("body_mass", "tail_mass", "wheel_mass"), key=lambda n: getattr(self, n))
+            raise InvalidParameterError(heaviest, getattr(self, heaviest), "small enough that the "
+                                        "total mass (body, tail and four wheels) is finite")
         for name in ("l_B", "l_T", "a", "b", "c", "d"):  # m L^2 enters the locked inertia
             value = getattr(self, name)
             if not math.isfinite(total * value * value):

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import positive, typed_fields
+from reorient._validate import finite, positive, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
@@ -119,6 +119,7 @@ class StanceOptions:
 
     def __post_init__(self) -> None:
         typed_fields(self)  # every field's kind (flags, numbers, objects)
+        object.__setattr__(self, "dt", positive("dt", self.dt))
         object.__setattr__(self, "posture", _posture(self.posture))
 
 
@@ -362,6 +363,8 @@ class FlightOptions:
     def __post_init__(self) -> None:
         typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "flight_time", positive("flight_time", self.flight_time))
+        object.__setattr__(self, "dt", positive("dt", self.dt))
+        object.__setattr__(self, "initial_momentum", finite("initial_momentum", self.initial_momentum))
         posture = _posture(self.posture)
         _check_leg_posture(posture)
         object.__setattr__(self, "posture", posture)

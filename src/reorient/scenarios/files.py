@@ -639,7 +639,8 @@ def predicted_steps(kind: str, options: Any) -> int:
         return _steps("height", options.height, math.sqrt(2.0 * options.height / G_EARTH),
                       options.dt) * runs
     if kind == "planar":
-        return _steps("duration", options.duration, options.duration + options.settle, options.dt)
+        longer = "settle" if options.settle > options.duration else "duration"
+        return _steps(longer, getattr(options, longer), options.duration + options.settle, options.dt)
     if kind == "biped-flight":
         from reorient.scenarios.biped import STRATEGIES
 
@@ -650,6 +651,8 @@ def predicted_steps(kind: str, options: Any) -> int:
 
 def _steps(field: str, value: float, seconds: float, dt: float) -> int:
     """``ceil(seconds / dt)``, or a typed error naming ``field`` when it is not finite."""
+    if not dt > 0.0:  # a zero or negative step is the options' own error to name; not a count
+        raise InvalidParameterError("dt", dt, "> 0")
     ratio = seconds / dt
     if not math.isfinite(ratio):
         raise InvalidParameterError(field, value, f"small enough that the run takes a finite "
@@ -663,7 +666,7 @@ def check_size(kind: str, options: Any, max_steps: int = DEFAULT_MAX_STEPS, file
     n = predicted_steps(kind, options)
     if n > max_steps:
         prefix = f"{file}: " if file else ""
-        count = f"{n:,}" if n < 10**12 else f"{float(n):.3g}"
+        count = f"{n:,}" if n < 10**12 else f"about 10^{len(str(n)) - 1}"
         raise InfeasibleError(f"{prefix}the run would take {count} integrator steps, over the limit of "
                               f"{max_steps:,}: shorten it, take a larger dt, or lift the limit with "
                               f"simulation.max_steps = {count.replace(',', '')} in a scenario file")

@@ -86,7 +86,7 @@ def hold_period(control_period: float | None, dt: float) -> float | None:
         return None
     period = positive("control_period", control_period)
     steps = period / dt
-    if abs(steps - round(steps)) > STEP_MATCH * steps or round(steps) < 1:
+    if not math.isfinite(steps) or abs(steps - round(steps)) > STEP_MATCH * steps or round(steps) < 1:
         raise InvalidParameterError("control_period", control_period,
                                     f"a whole multiple of dt = {dt:g} s")
     return period
