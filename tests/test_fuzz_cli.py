@@ -37,7 +37,8 @@ def test_design_options_end_in_one_line_and_a_known_status(option, capsys):
         if code == 2:
             lines = err.splitlines()
             assert len(lines) == 1 and lines[0].startswith("error: "), (option, value, err)
-            named = (option in lines[0] or f"{option[2:].replace('-', '_')} = " in lines[0]
+            fields = lines[0].removeprefix("error: ").split(" = ")[0].replace(",", " ").split()
+            named = (option in fields or option[2:].replace("-", "_") in fields
                      or "Invalid value" in lines[0])  # click's own refusal
             if " is invalid: " in lines[0] and not named and (option, value) not in WRONG_FIELD:
                 raise AssertionError(f"{option} {value}: the error names another field: {lines[0]}")
