@@ -22,7 +22,7 @@ DESIGN = ("--angle-deg", "--duration", "--body-mass", "--body-inertia", "--lengt
 #: mass bound)
 WRONG_FIELD: set[tuple[str, str]] = {("--body-mass", "1e308"), ("--body-inertia", "1e-308"),
                                       ("--duration", "1e308"), ("--mass-max", "1e308"),
-                                      ("--motor-no-load-speed", "1e-308")}
+                                      ("--motor-no-load-speed", "1e-308"), ("--length", "1e308")}
 
 
 @pytest.mark.parametrize("option", DESIGN)
