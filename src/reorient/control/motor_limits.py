@@ -16,7 +16,7 @@ import numpy as np
 
 from reorient._numba import numba
 from reorient._validate import typed_args, typed_fields
-from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.errors import InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
 
@@ -121,10 +121,15 @@ class MotorPeaks:
     peak_speed: float
     peak_power: float
 
+    def __post_init__(self) -> None:
+        typed_fields(self)
+
 
 @typed_args
 def motor_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
     """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample."""
+    if torque not in traj.input_names:
+        raise UnknownNameError("torque", torque, f"one of the inputs {traj.input_names}")
     return traj.u[:, traj.input_names.index(torque)] * traj.state(speed)
 
 

@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import in_interval, nonnegative, positive, real, real_array, typed_fields
+from reorient._validate import in_interval, integer, nonnegative, positive, real, real_array, typed_fields
 from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
@@ -218,6 +218,9 @@ def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def work_size(n: int) -> tuple[int, int]:
     """``(float64, int64)`` lengths of the step kernels' workspace for ``n`` coordinates:
     the QP's arrays (:func:`_views`) and the active-set kernel's scratch."""
+    n = integer("n", n)
+    if n < 1:
+        raise InvalidParameterError("n", n, "an integer >= 1")
     nw, niw = work_sizes(n, n)
     return 3 * n * n + 13 * n + 6 + nw, 2 * n + niw
 
@@ -866,6 +869,11 @@ class RateServo:
     """
 
     motors: tuple[Motor, ...]
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        if not self.motors:
+            raise InvalidParameterError("motors", self.motors, "one Motor per joint (at least one)")
 
     def command(self, rate_cmd: np.ndarray, rate: np.ndarray, gain: np.ndarray | float
                 ) -> tuple[np.ndarray, np.ndarray]:

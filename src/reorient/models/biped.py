@@ -164,8 +164,10 @@ def absolute_angles(q: np.ndarray, theta0: np.ndarray | float) -> np.ndarray:
 
     ``q`` is (..., 3) and ``theta0`` broadcasts against its leading axes.
     """
-    return (np.asarray(theta0, dtype=float)[..., None]
-            + np.cumsum(np.asarray(q, dtype=float), axis=-1))
+    q = real_array("q", q)
+    if q.ndim == 0 or q.shape[-1] != 3:
+        raise InvalidParameterError("q", q.shape, "(..., 3) joint angles")
+    return real_array("theta0", theta0)[..., None] + np.cumsum(q, axis=-1)
 
 
 #: rate rows of the wheel and the links: d(pitch rate)/d(floating velocity), (4, 6)

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive, typed_fields
+from reorient._validate import finite, positive, real_array, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
@@ -90,7 +90,8 @@ def _columns(traj: Trajectory, names: Sequence[str]) -> np.ndarray:
 
 
 def _posture(posture: Sequence[float]) -> tuple[float, float, float]:
-    p = tuple(float(v) for v in posture)
+    p = tuple(real_array("posture", posture, (3,)).tolist()) if not isinstance(posture, str | bytes) \
+        else ()
     if len(p) != 3:
         raise InvalidParameterError("posture", posture, "three absolute pitches (shank, thigh, "
                                     "torso) in rad")
