@@ -97,7 +97,9 @@ def run_walk(examples: int, every: bool, details: bool, write: bool) -> int:
     t0 = time.perf_counter()
     walked, excluded = fuzz_walk.walk(None if every else 1.0)
     failures: dict[str, list[str]] = {}
-    counts = fuzz_walk.fuzz(walked, examples, None if every else fuzz_walk.FAST, failures)
+    # every target whose valid call finished within the walk's alarm: a superset of what the suite
+    # fuzzes (its FAST targets, which vary with the load), so the allowance covers them all
+    counts = fuzz_walk.fuzz(walked, examples, None, failures)
     per: dict[str, collections.Counter] = collections.defaultdict(collections.Counter)
     for name, c in counts.items():
         per[name.split(".")[1] if name.count(".") > 1 else "reorient"].update(c)
