@@ -591,8 +591,11 @@ def _alarm(signum: int, frame: object) -> None:
 
 @contextmanager
 def guarded(timeout: float = CALL_TIMEOUT) -> Iterator[None]:
-    """Run the block under a wall-clock alarm (:class:`Hang`) and a memory cap."""
+    """Run the block under a wall-clock alarm (:class:`Hang`) and a memory cap. numpy's error
+    state is restored after it: an alarm inside ``np.linalg`` leaves its ``errstate`` (invalid
+    -> "Singular matrix") entered, and the next target's ``cos(inf)`` would raise it."""
     old_handler = signal.signal(signal.SIGALRM, _alarm)
+    np_err, np_call = np.geterr(), np.geterrcall()
     soft, hard = resource.getrlimit(resource.RLIMIT_AS)
     with open("/proc/self/statm") as f:
         size = int(f.read().split()[0]) * resource.getpagesize()
@@ -605,6 +608,8 @@ def guarded(timeout: float = CALL_TIMEOUT) -> Iterator[None]:
         signal.setitimer(signal.ITIMER_REAL, 0.0)
         signal.signal(signal.SIGALRM, old_handler)
         resource.setrlimit(resource.RLIMIT_AS, (soft, hard))
+        np.seterr(**np_err)
+        np.seterrcall(np_call)
 
 
 def _stored_raw(obj: object) -> str | None:

@@ -518,19 +518,14 @@ def _many_fixed_links(n: int) -> str:
     return f'<robot name="many">{"".join(links)}{"".join(joints)}{tail}</robot>'
 
 
-def test_reading_a_urdf_is_linear_in_its_links():
-    import time
-
-    seconds = {}
-    for n in (2000, 8000):
-        text = _many_fixed_links(n)
-        t0 = time.perf_counter()
-        spec = RobotSpec.from_urdf(text, appendages=["swing"])
-        seconds[n] = time.perf_counter() - t0
-        assert len(rigid_bodies(spec.root, spec.links, spec.joints)[0].links) == n
-    # four times the links: about four times the time (a quadratic reader takes sixteen);
-    # measured 20,000 fixed links in 3.6 s
-    assert seconds[8000] / seconds[2000] < 7.0, seconds
+def test_a_urdf_of_thousands_of_fixed_links_is_one_rigid_body():
+    """Every fixed link merged into the root's rigid body, its mass the sum (the reader's speed,
+    linear in the links, is measured by benchmarks/bench_urdf.py, not timed here)."""
+    text = _many_fixed_links(2000)
+    spec = RobotSpec.from_urdf(text, appendages=["swing"])
+    body = rigid_bodies(spec.root, spec.links, spec.joints)[0]
+    assert len(body.links) == 2000
+    assert body.mass == pytest.approx(sum(spec.link(n).mass for n in body.links), rel=1e-12)
 
 
 # -- animation of any robot ---------------------------------------------------------------------

@@ -10,6 +10,7 @@ from __future__ import annotations
 import json
 import math
 import sys
+import warnings
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
@@ -20,6 +21,7 @@ import click
 from reorient.design.sizing import TASK_TOLERANCE
 from reorient.errors import DriftError, InvalidParameterError, ReorientError, SimulationFailedError
 from reorient.files import write_csv
+from reorient.plausible import PlausibilityWarning
 from reorient.results import jsonable
 from reorient.scenarios.biped import FlightOptions
 from reorient.scenarios.fall import ENGINES, FallOptions
@@ -214,7 +216,7 @@ def design_cmd(angle_deg: float, duration: float, body_mass: float, body_inertia
         raise InvalidParameterError("--tolerance", tolerance, "in [0, 1)")
     if out is not None:
         _check_out(out)
-    given = {"angle": ("--angle-deg", angle_deg), "q_min": ("--q-min-deg", q_min_deg),
+    given = {"rotation": ("--angle-deg", angle_deg), "q_min": ("--q-min-deg", q_min_deg),
              "q_max": ("--q-max-deg", q_max_deg)}
     with _working("sizing and simulating the tail ..."), _as_given(given):
         report = design(math.radians(angle_deg), duration, body_mass, body_inertia, length,
@@ -545,10 +547,12 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     the task's verdict; the exit status is 1 when the task is missed or a run is flagged
     (INACCURATE), with the report written.
     """
+    from reorient.files import file_stem
     from reorient.report import write_report
 
     sf = _resolve(name, assignments)
-    out = Path("out") / sf.name if out is None else out
+    stem = file_stem(sf.name)
+    out = Path("out") / stem if out is None else out
     _check_out(out)
     record = _record(sf, ctx.obj)
     try:
@@ -575,8 +579,8 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
         axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
         click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
                                                         for a, v in zip(axes, error, strict=True)))
-    click.echo(f"table: {out / f'{sf.name}.csv'}; data: {out / f'{sf.name}.json'}; "
-               f"figure: {out / f'{sf.name}.png'}")
+    click.echo(f"table: {out / f'{stem}.csv'}; data: {out / f'{stem}.json'}; "
+               f"figure: {out / f'{stem}.png'}")
     click.echo(f"report: {report}")
     _run_failed(record)
 
@@ -838,28 +842,6 @@ def _on_sigint(signum: int, frame: object) -> None:
     raise KeyboardInterrupt
 
 
-@contextmanager
-def _notes() -> Iterator[None]:
-    """Print each :class:`~reorient.plausible.PlausibilityWarning` as one ``note:`` line on
-    stderr when it is raised (other warnings as Python shows them)."""
-    import warnings
-
-    from reorient.plausible import PlausibilityWarning
-
-    with warnings.catch_warnings():
-        shown = warnings.showwarning
-
-        def show(message: Warning | str, category: type[Warning], *args: Any, **kwargs: Any) -> None:
-            if issubclass(category, PlausibilityWarning):
-                print(f"note: {message}", file=sys.stderr)
-            else:
-                shown(message, category, *args, **kwargs)
-
-        warnings.simplefilter("always", PlausibilityWarning)
-        warnings.showwarning = show
-        yield
-
-
 def main(argv: list[str] | None = None) -> int:
     """Entry point; returns the exit status: 0 ok, 1 a run failed or drifted, 2 bad input or
     usage, 130 interrupted (SIGINT), 143 terminated (SIGTERM). Errors are one line; ``--debug``
@@ -875,19 +857,28 @@ def main(argv: list[str] | None = None) -> int:
         signal.signal(signal.SIGINT, _on_sigint)
     except ValueError:  # not the main thread: leave the signals alone
         previous = None
+    caught = warnings.catch_warnings(record=True)
     try:
-        with _notes():
-            code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
-                            obj=None if argv is None else list(argv))
+        with caught as seen:
+            warnings.simplefilter("default")
+            warnings.simplefilter("always", PlausibilityWarning)  # every value that looks off
+            try:
+                code = cli.main(args=argv, prog_name="reorient", standalone_mode=False,
+                                obj=None if argv is None else list(argv))
+            except BaseException:
+                if os.environ.get(DEBUG_ENV):
+                    _warned(seen)
+                raise
+        _warned(seen)  # a command that succeeded: its warnings, one line each, after its output
         if isinstance(code, int) and not isinstance(code, bool):  # a command's Exit(code)
             return code
     except (SimulationFailedError, DriftError) as exc:
         _traceback()
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 1
     except ReorientError as exc:
         _traceback()
-        print(f"error: {exc}", file=sys.stderr)
+        print(f"error: {one_line(exc)}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("interrupted: no partial files were left", file=sys.stderr)
@@ -910,8 +901,8 @@ def main(argv: list[str] | None = None) -> int:
             return 143 if _SIGNALLED[0] == signal.SIGTERM else 130
         if os.environ.get(DEBUG_ENV):
             raise
-        print(f"error: unexpected {type(exc).__name__}: {exc} (--debug shows the traceback; "
-              "please report it)", file=sys.stderr)
+        print(f"error: unexpected {type(exc).__name__}: {one_line(exc)} (--debug shows the "
+              "traceback; please report it)", file=sys.stderr)
         return 1
     finally:
         if previous is not None:
@@ -920,6 +911,26 @@ def main(argv: list[str] | None = None) -> int:
         if debug_before is None:
             os.environ.pop(DEBUG_ENV, None)  # --debug lasts one call
     return 0
+
+
+def one_line(exc: BaseException) -> str:
+    """The message of ``exc`` on one line (runs of whitespace, newlines included, made one space)."""
+    return " ".join(str(exc).split())
+
+
+def _warned(seen: list[warnings.WarningMessage] | None) -> None:
+    """The warnings a command raised, each distinct one once, on one line of stderr (a
+    :class:`~reorient.plausible.PlausibilityWarning` as a ``note:``): after an error none is
+    shown (the error is the one line), except with ``--debug``."""
+    shown = set()
+    for w in seen or ():
+        if issubclass(w.category, PlausibilityWarning):
+            text = f"note: {one_line(w.message)}"  # type: ignore[arg-type]
+        else:
+            text = f"warning: {w.category.__name__}: {one_line(w.message)}"  # type: ignore[arg-type]
+        if text not in shown:
+            shown.add(text)
+            print(text, file=sys.stderr)
 
 
 def _traceback() -> None:

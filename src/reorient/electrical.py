@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from reorient.errors import InvalidTypeError
+from reorient.errors import InvalidTypeError, UnknownNameError
 from reorient.motor import Electrical, Motor
 
 if TYPE_CHECKING:
@@ -29,6 +29,8 @@ if TYPE_CHECKING:
 
 def mechanical_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
     """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample of ``traj``."""
+    if torque not in traj.input_names:
+        raise UnknownNameError("torque", torque, f"one of the inputs {traj.input_names}")
     return traj.u[:, traj.input_names.index(torque)] * traj.state(speed)
 
 

@@ -95,7 +95,7 @@ class Motor:
             "gear_efficiency", self.gear_efficiency, 0.0, 1.0, closed_lo=False))
         if self.voltage is not None:
             object.__setattr__(self, "voltage", positive("voltage", self.voltage))
-        if not self.reflected_inertia < np.inf:
+        if self.rotor_inertia > 0.0 and not self.reflected_inertia < np.inf:
             raise InvalidParameterError("rotor_inertia", self.rotor_inertia,
                                         f"such that the reflected inertia G^2 J_r is finite (G = "
                                         f"{self.gear_ratio:g})")

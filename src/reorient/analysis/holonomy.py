@@ -116,6 +116,9 @@ def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
     (eq. (7) at zero momentum; the body turns against the tail), within the model's stops.
     :class:`InfeasibleError` when no stroke within a turn (and the stops) gives it, with the
     best rotation reachable (:func:`reachable_rotation`)."""
+    check_planar("model", model)
+    q0, rotation = finite("q0", q0), finite("rotation", rotation)
+
     def gap(q: float) -> float:
         return float(body_rotation(model, q0, q)) - rotation
 
@@ -142,6 +145,10 @@ def reachable_rotation(model: PlanarTwoBody, q0: float, rotation: float
     rest-to-rest stroke from ``q0`` reaches within one turn and the model's stops (rad; eq. (7) at
     zero momentum), the tail angle that gives it, and the rotation of a full sweep from one
     stop to the other in that sense (``best`` without stops)."""
+    check_planar("model", model)
+    q0 = finite("q0", q0)
+    if finite("rotation", rotation) == 0.0:
+        raise InvalidParameterError("rotation", rotation, "nonzero")
     sign = math.copysign(1.0, rotation)
     lo, hi = model.limits if model.limits is not None else (q0 - MAX_STROKE, q0 + MAX_STROKE)
     lo, hi = max(lo, q0 - MAX_STROKE), min(hi, q0 + MAX_STROKE)

@@ -16,6 +16,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._numba import numba
+from reorient._validate import typed_args, typed_fields
 from reorient.electrical import mechanical_power
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
@@ -75,6 +76,7 @@ class MotorLimited:
     speed_index: int = Q_DOT
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         if not callable(self.controller):
             raise InvalidTypeError("controller", self.controller, "a callable controller(t, x)")
         if not isinstance(self.motor, Motor):
@@ -121,13 +123,18 @@ class MotorPeaks:
     peak_speed: float
     peak_power: float
 
+    def __post_init__(self) -> None:
+        typed_fields(self)
 
+
+@typed_args
 def motor_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
     """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample
     (:func:`reorient.electrical.mechanical_power`)."""
     return mechanical_power(traj, torque, speed)
 
 
+@typed_args
 def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> MotorPeaks:
     """Largest ``|tau|``, ``|q_dot|`` and ``|tau q_dot|`` over the samples of ``traj``."""
     tau = traj.u[:, traj.input_names.index(torque)]

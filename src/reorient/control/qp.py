@@ -58,7 +58,7 @@ from typing import Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import in_interval, nonnegative, positive, real_array
+from reorient._validate import in_interval, integer, nonnegative, positive, real, real_array, typed_fields
 from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
@@ -108,9 +108,14 @@ def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarr
     """``theta_dot_ref = theta_dot_d + K wrap(theta_d - theta)`` (ZYX angles, rad and rad/s);
     the error is wrapped to ``[-pi, pi)`` so a yaw crossing ±pi is not a 2 pi error. Elementwise
     (broadcasting) :func:`reference_rate_one`, the law the compiled controller step runs."""
-    return np.vectorize(reference_rate_one, otypes=[float])(
-        np.asarray(theta, dtype=float), np.asarray(theta_d, dtype=float),
-        np.asarray(theta_dot_d, dtype=float), np.asarray(gain, dtype=float))
+    args = [real_array(k, v) for k, v in (("theta", theta), ("theta_d", theta_d),
+                                           ("theta_dot_d", theta_dot_d), ("gain", gain))]
+    try:
+        np.broadcast_shapes(*(a.shape for a in args))
+    except ValueError:
+        raise InvalidParameterError("theta, theta_d, theta_dot_d, gain", [a.shape for a in args],
+                                    "shapes that broadcast together") from None
+    return np.vectorize(reference_rate_one, otypes=[float])(*args)
 
 
 @_jit
@@ -213,6 +218,9 @@ def _reduced_terms(M: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray
 def work_size(n: int) -> tuple[int, int]:
     """``(float64, int64)`` lengths of the step kernels' workspace for ``n`` coordinates:
     the QP's arrays (:func:`_views`) and the active-set kernel's scratch."""
+    n = integer("n", n)
+    if n < 1:
+        raise InvalidParameterError("n", n, "an integer >= 1")
     nw, niw = work_sizes(n, n)
     return 3 * n * n + 13 * n + 6 + nw, 2 * n + niw
 
@@ -526,9 +534,11 @@ def solve_qp2(h11: float, h12: float, h22: float, f1: float, f2: float,
     the enumeration; no candidate passing means the constraints have no common point.
     The compiled kernel is :func:`_qp2`.
     """
-    R = np.asarray(rows, dtype=np.float64)
+    R = real_array("rows", rows)
     if R.shape != (4, 4):
         raise InvalidParameterError("rows", rows, "four rows (n1, n2, lo, hi)")
+    h11, h12, h22 = (real(k, v) for k, v in (("h11", h11), ("h12", h12), ("h22", h22)))
+    f1, f2 = real("f1", f1), real("f2", f2)
     # checks in plain floats: this wrapper is also timed against general solvers
     if not (h11 > 0.0 and h11 * h22 - h12 * h12 > 0.0):
         raise InvalidParameterError("H", (h11, h12, h22), "positive definite (h11 > 0, det > 0)")
@@ -860,6 +870,11 @@ class RateServo:
 
     motors: tuple[Motor, ...]
 
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        if not self.motors:
+            raise InvalidParameterError("motors", self.motors, "one Motor per joint (at least one)")
+
     def command(self, rate_cmd: np.ndarray, rate: np.ndarray, gain: np.ndarray | float
                 ) -> tuple[np.ndarray, np.ndarray]:
         """``(requested, applied)`` motor torques (N m) for commanded and measured rates."""
@@ -907,6 +922,7 @@ class GroupServo:
     """Per group ``[has motor, output stall torque, output no-load speed, torque limit]``."""
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         rows = np.zeros((self.n_joints, 4))
         rows[:, 0] = -1.0  # a joint in no group gets no torque
         for g, (idx, r, o) in enumerate(zip(self.joints, self.ratios, self.offsets, strict=True)):

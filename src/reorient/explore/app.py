@@ -28,7 +28,8 @@ import panel as pn
 from bokeh.models import ColumnDataSource
 from bokeh.plotting import figure
 
-from reorient.errors import InvalidParameterError, ReorientError
+from reorient._validate import integer
+from reorient.errors import InvalidParameterError, InvalidTypeError, ReorientError
 from reorient.explore.session import Session, motor_band
 
 #: slider range around a control's first value (the typed value may leave it)
@@ -178,20 +179,41 @@ def _step(value: float) -> float:
     return 10.0 ** math.floor(math.log10(value / 100.0))
 
 
+#: the ports a TCP socket can bind
+PORTS = (0, 65535)
+
+
+def _bind(host: object, port: int) -> socket.socket:
+    """A socket bound to ``(host, port)``; a host that is no address is a typed error naming
+    ``--host``, a port taken one naming ``--port``."""
+    if not isinstance(host, str) or not host:
+        raise InvalidTypeError("--host", host, "a host name or address (a string)")
+    s = socket.socket(socket.AF_INET, socket.SOCK_STREAM)
+    try:
+        s.bind((host, port))
+    except socket.gaierror as exc:
+        s.close()
+        raise InvalidParameterError("--host", host, f"a host name or address ({exc.strerror})") from None
+    except OSError as exc:
+        s.close()
+        raise InvalidParameterError("--port", port, f"a free port on {host} ({exc.strerror})") from None
+    return s
+
+
 def free_port(host: str = "127.0.0.1") -> int:
     """A port free on ``host`` now (the system's choice)."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        s.bind((host, 0))
+    with _bind(host, 0) as s:
         return int(s.getsockname()[1])
 
 
 def check_port(port: int, host: str = "127.0.0.1") -> int:
-    """``port`` if it can be bound on ``host``, else :class:`InvalidParameterError`."""
-    with socket.socket(socket.AF_INET, socket.SOCK_STREAM) as s:
-        try:
-            s.bind((host, port))
-        except OSError as exc:
-            raise InvalidParameterError("--port", port, f"a free port on {host} ({exc.strerror})") from None
+    """``port`` (an integer in :data:`PORTS`) if it can be bound on ``host``, else a typed
+    error naming ``--port``."""
+    port = integer("--port", port)
+    if not PORTS[0] <= port <= PORTS[1]:
+        raise InvalidParameterError("--port", port, f"in [{PORTS[0]}, {PORTS[1]}]")
+    with _bind(host, port):
+        pass
     return port
 
 

@@ -34,6 +34,7 @@ from typing import Any
 
 import numpy as np
 
+from reorient._validate import finite, positive, typed_fields
 from reorient.errors import InvalidParameterError, NotApplicableError, ReorientError
 from reorient.files import atomic_path
 
@@ -102,6 +103,15 @@ class Prediction:
     """Current-limited output torque ``beta G tau_s`` (N m)."""
     output_stall_torque: float
     output_no_load_speed: float
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        for name in ("rotation", "q_end", "theta_switch"):
+            finite(name, getattr(self, name))
+        for name in ("duration", "effective_inertia", "xi", "time_to_rotation", "gear_ratio",
+                     "optimal_gear_ratio", "optimal_time", "current_limit", "torque_limit",
+                     "output_stall_torque", "output_no_load_speed"):
+            positive(name, getattr(self, name))
 
     @property
     def meets_duration(self) -> bool:

@@ -56,7 +56,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import nonnegative, positive, real, real_array
+from reorient._validate import nonnegative, positive, real, real_array, typed_args, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import StateLayout, condense
@@ -101,6 +101,7 @@ class BipedParams:
     I3: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for f in fields(self):
             check = nonnegative if f.name in ("x1c", "x2c") else positive
             object.__setattr__(self, f.name, check(f.name, getattr(self, f.name)))
@@ -146,6 +147,7 @@ class WheelParams:
     radius: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("mass", "inertia", "radius"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
 
@@ -156,13 +158,16 @@ class WheelParams:
         return cls(mass=m, inertia=0.7 * m * r**2, radius=r)
 
 
+@typed_args
 def absolute_angles(q: np.ndarray, theta0: np.ndarray | float) -> np.ndarray:
     """Link pitches ``phi_k = theta0 + theta1 + ... + theta_k`` (the wheeled biped appendix: ``c_0123`` etc.).
 
     ``q`` is (..., 3) and ``theta0`` broadcasts against its leading axes.
     """
-    return (np.asarray(theta0, dtype=float)[..., None]
-            + np.cumsum(np.asarray(q, dtype=float), axis=-1))
+    q = real_array("q", q)
+    if q.ndim == 0 or q.shape[-1] != 3:
+        raise InvalidParameterError("q", q.shape, "(..., 3) joint angles")
+    return real_array("theta0", theta0)[..., None] + np.cumsum(q, axis=-1)
 
 
 #: rate rows of the wheel and the links: d(pitch rate)/d(floating velocity), (4, 6)
@@ -227,6 +232,7 @@ def _bodies(p: BipedParams, q: np.ndarray, theta0: float,
                    np.array([i0, p.I1, p.I2, p.I3]), position, jacobian)
 
 
+@typed_args
 def floating_terms(p: BipedParams, q: np.ndarray, q_dot: np.ndarray, theta0: float,
                    theta0_dot: float, wheel: WheelParams | None = None
                    ) -> tuple[np.ndarray, np.ndarray]:
@@ -262,6 +268,7 @@ def floating_mass_matrix(p: BipedParams, q: np.ndarray, theta0: float,
     return floating_terms(p, q, np.zeros(3), theta0, 0.0, wheel)[0]
 
 
+@typed_args
 def centroidal_momentum_map(p: BipedParams, wheel: WheelParams, q: np.ndarray,
                             theta0: float) -> np.ndarray:
     """3x6 map from the floating velocity to ``(p_x, p_y, L_G)``.
@@ -280,6 +287,7 @@ def centroidal_momentum_map(p: BipedParams, wheel: WheelParams, q: np.ndarray,
     return np.vstack([linear, angular])
 
 
+@typed_args
 def pitch_jacobian(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float) -> np.ndarray:
     """``J`` (3x3) of the link pitches ``phi_dot = J q_dot + L_G / A_theta0`` in flight, from the
     angular row of :func:`centroidal_momentum_map`: ``theta0_dot = (L_G - A_q q_dot) / A_theta0``
@@ -289,6 +297,7 @@ def pitch_jacobian(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: fl
     return np.tril(np.ones((3, 3))) - np.outer(np.ones(3), row[3:6] / row[2])
 
 
+@typed_args
 def center_of_mass(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: float,
                    base: np.ndarray) -> np.ndarray:
     """System CoM (m) with the wheel centre at ``base``."""
@@ -296,6 +305,7 @@ def center_of_mass(p: BipedParams, wheel: WheelParams, q: np.ndarray, theta0: fl
     return real_array("base", base, (2,)) + b.mass @ b.position / b.mass.sum()
 
 
+@typed_args
 def link_points(p: BipedParams, q: np.ndarray, theta0: float, base: np.ndarray,
                 torso_length: float | None = None) -> np.ndarray:
     """Axle, knee, hip and torso-top positions (4, 2) for drawing; torso drawn ``2 l3`` long."""
@@ -327,6 +337,7 @@ class WheeledBipedSagittal:
     params: BipedParams
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _check_parts(self.params, None)
 
     def mass_matrix(self, q: np.ndarray, theta0: float) -> np.ndarray:
@@ -404,6 +415,7 @@ class RollingBase:
     gravity: float = G_EARTH
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("radius", "speed", "accel", "decel", "gravity"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         object.__setattr__(self, "cruise", nonnegative("cruise", self.cruise))
@@ -501,6 +513,7 @@ class FlightModel:
     input_names: ClassVar[tuple[str, ...]] = JOINT_TORQUES
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         _check_parts(self.params, self.wheel)
         if self.wheel is None:
             raise InvalidTypeError("wheel", self.wheel, "a WheelParams")

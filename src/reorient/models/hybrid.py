@@ -37,11 +37,21 @@ Errata of the printed matrices are in ``docs/errata.md`` (the hybrid robot appen
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, nonnegative, positive, real, real_array
+from reorient._validate import (
+    finite,
+    inertia_matrix,
+    nonnegative,
+    positive,
+    real,
+    real_array,
+    typed_args,
+    typed_fields,
+)
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
@@ -112,11 +122,22 @@ class HybridParams:
     wheel_motor: Motor = field(default_factory=lambda: Motor.from_output(0.1, 600.0))
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         # store the validated floats, never the raw objects
         for name, check in (("body_mass", positive), ("tail_mass", positive),
                             ("wheel_mass", positive), ("l_B", nonnegative), ("l_T", positive),
                             ("a", finite), ("b", finite), ("c", finite), ("d", finite)):
             object.__setattr__(self, name, check(name, getattr(self, name)))
+        total = self.body_mass + self.tail_mass + N_WHEELS * self.wheel_mass
+        if not math.isfinite(total):
+            heaviest = max(("body_mass", "tail_mass", "wheel_mass"), key=lambda n: getattr(self, n))
+            raise InvalidParameterError(heaviest, getattr(self, heaviest), "small enough that the "
+                                        "total mass (body, tail and four wheels) is finite")
+        for name in ("l_B", "l_T", "a", "b", "c", "d"):  # m L^2 enters the locked inertia
+            value = getattr(self, name)
+            if not math.isfinite(total * value * value):
+                raise InvalidParameterError(name, value, f"small enough that (total mass) x {name}^2 "
+                                            f"is finite (total mass {total:g} kg)")
         object.__setattr__(self, "body_inertia", inertia_matrix("body_inertia", self.body_inertia,
                                                                 definite=True))
         w = real_array("wheel_inertia", self.wheel_inertia)
@@ -178,6 +199,7 @@ class HybridParams:
                    wheel_inertia=I_W, l_B=0.10, l_T=0.25, a=0.12, b=0.10, c=0.02, d=0.03)
 
 
+@typed_args
 def wheel_positions(p: HybridParams) -> np.ndarray:
     """CoMs ``W_i`` of the four wheels in the body frame (m), shape (4, 3) (the hybrid robot
     appendix, eq. 8)."""
@@ -185,6 +207,7 @@ def wheel_positions(p: HybridParams) -> np.ndarray:
     return np.column_stack([xy, np.full(N_WHEELS, -p.d)])
 
 
+@typed_args
 def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndarray]:
     """Tail CoM ``P + Rot_x(phi_T) [0, 0, l_T]`` in the body frame and its derivative in phi_T.
 
@@ -195,6 +218,7 @@ def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndar
             np.array([0.0, -p.l_T * c, -p.l_T * s]))
 
 
+@typed_args
 def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) -> BodyKinematics:
     """CoM positions from the system CoM and their joint derivatives (the hybrid robot appendix, eqs. 5-10),
     bodies ordered ``[body, wheel_1..4, tail]``, joints ``[phi_w1..w4, phi_T]``.

@@ -35,7 +35,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_args
 from reorient.analysis.holonomy import body_rotation
 from reorient.control.quintic import Quintic
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
@@ -58,6 +58,7 @@ GUESS_MARGIN = 1.3
 MIN_DURATION = 1e-6
 
 
+@typed_args
 def planar_dynamics(model: PlanarTwoBody) -> ca.Function:
     """``x_dot = f(x, tau)`` of the planar tail paper, eq. (2), as a ``casadi.Function``: the
     model's own :func:`~reorient.models.planar.accelerations` on CasADi symbols (a motor's rotor
@@ -70,6 +71,7 @@ def planar_dynamics(model: PlanarTwoBody) -> ca.Function:
     return ca.Function("planar", [x, tau], [ca.vertcat(wb, wq, acc_b, acc_q)])
 
 
+@typed_args
 def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tuple, tuple]:
     """The torque-speed band of ``motor`` at state ``x[speed_index]`` as path rows
     ``[tau / tau_s, tau / tau_s + w / w0]`` in ``[-beta, beta] x [-1, 1]`` (module docstring)."""
@@ -81,6 +83,7 @@ def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tu
     return ca.Function("band", [x, tau], [rows]), (-b, -1.0), (b, 1.0)
 
 
+@typed_args
 def copper_loss(motor: Motor, tau: object) -> object:
     """``P_cu = R i^2 = tau^2 w0 / (eta_g tau_s)`` (W) at the output (module docstring;
     ``i = tau / (eta_g G k)``, :meth:`reorient.motor.Motor.electrical`), for numbers, arrays or
@@ -157,6 +160,7 @@ def _stroke_end(model: PlanarTwoBody, target: float, q0: float, lo: float, hi: f
     return float(q[near[np.argmin(np.abs(q[near] - q0))]])
 
 
+@typed_args
 def quintic_guess(model: PlanarTwoBody, motor: Motor, target: float, q0: float, q1: float,
                   h0: float, nodes: int) -> tuple[float, np.ndarray, np.ndarray]:
     """Warm start from a quintic stroke ``q0 -> q1`` (:class:`Quintic`, the planar tail paper,

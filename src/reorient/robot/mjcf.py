@@ -147,6 +147,7 @@ def limit_parameters(timeconst: float, zeta: float) -> tuple[list[float], list[f
     damping ratio ``zeta`` (module docstring, "Stops"): ``solref`` in MuJoCo's direct form
     ``(-omega_n^2, -2 zeta omega_n)``, the same reference as ``(timeconst, zeta)`` without the
     ``refsafe`` clamp."""
+    timeconst, zeta = positive("timeconst", timeconst), positive("zeta", zeta)
     omega = 1.0 / (zeta * timeconst)
     return ([-omega * omega, -2.0 * zeta * omega],
             [STOP_IMPEDANCE, STOP_IMPEDANCE, STOP_IMPEDANCE_WIDTH, 0.5, 2.0])
@@ -155,7 +156,7 @@ def limit_parameters(timeconst: float, zeta: float) -> tuple[list[float], list[f
 def mimic_parameters(dt: float) -> tuple[list[float], list[float]]:
     """``(solref, solimp)`` of a mimic joint equality at step ``dt`` (module docstring,
     "Mimic joints")."""
-    omega = MIMIC_POLE / dt
+    omega = MIMIC_POLE / positive("dt", dt)
     return [-omega**2, -2.0 * omega], [MIMIC_IMPEDANCE, MIMIC_IMPEDANCE, STOP_IMPEDANCE_WIDTH,
                                        0.5, 2.0]
 

@@ -281,3 +281,7 @@ class GroupLimits:
 
     effort: float
     velocity: float
+
+    def __post_init__(self) -> None:
+        for name in ("effort", "velocity"):
+            object.__setattr__(self, name, _limit(name, getattr(self, name)))

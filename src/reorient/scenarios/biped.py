@@ -18,14 +18,14 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import finite, positive, real_array, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
     StanceController,
 )
 from reorient.control.quintic import Quintic
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, UnknownNameError
 from reorient.models.biped import (
     JOINT_TORQUES,
     BipedParams,
@@ -91,7 +91,8 @@ def _columns(traj: Trajectory, names: Sequence[str]) -> np.ndarray:
 
 
 def _posture(posture: Sequence[float]) -> tuple[float, float, float]:
-    p = tuple(float(v) for v in posture)
+    p = tuple(real_array("posture", posture, (3,)).tolist()) if not isinstance(posture, str | bytes) \
+        else ()
     if len(p) != 3:
         raise InvalidParameterError("posture", posture, "three absolute pitches (shank, thigh, "
                                     "torso) in rad")
@@ -119,6 +120,8 @@ class StanceOptions:
     dt: float = 2e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
+        object.__setattr__(self, "dt", positive("dt", self.dt))
         object.__setattr__(self, "posture", _posture(self.posture))
 
 
@@ -230,7 +233,7 @@ class FlightCorrection(Result):
         for s in self.strokes:
             if s.strategy == strategy:
                 return s
-        raise KeyError(f"no strategy {strategy!r}")
+        raise UnknownNameError("strategy", strategy, f"one of {STRATEGIES}")
 
     @property
     def verdict(self) -> Verdict:
@@ -372,7 +375,10 @@ class FlightOptions:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "flight_time", positive("flight_time", self.flight_time))
+        object.__setattr__(self, "dt", positive("dt", self.dt))
+        object.__setattr__(self, "initial_momentum", finite("initial_momentum", self.initial_momentum))
         posture = _posture(self.posture)
         _check_leg_posture(posture)
         object.__setattr__(self, "posture", posture)

@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive
+from reorient._validate import finite, positive, typed_fields
 from reorient.control.balance import (
     BalanceController,
     FlightPostureController,
@@ -153,6 +153,7 @@ class BalanceOptions:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "push", finite("push", self.push))
         object.__setattr__(self, "duration", positive("duration", self.duration))
         object.__setattr__(self, "friction", positive("friction", self.friction))
@@ -302,6 +303,9 @@ class TakeoffPlan:
     predicted_apex: float     # axle above its standing height (m)
     max_apex: float           # the shortest stroke within the motor limits gives this (m)
     liftoff_momentum: float   # angular momentum at liftoff after the torso slope (kg m^2/s)
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
 
 
 def _stroke_prediction(model: RollingStance, motors: tuple[Motor, Motor, Motor], crouch: float,
@@ -492,6 +496,7 @@ class JumpOptions:
     dt: float = 1e-3
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         object.__setattr__(self, "height", positive("height", self.height))
         object.__setattr__(self, "initial_pitch_rate",
                            finite("initial_pitch_rate", self.initial_pitch_rate))

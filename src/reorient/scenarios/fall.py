@@ -54,7 +54,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, in_interval, positive
+from reorient._validate import finite, in_interval, instance, positive
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
 from reorient.control.qp import GroupServo, ReorientationQP
@@ -265,6 +265,7 @@ def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] 
     starts outside its limits. A value outside the range that keeps every joint of its group
     within its limits (:meth:`~reorient.robot.parts.AppendageGroup.coordinate_range`) raises
     :class:`InitialShapeError` naming the group."""
+    instance("spec", spec, RobotSpec)
     joints = {j.name: j for j in spec.joints}
     groups = spec.appendages
     ranges = [g.coordinate_range(joints) for g in groups]

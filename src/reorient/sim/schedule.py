@@ -25,7 +25,9 @@ from reorient.errors import InvalidParameterError
 DEFAULT_DT = 1e-3
 #: a duration within this fraction of a step of a whole number of steps counts as whole
 STEP_MATCH = 1e-9
-#: most steps a run may take (its samples are kept: 1e7 steps of a 4-state plant are ~0.3 GB)
+#: most steps a run may take. Its samples are kept in preallocated arrays: 7 float64 a step for a
+#: 4-state, 1-input plant (t, x, u, momentum), so 10^7 steps hold 0.56 GB; 10^6 RK4 steps of
+#: ``simulate`` peak at 119 MB resident (``benchmarks/bench_memory.py``)
 MAX_STEPS = 10_000_000
 
 
@@ -33,6 +35,7 @@ def n_steps(t_final: float, dt: float) -> int:
     """Steps of ``dt`` covering ``t_final`` (the last one may be shorter); at least one, at
     most :data:`MAX_STEPS` (else :class:`~reorient.errors.InvalidParameterError` on
     ``t_final``)."""
+    t_final, dt = positive("t_final", t_final), positive("dt", dt)
     ratio = t_final / dt
     n = max(1, math.ceil(ratio - STEP_MATCH)) if ratio <= MAX_STEPS + 1 else MAX_STEPS + 1
     if n > MAX_STEPS:  # an infinite ratio too
@@ -78,11 +81,12 @@ class Schedule:
 
 def hold_period(control_period: float | None, dt: float) -> float | None:
     """A sample-and-hold period, validated as a whole number (>= 1) of steps ``dt``."""
+    dt = positive("dt", dt)
     if control_period is None:
         return None
     period = positive("control_period", control_period)
     steps = period / dt
-    if abs(steps - round(steps)) > STEP_MATCH * steps or round(steps) < 1:
+    if not math.isfinite(steps) or abs(steps - round(steps)) > STEP_MATCH * steps or round(steps) < 1:
         raise InvalidParameterError("control_period", control_period,
                                     f"a whole multiple of dt = {dt:g} s")
     return period

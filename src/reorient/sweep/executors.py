@@ -4,7 +4,11 @@ An executor maps a picklable ``fn(*args)`` over tasks and yields the results as 
 (any order); the runner alone writes the store, so every executor gives the same rows.
 
 * ``inprocess`` (default): one after the other, here;
-* ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` (spawned);
+* ``processes``: a :class:`concurrent.futures.ProcessPoolExecutor` of ``workers`` (spawned),
+  each tied to its parent (:func:`_tie_to_parent`): on Linux the kernel kills it when the
+  parent dies (``PR_SET_PDEATHSIG``, so even a SIGKILLed parent leaves no worker, and with the
+  workers gone multiprocessing's resource tracker exits too), elsewhere a watchdog thread
+  exits it within :data:`WATCHDOG_PERIOD`;
 * ``dask``: a ``distributed`` :class:`~distributed.Client` on a ``LocalCluster`` of
   ``workers`` single-threaded processes, or on the scheduler at ``scheduler`` (a real cluster;
   the ``scale`` extra installs Dask).
@@ -18,12 +22,18 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
+from reorient._validate import integer, positive
 from reorient.errors import InvalidParameterError
 
 #: executor names
 EXECUTORS = ("inprocess", "processes", "dask")
 #: seconds to wait for a Dask scheduler before refusing its address
 CONNECT_TIMEOUT = 10.0
+
+#: seconds between a worker's checks that its parent lives (where there is no PDEATHSIG)
+WATCHDOG_PERIOD = 1.0
+#: ``prctl`` option: the signal the kernel sends a process when its parent exits (linux/prctl.h)
+PR_SET_PDEATHSIG = 1
 
 Mapper = Callable[[Callable[..., Any], Sequence[tuple[Any, ...]]], Iterator[Any]]
 
@@ -37,12 +47,38 @@ def _serial(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterato
         yield fn(*args)
 
 
+def _tie_to_parent(parent: int) -> None:
+    """Worker initializer: end this process when ``parent`` (the pid that started it) dies."""
+    import signal
+    import sys
+    import threading
+
+    if sys.platform.startswith("linux"):
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(PR_SET_PDEATHSIG, signal.SIGKILL, 0, 0, 0) == 0:
+            if os.getppid() != parent:  # the parent died before the call
+                os._exit(1)
+            return
+
+    def watch() -> None:
+        import time
+
+        while os.getppid() == parent:
+            time.sleep(WATCHDOG_PERIOD)
+        os._exit(1)
+
+    threading.Thread(target=watch, name="reorient-parent-watchdog", daemon=True).start()
+
+
 @contextlib.contextmanager
 def _processes(workers: int) -> Iterator[Mapper]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
-    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn")) as pool:
+    with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
+                             initializer=_tie_to_parent, initargs=(os.getpid(),)) as pool:
         def mapper(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
             futures = [pool.submit(fn, *args) for args in tasks]
             try:
@@ -93,13 +129,14 @@ def executor(name: str = "inprocess", workers: int | None = None,
              ) -> Iterator[Mapper]:
     """The mapper of executor ``name`` (module docstring) for the duration of the block;
     ``connect_timeout`` (s) bounds the wait for a Dask ``scheduler``."""
-    if name not in EXECUTORS:
+    if not isinstance(name, str) or name not in EXECUTORS:
         raise InvalidParameterError("executor", name, f"one of {EXECUTORS}")
-    if scheduler is not None and name != "dask":
-        raise InvalidParameterError("scheduler", scheduler, "given only with executor 'dask'")
-    n = default_workers() if workers is None else workers
-    if not isinstance(n, int) or n < 1:
+    if scheduler is not None and (name != "dask" or not isinstance(scheduler, str)):
+        raise InvalidParameterError("scheduler", scheduler, "an address, given only with executor 'dask'")
+    n = default_workers() if workers is None else integer("workers", workers)
+    if n < 1:
         raise InvalidParameterError("workers", workers, "an integer >= 1")
+    connect_timeout = positive("connect_timeout", connect_timeout)
     if name == "inprocess":
         yield _serial
     elif name == "processes":
