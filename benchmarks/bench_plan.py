@@ -70,6 +70,16 @@ def main() -> None:
     print(f"  first warm re-plan builds the warm solver: {first.stats.build_time * 1e3:.0f} ms")
     _line("hybrid robot re-plan from a release 1 deg away (warm)", replan(1.0),
           median_time(lambda: replan(1.0), 3))
+    # ~1 ms of flight at the release rates of the fall (about 1 rad/s): 0.05 deg
+    cold_call = level.stats.build_time + level.stats.solve_time
+    near = median_time(lambda: replan(0.05), 5)
+    _line("hybrid robot re-plan from a state ~1 ms later (0.05 deg, warm)", replan(0.05), near)
+    print(f"  ratio cold (build + solve) / warm re-plan {cold_call / near:.0f}x")
+    # an equal robot built afresh (its reduced model, a new object): the NLP is found by content
+    fresh = shape_change(setup.spec.reduced(), np.eye(3), start=R0, free_yaw=True, closed=False,
+                         nodes=30, acceleration=1e5, warm_start=level)
+    print(f"  re-plan of a freshly built equal robot: build {fresh.stats.build_time * 1e3:.0f} ms "
+          f"(before the content key: the cold build, {level.stats.build_time * 1e3:.0f} ms)")
     for k in (1.25, 1.6):
         start = time.perf_counter()
         e = shape_energy(setup.spec, np.eye(3), k * level.duration, start=R0, free_yaw=True,

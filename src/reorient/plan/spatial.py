@@ -37,6 +37,7 @@ plan flagged infeasible when that ends more than :data:`ATTITUDE_TOL` from its f
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import time
 from dataclasses import dataclass
@@ -71,17 +72,28 @@ ATTITUDE_TOL = 2e-3
 @dataclass(frozen=True, eq=False)
 class ShapeSpace:
     """What the spatial planner reads of a reduced model: its tree, its groups' limits and
-    rates (the fields of :class:`~reorient.models.multibody.ReducedMultibody`)."""
+    rates (the fields of :class:`~reorient.models.multibody.ReducedMultibody`).
+
+    Equal and hashed by ``key``, a digest of the content (the tree's arrays, the limits, the
+    rates and the motors): two spaces of the same robot, however built, share every cached
+    function and NLP (:func:`shape_torque`, :func:`_transcription`)."""
 
     blocks: ca.Function
     lower: np.ndarray
     upper: np.ndarray
     rates: np.ndarray
     motors: tuple
+    key: str = ""
 
     @property
     def n(self) -> int:
         return len(self.lower)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, ShapeSpace) and other.key == self.key
+
+    def __hash__(self) -> int:
+        return hash(self.key)
 
     @classmethod
     def of(cls, model: object) -> ShapeSpace:
@@ -89,8 +101,36 @@ class ShapeSpace:
         if not hasattr(reduced, "tree"):
             raise InvalidParameterError("model", model, "a RobotSpec or a ReducedMultibody")
         lims = np.asarray(reduced.coordinate_limits, dtype=float)
-        return cls(locked_blocks(reduced.tree), lims[:, 0], lims[:, 1],
-                   np.asarray(reduced.rate_limits, dtype=float), tuple(reduced.motors))
+        rates = np.asarray(reduced.rate_limits, dtype=float)
+        motors = tuple(reduced.motors)
+        key = _digest(reduced.tree, lims, rates, motors)
+        blocks = _blocks(key, reduced.tree)
+        return cls(blocks, lims[:, 0], lims[:, 1], rates, motors, key)
+
+
+def _digest(tree: object, lims: np.ndarray, rates: np.ndarray, motors: tuple) -> str:
+    """SHA-1 of everything the NLP reads of a reduced model: the tree's arrays (bytes, dtype
+    and shape of each field), the coordinate limits, the rate limits and the motors (their
+    ``repr``: frozen dataclasses of floats)."""
+    h = hashlib.sha1()
+    for a in (*tree, lims, rates):
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype}{a.shape}".encode())
+        h.update(a.tobytes())
+    h.update(repr(motors).encode())
+    return h.hexdigest()
+
+
+_BLOCKS: dict[str, ca.Function] = {}
+
+
+def _blocks(key: str, tree: object) -> ca.Function:
+    """:func:`reorient.plan.tree.locked_blocks` of the tree, once per content ``key``."""
+    if key not in _BLOCKS:
+        if len(_BLOCKS) >= 16:
+            _BLOCKS.pop(next(iter(_BLOCKS)))
+        _BLOCKS[key] = locked_blocks(tree)
+    return _BLOCKS[key]
 
 
 @functools.lru_cache(maxsize=16)
@@ -308,9 +348,25 @@ def _guess(space: ShapeSpace, f: ca.Function, phi0: np.ndarray, amplitude: np.nd
     return x, acc
 
 
-@functools.lru_cache(maxsize=16)
 def _space(model: object) -> ShapeSpace:
+    """:meth:`ShapeSpace.of`, cached on the model when it hashes (a ``RobotSpec``: by
+    content); the space itself is keyed by content either way."""
+    try:
+        return _space_cached(model)
+    except TypeError:  # an unhashable model
+        return ShapeSpace.of(model)
+
+
+@functools.lru_cache(maxsize=16)
+def _space_cached(model: object) -> ShapeSpace:
     return ShapeSpace.of(model)
+
+
+@functools.lru_cache(maxsize=16)
+def _torque_function(space: ShapeSpace, momentum: bool) -> ca.Function:
+    """``(x, u) -> tau`` at every point of a plan (:func:`_torque`), built once per space."""
+    xs, us = ca.SX.sym("x", 4 + 2 * space.n + 3 * momentum), ca.SX.sym("u", space.n)
+    return ca.Function("tau", [xs, us], [_torque(space, xs, us, momentum)])
 
 
 def _momentum(h0: object) -> np.ndarray | None:
@@ -363,25 +419,38 @@ def _reintegrate(f: ca.Function, sol: object, steps: int = STEPS) -> np.ndarray:
     shape (cubic Hermite ``phi, phi_dot``, :func:`reorient.plan.collocation.interpolate`): the
     collocation holds the kinematics at its points only, and a fast shape wiggle between them
     could otherwise turn the body on paper (a one-group shape, whose attitude is a function of
-    ``phi``, "reaching" any angle)."""
+    ``phi``, "reaching" any angle). The RK4 sweep is one CasADi call (:func:`_rk4_sweep`)."""
     N = (len(sol.t) - 1) // 2
     s = np.linspace(0.0, sol.duration, 2 * N * steps + 1)
     xs, us = interpolate(sol.t, sol.x, sol.u, sol.x_dot, s)
-    q = sol.x[0, :4].copy()
     dt = s[2] - s[0]
-
-    def rate(q: np.ndarray, k: int) -> np.ndarray:
-        x = xs[k].copy()
-        x[:4] = q
-        return np.asarray(f(x, us[k])).ravel()[:4]
-
-    for k in range(0, len(s) - 1, 2):
-        k1 = rate(q, k)
-        k2 = rate(q + dt / 2 * k1, k + 1)
-        k3 = rate(q + dt / 2 * k2, k + 1)
-        k4 = rate(q + dt * k3, k + 2)
-        q = q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    q = _rk4_sweep(f, N * steps)(sol.x[0, :4], xs[0:-1:2].T, xs[1::2].T, xs[2::2].T,
+                                 us[0:-1:2].T, us[1::2].T, us[2::2].T, dt)
+    q = np.asarray(q[:, -1]).ravel()
     return q / np.linalg.norm(q)
+
+
+@functools.lru_cache(maxsize=32)
+def _rk4_sweep(f: ca.Function, count: int) -> ca.Function:
+    """``count`` RK4 steps of the attitude ``q' = f(x, u)[:4]`` (the rest of ``x`` the given
+    interpolated shape at the step's start, middle and end), accumulated: ``(q0, xa, xm, xb,
+    ua, um, ub, dt) -> q`` after each step (columns)."""
+    nx, nu = f.size1_in(0), f.size1_in(1)
+    q = ca.SX.sym("q", 4)
+    xa, xm, xb = (ca.SX.sym(k, nx) for k in ("xa", "xm", "xb"))
+    ua, um, ub = (ca.SX.sym(k, nu) for k in ("ua", "um", "ub"))
+    dt = ca.SX.sym("dt")
+
+    def rate(qq: ca.SX, x: ca.SX, u: ca.SX) -> ca.SX:
+        return f(ca.vertcat(qq, x[4:]), u)[:4]
+
+    k1 = rate(q, xa, ua)
+    k2 = rate(q + dt / 2 * k1, xm, um)
+    k3 = rate(q + dt / 2 * k2, xm, um)
+    k4 = rate(q + dt * k3, xb, ub)
+    step = ca.Function("rk4", [q, xa, xm, xb, ua, um, ub, dt],
+                       [q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    return step.mapaccum("rk4_sweep", count)
 
 
 def _check_space(model: object, nodes: object) -> ShapeSpace:
@@ -488,9 +557,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
                *(f"phi_dot_{k}" for k in range(n)), *(("h_x", "h_y", "h_z") if momentum else ()))
     energy = 0.0
     if any(m is not None for m in space.motors):
-        xs, us = ca.SX.sym("x", tr.nx), ca.SX.sym("u", n)
-        tau_f = ca.Function("tau", [xs, us], [_torque(space, xs, us, momentum)])
-        tau = np.asarray(tau_f.map(len(sol.t))(sol.x.T, sol.u.T)).T
+        tau = np.asarray(_torque_function(space, momentum).map(len(sol.t))(sol.x.T, sol.u.T)).T
         loss = sum(copper_loss(m, tau[:, g]) for g, m in enumerate(space.motors) if m is not None)
         energy = simpson(sol.t, loss)
     return Plan(kind, sol.t, sol.x, sol.u, sol.x_dot, sol.duration, energy, R_t, feasible,
