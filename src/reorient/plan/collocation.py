@@ -89,7 +89,10 @@ class Solution:
     one of :data:`CONVERGED`, ``violation`` the largest constraint violation at the solution
     (in the constraints' own units), ``z`` the decision vector and ``lam_x``, ``lam_g`` the
     bound and constraint multipliers (a warm start), ``build_time`` (s) what building the
-    warm solver cost in this call (0 when it existed).
+    warm solver cost in this call (0 when it existed); ``final_violation`` the largest
+    violation of the end conditions alone and ``path_violation`` that of everything else (the
+    defects, the path rows and the bounds), so that a caller may hold the goal to its own
+    tolerance.
     """
 
     t: np.ndarray
@@ -107,6 +110,8 @@ class Solution:
     lam_x: np.ndarray
     lam_g: np.ndarray
     build_time: float = 0.0
+    final_violation: float = 0.0
+    path_violation: float = 0.0
 
 
 class Transcription:
@@ -223,17 +228,20 @@ class Transcription:
         stats = solver.stats()
         z = np.asarray(out["x"]).ravel()
         g = np.asarray(out["g"]).ravel()
-        violation = float(max(np.max(np.maximum(glo - g, 0.0), initial=0.0),
-                              np.max(np.maximum(g - ghi, 0.0), initial=0.0),
-                              np.max(np.maximum(lo - z, 0.0), initial=0.0),
-                              np.max(np.maximum(z - hi, 0.0), initial=0.0)))
+        over = np.maximum(np.maximum(glo - g, 0.0), np.maximum(g - ghi, 0.0))
+        final = float(np.max(over[len(g) - self._n_final:], initial=0.0))
+        rest = float(max(np.max(over[:len(g) - self._n_final], initial=0.0),
+                         np.max(np.maximum(lo - z, 0.0), initial=0.0),
+                         np.max(np.maximum(z - hi, 0.0), initial=0.0)))
+        violation = max(final, rest)
         T, x, u = self.unpack(z)
         x_dot = np.asarray(self.ocp.f.map(2 * N + 1)(x.T, u.T)).T
         t = np.linspace(0.0, T, 2 * N + 1)
         status = str(stats["return_status"])
         return Solution(t, x, u, x_dot, T, float(out["f"]), int(stats["iter_count"]), elapsed,
                         status, status in CONVERGED, violation, z,
-                        np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), build)
+                        np.asarray(out["lam_x"]).ravel(), np.asarray(out["lam_g"]).ravel(), build,
+                        final, rest)
 
 
 def simpson(t: np.ndarray, y: np.ndarray) -> float:

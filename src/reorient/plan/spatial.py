@@ -25,11 +25,17 @@ generalised force of the reduced dynamics (:func:`shape_torque` at ``h = 0``,
 :func:`group_torque` for any ``h``); the energy is the motors' copper losses
 ``sum_g integral tau_g^2 w0_g / tau_sg dt`` (:func:`reorient.plan.planar.copper_loss`).
 
-A goal the NLP cannot meet (unreachable within the stops, or not within ``max_duration``) is
-re-solved as the closest approach (:func:`_reach`): the same limits, the attitude error as
-the cost; the plan returned is that one, flagged infeasible, its :attr:`Plan.reason` giving
-the best attitude reached and :attr:`Plan.binding` the limits active there (its
-:class:`SolverStats` the status of the first solve, the iterations and time of both). A
+A point meeting every limit within :data:`FEASIBILITY_TOL` and the end conditions within
+:data:`GOAL_TOL` is a feasible plan whatever IPOPT's status (its :class:`SolverStats` keeps
+the status). A goal the NLP cannot meet (unreachable within the stops, or not within
+``max_duration``) is re-solved as the closest approach: the same limits, the attitude error as
+the cost (:func:`_reach_cost`), from the failed solve's point and, unless that already moved
+the body towards the goal, from the initial guess (the start is a stationary point of the
+error when the goal is opposite); the plan returned is the best point found (those two and
+the failed solve's own, when within the limits), flagged infeasible, its :attr:`Plan.reason`
+giving its angle from the goal beside the start's and :attr:`Plan.binding` the limits active
+there (its :class:`SolverStats` the status of the first solve, the iterations and time of
+all). A
 feasible plan's attitude is re-integrated between the points (:func:`_reintegrate`) and the
 plan flagged infeasible when that ends more than :data:`ATTITUDE_TOL` from its final point.
 """
@@ -67,6 +73,11 @@ ACTIVE_TOL = 1e-4
 STEPS = 8
 #: largest angle (rad) between the planned final attitude and its re-integration
 ATTITUDE_TOL = 2e-3
+#: largest angle (rad) from the goal, and largest violation of the end conditions (the shape's
+#: rest), with which a point that meets every other constraint within :data:`FEASIBILITY_TOL`
+#: is a plan that reaches the goal, whatever IPOPT's status (with free yaw the end rows vanish
+#: at the opposite pole too: the angle tells the two apart)
+GOAL_TOL = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
@@ -258,7 +269,8 @@ def _attitude_rows(x: ca.SX, p: ca.SX, free_yaw: bool) -> ca.SX:
 def _final(n: int, free_yaw: bool, closed: bool, nx: int, attitude: bool = True) -> ca.Function:
     """End conditions, parameters ``p = [q_target (4), e1 (3), e2 (3), phi0 (n)]``: the attitude
     rows (:func:`_attitude_rows`, unless not ``attitude``), then ``phi = phi0`` (``closed``) and
-    ``phi_dot = 0``."""
+    ``phi_dot = 0``. With ``free_yaw`` the rows vanish at both poles, ``z = +-z_t``: the plan
+    is held to the target's by the angle check of :func:`_plan` (:data:`GOAL_TOL`)."""
     x = ca.SX.sym("x", nx)
     p = ca.SX.sym("p", 10 + n)
     att = [_attitude_rows(x, p, free_yaw)] if attitude else []
@@ -526,27 +538,44 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
     x_hi = np.concatenate([big, space.upper, space.rates, *free])
     x0 = np.concatenate([matrix_to_quat(R_0), p0, np.zeros(n), *([] if h is None else [h])])
     sol = tr.solve(z0, params, duration_bounds, x_lo, x_hi, x0, multipliers)
-    feasible = sol.converged and sol.violation <= FEASIBILITY_TOL
+    # a point within every limit and the goal's tolerance reaches the goal, converged or not
+    within = sol.path_violation <= FEASIBILITY_TOL
+    feasible = (within and sol.final_violation <= GOAL_TOL
+                and _angle_from_goal(sol.x[-1, :4], R_t, free_yaw) <= GOAL_TOL)
     reason, binding = "", ()
     iterations, solve_time, status = sol.iterations, sol.solve_time, sol.status
-    if not sol.converged:
-        # the closest approach under the same limits: the best attitude and what binds there
+    if not feasible:
+        # the closest approach under the same limits: the best attitude found, from the failed
+        # solve's point and from the initial guess (which moves: the start itself is a
+        # stationary point of the attitude error when the goal is opposite), and what binds there
         hits = _transcription.cache_info().hits
         rt, _, rbuild, rnames = _transcription(space, free_yaw, closed, a_max, nodes, motors, "reach",
                                                momentum)
         build += 0.0 if _transcription.cache_info().hits > hits else rbuild
-        best = rt.solve(rt.pack(sol.duration, sol.x, sol.u), params, duration_bounds, x_lo, x_hi, x0)
-        iterations, solve_time = iterations + best.iterations, solve_time + best.solve_time
-        if best.converged and best.violation <= FEASIBILITY_TOL:
-            angle = math.degrees(_angle_from_goal(best.x[-1, :4], R_t, free_yaw))
+        start_angle = _angle_from_goal(x0[:4], R_t, free_yaw)
+        candidates = []
+        for guess in (rt.pack(sol.duration, sol.x, sol.u), z0):
+            best = rt.solve(guess, params, duration_bounds, x_lo, x_hi, x0)
+            iterations, solve_time = iterations + best.iterations, solve_time + best.solve_time
+            if best.path_violation <= FEASIBILITY_TOL:
+                candidates.append((_angle_from_goal(best.x[-1, :4], R_t, free_yaw), best))
+            if candidates and min(c[0] for c in candidates) < start_angle - ACTIVE_TOL:
+                break  # it moved the body towards the goal: no second try
+        if within:  # the failed solve's own point may be nearer
+            candidates.append((_angle_from_goal(sol.x[-1, :4], R_t, free_yaw), sol))
+        if candidates:
+            angle, best = min(candidates, key=lambda c: c[0])
             binding = _binding(rt, rnames, space, best, duration_bounds[1], fixed)
-            reason = (f"goal not reached (IPOPT: {sol.status}): the best attitude reached within the "
-                      f"limits is {angle:.4g} deg from the goal; binding: {', '.join(binding) or 'none'}")
+            if angle >= start_angle - ACTIVE_TOL:
+                what = "no shape change found within the limits brings the body nearer than its start"
+            else:
+                what = "the best attitude reached within the limits"
+            reason = (f"goal not reached (IPOPT: {sol.status}): {what}, {math.degrees(angle):.4g} "
+                      f"deg from the goal (the start: {math.degrees(start_angle):.4g} deg); binding: "
+                      f"{', '.join(binding) or 'none (a local optimum of the attitude error)'}")
             sol = best
         else:
-            reason = f"IPOPT: {sol.status}; the closest-approach solve failed too ({best.status})"
-    elif not feasible:
-        reason = f"constraint violation {sol.violation:.3g}"
+            reason = f"IPOPT: {sol.status}; the closest-approach solves failed too"
     else:
         drift = _angle_from_goal(_reintegrate(f, sol), quat_to_matrix(sol.x[-1, :4]), False)
         if drift > ATTITUDE_TOL:
