@@ -3,8 +3,8 @@ its stops (cold, and warm-started from a nearby target), the wheel at the CoM ag
 template's closed form (the peer measured in the same run), the hybrid robot levelling from the
 default fall release (cold, and re-planned warm from a release 1 deg away; minimum energy in
 1.25 and 1.6 x the minimum time; released turning, at nonzero momentum; with a too-short
-max_duration, the closest approach), the falling cat's
-180 deg roll and the Go2 quadruped's roll by its legs.
+max_duration, the closest approach), the Kane-Scher cat's
+turnover in one lap, the falling cat's 180 deg roll and the Go2 quadruped's roll by its legs.
 
 Reported per case: IPOPT iterations, solve time (median of repeats for the planar cases) and the
 one-off NLP build (cached: a re-plan of the same structure builds nothing).
@@ -102,7 +102,15 @@ def main() -> None:
           time.perf_counter() - start)
     print(f"  {short.reason}")
     from tests.test_fall_any_robot import go2  # the robots live with their tests
+    from tests.test_plan_cat_lap import kane_scher
     from tests.test_plan_spatial import falling_cat
+
+    start = time.perf_counter()
+    ks = shape_change(kane_scher(), rot_x(np.pi), cycles=1, nodes=20, closed=False)
+    _line("Kane-Scher cat (no twist), turnover at zero momentum, free final shape (N = 20)", ks,
+          time.perf_counter() - start)
+    print(f"  bend direction swept {np.degrees(ks.state('phi_0')[-1] - ks.state('phi_0')[0]):.2f} deg "
+          f"(one lap: 360), largest bend {np.degrees(np.abs(ks.state('phi_1')).max()):.1f} deg")
 
     start = time.perf_counter()
     cat = shape_change(falling_cat(), rot_x(np.pi), cycles=2, nodes=60)

@@ -15,10 +15,10 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.optimize import brentq
 
-from reorient.plan.spatial import _dynamics, _space
+from reorient.plan.spatial import _dynamics, _space, shape_change
 from reorient.robot.parts import AppendageGroup, Joint, Link
 from reorient.robot.spec import RobotSpec
-from reorient.rotations import quat_to_matrix, rotation_log
+from reorient.rotations import quat_to_matrix, rot_x, rotation_log
 
 #: the lap's half-bend of the literature (Kane & Scher 1969), deg
 KANE_SCHER_DEG = 29.713
@@ -43,13 +43,15 @@ def _halves(psi: float, theta: float) -> tuple[np.ndarray, np.ndarray]:
     return _rot(n, -theta), _rot(n, theta)
 
 
-def _rate(psi: float, theta: float) -> np.ndarray:
-    """``F``'s body rate per unit ``psi_dot`` at zero momentum: ``L = A w + b psi_dot = 0`` with
-    ``L = sum m r x (w x c + dc/dpsi psi_dot) + I (w + Omega psi_dot)`` about the CoM (``c`` a
-    half's CoM from the joint, ``r`` from the system's CoM, ``Omega`` the half's spin in ``F``,
-    central differences in ``psi``)."""
+def _rate(psi: float, theta: float, psi_dot: float = 1.0, theta_dot: float = 0.0) -> np.ndarray:
+    """``F``'s body rate at zero momentum for the shape rates ``(psi_dot, theta_dot)``:
+    ``L = A w + b = 0`` with ``L = sum m r x (w x c + c') + I (w + Omega)`` about the CoM (``c``
+    a half's CoM from the joint, ``r`` from the system's CoM, ``c'`` and ``Omega`` its velocity
+    and spin in ``F`` by the shape's motion, central differences along it)."""
     eps = 1e-6
-    now, ahead, behind = _halves(psi, theta), _halves(psi + eps, theta), _halves(psi - eps, theta)
+    now = _halves(psi, theta)
+    ahead = _halves(psi + eps * psi_dot, theta + eps * theta_dot)
+    behind = _halves(psi - eps * psi_dot, theta - eps * theta_dot)
     sign = (-1.0, 1.0)  # front half on -x, rear on +x
     c = [s * HALF * R[:, 0] for s, R in zip(sign, now, strict=True)]
     cg = 0.5 * (c[0] + c[1])
@@ -137,3 +139,33 @@ def test_the_planners_model_turns_the_cat_over_along_the_lap(half_bend) -> None:
 
     assert front_roll(half_bend) == pytest.approx(180.0, abs=1e-3)
     assert abs(front_roll(np.radians(25.0)) - 180.0) > 10.0
+
+
+def test_the_planner_turns_the_cat_over_in_one_lap() -> None:
+    # minimum time, free final shape: the plan sweeps the bend direction once around, and its
+    # shape, replayed through the raw two-body kinematics (_rate with both shape rates),
+    # turns the front half over as the plan says
+    spec = kane_scher()
+    plan = shape_change(spec, rot_x(np.pi), cycles=1, amplitude=0.8, nodes=20, closed=False)
+    assert plan.feasible, plan.reason
+    psi, beta = plan.state("phi_0"), plan.state("phi_1")
+    assert abs(psi[-1] - psi[0]) == pytest.approx(2 * np.pi, abs=0.05)  # one lap
+    assert abs(beta[-1]) < np.radians(1.0)  # straight again
+
+    def shape(t: float) -> tuple[np.ndarray, np.ndarray]:
+        x, _ = plan.sample(t)
+        return x[0, 4:6], x[0, 6:8]
+
+    def rhs(t: float, y: np.ndarray) -> np.ndarray:
+        (p, b), (pd, bd) = shape(t)  # the planner's psi is the raw model's psi + pi / 2
+        return (y.reshape(3, 3) @ _hat(_rate(p - np.pi / 2, b / 2, pd, bd / 2))).ravel()
+
+    (p0, b0), _ = shape(0.0)
+    F0 = _halves(p0 - np.pi / 2, b0 / 2)[0].T  # F from the front (identity at the start)
+    sol = solve_ivp(rhs, (0.0, plan.duration), F0.ravel(), rtol=1e-10, atol=1e-12,
+                    max_step=plan.duration / 200)
+    (p1, b1), _ = shape(plan.duration)
+    front = sol.y[:, -1].reshape(3, 3) @ _halves(p1 - np.pi / 2, b1 / 2)[0]
+    planned = quat_to_matrix(plan.x[-1, :4] / np.linalg.norm(plan.x[-1, :4]))
+    assert np.degrees(np.linalg.norm(rotation_log(front.T @ planned))) < 0.1
+    assert np.degrees(np.linalg.norm(rotation_log(rot_x(np.pi).T @ front))) < 0.1  # turned over
