@@ -3,8 +3,8 @@ its stops (cold, and warm-started from a nearby target), the wheel at the CoM ag
 template's closed form (the peer measured in the same run), the hybrid robot levelling from the
 default fall release (cold, and re-planned warm from a release 1 deg away; minimum energy in
 1.25 and 1.6 x the minimum time; released turning, at nonzero momentum; with a too-short
-max_duration, the closest approach), the falling cat's
-180 deg roll and the Go2 quadruped's roll by its legs.
+max_duration, the closest approach), the Kane-Scher cat's
+turnover in one lap, the falling cat's 180 deg roll and the Go2 quadruped's roll by its legs.
 
 Reported per case: IPOPT iterations, solve time (median of repeats for the planar cases) and the
 one-off NLP build (cached: a re-plan of the same structure builds nothing).
@@ -70,6 +70,16 @@ def main() -> None:
     print(f"  first warm re-plan builds the warm solver: {first.stats.build_time * 1e3:.0f} ms")
     _line("hybrid robot re-plan from a release 1 deg away (warm)", replan(1.0),
           median_time(lambda: replan(1.0), 3))
+    # ~1 ms of flight at the release rates of the fall (about 1 rad/s): 0.05 deg
+    cold_call = level.stats.build_time + level.stats.solve_time
+    near = median_time(lambda: replan(0.05), 5)
+    _line("hybrid robot re-plan from a state ~1 ms later (0.05 deg, warm)", replan(0.05), near)
+    print(f"  ratio cold (build + solve) / warm re-plan {cold_call / near:.0f}x")
+    # an equal robot built afresh (its reduced model, a new object): the NLP is found by content
+    fresh = shape_change(setup.spec.reduced(), np.eye(3), start=R0, free_yaw=True, closed=False,
+                         nodes=30, acceleration=1e5, warm_start=level)
+    print(f"  re-plan of a freshly built equal robot: build {fresh.stats.build_time * 1e3:.0f} ms "
+          f"(before the content key: the cold build, {level.stats.build_time * 1e3:.0f} ms)")
     for k in (1.25, 1.6):
         start = time.perf_counter()
         e = shape_energy(setup.spec, np.eye(3), k * level.duration, start=R0, free_yaw=True,
@@ -92,7 +102,15 @@ def main() -> None:
           time.perf_counter() - start)
     print(f"  {short.reason}")
     from tests.test_fall_any_robot import go2  # the robots live with their tests
+    from tests.test_plan_cat_lap import kane_scher
     from tests.test_plan_spatial import falling_cat
+
+    start = time.perf_counter()
+    ks = shape_change(kane_scher(), rot_x(np.pi), cycles=1, nodes=20, closed=False)
+    _line("Kane-Scher cat (no twist), turnover at zero momentum, free final shape (N = 20)", ks,
+          time.perf_counter() - start)
+    print(f"  bend direction swept {np.degrees(ks.state('phi_0')[-1] - ks.state('phi_0')[0]):.2f} deg "
+          f"(one lap: 360), largest bend {np.degrees(np.abs(ks.state('phi_1')).max()):.1f} deg")
 
     start = time.perf_counter()
     cat = shape_change(falling_cat(), rot_x(np.pi), cycles=2, nodes=60)

@@ -25,11 +25,17 @@ generalised force of the reduced dynamics (:func:`shape_torque` at ``h = 0``,
 :func:`group_torque` for any ``h``); the energy is the motors' copper losses
 ``sum_g integral tau_g^2 w0_g / tau_sg dt`` (:func:`reorient.plan.planar.copper_loss`).
 
-A goal the NLP cannot meet (unreachable within the stops, or not within ``max_duration``) is
-re-solved as the closest approach (:func:`_reach`): the same limits, the attitude error as
-the cost; the plan returned is that one, flagged infeasible, its :attr:`Plan.reason` giving
-the best attitude reached and :attr:`Plan.binding` the limits active there (its
-:class:`SolverStats` the status of the first solve, the iterations and time of both). A
+A point meeting every limit within :data:`FEASIBILITY_TOL` and the end conditions within
+:data:`GOAL_TOL` is a feasible plan whatever IPOPT's status (its :class:`SolverStats` keeps
+the status). A goal the NLP cannot meet (unreachable within the stops, or not within
+``max_duration``) is re-solved as the closest approach: the same limits, the attitude error as
+the cost (:func:`_reach_cost`), from the failed solve's point and, unless that already moved
+the body towards the goal, from the initial guess (the start is a stationary point of the
+error when the goal is opposite); the plan returned is the best point found (those two and
+the failed solve's own, when within the limits), flagged infeasible, its :attr:`Plan.reason`
+giving its angle from the goal beside the start's and :attr:`Plan.binding` the limits active
+there (its :class:`SolverStats` the status of the first solve, the iterations and time of
+all). A
 feasible plan's attitude is re-integrated between the points (:func:`_reintegrate`) and the
 plan flagged infeasible when that ends more than :data:`ATTITUDE_TOL` from its final point.
 """
@@ -37,6 +43,7 @@ plan flagged infeasible when that ends more than :data:`ATTITUDE_TOL` from its f
 from __future__ import annotations
 
 import functools
+import hashlib
 import math
 import time
 from dataclasses import dataclass
@@ -67,22 +74,38 @@ ACTIVE_TOL = 1e-4
 STEPS = 8
 #: largest angle (rad) between the planned final attitude and its re-integration
 ATTITUDE_TOL = 2e-3
+#: largest angle (rad) from the goal, and largest violation of the end conditions (the shape's
+#: rest), with which a point that meets every other constraint within :data:`FEASIBILITY_TOL`
+#: is a plan that reaches the goal, whatever IPOPT's status (with free yaw the end rows vanish
+#: at the opposite pole too: the angle tells the two apart)
+GOAL_TOL = 1e-4
 
 
 @dataclass(frozen=True, eq=False)
 class ShapeSpace:
     """What the spatial planner reads of a reduced model: its tree, its groups' limits and
-    rates (the fields of :class:`~reorient.models.multibody.ReducedMultibody`)."""
+    rates (the fields of :class:`~reorient.models.multibody.ReducedMultibody`).
+
+    Equal and hashed by ``key``, a digest of the content (the tree's arrays, the limits, the
+    rates and the motors): two spaces of the same robot, however built, share every cached
+    function and NLP (:func:`shape_torque`, :func:`_transcription`)."""
 
     blocks: ca.Function
     lower: np.ndarray
     upper: np.ndarray
     rates: np.ndarray
     motors: tuple
+    key: str = ""
 
     @property
     def n(self) -> int:
         return len(self.lower)
+
+    def __eq__(self, other: object) -> bool:
+        return isinstance(other, ShapeSpace) and other.key == self.key
+
+    def __hash__(self) -> int:
+        return hash(self.key)
 
     @classmethod
     def of(cls, model: object) -> ShapeSpace:
@@ -90,8 +113,36 @@ class ShapeSpace:
         if not hasattr(reduced, "tree"):
             raise InvalidParameterError("model", model, "a RobotSpec or a ReducedMultibody")
         lims = np.asarray(reduced.coordinate_limits, dtype=float)
-        return cls(locked_blocks(reduced.tree), lims[:, 0], lims[:, 1],
-                   np.asarray(reduced.rate_limits, dtype=float), tuple(reduced.motors))
+        rates = np.asarray(reduced.rate_limits, dtype=float)
+        motors = tuple(reduced.motors)
+        key = _digest(reduced.tree, lims, rates, motors)
+        blocks = _blocks(key, reduced.tree)
+        return cls(blocks, lims[:, 0], lims[:, 1], rates, motors, key)
+
+
+def _digest(tree: object, lims: np.ndarray, rates: np.ndarray, motors: tuple) -> str:
+    """SHA-1 of everything the NLP reads of a reduced model: the tree's arrays (bytes, dtype
+    and shape of each field), the coordinate limits, the rate limits and the motors (their
+    ``repr``: frozen dataclasses of floats)."""
+    h = hashlib.sha1()
+    for a in (*tree, lims, rates):
+        a = np.ascontiguousarray(a)
+        h.update(f"{a.dtype}{a.shape}".encode())
+        h.update(a.tobytes())
+    h.update(repr(motors).encode())
+    return h.hexdigest()
+
+
+_BLOCKS: dict[str, ca.Function] = {}
+
+
+def _blocks(key: str, tree: object) -> ca.Function:
+    """:func:`reorient.plan.tree.locked_blocks` of the tree, once per content ``key``."""
+    if key not in _BLOCKS:
+        if len(_BLOCKS) >= 16:
+            _BLOCKS.pop(next(iter(_BLOCKS)))
+        _BLOCKS[key] = locked_blocks(tree)
+    return _BLOCKS[key]
 
 
 @functools.lru_cache(maxsize=16)
@@ -219,7 +270,8 @@ def _attitude_rows(x: ca.SX, p: ca.SX, free_yaw: bool) -> ca.SX:
 def _final(n: int, free_yaw: bool, closed: bool, nx: int, attitude: bool = True) -> ca.Function:
     """End conditions, parameters ``p = [q_target (4), e1 (3), e2 (3), phi0 (n)]``: the attitude
     rows (:func:`_attitude_rows`, unless not ``attitude``), then ``phi = phi0`` (``closed``) and
-    ``phi_dot = 0``."""
+    ``phi_dot = 0``. With ``free_yaw`` the rows vanish at both poles, ``z = +-z_t``: the plan
+    is held to the target's by the angle check of :func:`_plan` (:data:`GOAL_TOL`)."""
     x = ca.SX.sym("x", nx)
     p = ca.SX.sym("p", 10 + n)
     att = [_attitude_rows(x, p, free_yaw)] if attitude else []
@@ -309,9 +361,25 @@ def _guess(space: ShapeSpace, f: ca.Function, phi0: np.ndarray, amplitude: np.nd
     return x, acc
 
 
-@functools.lru_cache(maxsize=16)
 def _space(model: object) -> ShapeSpace:
+    """:meth:`ShapeSpace.of`, cached on the model when it hashes (a ``RobotSpec``: by
+    content); the space itself is keyed by content either way."""
+    try:
+        return _space_cached(model)
+    except TypeError:  # an unhashable model
+        return ShapeSpace.of(model)
+
+
+@functools.lru_cache(maxsize=16)
+def _space_cached(model: object) -> ShapeSpace:
     return ShapeSpace.of(model)
+
+
+@functools.lru_cache(maxsize=16)
+def _torque_function(space: ShapeSpace, momentum: bool) -> ca.Function:
+    """``(x, u) -> tau`` at every point of a plan (:func:`_torque`), built once per space."""
+    xs, us = ca.SX.sym("x", 4 + 2 * space.n + 3 * momentum), ca.SX.sym("u", space.n)
+    return ca.Function("tau", [xs, us], [_torque(space, xs, us, momentum)])
 
 
 def _momentum(h0: object) -> np.ndarray | None:
@@ -364,25 +432,38 @@ def _reintegrate(f: ca.Function, sol: object, steps: int = STEPS) -> np.ndarray:
     shape (cubic Hermite ``phi, phi_dot``, :func:`reorient.plan.collocation.interpolate`): the
     collocation holds the kinematics at its points only, and a fast shape wiggle between them
     could otherwise turn the body on paper (a one-group shape, whose attitude is a function of
-    ``phi``, "reaching" any angle)."""
+    ``phi``, "reaching" any angle). The RK4 sweep is one CasADi call (:func:`_rk4_sweep`)."""
     N = (len(sol.t) - 1) // 2
     s = np.linspace(0.0, sol.duration, 2 * N * steps + 1)
     xs, us = interpolate(sol.t, sol.x, sol.u, sol.x_dot, s)
-    q = sol.x[0, :4].copy()
     dt = s[2] - s[0]
-
-    def rate(q: np.ndarray, k: int) -> np.ndarray:
-        x = xs[k].copy()
-        x[:4] = q
-        return np.asarray(f(x, us[k])).ravel()[:4]
-
-    for k in range(0, len(s) - 1, 2):
-        k1 = rate(q, k)
-        k2 = rate(q + dt / 2 * k1, k + 1)
-        k3 = rate(q + dt / 2 * k2, k + 1)
-        k4 = rate(q + dt * k3, k + 2)
-        q = q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    q = _rk4_sweep(f, N * steps)(sol.x[0, :4], xs[0:-1:2].T, xs[1::2].T, xs[2::2].T,
+                                 us[0:-1:2].T, us[1::2].T, us[2::2].T, dt)
+    q = np.asarray(q[:, -1]).ravel()
     return q / np.linalg.norm(q)
+
+
+@functools.lru_cache(maxsize=32)
+def _rk4_sweep(f: ca.Function, count: int) -> ca.Function:
+    """``count`` RK4 steps of the attitude ``q' = f(x, u)[:4]`` (the rest of ``x`` the given
+    interpolated shape at the step's start, middle and end), accumulated: ``(q0, xa, xm, xb,
+    ua, um, ub, dt) -> q`` after each step (columns)."""
+    nx, nu = f.size1_in(0), f.size1_in(1)
+    q = ca.SX.sym("q", 4)
+    xa, xm, xb = (ca.SX.sym(k, nx) for k in ("xa", "xm", "xb"))
+    ua, um, ub = (ca.SX.sym(k, nu) for k in ("ua", "um", "ub"))
+    dt = ca.SX.sym("dt")
+
+    def rate(qq: ca.SX, x: ca.SX, u: ca.SX) -> ca.SX:
+        return f(ca.vertcat(qq, x[4:]), u)[:4]
+
+    k1 = rate(q, xa, ua)
+    k2 = rate(q + dt / 2 * k1, xm, um)
+    k3 = rate(q + dt / 2 * k2, xm, um)
+    k4 = rate(q + dt * k3, xb, ub)
+    step = ca.Function("rk4", [q, xa, xm, xb, ua, um, ub, dt],
+                       [q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+    return step.mapaccum("rk4_sweep", count)
 
 
 def _check_space(model: object, nodes: object) -> ShapeSpace:
@@ -458,27 +539,44 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
     x_hi = np.concatenate([big, space.upper, space.rates, *free])
     x0 = np.concatenate([matrix_to_quat(R_0), p0, np.zeros(n), *([] if h is None else [h])])
     sol = tr.solve(z0, params, duration_bounds, x_lo, x_hi, x0, multipliers)
-    feasible = sol.converged and sol.violation <= FEASIBILITY_TOL
+    # a point within every limit and the goal's tolerance reaches the goal, converged or not
+    within = sol.path_violation <= FEASIBILITY_TOL
+    feasible = (within and sol.final_violation <= GOAL_TOL
+                and _angle_from_goal(sol.x[-1, :4], R_t, free_yaw) <= GOAL_TOL)
     reason, binding = "", ()
     iterations, solve_time, status = sol.iterations, sol.solve_time, sol.status
-    if not sol.converged:
-        # the closest approach under the same limits: the best attitude and what binds there
+    if not feasible:
+        # the closest approach under the same limits: the best attitude found, from the failed
+        # solve's point and from the initial guess (which moves: the start itself is a
+        # stationary point of the attitude error when the goal is opposite), and what binds there
         hits = _transcription.cache_info().hits
         rt, _, rbuild, rnames = _transcription(space, free_yaw, closed, a_max, nodes, motors, "reach",
                                                momentum)
         build += 0.0 if _transcription.cache_info().hits > hits else rbuild
-        best = rt.solve(rt.pack(sol.duration, sol.x, sol.u), params, duration_bounds, x_lo, x_hi, x0)
-        iterations, solve_time = iterations + best.iterations, solve_time + best.solve_time
-        if best.converged and best.violation <= FEASIBILITY_TOL:
-            angle = math.degrees(_angle_from_goal(best.x[-1, :4], R_t, free_yaw))
+        start_angle = _angle_from_goal(x0[:4], R_t, free_yaw)
+        candidates = []
+        for guess in (rt.pack(sol.duration, sol.x, sol.u), z0):
+            best = rt.solve(guess, params, duration_bounds, x_lo, x_hi, x0)
+            iterations, solve_time = iterations + best.iterations, solve_time + best.solve_time
+            if best.path_violation <= FEASIBILITY_TOL:
+                candidates.append((_angle_from_goal(best.x[-1, :4], R_t, free_yaw), best))
+            if candidates and min(c[0] for c in candidates) < start_angle - ACTIVE_TOL:
+                break  # it moved the body towards the goal: no second try
+        if within:  # the failed solve's own point may be nearer
+            candidates.append((_angle_from_goal(sol.x[-1, :4], R_t, free_yaw), sol))
+        if candidates:
+            angle, best = min(candidates, key=lambda c: c[0])
             binding = _binding(rt, rnames, space, best, duration_bounds[1], fixed)
-            reason = (f"goal not reached (IPOPT: {sol.status}): the best attitude reached within the "
-                      f"limits is {angle:.4g} deg from the goal; binding: {', '.join(binding) or 'none'}")
+            if angle >= start_angle - ACTIVE_TOL:
+                what = "no shape change found within the limits brings the body nearer than its start"
+            else:
+                what = "the best attitude reached within the limits"
+            reason = (f"goal not reached (IPOPT: {sol.status}): {what}, {math.degrees(angle):.4g} "
+                      f"deg from the goal (the start: {math.degrees(start_angle):.4g} deg); binding: "
+                      f"{', '.join(binding) or 'none (a local optimum of the attitude error)'}")
             sol = best
         else:
-            reason = f"IPOPT: {sol.status}; the closest-approach solve failed too ({best.status})"
-    elif not feasible:
-        reason = f"constraint violation {sol.violation:.3g}"
+            reason = f"IPOPT: {sol.status}; the closest-approach solves failed too"
     else:
         drift = _angle_from_goal(_reintegrate(f, sol), quat_to_matrix(sol.x[-1, :4]), False)
         if drift > ATTITUDE_TOL:
@@ -489,9 +587,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
                *(f"phi_dot_{k}" for k in range(n)), *(("h_x", "h_y", "h_z") if momentum else ()))
     energy = 0.0
     if any(m is not None for m in space.motors):
-        xs, us = ca.SX.sym("x", tr.nx), ca.SX.sym("u", n)
-        tau_f = ca.Function("tau", [xs, us], [_torque(space, xs, us, momentum)])
-        tau = np.asarray(tau_f.map(len(sol.t))(sol.x.T, sol.u.T)).T
+        tau = np.asarray(_torque_function(space, momentum).map(len(sol.t))(sol.x.T, sol.u.T)).T
         loss = sum(copper_loss(m, tau[:, g]) for g, m in enumerate(space.motors) if m is not None)
         energy = simpson(sol.t, loss)
     return Plan(kind, sol.t, sol.x, sol.u, sol.x_dot, sol.duration, energy, R_t, feasible,
