@@ -257,10 +257,13 @@ def run_planar(o: PlanarOptions) -> PlanarManeuver:
     peaks = motor_peaks(traj)
     diff = None
     if o.validate:
-        from reorient.sim.mujoco import planar_rollout
+        from reorient.sim.loop import drive
+        from reorient.sim.mujoco import planar_engine
 
-        _, x_mj = planar_rollout(o.model, _controller(o, q_end), x0, t_final, o.dt)
-        diff = float(np.max(np.abs(x_mj[:, 0] - traj.x[:, 0])))
+        # the replay checked as the run is: a MuJoCo run that failed is an error, not a number
+        mj = drive(planar_engine(o.model, o.dt), _controller(o, q_end), x0, t_final,
+                   o.dt).check("MuJoCo replay of the planar maneuver")
+        diff = float(np.max(np.abs(mj.x[:, 0] - traj.x[:, 0])))
     return PlanarManeuver(o, q_end, traj, float(traj.x[-1, 0] - o.rotation), peaks.peak_torque,
                           peaks.peak_speed, peaks.peak_power, diff)
 
