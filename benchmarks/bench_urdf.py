@@ -10,7 +10,7 @@ from benchmarks._timing import median_time
 SIZES = (2000, 8000, 20000)
 
 
-def _many_fixed_links(n: int) -> str:
+def many_fixed_links(n: int) -> str:
     """A body with ``n`` small links welded on in a binary tree, and one tail."""
     inertia = 'ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"'
     links = [f'<link name="l{i}"><inertial><mass value="0.01"/><inertia {inertia}/></inertial></link>'
@@ -30,7 +30,7 @@ def main() -> None:
 
     ours, theirs = {}, {}
     for n in SIZES:
-        text = _many_fixed_links(n)
+        text = many_fixed_links(n)
         ours[n] = median_time(lambda t=text: RobotSpec.from_urdf(t, appendages=["swing"]), repeats=3)
         theirs[n] = median_time(lambda t=text: pin.buildModelFromXML(t), repeats=3)
         print(f"{n:6d} fixed links: RobotSpec.from_urdf {ours[n]:.2f} s | Pinocchio buildModelFromXML "

@@ -503,25 +503,14 @@ def test_a_stop_holds_its_joints_stall_torque_within_a_degree():
     assert math.degrees(worst) > 0.5  # it does press on the stop
 
 
-# -- parsing is linear in the number of links ---------------------------------------------------
-
-def _many_fixed_links(n: int) -> str:
-    """A body with ``n`` small links welded on in a binary tree, and one tail."""
-    inertia = 'ixx="1e-4" iyy="1e-4" izz="1e-4" ixy="0" ixz="0" iyz="0"'
-    links = [f'<link name="l{i}"><inertial><mass value="0.01"/><inertia {inertia}/></inertial></link>'
-             for i in range(n)]
-    joints = [f'<joint name="j{i}" type="fixed"><parent link="l{(i - 1) // 2}"/><child link="l{i}"/>'
-              '<origin xyz="0.01 0 0"/></joint>' for i in range(1, n)]
-    tail = (f'<link name="tail"><inertial><mass value="0.1"/><inertia {inertia}/></inertial></link>'
-            '<joint name="swing" type="revolute"><parent link="l0"/><child link="tail"/>'
-            '<axis xyz="0 1 0"/><limit lower="-1" upper="1" effort="1" velocity="10"/></joint>')
-    return f'<robot name="many">{"".join(links)}{"".join(joints)}{tail}</robot>'
-
+# -- many links: one rigid body (the speed: benchmarks/bench_urdf.py) --------------------------
 
 def test_a_urdf_of_thousands_of_fixed_links_is_one_rigid_body():
     """Every fixed link merged into the root's rigid body, its mass the sum (the reader's speed,
     linear in the links, is measured by benchmarks/bench_urdf.py, not timed here)."""
-    text = _many_fixed_links(2000)
+    from benchmarks.bench_urdf import many_fixed_links  # the benchmark's robot
+
+    text = many_fixed_links(2000)
     spec = RobotSpec.from_urdf(text, appendages=["swing"])
     body = rigid_bodies(spec.root, spec.links, spec.joints)[0]
     assert len(body.links) == 2000
