@@ -38,7 +38,7 @@ def test_run_writes_the_report_folder_and_prints_one_json_object(tmp_path, capsy
     assert printed["scenario"] == "quadruped-tail" and printed["report"] == str(out / "report.html")
     assert sorted(p.name for p in out.iterdir()) == sorted([
         "report.html", "summary.json", "trajectory.parquet", "trajectory.csv", "quadruped-tail.csv",
-        "quadruped-tail.json", "quadruped-tail.png", "motor_use.png"])
+        "quadruped-tail.json", "quadruped-tail.png", "motor_use.png", "replay.html"])
     direct = load("quadruped-tail").run()
     assert printed["final_attitude_error"] == pytest.approx([direct.final_error], rel=1e-12)
     traj = pd.read_parquet(out / "trajectory.parquet")
@@ -104,6 +104,16 @@ def test_the_other_builtin_scenarios_run(name, tmp_path, capsys):
     assert printed["flagged"] == {} and set(printed["status"].values()) == {"COMPLETED"}
     assert len(printed["final_attitude_error"]) == (0 if name.startswith("biped") else 3)
     assert len(pd.read_parquet(tmp_path / "out" / "trajectory.parquet")) > 100
+    # a 3-D robot's report links its replay, which holds every moving link of the robot
+    replay = tmp_path / "out" / "replay.html"
+    if name.startswith("biped"):
+        assert not replay.exists()
+    else:
+        assert 'href="replay.html"' in (tmp_path / "out" / "report.html").read_text()
+        robot = load(tmp_path / f"{name}.toml").options.spec
+        page = replay.read_text()
+        assert all(f'"{link.name}"' in page for link in robot.links if link.mass > 0.0)
+        assert replay.stat().st_mode & 0o044  # readable as the report's other files are
 
 
 def test_scenarios_json_and_show(capsys):

@@ -67,6 +67,9 @@ def atomic_path(path: str | Path) -> Iterator[Path]:
         fd, tmp = tempfile.mkstemp(prefix=f".{target.name}.", suffix=f".tmp{target.suffix}",
                                    dir=target.parent)
         os.close(fd)
+        umask = os.umask(0)
+        os.umask(umask)
+        os.chmod(tmp, 0o666 & ~umask)  # the file as open() makes it, not mkstemp's private one
     finally:
         signal.pthread_sigmask(signal.SIG_SETMASK, held)
     try:

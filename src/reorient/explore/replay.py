@@ -199,8 +199,8 @@ def result_run(result: Any, run: str | None = None) -> tuple[Any, Any, float | N
         r = result.run(run or result.primary)
         return result.robot, r.trajectory, result.height, f"{result.robot.name}: {r.name} fall"
     if hasattr(result, "trajectory") and hasattr(result, "options") and hasattr(result.options, "model"):
-        return (builders.planar(result.options.model, result.options.motor), result.trajectory, None,
-                "planar manoeuvre")
+        model = result.options.model.with_rotor(None)  # the rotor spins inside the body: not drawn
+        return builders.planar(model, result.options.motor), result.trajectory, None, "planar manoeuvre"
     raise InvalidParameterError("result", type(result).__name__, "a fall or a planar manoeuvre's result")
 
 

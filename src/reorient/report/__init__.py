@@ -29,7 +29,9 @@ import shutil
 import tempfile
 from pathlib import Path
 
+from reorient.errors import InvalidParameterError
 from reorient.files import file_stem
+from reorient.report.html import REPLAY
 from reorient.report.record import RunRecord, header, unit
 
 #: the page of a report folder
@@ -56,6 +58,27 @@ def _motor_pngs(record: RunRecord) -> dict[str, tuple[str, bytes]]:
         name = "motor_use.png" if len(runs) == 1 else f"motor_use_{joint}.png"
         out[joint] = (name, png_bytes(axes))
     return out
+
+
+def _replay(result: object, path: Path) -> bool:
+    """The 3-D replay of ``result`` (a fall or a planar manoeuvre, every link of its robot) written
+    at ``path``; False when the result has none or drawing it fails (a warning says why: the
+    run's other outputs are kept)."""
+    import warnings
+
+    from reorient.explore.replay import result_run, write_replay
+
+    try:
+        spec, traj, height, title = result_run(result)
+    except InvalidParameterError:
+        return False  # a result without a robot to replay
+    try:
+        write_replay(spec, traj, path, height, title=title)
+    except Exception as exc:  # a replay never costs the report
+        path.unlink(missing_ok=True)
+        warnings.warn(f"no 3-D replay in the report: {type(exc).__name__}: {exc}", stacklevel=2)
+        return False
+    return True
 
 
 def _gif(result: object, path: Path) -> bytes | None:
@@ -106,6 +129,8 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
         gif = _gif(record.result, stage / f"{name}.gif") if animation else None
         if gif is not None:
             files.append(f"{name}.gif")
+        if _replay(record.result, stage / REPLAY):
+            files.append(REPLAY)
         if len(traj):
             traj.to_parquet(stage / TRAJECTORY, index=False)
             files.append(TRAJECTORY)

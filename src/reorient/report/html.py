@@ -17,6 +17,9 @@ from typing import TYPE_CHECKING
 
 from reorient.report.record import RunRecord, header
 
+#: the 3-D replay's file in the report folder (:func:`reorient.explore.replay.write_replay`)
+REPLAY = "replay.html"
+
 if TYPE_CHECKING:
     import pandas as pd
 
@@ -85,6 +88,9 @@ def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]
                      "tolerance</div>")
     if record.scenario.description:
         parts.append(f"<p>{html.escape(record.scenario.description)}</p>")
+    if REPLAY in files:
+        parts.append(f'<p id="replay"><a href="{REPLAY}">3-D replay of the run</a> (every link of '
+                     "the robot, in the browser)</p>")
     error = record.final_attitude_error()
     axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("theta",) * len(error)
     rows: list[tuple[object, ...]] = []
