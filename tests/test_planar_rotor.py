@@ -196,3 +196,35 @@ def test_stops_in_a_scenario_file_are_checked_by_key() -> None:
         loads(base.format(lim="[90, -90]", extra=""))
     with pytest.raises(ScenarioFileError, match=r"task\.q0_deg: must be within the tail's stops"):
         loads(base.format(lim="[-90, 90]", extra="q0_deg = 120\n"))
+
+
+def test_the_rotor_is_a_real_body_in_pinocchio_and_mujoco() -> None:
+    """The planar spec draws the rotor as its own link, a <mimic> follower of q (multiplier G):
+    Pinocchio's reduced model of it is the planar model's M(q), and MuJoCo (the rotor a body on a
+    joint equality, never armature) follows our plant."""
+    from reorient.robot import builders
+    from reorient.sim.mujoco import planar_rollout
+
+    m = lizard(rotor=1e-6)
+    spec = builders.planar(m)
+    assert "rotor" in [link.name for link in spec.links] and spec.plant_joints == ("q",)
+    for q in (0.0, 0.3, 2.0):
+        A, B = spec.reduced().momentum_matrices(np.array([q]))
+        np.testing.assert_allclose([A[2, 2], B[2, 0]], m.mass_matrix(q)[0], rtol=1e-12)
+    law = lambda t, x: 0.3 * math.cos(math.pi * t / 0.3)  # noqa: E731
+    traj = simulate(m, law, [0, 0, 0, 0], 0.3, dt=1e-3, control_period=1e-3)
+    _, x = planar_rollout(m, law, np.zeros(4), 0.3, 1e-3)
+    assert abs(traj.x[-1, 0]) > 0.5  # a real turn
+    # measured 8.0e-10 rad (MuJoCo's equality holds the rotor on G q to its 1e-4 leak)
+    np.testing.assert_allclose(x[:, :2], traj.x[:, :2], atol=1e-8)
+    rotorless = simulate(lizard(rotor=0.0), law, [0, 0, 0, 0], 0.3, dt=1e-3, control_period=1e-3)
+    assert np.max(np.abs(rotorless.x[:, 0] - traj.x[:, 0])) > 1e-2  # the rotor matters here
+
+
+def test_a_planar_run_with_a_rotor_is_checked_in_mujoco() -> None:
+    from reorient.scenarios.planar import PlanarOptions, run_planar
+
+    motor = Motor.from_datasheet(7.4, 1.1, 0.008, 36.0, max_current=6.0, rotor_inertia=1e-6)
+    run = run_planar(PlanarOptions(lizard(rotor=0.0), motor, math.radians(30), 0.3, validate=True))
+    assert run.options.model.rotor_inertia == 1e-6  # the plant carries the motor's rotor
+    assert run.mujoco_difference is not None and run.mujoco_difference < 1e-7

@@ -21,7 +21,7 @@ from reorient.models.hybrid import TAIL_JOINT, WHEEL_JOINTS, HybridParams, wheel
 from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor
-from reorient.robot.parts import AppendageGroup, Joint, Link
+from reorient.robot.parts import AppendageGroup, Joint, Link, Mimic
 from reorient.robot.spec import RobotSpec
 
 #: the axis every planar joint turns about
@@ -40,25 +40,41 @@ def _drive(motor: Motor) -> dict[str, float]:
     return {"effort": motor.torque_limit, "velocity": motor.output_no_load_speed}
 
 
+#: radius of gyration (m) of a motor rotor drawn as its own link: its mass ``J_r / r^2``
+#: (at most half the body's) moves from the body to the rotor at the body CoM, so the system's
+#: mass, CoM and inertia stay the model's
+ROTOR_GYRATION = 0.01
+#: the rotor's joint in a planar spec
+ROTOR_JOINT = "rotor"
+
+
 def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
     """The planar tail paper's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
     the body ``x`` axis, the appendage's CoM ``l`` along its own ``x`` axis, joint ``q`` about
     ``z`` (the planar tail paper Table 1), revolute within the model's stops if it has them,
-    else continuous. A motor rotor (``model.rotor_inertia``) is refused: a spec has no gear
-    coupling between two joints."""
-    if model.rotor_inertia != 0.0:
-        raise InvalidParameterError("model.rotor_inertia", model.rotor_inertia,
-                                    "0 for a RobotSpec (a geared rotor is not a tree joint)")
-    links = (Link("body", model.body_mass, inertia=_planar_inertia(model.body_inertia)),
+    else continuous. A motor rotor (``model.rotor_inertia``, ``rotor_ratio``) is a real body:
+    a link at the body CoM spinning about ``z`` on joint :data:`ROTOR_JOINT`, a ``<mimic>``
+    follower of ``q`` with the gear ratio as multiplier (``rotor = G q`` relative to the body);
+    the body keeps ``I0 - J_r``, so the locked system is the model's."""
+    J, G = model.rotor_inertia, model.rotor_ratio
+    if J >= model.body_inertia:
+        raise InvalidParameterError("model.rotor_inertia", J, f"< body_inertia = {model.body_inertia:g} "
+                                    "(the body's inertia counts its rotor locked)")
+    m_rotor = min(0.5 * model.body_mass, J / ROTOR_GYRATION**2)
+    links = [Link("body", model.body_mass - m_rotor, inertia=_planar_inertia(model.body_inertia - J)),
              Link("appendage", model.appendage_mass, (model.appendage_length, 0.0, 0.0),
-                  _planar_inertia(model.appendage_inertia)))
+                  _planar_inertia(model.appendage_inertia))]
     kind, limits = ("continuous", {}) if model.limits is None else \
         ("revolute", {"lower": model.limits[0], "upper": model.limits[1],
                       # the torque its stop holds (models.stops.joint_torques reads it)
                       "effort": model.stop_holding_torque or math.inf})
-    joints = (Joint(PLANAR_JOINT, kind, "body", "appendage",
-                    xyz=(model.hinge_offset, 0.0, 0.0), axis=_Z, **limits),)
-    return RobotSpec("planar_two_body", links, joints, "body",
+    joints = [Joint(PLANAR_JOINT, kind, "body", "appendage",
+                    xyz=(model.hinge_offset, 0.0, 0.0), axis=_Z, **limits)]
+    if J > 0.0:  # a thin disc: J_r about its spin axis, J_r / 2 across
+        links.append(Link("rotor", m_rotor, inertia=np.diag([0.5 * J, 0.5 * J, J])))
+        joints.append(Joint(ROTOR_JOINT, "continuous", "body", "rotor", axis=_Z,
+                            mimic=Mimic(PLANAR_JOINT, G, 0.0)))
+    return RobotSpec("planar_two_body", tuple(links), tuple(joints), "body",
                      (AppendageGroup(PLANAR_JOINT, (PLANAR_JOINT,), motor=motor),))
 
 

@@ -100,9 +100,6 @@ class PlanarOptions:
                                         f"{lim[1]:.6g}] rad (limits)")
         if self.controller not in CONTROLLERS:
             raise InvalidParameterError("controller", self.controller, f"one of {CONTROLLERS}")
-        if self.validate and self.motor is not None and self.motor.rotor_inertia != 0.0:
-            raise InvalidParameterError("validate", True, "false for a motor with a rotor (the MuJoCo "
-                                        "twin has no geared rotor body yet: rotor_inertia = 0 to check)")
         if self.controller in ("plan", "bang-bang") and self.motor is None:
             raise InvalidParameterError("motor", None, f"a Motor for controller {self.controller!r}")
         positive("kp", self.kp)

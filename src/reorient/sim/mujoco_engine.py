@@ -137,8 +137,17 @@ class MujocoEngine:
                 d.qvel[vadr] -= axis @ vel
             mujoco.mj_forward(self.model, d)
 
+    #: joints held on a joint of the state by a joint equality: (follower qpos and dof
+    #: addresses, leader qpos and dof addresses, offset, multiplier) (:func:`_followers`)
+    _followers: tuple[tuple[int, int, int, int, float, float], ...] = ()
+
     def _normalize(self) -> None:
-        """Project written coordinates back onto their manifold (a quaternion); none here."""
+        """Project written coordinates back onto their manifold (a quaternion, in a subclass)
+        and every follower of a joint equality onto its leader (``q_f = a0 + a1 q_l``,
+        ``q_f_dot = a1 q_l_dot``; qpos0 is 0 for the writers' hinges and slides)."""
+        for fq, fv, lq, lv, a0, a1 in self._followers:
+            self.data.qpos[fq] = a0 + a1 * self.data.qpos[lq]
+            self.data.qvel[fv] = a1 * self.data.qvel[lv]
 
     def _axis(self, dof: int) -> np.ndarray:
         """World axis of a translation DOF: a free joint's x, y or z, or a slide's axis
@@ -270,17 +279,7 @@ class FloatingTree(MujocoEngine):
         super().__init__(model, StateLayout.floating(names), [f"tau_{n}" for n in names],
                          blocks, int(model.jnt_bodyid[root]),
                          [(q0 + i, v0 + i) for i in range(3)])
-        #: joints held on a named joint by a joint equality (``polycoef`` linear): (follower
-        #: qpos and dof addresses, leader qpos and dof addresses, offset, multiplier)
-        self._followers = []
-        for e in range(model.neq):
-            if int(model.eq_type[e]) != int(mujoco.mjtEq.mjEQ_JOINT) or model.eq_obj2id[e] < 0:
-                continue
-            f, leader = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
-            if model.joint(leader).name in names and model.joint(f).name not in names:
-                self._followers.append((int(model.jnt_qposadr[f]), int(model.jnt_dofadr[f]),
-                                        int(model.jnt_qposadr[leader]), int(model.jnt_dofadr[leader]),
-                                        float(model.eq_data[e][0]), float(model.eq_data[e][1])))
+        self._followers = _followers(model, names)
 
     @classmethod
     def from_spec(cls, spec: RobotSpec, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
@@ -295,9 +294,24 @@ class FloatingTree(MujocoEngine):
         hinges and slides)."""
         quat = self._blocks["quat"][1]
         self.data.qpos[quat] /= np.linalg.norm(self.data.qpos[quat])
-        for fq, fv, lq, lv, a0, a1 in self._followers:
-            self.data.qpos[fq] = a0 + a1 * self.data.qpos[lq]
-            self.data.qvel[fv] = a1 * self.data.qvel[lv]
+        super()._normalize()
+
+
+def _followers(model: mujoco.MjModel, names: Sequence[str]
+               ) -> tuple[tuple[int, int, int, int, float, float], ...]:
+    """The joints of ``model`` outside ``names`` held on a joint of ``names`` by a joint
+    equality (``polycoef`` linear): (follower qpos and dof addresses, leader qpos and dof
+    addresses, offset, multiplier)."""
+    out = []
+    for e in range(model.neq):
+        if int(model.eq_type[e]) != int(mujoco.mjtEq.mjEQ_JOINT) or model.eq_obj2id[e] < 0:
+            continue
+        f, leader = int(model.eq_obj1id[e]), int(model.eq_obj2id[e])
+        if model.joint(leader).name in names and model.joint(f).name not in names:
+            out.append((int(model.jnt_qposadr[f]), int(model.jnt_dofadr[f]),
+                        int(model.jnt_qposadr[leader]), int(model.jnt_dofadr[leader]),
+                        float(model.eq_data[e][0]), float(model.eq_data[e][1])))
+    return tuple(out)
 
 
 class PlanarChain(MujocoEngine):
@@ -326,6 +340,7 @@ class PlanarChain(MujocoEngine):
         root = int(model.body_rootid[model.jnt_bodyid[first]])
         super().__init__(model, StateLayout.coordinates(coordinates), input_names,
                          {"q": ("qpos", qadr), "v": ("qvel", vadr)}, root, slides, actuators)
+        self._followers = _followers(model, coordinates)
 
     def momentum(self, x: np.ndarray | None = None) -> float:
         """``L_z`` (kg m^2/s) about the system CoM."""
