@@ -192,6 +192,13 @@ class Motor:
         return self.output_stall_torque * self.output_no_load_speed / 4.0
 
     @property
+    def copper_coefficient(self) -> float:
+        """``R / (eta_g G k)^2 = omega_0_out / (eta_g tau_s_out)`` (W / (N m)^2): the copper loss
+        ``R i^2`` per squared output torque (``i = u / (eta_g G k)``); known without a voltage,
+        since ``k V / R`` and ``V / k`` are the stall torque and no-load speed."""
+        return self.output_no_load_speed / (self.output_stall_torque * self.gear_efficiency)
+
+    @property
     def rotor_coupling(self) -> float:
         """``G J_r`` (kg m²): the rotor's momentum per unit joint rate, relative to the body
         that carries it (module docstring)."""
@@ -234,7 +241,7 @@ class Motor:
         i = u / (self.gear_efficiency * self.gear_ratio * k)
         emf = k * self.gear_ratio * w
         v = R * i + emf
-        return Electrical(i, v, emf, v * i, R * i * i)
+        return Electrical(i, v, emf, v * i, self.copper_coefficient * u * u)
 
     @property
     def torque_limit(self) -> float:

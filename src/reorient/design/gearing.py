@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from reorient._validate import finite, nonzero_array, positive, real_array
+from reorient._validate import finite, flag, nonzero_array, positive, real_array
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import stroke_end
 from reorient.analysis.template import optimal_gearing, rescaling_rate, switched_halting_time
@@ -120,14 +120,14 @@ def _anchor(model: PlanarTwoBody, motor: Motor, q0: float, rotation: float) -> t
 
 
 def halting_times(model: PlanarTwoBody, motor: Motor, rotation: float, ratios: np.ndarray,
-                  q0: float = 0.0, rotor: bool = True) -> np.ndarray:
+                  q0: float = 0.0) -> np.ndarray:
     """Template halting time (s) of ``motor`` behind each of ``ratios`` (module docstring); inf
-    where the stops or a blind angle (``M01 = 0``) leave no stroke. ``rotor=False`` drops the
-    rotor (one anchor serves every ratio)."""
+    where the stops or a blind angle (``M01 = 0``) leave no stroke. Without a rotor one anchor
+    serves every ratio."""
     G = np.asarray(ratios, dtype=float)
     P = motor.output_rated_power
-    if not rotor or motor.rotor_inertia == 0.0:
-        I_d, xi = _anchor(model, dataclasses.replace(motor, rotor_inertia=0.0), q0, rotation)
+    if motor.rotor_inertia == 0.0:
+        I_d, xi = _anchor(model, motor, q0, rotation)
         return switched_halting_time(I_d, rotation, P, motor.no_load_speed / G, xi, motor.current_limit)
     anchors = np.full((G.size, 2), np.nan)
     for i, g in enumerate(G.ravel()):
@@ -211,9 +211,9 @@ def gearing(model: PlanarTwoBody, motor: Motor, rotation: float, duration: float
     theta = float(nonzero_array("rotation", finite("rotation", rotation)))
     T = positive("duration", duration)
     q0 = finite("q0", q0)
-    if not isinstance(check, bool):
-        raise InvalidParameterError("check", check, "True or False")
-    g0 = rotorless_optimum(model, motor, theta, q0)
+    check = flag("check", check)
+    bare_motor = dataclasses.replace(motor, rotor_inertia=0.0)
+    g0, t0 = optimal_ratio(model, bare_motor, theta, q0)  # the closed form
     if ratios is None:
         G = np.geomspace(g0 / SPAN, g0 * SPAN, RATIOS)
     else:
@@ -221,7 +221,7 @@ def gearing(model: PlanarTwoBody, motor: Motor, rotation: float, duration: float
         if G.size < 2 or not (np.all(np.isfinite(G)) and G[0] > 0.0):
             raise InvalidParameterError("ratios", ratios, "two or more finite gear ratios > 0")
     times = halting_times(model, motor, theta, G, q0)
-    bare = halting_times(model, motor, theta, G, q0, rotor=False)
+    bare = times if motor.rotor_inertia == 0.0 else halting_times(model, bare_motor, theta, G, q0)
 
     def time_at(g: float) -> float:
         return float(halting_times(model, motor, theta, np.array([g]), q0)[0])
@@ -229,8 +229,7 @@ def gearing(model: PlanarTwoBody, motor: Motor, rotation: float, duration: float
     if not np.isfinite(times).any():
         raise InfeasibleError(f"no gear ratio in [{G[0]:.4g}, {G[-1]:.4g}] leaves a stroke that turns "
                               f"the body {math.degrees(theta):.4g} deg")
-    best, t_best = optimal_ratio(model, motor, theta, q0)
-    t0 = float(halting_times(model, motor, theta, np.array([g0]), q0, rotor=False)[0])
+    best, t_best = (g0, t0) if motor.rotor_inertia == 0.0 else optimal_ratio(model, motor, theta, q0)
     band = _band(time_at, G, times, T, best)
     planner_time = planner_ok = None
     if check:

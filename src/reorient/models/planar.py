@@ -279,8 +279,7 @@ class PlanarTwoBody:
             return None
         from reorient.models.stops import STOP_DAMPING_RATIO, STOP_DEFLECTION, STOP_FREQUENCY
 
-        S = float(self.locked_inertia(0.0))
-        m = (S * self.m11 - (self.m01 + self.coupling) ** 2) / S  # D(0), eq. (9)
+        m = float(self.reduced_tail_dynamics(0.0, 0.0)[0])  # D(0), eq. (9)
         k = max(m * STOP_FREQUENCY**2, self.stop_holding_torque / STOP_DEFLECTION)
         return (*self.limits, k, 2.0 * STOP_DAMPING_RATIO * math.sqrt(k * m))
 

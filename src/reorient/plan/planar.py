@@ -88,7 +88,7 @@ def copper_loss(motor: Motor, tau: object) -> object:
     """``P_cu = R i^2 = tau^2 w0 / (eta_g tau_s)`` (W) at the output (module docstring;
     ``i = tau / (eta_g G k)``, :meth:`reorient.motor.Motor.electrical`), for numbers, arrays or
     CasADi expressions ``tau`` (N m)."""
-    return tau**2 * motor.output_no_load_speed / (motor.output_stall_torque * motor.gear_efficiency)
+    return tau**2 * motor.copper_coefficient
 
 
 def _copper_cost(motor: Motor) -> ca.Function:
