@@ -14,7 +14,7 @@ from scipy.integrate import quad, solve_ivp
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template_sim import bang_bang, run_to_halt, template_model
-from reorient.errors import NotApplicableError, UnrealizableError
+from reorient.errors import InvalidTypeError, NotApplicableError, UnrealizableError
 from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
@@ -63,7 +63,7 @@ def test_limb_anchor_from_raw_positions() -> None:
 
 
 def test_anchor_rejects_unknown_model() -> None:
-    with pytest.raises(NotApplicableError, match="no template anchor"):
+    with pytest.raises(InvalidTypeError, match="model = .* a model with a template anchor"):
         anchor(Motor.from_output(1.0, 1.0))  # type: ignore[arg-type]
 
 

@@ -169,6 +169,24 @@ def instance(field: str, value: object, cls: type | tuple[type, ...]) -> Any:
     return value
 
 
+def sequence_items(field: str, value: object, n: int | None = None) -> list[Any]:
+    """The items of ``value`` as a list if it is a sequence of them (a list, a tuple, a 1-d
+    array; of ``n`` items if given), else :class:`InvalidTypeError` naming ``field`` (a string,
+    a number, ``None`` or a mapping is not a sequence of items; a wrong length is an
+    :class:`InvalidParameterError`)."""
+    if isinstance(value, np.ndarray):
+        if value.ndim != 1:
+            raise InvalidTypeError(field, value, f"a sequence, not a {value.ndim}-d array")
+        out = list(value)
+    elif isinstance(value, list | tuple):
+        out = list(value)
+    else:
+        raise InvalidTypeError(field, value, f"a sequence, not {type(value).__name__}")
+    if n is not None and len(out) != n:
+        raise InvalidParameterError(field, value, f"{n} items, not {len(out)}")
+    return out
+
+
 def flag(field: str, value: object) -> bool:
     """``value`` as a bool if it is one (``True``/``False``, a numpy bool), else
     :class:`InvalidTypeError` naming ``field``: ``"no"``, ``2`` or ``None`` is not a flag."""
@@ -183,6 +201,23 @@ def integer(field: str, value: object) -> int:
     if isinstance(value, bool | np.bool_) or not isinstance(value, numbers.Integral):
         raise InvalidTypeError(field, value, f"an integer, not {type(value).__name__}")
     return int(value)
+
+
+#: the bounds :func:`bounded_fields` knows, tightest first
+_FIELD_BOUNDS = (("positive", positive), ("nonnegative", nonnegative), ("finite", finite))
+
+
+def bounded_fields(obj: Any, **bounds: tuple[str, ...]) -> None:
+    """Check number fields of the dataclass ``obj`` by bound, ``positive=(names)`` (finite,
+    > 0), ``nonnegative=(names)`` (finite, >= 0), ``finite=(names)`` (not NaN or infinite),
+    storing each as a float; the first that fails raises naming its field (a result's or an
+    options class's numbers, after :func:`typed_fields`)."""
+    unknown = set(bounds) - {k for k, _ in _FIELD_BOUNDS}
+    if unknown:
+        raise TypeError(f"unknown bounds {sorted(unknown)}")
+    for key, check in _FIELD_BOUNDS:
+        for name in bounds.get(key, ()):
+            object.__setattr__(obj, name, check(name, getattr(obj, name)))
 
 
 @functools.cache

@@ -26,9 +26,9 @@ from typing import Protocol, runtime_checkable
 import numpy as np
 from scipy.integrate import quad
 
-from reorient._validate import in_interval, typed_fields
+from reorient._validate import bounded_fields, in_interval, typed_fields
 from reorient.analysis.holonomy import body_rotation
-from reorient.errors import InvalidParameterError, NotApplicableError, SingularityError
+from reorient.errors import InvalidParameterError, InvalidTypeError, SingularityError
 from reorient.models.planar import MAX_ANGLE, PlanarTwoBody, check_planar
 
 
@@ -52,6 +52,7 @@ class TemplateAnchor:
 
     def __post_init__(self) -> None:
         typed_fields(self)
+        bounded_fields(self, nonnegative=("effective_inertia",), finite=("xi", "eta"))
 
 
 @runtime_checkable
@@ -84,8 +85,8 @@ class StrokeAnchorable(Anchorable, Protocol):
 def anchor(model: Anchorable) -> TemplateAnchor:
     """``(I_d, xi, eta)`` of a model that provides them (module docstring)."""
     if not isinstance(model, Anchorable):
-        raise NotApplicableError(f"no template anchor for {type(model).__name__}; it must "
-                                 "provide anchor_inertia, xi and eta")
+        raise InvalidTypeError("model", model, f"a model with a template anchor (anchor_inertia, "
+                               f"xi and eta), not {type(model).__name__}")
     return TemplateAnchor(float(model.anchor_inertia), float(model.xi), float(model.eta))
 
 

@@ -35,7 +35,15 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import minimize_scalar
 
-from reorient._validate import in_interval, nonzero_array, positive_array, real, real_array
+from reorient._validate import (
+    bounded_fields,
+    in_interval,
+    nonzero_array,
+    positive_array,
+    real,
+    real_array,
+    typed_fields,
+)
 from reorient.errors import InvalidParameterError
 
 ArrayLike = np.ndarray | float
@@ -76,6 +84,15 @@ def finite_result(value: np.ndarray, **inputs: object) -> np.ndarray:
     if not np.all(np.isfinite(value)):
         raise InvalidParameterError(", ".join(inputs), tuple(inputs.values()),
                                     "moderate enough that the result stays finite (it overflows)")
+    return value
+
+
+def positive_result(value: np.ndarray, **inputs: object) -> np.ndarray:
+    """``value`` if every entry is > 0; else the ``inputs`` are too extreme (a ratio that
+    underflows to 0): :class:`InvalidParameterError` naming them."""
+    if not np.all(np.asarray(value) > 0.0):
+        raise InvalidParameterError(", ".join(inputs), tuple(inputs.values()),
+                                    "moderate enough that the result stays > 0 (it underflows)")
     return value
 
 
@@ -235,7 +252,10 @@ class OptimalGearing:
     kd_over_kp: float
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # numbers, never strings or bools
         check_beta(self.beta)
+        bounded_fields(self, positive=("omega_m", "t_halt"), nonnegative=("t_switch", "t_limit"),
+                        finite=("theta_switch", "rate_switch", "kd_over_kp"))
 
     @property
     def k_s(self) -> float:
@@ -399,9 +419,11 @@ def switched_halting_time(body_inertia: ArrayLike, angle: ArrayLike, power: Arra
     gamma = rescaling_rate(body_inertia, power, xi, angle)
     w = positive_array("xi", xi) * positive_array("no_load_speed", no_load_speed) / \
         (gamma * np.abs(nonzero_array("angle", angle)))
+    given = dict(body_inertia=body_inertia, angle=angle, power=power, no_load_speed=no_load_speed,
+                 xi=xi)
+    w = positive_result(finite_result(w, **given), **given)
     t_h = halting_dimensionless(w, critical_switch_time(w, beta), beta)[0] / gamma
-    return finite_result(t_h, body_inertia=body_inertia, angle=angle, power=power,
-                         no_load_speed=no_load_speed, xi=xi)
+    return finite_result(t_h, **given)
 
 
 @dataclass(frozen=True)
@@ -432,6 +454,12 @@ class TemplatePlan:
     kd_over_kp: float
     beta: float
 
+    def __post_init__(self) -> None:
+        typed_fields(self)  # numbers, never strings or bools
+        check_beta(self.beta)
+        bounded_fields(self, positive=("gamma", "omega_m", "t_halt"), nonnegative=("t_switch",),
+                        finite=("theta_switch", "kd_over_kp"))
+
 
 def plan(body_inertia: float, angle: float, power: float, no_load_speed: float,
          xi: float = 1.0, beta: float = 1.0) -> TemplatePlan:
@@ -446,8 +474,9 @@ def plan(body_inertia: float, angle: float, power: float, no_load_speed: float,
                         ("no_load_speed", no_load_speed), ("xi", xi)):
         real(name, value)  # scalars only: the plan is one manoeuvre
     gamma = float(rescaling_rate(body_inertia, power, xi, angle))
-    w = float(finite_result(xi * positive_array("no_load_speed", no_load_speed) / (gamma * abs(angle)),
-                            no_load_speed=no_load_speed, xi=xi, angle=angle))
+    given = dict(no_load_speed=no_load_speed, xi=xi, angle=angle)
+    w = float(positive_result(finite_result(
+        xi * positive_array("no_load_speed", no_load_speed) / (gamma * abs(angle)), **given), **given))
     t_c = float(critical_switch_time(w, beta))
     t_h = float(halting_dimensionless(w, t_c, beta)[0])
     th_s = float(switch_state(w, beta)[0])

@@ -221,6 +221,10 @@ class FlightPostureController:
         positive("kp", self.kp)
         positive("kd", self.kd)
         positive("regularization", self.regularization)
+        for i, w in enumerate(self.pitch_weights):
+            nonnegative(f"pitch_weights[{i}]", w)
+        for i, p in enumerate(self.posture):
+            finite(f"posture[{i}]", p)
 
     def pitch_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(J, phi_dot)``: ``phi_dot = J q_dot + 1 L / A_0`` (module docstring)."""

@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import typed_args, typed_fields
+from reorient._validate import bounded_fields, typed_args, typed_fields
 from reorient.electrical import mechanical_power
-from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.errors import InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.motor import Motor
 from reorient.sim.core import Controller, Trajectory
 
@@ -125,18 +125,30 @@ class MotorPeaks:
 
     def __post_init__(self) -> None:
         typed_fields(self)
+        bounded_fields(self, nonnegative=("peak_torque", "peak_speed", "peak_power"))
+
+
+def _columns(traj: Trajectory, torque: str, speed: str) -> None:
+    """Refuse a ``torque`` that is not an input or a ``speed`` that is not a state of ``traj``,
+    naming the argument."""
+    if torque not in traj.input_names:
+        raise UnknownNameError("torque", torque, f"one of the inputs {traj.input_names}")
+    if speed not in traj.state_names:
+        raise UnknownNameError("speed", speed, f"one of the states {traj.state_names}")
 
 
 @typed_args
 def motor_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
     """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample
     (:func:`reorient.electrical.mechanical_power`)."""
+    _columns(traj, torque, speed)
     return mechanical_power(traj, torque, speed)
 
 
 @typed_args
 def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> MotorPeaks:
     """Largest ``|tau|``, ``|q_dot|`` and ``|tau q_dot|`` over the samples of ``traj``."""
+    _columns(traj, torque, speed)
     tau = traj.u[:, traj.input_names.index(torque)]
     return MotorPeaks(float(np.max(np.abs(tau))), float(np.max(np.abs(traj.state(speed)))),
                       float(np.max(np.abs(motor_power(traj, torque, speed)))))

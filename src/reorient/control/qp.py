@@ -58,7 +58,16 @@ from typing import Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import in_interval, integer, nonnegative, positive, real, real_array, typed_fields
+from reorient._validate import (
+    in_interval,
+    integer,
+    nonnegative,
+    positive,
+    real,
+    real_array,
+    sequence_items,
+    typed_fields,
+)
 from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
@@ -630,21 +639,20 @@ class ReorientationQP:
         self.model = model
         n = model.n_appendages
         names = model.appendage_names
-        if len(weights) != 3:
-            raise InvalidParameterError("weights", weights, "three weights (yaw, pitch, roll)")
-        self.weights = tuple(nonnegative(f"weights[{i}]", w) for i, w in enumerate(weights))
+        self.weights = tuple(nonnegative(f"weights[{i}]", w)
+                             for i, w in enumerate(sequence_items("weights", weights, 3)))
         self.regularization = positive("regularization", regularization)
         self.horizon = positive("horizon", horizon)
         self.stop_tolerance = nonnegative("stop_tolerance", stop_tolerance)
         self.braking_fraction = in_interval("braking_fraction", braking_fraction, 0.0, 1.0,
                                             closed_lo=False)
         self.actuated = _actuated(actuated, names)
-        self.motors = tuple(model.motors if motors is None else motors)
+        self.motors = tuple(model.motors if motors is None else sequence_items("motors", motors))
         if len(self.motors) != n or not all(m is None or isinstance(m, Motor) for m in self.motors):
             raise InvalidParameterError("motors", motors, f"{n} Motors or None, one per coordinate "
                                         f"({', '.join(names)})")
         self.limits = _limits(model.coordinate_limits if limits is None else limits, names)
-        given = model.rate_limits if rate_limits is None else rate_limits
+        given = model.rate_limits if rate_limits is None else sequence_items("rate_limits", rate_limits)
         if len(given) != n:
             raise InvalidParameterError("rate_limits", rate_limits, f"{n} rates, one per coordinate")
         rates = tuple(_rate(f"rate_limits[{i}]", r) for i, r in enumerate(given))
@@ -824,7 +832,8 @@ def _actuated(actuated: Sequence[bool] | Collection[str] | None, names: tuple[st
     """One flag per coordinate from flags or a set of coordinate names."""
     if actuated is None:
         return (True,) * len(names)
-    items = list(actuated)
+    items = sorted(actuated) if isinstance(actuated, set | frozenset) else sequence_items(
+        "actuated", actuated)
     if all(isinstance(a, str) for a in items):
         unknown = [a for a in items if a not in names]
         if unknown or not items:
@@ -840,7 +849,7 @@ def _actuated(actuated: Sequence[bool] | Collection[str] | None, names: tuple[st
 
 def _rate(field: str, value: float) -> float:
     """A rate limit: > 0, possibly infinite (none known)."""
-    r = float(value)
+    r = real(field, value)
     if not r > 0.0:
         raise InvalidParameterError(field, value, "> 0")
     return r
@@ -848,11 +857,11 @@ def _rate(field: str, value: float) -> float:
 
 def _limits(limits: Sequence[tuple[float, float]], names: tuple[str, ...]
             ) -> tuple[tuple[float, float], ...]:
-    if len(limits) != len(names):
+    if len(sequence_items("limits", limits)) != len(names):
         raise InvalidParameterError("limits", limits, f"{len(names)} (lower, upper) pairs")
     out = []
     for name, pair in zip(names, limits, strict=True):
-        lo, hi = (float(v) for v in pair)
+        lo, hi = (real(f"limits[{name!r}]", v) for v in sequence_items(f"limits[{name!r}]", pair, 2))
         if not lo < hi or math.isnan(lo) or math.isnan(hi):
             raise InvalidParameterError(f"limits[{name!r}]", pair, "lower < upper")
         out.append((lo, hi))

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive, real_array, typed_fields
+from reorient._validate import bounded_fields, finite, positive, real_array, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
@@ -121,7 +121,7 @@ class StanceOptions:
 
     def __post_init__(self) -> None:
         typed_fields(self)  # every field's kind (flags, numbers, objects)
-        object.__setattr__(self, "dt", positive("dt", self.dt))
+        bounded_fields(self, positive=("dt", "speed", "accel", "decel"), nonnegative=("cruise",))
         object.__setattr__(self, "posture", _posture(self.posture))
 
 
@@ -228,6 +228,10 @@ class FlightCorrection(Result):
     flight_time: float
     initial_momentum: float
     strokes: tuple[FlightStroke, ...] = field(default_factory=tuple)
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, positive=("flight_time",), finite=("initial_momentum",))
 
     def stroke(self, strategy: str) -> FlightStroke:
         for s in self.strokes:

@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive, typed_fields
+from reorient._validate import bounded_fields, finite, instance, positive, typed_fields
 from reorient.control.balance import (
     BalanceController,
     FlightPostureController,
@@ -50,14 +50,14 @@ from reorient.control.balance import (
     LandingImpedance,
 )
 from reorient.control.computed_torque import FlightController
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, SimulationFailedError
 from reorient.models.biped import BipedParams, FlightModel, WheelParams, absolute_angles
 from reorient.models.biped_ground import RollingStance, posture_joints, upright_posture
 from reorient.motor import Motor
 from reorient.results import Result
 from reorient.scenarios.biped import HIP_RANGE, KNEE_RANGE, default_motors
 from reorient.scenarios.registry import register
-from reorient.sim.core import Trajectory, simulate
+from reorient.sim.core import Status, Trajectory, simulate
 from reorient.sim.mujoco_ground import DEFAULT_FRICTION, ground_rollout
 from reorient.verdict import Reason, Verdict
 
@@ -93,6 +93,8 @@ PLAN_PASSES = 2
 STROKE_BOUNDS = (0.03, 1.0)
 #: the control period (s) of every run: the controller is sampled and held
 CONTROL_PERIOD = 1e-3
+#: most grid points a scan of the largest push or takeoff disturbance runs
+MAX_SCAN = 10_000
 #: phase names, in order
 PHASES = ("takeoff", "flight", "landing", "balance")
 
@@ -159,6 +161,7 @@ class BalanceOptions:
         object.__setattr__(self, "friction", positive("friction", self.friction))
         object.__setattr__(self, "speed", finite("speed", self.speed))
         object.__setattr__(self, "dt", positive("dt", self.dt))
+        bounded_fields(self, finite=("knee", "torso_pitch"))
 
 
 @dataclass(frozen=True)
@@ -233,9 +236,11 @@ def run_balance(options: BalanceOptions) -> BalanceResult:
     """The balance run ``options`` describes (:func:`biped_balance`)."""
     model, flight, ctrl, x0 = _balance_setup(options)
     ours = simulate(model, ctrl, x0, options.duration, dt=options.dt,
-                    control_period=CONTROL_PERIOD, drift_tol=math.inf)
+                    control_period=CONTROL_PERIOD, drift_tol=math.inf).check(
+        f"biped balance after push = {options.push:g} rad/s, rolling model")
     mj = ground_rollout(flight, ctrl, x0, options.duration, options.friction, options.dt,
-                        CONTROL_PERIOD)
+                        CONTROL_PERIOD).check(
+        f"biped balance after push = {options.push:g} rad/s, MuJoCo")
     pitch, model_pitch = model.torso_pitch(mj.x), model.torso_pitch(ours.x)
     n = min(len(pitch), len(model_pitch))
     forces = np.array([model.contact_force(x, u) for x, u in zip(ours.x, ours.u, strict=True)])
@@ -255,9 +260,20 @@ def biped_balance(push: float = 0.0, **options: Any) -> BalanceResult:
     return run_balance(BalanceOptions(push=push, **options))
 
 
+def _sign(sign: object) -> float:
+    """The direction of a scan: a finite nonzero number (only its sign is used)."""
+    v = finite("sign", sign)
+    if v == 0.0:
+        raise InvalidParameterError("sign", sign, "nonzero (+1 or -1)")
+    return v
+
+
 def _first_failure(ok: Callable[[float], bool], upper: float, step: float) -> float:
     """Largest ``d`` on the grid ``0, step, 2 step, ... <= upper`` with ``ok`` true at every grid
     point up to it (a scan, not a bisection: success need not be monotone in ``d``)."""
+    if upper / step > MAX_SCAN:
+        raise InvalidParameterError("step", step, f">= upper / {MAX_SCAN} = {upper / MAX_SCAN:g} (at "
+                                    f"most {MAX_SCAN} runs a scan)")
     best = 0.0
     for d in np.arange(step, upper + 0.5 * step, step):
         if not ok(float(d)):
@@ -271,10 +287,11 @@ def largest_push(options: BalanceOptions | None = None, upper: float = 20.0, ste
     """Largest torso push (rad/s, in the direction ``sign``) the balance recovers from with
     every smaller push on the grid of ``step`` also recovered (:func:`_first_failure`): in
     MuJoCo with contact (``engine="mujoco"``) or in the rolling model (``"model"``, which never
-    slips)."""
-    opts = options or BalanceOptions()
+    slips). A run that fails counts as not recovered."""
+    opts = BalanceOptions() if options is None else instance("options", options, BalanceOptions)
     if engine not in ("mujoco", "model"):
         raise InvalidParameterError("engine", engine, "'mujoco' or 'model'")
+    sign = _sign(sign)
 
     def ok(push: float) -> bool:
         o = BalanceOptions(**{**opts.__dict__, "push": math.copysign(push, sign)})
@@ -284,6 +301,8 @@ def largest_push(options: BalanceOptions | None = None, upper: float = 20.0, ste
         else:
             traj = simulate(model, ctrl, x0, o.duration, dt=o.dt, control_period=CONTROL_PERIOD,
                             drift_tol=math.inf)
+        if traj.status is Status.FAILED:
+            return False
         return _recovered(traj.x, model.torso_pitch(traj.x), ctrl.posture[2], model.wheel.radius)
 
     return _first_failure(ok, positive("upper", upper), positive("step", step))
@@ -306,6 +325,8 @@ class TakeoffPlan:
 
     def __post_init__(self) -> None:
         typed_fields(self)
+        bounded_fields(self, nonnegative=("liftoff_time",), finite=(
+            "liftoff_speed", "predicted_apex", "max_apex", "liftoff_momentum"))
 
 
 def _stroke_prediction(model: RollingStance, motors: tuple[Motor, Motor, Motor], crouch: float,
@@ -583,7 +604,9 @@ def run_jump(options: JumpOptions) -> JumpResult:
                      np.array([0.0, 0.0, 0.0, options.initial_pitch_rate]))
     t_final = plan.stroke.duration + options.max_flight + options.settle
     traj = ground_rollout(FlightModel(model.params, model.wheel), ctrl, x0, t_final,
-                          options.friction, options.dt, CONTROL_PERIOD)
+                          options.friction, options.dt, CONTROL_PERIOD).check(
+        f"biped jump (height = {options.height:g} m, initial_pitch_rate = "
+        f"{options.initial_pitch_rate:g} rad/s), MuJoCo")
     pitch = model.torso_pitch(traj.x)
     r = model.wheel.radius
     phases = dict(ctrl.switches)
@@ -617,12 +640,17 @@ def biped_jump(height: float = 0.3, initial_pitch_rate: float = 0.0, flight_cont
 def largest_takeoff_disturbance(options: JumpOptions | None = None, upper: float = 10.0,
                                 step: float = 0.25, sign: float = 1.0) -> float:
     """Largest takeoff torso pitch rate (rad/s, in the direction ``sign``) the jump lands upright
-    from, with every smaller rate on the grid of ``step`` landing too (:func:`_first_failure`)."""
-    opts = options or JumpOptions()
+    from, with every smaller rate on the grid of ``step`` landing too (:func:`_first_failure`);
+    a jump whose run fails does not land."""
+    opts = JumpOptions() if options is None else instance("options", options, JumpOptions)
+    sign = _sign(sign)
 
     def ok(rate: float) -> bool:
         o = JumpOptions(**{**opts.__dict__, "initial_pitch_rate": math.copysign(rate, sign)})
-        return run_jump(o).landed_upright
+        try:
+            return run_jump(o).landed_upright
+        except SimulationFailedError:
+            return False
 
     return _first_failure(ok, positive("upper", upper), positive("step", step))
 

@@ -14,10 +14,10 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive, typed_fields
+from reorient._validate import bounded_fields, finite, sequence_items, typed_fields
 from reorient.analysis.holonomy import body_rotation
 from reorient.control import Quintic, TailAngleController
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidTypeError
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.results import Result
@@ -50,13 +50,10 @@ class DemoOptions:
 
     def __post_init__(self) -> None:
         typed_fields(self)  # every field's kind (flags, numbers, objects)
-        stroke = tuple(finite("stroke", v) for v in self.stroke)
-        if len(stroke) != 2:
-            raise InvalidParameterError("stroke", self.stroke, "(q0, q1) in rad")
+        stroke = tuple(finite(f"stroke[{i}]", v)
+                       for i, v in enumerate(sequence_items("stroke", self.stroke, 2)))
         object.__setattr__(self, "stroke", stroke)
-        positive("duration", self.duration)
-        finite("settle", self.settle)
-        positive("dt", self.dt)
+        bounded_fields(self, positive=("duration", "dt", "kp", "kv"), nonnegative=("settle",))
 
 
 @dataclass(frozen=True)
@@ -69,6 +66,11 @@ class PlanarDemo(Result):
     closed_form_rotation: float
     momentum_drift: float
     options: DemoOptions
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, nonnegative=("momentum_drift",),
+                       finite=("simulated_rotation", "closed_form_rotation"))
 
     def closed_form(self) -> np.ndarray:
         """Body angle at every sample by eq. (7) from the simulated tail angle (rad)."""
@@ -124,6 +126,8 @@ def run_demo(options: DemoOptions) -> PlanarDemo:
 
 def planar_demo(out_dir: str | Path | None = "out") -> PlanarDemo:
     """Run the tail-stroke demo; write ``planar_demo.png`` into ``out_dir`` (None: no figure)."""
+    if out_dir is not None and (not isinstance(out_dir, str | Path) or not str(out_dir)):
+        raise InvalidTypeError("out_dir", out_dir, "a folder path (str or Path) or None")
     result = run_demo(DemoOptions())
     if out_dir is not None:
         from reorient.plot import save

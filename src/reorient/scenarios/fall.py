@@ -54,11 +54,20 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, in_interval, instance, positive
+from reorient._validate import (
+    finite,
+    in_interval,
+    instance,
+    nonnegative,
+    positive,
+    real_array,
+    sequence_items,
+    typed_fields,
+)
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
 from reorient.control.qp import GroupServo, ReorientationQP
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
@@ -134,6 +143,7 @@ class FallOptions:
     tolerance: float = LEVEL_TOLERANCE
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         positive("tolerance", self.tolerance)
         if self.engine not in ENGINES:
             raise InvalidParameterError("engine", self.engine, f"one of {ENGINES}")
@@ -143,7 +153,7 @@ class FallOptions:
         positive("dt", self.dt)
         positive("control_period", self.control_period)
         ratio = self.control_period / self.dt
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise InvalidParameterError("control_period", self.control_period,
                                         f"a whole multiple of dt = {self.dt:g} s")
         in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
@@ -151,15 +161,12 @@ class FallOptions:
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
                                         f"of at least one control period, {self.control_period:g} s)")
-        theta0 = np.array(self.initial_attitude, dtype=float)
-        if theta0.shape != (3,):
-            raise InvalidParameterError("initial_attitude", self.initial_attitude,
-                                        "[yaw, pitch, roll]")
+        theta0 = real_array("initial_attitude", self.initial_attitude, (3,))
         if not np.all(np.isfinite(theta0)):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,
                                         "finite angles (rad)")
-        omega0 = np.array(self.initial_rate, dtype=float)
-        if omega0.shape != (3,) or not np.all(np.isfinite(omega0)):
+        omega0 = real_array("initial_rate", self.initial_rate, (3,))
+        if not np.all(np.isfinite(omega0)):
             raise InvalidParameterError("initial_rate", self.initial_rate,
                                         "a finite body angular velocity [wx, wy, wz] (rad/s)")
         positive("gain", self.gain)
@@ -167,14 +174,18 @@ class FallOptions:
             raise InvalidParameterError("robot", self.spec.name, "a robot with at least one appendage "
                                         "group (RobotSpec.from_urdf(..., appendages=[...]))")
         _check_actuation(self.spec)
-        if isinstance(self.configurations, str):
-            raise InvalidParameterError("configurations", self.configurations,
-                                        f"a sequence of names among {tuple(configurations(self.spec))}")
-        object.__setattr__(self, "configurations", tuple(self.configurations))
+        names = tuple(sequence_items("configurations", self.configurations))
+        for i, name in enumerate(names):
+            if not isinstance(name, str):
+                raise InvalidTypeError(f"configurations[{i}]", name, "a configuration name among "
+                                       f"{tuple(configurations(self.spec))}")
+        object.__setattr__(self, "configurations", names)
         configurations(self.spec, self.configurations)  # names known
         object.__setattr__(self, "initial_attitude", tuple(float(v) for v in theta0))
         object.__setattr__(self, "initial_rate", tuple(float(v) for v in omega0))
-        object.__setattr__(self, "weights", tuple(self.weights))
+        weights = sequence_items("weights", self.weights, 3)
+        object.__setattr__(self, "weights", tuple(nonnegative(f"weights[{i}]", w)
+                                                  for i, w in enumerate(weights)))
         if self.initial_shape is not None:
             object.__setattr__(self, "initial_shape",  # a mapping completed with the defaults
                                tuple(float(v) for v in release_shape(self.spec, self.initial_shape)))
@@ -256,10 +267,10 @@ class InitialShapeError(InvalidParameterError):
     joints' limits."""
 
 
-def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] | None = None
+def release_shape(spec: RobotSpec, initial_shape: Sequence[float] | Mapping[str, float] | None = None
                   ) -> np.ndarray:
     """Each group's coordinate ``phi`` at release, in :attr:`RobotSpec.appendage_names` order:
-    ``shape`` gives one value per group (rad or m), or ``{group: value}`` for some of them;
+    ``initial_shape`` gives one value per group (rad or m), or ``{group: value}`` for some of them;
     the others (all, for None) start at their admissible value nearest 0
     (:func:`~reorient.models.contracts.nearest_admissible`, as the planner rests), so no joint
     starts outside its limits. A value outside the range that keeps every joint of its group
@@ -276,6 +287,7 @@ def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] 
     lower, upper = (np.array([r[i] for r in ranges]) for i in (0, 1))
     phi = nearest_admissible(lower, upper)
     names = [g.name for g in groups]
+    shape = initial_shape
     if isinstance(shape, Mapping):
         unknown = sorted(str(k) for k in shape if k not in names)
         if unknown:
@@ -305,6 +317,8 @@ def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tupl
     """``{configuration: groups it uses}`` for ``names`` (empty: each group alone and all;
     the hybrid robot's ``tail``, ``wheels``, ``hybrid``). A name is a named configuration or
     group names joined with ``+``."""
+    instance("spec", spec, RobotSpec)
+    names = sequence_items("names", names)
     groups = spec.appendage_names
     named = (dict(HYBRID_CONFIGURATIONS) if set(groups) == {"wheel", "tail"}
              else {**{g: (g,) for g in groups}, ALL: groups})
@@ -690,7 +704,10 @@ def run_fall(options: FallOptions) -> FallResult:
 def primary_configuration(spec: RobotSpec, named: dict[str, tuple[str, ...]] | None = None) -> str:
     """The configuration a fall reports first: the first of ``named`` (default: the robot's
     default set, :func:`configurations`) that uses every group, else the last one."""
-    named = configurations(spec) if named is None else named
+    instance("spec", spec, RobotSpec)
+    named = configurations(spec) if named is None else instance("named", named, Mapping)
+    if not named:
+        raise InvalidParameterError("named", named, "at least one configuration")
     full = [n for n, g in named.items() if len(g) == len(spec.appendages)]
     return full[0] if full else list(named)[-1]
 
