@@ -63,7 +63,7 @@ def test_limb_anchor_from_raw_positions() -> None:
 
 
 def test_anchor_rejects_unknown_model() -> None:
-    with pytest.raises(InvalidTypeError, match="model = .* a model with a template anchor"):
+    with pytest.raises(InvalidTypeError, match=r"model = .* a model with a template anchor"):
         anchor(Motor.from_output(1.0, 1.0))  # type: ignore[arg-type]
 
 

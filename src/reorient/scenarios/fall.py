@@ -586,6 +586,7 @@ class FallSetup:
         R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
 
         def difference(twin: Trajectory) -> float:
+            twin.check(f"MuJoCo replay of the {what}")  # a failed replay is an error, not a number
             R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
             return float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
 

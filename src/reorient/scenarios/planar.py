@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, positive
+from reorient._validate import bounded_fields, finite, instance, nonnegative, positive, typed_fields
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import reachable_rotation, stroke_end
 from reorient.analysis.template import TemplatePlan, plan
@@ -86,6 +86,7 @@ class PlanarOptions:
     tolerance: float = ROTATION_TOLERANCE
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         if not isinstance(self.model, PlanarTwoBody):
             raise InvalidParameterError("model", self.model, "a PlanarTwoBody")
         if self.motor is not None and not isinstance(self.motor, Motor):
@@ -129,6 +130,13 @@ class PlanarManeuver(Result):
     """Largest mechanical power ``|tau q_dot|`` at the joint (W)."""
     mujoco_difference: float | None = None
     """Largest ``|theta - theta_MuJoCo|`` over the run (rad), if run."""
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, nonnegative=("peak_torque", "peak_speed", "peak_power"),
+                       finite=("q_end", "final_error"))
+        if self.mujoco_difference is not None:
+            bounded_fields(self, nonnegative=("mujoco_difference",))
 
     @property
     def q_reached(self) -> float:
@@ -241,6 +249,7 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
 
 def run_planar(o: PlanarOptions) -> PlanarManeuver:
     """Simulate the maneuver ``o`` describes (module docstring)."""
+    instance("o", o, PlanarOptions)
     model = o.model.with_rotor(o.motor)
     if model.limits is not None and o.motor is not None:  # the stops hold the motor's stall torque
         model = model.with_limits(model.limits, o.motor.output_stall_torque)

@@ -46,6 +46,8 @@ STUDY_KV = 40.0
 #: RK4 steps per maneuver (tracking stays exact; peaks are sampled on this grid): 200 drifted
 #: 1.4-2.3e-9 (over the 1e-9 guard), 400 left study 4 at 7.3e-10
 STUDY_STEPS = 500
+#: most RK4 steps per maneuver a study takes (200 times the default: a figure needs no more)
+MAX_STUDY_STEPS = 100_000
 
 
 @dataclass(frozen=True)
@@ -105,8 +107,8 @@ class StudyOptions:
 
     def __post_init__(self) -> None:
         typed_fields(self)  # every field's kind (flags, numbers, objects)
-        if not (isinstance(self.steps, int) and self.steps >= 2):
-            raise InvalidParameterError("steps", self.steps, "an integer >= 2")
+        if not (isinstance(self.steps, int) and 2 <= self.steps <= MAX_STUDY_STEPS):
+            raise InvalidParameterError("steps", self.steps, f"an integer in [2, {MAX_STUDY_STEPS}]")
         _spec(self.study)
         finite("q0", self.q0)
 
@@ -229,8 +231,8 @@ def run_machairas(options: StudyOptions) -> StudyResult:
         ref = Quintic.rest_to_rest(t_f, 0.0, spec.delta_theta)
         controller = BodyAngleController(model, ref, STUDY_KP, STUDY_KV, h0=0.0)
         traj = simulate(model, controller, [0.0, options.q0, 0.0, 0.0], t_f,
-                        dt=t_f / options.steps)
-        if traj.status is not Status.COMPLETED:
+                        dt=t_f / options.steps).check(label)
+        if traj.status not in (Status.COMPLETED, Status.INACCURATE):  # INACCURATE: flagged
             raise InfeasibleError(f"{label}: {traj.message} at t = {traj.t[-1]:.4g} s")
         runs.append(traj)
         refs.append(ref)

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import positive, typed_fields
+from reorient._validate import bounded_fields, positive, typed_fields
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.template import (
     check_beta,
@@ -69,6 +69,7 @@ class TailComparisonOptions:
         DimensionlessTail(self.xi, self.eta)
         positive("stroke", self.stroke)
         check_beta(self.beta)
+        bounded_fields(self, finite=("center",))
         if self.switch not in ("time", "angle"):
             raise InvalidParameterError("switch", self.switch, "'time' or 'angle'")
         if self.anchoring not in ("local", "stroke"):
@@ -117,6 +118,13 @@ class NonlinearTailComparison(Result):
     predicted_rotation: float
     predicted_time: float
     trajectory: Trajectory = field(repr=False)
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, positive=("stroke", "beta", "predicted_time"),
+                       nonnegative=("momentum_drift",),
+                       finite=("xi", "eta", "angle_error", "time_error", "stroke_error",
+                               "predicted_rotation"))
 
     def figures(self) -> dict[str, float | bool]:
         """The scalar figures (:data:`FIGURES`), one row of :func:`nonlinear_tail_error_table`."""
@@ -169,7 +177,8 @@ def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparis
         controller = bang_bang(motor, t_switch=g.switch_fraction * t_f)
     else:
         controller = bang_bang(motor, theta_switch=g.theta_switch * theta_f)
-    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f)
+    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f
+                       ).check("nonlinear tail run")
     th, q_end = traj.final_state[0], traj.final_state[1]
     return NonlinearTailComparison(tail.xi, tail.eta, stroke, beta, (th - theta_f) / theta_f,
                                    (traj.t[-1] - t_f) / t_f, (abs(q_end - q0) - stroke) / stroke,
