@@ -113,11 +113,19 @@ NAME = _fixed([("none", None), ("object", 1.0), ("choice", ""), ("object", ["a"]
 INDEX = _fixed([("int_float", 1.5), ("str", "1"), ("none", None), ("bool", True), ("neg", -1),
                 ("index", 10**6), ("nan", math.nan), ("complex", 1j)])
 NAMES = _fixed([("str", "ab"), ("none", None), ("choice", ()), ("object", (1.0,)), ("object", 3)])
+#: a sequence of reals of any length (its length is the callable's to judge)
+REALS = _fixed([("str", "abc"), ("none", None), ("complex", 1j), ("bool", True), ("object", object()),
+                ("ragged", [[1.0], [1.0, 2.0]]), ("str_entry", ["a", "b"]),
+                ("complex_array", [1j, 1.0]), ("bool_array", [True, False]),
+                ("nan_entry", [math.nan, 1.0]), ("inf_entry", [math.inf, 1.0])])
+#: a folder or file path (str or Path): only values that are no path
+PATH = _fixed([("none", None), ("object", 1), ("bool", True), ("object", ["a"])])
 
 KINDS: dict[str, st.SearchStrategy] = {
     "scalar": SCALAR, "broadcast": BROADCAST, "optional": OPTIONAL, "object": OBJECT,
     "callable": CALLABLE, "choice": CHOICE, "flag": FLAG, "name": NAME, "index": INDEX,
-    "names": NAMES, "vec2": array_of((2,)), "vec3": array_of((3,)), "vec4": array_of((4,)),
+    "names": NAMES, "reals": REALS, "path": PATH, "vec2": array_of((2,)), "vec3": array_of((3,)),
+    "vec4": array_of((4,)),
     "vec6": array_of((6,)), "mat3": array_of((3, 3)),
 }
 

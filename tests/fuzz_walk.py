@@ -30,7 +30,7 @@ import re
 import time
 import types
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -113,9 +113,31 @@ def _factories() -> dict[str, Callable[[], object]]:
         from reorient.sim.core import simulate
         return simulate(machairas_quadruped(), lambda t, x: 0.01, np.zeros(4), 0.02)
 
+    def rolling():
+        from reorient.models.biped import BipedParams, WheelParams
+        from reorient.models.biped_ground import RollingStance
+        return RollingStance(BipedParams.default(), WheelParams.default())
+
+    def flight():
+        from reorient.models.biped import BipedParams, FlightModel, WheelParams
+        return FlightModel(BipedParams.default(), WheelParams.default())
+
+    def linearization():
+        from reorient.models.biped_ground import upright_posture
+        model = rolling()
+        return model.linearize(upright_posture(model.params, 1.0), 0.0)
+
+    def balance():
+        from reorient.control.balance import BalanceController
+        from reorient.models.biped_ground import upright_posture
+        from reorient.scenarios.biped import default_motors
+        model = rolling()
+        return BalanceController(model, upright_posture(model.params, 1.0), default_motors())
+
     return {"PlanarTwoBody": machairas_quadruped, "Motor": lambda: Motor(0.5, 30.0),
             "RobotSpec": spec, "ReducedModel": hybrid, "HybridTailWheel": hybrid,
-            "Trajectory": trajectory}
+            "Trajectory": trajectory, "RollingStance": rolling, "FlightModel": flight,
+            "Linearization": linearization, "BalanceController": balance}
 
 
 #: instances of ``reorient`` classes by class name, for parameters annotated with them
@@ -155,7 +177,13 @@ def _members(tp: Any) -> tuple[Any, ...]:
 
 
 #: string parameters that are free labels (any non-empty text), not a choice among names
-LABELS = frozenset({"name", "field", "what", "title", "text", "caption", "description"})
+LABELS = frozenset({"name", "field", "what", "title", "text", "caption", "description", "reason",
+                    "alt", "command", "unit", "element_id"})
+#: labels that may be empty (a file's text)
+EMPTY_LABELS = frozenset({"text", "element_id", "command"})
+#: folder or file arguments: each call gets a fresh temporary folder (nothing written in the
+#: working tree), and the bad values are kinds, not names
+PATHS = frozenset({"out", "out_dir", "directory", "root", "path_out"})
 
 
 def kind_of(tp: Any, value: object, name: str = "") -> str:
@@ -180,6 +208,15 @@ def kind_of(tp: Any, value: object, name: str = "") -> str:
         return "index"
     if base is str or isinstance(value, str):
         return "name" if name in LABELS else "choice"
+    if name in PATHS:
+        return "path"
+    if typing.get_origin(base) in (Sequence, list) or (
+            typing.get_origin(base) is tuple and typing.get_args(base)[1:] == (Ellipsis,)):
+        item = typing.get_args(base)[0] if typing.get_args(base) else None
+        if item is float:
+            return "reals"  # any length: a wrong length is the callable's to judge
+        if item is str:
+            return "names"
     if typing.get_origin(base) is tuple and all(a is float for a in typing.get_args(base)):
         n = len(typing.get_args(base))
         key = f"arr({n},)"
@@ -208,7 +245,57 @@ NAME_VALUES: dict[str, Callable[[], object]] = {
     "t": lambda: np.linspace(0.0, 1.0, 5),
     "controller": lambda: (lambda t, x: 0.0), "motors": lambda: (Motor_(), Motor_(), Motor_()),
     "scenario": lambda: "demo", "kind": lambda: "time", "what": lambda: "run",
+    # analysis, control, design, scenarios: a task the quadruped can do, a real stroke
+    "rotation": lambda: 0.1, "q_end": lambda: 0.6, "xi": lambda: 0.3, "eta": lambda: 0.5,
+    "stroke": lambda: 1.0, "ratios": lambda: np.array([5.0, 10.0, 20.0]),
+    "theta_target": lambda: np.zeros(3), "theta_d": lambda: np.array([0.1, 0.0, 0.0]),
+    "theta_dot_d": lambda: np.zeros(3), "etas": lambda: (0.5,), "strokes": lambda: (1.0,),
+    "samples": lambda: np.array([0.0, 1.0, 0.5, -0.2]), "study": lambda: 1,
+    "reason": lambda: "a reason", "png": lambda: b"\x89PNG\r\n", "alt": lambda: "a figure",
+    "rows": lambda: [[1.0, 2.0]], "headers": lambda: ("a", "b"),
+    "absent": lambda: (1,), "corrupted": lambda: (),
 }
+#: valid values by callable and argument, where a name means another thing there
+TARGET_VALUES: dict[str, dict[str, Callable[[], object]]] = {
+    "reorient.control.balance.BalanceController": {"posture": lambda: _upright()},
+    "reorient.control.balance.LandingImpedance": {},
+    "reorient.control.computed_torque.saturate": {"tau": lambda: np.array([0.1, 0.2, 0.3]),
+                                                  "q_dot": lambda: np.zeros(3),
+                                                  "motors": lambda: _biped_motors()},
+    "reorient.scenarios.biped_ground.reachable_apex": {"motors": lambda: _jump_motors()},
+    "reorient.scenarios.files.describe": {"name": lambda: "hybrid-fall"},
+    "reorient.scenarios.files.load": {"name_or_path": lambda: "hybrid-fall"},
+    "reorient.scenarios.files.source": {"name_or_path": lambda: "hybrid-fall"},
+    "reorient.scenarios.registry.scenario": {"name": lambda: "demo"},
+    "reorient.sweep.spec.get_path": {"options": lambda: _fall_options(), "path": lambda: "height"},
+    "reorient.sweep.spec.set_path": {"options": lambda: _fall_options(), "path": lambda: "height",
+                                     "value": lambda: 0.5},
+    "reorient.sweep.spec.Axis": {"path": lambda: "height", "low": lambda: 0.5, "high": lambda: 1.0},
+    "reorient.scenarios.files.predicted_steps": {"kind": lambda: "fall",
+                                                 "options": lambda: _fall_options()},
+    "reorient.scenarios.files.check_size": {"kind": lambda: "fall", "options": lambda: _fall_options()},
+}
+
+
+def _upright() -> tuple[float, float, float]:
+    from reorient.models.biped import BipedParams
+    from reorient.models.biped_ground import upright_posture
+    return upright_posture(BipedParams.default(), 1.0)
+
+
+def _biped_motors() -> object:
+    from reorient.scenarios.biped import default_motors
+    return default_motors()
+
+
+def _jump_motors() -> object:
+    from reorient.scenarios.biped_ground import jump_motors
+    return jump_motors()
+
+
+def _fall_options() -> object:
+    from reorient.scenarios.fall import FallOptions
+    return FallOptions()
 
 
 def Motor_() -> object:
@@ -223,6 +310,9 @@ QUATERNION = ("reorient.rotations.quat_rate", "reorient.rotations.quat_to_matrix
 
 
 def _value_for(tp: Any, name: str, depth: int) -> object:
+    if name in PATHS:
+        import tempfile
+        return tempfile.mkdtemp(prefix="fuzz_walk_")
     if name in NAME_VALUES:
         return NAME_VALUES[name]()
     for m in _members(tp):
@@ -237,26 +327,34 @@ def _value_for(tp: Any, name: str, depth: int) -> object:
     raise Unbuilt(f"no value for {name}: {tp!r}")
 
 
-def baseline_args(fn: Callable[..., Any], depth: int = 0) -> dict[str, Arg]:
+def baseline_args(fn: Callable[..., Any], depth: int = 0, qualname: str = "") -> dict[str, Arg]:
     """A valid call of ``fn`` as ``{name: Arg}`` (module docstring), or :class:`Unbuilt`."""
     try:
         sig = inspect.signature(fn)
     except (TypeError, ValueError) as exc:
         raise Unbuilt(f"no signature ({exc})") from None
     hints = _hints(fn)
+    special = TARGET_VALUES.get(qualname, {})
     args = {}
     for p in sig.parameters.values():
-        if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) or p.name == "self":
+        if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD, p.POSITIONAL_ONLY) or p.name == "self":
             continue
         tp = hints.get(p.name, Any)
-        if p.default is not p.empty:
+        if p.name in special:
+            value = special[p.name]()
+        elif p.name in PATHS:  # never the working tree
+            value = _value_for(tp, p.name, depth)
+        elif p.default is not p.empty:
             value = p.default
         else:
             value = _value_for(tp, p.name, depth)
         kind = kind_of(tp, value, p.name)
-        # None where it is the default is valid; a big integer is valid where any count is
-        allow = frozenset({"none"} if value is None else ()) | frozenset(
-            {"index"} if kind == "index" else ())
+        # None where it is the default is valid; a big integer is valid where any count is; an
+        # empty sequence of names where it is the default; an empty free text
+        allow = frozenset({"none"} if value is None or p.default is None else ()) | frozenset(
+            {"index"} if kind == "index" else ()) | frozenset(
+            {"choice"} if (kind == "names" and value == ()) or (
+                kind == "name" and p.name in EMPTY_LABELS) else ())
         args[p.name] = Arg(value, kind, allow)
     return args
 
@@ -302,7 +400,7 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
                             target.timeout)
         else:
             def build(fn=fn, name=name):
-                args = baseline_args(fn)
+                args = baseline_args(fn, qualname=name)
                 if name in QUATERNION:
                     args["q"] = Arg(np.array([0.9, 0.1, 0.3, 0.3]) / np.linalg.norm([0.9, 0.1, 0.3, 0.3]),
                                     "vec4")

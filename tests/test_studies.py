@@ -172,7 +172,9 @@ def test_unknown_study_and_infeasible_start_raise() -> None:
     assert float(body_rotation(base, -np.pi / 2, -np.pi)) > np.radians(3.0)
 
 
-@pytest.mark.parametrize(("steps", "bound"), [(0, "an integer >= 2"), (-5, "an integer >= 2"),
+@pytest.mark.parametrize(("steps", "bound"), [(0, r"an integer in \[2, 100000\]"),
+                                              (-5, r"an integer in \[2, 100000\]"),
+                                              (10**6, r"an integer in \[2, 100000\]"),
                                               (1.5, "an integer, not float"), (True, "an integer, not bool")])
 def test_run_study_rejects_bad_step_counts(steps, bound):
     with pytest.raises(InvalidParameterError, match=rf"steps = .* must be {bound}"):

@@ -19,6 +19,7 @@ import numpy as np
 
 from reorient._validate import typed_args
 from reorient.electrical import MotorUse, motor_use
+from reorient.errors import InvalidParameterError
 from reorient.results import Result, jsonable
 from reorient.sim.trajectory import Status, Trajectory
 from reorient.verdict import Verdict
@@ -64,6 +65,8 @@ UNITS = {
 @typed_args
 def unit(name: str) -> str:
     """The unit of field or column ``name`` ("" if unknown or already in the name)."""
+    if not name:
+        raise InvalidParameterError("name", name, "a field or column name (not empty)")
     base = name.rsplit(".", 1)[-1]
     if "(" in base:
         return ""

@@ -174,6 +174,9 @@ class FallOptions:
             raise InvalidParameterError("robot", self.spec.name, "a robot with at least one appendage "
                                         "group (RobotSpec.from_urdf(..., appendages=[...]))")
         _check_actuation(self.spec)
+        if isinstance(self.configurations, str):
+            raise InvalidTypeError("configurations", self.configurations,
+                                   f"a sequence of names among {tuple(configurations(self.spec))}")
         names = tuple(sequence_items("configurations", self.configurations))
         for i, name in enumerate(names):
             if not isinstance(name, str):

@@ -47,7 +47,7 @@ import numpy as np
 
 from reorient import plausible
 from reorient.constants import G_EARTH
-from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.files import file_stem
 from reorient.motor import Motor
 from reorient.results import Result
@@ -663,6 +663,8 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
 
 def doc_text(text: str) -> str:
     """The file's text as given (trailing whitespace trimmed, one final newline)."""
+    if not isinstance(text, str):
+        raise InvalidTypeError("text", text, f"the file's text (a str), not {type(text).__name__}")
     return text.rstrip() + "\n"
 
 
@@ -741,7 +743,10 @@ def load(name_or_path: str | Path, settings: Mapping[str, str] | None = None) ->
 
 def describe(name: str) -> str:
     """The ``description`` of built-in file ``name`` (its first line)."""
-    data = tomllib.loads(builtin()[name].read_text(encoding="utf-8"))
+    files = builtin()
+    if not isinstance(name, str) or name not in files:
+        raise UnknownNameError("name", name, f"one of the built-in files {tuple(files)}")
+    data = tomllib.loads(files[name].read_text(encoding="utf-8"))
     return str(data.get("description", "")).splitlines()[0] if data.get("description") else ""
 
 

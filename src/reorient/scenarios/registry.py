@@ -102,16 +102,18 @@ def register(name: str, options: type[O], description: str
     if "\n" in description or not description:
         raise InvalidParameterError("description", description, "one line of text")
 
+    kind = options  # the wrapper's argument takes the runner's name, ``options``
+
     def add(runner: Callable[[O], R]) -> Callable[[O], R]:
         if name in _REGISTRY:
             raise InvalidParameterError("name", name, "a scenario name not yet registered")
 
         @functools.wraps(runner)
-        def checked(opts: O) -> R:  # called directly too: the options' kind checked here
-            instance("options", opts, options)
-            return runner(opts)
+        def checked(options: O) -> R:  # called directly too: the options' kind checked here
+            instance("options", options, kind)
+            return runner(options)
 
-        _REGISTRY[name] = Scenario(name, checked, options, description)
+        _REGISTRY[name] = Scenario(name, checked, kind, description)
         return checked
 
     return add

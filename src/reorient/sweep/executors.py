@@ -124,13 +124,20 @@ def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterat
 
 
 @contextlib.contextmanager
+def check_executor(field: str, name: object) -> str:
+    """``name`` if it is one of :data:`EXECUTORS`, else :class:`InvalidParameterError` naming
+    ``field`` (the argument that gave it)."""
+    if not isinstance(name, str) or name not in EXECUTORS:
+        raise InvalidParameterError(field, name, f"an executor, one of {EXECUTORS}")
+    return name
+
+
 def executor(name: str = "inprocess", workers: int | None = None,
              scheduler: str | None = None, connect_timeout: float = CONNECT_TIMEOUT
              ) -> Iterator[Mapper]:
     """The mapper of executor ``name`` (module docstring) for the duration of the block;
     ``connect_timeout`` (s) bounds the wait for a Dask ``scheduler``."""
-    if not isinstance(name, str) or name not in EXECUTORS:
-        raise InvalidParameterError("executor", name, f"one of {EXECUTORS}")
+    check_executor("name", name)
     if scheduler is not None and (name != "dask" or not isinstance(scheduler, str)):
         raise InvalidParameterError("scheduler", scheduler, "an address, given only with executor 'dask'")
     n = default_workers() if workers is None else integer("workers", workers)

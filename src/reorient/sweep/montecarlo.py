@@ -20,8 +20,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from reorient._validate import positive
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite, instance, positive, real, sequence_items
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.sweep.runner import SweepReport, run_sweep
 from reorient.sweep.spec import Axis, SweepSpec, get_path
 from reorient.verdict import LEVEL_TOLERANCE
@@ -35,6 +35,14 @@ SUCCESS_FIGURE = "_success.png"
 ROLL, PITCH = "initial_attitude.2", "initial_attitude.1"
 
 
+def _range(field: str, value: object) -> tuple[float, float]:
+    """``(low, high)``: two finite numbers, ``low <= high``, else an error naming ``field``."""
+    low, high = (finite(f"{field}[{i}]", v) for i, v in enumerate(sequence_items(field, value, 2)))
+    if low > high:
+        raise InvalidParameterError(field, value, "(low, high) with low <= high")
+    return low, high
+
+
 def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi / 3, math.pi / 3),
                   pitch: tuple[float, float] = (-math.pi / 4, math.pi / 4),
                   rate: tuple[float, float] = (-1.0, 1.0), height: tuple[float, float] = (0.6, 1.4),
@@ -45,24 +53,34 @@ def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi /
     ``scenario`` (a fall: the registered ``fall`` or a scenario file running it) in
     ``configuration`` (default: the one using every group, ``hybrid`` for the hybrid robot),
     each key path of ``uncertainty`` drawn uniformly within ``value (1 -+ tolerance)``."""
+    from reorient.scenarios.fall import configurations, primary_configuration
+
+    roll, pitch, rate, height = (_range(k, v) for k, v in (("roll", roll), ("pitch", pitch),
+                                                           ("rate", rate), ("height", height)))
+    if configuration is not None and not isinstance(configuration, str):
+        raise InvalidTypeError("configuration", configuration, "a configuration name or None")
+    if uncertainty is not None:
+        instance("uncertainty", uncertainty, Mapping)
     axes = [Axis(ROLL, low=roll[0], high=roll[1]), Axis(PITCH, low=pitch[0], high=pitch[1]),
             Axis("initial_rate.0", low=rate[0], high=rate[1]),
             Axis("initial_rate.1", low=rate[0], high=rate[1]),
             Axis("height", low=height[0], high=height[1])]
-    if configuration is None or uncertainty:  # the scenario's own options, read once
-        _, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()
+    _, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()  # read once
+    spec = getattr(base, "spec", None)
+    if spec is None:
+        raise InvalidParameterError("scenario", scenario, "a fall (its options name a robot)")
     if configuration is None:
-        from reorient.scenarios.fall import primary_configuration
-
-        spec = getattr(base, "spec", None)
-        if spec is None:
-            raise InvalidParameterError("scenario", scenario, "a fall (its options name a robot)")
         configuration = primary_configuration(spec)
+    try:
+        configurations(spec, (configuration,))
+    except InvalidParameterError as exc:
+        raise InvalidParameterError("configuration", configuration, exc.bound) from None
     fixed = (("configurations", (configuration,)),)
     metric = f"{configuration}: roll error (deg)"
     if uncertainty:
         for path, tol in uncertainty.items():
             value = float(get_path(base, path))
+            tol = real(f"uncertainty[{path!r}]", tol)
             if not 0.0 <= tol < 1.0:
                 raise InvalidParameterError(f"uncertainty[{path!r}]", tol, "in [0, 1)")
             axes.append(Axis(path, low=value * (1.0 - tol), high=value * (1.0 + tol)))

@@ -24,7 +24,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient.sweep.executors import executor
+from reorient._validate import instance
+from reorient.sweep.executors import check_executor, executor
 from reorient.sweep.spec import SweepSpec
 from reorient.sweep.store import Store
 
@@ -141,6 +142,8 @@ def run_sweep(spec: SweepSpec, out: str | Path, executor_name: str = "inprocess"
     """Compute what ``out`` lacks of ``spec`` on the executor (:func:`~reorient.sweep.
     executors.executor`), write each chunk as it finishes, and draw the sweep's figure."""
     start = time.perf_counter()
+    instance("spec", spec, SweepSpec)
+    check_executor("executor_name", executor_name)  # before the folder is opened
     n_points = spec.n_points  # counted, not drawn: each chunk draws its own points
     chunks = {k: range(k * spec.chunk, min(n_points, (k + 1) * spec.chunk))
               for k in range(math.ceil(n_points / spec.chunk))}
