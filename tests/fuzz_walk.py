@@ -163,9 +163,15 @@ def _instance(cls: type, depth: int) -> object:
 
 
 def _hints(fn: Callable[..., Any]) -> dict[str, Any]:
+    target = fn.__init__ if inspect.isclass(fn) else fn
     try:
-        target = fn.__init__ if inspect.isclass(fn) else fn
         return typing.get_type_hints(target)
+    except NameError:  # a name imported for type checking only (pandas, most often)
+        import pandas
+        try:
+            return typing.get_type_hints(target, localns={"pd": pandas, "pandas": pandas})
+        except Exception:
+            return {}
     except Exception:
         return {}
 
@@ -178,9 +184,9 @@ def _members(tp: Any) -> tuple[Any, ...]:
 
 #: string parameters that are free labels (any non-empty text), not a choice among names
 LABELS = frozenset({"name", "field", "what", "title", "text", "caption", "description", "reason",
-                    "alt", "command", "unit", "element_id"})
+                    "alt", "command", "unit", "element_id", "verification", "file"})
 #: labels that may be empty (a file's text)
-EMPTY_LABELS = frozenset({"text", "element_id", "command"})
+EMPTY_LABELS = frozenset({"text", "element_id", "command", "alt", "file"})
 #: folder or file arguments: each call gets a fresh temporary folder (nothing written in the
 #: working tree), and the bad values are kinds, not names
 PATHS = frozenset({"out", "out_dir", "directory", "root", "path_out"})
@@ -191,8 +197,15 @@ def kind_of(tp: Any, value: object, name: str = "") -> str:
     value is ``value``."""
     members = _members(tp)
     optional = type(None) in members or value is None
-    real = [m for m in members if m is not type(None)]
+    real = [m for m in members if m is not type(None) and m is not Any]  # Any: the value says
     base = real[0] if len(real) == 1 else None
+    if name in PATHS:
+        return "path"
+    if base is np.ndarray and value is None:
+        return "reals"  # an optional array of any length
+    if base is None and any(typing.get_origin(m) is Sequence and typing.get_args(m) == (float,)
+                            for m in real):
+        return "reals"  # reals, or another form of them (a mapping by name)
     if isinstance(value, bool) or base is bool:
         return "flag"
     if isinstance(value, np.ndarray) and value.dtype.kind in "iuf" and value.size <= 16:
@@ -208,8 +221,6 @@ def kind_of(tp: Any, value: object, name: str = "") -> str:
         return "index"
     if base is str or isinstance(value, str):
         return "name" if name in LABELS else "choice"
-    if name in PATHS:
-        return "path"
     if typing.get_origin(base) in (Sequence, list) or (
             typing.get_origin(base) is tuple and typing.get_args(base)[1:] == (Ellipsis,)):
         item = typing.get_args(base)[0] if typing.get_args(base) else None
@@ -274,6 +285,13 @@ TARGET_VALUES: dict[str, dict[str, Callable[[], object]]] = {
     "reorient.scenarios.files.predicted_steps": {"kind": lambda: "fall",
                                                  "options": lambda: _fall_options()},
     "reorient.scenarios.files.check_size": {"kind": lambda: "fall", "options": lambda: _fall_options()},
+}
+
+
+#: bad-value tags valid for an argument of a callable (a key path an axis cannot check alone:
+#: its sweep does)
+TARGET_ALLOW: dict[str, dict[str, frozenset[str]]] = {
+    "reorient.sweep.spec.Axis": {"path": frozenset({"choice"})},
 }
 
 
@@ -355,7 +373,7 @@ def baseline_args(fn: Callable[..., Any], depth: int = 0, qualname: str = "") ->
             {"index"} if kind == "index" else ()) | frozenset(
             {"choice"} if (kind == "names" and value == ()) or (
                 kind == "name" and p.name in EMPTY_LABELS) else ())
-        args[p.name] = Arg(value, kind, allow)
+        args[p.name] = Arg(value, kind, allow | TARGET_ALLOW.get(qualname, {}).get(p.name, frozenset()))
     return args
 
 

@@ -90,6 +90,8 @@ def test_rest_to_rest_is_symmetric_and_holds_outside_the_interval() -> None:
 def test_invalid_quintic_raises() -> None:
     with pytest.raises(InvalidParameterError, match=r"t_f = 0\.0 is invalid: must be > 0"):
         Quintic(0.0, (0, 0, 0), (1, 0, 0))
+    with pytest.raises(InvalidParameterError, match=r"t_f = 1e\+300 is invalid: must be in \[1e-60, 1e\+60"):
+        Quintic(1e300, (0, 0, 0), (1, 0, 0))  # T^5 overflows
     with pytest.raises(InvalidParameterError, match=r"x0 = .* \(position, velocity, acceler"):
         Quintic(1.0, (0, 0), (1, 0, 0))
     with pytest.raises(InvalidParameterError, match=r"xf\[1\] = nan"):

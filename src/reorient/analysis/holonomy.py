@@ -16,9 +16,9 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from reorient._validate import finite, positive, real_array
+from reorient._validate import finite, in_interval, positive, real_array, typed_fields
 from reorient.errors import InfeasibleError, InvalidParameterError, NotApplicableError
-from reorient.models.planar import PlanarTwoBody, check_planar, unwrapped_half_angle_arctan
+from reorient.models.planar import MAX_ANGLE, PlanarTwoBody, check_planar, unwrapped_half_angle_arctan
 
 ArrayLike = np.ndarray | float
 
@@ -29,6 +29,11 @@ class Holonomy:
 
     holonomic: bool
     reason: str
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        if not self.reason:
+            raise InvalidParameterError("reason", self.reason, "a reason (not empty)")
 
     def __bool__(self) -> bool:
         return self.holonomic
@@ -117,7 +122,7 @@ def stroke_end(model: PlanarTwoBody, q0: float, rotation: float) -> float:
     :class:`InfeasibleError` when no stroke within a turn (and the stops) gives it, with the
     best rotation reachable (:func:`reachable_rotation`)."""
     check_planar("model", model)
-    q0, rotation = finite("q0", q0), finite("rotation", rotation)
+    q0, rotation = in_interval("q0", q0, -MAX_ANGLE, MAX_ANGLE), finite("rotation", rotation)
 
     def gap(q: float) -> float:
         return float(body_rotation(model, q0, q)) - rotation

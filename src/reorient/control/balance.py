@@ -140,6 +140,9 @@ class BalanceController:
     def __post_init__(self) -> None:
         typed_fields(self)
         _check_motors(self.motors)
+        for i, p in enumerate(self.posture):
+            finite(f"posture[{i}]", p)
+        object.__setattr__(self, "theta0", finite("theta0", self.theta0))
         object.__setattr__(self, "speed", finite("speed", self.speed))
         lin = self.model.linearize(self.posture, self.theta0)
         object.__setattr__(self, "linearization", lin)

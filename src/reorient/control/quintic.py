@@ -18,6 +18,9 @@ from reorient._numba import numba
 from reorient._validate import finite, positive
 from reorient.errors import InvalidParameterError
 
+#: durations (s) a quintic takes: ``T^5`` of eq. (13)'s coefficients stays a normal float
+DURATION_RANGE = (1e-60, 1e60)
+
 
 @numba.njit(cache=True, inline="always")
 def horner(p: np.ndarray, start: int, n: int, s: float) -> float:
@@ -57,8 +60,12 @@ class Quintic:
     xf: tuple[float, float, float]
 
     def __post_init__(self) -> None:
-        positive("t_f", self.t_f)
-        object.__setattr__(self, "t_f", positive("t_f", self.t_f))
+        # the coefficients divide by T^5: a duration whose fifth power over- or underflows has none
+        t_f = positive("t_f", self.t_f)
+        lo, hi = DURATION_RANGE
+        if not lo <= t_f <= hi:
+            raise InvalidParameterError("t_f", t_f, f"in [{lo:g}, {hi:g}] s (eq. (13) divides by t_f^5)")
+        object.__setattr__(self, "t_f", t_f)
         object.__setattr__(self, "x0", _boundary("x0", self.x0))
         object.__setattr__(self, "xf", _boundary("xf", self.xf))
 

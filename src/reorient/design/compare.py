@@ -97,7 +97,7 @@ def symmetric_tail_sweep(model: PlanarTwoBody, rotation: float) -> float:
     if excess(MAX_TAIL_SWEEP) < 0.0:
         raise InfeasibleError(f"the tail turns the body by at most "
                               f"{excess(MAX_TAIL_SWEEP) + need:.6g} rad at zero momentum; "
-                              f"{need:.6g} rad asked")
+                              f"rotation = {need:.6g} rad asked")
     lo = 1e-12
     while excess(lo) >= 0.0:  # a tiny rotation: shrink the bracket until the sweep falls short
         lo *= 1e-3

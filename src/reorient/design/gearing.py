@@ -40,7 +40,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
-from reorient._validate import finite, flag, nonzero_array, positive, real_array
+from reorient._validate import finite, flag, nonzero_array, positive, positive_array, real_array
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import stroke_end
 from reorient.analysis.template import optimal_gearing, rescaling_rate, switched_halting_time
@@ -112,6 +112,16 @@ class GearingStudy(Result):
         return text + f". ({DIFFERS_FROM_DESIGN})"
 
 
+def _inputs(model: object, motor: object, rotation: object, q0: object
+            ) -> tuple[PlanarTwoBody, Motor, float, float]:
+    """The arguments every gearing function shares, checked (each named): a planar model, a
+    motor, a finite nonzero rotation (rad) and a finite tail angle (rad)."""
+    rotation = finite("rotation", rotation)
+    if rotation == 0.0:
+        raise InvalidParameterError("rotation", rotation, "nonzero")
+    return check_planar("model", model), check_motor("motor", motor), rotation, finite("q0", q0)
+
+
 def _anchor(model: PlanarTwoBody, motor: Motor, q0: float, rotation: float) -> tuple[float, float]:
     """``(I_d, xi)`` of the stroke that turns the body by ``rotation`` with ``motor``'s rotor."""
     m = model.with_rotor(motor)
@@ -124,7 +134,8 @@ def halting_times(model: PlanarTwoBody, motor: Motor, rotation: float, ratios: n
     """Template halting time (s) of ``motor`` behind each of ``ratios`` (module docstring); inf
     where the stops or a blind angle (``M01 = 0``) leave no stroke. Without a rotor one anchor
     serves every ratio."""
-    G = np.asarray(ratios, dtype=float)
+    model, motor, rotation, q0 = _inputs(model, motor, rotation, q0)
+    G = positive_array("ratios", ratios)
     P = motor.output_rated_power
     if motor.rotor_inertia == 0.0:
         I_d, xi = _anchor(model, motor, q0, rotation)
@@ -147,6 +158,7 @@ def rotorless_optimum(model: PlanarTwoBody, motor: Motor, rotation: float, q0: f
                       ) -> float:
     """``G* = xi omega_0 / (omega~* gamma |theta|)`` (module docstring), the closed-form optimum
     without the rotor."""
+    model, motor, rotation, q0 = _inputs(model, motor, rotation, q0)
     I_d, xi = _anchor(model, dataclasses.replace(motor, rotor_inertia=0.0), q0, rotation)
     gamma = float(rescaling_rate(I_d, motor.output_rated_power, xi, rotation))
     return xi * motor.no_load_speed / (optimal_gearing(motor.current_limit).omega_m * gamma * abs(rotation))
@@ -158,6 +170,7 @@ def optimal_ratio(model: PlanarTwoBody, motor: Motor, rotation: float, q0: float
     fastest, and that time (s) (module docstring). Without a rotor the closed form; with one,
     bounded Brent in ``log G`` over ``[G0 / SPAN, 2 G0]`` about the rotorless ``G0`` (the
     reflected inertia pulls the optimum below it, the rotor's momentum a little above)."""
+    model, motor, rotation, q0 = _inputs(model, motor, rotation, q0)
     g0 = rotorless_optimum(model, motor, rotation, q0)
     if motor.rotor_inertia == 0.0:
         return g0, float(halting_times(model, motor, rotation, np.array([g0]), q0)[0])

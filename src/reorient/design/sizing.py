@@ -20,7 +20,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 from scipy.optimize import brentq
 
-from reorient._validate import finite, in_interval, nonnegative, positive, real
+from reorient._validate import bounded_fields, finite, in_interval, nonnegative, positive, real, typed_fields
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import (
@@ -340,6 +340,17 @@ class DesignReport(Result):
     simulated_stroke: float
     peak_power: float
     verification: str = NOT_SIMULATED
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        # the simulated figures are NaN unless verified; the sizing's own numbers never are
+        bounded_fields(self, positive=("duration", "effective_inertia"),
+                       nonnegative=("min_tail_mass", "peak_torque", "peak_speed", "switch_time",
+                                    "predicted_time"),
+                       finite=("rotation", "beta", "q_start", "q_end", "q_min", "q_max", "xi",
+                               "switch_angle", "kd_over_kp"))
+        if not self.verification:
+            raise InvalidParameterError("verification", self.verification, "how the check went (not empty)")
 
     @property
     def verified(self) -> bool:

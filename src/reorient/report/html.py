@@ -15,6 +15,8 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
+from reorient._validate import integer, sequence_items
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.report.record import RunRecord, header
 
 #: the 3-D replay's file in the report folder (:func:`reorient.explore.replay.write_replay`)
@@ -44,10 +46,26 @@ def _cell(value: object) -> str:
     return html.escape(str(value))
 
 
+#: the image types a report embeds
+MIME_TYPES = ("image/png", "image/gif", "image/jpeg", "image/svg+xml")
+
+
 def table(rows: Sequence[Sequence[object]], headers: Sequence[str], key_columns: int = 1,
           element_id: str = "") -> str:
     """An HTML table of ``rows`` under ``headers`` (the first ``key_columns`` left-aligned)."""
-    ident = f' id="{element_id}"' if element_id else ""
+    headers = sequence_items("headers", headers)
+    if not headers:
+        raise InvalidParameterError("headers", headers, "at least one column header")
+    for i, h in enumerate(headers):
+        if not isinstance(h, str):
+            raise InvalidTypeError(f"headers[{i}]", h, f"a column header (str), not {type(h).__name__}")
+    rows = [sequence_items(f"rows[{i}]", row) for i, row in enumerate(sequence_items("rows", rows))]
+    key_columns = integer("key_columns", key_columns)
+    if key_columns < 0:
+        raise InvalidParameterError("key_columns", key_columns, ">= 0")
+    if not isinstance(element_id, str):
+        raise InvalidTypeError("element_id", element_id, "an element id (str)")
+    ident = f' id="{html.escape(element_id)}"' if element_id else ""
     head = "".join(f'<th class="{"k" if i < key_columns else ""}">{html.escape(h)}</th>'
                    for i, h in enumerate(headers))
     body = "".join("<tr>" + "".join(f'<td class="{"k" if i < key_columns else ""}">{_cell(v)}</td>'
@@ -63,6 +81,12 @@ def frame(df: pd.DataFrame, element_id: str = "") -> str:
 
 def image(png: bytes, alt: str, mime: str = "image/png") -> str:
     """``png`` (an image of type ``mime``) as an ``<img>`` with a data URI."""
+    if not isinstance(png, bytes | bytearray):
+        raise InvalidTypeError("png", png, f"the image's bytes, not {type(png).__name__}")
+    if not isinstance(alt, str):
+        raise InvalidTypeError("alt", alt, f"the image's text (str), not {type(alt).__name__}")
+    if not (isinstance(mime, str) and mime in MIME_TYPES):
+        raise InvalidParameterError("mime", mime, f"one of {MIME_TYPES}")
     data = base64.b64encode(png).decode("ascii")
     return f'<figure><img alt="{html.escape(alt)}" src="data:{mime};base64,{data}"></figure>'
 

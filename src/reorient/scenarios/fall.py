@@ -328,9 +328,9 @@ def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tupl
     if not names:
         return named
     out = {}
-    for name in names:
+    for i, name in enumerate(names):
         if not isinstance(name, str):
-            raise InvalidParameterError("configurations", name, "a configuration name")
+            raise InvalidTypeError(f"names[{i}]", name, "a configuration name")
         parts = named.get(name) or tuple(p.strip() for p in name.split("+"))
         unknown = [p for p in parts if p not in groups]
         if unknown:

@@ -46,6 +46,7 @@ from typing import Any
 import numpy as np
 
 from reorient import plausible
+from reorient._validate import instance, integer
 from reorient.constants import G_EARTH
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.files import file_stem
@@ -538,6 +539,10 @@ def loads(text: str, name: str = "scenario", base: Path | None = None, file: str
     paths (a URDF) start from, ``file`` the name errors are prefixed with. ``settings``
     (``{"task.rotation_deg": "20"}``, ``reorient run FILE --set``) replace or add keys before
     the file is checked (:func:`apply_settings`); the text then records them as comments."""
+    if not isinstance(text, str):
+        raise InvalidTypeError("text", text, f"a scenario file's text (str), not {type(text).__name__}")
+    if settings is not None:
+        instance("settings", settings, Mapping)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -672,6 +677,13 @@ def predicted_steps(kind: str, options: Any) -> int:
     """Integrator steps the run of ``options`` will take (every configuration of a fall, every
     strategy of a flight); 0 for the scenarios not counted. A count too large to be a number
     (``height = 1e308``) is an :class:`InvalidParameterError` naming the option that makes it."""
+    if not isinstance(kind, str):
+        raise InvalidTypeError("kind", kind, f"a scenario name, not {type(kind).__name__}")
+    try:
+        sc = _scenario(kind)
+    except InvalidParameterError as exc:
+        raise UnknownNameError("kind", kind, exc.bound) from None
+    instance("options", options, sc.options)
     if kind == "fall":
         from reorient.scenarios.fall import configurations
 
@@ -703,6 +715,10 @@ def _steps(field: str, value: float, seconds: float, dt: float) -> int:
 def check_size(kind: str, options: Any, max_steps: int = DEFAULT_MAX_STEPS, file: str = "") -> None:
     """Refuse a run of scenario ``kind`` that would take more than ``max_steps`` integrator steps
     (:func:`predicted_steps`), before it starts: :class:`InfeasibleError` with the count."""
+    if integer("max_steps", max_steps) < 1:
+        raise InvalidParameterError("max_steps", max_steps, ">= 1")
+    if not isinstance(file, str):
+        raise InvalidTypeError("file", file, f"a file name (str), not {type(file).__name__}")
     n = predicted_steps(kind, options)
     if n > max_steps:
         prefix = f"{file}: " if file else ""
@@ -719,6 +735,8 @@ def builtin() -> dict[str, Path]:
 
 def source(name_or_path: str | Path) -> tuple[str, Path]:
     """The text and path of a scenario file: a path to a file, or a built-in name."""
+    if not isinstance(name_or_path, str | Path) or not str(name_or_path):
+        raise InvalidTypeError("name_or_path", name_or_path, "a scenario file's path or a built-in name")
     path = Path(name_or_path)
     files = builtin()
     if str(name_or_path) in files:
@@ -736,6 +754,8 @@ def source(name_or_path: str | Path) -> tuple[str, Path]:
 def load(name_or_path: str | Path, settings: Mapping[str, str] | None = None) -> ScenarioFile:
     """Read and validate a scenario file (a path, or a built-in name, :func:`builtin`), with
     ``settings`` applied (:func:`loads`)."""
+    if settings is not None:
+        instance("settings", settings, Mapping)
     text, path = source(name_or_path)
     loaded = loads(text, name=path.stem, base=path.parent, file=path.name, settings=settings)
     return dataclasses.replace(loaded, path=path)

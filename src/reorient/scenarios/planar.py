@@ -217,6 +217,9 @@ def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,
     the template of the stroke ``q0 -> q_end`` (:func:`~reorient.analysis.anchors.stroke_anchor`:
     ``I_d``, ``xi``), for the body ``rotation`` (rad): the motor's rated power, its joint-side
     no-load speed and its current limit (:func:`reorient.analysis.template.plan`)."""
+    instance("model", model, PlanarTwoBody)
+    instance("motor", motor, Motor)
+    q0, q_end, rotation = finite("q0", q0), finite("q_end", q_end), finite("rotation", rotation)
     a = stroke_anchor(model.with_rotor(motor), q0, q_end)
     return plan(a.effective_inertia, rotation, motor.output_rated_power, motor.output_no_load_speed,
                 a.xi, motor.current_limit)

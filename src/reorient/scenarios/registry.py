@@ -123,7 +123,7 @@ def scenario(name: str) -> Scenario[Any]:
     """The registered scenario ``name``."""
     try:
         return _REGISTRY[name]
-    except KeyError:
+    except (KeyError, TypeError):  # unknown, or not a name at all (unhashable)
         raise InvalidParameterError("scenario", name, f"one of {tuple(_REGISTRY)}") from None
 
 

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, positive, typed_fields
+from reorient._validate import finite, flag, positive, real_array, typed_fields
 from reorient.analysis.holonomy import body_rotation
 from reorient.control import BodyAngleController, Quintic, motor_peaks
 from reorient.errors import InfeasibleError, InvalidParameterError
@@ -178,8 +178,10 @@ def profile_asymmetry(samples: np.ndarray, odd: bool = False) -> float:
     Both vanish for a tail hinged at the body CoM (the planar tail paper, sec. 5.3): its motor speed is
     symmetric about the middle of the maneuver, its torque and power antisymmetric.
     """
-    y = np.asarray(samples, dtype=float)
-    mirror = -y[::-1] if odd else y[::-1]
+    y = real_array("samples", samples, (None,))
+    if y.size < 2 or not np.all(np.isfinite(y)) or not np.any(y):
+        raise InvalidParameterError("samples", samples, "two or more finite samples, not all zero")
+    mirror = -y[::-1] if flag("odd", odd) else y[::-1]
     return float(np.max(np.abs(y - mirror)) / np.max(np.abs(y)))
 
 

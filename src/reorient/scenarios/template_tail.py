@@ -15,12 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, positive, typed_fields
+from reorient._validate import bounded_fields, positive, sequence_items, typed_fields
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.template import (
     check_beta,
     optimal_gearing,
     optimal_no_load_speed,
+    positive_result,
     required_power,
 )
 from reorient.analysis.template_sim import bang_bang, run_to_halt
@@ -170,7 +171,8 @@ def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparis
     theta_f = a.xi * stroke
     t_f = TASK_TIME
     motor = Motor.from_power(
-        float(required_power(a.effective_inertia, theta_f, t_f, a.xi, beta)),
+        float(positive_result(required_power(a.effective_inertia, theta_f, t_f, a.xi, beta),
+                              xi=options.xi, eta=options.eta, stroke=stroke)),
         float(optimal_no_load_speed(theta_f, t_f, a.xi, beta)), beta)
     g = optimal_gearing(beta)
     if options.switch == "time":
@@ -178,7 +180,8 @@ def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparis
     else:
         controller = bang_bang(motor, theta_switch=g.theta_switch * theta_f)
     traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f
-                       ).check("nonlinear tail run")
+                       ).check(f"nonlinear tail run (xi = {tail.xi:g}, eta = {tail.eta:g}, "
+                               f"stroke = {stroke:g} rad)")
     th, q_end = traj.final_state[0], traj.final_state[1]
     return NonlinearTailComparison(tail.xi, tail.eta, stroke, beta, (th - theta_f) / theta_f,
                                    (traj.t[-1] - t_f) / t_f, (abs(q_end - q0) - stroke) / stroke,
@@ -215,6 +218,7 @@ def nonlinear_tail_error_table(xi: float, etas: Sequence[float], strokes: Sequen
     each (columns :data:`FIGURES`)."""
     import pandas as pd
 
+    etas, strokes = sequence_items("etas", etas), sequence_items("strokes", strokes)
     return pd.DataFrame([nonlinear_tail_comparison(xi, e, s, beta, switch=switch,
                                                    anchoring=anchoring).figures()
                          for e in etas for s in strokes])

@@ -123,7 +123,6 @@ def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterat
             cluster.close()
 
 
-@contextlib.contextmanager
 def check_executor(field: str, name: object) -> str:
     """``name`` if it is one of :data:`EXECUTORS`, else :class:`InvalidParameterError` naming
     ``field`` (the argument that gave it)."""
@@ -132,6 +131,7 @@ def check_executor(field: str, name: object) -> str:
     return name
 
 
+@contextlib.contextmanager
 def executor(name: str = "inprocess", workers: int | None = None,
              scheduler: str | None = None, connect_timeout: float = CONNECT_TIMEOUT
              ) -> Iterator[Mapper]:

@@ -49,7 +49,7 @@ from typing import Any
 
 import numpy as np
 
-from reorient._validate import real
+from reorient._validate import finite, real
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.scenarios.registry import SCENARIOS, Scenario, scenario
 
@@ -108,10 +108,16 @@ class Axis:
 
 def get_path(options: Any, path: str) -> Any:
     """The value at key path ``path`` of ``options`` (module docstring)."""
+    _check_path(path)
     obj = options
     for part in path.split("."):
         obj = _child(obj, part, path)
     return obj
+
+
+def _check_path(path: object) -> None:
+    if not isinstance(path, str) or not path:
+        raise InvalidTypeError("path", path, "a key path (str) of the scenario's options")
 
 
 def _child(obj: Any, part: str, path: str) -> Any:
@@ -128,6 +134,7 @@ def _child(obj: Any, part: str, path: str) -> Any:
 def set_path(options: Any, path: str, value: Any) -> Any:
     """A copy of ``options`` with the key path ``path`` set to ``value`` (cast to the kind of
     the value it replaces: an int stays an int), validated by the options' own constructor."""
+    _check_path(path)
     head, _, rest = path.partition(".")
     current = _child(options, head, path)
     new = set_path(current, rest, value) if rest else _cast(current, value, path)
@@ -148,9 +155,9 @@ def _cast(current: Any, value: Any, path: str) -> Any:
     if isinstance(current, tuple) and isinstance(value, list | tuple):
         return tuple(value)
     if isinstance(current, int | np.integer):
-        return round(float(value))
+        return round(finite(f"value at {path}", value))
     if isinstance(current, float | np.floating) or current is None:
-        return float(value)
+        return real(f"value at {path}", value)
     raise InvalidParameterError("parameters", path, f"a number or text option, not a "
                                 f"{type(current).__name__}")
 

@@ -27,8 +27,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TYPE_CHECKING, Any
 
-from reorient._validate import integer
-from reorient.errors import InvalidParameterError
+from reorient._validate import integer, typed_fields
+from reorient.errors import InvalidParameterError, InvalidTypeError
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -89,6 +89,9 @@ class Missing:
     absent: tuple[int, ...]
     corrupted: tuple[int, ...]
 
+    def __post_init__(self) -> None:
+        typed_fields(self)  # tuples of chunk numbers
+
     @property
     def chunks(self) -> tuple[int, ...]:
         return tuple(sorted(self.absent + self.corrupted))
@@ -98,6 +101,8 @@ class Store:
     """The folder ``root`` of one sweep (module docstring)."""
 
     def __init__(self, root: str | Path) -> None:
+        if not isinstance(root, str | Path) or not str(root):
+            raise InvalidTypeError("root", root, "a folder path (str or Path)")
         self.root = Path(root)
 
     def open(self, manifest: Mapping[str, Any]) -> None:
