@@ -17,12 +17,10 @@ DESIGN = ("--angle-deg", "--duration", "--body-mass", "--body-inertia", "--lengt
           "--motor-no-load-speed", "--beta", "--tolerance")
 
 
-#: refusals that name an inner quantity, not the option given (findings left in design/sizing:
-#: q1 of the stroke sweep, the template's power, the motor's stall torque, --angle-deg for a
-#: mass bound)
-WRONG_FIELD: set[tuple[str, str]] = {("--body-mass", "1e308"), ("--body-inertia", "1e-308"),
-                                      ("--duration", "1e308"), ("--mass-max", "1e308"),
-                                      ("--motor-no-load-speed", "1e-308"), ("--length", "1e308")}
+#: refusals that name an inner quantity, not the option given (none left: the stroke sweep's
+#: overflow, the template's power, the motor's stall torque and the mass bound name the
+#: options they come from)
+WRONG_FIELD: set[tuple[str, str]] = set()
 
 
 @pytest.mark.parametrize("option", DESIGN)

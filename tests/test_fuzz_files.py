@@ -15,9 +15,9 @@ import pytest
 from reorient.errors import ReorientError
 from reorient.scenarios.files import BUILTIN_DIR, loads
 
-#: untyped findings in modules this change does not own: "file key = value" -> where
-KNOWN = {"hybrid-fall controller.control_period = 1e308":
-         "scenarios/fall.py FallOptions: round(control_period / dt) of an infinite ratio (issue 21)"}
+#: untyped findings left: "file key = value" -> where (none: FallOptions' round() of an infinite
+#: control_period / dt, the last one, is checked finite first)
+KNOWN: dict[str, str] = {}
 #: values put in place of a number, as TOML text
 BAD = ("1e308", "-1e308", "0", "-1", "1e-308", "nan", "inf", '"abc"', "true", "[1.0, 2.0]")
 

@@ -816,11 +816,22 @@ def _as_given(given: dict[str, tuple[str, float]]) -> Iterator[None]:
     try:
         yield
     except InvalidParameterError as exc:
-        if exc.field not in given:
+        names = [n.strip() for n in str(exc.field).split(",")]
+        if not any(n in given for n in names):
             raise
-        option, value = given[exc.field]
-        raise InvalidParameterError(option, value, f"a value whose {exc.field} (rad) is "
-                                    f"{exc.bound}") from exc
+        if len(names) == 1:
+            option, value = given[exc.field]
+            raise InvalidParameterError(option, value, f"a value whose {exc.field} (rad) is "
+                                        f"{exc.bound}") from exc
+        # several quantities together (``rotation, mass_max``): each converted one by its option
+        values = list(exc.value) if isinstance(exc.value, tuple) and len(exc.value) == len(names) \
+            else None
+        for i, n in enumerate(names):
+            if n in given and values is not None:
+                values[i] = given[n][1]
+        raise InvalidParameterError(", ".join(given[n][0] if n in given else n for n in names),
+                                    exc.value if values is None else tuple(values),
+                                    f"{exc.bound} (radians where converted)") from exc
 
 
 class _Terminated(Exception):

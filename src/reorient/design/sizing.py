@@ -25,9 +25,11 @@ from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import (
     check_beta,
+    finite_result,
     optimal_gearing,
     optimal_no_load_speed,
     plan,
+    positive_result,
     required_power,
 )
 from reorient.analysis.template_sim import bang_bang
@@ -69,6 +71,12 @@ NOT_SIMULATED, PASSED = "not simulated", "passed"
 MASS_SHRINK = 1e-3
 
 
+#: :class:`PlanarTwoBody` fields by the :func:`tail_model` argument they come from
+TAIL_ARGUMENTS = {"body_mass": "body_mass", "body_inertia": "body_inertia", "appendage_mass": "mass",
+                  "appendage_inertia": "radius_of_gyration", "hinge_offset": "hinge_offset",
+                  "appendage_length": "length"}
+
+
 def tail_model(mass: float, body_mass: float, body_inertia: float, length: float,
                hinge_offset: float = 0.0, radius_of_gyration: float = 0.0) -> PlanarTwoBody:
     """Body + tail of ``mass`` (kg) with CoM at ``length`` from the hinge and inertia
@@ -85,7 +93,11 @@ def tail_model(mass: float, body_mass: float, body_inertia: float, length: float
     if not math.isfinite(I1):
         raise InvalidParameterError("radius_of_gyration", radius_of_gyration,
                                     f"small enough that mass * radius_of_gyration^2 is finite (mass = {m:g})")
-    return PlanarTwoBody(geometry[0], geometry[1], m, I1, geometry[3], geometry[2])
+    try:
+        return PlanarTwoBody(geometry[0], geometry[1], m, I1, geometry[3], geometry[2])
+    except InvalidParameterError as exc:  # a model field's bound, said of the argument it came from
+        field = exc.field.split(".")[0].split("[")[0]
+        raise InvalidParameterError(TAIL_ARGUMENTS.get(field, exc.field), exc.value, exc.bound) from None
 
 
 def _check_stroke(q_min: float, q_max: float) -> tuple[float, float]:
@@ -128,7 +140,14 @@ def _min_tail_mass(rotation: float, body_mass: float, body_inertia: float, lengt
 
     def reach(m: float) -> float:
         model = tail_model(m, body_mass, body_inertia, length, hinge_offset, radius_of_gyration)
-        return stroke_rotation(model, q_min, q_max)
+        try:
+            return stroke_rotation(model, q_min, q_max)
+        except InvalidParameterError as exc:  # the stroke's closed form overflows for this body
+            raise InvalidParameterError(
+                "body_mass, body_inertia, length, hinge_offset",
+                (body_mass, body_inertia, length, hinge_offset),
+                f"moderate enough that the body rotation of a stroke stays finite ({exc.field}: "
+                f"{exc.bound})") from None
 
     masses = MASS_GRID * m_max
     reached = np.array([reach(m) for m in masses])
@@ -148,9 +167,11 @@ def _min_tail_mass(rotation: float, body_mass: float, body_inertia: float, lengt
         while reach(lo) >= need:
             hi, lo = lo, lo * MASS_SHRINK
             if lo < m_max * np.finfo(float).eps ** 2:
+                cap = "body_mass" if mass_max is None else "mass_max"
                 raise InvalidParameterError(
-                    "rotation", rotation, f"at least {reach(lo):.3g} rad, which a tail of "
-                    f"{lo:.3g} kg (1e-32 of the mass cap) already turns the body")
+                    f"rotation, {cap}, body_inertia", (rotation, m_max, body_inertia),
+                    f"a rotation of at least {reach(lo):.3g} rad, which a tail of {lo:.3g} kg (1e-32 "
+                    f"of the mass cap {cap} = {m_max:g} kg) already turns the body")
     return float(brentq(lambda m: reach(m) - need, lo, hi, xtol=min(1e-15, lo * 1e-13), rtol=1e-13))
 
 
@@ -530,13 +551,17 @@ def design(rotation: float, duration: float, body_mass: float, body_inertia: flo
                          q_far if blind is None else blind, xtol=1e-14))
     anc = stroke_anchor(model, q_start, q_end)
     xi, I_d = anc.xi, anc.effective_inertia
-    P = float(required_power(I_d, th, tf, xi, beta))
+    given = {"rotation": rotation, "duration": duration}
+    P = float(positive_result(finite_result(required_power(I_d, th, tf, xi, beta), **given), **given))
     w_m = float(optimal_no_load_speed(th, tf, xi, beta))
     p = plan(I_d, th, P, w_m, xi, beta)
     g = optimal_gearing(beta)
     peak_speed = g.rate_switch * p.gamma * abs(th) / xi
     motor = Motor.from_power(P, w_m, beta)
     if w_shaft is not None:
+        if not math.isfinite(4.0 * P / w_shaft):
+            raise InvalidParameterError("motor_no_load_speed", w_shaft, f"large enough that the "
+                                        f"stall torque 4 P / motor_no_load_speed is finite (P = {P:.4g} W)")
         motor = Motor(4.0 * P / w_shaft, w_shaft, w_shaft / w_m, beta)
     nan = float("nan")
     report = DesignReport(th, tf, beta, model, m_min, q_start, q_end, q_lo, q_hi, xi, I_d, motor,

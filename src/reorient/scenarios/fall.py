@@ -152,6 +152,8 @@ class FallOptions:
         positive("height", self.height)
         positive("dt", self.dt)
         positive("control_period", self.control_period)
+        if self.dt > self.control_period:  # the step is the one too long (a period holds whole steps)
+            raise InvalidParameterError("dt", self.dt, f"<= control_period = {self.control_period:g} s")
         ratio = self.control_period / self.dt
         if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
             raise InvalidParameterError("control_period", self.control_period,
