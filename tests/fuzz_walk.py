@@ -137,7 +137,8 @@ def _factories() -> dict[str, Callable[[], object]]:
     return {"PlanarTwoBody": machairas_quadruped, "Motor": lambda: Motor(0.5, 30.0),
             "RobotSpec": spec, "ReducedModel": hybrid, "HybridTailWheel": hybrid,
             "Trajectory": trajectory, "RollingStance": rolling, "FlightModel": flight,
-            "Linearization": linearization, "BalanceController": balance}
+            "Linearization": linearization, "BalanceController": balance,
+            "KneeStroke": lambda: _knee_stroke()}
 
 
 #: instances of ``reorient`` classes by class name, for parameters annotated with them
@@ -187,6 +188,8 @@ LABELS = frozenset({"name", "field", "what", "title", "text", "caption", "descri
                     "alt", "command", "unit", "element_id", "verification", "file"})
 #: labels that may be empty (a file's text)
 EMPTY_LABELS = frozenset({"text", "element_id", "command", "alt", "file"})
+#: array arguments of any length (a sweep of gear ratios, a profile's samples)
+ANY_LENGTH = frozenset({"ratios", "samples"})
 #: folder or file arguments: each call gets a fresh temporary folder (nothing written in the
 #: working tree), and the bad values are kinds, not names
 PATHS = frozenset({"out", "out_dir", "directory", "root", "path_out"})
@@ -201,8 +204,8 @@ def kind_of(tp: Any, value: object, name: str = "") -> str:
     base = real[0] if len(real) == 1 else None
     if name in PATHS:
         return "path"
-    if base is np.ndarray and value is None:
-        return "reals"  # an optional array of any length
+    if base is np.ndarray and (value is None or name in ANY_LENGTH):
+        return "reals"  # an optional array, or one of any length
     if base is None and any(typing.get_origin(m) is Sequence and typing.get_args(m) == (float,)
                             for m in real):
         return "reals"  # reals, or another form of them (a mapping by name)
@@ -285,6 +288,10 @@ TARGET_VALUES: dict[str, dict[str, Callable[[], object]]] = {
     "reorient.scenarios.files.predicted_steps": {"kind": lambda: "fall",
                                                  "options": lambda: _fall_options()},
     "reorient.scenarios.files.check_size": {"kind": lambda: "fall", "options": lambda: _fall_options()},
+    "reorient.scenarios.files.loads": {"text": lambda: _builtin_text(), "base": lambda: _builtin_dir()},
+    "reorient.sweep.spec.SweepSpec": {"scenario": lambda: "demo", "method": lambda: "grid",
+                                      "axes": lambda: _axes()},
+    "reorient.scenarios.biped_ground.JumpController": {"landing": lambda: _upright()},
 }
 
 
@@ -292,7 +299,29 @@ TARGET_VALUES: dict[str, dict[str, Callable[[], object]]] = {
 #: its sweep does)
 TARGET_ALLOW: dict[str, dict[str, frozenset[str]]] = {
     "reorient.sweep.spec.Axis": {"path": frozenset({"choice"})},
+    # a metric of the results, known only once a point has run
+    "reorient.sweep.spec.SweepSpec": {"metric": frozenset({"choice"})},
 }
+
+
+def _knee_stroke() -> object:
+    from reorient.control.balance import KneeStroke
+    return KneeStroke(2.0, 0.4, 0.3)
+
+
+def _builtin_text() -> str:
+    from reorient.scenarios.files import BUILTIN_DIR
+    return (BUILTIN_DIR / "quadruped-tail.toml").read_text()
+
+
+def _builtin_dir() -> object:
+    from reorient.scenarios.files import BUILTIN_DIR
+    return BUILTIN_DIR
+
+
+def _axes() -> tuple[object, ...]:
+    from reorient.sweep.spec import Axis
+    return (Axis("duration", values=(0.3, 0.4)),)
 
 
 def _upright() -> tuple[float, float, float]:
@@ -369,7 +398,8 @@ def baseline_args(fn: Callable[..., Any], depth: int = 0, qualname: str = "") ->
         kind = kind_of(tp, value, p.name)
         # None where it is the default is valid; a big integer is valid where any count is; an
         # empty sequence of names where it is the default; an empty free text
-        allow = frozenset({"none"} if value is None or p.default is None else ()) | frozenset(
+        optional = value is None or p.default is None or type(None) in _members(tp)
+        allow = frozenset({"none"} if optional else ()) | frozenset(
             {"index"} if kind == "index" else ()) | frozenset(
             {"choice"} if (kind == "names" and value == ()) or (
                 kind == "name" and p.name in EMPTY_LABELS) else ())

@@ -311,7 +311,7 @@ def test_robustness_command_counts_level_landings_and_resumes(tmp_path):
     again = CliRunner().invoke(robustness, args)
     assert again.exit_code == 0 and "computed 0, already done 1" in again.output
     for bad, word in ((["--tolerance-deg", "-1"], "tolerance"), (["--uncertain", "robot"], "KEY=TOL"),
-                      (["--configuration", "legs"], "configurations")):
+                      (["--configuration", "legs"], "configuration = 'legs'")):
         r = CliRunner().invoke(robustness, ["--out", str(tmp_path / "bad"), "--n", "2", *bad])
         assert r.exit_code == 2 and word in r.output, r.output
         assert "Traceback" not in r.output

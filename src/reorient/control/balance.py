@@ -60,8 +60,13 @@ def lqr_gain(lin: Linearization, q: tuple[float, ...] = DEFAULT_Q,
         raise InvalidParameterError("q", q, "8 finite weights >= 0")
     if rv.shape != (3,) or not (np.all(np.isfinite(rv)) and np.all(rv > 0)):
         raise InvalidParameterError("r", r, "3 finite weights > 0")
+    if not (np.all(np.isfinite(lin.A)) and np.all(np.isfinite(lin.B))):
+        raise InvalidParameterError("lin", lin, "a finite linearization (A, B)")
     Q, R = np.diag(qv), np.diag(rv)
-    P = solve_continuous_are(lin.A, lin.B, Q, R)
+    try:
+        P = solve_continuous_are(lin.A, lin.B, Q, R)
+    except (ValueError, np.linalg.LinAlgError) as exc:  # no stabilising solution
+        raise InvalidParameterError("lin", lin, f"a stabilisable linearization ({exc})") from None
     return np.linalg.solve(R, lin.B.T @ P)
 
 
@@ -145,6 +150,9 @@ class BalanceController:
         object.__setattr__(self, "theta0", finite("theta0", self.theta0))
         object.__setattr__(self, "speed", finite("speed", self.speed))
         lin = self.model.linearize(self.posture, self.theta0)
+        if not (np.all(np.isfinite(lin.A)) and np.all(np.isfinite(lin.B))):
+            raise InvalidParameterError("posture", self.posture, "a posture whose linearization is "
+                                        "finite (moderate pitches, rad)")
         object.__setattr__(self, "linearization", lin)
         object.__setattr__(self, "gain", lqr_gain(lin, self.q, self.r))
 

@@ -47,6 +47,8 @@ def saturate(motors: Sequence[Motor], tau: np.ndarray, q_dot: np.ndarray) -> np.
         raise InvalidTypeError("motors", motors, "a sequence of Motor, one per joint")
     n = len(motors)
     tau, q_dot = real_array("tau", tau, (n,)), real_array("q_dot", q_dot, (n,))
+    if not np.all(np.isfinite(q_dot)):  # a torque band at an unknown speed is no band
+        raise InvalidParameterError("q_dot", q_dot, "finite joint speeds (rad/s)")
     return np.array([float(m.saturate(t, w)) for m, t, w in zip(motors, tau, q_dot, strict=True)])
 
 

@@ -9,19 +9,22 @@ buys. The default bodies are the planar tail paper's quadruped (sec. 5: ``m0 = 3
 
 from __future__ import annotations
 
+from collections.abc import Mapping
 from dataclasses import dataclass
 from typing import TYPE_CHECKING
 
 import numpy as np
 from scipy.optimize import brentq
 
-from reorient._validate import finite, positive, typed_fields
+from reorient._validate import bounded_fields, finite, instance, positive, typed_fields
 from reorient.analysis.anchors import StrokeAnchorable, TemplateAnchor, anchor, stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import (
     check_beta,
+    finite_result,
     minimum_time,
     optimal_no_load_speed,
+    positive_result,
     required_power,
 )
 from reorient.errors import InfeasibleError, InvalidParameterError
@@ -60,6 +63,9 @@ class AppendageRow:
 
     def __post_init__(self) -> None:
         typed_fields(self)
+        bounded_fields(self, positive=("appendage_mass", "effective_inertia", "stroke", "rated_power",
+                                       "no_load_speed", "peak_torque", "time_at_budget"),
+                       finite=("xi",))
 
 
 @dataclass(frozen=True)
@@ -147,7 +153,9 @@ def compare_appendages(rotation: float, duration: float,
     th = finite("rotation", rotation)
     tf = positive("duration", duration)
     beta = check_beta(beta)
-    models = quadruped_appendages() if appendages is None else appendages
+    models = quadruped_appendages() if appendages is None else instance("appendages", appendages, Mapping)
+    if not models:
+        raise InvalidParameterError("appendages", appendages, "at least one appendage by name")
     anchors: dict[str, tuple[TemplateAnchor, float]] = {}
     for name, model in models.items():
         if isinstance(model, StrokeAnchorable) and model.eta != 0.0:  # shape-dependent: a tail
@@ -156,8 +164,10 @@ def compare_appendages(rotation: float, duration: float,
         else:
             a = anchor(model)
             anchors[name] = (a, abs(th) / a.xi)
-    powers = {n: float(required_power(a.effective_inertia, th, tf, a.xi, beta))
-              for n, (a, _) in anchors.items()}
+    given = {"rotation": rotation, "duration": duration}
+    powers = {n: float(positive_result(finite_result(
+        required_power(a.effective_inertia, th, tf, a.xi, beta), **given), **given))
+        for n, (a, _) in anchors.items()}
     budget = min(powers.values()) if power_budget is None else positive("power_budget",
                                                                         power_budget)
     rows = []

@@ -125,7 +125,10 @@ def _inputs(model: object, motor: object, rotation: object, q0: object
 def _anchor(model: PlanarTwoBody, motor: Motor, q0: float, rotation: float) -> tuple[float, float]:
     """``(I_d, xi)`` of the stroke that turns the body by ``rotation`` with ``motor``'s rotor."""
     m = model.with_rotor(motor)
-    a = stroke_anchor(m, q0, stroke_end(m, q0, rotation))
+    q_end = stroke_end(m, q0, rotation)
+    if q_end == q0:  # a rotation too small for a stroke of any length
+        raise InvalidParameterError("rotation", rotation, "large enough that the stroke moves the tail")
+    a = stroke_anchor(m, q0, q_end)
     return a.effective_inertia, a.xi
 
 

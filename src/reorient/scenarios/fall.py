@@ -162,7 +162,7 @@ class FallOptions:
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
-                                        f"of at least one control period, {self.control_period:g} s)")
+                                        f"of at least one control_period = {self.control_period:g} s)")
         theta0 = real_array("initial_attitude", self.initial_attitude, (3,))
         if not np.all(np.isfinite(theta0)):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,

@@ -541,6 +541,10 @@ def loads(text: str, name: str = "scenario", base: Path | None = None, file: str
     the file is checked (:func:`apply_settings`); the text then records them as comments."""
     if not isinstance(text, str):
         raise InvalidTypeError("text", text, f"a scenario file's text (str), not {type(text).__name__}")
+    if not isinstance(name, str) or not name:
+        raise InvalidTypeError("name", name, "the scenario's name (a non-empty str)")
+    if base is not None and not isinstance(base, Path):
+        raise InvalidTypeError("base", base, f"a folder Path or None, not {type(base).__name__}")
     if settings is not None:
         instance("settings", settings, Mapping)
     try:

@@ -40,14 +40,22 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, finite, instance, nonnegative, positive, typed_fields
+from reorient._validate import (
+    bounded_fields,
+    finite,
+    in_interval,
+    instance,
+    nonnegative,
+    positive,
+    typed_fields,
+)
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import reachable_rotation, stroke_end
 from reorient.analysis.template import TemplatePlan, plan
 from reorient.analysis.template_sim import bang_bang
 from reorient.control import MotorLimited, MotorUse, Quintic, TailAngleController, motor_peaks, motor_use
 from reorient.errors import InfeasibleError, InvalidParameterError
-from reorient.models.planar import PlanarTwoBody
+from reorient.models.planar import MAX_ANGLE, PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
 from reorient.results import Result
@@ -219,10 +227,18 @@ def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,
     no-load speed and its current limit (:func:`reorient.analysis.template.plan`)."""
     instance("model", model, PlanarTwoBody)
     instance("motor", motor, Motor)
-    q0, q_end, rotation = finite("q0", q0), finite("q_end", q_end), finite("rotation", rotation)
+    q0 = in_interval("q0", q0, -MAX_ANGLE, MAX_ANGLE)
+    q_end = in_interval("q_end", q_end, -MAX_ANGLE, MAX_ANGLE)
+    rotation = finite("rotation", rotation)
+    if q_end == q0:
+        raise InvalidParameterError("q_end", q_end, f"!= q0 = {q0:g} (a stroke)")
     a = stroke_anchor(model.with_rotor(motor), q0, q_end)
-    return plan(a.effective_inertia, rotation, motor.output_rated_power, motor.output_no_load_speed,
-                a.xi, motor.current_limit)
+    try:
+        return plan(a.effective_inertia, rotation, motor.output_rated_power,
+                    motor.output_no_load_speed, a.xi, motor.current_limit)
+    except InvalidParameterError as exc:  # plan's angle is this rotation
+        field = ", ".join("rotation" if f == "angle" else f for f in str(exc.field).split(", "))
+        raise InvalidParameterError(field, exc.value, exc.bound) from None
 
 
 def _controller(o: PlanarOptions, q_end: float) -> Controller:

@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, positive, sequence_items, typed_fields
+from reorient._validate import bounded_fields, finite, positive, sequence_items, typed_fields
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.template import (
     check_beta,
@@ -218,7 +218,8 @@ def nonlinear_tail_error_table(xi: float, etas: Sequence[float], strokes: Sequen
     each (columns :data:`FIGURES`)."""
     import pandas as pd
 
-    etas, strokes = sequence_items("etas", etas), sequence_items("strokes", strokes)
+    etas = [finite(f"etas[{i}]", e) for i, e in enumerate(sequence_items("etas", etas))]
+    strokes = [finite(f"strokes[{i}]", s) for i, s in enumerate(sequence_items("strokes", strokes))]
     return pd.DataFrame([nonlinear_tail_comparison(xi, e, s, beta, switch=switch,
                                                    anchoring=anchoring).figures()
                          for e in etas for s in strokes])
