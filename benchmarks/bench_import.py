@@ -3,9 +3,11 @@
 Each sample is a new ``python -c ...`` process (a warm OS file cache, no warm interpreter), so
 the figure is what a user waits for. Peers measured in the same run: the bare interpreter
 (``pass``, the floor) and ``import numpy`` (the cheapest scientific import). Also timed: the
-names a first script reaches for (``simulate``, ``PlanarTwoBody``), and the CLI module behind
-``reorient --help``. The self time of ``import reorient`` (interpreter start-up subtracted) is
-reported next to the 0.3 s target.
+names a first script reaches for (``simulate``, ``PlanarTwoBody``), the CLI module and
+``reorient --help`` itself (its target is 0.3 s too: it imports no scenario, numba, Pinocchio
+or MuJoCo). The self time of ``import reorient`` (interpreter start-up subtracted) is reported
+next to the 0.3 s target. To time another tree in the same way (the before of a change), run
+the benchmark with ``PYTHONPATH=<that tree>/src``: the processes inherit it.
 """
 
 from __future__ import annotations
@@ -25,6 +27,9 @@ STATEMENTS = {
     "import reorient": "import reorient",
     "from reorient import simulate, PlanarTwoBody": "from reorient import simulate, PlanarTwoBody",
     "import reorient.cli": "import reorient.cli",
+    "reorient --help": "import sys; sys.argv = ['reorient', '--help']; from reorient.cli import main; "
+                       "import contextlib, io; f = io.StringIO(); "
+                       "contextlib.redirect_stdout(f).__enter__(); main()",
 }
 
 
@@ -48,7 +53,8 @@ def main() -> None:
     ours = times["import reorient"]
     print(f"  ratios: import reorient / import numpy = {ours / times['import numpy']:.2f}x; "
           f"import reorient {ours:.3f} s against the {TARGET} s target: "
-          f"{'met' if ours <= TARGET else 'MISSED'}")
+          f"{'met' if ours <= TARGET else 'MISSED'}; reorient --help {times['reorient --help']:.3f} s "
+          f"against the {TARGET} s target: {'met' if times['reorient --help'] <= TARGET else 'MISSED'}")
 
 
 if __name__ == "__main__":

@@ -84,13 +84,19 @@ def test_public_functions_take_their_defaults_from_the_options(function: Callabl
 
 
 def test_cli_defaults_are_the_options() -> None:
+    import click
+
     from reorient.cli import biped, fall
 
     params = {p.name: p for p in fall.params}
-    assert params["height"].default == FallOptions.height
-    assert params["roll_deg"].show_default == f"{math.degrees(FallOptions.initial_attitude[2]):g}"
-    assert params["pitch_deg"].show_default == f"{math.degrees(FallOptions.initial_attitude[1]):g}"
-    assert {p.name: p for p in biped.params}["flight_time"].default == FlightOptions.flight_time
+    assert params["height"].get_default(click.Context(fall)) == FallOptions.height
+    shown = {name: params[name].get_help_record(click.Context(fall))[1]
+             for name in ("height", "roll_deg", "pitch_deg")}
+    assert shown["height"].endswith(f"[default: {FallOptions.height}]")
+    assert shown["roll_deg"].endswith(f"[default: ({math.degrees(FallOptions.initial_attitude[2]):g})]")
+    assert shown["pitch_deg"].endswith(f"[default: ({math.degrees(FallOptions.initial_attitude[1]):g})]")
+    assert {p.name: p for p in biped.params}["flight_time"].get_default(click.Context(biped)) == \
+        FlightOptions.flight_time
 
 
 def test_options_parse_from_text_and_refuse_what_text_cannot_set() -> None:

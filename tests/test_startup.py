@@ -33,6 +33,42 @@ def test_model_and_simulate_names_load_no_engine(names):
     assert not loaded & {"mujoco", "pinocchio", "numba", "matplotlib"}
 
 
+def test_cli_help_loads_no_heavy_module():
+    """``reorient --help`` builds every command without importing a scenario (their defaults
+    are read when a command runs or shows its own help): no engine, not even numpy."""
+    loaded = _loaded_after("from reorient.cli import main\nimport contextlib, io\n"
+                           "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+                           "    assert main(['--help']) == 0\n"
+                           "assert 'sweep' in out.getvalue() and 'robustness' in out.getvalue()")
+    assert not {m for m in loaded if m.split(".")[0] in HEAVY}
+    assert "numpy" not in loaded
+    assert not {m for m in loaded if m.startswith(("reorient.scenarios.", "reorient.sweep."))}
+
+
+def test_the_hubs_are_front_door_names_and_load_nothing_heavy():
+    import reorient
+    from reorient import errors
+
+    hubs = {"RobotSpec", "falling", "run", "design", "ReorientationQP", "rollout_batch"}
+    every_error = {n for n, v in vars(errors).items()
+                   if isinstance(v, type) and issubclass(v, errors.ReorientError)}
+    assert hubs | every_error <= set(reorient.__all__)
+    for name in every_error:  # loaded with the package, no lookup
+        assert vars(reorient)[name] is getattr(errors, name)
+    assert not {m for m in _loaded_after("import reorient") if m.startswith("reorient.")} - {
+        "reorient", "reorient.errors"}
+
+
+def test_lazy_commands_show_their_own_help_line():
+    import click
+
+    from reorient.cli import LAZY_COMMANDS, cli
+
+    ctx = click.Context(cli)
+    for name, (_, _, line) in LAZY_COMMANDS.items():
+        assert cli.get_command(ctx, name).get_short_help_str(limit=200) == line
+
+
 def test_every_public_name_resolves_to_its_module():
     import importlib
 

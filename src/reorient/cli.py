@@ -11,27 +11,92 @@ import json
 import math
 import sys
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
-from reorient.design.sizing import TASK_TOLERANCE
 from reorient.errors import DriftError, InvalidParameterError, ReorientError, SimulationFailedError
 from reorient.files import write_csv
 from reorient.plausible import PlausibilityWarning
-from reorient.results import jsonable
-from reorient.scenarios.biped import FlightOptions
-from reorient.scenarios.fall import ENGINES, FallOptions
 
 if TYPE_CHECKING:
     from reorient.design.sizing import DesignReport
     from reorient.report import RunRecord
+    from reorient.scenarios.fall import FallOptions
     from reorient.scenarios.files import ScenarioFile
 
 T = TypeVar("T")
+
+
+def jsonable(value: Any) -> Any:
+    """:func:`reorient.results.jsonable`, imported when a command prints JSON (numpy with it)."""
+    from reorient.results import jsonable as to_json
+
+    return to_json(value)
+
+
+class _Shown(click.Option):
+    """An option whose default is read from the library when it is needed (``default`` a
+    callable) and whose help shows that value, or ``shown()`` when given: building the command
+    imports no scenario, so ``reorient --help`` loads no numba, Pinocchio or MuJoCo."""
+
+    def __init__(self, *args: Any, shown: Callable[[], str] | None = None, **kwargs: Any) -> None:
+        super().__init__(*args, show_default=True, **kwargs)
+        self._shown = shown
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        if self._shown is not None:
+            self.show_default = self._shown()
+            return super().get_help_record(ctx)
+        lazy = self.default
+        self.default = lazy() if callable(lazy) else lazy
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.default = lazy
+
+
+class _LazyChoice(click.Choice):  # type: ignore[type-arg]
+    """A :class:`click.Choice` whose choices are read from the library on first use."""
+
+    def __init__(self, choices: Callable[[], Sequence[str]]) -> None:
+        self._read = choices
+        super().__init__(())
+
+    @property  # type: ignore[override]
+    def choices(self) -> Sequence[str]:
+        return tuple(self._read())
+
+    @choices.setter
+    def choices(self, value: Sequence[str]) -> None:
+        pass
+
+
+def _fall_options() -> FallOptions:
+    from reorient.scenarios.fall import FallOptions
+
+    return FallOptions()
+
+
+def _engines() -> Sequence[str]:
+    from reorient.scenarios.fall import ENGINES
+
+    return ENGINES
+
+
+def _flight_time() -> float:
+    from reorient.scenarios.biped import FlightOptions
+
+    return FlightOptions.flight_time
+
+
+def _task_tolerance() -> float:
+    from reorient.design.sizing import TASK_TOLERANCE
+
+    return TASK_TOLERANCE
 
 
 @contextmanager
@@ -78,7 +143,58 @@ def _debug(ctx: click.Context, param: click.Parameter, value: bool) -> None:
         os.environ[DEBUG_ENV] = "1"
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]},
+#: commands defined in other modules, imported when run: name -> (module, attribute, the
+#: one-line help ``reorient --help`` shows; a test checks it is the command's own)
+LAZY_COMMANDS: dict[str, tuple[str, str, str]] = {
+    "sweep": ("reorient.sweep.cli", "sweep", "Run (or resume) the sweep of the TOML file SPEC into DIR."),
+    "robustness": ("reorient.sweep.cli", "robustness", "Count the random releases that land level."),
+}
+
+
+class _Group(click.Group):
+    """The ``reorient`` group: the commands of :data:`LAZY_COMMANDS` are imported only when
+    one of them runs (or shows its own help), so ``reorient --help`` stays light."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*super().list_commands(ctx), *LAZY_COMMANDS})
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name in LAZY_COMMANDS and cmd_name not in self.commands:
+            self.add_command(_out_checked(*LAZY_COMMANDS[cmd_name][:2]), cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = []
+        for name in self.list_commands(ctx):
+            if name in LAZY_COMMANDS and name not in self.commands:
+                rows.append((name, LAZY_COMMANDS[name][2]))
+                continue
+            command = self.get_command(ctx, name)
+            if command is not None and not command.hidden:
+                rows.append((name, command.get_short_help_str(formatter.width - 6 - len(name))))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
+def _out_checked(module: str, attribute: str) -> click.Command:
+    """Command ``module.attribute`` (:mod:`reorient.sweep.cli`'s ``sweep``, ``robustness``),
+    its ``--out`` folder checked first (:func:`_check_out`) as every command's is."""
+    import copy
+    import importlib
+
+    original = getattr(importlib.import_module(module), attribute)
+    command = copy.copy(original)
+
+    def checked(run: Any = original.callback, **kwargs: object) -> object:
+        _check_out(Path(str(kwargs["out"])))
+        return run(**kwargs)
+
+    command.callback = checked
+    return command  # type: ignore[no-any-return]
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]},
              invoke_without_command=True)
 @click.version_option(_version(), "--version", prog_name="reorient",
                       message="%(prog)s %(version)s")
@@ -111,7 +227,7 @@ def demo(out: Path, as_json: bool) -> None:
     _check_out(out)
     with _working("planar tail stroke ..."):
         result = planar_demo(out)
-    text, fall_data = _fall_report(FallOptions(), out)
+    text, fall_data = _fall_report(_fall_options(), out)
     if as_json:
         _echo_json({"command": "demo", "simulated_rotation": result.simulated_rotation,
                     "closed_form_rotation": result.closed_form_rotation,
@@ -190,7 +306,7 @@ def _table(df: object) -> str:
                    "gives the gear ratio  [default: a motor at the joint]")
 @click.option("--beta", type=float, default=1.0, show_default=True,
               help="current limit as a fraction of stall torque")
-@click.option("--tolerance", type=float, default=TASK_TOLERANCE, show_default=True,
+@click.option("--tolerance", type=float, default=_task_tolerance, cls=_Shown,
               help="shortfall of the simulated rotation, and overrun of its halting time, "
                    "accepted (fraction of the task)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
@@ -283,8 +399,7 @@ def compare(angle_deg: float, duration: float, beta: float, as_json: bool) -> No
 
 
 @cli.command()
-@click.option("--flight-time", type=float, default=FlightOptions.flight_time, show_default=True,
-              help="s")
+@click.option("--flight-time", type=float, default=_flight_time, cls=_Shown, help="s")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
@@ -296,6 +411,7 @@ def biped(flight_time: float, out: Path, as_json: bool) -> None:
     """
     from reorient.plot import save
     from reorient.scenarios import run
+    from reorient.scenarios.biped import FlightOptions
     from reorient.scenarios.files import check_size
 
     options = FlightOptions(flight_time=flight_time)  # checked before the stance runs
@@ -322,22 +438,20 @@ def _deg(value: float) -> str:
     return f"{math.degrees(value):g}"
 
 
-_FALL = FallOptions()
-
-
 @cli.command()
-@click.option("--height", type=float, default=_FALL.height, show_default=True,
+@click.option("--height", type=float, default=lambda: _fall_options().height, cls=_Shown,
               help="drop height (m)")
-@click.option("--roll-deg", type=float, default=None, show_default=_deg(_FALL.initial_attitude[2]),
-              help="initial roll")
-@click.option("--pitch-deg", type=float, default=None,
-              show_default=_deg(_FALL.initial_attitude[1]), help="initial pitch")
-@click.option("--rate-deg", type=(float, float, float), default=None,
-              show_default=" ".join(_deg(w) for w in _FALL.initial_rate),
+@click.option("--roll-deg", type=float, default=None, cls=_Shown,
+              shown=lambda: _deg(_fall_options().initial_attitude[2]), help="initial roll")
+@click.option("--pitch-deg", type=float, default=None, cls=_Shown,
+              shown=lambda: _deg(_fall_options().initial_attitude[1]), help="initial pitch")
+@click.option("--rate-deg", type=(float, float, float), default=None, cls=_Shown,
+              shown=lambda: " ".join(_deg(w) for w in _fall_options().initial_rate),
               help="initial body angular velocity (deg/s, body x y z)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for the figure and table")
-@click.option("--engine", type=click.Choice(ENGINES), default=_FALL.engine, show_default=True,
+@click.option("--engine", type=_LazyChoice(_engines), default=lambda: _fall_options().engine,
+              cls=_Shown,
               help="compiled closed loop, or reorient.simulate with Pinocchio (the reference)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
@@ -348,12 +462,14 @@ def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
     The hybrid tail + reaction-wheel robot of the hybrid robot appendix, levelled with the
     tail, the wheels, or both.
     """
+    from reorient.scenarios.fall import FallOptions
     from reorient.scenarios.files import check_size
 
-    yaw, pitch, roll = _FALL.initial_attitude
+    default = _fall_options()
+    yaw, pitch, roll = default.initial_attitude
     attitude = (yaw, pitch if pitch_deg is None else math.radians(pitch_deg),
                 roll if roll_deg is None else math.radians(roll_deg))
-    rate = _FALL.initial_rate if rate_deg is None else tuple(math.radians(r) for r in rate_deg)
+    rate = default.initial_rate if rate_deg is None else tuple(math.radians(r) for r in rate_deg)
     options = FallOptions(height=height, initial_attitude=attitude, initial_rate=rate, engine=engine)
     check_size("fall", options)
     _check_out(out)
@@ -787,26 +903,6 @@ def _assignment(text: str) -> tuple[str, str]:
         raise click.BadParameter(f"{text!r} is not KEY=VALUE", param_hint="--set")
     return key.strip(), value
 
-
-def _add_sweep() -> None:
-    """The ``sweep`` and ``robustness`` commands of :mod:`reorient.sweep.cli`, their ``--out``
-    folder checked first (:func:`_check_out`) as every command's is."""
-    import copy
-
-    from reorient.sweep.cli import robustness, sweep
-
-    for original in (sweep, robustness):
-        command = copy.copy(original)
-
-        def checked(run: Any = original.callback, **kwargs: object) -> object:
-            _check_out(Path(str(kwargs["out"])))
-            return run(**kwargs)
-
-        command.callback = checked
-        cli.add_command(command)
-
-
-_add_sweep()
 
 
 @contextmanager
