@@ -1,7 +1,8 @@
 # Two commands on a fresh machine: `make demo` and `make test`.
 # `make demo` installs what the package needs to run (pinned by constraints.txt); `make test`
 # adds the test extras (pytest, sympy, example-robot-data, ...), Dask and the docs tools on top
-# of it; its suite builds the docs (tests/test_docs_site.py), so CI does. `make docs` builds
+# of it; both first compile every numba kernel into the disk cache (`reorient compile`); its
+# suite builds the docs (tests/test_docs_site.py), so CI does. `make docs` builds
 # the HTML site into build/site (mkdocs.yml; warnings are errors).
 PYTHON ?= $(shell command -v python3.11 || command -v python3)
 VENV := .venv
@@ -21,10 +22,12 @@ $(TESTING): $(RUNTIME)
 	touch $(TESTING)
 
 demo: $(RUNTIME)
+	MPLBACKEND=Agg $(VENV)/bin/reorient compile
 	MPLBACKEND=Agg $(VENV)/bin/reorient demo
 
 test: $(TESTING)
 	sh tools/install_browser.sh
+	MPLBACKEND=Agg $(VENV)/bin/reorient compile
 	MPLBACKEND=Agg $(PY) -m pytest -n 2 --dist loadfile
 
 bench: $(TESTING)

@@ -1,16 +1,20 @@
-"""numba for the package's kernels, with its disk cache keyed by every kernel source.
+"""numba for the package's kernels, with its disk cache keyed by the kernel modules' sources.
 
 numba's ``cache=True`` checks only the file that defines a function, yet a compiled kernel
 freezes into its machine code the kernels it calls from other files and the module constants
 it reads (the compiled fall calls the QP step of ``control/qp.py``, the plant of
 ``models/floating_kernel.py``, ...). Edit a callee and the caller's cached copy would go on
 running the old code. So every kernel module imports numba from here, which first points
-numba's cache at ``<package>/__pycache__/numba-<key>``, ``key`` a digest of every package source
-that uses numba and of ``constants.py``: a change to any of them gives a fresh folder and
-nothing stale is ever loaded (the first run after a change compiles again). A folder the user
-set (``NUMBA_CACHE_DIR``) is left alone; an unwritable package folder falls back to the system's
-temporary folder; only the :data:`KEPT` newest cache folders are kept. (numba has one cache
-setting per process: other cached numba code in the same process is kept there too.)
+numba's cache at ``<package>/__pycache__/numba-<key>``, ``key`` a digest of the sources of
+:data:`KERNEL_MODULES`, the explicit list of every module that compiles code, holds a function
+compiled elsewhere or a constant a kernel reads: a change to any of them gives a fresh folder
+and nothing stale is ever loaded (the first run after a change compiles again), while an edit
+anywhere else (a docstring of the CLI) keeps the compiled code. ``tests/test_numba_cache.py``
+checks the list against the package (every module importing this one, every compiled function's
+module). A folder the user set (``NUMBA_CACHE_DIR``) is left alone; an unwritable package folder
+falls back to the system's temporary folder; only the :data:`KEPT` newest cache folders are
+kept. (numba has one cache setting per process: other cached numba code in the same process is
+kept there too.) ``reorient compile`` (:mod:`reorient.scenarios.warm`) fills the folder.
 """
 
 from __future__ import annotations
@@ -24,15 +28,33 @@ from pathlib import Path
 _ROOT = Path(__file__).resolve().parent
 #: cache folders kept beside the current one's (older ones are removed)
 KEPT = 2
+#: every module (path in the package) whose source the compiled code depends on: the modules
+#: that compile kernels, the modules whose plain functions a kernel compiles (the planar model's
+#: formulas) and those whose constants a kernel reads
+KERNEL_MODULES = (
+    "_kernels/__init__.py",
+    "_kernels/scalar.py",
+    "_numba.py",
+    "constants.py",
+    "control/attitude.py",
+    "control/qp.py",
+    "control/qpsolve.py",
+    "models/floating_kernel.py",
+    "models/planar.py",
+    "models/tree_kernel.py",
+    "rotation_kernels.py",
+    "sim/batch_kernels.py",
+    "sim/floating_loop.py",
+)
 
 
 def source_key() -> str:
-    """Digest of the package sources that compiled code depends on."""
+    """Digest of the sources of :data:`KERNEL_MODULES` (what compiled code depends on)."""
     digest = hashlib.sha256()
-    for path in sorted(_ROOT.rglob("*.py")):
-        data = path.read_bytes()
-        if b"numba" in data or path.name == "constants.py":
-            digest.update(path.relative_to(_ROOT).as_posix().encode() + b"\0" + data)
+    for name in sorted(KERNEL_MODULES):
+        path = _ROOT / name
+        data = path.read_bytes() if path.is_file() else b""
+        digest.update(name.encode() + b"\0" + data)
     return digest.hexdigest()[:16]
 
 

@@ -37,7 +37,8 @@ T = TypeVar("T")
 @contextmanager
 def _working(message: str) -> Iterator[None]:
     """A spinner with ``message`` on stderr while the block runs, when stderr is a terminal
-    (the first run also compiles the numba kernels, a few seconds); silent otherwise."""
+    (a run before ``reorient compile`` also compiles the numba kernels it needs: tens of
+    seconds); silent otherwise."""
     if not sys.stderr.isatty():
         yield
         return
@@ -779,6 +780,24 @@ def replay_cmd(name: str, out: Path, run_name: str | None) -> None:
     except OSError as exc:
         raise InvalidParameterError("--out", str(out), f"a writable file ({exc.strerror})") from None
     click.echo(f"3-D replay of {sf.name} ({title}): {path}")
+
+
+@cli.command("compile")
+@click.option("--processes", type=click.IntRange(min=1), default=None,
+              help="processes compiling at once (default: the machine's CPUs)")
+def compile_cmd(processes: int | None) -> None:
+    """Compile every numba kernel into the disk cache.
+
+    So no later run pauses to compile: runs each built-in scenario file, the fall's Python engine and every controller kind of
+    the planar batch in fresh processes, then says what was compiled, how long it took and
+    where the cache is. Run once after installing or changing the package (make demo and make
+    test do).
+    """
+    from reorient.scenarios.warm import compile_kernels, describe
+
+    click.echo("compiling the numba kernels (every built-in scenario, the batch kinds) ...",
+               err=True)
+    click.echo(describe(compile_kernels(processes)))
 
 
 def _assignment(text: str) -> tuple[str, str]:

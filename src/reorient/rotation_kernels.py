@@ -2,10 +2,9 @@
 
 The same conventions as :mod:`reorient.rotations` (``R`` maps body to world coordinates, ZYX
 angles ``[yaw, pitch, roll]`` with ``R = Rot_z Rot_y Rot_x``, quaternions ``[w, x, y, z]``),
-one attitude at a time, matrices written into given ``(3, 3)`` arrays. :mod:`reorient.rotations`
-(the vectorised numpy functions) calls :func:`quat_to_log` and :func:`matrix_to_quat_into` for
-its single-matrix functions; the others are twins of its numpy functions, held to them to
-round-off by ``tests/test_floating_loop.py``. The gimbal-lock threshold is
+one attitude at a time, matrices written into given ``(3, 3)`` arrays. Each is the twin of a
+numpy function of :mod:`reorient.rotations` (which never loads numba), held to it to round-off
+by ``tests/test_floating_loop.py``. The gimbal-lock threshold is
 :data:`reorient.constants.GIMBAL_LOCK_COS`. A compiled kernel freezes the constants and the
 kernels it calls, and numba's disk cache follows only the kernel's own file: the package keys
 its cache folder by the kernel sources (:mod:`reorient._numba`).

@@ -16,6 +16,8 @@ but a string, ``None``, complex input or a wrong trailing shape raises
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 
 from reorient._validate import flag, real_array
@@ -137,16 +139,40 @@ def quat_to_matrix(q: np.ndarray) -> np.ndarray:
     ], -2)
 
 
+def _sqrt(x: float) -> float:
+    """``sqrt`` as numpy and numba take it: NaN for a negative or NaN argument, never an error."""
+    return math.sqrt(x) if x >= 0.0 else math.nan
+
+
 def matrix_to_quat(R: np.ndarray) -> np.ndarray:
-    """Unit quaternion ``[w, x, y, z]`` with ``w >= 0`` of a single rotation matrix."""
+    """Unit quaternion ``[w, x, y, z]`` with ``w >= 0`` of a single rotation matrix, by
+    Shepperd's method: the largest of ``(tr, R00, R11, R22)`` first (the compiled twin
+    :func:`reorient.rotation_kernels.matrix_to_quat_into` runs the same operations inside loops;
+    ``tests/test_floating_loop.py`` holds them equal)."""
     R = _real("R", R, (3, 3))
     if R.shape != (3, 3):
         raise InvalidParameterError("R", R.shape, "a single 3x3 matrix")
-    from reorient.rotation_kernels import matrix_to_quat_into  # numba: loaded on first use
-
-    q = np.empty(4)
-    matrix_to_quat_into(np.ascontiguousarray(R, dtype=float), q)  # Shepperd's method
-    return q
+    m = R.tolist()
+    tr = m[0][0] + m[1][1] + m[2][2]
+    k, best = 0, tr
+    for i in range(3):
+        if m[i][i] > best:
+            k, best = i + 1, m[i][i]
+    q = [0.0, 0.0, 0.0, 0.0]
+    if k == 0:
+        w = 0.5 * _sqrt(1.0 + tr)
+        q = [w, (m[2][1] - m[1][2]) / (4 * w), (m[0][2] - m[2][0]) / (4 * w),
+             (m[1][0] - m[0][1]) / (4 * w)]
+    else:
+        i = k - 1
+        j, n = (i + 1) % 3, (i + 2) % 3
+        r = 0.5 * _sqrt(1.0 + m[i][i] - m[j][j] - m[n][n])
+        q[0] = (m[n][j] - m[j][n]) / (4 * r)
+        q[1 + i] = r
+        q[1 + j] = (m[j][i] + m[i][j]) / (4 * r)
+        q[1 + n] = (m[n][i] + m[i][n]) / (4 * r)
+    out = np.array(q)
+    return -out if out[0] < 0 else out
 
 
 def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
@@ -165,12 +191,14 @@ def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
 
 def rotation_log(R: np.ndarray) -> np.ndarray:
     """Rotation vector ``v`` (axis times angle in ``[0, pi]``, rad) with ``R = exp([v x])``, from
-    the unit quaternion ``[w, u]`` with ``w >= 0``: ``v = 2 atan2(|u|, w) u / |u|``."""
-    from reorient.rotation_kernels import quat_to_log  # numba: loaded on first use
-
-    out = np.empty(3)
-    quat_to_log(matrix_to_quat(R), out)
-    return out
+    the unit quaternion ``[w, u]`` with ``w >= 0``: ``v = 2 atan2(|u|, w) u / |u|`` (0 for
+    ``|u| < 1e-300``; the compiled twin is :func:`reorient.rotation_kernels.quat_to_log`)."""
+    w, x, y, z = matrix_to_quat(R).tolist()
+    s = _sqrt(x * x + y * y + z * z)
+    if s < 1e-300:
+        return np.zeros(3)
+    g = 2.0 * math.atan2(s, w) / s
+    return np.array([g * x, g * y, g * z])
 
 
 def euler_to_quat(theta: np.ndarray) -> np.ndarray:

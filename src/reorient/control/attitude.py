@@ -31,6 +31,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reorient._kernels.scalar import horner
 from reorient._numba import numba
 from reorient._validate import positive, typed_fields
 from reorient.control.qp import (
@@ -46,7 +47,7 @@ from reorient.control.qp import (
     reference_rate_one,
     servo_torques,
 )
-from reorient.control.quintic import Quintic, horner
+from reorient.control.quintic import Quintic
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import StateLayout
 from reorient.rotation_kernels import (

@@ -15,7 +15,6 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._numba import numba
 from reorient._validate import typed_args, typed_fields
 from reorient.electrical import mechanical_power
 from reorient.errors import InvalidParameterError, InvalidTypeError
@@ -142,11 +141,11 @@ def motor_peaks(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> 
                       float(np.max(np.abs(motor_power(traj, torque, speed)))))
 
 
-@numba.njit(cache=True, forceinline=True, error_model="numpy")
-def torque_band(stall: float, no_load: float, limit: float, speed: float) -> tuple[float, float]:
-    """:meth:`Motor.torque_bounds` (output side) of one motor at output ``speed``, inside compiled
-    code: ``(max(-limit, -stall (1 + w)), min(limit, stall (1 - w)))``, ``w = speed / no_load``
-    (the motor template report, eq. 36). Inlined, branch-free: the planar batch kernel's lanes
-    vectorise through it."""
-    w = speed / no_load
-    return max(-limit, -stall * (1.0 + w)), min(limit, stall * (1.0 - w))
+def __getattr__(name: str) -> object:
+    """``torque_band``, the compiled band of one motor, from :mod:`reorient._kernels.scalar`
+    (loaded on first use: importing this module loads no numba)."""
+    if name == "torque_band":
+        from reorient._kernels.scalar import torque_band
+
+        return torque_band
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

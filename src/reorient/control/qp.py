@@ -57,9 +57,9 @@ from typing import Any
 
 import numpy as np
 
+from reorient._kernels.scalar import torque_band
 from reorient._numba import numba
 from reorient._validate import in_interval, integer, nonnegative, positive, real, real_array, typed_fields
-from reorient.control.motor_limits import torque_band
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
 from reorient.errors import (

@@ -4,8 +4,9 @@
 position, velocity and acceleration at both ends. The coefficients below are
 derived from those six conditions (the Appendix prints ``theta0_dd`` where the
 final acceleration belongs; see docs/errata.md, the planar tail paper, eq. (13)).
-:func:`horner` evaluates a profile's polynomials inside compiled loops in the order numpy's
-``polyval`` does, so a compiled reference equals :meth:`Quintic.__call__` to the bit.
+:func:`reorient._kernels.scalar.horner` evaluates a profile's polynomials inside compiled loops in
+the order numpy's ``polyval`` does, so a compiled reference equals :meth:`Quintic.__call__` to the
+bit (this module itself never loads numba).
 """
 
 from __future__ import annotations
@@ -14,18 +15,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._numba import numba
 from reorient._validate import finite, positive
 from reorient.errors import InvalidParameterError
-
-
-@numba.njit(cache=True, inline="always")
-def horner(p: np.ndarray, start: int, n: int, s: float) -> float:
-    """``numpy.polynomial.polynomial.polyval(s, p[start:start + n])`` (Horner, same order)."""
-    c = p[start + n - 1]
-    for j in range(n - 2, -1, -1):
-        c = p[start + j] + c * s
-    return c
 
 
 def _boundary(field: str, value: tuple[float, float, float]) -> tuple[float, float, float]:

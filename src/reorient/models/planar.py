@@ -288,7 +288,7 @@ class PlanarTwoBody:
         them), the law of :func:`reorient.models.stops.stop_torque_one`."""
         if self.limits is None or self.limits[0] <= q <= self.limits[1]:
             return 0.0
-        from reorient.models.stops import stop_torque_one
+        from reorient._kernels.scalar import stop_torque_one
 
         return float(stop_torque_one(q, q_dot, *self.stop))  # type: ignore[misc]
 

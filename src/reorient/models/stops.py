@@ -60,7 +60,6 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._numba import numba
 from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
@@ -90,33 +89,15 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     """The one-sided stop law of the module docstring, elementwise (broadcasting):
     ``+max(0, k (L - q) - c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above
     ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
-    :func:`stop_torque_one`, for this and the compiled loops."""
+    :func:`~reorient._kernels.scalar.stop_torque_one`, for this and the compiled loops."""
     args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
                                  (q, q_dot, lower, upper, stiffness, damping)))
     flat = [np.ascontiguousarray(a).ravel() for a in args]
     out = np.empty(flat[0].shape)
-    _stop_torques(*flat, out)
+    from reorient._kernels.scalar import stop_torques  # numba: loaded on first use
+
+    stop_torques(*flat, out)
     return out.reshape(args[0].shape)
-
-
-@numba.njit(cache=True)
-def stop_torque_one(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
-                    damping: float) -> float:
-    """:func:`stop_torque` of one joint (compiled); NaN propagates as through ``np.maximum``."""
-    if q < lower:
-        push = stiffness * (lower - q) - damping * q_dot
-        return 0.0 if push <= 0.0 else push
-    if q > upper:
-        push = stiffness * (q - upper) + damping * q_dot
-        return 0.0 if push <= 0.0 else -push
-    return 0.0
-
-
-@numba.njit(cache=True)
-def _stop_torques(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                  stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
-    for i in range(q.shape[0]):
-        out[i] = stop_torque_one(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
 
 
 def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.ndarray:
@@ -319,3 +300,13 @@ class JointStops:
     def momentum(self, x: np.ndarray) -> Any:
         """The inner plant's angular momentum (the stop torques are internal: it is conserved)."""
         return self.plant.momentum(x)
+
+
+def __getattr__(name: str) -> object:
+    """``stop_torque_one``, the compiled stop law of one joint, from
+    :mod:`reorient._kernels.scalar` (loaded on first use: importing this module loads no numba)."""
+    if name == "stop_torque_one":
+        from reorient._kernels.scalar import stop_torque_one
+
+        return stop_torque_one
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

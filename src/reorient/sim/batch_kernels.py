@@ -43,9 +43,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from reorient._kernels.scalar import horner, rk4_combine, rk4_stage, torque_band
 from reorient._numba import numba
-from reorient.control.motor_limits import torque_band
-from reorient.control.quintic import horner
 from reorient.models.planar import accelerations, body_terms, tail_terms
 
 #: the kernels' helpers: numba functions that LLVM inlines into each kernel (so its constant
@@ -279,21 +278,24 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
         cq, sq, redo = _trig(fast, q)
         req, tau, sing = control(kind, limited, p, m, t, th, q, wb, wq, cq, sq)
         hk = _momentum(c, cq, wb, wq)
-        # rk4_step: x + h/6 (k1 + 2 k2 + 2 k3 + k4), stages at t, t + h/2, t + h/2, t + h
+        # rk4_step (rk4_stage / rk4_combine): stages at t, t + h/2, t + h/2, t + h
         half = h / 2
         a1b, a1q = _plant(c, cq, sq, wb, wq, tau)
         k1 = (wb, wq, a1b, a1q)
-        y = (th + half * k1[0], q + half * k1[1], wb + half * k1[2], wq + half * k1[3])
+        y = (rk4_stage(th, half, k1[0]), rk4_stage(q, half, k1[1]), rk4_stage(wb, half, k1[2]),
+             rk4_stage(wq, half, k1[3]))
         cq, sq, r2 = _trig(fast, y[1])
         tau2 = control(kind, limited, p, m, t + half, y[0], y[1], y[2], y[3], cq, sq)[1]
         a2b, a2q = _plant(c, cq, sq, y[2], y[3], tau2)
         k2 = (y[2], y[3], a2b, a2q)
-        y = (th + half * k2[0], q + half * k2[1], wb + half * k2[2], wq + half * k2[3])
+        y = (rk4_stage(th, half, k2[0]), rk4_stage(q, half, k2[1]), rk4_stage(wb, half, k2[2]),
+             rk4_stage(wq, half, k2[3]))
         cq, sq, r3 = _trig(fast, y[1])
         tau3 = control(kind, limited, p, m, t + half, y[0], y[1], y[2], y[3], cq, sq)[1]
         a3b, a3q = _plant(c, cq, sq, y[2], y[3], tau3)
         k3 = (y[2], y[3], a3b, a3q)
-        y = (th + h * k3[0], q + h * k3[1], wb + h * k3[2], wq + h * k3[3])
+        y = (rk4_stage(th, h, k3[0]), rk4_stage(q, h, k3[1]), rk4_stage(wb, h, k3[2]),
+             rk4_stage(wq, h, k3[3]))
         cq, sq, r4 = _trig(fast, y[1])
         tau4 = control(kind, limited, p, m, t + h, y[0], y[1], y[2], y[3], cq, sq)[1]
         a4b, a4q = _plant(c, cq, sq, y[2], y[3], tau4)
@@ -317,11 +319,10 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
             beyond = (W[_STOP + j] < 0.0) & ((q < W[_QMIN + j]) | (q > W[_QMAX + j]))
             W[_STOP + j] = k if beyond else W[_STOP + j]
             if advance:
-                sixth = h / 6
-                W[_TH + j] = th + sixth * (k1[0] + 2 * k2[0] + 2 * k3[0] + y[2])
-                W[_Q + j] = q + sixth * (k1[1] + 2 * k2[1] + 2 * k3[1] + y[3])
-                W[_WB + j] = wb + sixth * (k1[2] + 2 * k2[2] + 2 * k3[2] + a4b)
-                W[_WQ + j] = wq + sixth * (k1[3] + 2 * k2[3] + 2 * k3[3] + a4q)
+                W[_TH + j] = rk4_combine(th, h, k1[0], k2[0], k3[0], y[2])
+                W[_Q + j] = rk4_combine(q, h, k1[1], k2[1], k3[1], y[3])
+                W[_WB + j] = rk4_combine(wb, h, k1[2], k2[2], k3[2], a4b)
+                W[_WQ + j] = rk4_combine(wq, h, k1[3], k2[3], k3[3], a4q)
     return redo_count
 
 

@@ -10,7 +10,7 @@ same RK4 step with the quaternion normalised after it, and the same controller s
 (:func:`~reorient.control.attitude.reference_into` and
 :func:`~reorient.control.attitude.control_step`, which the Python controller runs too). The plant
 is the compiled tree of :mod:`reorient.models.floating_kernel` (Pinocchio's ABA to round-off)
-plus the stop law :func:`~reorient.models.stops.stop_torque_one`. The result is the same
+plus the stop law :func:`~reorient._kernels.scalar.stop_torque_one`. The result is the same
 :class:`~reorient.sim.trajectory.Trajectory` with the drift guard applied; non-terminal event
 crossings are not recorded (the states are). The controller is sampled (a ``control_period``
 is required: the QP's horizon is its period).
@@ -25,6 +25,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from reorient._kernels.scalar import rk4_combine, rk4_stage, stop_torque_one
 from reorient._numba import numba
 from reorient.control.attitude import (
     _BODY_MODE,
@@ -38,7 +39,7 @@ from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinate
 from reorient.errors import InvalidParameterError
 from reorient.models.floating_kernel import momentum, state_derivative, workspace
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import NO_STOP, JointStops, stop_torque_one
+from reorient.models.stops import NO_STOP, JointStops
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
 from reorient.rotation_kernels import quat_to_matrix_into
 from reorient.sim.core import Status, Trajectory
@@ -169,20 +170,20 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
         if k == T - 1:
             break
         h = times[k + 1] - t
-        # rk4_step: x + h/6 (k1 + 2 k2 + 2 k3 + k4)
+        # rk4_step (the compiled form of reorient.sim.integrators.rk4_step)
         _rhs(plant_tree, x, u, law, tau, work, k1)
         for a in range(nx):
-            y[a] = x[a] + h / 2 * k1[a]
+            y[a] = rk4_stage(x[a], h / 2, k1[a])
         _rhs(plant_tree, y, u, law, tau, work, k2)
         for a in range(nx):
-            y[a] = x[a] + h / 2 * k2[a]
+            y[a] = rk4_stage(x[a], h / 2, k2[a])
         _rhs(plant_tree, y, u, law, tau, work, k3)
         for a in range(nx):
-            y[a] = x[a] + h * k3[a]
+            y[a] = rk4_stage(x[a], h, k3[a])
         _rhs(plant_tree, y, u, law, tau, work, k4)
         finite = True
         for a in range(nx):
-            x[a] = x[a] + h / 6 * (k1[a] + 2 * k2[a] + 2 * k3[a] + k4[a])
+            x[a] = rk4_combine(x[a], h, k1[a], k2[a], k3[a], k4[a])
             finite = finite and math.isfinite(x[a])
         if not finite:
             return _NONFINITE_STATE, k + 1

@@ -72,11 +72,20 @@ def _tie_to_parent(parent: int) -> None:
     threading.Thread(target=watch, name="reorient-parent-watchdog", daemon=True).start()
 
 
+def _compiled() -> None:
+    """The kernels compiled once here before workers start (``reorient compile``; nothing when
+    it already ran for these sources), so the workers load them instead of each compiling."""
+    from reorient.scenarios.warm import ensure_compiled
+
+    ensure_compiled()
+
+
 @contextlib.contextmanager
 def _processes(workers: int) -> Iterator[Mapper]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
+    _compiled()
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                              initializer=_tie_to_parent, initargs=(os.getpid(),)) as pool:
         def mapper(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
@@ -99,6 +108,7 @@ def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterat
                                     "'reorient[scale]')") from None
     cluster = None
     if scheduler is None:
+        _compiled()
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)

@@ -1,0 +1,63 @@
+"""RK4 is written once in numpy (reorient.sim.integrators.rk4_step) and once compiled
+(reorient._kernels.scalar.rk4_stage / rk4_combine, which both compiled loops step with): the
+two give the same bits on the same right-hand side."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from reorient._kernels.scalar import rk4_combine, rk4_stage
+from reorient._numba import numba
+from reorient.sim.integrators import rk4_step
+
+
+def _rhs_numpy(t: float, x: np.ndarray) -> np.ndarray:
+    """A forced Duffing oscillator with a polynomial drive (no libm call: both sides exact)."""
+    return np.array([x[1], -x[0] - 0.3 * x[1] - 0.8 * x[0] ** 3 + 0.5 * t - 0.25 * t * t])
+
+
+@numba.njit
+def _rhs_compiled(t: float, x: np.ndarray, out: np.ndarray) -> None:
+    out[0] = x[1]
+    out[1] = -x[0] - 0.3 * x[1] - 0.8 * x[0] ** 3 + 0.5 * t - 0.25 * t * t
+
+
+@numba.njit
+def _rk4_compiled(x0: np.ndarray, times: np.ndarray) -> np.ndarray:
+    n = x0.shape[0]
+    X = np.empty((times.shape[0], n))
+    x, y = x0.copy(), np.empty(n)
+    k1, k2, k3, k4 = np.empty(n), np.empty(n), np.empty(n), np.empty(n)
+    X[0] = x
+    for s in range(times.shape[0] - 1):
+        t, h = times[s], times[s + 1] - times[s]
+        _rhs_compiled(t, x, k1)
+        for a in range(n):
+            y[a] = rk4_stage(x[a], h / 2, k1[a])
+        _rhs_compiled(t + h / 2, y, k2)
+        for a in range(n):
+            y[a] = rk4_stage(x[a], h / 2, k2[a])
+        _rhs_compiled(t + h / 2, y, k3)
+        for a in range(n):
+            y[a] = rk4_stage(x[a], h, k3[a])
+        _rhs_compiled(t + h, y, k4)
+        for a in range(n):
+            x[a] = rk4_combine(x[a], h, k1[a], k2[a], k3[a], k4[a])
+        X[s + 1] = x
+    return X
+
+
+def test_compiled_rk4_equals_numpy_rk4_bit_for_bit():
+    rng = np.random.default_rng(7)
+    times = np.cumsum(np.concatenate([[0.0], rng.uniform(1e-3, 2e-2, 400)]))  # uneven steps
+    x0 = np.array([1.3, -0.4])
+    X = _rk4_compiled(x0, times)
+    x = x0.copy()
+    for s in range(len(times) - 1):
+        x = rk4_step(_rhs_numpy, times[s], x, times[s + 1] - times[s])
+        assert np.array_equal(X[s + 1], x), s
+    # and RK4 is fourth order on it: halving the step cuts the error ~16x against a fine run
+    ref = _rk4_compiled(x0, np.linspace(0.0, 1.0, 4097))[-1]
+    e1 = np.abs(_rk4_compiled(x0, np.linspace(0.0, 1.0, 33))[-1] - ref).max()
+    e2 = np.abs(_rk4_compiled(x0, np.linspace(0.0, 1.0, 65))[-1] - ref).max()
+    assert 12.0 < e1 / e2 < 20.0
