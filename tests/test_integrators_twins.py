@@ -61,3 +61,17 @@ def test_compiled_rk4_equals_numpy_rk4_bit_for_bit():
     e1 = np.abs(_rk4_compiled(x0, np.linspace(0.0, 1.0, 33))[-1] - ref).max()
     e2 = np.abs(_rk4_compiled(x0, np.linspace(0.0, 1.0, 65))[-1] - ref).max()
     assert 12.0 < e1 / e2 < 20.0
+
+
+def test_the_compiled_floating_offsets_are_the_layouts():
+    from reorient._kernels.scalar import floating_starts
+    from reorient.models.contracts import StateLayout
+
+    for n in (0, 1, 2, 12):
+        layout = StateLayout.floating([f"j{i}" for i in range(n)])
+        starts = layout.starts()
+        assert np.array_equal(np.array(floating_starts(n)), starts)
+        names = layout.names
+        assert names[starts[1]:starts[2]] == tuple(f"j{i}" for i in range(n))
+        assert names[starts[2]:starts[3]] == ("omega_x", "omega_y", "omega_z")
+        assert len(names) == starts[-1]

@@ -7,6 +7,7 @@ Each is the compiled form of one formula whose numpy form is the public API:
 * :func:`torque_band`: :meth:`reorient.motor.Motor.torque_bounds` (the motor template report,
   eq. 36), re-exported by :mod:`reorient.control.motor_limits`;
 * :func:`stop_torque_one`: :func:`reorient.models.stops.stop_torque` (which runs it);
+* :func:`floating_starts`: the offsets of :meth:`reorient.models.contracts.StateLayout.floating`;
 * :func:`rk4_stage` and :func:`rk4_combine`: :func:`reorient.sim.integrators.rk4_step`, the one
   RK4 every compiled loop steps with (``tests/test_integrators_twins.py`` holds them to it bit
   for bit).
@@ -61,6 +62,15 @@ def stop_torques(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.
     """:func:`stop_torque_one` of every joint, into ``out``."""
     for i in range(q.shape[0]):
         out[i] = stop_torque_one(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
+
+
+@_inline
+def floating_starts(n: int) -> tuple[int, int, int, int, int]:
+    """:meth:`reorient.models.contracts.StateLayout.starts` of ``StateLayout.floating`` with
+    ``n`` joints, ``[0, 4, 4 + n, 7 + n, 7 + 2 n]`` (quaternion, joints, body rate, joint
+    rates, size), for kernels called without a layout; ``tests/test_integrators_twins.py``
+    holds it to the layout's."""
+    return 0, 4, 4 + n, 7 + n, 7 + 2 * n
 
 
 @_inline

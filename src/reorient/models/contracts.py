@@ -116,6 +116,13 @@ class StateLayout:
         """The block called ``block`` of ``x`` (last axis)."""
         return real_array("x", x)[..., self.slice(block)]
 
+    def starts(self) -> np.ndarray:
+        """Where each block starts, in order, then the state's size (``len(blocks) + 1`` int64):
+        the offsets a compiled loop reads its state by (``x[s[1]:s[2]]`` the second block), so
+        no kernel writes one by hand."""
+        return np.array([self._slices[name].start for name, _ in self.blocks] + [self.size],
+                        dtype=np.int64)
+
 
 @runtime_checkable
 class Plant(Protocol):

@@ -53,6 +53,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 import pinocchio as pin
 
+from reorient._kernels.scalar import floating_starts
 from reorient._numba import numba
 from reorient.models.tree_kernel import PRISMATIC, WELDED, TreeArrays, rodrigues, tree_arrays
 from reorient.rotation_kernels import quat_rate_into, quat_to_matrix_into
@@ -355,13 +356,29 @@ def momentum(tree: TreeArrays, quat: np.ndarray, phi: np.ndarray, omega: np.ndar
 @numba.njit(cache=True)
 def state_derivative(tree: TreeArrays, x: np.ndarray, tau: np.ndarray, work: np.ndarray,
                      out: np.ndarray) -> None:
+    """:func:`state_derivative_in` on the floating layout of ``tree``'s joints
+    (:func:`~reorient._kernels.scalar.floating_starts`)."""
+    q, j, w, r, end = floating_starts(tree.n_groups[0])
+    _derivative(tree, q, j, w, r, end, x, tau, work, out)
+
+
+@numba.njit(cache=True)
+def state_derivative_in(tree: TreeArrays, starts: np.ndarray, x: np.ndarray, tau: np.ndarray,
+                        work: np.ndarray, out: np.ndarray) -> None:
     """``out = x_dot`` of :meth:`FloatingBaseDynamics.forward_dynamics` for the state
-    ``x = [quat (w, x, y, z), phi (n), omega^B (3), phi_dot (n)]``: ``quat_dot = quat ⊗
-    [0, omega]/2`` on the quaternion as given (:func:`~reorient.rotation_kernels.quat_rate_into`),
-    ``phi_dot``, and :func:`accelerations` (which needs no attitude); ``work`` from
-    :func:`workspace`."""
-    n = tree.n_groups[0]
-    quat_rate_into(x[:4], x[4 + n:7 + n], out[:4])
-    for g in range(n):
-        out[4 + g] = x[7 + n + g]
-    accelerations(tree, x[4:4 + n], x[4 + n:7 + n], x[7 + n:7 + 2 * n], tau, work, out[4 + n:])
+    ``x = [quat (w, x, y, z), phi (n), omega^B (3), phi_dot (n)]`` whose blocks start at
+    ``starts`` (:meth:`~reorient.models.contracts.StateLayout.starts` of the floating layout):
+    ``quat_dot = quat ⊗ [0, omega]/2`` on the quaternion as given
+    (:func:`~reorient.rotation_kernels.quat_rate_into`), ``phi_dot``, and :func:`accelerations`
+    (which needs no attitude); ``work`` from :func:`workspace`."""
+    _derivative(tree, starts[0], starts[1], starts[2], starts[3], starts[4], x, tau, work, out)
+
+
+@numba.njit(cache=True)
+def _derivative(tree: TreeArrays, q: int, j: int, w: int, r: int, end: int, x: np.ndarray,
+                tau: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
+    """:func:`state_derivative_in` with the blocks' starts as numbers."""
+    quat_rate_into(x[q:j], x[w:r], out[q:j])
+    for g in range(end - r):
+        out[j + g] = x[r + g]
+    accelerations(tree, x[j:w], x[w:r], x[r:end], tau, work, out[w:end])

@@ -35,9 +35,9 @@ from reorient.control.attitude import (
     control_step,
     reference_into,
 )
-from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinates
+from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinates, work_size
 from reorient.errors import InvalidParameterError
-from reorient.models.floating_kernel import momentum, state_derivative, workspace
+from reorient.models.floating_kernel import momentum, state_derivative_in, workspace
 from reorient.models.multibody import FloatingBaseDynamics
 from reorient.models.stops import NO_STOP, JointStops
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
@@ -50,6 +50,8 @@ from reorient.sim.trajectory import DRIFT_TOL
 
 #: kernel exit codes beyond the QP's status codes
 _NONFINITE_STATE = -1
+#: the blocks of the state the loop reads, in order (StateLayout.floating)
+_FLOATING_BLOCKS = ("quat", "joints", "omega", "rates")
 
 
 @dataclass(frozen=True)
@@ -89,7 +91,7 @@ class LoopData:
             tree = _placeholder_tree()
         law = (plant.input_law if isinstance(plant, JointStops)
                else np.tile(NO_STOP, (len(inner.joint_names), 1)))
-        nw, niw = qp._work.shape[0], qp._iwork.shape[0]
+        nw, niw = work_size(qp.n)
         return cls(inner.tree, tree, np.zeros((1, 1)) if table is None else table,
                    table is not None, qp._consts, qp._groups, controller.servo.rows,
                    controller.servo.motor_rows, controller.clip, law, nw, niw)
@@ -106,36 +108,40 @@ def _placeholder_tree() -> TreeArrays:
 
 
 @numba.njit(cache=True)
-def _normalize(x: np.ndarray) -> None:
-    """The quaternion block back on the unit sphere (:meth:`FloatingBaseDynamics.normalize_state`)."""
-    norm = math.sqrt(x[0] ** 2 + x[1] ** 2 + x[2] ** 2 + x[3] ** 2)
-    for a in range(4):
+def _normalize(x: np.ndarray, start: int) -> None:
+    """The quaternion block ``x[start:start + 4]`` back on the unit sphere
+    (:meth:`FloatingBaseDynamics.normalize_state`)."""
+    norm = math.sqrt(x[start] ** 2 + x[start + 1] ** 2 + x[start + 2] ** 2 + x[start + 3] ** 2)
+    for a in range(start, start + 4):
         x[a] /= norm
 
 
 @numba.njit(cache=True)
-def _rhs(d_plant: TreeArrays, y: np.ndarray, u: np.ndarray, law: np.ndarray, tau: np.ndarray,
-         work: np.ndarray, out: np.ndarray) -> None:
-    """``x_dot`` of the plant inside its stops (:meth:`JointStops.forward_dynamics`)."""
-    nj = u.shape[0]
-    for k in range(nj):
-        tau[k] = u[k] + stop_torque_one(y[4 + k], y[7 + nj + k], law[k, 0], law[k, 1], law[k, 2],
-                                        law[k, 3])
-    state_derivative(d_plant, y, tau, work, out)
+def _rhs(d_plant: TreeArrays, starts: np.ndarray, y: np.ndarray, u: np.ndarray, law: np.ndarray,
+         tau: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
+    """``x_dot`` of the plant inside its stops (:meth:`JointStops.forward_dynamics`); the state's
+    blocks start at ``starts`` (:meth:`~reorient.models.contracts.StateLayout.starts`)."""
+    joints, rates = starts[1], starts[3]
+    for k in range(u.shape[0]):
+        tau[k] = u[k] + stop_torque_one(y[joints + k], y[rates + k], law[k, 0], law[k, 1],
+                                        law[k, 2], law[k, 3])
+    state_derivative_in(d_plant, starts, y, tau, work, out)
 
 
 @numba.njit(cache=True)
 def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_table: bool,
           consts: np.ndarray, groups: np.ndarray, servo_rows: np.ndarray, motor_rows: np.ndarray,
           clip: float, law: np.ndarray, ref_row: np.ndarray, h_world: np.ndarray,
-          times: np.ndarray, due: np.ndarray, x0: np.ndarray, nwork: int, niwork: int,
-          X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray, u_prev: np.ndarray
+          starts: np.ndarray, times: np.ndarray, due: np.ndarray, x0: np.ndarray, nwork: int,
+          niwork: int, X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray, u_prev: np.ndarray
           ) -> tuple[int, int]:
     """The closed loop from ``x0`` over ``times``; fills ``X``, ``U``, ``H`` (samples),
     ``counts`` and the controller's last command ``u_prev``; returns ``(code, k)``: ``code`` 0
     for a complete run, a QP status (the state of sample ``k`` written, not its input) or
-    :data:`_NONFINITE_STATE` at sample ``k``."""
+    :data:`_NONFINITE_STATE` at sample ``k``. The state's blocks (quaternion, joints, body rate,
+    joint rates) start at ``starts`` (:meth:`~reorient.models.contracts.StateLayout.starts`)."""
     nx, nj = x0.shape[0], U.shape[1]
+    quat, joints, omega, rates, end = starts[0], starts[1], starts[2], starts[3], starts[4]
     work = workspace(plant_tree)
     qp_work, qp_iwork = np.empty(nwork), np.empty(niwork, np.int64)
     R, R3 = np.empty((3, 3)), np.empty((3, 3))
@@ -146,48 +152,49 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
     qp_out, tau = np.empty(2 * n_qp), np.empty(nj)
     k1, k2, k3, k4, y = (np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx))
     x = x0.copy()
-    _normalize(x)
+    _normalize(x, quat)
     T = times.shape[0]
     for k in range(T):
         t = times[k]
         X[k] = x
         if due[k]:
-            quat_to_matrix_into(x[:4], R)
+            quat_to_matrix_into(x[quat:joints], R)
             mode = reference_into(ref_row, t, R, theta, ref, R3)
             if mode == BODY:
                 counts[_BODY_MODE] += 1
-            servo_coordinates(servo_rows, x[4:4 + nj], x[7 + nj:], phi, phi_dot)
+            servo_coordinates(servo_rows, x[joints:omega], x[rates:end], phi, phi_dot)
             for a in range(3):
                 h_body[a] = R[0, a] * h_world[0] + R[1, a] * h_world[1] + R[2, a] * h_world[2]
             M = _table_matrix(table, phi[0], phi[1]) if use_table else locked_inertia(qp_tree, phi)
             status = control_step(M, consts, groups, mode, theta, ref, h_body, phi, phi_dot,
-                                  x[7 + nj:], servo_rows, motor_rows, clip, u_prev, counts, req, u,
+                                  x[rates:end], servo_rows, motor_rows, clip, u_prev, counts, req, u,
                                   qp_out, qp_work, qp_iwork)
             if status != STATUS_OK:
                 return status, k
         U[k] = u
-        H[k] = momentum(plant_tree, x[:4], x[4:4 + nj], x[4 + nj:7 + nj], x[7 + nj:], work)
+        H[k] = momentum(plant_tree, x[quat:joints], x[joints:omega], x[omega:rates], x[rates:end],
+                        work)
         if k == T - 1:
             break
         h = times[k + 1] - t
         # rk4_step (the compiled form of reorient.sim.integrators.rk4_step)
-        _rhs(plant_tree, x, u, law, tau, work, k1)
+        _rhs(plant_tree, starts, x, u, law, tau, work, k1)
         for a in range(nx):
             y[a] = rk4_stage(x[a], h / 2, k1[a])
-        _rhs(plant_tree, y, u, law, tau, work, k2)
+        _rhs(plant_tree, starts, y, u, law, tau, work, k2)
         for a in range(nx):
             y[a] = rk4_stage(x[a], h / 2, k2[a])
-        _rhs(plant_tree, y, u, law, tau, work, k3)
+        _rhs(plant_tree, starts, y, u, law, tau, work, k3)
         for a in range(nx):
             y[a] = rk4_stage(x[a], h, k3[a])
-        _rhs(plant_tree, y, u, law, tau, work, k4)
+        _rhs(plant_tree, starts, y, u, law, tau, work, k4)
         finite = True
         for a in range(nx):
             x[a] = rk4_combine(x[a], h, k1[a], k2[a], k3[a], k4[a])
             finite = finite and math.isfinite(x[a])
         if not finite:
             return _NONFINITE_STATE, k + 1
-        _normalize(x)
+        _normalize(x, quat)
     return STATUS_OK, T - 1
 
 
@@ -216,6 +223,10 @@ def simulate_qp(plant: FloatingBaseDynamics | JointStops, controller: QPControll
     if control_period is None:  # the QP's horizon is its period; a continuous law is not compiled
         raise InvalidParameterError("control_period", None, "a sampling period (s), a whole "
                                     "multiple of dt (use reorient.simulate for a continuous law)")
+    if tuple(b for b, _ in controller.layout.blocks) != _FLOATING_BLOCKS:
+        raise InvalidParameterError("controller.layout", controller.layout.blocks,
+                                    f"the floating layout's blocks {_FLOATING_BLOCKS}")
+    starts = controller.layout.starts()
     times = Schedule.uniform(t_final, dt).times
     due = sample_times(times, hold_period(control_period, dt))
     T, nj = len(times), len(plant.input_names)
@@ -224,7 +235,7 @@ def simulate_qp(plant: FloatingBaseDynamics | JointStops, controller: QPControll
     d = data
     code, k = _loop(d.plant_tree, d.qp_tree, d.table, d.use_table, d.consts, d.groups,
                     d.servo_rows, d.motor_rows, d.clip, d.stop_law, controller.reference.row,
-                    h_world, times, due, x, d.nwork, d.niwork, X, U, H, counts, u_prev)
+                    h_world, starts, times, due, x, d.nwork, d.niwork, X, U, H, counts, u_prev)
     controller.counts[:] = counts
     status, detail, end = Status.COMPLETED, "", T
     if code == _NONFINITE_STATE:
