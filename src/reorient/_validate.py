@@ -61,6 +61,15 @@ def real_array(field: str, value: object, shape: tuple[int | None, ...] | None =
     return a.astype(float)
 
 
+def finite_array(field: str, value: object, shape: tuple[int | None, ...] | None = None) -> np.ndarray:
+    """:func:`real_array` whose every entry is finite, else :class:`InvalidParameterError`
+    naming ``field`` (a public entry's array; kernels may propagate NaN, entries may not)."""
+    a = real_array(field, value, shape)
+    if not np.all(np.isfinite(a)):
+        raise InvalidParameterError(field, value, "finite entries")
+    return a
+
+
 def finite(field: str, value: object) -> float:
     """Return ``value`` as float, raising if it is not a real number, NaN or infinite."""
     v = real(field, value)

@@ -167,7 +167,11 @@ def absolute_angles(q: np.ndarray, theta0: np.ndarray | float) -> np.ndarray:
     q = real_array("q", q)
     if q.ndim == 0 or q.shape[-1] != 3:
         raise InvalidParameterError("q", q.shape, "(..., 3) joint angles")
-    return real_array("theta0", theta0)[..., None] + np.cumsum(q, axis=-1)
+    t0 = real_array("theta0", theta0)
+    if t0.ndim > q.ndim - 1 or np.broadcast_shapes(t0.shape, q.shape[:-1]) != q.shape[:-1]:
+        raise InvalidParameterError("theta0", t0.shape, f"a number or an array that broadcasts "
+                                    f"against q's leading axes {q.shape[:-1]}")
+    return t0[..., None] + np.cumsum(q, axis=-1)
 
 
 #: rate rows of the wheel and the links: d(pitch rate)/d(floating velocity), (4, 6)

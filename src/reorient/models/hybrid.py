@@ -45,6 +45,7 @@ import numpy as np
 from reorient._validate import (
     finite,
     inertia_matrix,
+    instance,
     nonnegative,
     positive,
     real,
@@ -213,6 +214,13 @@ def tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndar
 
     ``= [-l_B, -l_T sin phi_T, l_T cos phi_T]`` (the hybrid robot appendix, eqs. 6-7).
     """
+    instance("p", p, HybridParams)
+    return _tail_position(p, finite("phi_tail", phi_tail))
+
+
+def _tail_position(p: HybridParams, phi_tail: float) -> tuple[np.ndarray, np.ndarray]:
+    """:func:`tail_position` of a checked float (NaN propagates, as :func:`body_kinematics`
+    documents)."""
     s, c = np.sin(phi_tail), np.cos(phi_tail)
     return (np.array([-p.l_B, -p.l_T * s, p.l_T * c]),
             np.array([0.0, -p.l_T * c, -p.l_T * s]))
@@ -236,7 +244,7 @@ def body_kinematics(p: HybridParams, phi_wheels: np.ndarray, phi_tail: float) ->
     pos = np.zeros((n + 1, 3))
     dpos = np.zeros((n + 1, 3, n))  # d p_k / d phi_j
     pos[1:1 + N_WHEELS] = wheel_positions(p)
-    pos[-1], dpos[-1, :, -1] = tail_position(p, phi_tail)
+    pos[-1], dpos[-1, :, -1] = _tail_position(p, phi_tail)
     inertias = np.zeros((n + 1, 3, 3))
     spin = np.zeros((n + 1, 3, n))
     inertias[0] = p.body_inertia

@@ -65,7 +65,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from reorient._validate import finite, nonnegative, positive, real
+from reorient._validate import finite, finite_array, nonnegative, positive, real
 from reorient.errors import InvalidParameterError, InvalidTypeError, SingularityError, UnrealizableError
 
 if TYPE_CHECKING:
@@ -587,8 +587,8 @@ class DimensionlessTail:
         p = 2.0 * self.xi * self.eta
         k = np.sqrt((1.0 + p) / (1.0 - p))
         R = unwrapped_half_angle_arctan
-        t1 = np.asarray(theta_r1, dtype=float)
-        t2 = np.asarray(theta_r2, dtype=float)
+        t1 = finite_array("theta_r1", theta_r1)
+        t2 = finite_array("theta_r2", theta_r2)
         return -(t2 - t1) / 2.0 + (1.0 - 2.0 * self.xi) / np.sqrt(1.0 - p**2) * (R(k, t2) - R(k, t1))
 
 
@@ -600,7 +600,8 @@ def unwrapped_half_angle_arctan(k: ArrayLike, angle: ArrayLike) -> np.ndarray:
     ``tan(angle/2)`` passes a pole; adding ``n pi`` on the ``n``-th branch gives the
     increasing antiderivative, with ``F(angle + 2 pi) = F(angle) + pi``.
     """
-    u = np.asarray(angle, dtype=float) / 2.0
+    k = finite_array("k", k)
+    u = finite_array("angle", angle) / 2.0
     n = np.floor((u + np.pi / 2.0) / np.pi)
     u_red = u - n * np.pi  # in [-pi/2, pi/2): cos >= 0, so atan2 equals arctan(k tan u)
-    return np.arctan2(np.asarray(k) * np.sin(u_red), np.cos(u_red)) + n * np.pi
+    return np.arctan2(k * np.sin(u_red), np.cos(u_red)) + n * np.pi

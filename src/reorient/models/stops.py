@@ -61,7 +61,7 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import nonnegative, positive
+from reorient._validate import finite_array, instance, nonnegative, positive, real_array
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
 
@@ -90,13 +90,41 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     """The one-sided stop law of the module docstring, elementwise (broadcasting):
     ``+max(0, k (L - q) - c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above
     ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
-    :func:`stop_torque_one`, for this and the compiled loops."""
-    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
-                                 (q, q_dot, lower, upper, stiffness, damping)))
-    flat = [np.ascontiguousarray(a).ravel() for a in args]
+    :func:`stop_torque_one`, for this and the compiled loops.
+
+    Every argument is a real number or array (a string, a bool or a complex value raises
+    naming it); ``q`` and ``q_dot`` finite, ``lower`` and ``upper`` not NaN (infinite: no
+    stop), ``stiffness`` and ``damping`` finite and ``>= 0``; they must broadcast together."""
+    named = {"q": q, "q_dot": q_dot, "lower": lower, "upper": upper, "stiffness": stiffness,
+             "damping": damping}
+    arrays = {}
+    for name, value in named.items():
+        a = real_array(name, value)
+        bad = np.isnan(a) if name in ("lower", "upper") else ~np.isfinite(a)
+        if name in ("stiffness", "damping"):
+            bad |= a < 0.0
+        if bad.any():
+            want = "not NaN" if name in ("lower", "upper") else (
+                "finite and >= 0" if name in ("stiffness", "damping") else "finite")
+            raise InvalidParameterError(name, value, want)
+        arrays[name] = a
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
+    except ValueError:
+        raise InvalidParameterError("q", {k: a.shape for k, a in arrays.items()},
+                                    "arrays that broadcast together") from None
+    return stop_law(*(np.broadcast_to(a, shape) for a in arrays.values()))
+
+
+def stop_law(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             stiffness: np.ndarray, damping: np.ndarray) -> np.ndarray:
+    """:func:`stop_torque` of float arrays of one shape, unchecked (the plant's hot path; NaN
+    propagates as in :func:`stop_torque_one`)."""
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (q, q_dot, lower, upper,
+                                                                    stiffness, damping)]
     out = np.empty(flat[0].shape)
     _stop_torques(*flat, out)
-    return out.reshape(args[0].shape)
+    return out.reshape(np.shape(q))
 
 
 @numba.njit(cache=True)
@@ -124,7 +152,9 @@ def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.
     ``phi`` (default 0): the inertia a torque on coordinate ``j`` alone accelerates with the
     body and every other coordinate free (``M_red`` of
     :meth:`~reorient.models.contracts.ReducedModel.joint_inertia`)."""
-    phi = np.zeros(model.n_appendages) if phi is None else phi
+    instance("model", model, ReducedModel)
+    phi = np.zeros(model.n_appendages) if phi is None else finite_array(
+        "phi", phi, (model.n_appendages,))
     return 1.0 / np.diag(np.linalg.inv(model.joint_inertia(phi)))
 
 
@@ -305,7 +335,7 @@ class JointStops:
         joints and inside the limits), :func:`stop_torque`."""
         x = np.asarray(x, dtype=float)
         tau = np.zeros(self._n_inputs)
-        tau[self._u] = stop_torque(x[self._q], x[self._v], *self._law)
+        tau[self._u] = stop_law(x[self._q], x[self._v], *self._law)
         return tau
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:

@@ -17,6 +17,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from reorient._validate import finite, finite_array, instance, nonnegative
 from reorient.control._planar import Q_DOT, THETA, Q
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
@@ -36,6 +37,8 @@ STEPS = 16
 def band_excess(motor: Motor, tau: np.ndarray, speed: np.ndarray) -> np.ndarray:
     """How far ``tau`` lies outside :meth:`Motor.torque_bounds` at ``speed``, over the output
     stall torque (0 inside the band)."""
+    instance("motor", motor, Motor)
+    tau, speed = finite_array("tau", tau), finite_array("speed", speed)
     lo, hi = motor.torque_bounds(speed)
     return np.maximum(np.maximum(tau - hi, lo - tau), 0.0) / motor.output_stall_torque
 
@@ -70,6 +73,13 @@ class PlanCheck(Result):
     final_error: float
     final_joint_rate: float
     trajectory: Trajectory = field(repr=False)
+
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        for name in ("band_excess", "quadratic_band_excess", "stop_excess", "simulated_band_excess"):
+            object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
+        for name in ("final_error", "final_joint_rate"):
+            object.__setattr__(self, name, finite(name, getattr(self, name)))
 
     def to_pandas(self) -> pd.DataFrame:
         return self.trajectory.to_pandas()

@@ -35,7 +35,7 @@ import time
 import casadi as ca
 import numpy as np
 
-from reorient._validate import finite, positive, typed_args
+from reorient._validate import finite, finite_array, instance, integer, positive, typed_args
 from reorient.analysis.holonomy import body_rotation
 from reorient.control.quintic import Quintic
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
@@ -88,7 +88,13 @@ def copper_loss(motor: Motor, tau: object) -> object:
     """``P_cu = R i^2 = tau^2 w0 / (eta_g tau_s)`` (W) at the output (module docstring;
     ``i = tau / (eta_g G k)``, :meth:`reorient.motor.Motor.electrical`), for numbers, arrays or
     CasADi expressions ``tau`` (N m)."""
-    return tau**2 * motor.copper_coefficient
+    instance("motor", motor, Motor)
+    if isinstance(tau, ca.SX | ca.MX | ca.DM):  # a symbol of the transcription
+        return tau**2 * motor.copper_coefficient
+    loss = finite_array("tau", tau) ** 2 * motor.copper_coefficient
+    if not np.all(np.isfinite(loss)):
+        raise InvalidParameterError("tau", tau, "small enough that the copper loss is finite")
+    return float(loss) if loss.ndim == 0 else loss
 
 
 def _copper_cost(motor: Motor) -> ca.Function:
@@ -168,6 +174,12 @@ def quintic_guess(model: PlanarTwoBody, motor: Motor, target: float, q0: float, 
     tail dynamics eq. (9) (:meth:`PlanarTwoBody.reduced_tail_dynamics`), the duration the one at
     which the stroke's peak torque is ``beta tau_s`` or its peak speed ``w0 / 2``, whichever is
     longer, times :data:`GUESS_MARGIN`. Returns ``(T, x, u)`` on the ``2 nodes + 1`` points."""
+    instance("model", model, PlanarTwoBody)
+    instance("motor", motor, Motor)
+    target, q0, q1, h0 = (finite(k, v) for k, v in (("target", target), ("q0", q0), ("q1", q1),
+                                                     ("h0", h0)))
+    if integer("nodes", nodes) < 1:
+        raise InvalidParameterError("nodes", nodes, "an integer >= 1")
     s = np.linspace(0.0, 1.0, 2 * nodes + 1)
     q, qd, qdd = Quintic.rest_to_rest(1.0, q0, q1)(s)
     D, C, _ = model.reduced_tail_dynamics(q, qd)

@@ -15,6 +15,7 @@ import math
 
 import numpy as np
 
+from reorient._validate import typed_args
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import BipedParams, WheelParams
 from reorient.models.hybrid import TAIL_JOINT, WHEEL_JOINTS, HybridParams, wheel_positions
@@ -48,6 +49,7 @@ ROTOR_GYRATION = 0.01
 ROTOR_JOINT = "rotor"
 
 
+@typed_args
 def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
     """The planar tail paper's body + appendage: the body CoM at the root's origin, the hinge ``r`` along
     the body ``x`` axis, the appendage's CoM ``l`` along its own ``x`` axis, joint ``q`` about
@@ -78,6 +80,7 @@ def planar(model: PlanarTwoBody, motor: Motor | None = None) -> RobotSpec:
                      (AppendageGroup(PLANAR_JOINT, (PLANAR_JOINT,), motor=motor),))
 
 
+@typed_args
 def limbs(model: LimbAssemblage, motor: Motor | None = None) -> RobotSpec:
     """The motor template report's assemblage: limb ``i`` pivots about ``z`` at ``ell_i`` along the body axis,
     its CoM ``s_i l_i`` along the limb axis; all limbs are one group ``limbs`` (the
@@ -95,6 +98,7 @@ def limbs(model: LimbAssemblage, motor: Motor | None = None) -> RobotSpec:
                      (AppendageGroup("limbs", names, motor=motor),))
 
 
+@typed_args
 def hybrid(params: HybridParams, independent_wheels: bool = False) -> RobotSpec:
     """The hybrid robot appendix's robot (geometry in :mod:`reorient.models.hybrid`): tail hinge ``P =
     [-l_B, 0, 0]`` about body ``x`` with the tail CoM ``l_T`` along the tail's ``z``; wheels at
@@ -119,6 +123,7 @@ def hybrid(params: HybridParams, independent_wheels: bool = False) -> RobotSpec:
                      (*wheels, AppendageGroup(TAIL_JOINT, (TAIL_JOINT,), motor=p.tail_motor)))
 
 
+@typed_args
 def biped(params: BipedParams | None = None, wheel: WheelParams | None = None) -> RobotSpec:
     """The wheeled biped appendix's wheeled biped in flight: the wheel (mass ``m0``, inertia ``I0`` at
     the axle)

@@ -16,11 +16,20 @@ independent route to what Pinocchio computes from :meth:`RobotSpec.to_urdf`), an
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, positive
+from reorient._validate import (
+    finite,
+    finite_array,
+    inertia_matrix,
+    instance,
+    positive,
+    typed_args,
+    typed_fields,
+)
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import BodyKinematics, ReducedModel
 from reorient.motor import Motor
@@ -55,9 +64,20 @@ class TwoAxisTailParams:
     pitch_motor: Motor = field(default_factory=lambda: Motor.from_output(0.6, 25.0))
 
     def __post_init__(self) -> None:
+        typed_fields(self)
         for name in ("body_mass", "yoke_mass", "tail_mass", "l_T"):
             object.__setattr__(self, name, positive(name, getattr(self, name)))
         object.__setattr__(self, "l_B", finite("l_B", self.l_B))
+        total = self.body_mass + self.yoke_mass + self.tail_mass
+        if not math.isfinite(total):
+            heaviest = max(("body_mass", "yoke_mass", "tail_mass"), key=lambda n: getattr(self, n))
+            raise InvalidParameterError(heaviest, getattr(self, heaviest), "small enough that the "
+                                        "total mass (body, yoke and tail) is finite")
+        for name in ("l_B", "l_T"):  # m L^2 enters the locked inertia
+            value = getattr(self, name)
+            if not math.isfinite(total * value * value):
+                raise InvalidParameterError(name, value, f"small enough that (total mass) x {name}^2 "
+                                            f"is finite (total mass {total:g} kg)")
         object.__setattr__(self, "body_inertia", inertia_matrix("body_inertia", self.body_inertia,
                                                                 definite=True))
         for name in ("yoke_inertia", "tail_inertia"):
@@ -80,6 +100,13 @@ def body_kinematics(p: TwoAxisTailParams, phi: np.ndarray) -> BodyKinematics:
     ``dp_T/dpsi = -l_T e_z x (Rz Ry e_x)`` and ``dp_T/dtheta = -l_T Rz (e_y x Ry e_x)``;
     the yoke spins at ``psi_dot e_z`` and the tail at ``psi_dot e_z + theta_dot Rz(psi) e_y``.
     """
+    instance("p", p, TwoAxisTailParams)
+    return _body_kinematics(p, finite_array("phi", phi, (2,)))
+
+
+def _body_kinematics(p: TwoAxisTailParams, phi: np.ndarray) -> BodyKinematics:
+    """:func:`body_kinematics` of a checked ``(2,)`` float ``phi`` (NaN propagates: the reduced
+    model's kernel)."""
     psi, theta = (float(v) for v in phi)
     Rz, Ry = rot_z(psi), rot_y(theta)
     RT = Rz @ Ry
@@ -111,9 +138,10 @@ class TwoAxisTail(ReducedModel):
         self.params = params
 
     def mass_matrix(self, phi: np.ndarray) -> np.ndarray:
-        return body_kinematics(self.params, self._check_phi(phi)).locked_inertia()
+        return _body_kinematics(self.params, self._check_phi(phi)).locked_inertia()
 
 
+@typed_args
 def two_axis_tail(params: TwoAxisTailParams | None = None) -> RobotSpec:
     """The robot as a :class:`~reorient.robot.spec.RobotSpec`: ``body`` (root), ``tail_yoke``
     on ``tail_yaw`` (about ``z`` at the hinge), ``tail`` on ``tail_pitch`` (about the yoke's

@@ -39,6 +39,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from reorient._validate import finite, finite_array
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.robot.bodies import DescriptionWarning
@@ -80,13 +81,14 @@ class UrdfTree:
 
 
 def format_number(x: float) -> str:
-    """Shortest text that reads back as the same double (URDF and MJCF attributes)."""
-    return repr(float(x))
+    """Shortest text that reads back as the same double (URDF and MJCF attributes); ``x`` a
+    finite real number."""
+    return repr(finite("x", x))
 
 
 def format_vector(v: Sequence[float]) -> str:
-    """Numbers of :func:`format_number`, space-separated."""
-    return " ".join(format_number(x) for x in v)
+    """Numbers of :func:`format_number`, space-separated; ``v`` a 1-D array of finite reals."""
+    return " ".join(repr(x) for x in finite_array("v", v, (None,)).tolist())
 
 
 def _text(path_or_text: str | Path) -> str:

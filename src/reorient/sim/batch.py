@@ -18,12 +18,12 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import nonnegative, positive, real_array
+from reorient._validate import integer, nonnegative, positive, real_array
 from reorient.control.feedback import BodyAngleController, TailAngleController
 from reorient.control.motor_limits import SATURATION_RTOL, MotorLimited
 from reorient.control.quintic import Quintic
 from reorient.control.switched import BodyPD, EventSwitchedBangBang, TimeSwitchedBangBang
-from reorient.errors import InvalidParameterError, SingularityError
+from reorient.errors import InvalidParameterError, InvalidTypeError, SingularityError
 from reorient.models.contracts import Plant
 from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor
@@ -157,6 +157,12 @@ def compile_controller(controller: Any, n: int) -> CompiledController | None:
     ``TimeSwitchedBangBang``, ``EventSwitchedBangBang``, ``TailAngleController`` and
     ``BodyAngleController`` tracking a :class:`~reorient.control.Quintic` of a planar model,
     each bare or in a ``MotorLimited`` (bang-bang: bare)."""
+    if integer("n", n) < 1:
+        raise InvalidParameterError("n", n, "an integer >= 1")
+    for i, law in enumerate(controller if isinstance(controller, Sequence) else (controller,)):
+        if not callable(law):
+            field = f"controller[{i}]" if isinstance(controller, Sequence) else "controller"
+            raise InvalidTypeError(field, law, f"a control law u(t, x), not {type(law).__name__}")
     if not isinstance(controller, Sequence):  # one law for all: its rows, repeated
         part = _one(controller)
         if part is None:
@@ -166,7 +172,7 @@ def compile_controller(controller: Any, n: int) -> CompiledController | None:
         return CompiledController(part[0], part[1], P, np.tile(part[3], (n, 1)))
     laws = list(controller)
     if len(laws) != n:
-        raise InvalidParameterError("controllers", len(laws), f"one controller or {n}")
+        raise InvalidParameterError("controller", len(laws), f"one controller or {n}")
     parts = [_one(c) for c in laws]
     if any(p is None for p in parts) or len({(p[0], p[1]) for p in parts if p}) != 1:
         return None

@@ -43,6 +43,7 @@ import mujoco
 import numpy as np
 from mujoco import rollout as mj_rollout
 
+from reorient._validate import typed_args
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
 from reorient.models.hybrid import HybridParams
@@ -84,6 +85,7 @@ PLANAR_ROOT = ("x", "y", "theta")
 
 
 
+@typed_args
 def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
     """MJCF text of the planar system (:func:`reorient.robot.builders.planar` written with a
     planar root: slides ``x``, ``y`` and hinge ``theta``), RK4 at step ``dt``; the model's stops
@@ -91,6 +93,7 @@ def planar_mjcf(model: PlanarTwoBody, dt: float = 1e-3) -> str:
     return builders.planar(model).to_mjcf(dt, planar_root=PLANAR_ROOT, stops=model.limits is not None)
 
 
+@typed_args
 def planar_engine(model: PlanarTwoBody, dt: float = 1e-3) -> PlanarChain:
     """:func:`planar_mjcf` as an engine in ``PlanarTwoBody``'s layout ``[theta, q, theta_dot,
     q_dot]``; the slides ``x``, ``y`` put the system CoM at rest at the origin."""
@@ -98,6 +101,7 @@ def planar_engine(model: PlanarTwoBody, dt: float = 1e-3) -> PlanarChain:
                        PlanarTwoBody.input_names, centred=PLANAR_ROOT[:2])
 
 
+@typed_args
 def planar_rollout(model: PlanarTwoBody, controller: Controller, x0: np.ndarray,
                    t_final: float, dt: float = 1e-3) -> tuple[np.ndarray, np.ndarray]:
     """Closed-loop MuJoCo run; ``controller(t, x)`` (an array or a number) is sampled once per
@@ -110,6 +114,7 @@ def planar_rollout(model: PlanarTwoBody, controller: Controller, x0: np.ndarray,
     return traj.t, traj.x
 
 
+@typed_args
 def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.ndarray,
                            dt: float = 1e-3, nthread: int = 1) -> np.ndarray:
     """Open-loop batch in MuJoCo's threaded ``rollout``: ``x0`` (N, 4), ``controls`` (N, n_steps).
@@ -132,11 +137,13 @@ def planar_open_loop_batch(model: PlanarTwoBody, x0: np.ndarray, controls: np.nd
 # ---------------------------------------------------------------------------------------
 # 3-D floating-base trees from URDF (the hybrid robot of the hybrid robot appendix)
 
+@typed_args
 def urdf_joint_names(urdf: str) -> tuple[str, ...]:
     """The moving joints of a URDF in Pinocchio's order (:attr:`RobotSpec.moving_joints`)."""
     return RobotSpec.from_urdf(urdf).moving_joints
 
 
+@typed_args
 def floating_urdf_mjcf(urdf: str, dt: float = 1e-3, gravity: float = 0.0,
                        name: str | None = None) -> str:
     """MJCF of a URDF tree with a free joint on its root link and every joint moving: the one
@@ -159,6 +166,7 @@ class RawImportError(InvalidParameterError):
     available for it)."""
 
 
+@typed_args
 def raw_urdf_mjcf(spec: RobotSpec, dt: float = 1e-3, stops: bool | JointStops = False) -> str:
     """MJCF of ``spec``'s own URDF file (:attr:`RobotSpec.source`) through MuJoCo's **own URDF
     import** (``mujoco.MjSpec.from_string``), not this package's writer: the independent
@@ -258,12 +266,14 @@ def _one_line(exc: Exception) -> str:
     return "; ".join(part.strip() for part in str(exc).splitlines() if part.strip())
 
 
+@typed_args
 def raw_urdf_engine(spec: RobotSpec, dt: float = 1e-3,
                     stops: bool | JointStops = False) -> FloatingTree:
     """:class:`FloatingTree` of :func:`raw_urdf_mjcf` in the layout of :meth:`RobotSpec.plant`."""
     return FloatingTree(raw_urdf_mjcf(spec, dt, stops), spec.plant_joints)
 
 
+@typed_args
 def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> str:
     """MJCF of the hybrid tail + wheel robot (the hybrid robot appendix) from its description
     (:func:`reorient.robot.builders.hybrid`): the geometry and inertias Pinocchio reads from
@@ -273,6 +283,7 @@ def hybrid_mjcf(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) ->
     return builders.hybrid(params).to_mjcf(dt, gravity)
 
 
+@typed_args
 def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarray,
                      t_final: float, dt: float | None = None,
                      control_period: float | None = None) -> Trajectory:
@@ -283,6 +294,7 @@ def floating_rollout(engine: FloatingTree, controller: Controller, x0: np.ndarra
     return drive(engine, controller, x0, t_final, dt, control_period)
 
 
+@typed_args
 def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
     """Open-loop replay of a recorded run: from ``trajectory.x[0]``, step ``k`` of length
     ``t[k+1] - t[k]`` applies the recorded ``trajectory.u[k]`` (the held input of that step,
@@ -300,18 +312,21 @@ def floating_replay(engine: FloatingTree, trajectory: Trajectory) -> Trajectory:
     return run(engine, inputs, x0, Schedule(trajectory.t)).trajectory(engine)
 
 
+@typed_args
 def hybrid_engine(params: HybridParams, dt: float = 1e-3, gravity: float = 0.0) -> FloatingTree:
     """:class:`FloatingTree` of :func:`hybrid_mjcf`, joints in the description's order
     (``tail, wheel_1..4``, those of its plant)."""
     return FloatingTree.from_spec(builders.hybrid(params), dt, gravity)
 
 
+@typed_args
 def hybrid_rollout(params: HybridParams, controller: Controller, x0: np.ndarray, t_final: float,
                    dt: float = 1e-3, control_period: float | None = None) -> Trajectory:
     """Closed-loop MuJoCo run of the hybrid robot (see :func:`floating_rollout`)."""
     return floating_rollout(hybrid_engine(params, dt), controller, x0, t_final, dt, control_period)
 
 
+@typed_args
 def hybrid_replay(params: HybridParams, trajectory: Trajectory) -> Trajectory:
     """Open-loop MuJoCo replay of a hybrid-robot run, e.g. ``falling(...).run("hybrid")
     .trajectory`` (see :func:`floating_replay`); the step is the run's first step."""
@@ -322,6 +337,7 @@ def hybrid_replay(params: HybridParams, trajectory: Trajectory) -> Trajectory:
 # ---------------------------------------------------------------------------------------
 # the wheeled biped in flight (the wheeled biped appendix)
 
+@typed_args
 def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
     """MJCF of :class:`~reorient.models.biped.FlightModel`: its description
     (:func:`reorient.robot.builders.biped`) as a planar chain in ``x-y`` with the wheel on
@@ -333,6 +349,7 @@ def biped_flight_mjcf(model: FlightModel, dt: float = 1e-3) -> str:
         dt, gravity=(0.0, -model.gravity, 0.0), planar_root=FLOATING_COORDINATES[:3])
 
 
+@typed_args
 def biped_flight_rollout(model: FlightModel, controller: Controller, x0: np.ndarray,
                          t_final: float, dt: float = 1e-3,
                          control_period: float | None = None) -> Trajectory:
