@@ -22,7 +22,7 @@ from reorient.errors import InvalidParameterError
 from reorient.models.stops import STOP_STEP_LIMIT, JointStops
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, FixedBaseError, RobotSpec, UnphysicalBodyError
-from reorient.scenarios.fall import FallOptions
+from reorient.scenarios.fall import DEFAULT_STEP, FallOptions, fall_step
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file(
     "cmeel.prefix/share/example-robot-data/robots")))
@@ -63,15 +63,15 @@ class Case:
 
     @property
     def dt(self) -> float:
-        """The fall's step: the default 1 ms, halved until every stop takes it
-        (:func:`reorient.models.stops.check_step`: a stop that holds a strong motor on a light
-        link rings fast)."""
+        """The fall's step: the default (:func:`reorient.scenarios.fall.fall_step`, 1 ms halved
+        until every stop resolves: a stop that holds a strong motor on a light link rings fast)."""
+        return fall_step(FallOptions(self.spec))
+
+    @property
+    def refused_at_default(self) -> bool:
+        """A stop of this robot rings too fast for 1 ms (:func:`reorient.models.stops.check_step`)."""
         stops = JointStops.from_spec(self.spec).stops if self.spec is not None else ()
-        fastest = max((s.frequency for s in stops), default=0.0)
-        dt = FallOptions.dt
-        while fastest * dt > STOP_STEP_LIMIT:
-            dt /= 2.0
-        return dt
+        return any(s.frequency * DEFAULT_STEP > STOP_STEP_LIMIT for s in stops)
 
 
 def case(path: Path) -> Case:

@@ -112,14 +112,19 @@ def test_quadruped_levels_a_small_tilt_and_runs_out_of_joint_range_on_a_large_on
     small = falling(quadruped, height=1.0, initial_attitude=(0.0, math.radians(-10), math.radians(20)),
                     configurations=("all",), validate=True)
     assert np.abs(np.degrees(small.touchdown_error[1:])).max() < 0.1
-    large = falling(quadruped, height=1.0, configurations=("all",), validate=True)
+    large = falling(quadruped, height=1.0, configurations=("all",))
     run = large.run("all")
     # legs at their stops before a 60 deg roll / -40 deg pitch release is corrected (a finding:
     # a per-step QP cannot plan the cyclic strokes that would do more)
     assert np.abs(np.degrees(large.touchdown_error[1:])).max() > 5.0
     assert min(run.limit_margin.values()) < 0.0 and run.counters["beyond stop"] > 0
-    # ... yet resting on compliant stops in both engines, the fall is the same in MuJoCo
-    assert run.mujoco_difference < math.radians(1e-3)
+    # ... yet resting on compliant stops in both engines, the fall is the same in MuJoCo. Our
+    # steps are cut where a stop's contact changes, MuJoCo's are not: at 1 ms MuJoCo's own step
+    # error through the slams is 0.012 deg (ours 0.0018 deg from 1/32 ms); at 1/8 ms the
+    # engines agree to 6e-4 deg
+    fine = falling(quadruped, height=1.0, configurations=("all",), validate=True, dt=1e-3 / 8)
+    assert fine.run("all").mujoco_difference < math.radians(1e-3)
+    assert np.degrees(np.abs(fine.touchdown_error - large.touchdown_error)).max() < 0.01
 
 
 def test_humanoid_arms_and_torso():
@@ -131,8 +136,9 @@ def test_humanoid_arms_and_torso():
         dataclasses.replace(g, motor=Motor.from_output(spec.joint(g.joints[0]).effort,
                                                        spec.joint(g.joints[0]).velocity))
         for g in spec.appendages))
+    # validated at 1/8 ms: MuJoCo does not cut its steps at a stop's contact (see above)
     r = falling(spec, height=1.0, initial_attitude=(0.0, math.radians(-5), math.radians(10)),
-                configurations=("all",), validate=True)
+                configurations=("all",), validate=True, dt=1e-3 / 8)
     run = r.run("all")
     assert run.mujoco_difference < math.radians(1e-3)
     start = np.abs(np.radians([-5, 10])).max()

@@ -445,10 +445,10 @@ def test_every_example_robot_loads_or_is_refused_for_a_stated_reason():
     assert refused == REFUSED
     loaded = [c for c in cases.values() if c.spec is not None]
     assert len(loaded) == 69 - len(REFUSED) == 52
-    shorter = {c.name: c.dt for c in loaded if c.dt < FallOptions.dt}
+    shorter = {c.name for c in loaded if c.refused_at_default}
     # a stop holding a strong motor on a light link needs a shorter step (refused at 1 ms): the
     # Allegro fingers, and the robots whose URDF efforts are 1000 N m placeholders
-    assert set(shorter) == {"allegro_hand_description/urdf/allegro_left_hand.urdf",
+    assert shorter == {"allegro_hand_description/urdf/allegro_left_hand.urdf",
                             "allegro_hand_description/urdf/allegro_right_hand.urdf",
                             "bolt_description/robots/bolt.urdf",
                             "finger_edu_description/robots/finger_edu.urdf",
@@ -559,6 +559,32 @@ def test_an_animation_failure_keeps_the_rest_of_the_report(tmp_path, monkeypatch
 
 
 # -- an accuracy flag relative to the motion ----------------------------------------------------
+
+@pytest.mark.parametrize("name", ["go2", "a1", "solo12"])
+def test_a_default_quadruped_fall_is_completed_and_converged(name):
+    """Issue 21's bar: every leg joint a group (Go2 and A1 with their URDF motors, Solo12 with
+    its real 2.7 N m ones), a default fall is COMPLETED and lands within 0.01 deg of the same
+    fall at an eighth of its step. The default step is the robot's (fall_step: the calves'
+    stops ring at 1323 and 944 rad/s, so 0.25 ms); the steps are cut where a stop's contact
+    changes. Measured: Go2 3.4e-5 deg, A1 9.5e-4 deg, Solo12 5e-8 deg (before: at 1 ms, Go2
+    INACCURATE 0.0115 deg, A1 INACCURATE 1.05 deg and not converging to 1/64 ms)."""
+    legs = {"go2": ("go2_description/urdf/go2.urdf", ("hip", "thigh", "calf"), "_joint"),
+            "a1": ("a1_description/urdf/a1.urdf", ("hip", "thigh", "calf"), "_joint"),
+            "solo12": ("solo_description/robots/solo12.urdf", ("HAA", "HFE", "KFE"), "")}[name]
+    path, kinds, tail = legs
+    sides = ("FL", "FR", "HL", "HR") if name == "solo12" else ("FL", "FR", "RL", "RR")
+    spec = load(ROBOTS / path, [f"{leg}_{k}{tail}" for leg in sides for k in kinds])
+    joints = {j.name: j for j in spec.joints}
+    spec = dataclasses.replace(spec, appendages=tuple(dataclasses.replace(g, motor=(
+        Motor.from_output(2.7, 30.0) if name == "solo12" else
+        Motor.from_output(g.urdf_limits(joints).effort, g.urdf_limits(joints).velocity)))
+        for g in spec.appendages))
+    s = fall_setup(spec, configurations=("all",))
+    run = s.run("all")
+    assert run.trajectory.status.name == "COMPLETED"
+    fine = falling(spec, configurations=("all",), dt=s.dt / 8).run("all")
+    assert np.degrees(np.abs(run.touchdown_error - fine.touchdown_error)).max() < 0.01
+
 
 def test_the_drift_guard_measures_against_the_momentum_the_motion_moves():
     # Solo12 with its real motors (2.7 N m; its URDF says 1000): a default fall COMPLETES, and

@@ -57,9 +57,9 @@ def test_run_writes_the_report_folder_and_prints_one_json_object(tmp_path, capsy
 
 def test_a_flagged_run_says_so_at_the_top(tmp_path, capsys):
     """Unitree Go2 from its URDF, every leg joint a group with its URDF motor, its calves
-    starting on their stops: at dt = 1 ms the drift is 1.3e-4 of the momentum the legs move,
-    over the fall's tolerance (the touchdown attitude is 0.01 deg off the one at an eighth of
-    the step): INACCURATE."""
+    starting on their stops, at dt = 1 ms given in the file (its default is 0.25 ms, which its
+    calves' stops need): the drift is 1.0e-4 of the momentum the legs move, over the fall's
+    tolerance: INACCURATE."""
     from importlib.metadata import distribution
 
     robots = Path(str(distribution("example-robot-data").locate_file(
@@ -68,7 +68,7 @@ def test_a_flagged_run_says_so_at_the_top(tmp_path, capsys):
     groups = "".join(f'[[robot.appendages]]\nname = "{j}"\njoints = ["{j}"]\n' for j in legs)
     motors = "".join(f"[motors.{j}]\nfrom_urdf = true\n" for j in legs)
     text = (f'[robot]\nbuilder = "urdf"\nurdf = "{robots}/go2_description/urdf/go2.urdf"\n{groups}'
-            f'{motors}[task]\nscenario = "fall"\nconfigurations = ["all"]\n')
+            f'{motors}[task]\nscenario = "fall"\nconfigurations = ["all"]\n[simulation]\ndt = 0.001\n')
     (tmp_path / "coarse.toml").write_text(text)
     out = tmp_path / "out"
     assert main(["run", str(tmp_path / "coarse.toml"), "--out", str(out)]) == 1

@@ -166,11 +166,8 @@ def test_custom_stops_are_copied_to_mujoco():
     assert abs(mj.x[-1, iq] - s.upper - want) <= STATIC * want
 
 
-@pytest.fixture(scope="module")
-def slam():
-    """The hybrid robot tumbling, the tail motor at stall from 0 rad (it hits the upper stop
-    at ~27 rad/s after ~0.14 s and is held there), the wheels torqued: plant and MuJoCo."""
-    plant = HYBRID.plant(stops=True)
+def _slam_inputs(plant):
+    """The slam's torques (the tail at stall, the wheels torqued) and its initial state."""
     inner = plant.plant
     n = len(inner.joint_names)
     rng = np.random.default_rng(7)
@@ -181,6 +178,16 @@ def slam():
 
     x0 = inner.initial_state(np.array([0.9, 0.1, -0.3, 0.2]), np.zeros(n), np.zeros(n),
                              h_world=np.array([0.01, -0.02, 0.03]))
+    return torque, x0
+
+
+@pytest.fixture(scope="module")
+def slam():
+    """The hybrid robot tumbling, the tail motor at stall from 0 rad (it hits the upper stop
+    at ~27 rad/s after ~0.14 s and is held there), the wheels torqued: plant and MuJoCo."""
+    plant = HYBRID.plant(stops=True)
+    inner = plant.plant
+    torque, x0 = _slam_inputs(plant)
     stop = plant.stops[0]
     events = [joint_limit(inner.layout.index("tail"), stop.lower, stop.upper, terminal=False)]
     native = simulate(plant, torque, x0, 0.4, dt=DT, control_period=DT, events=events)
@@ -191,28 +198,52 @@ def slam():
 def test_mujoco_hits_the_stop_when_the_plant_does(slam):
     _, native, mj = slam
     assert len(native.events) >= 1 and len(mj.events) == len(native.events)
-    for a, b in zip(native.events, mj.events, strict=True):
-        assert abs(a.t - b.t) <= DT  # the brief's bound; in fact within ~1e-12 s
     assert abs(native.events[0].t - mj.events[0].t) <= 1e-9
 
 
-def test_mujoco_follows_the_plant_through_the_impact(slam):
-    # before the stop: the engines agree to ENGINE. From it on the contact models differ at
-    # order d = STOP_IMPEDANCE (module docstring of reorient.robot.mjcf), so the joint angle
-    # and the attitude stay within d times the deepest penetration
+def test_steps_cut_at_contact_follow_the_adaptive_oracle_through_the_slam(slam):
+    """Our RK4 cuts its steps where the stop's contact changes (models/stops.py, "Steps cut at
+    contact"); scipy's DOP853 with error control (1e-11), no cuts, is the oracle. The tail's
+    way out of its stop (the second crossing) is within 1e-4 s of it (measured 2.8e-5 s) and
+    the tail angle within 1e-4 rad (5.4e-5): an uncut fixed step, ours before and MuJoCo's,
+    put the crossing 8.6 ms early. MuJoCo converges to the same motion as its own step
+    shrinks: its gap at DT / 16 is under a tenth of that at DT (0.0093 -> 5.6e-4 rad)."""
     plant, native, mj = slam
     inner, stop = plant.plant, plant.stops[0]
     iq = inner.layout.index("tail")
-    assert np.array_equal(native.t, mj.t)
+    torque, x0 = _slam_inputs(plant)
+    events = [joint_limit(iq, stop.lower, stop.upper, terminal=False)]
+    oracle = simulate(JointStopsUncut(plant), torque, x0, 0.4, dt=DT, control_period=DT,
+                      events=events, integrator="adaptive")
+    assert len(oracle.events) == len(native.events) >= 2
+    for a, b in zip(native.events, oracle.events, strict=True):
+        assert abs(a.t - b.t) <= 1e-4
+    assert np.abs(native.x[:, iq] - oracle.x[:, iq]).max() <= 1e-4
+    assert attitude_gap(native.x[:, :4], oracle.x[:, :4]).max() <= 2e-4
     hit = int(np.searchsorted(native.t, native.events[0].t))
     scale = np.maximum(1.0, np.abs(native.x).max(axis=0))
-    assert np.all(np.abs(mj.x[:hit] - native.x[:hit]) <= ENGINE * scale)
-    deepest = (native.x[:, iq] - stop.upper).max()
-    assert deepest > 0.02  # a hard slam
-    bound = STOP_IMPEDANCE * deepest
-    assert np.abs(mj.x[hit:, iq] - native.x[hit:, iq]).max() <= bound
-    gap = attitude_gap(native.x[:, :4], mj.x[:, :4])
-    assert gap[:hit].max() <= ENGINE and gap[hit:].max() <= bound
+    assert np.all(np.abs(mj.x[:hit] - native.x[:hit]) <= ENGINE * scale)  # before the stop
+    coarse = np.abs(mj.x[:, iq] - oracle.x[:, iq]).max()
+    fine_engine = FloatingTree(HYBRID.to_mjcf(DT / 16, stops=True), HYBRID.driven_joints)
+    fine = drive(fine_engine, torque, x0, 0.4, DT / 16, DT, events).x[::16]
+    assert np.abs(fine[:, iq] - oracle.x[:, iq]).max() < 0.1 * coarse
+
+
+class JointStopsUncut:
+    """A plant with stops seen through its plain law only (no ``contact_modes``): what an
+    engine integrates without cutting its steps."""
+
+    def __init__(self, stops: Plant) -> None:
+        self._stops = stops
+        self.state_names, self.input_names = stops.state_names, stops.input_names
+        self.normalize_state = stops.normalize_state
+
+    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+        return self._stops.forward_dynamics(x, u)
+
+    def momentum(self, x: np.ndarray) -> np.ndarray:
+        return self._stops.momentum(x)
+
 
 
 @pytest.mark.parametrize(("name", "spec"), LIMITED, ids=[c[0] for c in LIMITED])

@@ -48,7 +48,20 @@ as well) and the contact lasts a few steps. Measured on the hybrid robot's tail 
 stop at 29 rad/s: at RK4 1 ms the step that meets the stop errs by ~3e-3 rad in the tail
 angle and the momentum moves by ~3e-5 kg m^2/s (the drift guard flags the run INACCURATE);
 the adaptive integrator conserves it to ~1e-14 and agrees with RK4 at 20 us to ~1e-4 rad.
-Run a slam that matters adaptively, or at the step the drift guard suggests.
+
+**Steps cut at contact.** That kink is what a fixed step cannot follow: on A1's legs (every
+leg joint a group, its URDF motors, calves starting on their stops) a fall's touchdown attitude
+at 1, 1/2, ..., 1/64 ms wandered by 0.02-1 deg without converging, while the same fall without
+stops converged to 5e-7 deg at 1 ms. So an engine integrates each stop on one branch of its law
+at a time (:func:`stop_mode`: pushing from below, from above, or not at all;
+:func:`stop_branch`: that branch's torque, continued smoothly), and where a step's end is on
+another branch it bisects for the change (to :data:`EVENT_TOL` of the step) and steps to it
+first, then on, up to :data:`MAX_EVENTS` changes a step
+(:meth:`JointStops.contact_modes`, :meth:`reorient.sim.loop.PlantEngine.step`, the compiled
+fall's ``_step``). Each piece is smooth, so RK4 keeps its order through a contact: A1's fall then
+converges (1 ms 0.034 deg, 0.5 ms 0.0036 deg, 0.25 ms 9e-4 deg from 1/16 ms). MuJoCo's twin does
+not cut its steps, so its difference to our engine on a fall that slams a stop is MuJoCo's own
+step error there.
 """
 
 from __future__ import annotations
@@ -82,6 +95,17 @@ STOP_DEFLECTION = math.radians(1.0)
 STOP_STEP_LIMIT = 2.0
 #: the stop law's ``[lower, upper, stiffness, damping]`` of a joint without stops
 NO_STOP = (-math.inf, math.inf, 0.0, 0.0)
+#: the longest step a fall takes by default, as ``omega_n dt`` of its fastest stop
+#: (:func:`resolving_step`): RK4's relative error on the stop's mode, ``(omega_n dt)^5 / 120``,
+#: is then 1e-4 a step. Measured with the steps cut at contact: A1's fall at ``omega_n dt =
+#: 0.47`` drifts 1.1e-5 of its motion (over the fall's 1e-5) and lands 0.0036 deg from 1/16
+#: ms; at 0.24, 9e-7 and 9e-4 deg
+STOP_ACCURACY = 0.4
+#: a change of a stop's contact branch inside a step is located to this fraction of the
+#: step's remaining length (bisection; module docstring, "Steps cut at contact")
+EVENT_TOL = 1e-12
+#: most contact changes located in one step; a step with more takes its rest unsplit
+MAX_EVENTS = 16
 
 
 def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndarray | float,
@@ -110,6 +134,49 @@ def stop_torque_one(q: float, q_dot: float, lower: float, upper: float, stiffnes
         push = stiffness * (q - upper) + damping * q_dot
         return 0.0 if push <= 0.0 else -push
     return 0.0
+
+
+@numba.njit(cache=True)
+def stop_mode(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
+              damping: float) -> int:
+    """Which branch of :func:`stop_torque_one` acts: ``+1`` pushing down from the upper stop,
+    ``-1`` pushing up from the lower one, ``0`` none (inside, or past a stop moving out faster
+    than its spring pushes). The law is smooth on each branch; a fixed step that straddles a
+    change of branch is first order (the damper's jump on contact), so the compiled fall cuts
+    its steps there (:mod:`reorient.sim.floating_loop`)."""
+    if q < lower:
+        return -1 if stiffness * (lower - q) - damping * q_dot > 0.0 else 0
+    if q > upper:
+        return 1 if stiffness * (q - upper) + damping * q_dot > 0.0 else 0
+    return 0
+
+
+@numba.njit(cache=True)
+def stop_branch(mode: int, q: float, q_dot: float, lower: float, upper: float,
+                stiffness: float, damping: float) -> float:
+    """The stop torque of branch ``mode`` (:func:`stop_mode`), continued smoothly past where
+    the branch ends: ``stop_branch(stop_mode(...), ...)`` is :func:`stop_torque_one`."""
+    if mode > 0:
+        return -(stiffness * (q - upper) + damping * q_dot)
+    if mode < 0:
+        return stiffness * (lower - q) - damping * q_dot
+    return 0.0
+
+
+@numba.njit(cache=True)
+def _branch_torques(modes: np.ndarray, q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray,
+                    upper: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
+                    out: np.ndarray) -> None:
+    for i in range(q.shape[0]):
+        out[i] = stop_branch(modes[i], q[i], q_dot[i], lower[i], upper[i], stiffness[i],
+                             damping[i])
+
+
+@numba.njit(cache=True)
+def _stop_modes(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
+    for i in range(q.shape[0]):
+        out[i] = stop_mode(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
 
 
 @numba.njit(cache=True)
@@ -183,6 +250,18 @@ def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
                 f"rings at omega_n = {s.frequency:.4g} rad/s (stiffness {s.stiffness:.4g} on an "
                 f"effective inertia {s.inertia:.3g}, holding its motor within "
                 f"{math.degrees(STOP_DEFLECTION):g} deg)")
+
+
+def resolving_step(stops: Sequence[Stop], longest: float) -> float:
+    """``longest`` (s) halved until every stop of ``stops`` has ``omega_n dt <=``
+    :data:`STOP_ACCURACY`: the step a fall takes unless given one (a stop that holds a strong
+    motor on a light link rings fast; halving keeps a control period that is a multiple of
+    ``longest`` a multiple of the step)."""
+    dt = positive("longest", longest)
+    fastest = max((s.frequency for s in stops), default=0.0)
+    while fastest * dt > STOP_ACCURACY:
+        dt /= 2.0
+    return dt
 
 
 def joint_torques(spec: RobotSpec) -> dict[str, float]:
@@ -308,10 +387,31 @@ class JointStops:
         tau[self._u] = stop_torque(x[self._q], x[self._v], *self._law)
         return tau
 
-    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def contact_modes(self, x: np.ndarray) -> np.ndarray:
+        """Each stop's contact branch at state ``x`` (:func:`stop_mode`: +1, -1 or 0), in
+        :attr:`stops` order: an engine cuts its step where these change (module docstring,
+        "Steps cut at contact"; :meth:`reorient.sim.loop.PlantEngine.step`)."""
+        x = np.asarray(x, dtype=float)
+        out = np.empty(len(self.stops), np.int64)
+        _stop_modes(x[self._q], x[self._v], *self._law, out)
+        return out
+
+    def forward_dynamics(self, x: np.ndarray, u: np.ndarray,
+                         modes: np.ndarray | None = None) -> np.ndarray:
         """The inner plant's ``x_dot`` under ``u`` plus the stop torques; with no stop engaged
-        the inner plant sees ``u`` itself (the same ``x_dot`` to the bit)."""
-        tau = self.stop_torques(x)
+        the inner plant sees ``u`` itself (the same ``x_dot`` to the bit). With ``modes``
+        (:meth:`contact_modes`) each stop stays on that branch of its law, continued smoothly
+        (:func:`stop_branch`): the vector field an engine integrates between contact changes."""
+        if modes is None:
+            tau = self.stop_torques(x)
+        else:
+            x = np.asarray(x, dtype=float)
+            tau = np.zeros(self._n_inputs)
+            if self.stops:
+                branch = np.empty(len(self.stops))
+                _branch_torques(np.asarray(modes, dtype=np.int64), x[self._q], x[self._v],
+                                *self._law, branch)
+                tau[self._u] = branch
         if not tau.any():
             return self.plant.forward_dynamics(x, u)
         return self.plant.forward_dynamics(x, np.asarray(u, dtype=float) + tau)

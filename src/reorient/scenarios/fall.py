@@ -62,7 +62,13 @@ from reorient.errors import InvalidParameterError
 from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import JointStops, check_step, joint_torques, spec_limits
+from reorient.models.stops import (
+    JointStops,
+    check_step,
+    joint_torques,
+    resolving_step,
+    spec_limits,
+)
 from reorient.motor import Motor
 from reorient.results import Result
 from reorient.robot import RobotSpec, builders
@@ -91,6 +97,9 @@ ALL = "all"
 #: error from a momentum error ``dh`` grows as ``dh / A`` over the flight, the motion's as
 #: ``|B phi_dot| / A``: this is about the attitude error relative to the motion (module docstring)
 FALL_DRIFT_TOL = 1e-5
+#: the longest step a fall takes unless given one (s): RK4 at 1 ms, halved for a robot whose
+#: fastest stop needs it (:func:`fall_step`)
+DEFAULT_STEP = 1e-3
 #: the least motion momentum a drift is measured against (kg m^2/s): a fall that moves nothing
 MOTION_FLOOR = 1e-12
 #: how a fall is simulated: the compiled closed loop (:func:`reorient.sim.floating_loop.simulate_qp`)
@@ -108,7 +117,8 @@ class FallOptions:
     ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
     angular velocity ``omega^B`` (rad/s) with the appendages at rest; ``configurations`` the
     configuration names (module docstring; empty: the default set). ``dt`` is the RK4 step
-    (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
+    (s; None, the default: :data:`DEFAULT_STEP` halved until the robot's fastest stop resolves,
+    :func:`fall_step`), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
     the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
     minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
     configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`); ``initial_shape``
@@ -123,7 +133,7 @@ class FallOptions:
     initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0))
     initial_rate: Sequence[float] = (0.0, 0.0, 0.0)
     configurations: Sequence[str] = ()
-    dt: float = 1e-3
+    dt: float | None = None
     control_period: float = 2e-3
     gain: float = 15.0
     reference_fraction: float = 0.75
@@ -140,12 +150,12 @@ class FallOptions:
         if not (self.robot is None or isinstance(self.robot, RobotSpec | HybridParams)):
             raise InvalidParameterError("robot", self.robot, "a RobotSpec or HybridParams")
         positive("height", self.height)
-        positive("dt", self.dt)
         positive("control_period", self.control_period)
-        ratio = self.control_period / self.dt
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise InvalidParameterError("control_period", self.control_period,
-                                        f"a whole multiple of dt = {self.dt:g} s")
+        if self.dt is not None:
+            positive("dt", self.dt)
+        # the chosen step (fall_step) halves the longest one, so this covers it too
+        _check_period(self.control_period, self.dt if self.dt is not None
+                      else min(DEFAULT_STEP, self.control_period))
         in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
@@ -235,6 +245,26 @@ def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
         while len(_KITS) > _KITS_KEPT:
             del _KITS[next(iter(_KITS))]
     return kit
+
+
+def _check_period(control_period: float, dt: float) -> None:
+    """``control_period`` a whole multiple of the step ``dt`` (s), or the typed error naming it."""
+    ratio = control_period / dt
+    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise InvalidParameterError("control_period", control_period,
+                                    f"a whole multiple of dt = {dt:g} s")
+
+
+def fall_step(options: FallOptions) -> float:
+    """The RK4 step (s) of the fall ``options`` describes: its ``dt``, or when that is None
+    :data:`DEFAULT_STEP` (or the control period if shorter) halved until every stop resolves
+    (:func:`~reorient.models.stops.resolving_step`, ``omega_n dt <=``
+    :data:`~reorient.models.stops.STOP_ACCURACY`)."""
+    if options.dt is not None:
+        return options.dt
+    stops = _kit(options.robot).parts()[2]
+    return resolving_step(() if stops is None else stops.stops,
+                          min(DEFAULT_STEP, options.control_period))
 
 
 def _check_actuation(spec: RobotSpec) -> None:
@@ -521,7 +551,8 @@ class FallSetup:
 
     @property
     def dt(self) -> float:
-        return self.options.dt
+        """The RK4 step (s): :func:`fall_step`."""
+        return fall_step(self.options)
 
     @property
     def control_period(self) -> float:
@@ -642,8 +673,8 @@ class FallSetup:
         """The plant, initial state and configurations of the fall ``options`` describes."""
         spec = options.spec
         model, plant, stops = _kit(options.robot).parts()
-        if stops is not None:  # a stop that holds its motor may ring too fast for the step
-            check_step(stops.stops, options.dt)
+        if stops is not None and options.dt is not None:  # a stop that holds its motor may
+            check_step(stops.stops, options.dt)              # ring too fast for the step
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
         t_f = math.sqrt(2.0 * options.height / G_EARTH)
@@ -663,7 +694,8 @@ class FallSetup:
 
 def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = FallOptions.height,
                initial_attitude: Sequence[float] = FallOptions.initial_attitude,
-               initial_rate: Sequence[float] = FallOptions.initial_rate, dt: float = FallOptions.dt,
+               initial_rate: Sequence[float] = FallOptions.initial_rate,
+               dt: float | None = FallOptions.dt,
                control_period: float = FallOptions.control_period, gain: float = FallOptions.gain,
                reference_fraction: float = FallOptions.reference_fraction,
                weights: Sequence[float] = FallOptions.weights,
@@ -699,7 +731,8 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
             initial_attitude: Sequence[float] = FallOptions.initial_attitude,
             initial_rate: Sequence[float] = FallOptions.initial_rate,
             configurations: Sequence[str] = FallOptions.configurations,
-            dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
+            dt: float | None = FallOptions.dt,
+            control_period: float = FallOptions.control_period,
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
             weights: Sequence[float] = FallOptions.weights, validate: bool = False,
             engine: str = FallOptions.engine,

@@ -671,11 +671,11 @@ def predicted_steps(kind: str, options: Any) -> int:
     strategy of a flight); 0 for the scenarios not counted. A count too large to be a number
     (``height = 1e308``) is an :class:`InvalidParameterError` naming the option that makes it."""
     if kind == "fall":
-        from reorient.scenarios.fall import configurations
+        from reorient.scenarios.fall import configurations, fall_step
 
         runs = len(configurations(options.spec, options.configurations))
         return _steps("height", options.height, math.sqrt(2.0 * options.height / G_EARTH),
-                      options.dt) * runs
+                      fall_step(options)) * runs
     if kind == "planar":
         longer = "settle" if options.settle > options.duration else "duration"
         return _steps(longer, getattr(options, longer), options.duration + options.settle, options.dt)

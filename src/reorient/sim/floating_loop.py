@@ -10,7 +10,9 @@ same RK4 step with the quaternion normalised after it, and the same controller s
 (:func:`~reorient.control.attitude.reference_into` and
 :func:`~reorient.control.attitude.control_step`, which the Python controller runs too). The plant
 is the compiled tree of :mod:`reorient.models.floating_kernel` (Pinocchio's ABA to round-off)
-plus the stop law :func:`~reorient.models.stops.stop_torque_one`. The result is the same
+plus the stop law on one branch at a time, each step cut where a stop's contact changes
+(:func:`~reorient.models.stops.stop_branch`; :mod:`reorient.models.stops`, "Steps cut at
+contact", as the Python engine does). The result is the same
 :class:`~reorient.sim.trajectory.Trajectory` with the drift guard applied; non-terminal event
 crossings are not recorded (the states are). The controller is sampled (a ``control_period``
 is required: the QP's horizon is its period).
@@ -38,7 +40,7 @@ from reorient.control.qp import BODY, STATUS_OK, _table_matrix, servo_coordinate
 from reorient.errors import InvalidParameterError
 from reorient.models.floating_kernel import momentum, state_derivative, workspace
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import NO_STOP, JointStops, stop_torque_one
+from reorient.models.stops import EVENT_TOL, MAX_EVENTS, NO_STOP, JointStops, stop_branch, stop_mode
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
 from reorient.rotation_kernels import quat_to_matrix_into
 from reorient.sim.core import Status, Trajectory
@@ -113,14 +115,99 @@ def _normalize(x: np.ndarray) -> None:
 
 
 @numba.njit(cache=True)
-def _rhs(d_plant: TreeArrays, y: np.ndarray, u: np.ndarray, law: np.ndarray, tau: np.ndarray,
-         work: np.ndarray, out: np.ndarray) -> None:
-    """``x_dot`` of the plant inside its stops (:meth:`JointStops.forward_dynamics`)."""
+def _rhs(d_plant: TreeArrays, y: np.ndarray, u: np.ndarray, law: np.ndarray, modes: np.ndarray,
+         tau: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
+    """``x_dot`` of the plant with each stop held in its contact mode ``modes`` (the smooth
+    branch of :func:`~reorient.models.stops.stop_torque_one` it is on: :func:`stop_branch`)."""
     nj = u.shape[0]
     for k in range(nj):
-        tau[k] = u[k] + stop_torque_one(y[4 + k], y[7 + nj + k], law[k, 0], law[k, 1], law[k, 2],
-                                        law[k, 3])
+        tau[k] = u[k] + stop_branch(modes[k], y[4 + k], y[7 + nj + k], law[k, 0], law[k, 1],
+                                    law[k, 2], law[k, 3])
     state_derivative(d_plant, y, tau, work, out)
+
+
+@numba.njit(cache=True)
+def _modes_into(y: np.ndarray, law: np.ndarray, nj: int, modes: np.ndarray) -> bool:
+    """Each joint's stop contact mode at ``y`` (:func:`stop_mode`) into ``modes``; True if any
+    changed."""
+    changed = False
+    for k in range(nj):
+        m = stop_mode(y[4 + k], y[7 + nj + k], law[k, 0], law[k, 1], law[k, 2], law[k, 3])
+        if m != modes[k]:
+            changed = True
+        modes[k] = m
+    return changed
+
+
+@numba.njit(cache=True)
+def _rk4_into(d_plant: TreeArrays, x: np.ndarray, u: np.ndarray, law: np.ndarray,
+              modes: np.ndarray, h: float, tau: np.ndarray, work: np.ndarray, k1: np.ndarray,
+              k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, y: np.ndarray, out: np.ndarray
+              ) -> bool:
+    """``out`` = one RK4 step of ``h`` from ``x`` with the stops held in ``modes``, the
+    quaternion normalised; False if it is not finite."""
+    nx = x.shape[0]
+    _rhs(d_plant, x, u, law, modes, tau, work, k1)
+    for a in range(nx):
+        y[a] = x[a] + h / 2 * k1[a]
+    _rhs(d_plant, y, u, law, modes, tau, work, k2)
+    for a in range(nx):
+        y[a] = x[a] + h / 2 * k2[a]
+    _rhs(d_plant, y, u, law, modes, tau, work, k3)
+    for a in range(nx):
+        y[a] = x[a] + h * k3[a]
+    _rhs(d_plant, y, u, law, modes, tau, work, k4)
+    finite = True
+    for a in range(nx):
+        out[a] = x[a] + h / 6 * (k1[a] + 2 * k2[a] + 2 * k3[a] + k4[a])
+        finite = finite and math.isfinite(out[a])
+    if finite:
+        _normalize(out)
+    return finite
+
+
+@numba.njit(cache=True)
+def _step(d_plant: TreeArrays, x: np.ndarray, u: np.ndarray, law: np.ndarray, h: float,
+          tau: np.ndarray, work: np.ndarray, k1: np.ndarray, k2: np.ndarray, k3: np.ndarray,
+          k4: np.ndarray, y: np.ndarray, trial: np.ndarray, modes: np.ndarray,
+          probe: np.ndarray, event_tol: float, max_events: int) -> bool:
+    """``x`` advanced by ``h`` in place: RK4 on each stop's smooth branch, the step cut where a
+    stop's contact branch changes, located by bisection to ``event_tol`` of the step left, at
+    most ``max_events`` times (:mod:`reorient.models.stops`, "Steps cut at contact"; the
+    Python engine's :meth:`~reorient.sim.loop.PlantEngine.step`); False on a non-finite state."""
+    nj = u.shape[0]
+    left = h
+    for event in range(max_events + 1):
+        _modes_into(x, law, nj, modes)
+        if not _rk4_into(d_plant, x, u, law, modes, left, tau, work, k1, k2, k3, k4, y, trial):
+            return False
+        for k in range(nj):
+            probe[k] = modes[k]
+        if event == max_events or not _modes_into(trial, law, nj, probe):
+            for a in range(x.shape[0]):
+                x[a] = trial[a]
+            return True
+        lo, hi = 0.0, 1.0  # the mode at lo * left is the start's, at hi * left it is not
+        while (hi - lo) > event_tol:
+            mid = 0.5 * (lo + hi)
+            if not _rk4_into(d_plant, x, u, law, modes, mid * left, tau, work, k1, k2, k3, k4, y,
+                             trial):
+                return False
+            for k in range(nj):
+                probe[k] = modes[k]
+            if _modes_into(trial, law, nj, probe):
+                hi = mid
+            else:
+                lo = mid
+        if not _rk4_into(d_plant, x, u, law, modes, hi * left, tau, work, k1, k2, k3, k4, y,
+                         trial):
+            return False
+        for a in range(x.shape[0]):
+            x[a] = trial[a]
+        left -= hi * left
+        if left <= 0.0:
+            return True
+    return True
 
 
 @numba.njit(cache=True)
@@ -128,8 +215,8 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
           consts: np.ndarray, groups: np.ndarray, servo_rows: np.ndarray, motor_rows: np.ndarray,
           clip: float, law: np.ndarray, ref_row: np.ndarray, h_world: np.ndarray,
           times: np.ndarray, due: np.ndarray, x0: np.ndarray, nwork: int, niwork: int,
-          X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray, u_prev: np.ndarray
-          ) -> tuple[int, int]:
+          X: np.ndarray, U: np.ndarray, H: np.ndarray, counts: np.ndarray, u_prev: np.ndarray,
+          event_tol: float, max_events: int) -> tuple[int, int]:
     """The closed loop from ``x0`` over ``times``; fills ``X``, ``U``, ``H`` (samples),
     ``counts`` and the controller's last command ``u_prev``; returns ``(code, k)``: ``code`` 0
     for a complete run, a QP status (the state of sample ``k`` written, not its input) or
@@ -144,6 +231,7 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
     req, u = np.empty(nj), np.zeros(nj)
     qp_out, tau = np.empty(2 * n_qp), np.empty(nj)
     k1, k2, k3, k4, y = (np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx))
+    trial, modes, probe = np.empty(nx), np.zeros(nj, np.int64), np.zeros(nj, np.int64)
     x = x0.copy()
     _normalize(x)
     T = times.shape[0]
@@ -168,25 +256,9 @@ def _loop(plant_tree: TreeArrays, qp_tree: TreeArrays, table: np.ndarray, use_ta
         H[k] = momentum(plant_tree, x[:4], x[4:4 + nj], x[4 + nj:7 + nj], x[7 + nj:], work)
         if k == T - 1:
             break
-        h = times[k + 1] - t
-        # rk4_step: x + h/6 (k1 + 2 k2 + 2 k3 + k4)
-        _rhs(plant_tree, x, u, law, tau, work, k1)
-        for a in range(nx):
-            y[a] = x[a] + h / 2 * k1[a]
-        _rhs(plant_tree, y, u, law, tau, work, k2)
-        for a in range(nx):
-            y[a] = x[a] + h / 2 * k2[a]
-        _rhs(plant_tree, y, u, law, tau, work, k3)
-        for a in range(nx):
-            y[a] = x[a] + h * k3[a]
-        _rhs(plant_tree, y, u, law, tau, work, k4)
-        finite = True
-        for a in range(nx):
-            x[a] = x[a] + h / 6 * (k1[a] + 2 * k2[a] + 2 * k3[a] + k4[a])
-            finite = finite and math.isfinite(x[a])
-        if not finite:
+        if not _step(plant_tree, x, u, law, times[k + 1] - t, tau, work, k1, k2, k3, k4, y,
+                     trial, modes, probe, event_tol, max_events):
             return _NONFINITE_STATE, k + 1
-        _normalize(x)
     return STATUS_OK, T - 1
 
 
@@ -223,7 +295,8 @@ def simulate_qp(plant: FloatingBaseDynamics | JointStops, controller: QPControll
     d = data
     code, k = _loop(d.plant_tree, d.qp_tree, d.table, d.use_table, d.consts, d.groups,
                     d.servo_rows, d.motor_rows, d.clip, d.stop_law, controller.reference.row,
-                    h_world, times, due, x, d.nwork, d.niwork, X, U, H, counts, u_prev)
+                    h_world, times, due, x, d.nwork, d.niwork, X, U, H, counts, u_prev,
+                    EVENT_TOL, MAX_EVENTS)
     controller.counts[:] = counts
     status, detail, end = Status.COMPLETED, "", T
     if code == _NONFINITE_STATE:

@@ -17,7 +17,7 @@ that would meet the tolerance by the engine's ``order`` (if it declares one), or
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
@@ -25,6 +25,7 @@ import numpy as np
 from reorient._validate import positive, real, real_array
 from reorient.errors import DriftError, InvalidParameterError
 from reorient.models.contracts import Plant
+from reorient.models.stops import EVENT_TOL, MAX_EVENTS
 from reorient.sim.engine import Engine, Step
 from reorient.sim.events import Event, check_initial
 from reorient.sim.hold import AppliedInput, Controller, InputFunction
@@ -100,13 +101,57 @@ class PlantEngine:
              events: Sequence[Event]) -> Step:
         model, check = self.model, self.finite_inputs
 
-        def rhs(s: float, y: np.ndarray) -> np.ndarray:
-            u = inputs(s, y)
-            if check and not np.all(np.isfinite(u)):
-                raise FloatingPointError(f"non-finite controller output {u} at t = {s:.6g} s")
-            return np.asarray(model.forward_dynamics(y, u), dtype=float)
+        def on(modes: np.ndarray | None) -> Callable[[float, np.ndarray], np.ndarray]:
+            def rhs(s: float, y: np.ndarray) -> np.ndarray:
+                u = inputs(s, y)
+                if check and not np.all(np.isfinite(u)):
+                    raise FloatingPointError(f"non-finite controller output {u} at t = {s:.6g} s")
+                if modes is None:
+                    return np.asarray(model.forward_dynamics(y, u), dtype=float)
+                return np.asarray(model.forward_dynamics(y, u, modes), dtype=float)
+            return rhs
 
-        return self.integrator.step(rhs, t, x, h, events, self.normalize)
+        modes_of = getattr(model, "contact_modes", None)
+        if modes_of is None or x.ndim != 1:
+            return self.integrator.step(on(None), t, x, h, events, self.normalize)
+        return self._cut_at_contact(modes_of, on, t, x, h, events)
+
+    def _cut_at_contact(self, modes_of: Callable[[np.ndarray], np.ndarray],
+                        on: Callable[[np.ndarray], Callable[[float, np.ndarray], np.ndarray]],
+                        t: float, x: np.ndarray, h: float, events: Sequence[Event]) -> Step:
+        """One step of a plant with contact branches (``contact_modes(x)`` and
+        ``forward_dynamics(x, u, modes)``, as :class:`~reorient.models.stops.JointStops`): the
+        integrator on the branches of the step's start, the step cut where its end is on other
+        ones, at the change located by bisection to :data:`~reorient.models.stops.EVENT_TOL` of
+        the step left, up to :data:`~reorient.models.stops.MAX_EVENTS` times
+        (:mod:`reorient.models.stops`, "Steps cut at contact"; the compiled fall does the same)."""
+        records: list[EventRecord] = []
+        left = h
+        for event in range(MAX_EVENTS + 1):
+            modes = modes_of(x)
+            rhs = on(modes)
+            step = self.integrator.step(rhs, t, x, left, events, self.normalize)
+            if (step.failure or step.stopped or event == MAX_EVENTS
+                    or np.array_equal(modes_of(step.x), modes)):
+                return replace(step, events=(*records, *step.events))
+            lo, hi = 0.0, 1.0  # on the start's branches at lo * left, off them at hi * left
+            while hi - lo > EVENT_TOL:
+                mid = 0.5 * (lo + hi)
+                trial = self.integrator.step(rhs, t, x, mid * left, (), self.normalize)
+                if trial.failure:
+                    return trial
+                if np.array_equal(modes_of(trial.x), modes):
+                    lo = mid
+                else:
+                    hi = mid
+            part = self.integrator.step(rhs, t, x, hi * left, events, self.normalize)
+            records.extend(part.events)
+            if part.failure or part.stopped:
+                return replace(part, events=tuple(records))
+            x, t, left = part.x, t + hi * left, left - hi * left
+            if left <= 0.0:
+                break
+        return Step(x, tuple(records))
 
     def momentum(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(self.model.momentum(x), dtype=float)
