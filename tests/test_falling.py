@@ -136,3 +136,40 @@ def test_a_failed_run_raises_instead_of_reporting():
         falling(height=0.2, initial_rate=(1e298, 0.0, 0.0), configurations=("hybrid",))
     with pytest.raises(InvalidParameterError, match=r"height = 1e-300 is invalid: must be >= 1\.96e-05"):
         falling(height=1e-300)
+
+
+def test_stop_events_watch_the_group_coordinate_at_any_ratio_and_offset():
+    """The Python engine's "<group> stop" events are crossings of the group's coordinate, not
+    of its first joint: the hybrid robot's tail driven as q = -2 phi + 0.3 (the coordinate's
+    range [-0.897, 1.197] from the joint's [-2.094, 2.094]). Oracle: phi from the raw joint
+    angle, (q - 0.3) / -2, at the recorded crossing and in the samples around it."""
+    import dataclasses
+
+    from reorient.motor import Motor
+    from reorient.robot import RobotSpec
+    from reorient.robot.parts import AppendageGroup
+    from reorient.scenarios.files import BUILTIN_DIR
+
+    urdf = BUILTIN_DIR / "hybrid_robot.urdf"
+    wheels = ("wheel_1", "wheel_2", "wheel_3", "wheel_4")
+    base = RobotSpec.from_urdf(urdf, appendages=["tail", *wheels])
+    tail = base.joint("tail")
+    groups = (AppendageGroup("tail", ("tail",), ratios=(-2.0,), offsets=(0.3,),
+                             motor=Motor.from_output(2.0 * tail.effort, tail.velocity / 2.0)),
+              AppendageGroup("wheel", wheels, motor=Motor.from_output(0.4, 600.0)))
+    spec = dataclasses.replace(base, appendages=groups)
+    lo, hi = groups[0].coordinate_range({j.name: j for j in spec.joints})
+    assert (lo, hi) == pytest.approx(((0.3 - tail.upper) / 2.0, (0.3 - tail.lower) / 2.0))
+    run = falling(spec, height=1.39, initial_attitude=(2.75, 0.11, -3.09),
+                  configurations=("hybrid",), engine="python").run("hybrid")
+    traj = run.trajectory
+    iq = traj.state_names.index("tail")
+    events = [e for e in traj.events if e.name == "tail stop"]
+    assert events
+    phi = (traj.x[:, iq] - 0.3) / -2.0
+    for e in events:
+        at = (e.x[iq] - 0.3) / -2.0
+        bound = hi if abs(at - hi) < abs(at - lo) else lo
+        assert abs(at - bound) < 1e-9
+        k = int(np.searchsorted(traj.t, e.t))  # the samples either side straddle the bound
+        assert (phi[k - 1] - bound) * (phi[k] - bound) <= 0.0

@@ -80,7 +80,8 @@ from reorient.rotations import (
     wrap_angle,
 )
 from reorient.scenarios.registry import register
-from reorient.sim.core import Status, Trajectory, joint_limit, simulate
+from reorient.sim.core import Status, Trajectory, simulate
+from reorient.sim.events import Event
 from reorient.sim.floating_loop import simulate_qp
 from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.verdict import LEVEL_TOLERANCE, Verdict, attitude_verdict
@@ -586,13 +587,8 @@ class FallSetup:
             traj = simulate_qp(self.stops or self.plant, ctrl, self.x0, self.flight_time, self.dt,
                                self.control_period, drift_tol=math.inf).check(what)
         else:  # the stop crossings are recorded as events (the compiled loop records states only)
-            events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi,
-                                       f"{g.name} stop", terminal=False)
-                           for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits,
-                                                  strict=True)
-                           if math.isfinite(lo) or math.isfinite(hi))
             traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                            control_period=self.control_period, events=events,
+                            control_period=self.control_period, events=self.stop_events(),
                             drift_tol=math.inf).check(what)
         traj = self._judged(traj)
         run = self._summarise(configuration, traj, dict(ctrl.counters))
@@ -627,6 +623,28 @@ class FallSetup:
                   FloatingTree(self.spec.to_mjcf(self.dt, stops=stops), self.spec.plant_joints))
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
+
+    def stop_events(self) -> tuple[Event, ...]:
+        """One non-terminal event per group with a limit, ``"<group> stop"``: its coordinate
+        ``phi_g`` as the servo reads it from the plant's joints
+        (:meth:`~reorient.control.qp.GroupServo.coordinates`: the least-squares fit over the
+        group's ratios and offsets, mimic followers moving with their leaders) leaving the
+        group's coordinate range."""
+        layout = self.plant.layout
+        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
+        events = []
+        for k, (g, (lo, hi)) in enumerate(zip(self.spec.plant_groups, self.model.coordinate_limits,
+                                              strict=True)):
+            if not (math.isfinite(lo) or math.isfinite(hi)):
+                continue
+
+            def margin(t: float, x: np.ndarray, k: int = k, lo: float = lo, hi: float = hi) -> float:
+                _, joints, _, rates = layout.split(x)
+                phi = float(servo.coordinates(joints, rates)[0][k])
+                return min(phi - lo, hi - phi)
+
+            events.append(Event(f"{g.name} stop", margin, terminal=False, direction=-1.0))
+        return tuple(events)
 
     def motion_momentum(self, traj: Trajectory) -> float:
         """The momentum the run's motion moves (kg m^2/s): the largest ``|B(phi) phi_dot|``, the
