@@ -57,6 +57,12 @@ import numpy as np
 from reorient._validate import finite, in_interval, instance, positive
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
+from reorient.control.landing import (
+    QP_STOP_INSET,
+    LandingReport,
+    PlanController,
+    check_replan_period,
+)
 from reorient.control.qp import GroupServo, ReorientationQP
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import ReducedModel, nearest_admissible
@@ -96,6 +102,11 @@ MOTION_FLOOR = 1e-12
 #: how a fall is simulated: the compiled closed loop (:func:`reorient.sim.floating_loop.simulate_qp`)
 #: or :func:`reorient.simulate` with the Python plant (Pinocchio) and controller
 ENGINES = ("compiled", "python")
+#: the fall's controllers: the per-step QP on a minimum-jerk reference, or plan-and-track
+#: (:class:`~reorient.control.landing.PlanController`; flown with the Python engine)
+CONTROLLERS = ("qp", "plan")
+#: the part of the flight a landing plan takes (the rest is tracked level)
+LANDING_FRACTION = 0.9
 
 
 @dataclass(frozen=True)
@@ -115,7 +126,10 @@ class FallOptions:
     each group's coordinate at release, one per group or ``{group: value}`` (rad or m; default
     each group's admissible value nearest 0, :func:`release_shape`; stored completed, one per
     group); ``tolerance`` (rad, > 0) the roll and pitch error a level landing accepts
-    (:attr:`FallResult.verdict`). Sequences are stored as tuples.
+    (:attr:`FallResult.verdict`); ``controller`` one of :data:`CONTROLLERS` (``"plan"``: a
+    kinematic landing plan made at release and every ``replan_period`` s, a whole multiple of
+    ``control_period``, done by :data:`LANDING_FRACTION` of the flight and tracked through the
+    QP; :mod:`reorient.control.landing`). Sequences are stored as tuples.
     """
 
     robot: RobotSpec | HybridParams | None = None
@@ -132,9 +146,13 @@ class FallOptions:
     engine: str = "compiled"
     initial_shape: Sequence[float] | Mapping[str, float] | None = None
     tolerance: float = LEVEL_TOLERANCE
+    controller: str = "qp"
+    replan_period: float = 0.1
 
     def __post_init__(self) -> None:
         positive("tolerance", self.tolerance)
+        if self.controller not in CONTROLLERS:
+            raise InvalidParameterError("controller", self.controller, f"one of {CONTROLLERS}")
         if self.engine not in ENGINES:
             raise InvalidParameterError("engine", self.engine, f"one of {ENGINES}")
         if not (self.robot is None or isinstance(self.robot, RobotSpec | HybridParams)):
@@ -147,6 +165,7 @@ class FallOptions:
             raise InvalidParameterError("control_period", self.control_period,
                                         f"a whole multiple of dt = {self.dt:g} s")
         in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
+        check_replan_period(self.replan_period, self.control_period)
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
@@ -357,6 +376,9 @@ class FallRun(Result):
     (rad; :func:`reorient.sim.mujoco.raw_urdf_mjcf`), if run and MuJoCo takes the file."""
     raw_note: str = ""
     """Why the raw-file replay did not run (no file, or MuJoCo's refusal), if asked for."""
+    landing: LandingReport | None = None
+    """The plan-and-track controller's account (``controller="plan"``): reachable or not, the
+    planner's minimum time and the height that would suffice, the plans made."""
 
     @property
     def relaxed_steps(self) -> int:
@@ -421,6 +443,8 @@ class FallRun(Result):
             text += f", MuJoCo from the raw file by {math.degrees(self.raw_difference):.3g} deg"
         elif self.raw_note:
             text += f" (no raw-file replay: {self.raw_note})"
+        if self.landing is not None:
+            text += f"; {self.landing.line()}"
         if self.trajectory.status is not Status.COMPLETED:  # the reader sees it first
             text = f"[{self.trajectory.status.name}: {self.trajectory.message}] {text}"
         return text
@@ -527,22 +551,34 @@ class FallSetup:
     def control_period(self) -> float:
         return self.options.control_period
 
-    def controller(self, configuration: str) -> QPController:
-        """A fresh sampled QP + servo controller for ``configuration``; call it with
+    def controller(self, configuration: str) -> QPController | PlanController:
+        """A fresh sampled QP + servo controller for ``configuration`` (or, with
+        ``controller="plan"``, the plan-and-track one around the same QP); call it with
         ``control_period`` sampling."""
         if configuration not in self.configurations:
             raise InvalidParameterError("configurations", configuration,
                                         f"one of {tuple(self.configurations)}")
         o = self.options
-        key = (o.weights, o.control_period, self.configurations[configuration])
+        key = (o.weights, o.control_period, self.configurations[configuration], o.controller)
         qps = _kit(o.robot).qps
         qp = qps.get(key)
         if qp is None or qp.model is not self.model:
             if len(qps) >= _KITS_KEPT * 4:  # a sweep of the QP's own settings keeps a few
                 qps.clear()
+            # the plan's QP keeps QP_STOP_INSET inside the stops (room for the servo's lag)
+            limits = None if o.controller == "qp" else tuple(
+                (lo + min(QP_STOP_INSET, 0.25 * (hi - lo)), hi - min(QP_STOP_INSET, 0.25 * (hi - lo)))
+                for lo, hi in self.model.coordinate_limits)
             qp = qps[key] = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
-                                            actuated=self.configurations[configuration])
+                                            actuated=self.configurations[configuration],
+                                            limits=limits)
         servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
+        if o.controller == "plan":
+            used = self.configurations[configuration]
+            return PlanController(self.plant.layout, qp, servo, self.model,
+                                  LANDING_FRACTION * self.flight_time, self.flight_time,
+                                  o.replan_period, o.gain,
+                                  tuple(g in used for g in self.spec.appendage_names))
         reference = AttitudeReference(self.theta0, self.theta_target,
                                       o.reference_fraction * self.flight_time, o.gain)
         return QPController(self.plant.layout, qp, servo, reference, self.h_world)
@@ -551,7 +587,7 @@ class FallSetup:
         """Simulate one configuration from release to touchdown (and in MuJoCo if asked)."""
         ctrl = self.controller(configuration)
         what = f"fall of {self.spec.name}, configuration {configuration!r}"
-        if self.options.engine == "compiled":
+        if self.options.engine == "compiled" and isinstance(ctrl, QPController):
             traj = simulate_qp(self.stops or self.plant, ctrl, self.x0, self.flight_time, self.dt,
                                self.control_period, drift_tol=math.inf).check(what)
         else:  # the stop crossings are recorded as events (the compiled loop records states only)
@@ -565,6 +601,8 @@ class FallSetup:
                             drift_tol=math.inf).check(what)
         traj = self._judged(traj)
         run = self._summarise(configuration, traj, dict(ctrl.counters))
+        if isinstance(ctrl, PlanController):
+            run = dataclasses.replace(run, landing=ctrl.report)
         if not self.options.validate:
             return run
         from reorient.sim.mujoco import RawImportError
@@ -669,12 +707,15 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
                weights: Sequence[float] = FallOptions.weights,
                configurations: Sequence[str] = (), validate: bool = False,
                engine: str = FallOptions.engine,
-               initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallSetup:
+               initial_shape: Sequence[float] | Mapping[str, float] | None = None,
+               controller: str = FallOptions.controller,
+               replan_period: float = FallOptions.replan_period) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
     return FallSetup.from_options(FallOptions(robot, height, initial_attitude, initial_rate,
                                               configurations, dt, control_period, gain,
                                               reference_fraction, weights, validate, engine,
-                                              initial_shape))
+                                              initial_shape, controller=controller,
+                                              replan_period=replan_period))
 
 
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
@@ -703,7 +744,9 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
             weights: Sequence[float] = FallOptions.weights, validate: bool = False,
             engine: str = FallOptions.engine,
-            initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallResult:
+            initial_shape: Sequence[float] | Mapping[str, float] | None = None,
+            controller: str = FallOptions.controller,
+            replan_period: float = FallOptions.replan_period) -> FallResult:
     """Drop ``robot`` from ``height`` (m) and level it by touchdown; one run per configuration.
 
     ``robot`` is a :class:`RobotSpec` with appendage groups and motors, or the hybrid robot's
@@ -714,9 +757,15 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
     the whole closed loop in one compiled call) or ``"python"`` (:func:`reorient.simulate`
     with Pinocchio's ABA and the Python controller, which also records the stop crossings as
     events); they agree to round-off. ``initial_shape`` is each group's coordinate at release
-    (:func:`release_shape`; default: its admissible value nearest 0). Defaults:
+    (:func:`release_shape`; default: its admissible value nearest 0). ``controller`` is
+    ``"qp"`` (default: the per-step QP on a minimum-jerk reference) or ``"plan"``
+    (plan-and-track, :mod:`reorient.control.landing`: a kinematic landing plan from the
+    measured state at release and every ``replan_period`` s, tracked through the same QP; run
+    with the Python engine whatever ``engine`` says, the compiled loop taking the QP
+    controller only); a release it cannot land says so in :attr:`FallRun.landing`. Defaults:
     :class:`FallOptions`.
     """
     return run_fall(FallOptions(robot, height, initial_attitude, initial_rate, configurations,
                                 dt, control_period, gain, reference_fraction, weights, validate,
-                                engine, initial_shape))
+                                engine, initial_shape, controller=controller,
+                                replan_period=replan_period))

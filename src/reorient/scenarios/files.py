@@ -452,7 +452,8 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
                  "initial_shape_deg": ("initial_shape", "degs"),
                  "tolerance_deg": ("tolerance", "deg")},
         "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
-                       "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
+                       "weights": ("weights", "floats"), "control_period": ("control_period", "float"),
+                       "replan_period": ("replan_period", "float")},
         "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
     },
     "planar": {
@@ -464,7 +465,7 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
 }
 #: options of the registered scenarios that are angles (rad): ``NAME_deg`` gives them in degrees
 ANGLE_OPTIONS = frozenset({"stroke", "center", "q0", "posture", "initial_attitude", "rotation"})
-_CONTROLLER_KINDS = {"fall": ("qp",), "planar": ("quintic", "plan", "bang-bang")}
+_CONTROLLER_KINDS = {"fall": ("qp", "plan"), "planar": ("quintic", "plan", "bang-bang")}
 
 
 def _generic_schema(sc: Scenario[Any]) -> dict[str, dict[str, tuple[str, str]]]:
@@ -610,7 +611,7 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
                 raise ScenarioFileError("controller.kind", choice, f"one of {list(kinds)} for scenario "
                                         f"{kind!r}" if kinds else f"absent: {kind!r} has one controller",
                                         file)
-            if kind == "planar":
+            if kind in ("planar", "fall"):
                 fields["controller"] = choice
         if section == "simulation" and t.has("max_steps"):
             max_steps = t.value("max_steps", "int")
