@@ -23,7 +23,8 @@ the plan's final attitude is held.
 A release the planner cannot land by ``landing_time`` is flown all the same on the closest
 approach; the controller's :attr:`PlanController.report` then says so, with the planner's
 minimum time from the release and the drop height whose flight would have sufficed
-(``g (T_min + margin)^2 / 2``, ``margin`` the flight time left after ``landing_time``).
+(``g t^2 / 2`` with ``t = T_min t_f / t_landing``: the landing plan takes the same part of
+every flight).
 """
 
 from __future__ import annotations
@@ -36,7 +37,7 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.constants import G_EARTH
-from reorient.control.attitude import COUNTERS, _BODY_MODE, CLIP_TOL, control_step
+from reorient.control.attitude import _BODY_MODE, CLIP_TOL, COUNTERS, control_step
 from reorient.control.qp import BODY, STATUS_OK, GroupServo, ReorientationQP
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import ReducedModel, StateLayout
@@ -145,8 +146,9 @@ class PlanController:
                                        max_duration=10.0 * self.flight_time,
                                        stop_inset=STOP_INSET, **self.kwargs)
                 tmin = float(fastest.minimum_time)
-                margin = self.flight_time - self.landing_time
-                height = 0.5 * G_EARTH * (tmin + margin) ** 2 if math.isfinite(tmin) else math.inf
+                # the landing takes the same part of any flight: t_f = T_min t_f / t_landing
+                flight = tmin * self.flight_time / self.landing_time
+                height = 0.5 * G_EARTH * flight**2 if math.isfinite(tmin) else math.inf
             self.report = LandingReport(plan.feasible, tmin, height, 0, 0.0, plan.error)
         self.planning_time += time.perf_counter() - start
         self.replans += 1

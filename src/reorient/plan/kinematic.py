@@ -43,6 +43,7 @@ from the previous plan's remaining part, its multipliers too).
 from __future__ import annotations
 
 import functools
+import itertools
 import math
 import time
 from dataclasses import dataclass, field
@@ -54,7 +55,6 @@ from scipy.interpolate import BSpline
 
 from reorient._validate import flag, integer, nonnegative, positive, real_array
 from reorient.errors import InvalidParameterError, SolverError, quoted
-from reorient.plan.collocation import CONVERGED
 from reorient.plan.result import SolverStats
 from reorient.plan.spatial import ShapeSpace, _body_momentum, _body_z, _check_space
 from reorient.results import Result
@@ -72,10 +72,10 @@ ATTITUDE_TOL = 2e-3
 GOAL_TOL = 1e-3
 #: largest violation of the bounds and the linear rows a feasible plan may show
 FEASIBILITY_TOL = 1e-6
-#: fraction of each group's rate limit a plan may use (the rest is the tracker's)
-RATE_FRACTION = 0.8
+#: the fractions of each group's rate limit :func:`motor_bounds` chooses among
+FRACTIONS = np.linspace(0.1, 0.9, 17)
 #: fraction of the acceleration the motor's spare torque gives that a plan may use
-ACCELERATION_FRACTION = 0.5
+ACCELERATION_FRACTION = 0.7
 #: bound on the acceleration of a group without a motor (rad/s^2)
 FREE_ACCELERATION = 1e3
 #: IPOPT options: quiet, limited-memory Hessian (no second derivatives of the tree)
@@ -124,7 +124,7 @@ def _bases(K: int, M: int) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarr
     S = np.zeros((K, K))
     inner = np.unique(t)
     g = np.array([-1.0, 1.0]) / math.sqrt(3.0)
-    for a, b in zip(inner[:-1], inner[1:], strict=True):
+    for a, b in itertools.pairwise(inner):
         for x in 0.5 * (a + b) + 0.5 * (b - a) * g:
             row = dd(x)
             S += 0.5 * (b - a) * np.outer(row, row)
@@ -245,35 +245,47 @@ def _nlp(space: ShapeSpace, K: int, M: int, free_yaw: bool, momentum: bool) -> _
 
 
 def motor_bounds(model: object, phi: np.ndarray | None = None,
-                 rate_fraction: float = RATE_FRACTION,
+                 rate_fraction: float | None = None,
                  acceleration_fraction: float = ACCELERATION_FRACTION
                  ) -> tuple[np.ndarray, np.ndarray]:
     """The rate (rad/s) and acceleration (rad/s^2) bounds of a kinematic plan of ``model``'s
-    groups, from their motors: the rate ``rate_fraction`` of each group's rate limit, the
-    acceleration ``acceleration_fraction`` of what the torque left at that speed on the motor's
-    line, ``tau_s (1 - rate_fraction w_r / w_0)`` (clipped to the current limit), gives the
-    group's reduced inertia ``M~_gg = (C - B^T A^-1 B)_gg`` at ``phi`` (default the rest shape
-    nearest 0): ``a_g = fraction tau / M~_gg``. A group without a motor gets
+    groups, from their motors. At a rate bound ``r`` the torque the motor's line leaves is
+    ``tau_s (1 - r / w_0)`` (clipped to the current limit) and the acceleration bound
+    ``a(r) = acceleration_fraction tau / M~_gg``, ``M~ = C - B^T A^-1 B`` the reduced inertia
+    at ``phi`` (default the rest shape nearest 0). ``rate_fraction`` of the group's rate limit
+    gives ``r``; by default each group takes the ``r`` that makes a rest-to-rest stroke of its
+    range (at most a turn) quickest, ``d / r + r / a(r)`` least over
+    :data:`FRACTIONS` of its rate limit (a light leg runs near its no-load speed, a wheel
+    spends its torque accelerating). A group without a motor: its rate limit and
     :data:`FREE_ACCELERATION`."""
     reduced = model.reduced() if hasattr(model, "reduced") else model
     if not hasattr(reduced, "joint_inertia"):
         raise InvalidParameterError("model", model, "a RobotSpec or a ReducedModel")
-    r = positive("rate_fraction", rate_fraction)
-    if r > 1.0:
-        raise InvalidParameterError("rate_fraction", rate_fraction, "in (0, 1]")
+    if rate_fraction is not None:
+        r = positive("rate_fraction", rate_fraction)
+        if r > 1.0:
+            raise InvalidParameterError("rate_fraction", rate_fraction, "in (0, 1]")
     f = positive("acceleration_fraction", acceleration_fraction)
     if f > 1.0:
         raise InvalidParameterError("acceleration_fraction", acceleration_fraction, "in (0, 1]")
-    rates = r * np.asarray(reduced.rate_limits, dtype=float)
+    limit = np.asarray(reduced.rate_limits, dtype=float)
     p = reduced.rest_shape if phi is None else real_array("phi", phi, (reduced.n_appendages,))
     Mt = np.diag(reduced.joint_inertia(p))
-    acc = np.full(len(rates), FREE_ACCELERATION)
+    lims = np.asarray(reduced.coordinate_limits, dtype=float).reshape(-1, 2)
+    stroke = np.minimum(np.where(np.isfinite(lims[:, 1] - lims[:, 0]), lims[:, 1] - lims[:, 0],
+                                 2 * math.pi), 2 * math.pi)
+    rates, acc = limit * (1.0 if rate_fraction is None else rate_fraction), np.full(len(limit),
+                                                                                  FREE_ACCELERATION)
     for g, m in enumerate(reduced.motors):
         if m is None:
             continue
-        spare = m.output_stall_torque * (1.0 - rates[g] / m.output_no_load_speed)
-        tau = min(max(spare, 0.0), m.torque_limit)
-        acc[g] = max(f * tau / Mt[g], 1e-9)
+        cap = min(limit[g], m.output_no_load_speed)
+        options = cap * (FRACTIONS if rate_fraction is None else np.array([rate_fraction]))
+        tau = np.clip(m.output_stall_torque * (1.0 - options / m.output_no_load_speed), 0.0,
+                      m.torque_limit)
+        a = np.maximum(f * tau / Mt[g], 1e-9)
+        k = int(np.argmin(stroke[g] / options + options / a))
+        rates[g], acc[g] = options[k], a[k]
     return rates, acc
 
 
@@ -472,8 +484,7 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
                                                 controls, steps, free_yaw)
     n = space.n
     if rates is None or accelerations is None:
-        r_def, a_def = motor_bounds(model if hasattr(model, "joint_inertia") or hasattr(model, "reduced")
-                                    else model, p0)
+        r_def, a_def = motor_bounds(model, p0)
     r = r_def if rates is None else real_array("rates", rates, (n,))
     a = a_def if accelerations is None else real_array("accelerations", accelerations, (n,))
     for name, arr in (("rates", r), ("accelerations", a)):
@@ -505,7 +516,7 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
     z0 = np.concatenate([[T0], C0.ravel()])
     same = warm_start is not None and warm_start.z.size == z0.size
     mult = warm_start.multipliers if same and warm_start.kind == kind else None
-    out, sol = _solve(nlp, space, kind, T_bounds, z0, params(weights), p0, mult, False, inset)
+    _, sol = _solve(nlp, space, kind, T_bounds, z0, params(weights), p0, mult, False, inset)
     iterations, status = sol["iterations"], sol["status"]
     solve_time = sol["time"]
     refine = _refined(space, K, M, momentum)

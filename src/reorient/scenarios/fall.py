@@ -575,7 +575,8 @@ class FallSetup:
         servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
         if o.controller == "plan":
             used = self.configurations[configuration]
-            return PlanController(self.plant.layout, qp, servo, self.model,
+            planning = self.model if hasattr(self.model, "tree") else self.spec.reduced()
+            return PlanController(self.plant.layout, qp, servo, planning,
                                   LANDING_FRACTION * self.flight_time, self.flight_time,
                                   o.replan_period, o.gain,
                                   tuple(g in used for g in self.spec.appendage_names))
