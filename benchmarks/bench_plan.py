@@ -116,12 +116,46 @@ def main() -> None:
     cat = shape_change(falling_cat(), rot_x(np.pi), cycles=2, nodes=60)
     _line("falling cat, 180 deg roll at zero momentum (N = 60)", cat, time.perf_counter() - start)
     print(f"  shape cycles {shape_cycles(cat):.2f}")
+    _kinematic(go2())
     start = time.perf_counter()
     dog = shape_change(go2(), rot_x(np.pi / 4), cycles=1, amplitude=0.5, nodes=30, motors=False)
     _line("Go2, 45 deg roll by its legs in their URDF ranges (kinematic, N = 30)", dog,
           time.perf_counter() - start)
     print(f"  roll reached {np.degrees(rotation_log(quat_to_matrix(dog.x[-1, :4]))[0]):.2f} deg, "
           f"shape cycles {shape_cycles(dog):.2f}")
+
+
+def _kinematic(robot) -> None:
+    """The kinematic landing planner (reorient.plan.kinematic) on Go2's 90 deg roll: cold with
+    the build, minimum time, and the warm re-plans of the plan-and-track controller. The
+    collocation planner's Go2 bands plan (N = 30) is not re-run: 490 s measured (eb8b0e2)."""
+    from reorient.plan import kinematic
+
+    kinematic._nlp.cache_clear()
+    R0 = rot_x(np.pi / 2)
+    start = time.perf_counter()
+    cold = kinematic.landing_plan(robot, 0.7, start=R0)
+    cold_s = time.perf_counter() - start
+    print(f"Go2 kinematic landing plan, 90 deg roll levelled in 0.7 s, free yaw (cold incl. build, "
+          f"K = {cold.controls}): {cold_s * 1e3:.0f} ms ({cold.stats.iterations} iterations, build "
+          f"{cold.stats.build_time * 1e3:.0f} ms), feasible {cold.feasible}, "
+          f"{np.degrees(cold.error):.3g} deg from level; ratio against the N = 30 bands plan "
+          f"(490 s) {490.0 / cold_s:.0f}x")
+    start = time.perf_counter()
+    fastest = kinematic.minimum_time(robot, start=R0)
+    print(f"  minimum time {fastest.minimum_time:.4g} s in {(time.perf_counter() - start) * 1e3:.0f} ms "
+          f"({fastest.stats.iterations} iterations)")
+    phi, rate, _ = cold.shape(1e-3)
+    R1 = cold.attitude(1e-3)
+
+    def warm():
+        return kinematic.landing_plan(robot, 0.699, start=R1, phi0=phi[0], phi_dot0=rate[0],
+                                      warm_start=cold, elapsed=1e-3)
+
+    w = warm()
+    t = median_time(warm, 5)
+    print(f"  warm re-plan from the state 1 ms later: {t * 1e3:.0f} ms median ({w.stats.iterations} "
+          f"iterations), feasible {w.feasible}")
 
 
 if __name__ == "__main__":

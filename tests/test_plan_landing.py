@@ -155,3 +155,15 @@ def test_go2_from_3_m_at_roll_90_deg_lands_level_with_the_plan_in_both_engines()
     assert min(run.limit_margin.values()) >= 0.0              # no joint past its stop
     assert math.degrees(run.mujoco_difference) < 0.01         # MuJoCo from the writer's MJCF
     assert math.degrees(run.raw_difference) < 0.01            # and from the raw URDF
+
+
+def test_a_scenario_file_takes_the_plan_controller_and_names_a_bad_replan_period():
+    from reorient.scenarios.files import ScenarioFileError, loads
+
+    text = ('[robot]\nbuilder = "hybrid"\n[task]\nscenario = "fall"\n'
+            '[controller]\nkind = "plan"\nreplan_period = 0.04\n')
+    options = loads(text).options
+    assert options.controller == "plan" and options.replan_period == 0.04
+    with pytest.raises(ScenarioFileError) as exc:
+        loads(text.replace("0.04", "0.003"))
+    assert "controller.replan_period" in str(exc.value) and "multiple" in str(exc.value)

@@ -133,7 +133,7 @@ FALL = '[task]\nscenario = "fall"\n'
     ("[task\n", "TOML: must be valid TOML"),
     (FALL + "[controller]\ncontrol_period = 0.0015\n",
      "controller.control_period: must be a whole multiple of dt = 0.001 s, got 0.0015"),
-    (FALL + '[controller]\nkind = "pid"\n', "controller.kind: must be one of ['qp']"),
+    (FALL + '[controller]\nkind = "pid"\n', "controller.kind: must be one of ['qp', 'plan']"),
     (FALL + '[validation]\nmujoco = "yes"\n', 'validation.mujoco: must be true or false, got "yes"'),
     ('[robot]\nbuilder = "planar"\n[motors.tail]\nstall_torque = 1\nresistance = 12\n'
      '[task]\nscenario = "planar"\n', "motors.tail: must be either"),

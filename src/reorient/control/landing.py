@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import flag, integer, nonnegative, positive, real, typed_fields
 from reorient.constants import G_EARTH
 from reorient.control.attitude import _BODY_MODE, CLIP_TOL, COUNTERS, control_step
 from reorient.control.qp import BODY, STATUS_OK, GroupServo, ReorientationQP
@@ -70,6 +70,18 @@ class LandingReport:
     replans: int
     planning_time: float
     release_error: float
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        flag("reachable", self.reachable)
+        if integer("replans", self.replans) < 0:
+            raise InvalidParameterError("replans", self.replans, ">= 0")
+        nonnegative("planning_time", self.planning_time)
+        nonnegative("release_error", self.release_error)
+        for name in ("minimum_time", "sufficient_height"):
+            v = getattr(self, name)
+            if v is not None and not (real(name, v) > 0.0):  # inf: no duration reaches the goal
+                raise InvalidParameterError(name, v, "> 0 (inf when no duration lands it) or None")
 
     def line(self) -> str:
         if self.reachable:

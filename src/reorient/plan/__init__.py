@@ -11,6 +11,10 @@ Hermite-Simpson direct collocation with CasADi and IPOPT (:mod:`reorient.plan.co
   minimum copper losses in a given duration, under its motors' bands, joint ranges and rate
   limits; an unreachable goal gives the closest approach flagged infeasible with the binding
   limits (:mod:`reorient.plan.spatial`).
+* :mod:`reorient.plan.kinematic`: the kinematic landing planner fast enough to re-plan in
+  flight (a B-spline shape, the attitude through the conserved momentum, limited-memory
+  IPOPT), which the plan-and-track fall controller uses
+  (:class:`reorient.control.landing.PlanController`).
 * :class:`PlanarTracker`, :class:`PlanReference`: a plan executed with a joint PD through the
   motor, or as the attitude reference of the n-group QP controller.
 """
