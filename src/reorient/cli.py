@@ -789,13 +789,13 @@ def _assignment(text: str) -> tuple[str, str]:
 
 
 def _add_sweep() -> None:
-    """The ``sweep`` and ``robustness`` commands of :mod:`reorient.sweep.cli`, their ``--out``
+    """The ``sweep``, ``robustness`` and ``envelope`` commands of :mod:`reorient.sweep.cli`, their ``--out``
     folder checked first (:func:`_check_out`) as every command's is."""
     import copy
 
-    from reorient.sweep.cli import robustness, sweep
+    from reorient.sweep.cli import envelope, robustness, sweep
 
-    for original in (sweep, robustness):
+    for original in (sweep, robustness, envelope):
         command = copy.copy(original)
 
         def checked(run: Any = original.callback, **kwargs: object) -> object:

@@ -74,3 +74,39 @@ def plot_success(table: pd.DataFrame, success: pd.Series, x: str, y: str, bins: 
     ax.set_title(f"{int(s.sum())} of {len(s)} releases landed level")
     fig.tight_layout()
     return fig
+
+
+def plot_envelope(tables: dict[str, tuple[pd.DataFrame, pd.Series]], x: str, y: str, h: str,
+                  title: str) -> Any:
+    """Landing envelope maps side by side: one column per controller (``tables``: its sweep
+    table and success marks), one row per value of ``h`` (the height, m); each cell of the
+    release grid over ``x`` and ``y`` (rad, drawn in degrees) green when that release landed,
+    red when not, with the controller's success rate in the panel's title."""
+    heights = sorted({float(v) for table, _ in tables.values() for v in table[h]})
+    fig, axes = plt.subplots(len(heights), len(tables), squeeze=False,
+                             figsize=(4.2 * len(tables), 3.4 * len(heights)))
+    for j, (name, (table, ok)) in enumerate(tables.items()):
+        for i, height in enumerate(heights):
+            ax = axes[i, j]
+            rows = table[h].to_numpy(float) == height
+            xs = np.degrees(table[x].to_numpy(float)[rows])
+            ys = np.degrees(table[y].to_numpy(float)[rows])
+            s = np.asarray(ok, dtype=float)[rows]
+            ux, uy = np.unique(xs), np.unique(ys)
+            grid = np.full((len(uy), len(ux)), np.nan)
+            grid[np.searchsorted(uy, ys), np.searchsorted(ux, xs)] = s
+
+            def edges(v: np.ndarray) -> np.ndarray:
+                if len(v) == 1:
+                    return np.array([v[0] - 1.0, v[0] + 1.0])
+                mid = 0.5 * (v[1:] + v[:-1])
+                return np.concatenate([[2 * v[0] - mid[0]], mid, [2 * v[-1] - mid[-1]]])
+
+            ax.pcolormesh(edges(ux), edges(uy), grid, vmin=0.0, vmax=1.0, cmap="RdYlGn")
+            ax.set_title(f"{name}, {height:g} m: {int(s.sum())} of {len(s)} landed "
+                         f"({s.mean():.0%})", fontsize=9)
+            ax.set_xlabel("release roll (deg)")
+            ax.set_ylabel("release pitch (deg)")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig

@@ -412,6 +412,12 @@ class FallRun(Result):
             out["MuJoCo attitude difference (deg)"] = math.degrees(self.mujoco_difference)
         if self.raw_difference is not None:
             out["raw-file MuJoCo attitude difference (deg)"] = math.degrees(self.raw_difference)
+        if self.landing is not None:
+            out["plan reachable"] = float(self.landing.reachable)
+            out["plan minimum time (s)"] = (math.nan if self.landing.minimum_time is None
+                                            else self.landing.minimum_time)
+            out["plan sufficient height (m)"] = (math.nan if self.landing.sufficient_height is None
+                                                 else self.landing.sufficient_height)
         return out
 
     def to_pandas(self) -> pd.DataFrame:

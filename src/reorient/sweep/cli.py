@@ -11,6 +11,8 @@ from collections.abc import Callable
 import click
 
 from reorient.errors import ReorientError
+from reorient.sweep.envelope import PITCH_RANGE, PITCH_STEPS, ROLL_RANGE, ROLL_STEPS
+from reorient.sweep.envelope import envelope as run_envelope
 from reorient.sweep.executors import EXECUTORS
 from reorient.sweep.montecarlo import robustness as run_robustness
 from reorient.sweep.runner import run_sweep
@@ -111,3 +113,52 @@ def robustness(out: str, n: int, seed: int, scenario: str, configuration: str | 
         raise click.exceptions.Exit(2) from None
     click.echo(result.summary())
     _exit_on_failures(result.report.failed, result.report.n_points, result.report.first_failure)
+
+
+@click.command("envelope")
+@click.argument("scenario")
+@click.option("--out", "out", required=True, type=click.Path(file_okay=False),
+              help="Folder of the sweeps, one per controller (DIR/qp, DIR/plan; resumed).")
+@click.option("--roll-deg", nargs=2, type=float, default=ROLL_RANGE, show_default=True,
+              help="Release roll range LO HI (deg).")
+@click.option("--pitch-deg", nargs=2, type=float, default=PITCH_RANGE, show_default=True,
+              help="Release pitch range LO HI (deg).")
+@click.option("--roll-steps", type=int, default=ROLL_STEPS, show_default=True,
+              help="Roll values on the grid.")
+@click.option("--pitch-steps", type=int, default=PITCH_STEPS, show_default=True,
+              help="Pitch values on the grid.")
+@click.option("--height", "heights", type=float, multiple=True,
+              help="Drop height (m), repeatable (default: the scenario's).")
+@click.option("--controller", "controllers", multiple=True, default=("qp", "plan"),
+              show_default=True, help="Controller to map, repeatable: qp, plan.")
+@click.option("--configuration", default=None,
+              help="Which appendage groups the controller uses (default: every group).")
+@click.option("--json", "as_json", is_flag=True, help="Print one JSON object (success_rate per "
+              "controller, ...).")
+@_executor_options
+def envelope(scenario: str, out: str, roll_deg: tuple[float, float], pitch_deg: tuple[float, float],
+             roll_steps: int, pitch_steps: int, heights: tuple[float, ...],
+             controllers: tuple[str, ...], configuration: str | None, as_json: bool,
+             executor_name: str, workers: int | None, scheduler: str | None,
+             progress: bool | None) -> None:
+    """Map which releases of the fall SCENARIO (a file or a built-in name) land level.
+
+    Flies the grid of release roll x pitch (at each height) with each controller, one resumable
+    sweep per controller in DIR/<controller>; a release lands when its roll and pitch at
+    touchdown are within the scenario's task.tolerance_deg and no joint went past its stop.
+    Writes DIR/_envelope.png (the maps side by side)."""
+    import json
+
+    try:
+        result = run_envelope(scenario, out, roll_deg, pitch_deg, roll_steps, pitch_steps,
+                              heights or None, controllers, configuration, executor_name, workers,
+                              scheduler, sys.stderr.isatty() if progress is None else progress,
+                              shlex.join(["reorient", *sys.argv[1:]]))
+    except ReorientError as exc:
+        click.echo(f"error: {' '.join(str(exc).split())}", err=True)
+        raise click.exceptions.Exit(2) from None
+    click.echo(json.dumps(result.to_dict()) if as_json else result.summary())
+    failed = sum(r.failed for r in result.reports.values())
+    total = sum(r.n_points for r in result.reports.values())
+    first = next((r.first_failure for r in result.reports.values() if r.failed), "")
+    _exit_on_failures(failed, total, first)
