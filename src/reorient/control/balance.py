@@ -140,6 +140,9 @@ class BalanceController:
     def __post_init__(self) -> None:
         typed_fields(self)
         _check_motors(self.motors)
+        for i, p in enumerate(self.posture):
+            finite(f"posture[{i}]", p)
+        object.__setattr__(self, "theta0", finite("theta0", self.theta0))
         object.__setattr__(self, "speed", finite("speed", self.speed))
         lin = self.model.linearize(self.posture, self.theta0)
         object.__setattr__(self, "linearization", lin)
@@ -221,6 +224,10 @@ class FlightPostureController:
         positive("kp", self.kp)
         positive("kd", self.kd)
         positive("regularization", self.regularization)
+        for i, w in enumerate(self.pitch_weights):
+            nonnegative(f"pitch_weights[{i}]", w)
+        for i, p in enumerate(self.posture):
+            finite(f"posture[{i}]", p)
 
     def pitch_jacobian(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``(J, phi_dot)``: ``phi_dot = J q_dot + 1 L / A_0`` (module docstring)."""
