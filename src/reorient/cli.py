@@ -149,6 +149,8 @@ def _debug(ctx: click.Context, param: click.Parameter, value: bool) -> None:
 LAZY_COMMANDS: dict[str, tuple[str, str, str]] = {
     "sweep": ("reorient.sweep.cli", "sweep", "Run (or resume) the sweep of the TOML file SPEC into DIR."),
     "robustness": ("reorient.sweep.cli", "robustness", "Count the random releases that land level."),
+    "envelope": ("reorient.sweep.cli", "envelope",
+                 "Map which releases of the fall SCENARIO land level."),
 }
 
 
