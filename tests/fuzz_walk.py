@@ -25,6 +25,7 @@ import enum
 import importlib
 import inspect
 import math
+import os
 import pkgutil
 import re
 import time
@@ -479,7 +480,7 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
 def _entered(result: object) -> object:
     """A context manager's value, entered and left (a ``contextmanager`` function checks its
     arguments only when entered); any other result as it is."""
-    if hasattr(result, "__enter__") and hasattr(result, "__exit__"):
+    if hasattr(result, "__enter__") and hasattr(result, "__exit__") and not isinstance(result, os.PathLike):
         with result as value:  # type: ignore[attr-defined]
             return value
     return result
