@@ -58,8 +58,10 @@ def test_a_huge_tail_mass_is_a_model_not_an_overflow_blamed_on_another_key():
 def test_a_height_whose_step_count_overflows_names_the_key(tmp_path, capsys):
     err = _one_line(["run", "hybrid-fall", "-s", "task.height=1e308", "--out", str(tmp_path / "o")], capsys)
     assert "task.height: must be small enough that the run takes a finite number of steps" in err
-    err = _one_line(["run", "fall", "-s", "height=1e308", "--out", str(tmp_path / "o")], capsys)
-    assert err.startswith("error: height = 1e+308 is invalid")
+    for key in ("height", "task.height"):  # a registered scenario: the same key path
+        err = _one_line(["run", "fall", "-s", f"{key}=1e308", "--out", str(tmp_path / "o")], capsys)
+        assert err.startswith("error: task.height: must be small enough that the run takes a "
+                              "finite number of steps"), err
 
 
 def test_design_errors_name_angle_deg_in_degrees(capsys):

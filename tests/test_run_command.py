@@ -103,6 +103,13 @@ def test_the_other_builtin_scenarios_run(name, tmp_path, capsys):
     printed = json.loads(capsys.readouterr().out)
     assert printed["flagged"] == {} and set(printed["status"].values()) == {"COMPLETED"}
     assert len(printed["final_attitude_error"]) == (0 if name.startswith("biped") else 3)
+    primary = printed["primary_error"]  # every built-in reports its primary error
+    assert primary["unit"] == "rad" and primary["values"]
+    if name.startswith("biped"):  # the joints' tracking, not an attitude target
+        assert primary["values"] == [pytest.approx(max(
+            s.max_tracking_error for s in load(tmp_path / f"{name}.toml").run().strokes), abs=1e-12)]
+    else:
+        assert primary["values"] == printed["final_attitude_error"]
     assert len(pd.read_parquet(tmp_path / "out" / "trajectory.parquet")) > 100
     # a 3-D robot's report links its replay, which holds every moving link of the robot
     replay = tmp_path / "out" / "replay.html"

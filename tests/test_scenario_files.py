@@ -128,7 +128,15 @@ FALL = '[task]\nscenario = "fall"\n'
      "(unknown key; it takes hinge_offset, inertia, length, limits_deg, mass)"),
     (FALL + 'height = "high"\n', 'task.height: must be a number (SI units), got "high"'),
     (FALL + "roll = 60\n", "task.roll: must be one of the table's keys"),
-    ('[tsak]\nscenario = "fall"\n', "task: must be a [task] table"),
+    ('[tsak]\nscenario = "fall"\n', "tsak: must be one of the table's keys (unknown key; it takes "
+     "name, description, robot, motors, task, controller, simulation, validation); did you mean "
+     "task?"),
+    ('name = "x"\n', "task: must be a [task] table"),
+    (FALL + "[simulation]\ndt = 0.0015\n",
+     "controller.control_period: must be a whole multiple of dt = 0.0015 s, got 0.002"),
+    (FALL + "heigth = 1\n", "task.heigth: must be one of the table's keys (unknown key; it takes "
+     "configurations, height, initial_shape, initial_shape_deg, pitch_deg, rate_deg_s, roll_deg, "
+     "scenario, tolerance_deg, yaw_deg); did you mean height?"),
     ('[task]\nscenario = "falling"\n', 'task.scenario: must be one of'),
     ("[task\n", "TOML: must be valid TOML"),
     (FALL + "[controller]\ncontrol_period = 0.0015\n",

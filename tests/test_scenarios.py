@@ -44,7 +44,7 @@ from reorient.scenarios import (
 from reorient.scenarios.biped import default_motors
 from reorient.sim.core import Status, Trajectory
 
-NAMES = {"fall", "biped-stance", "biped-flight", "template-tail", "machairas", "demo",
+NAMES = {"fall", "planar", "biped-stance", "biped-flight", "template-tail", "machairas", "demo",
          "biped-balance", "biped-jump"}
 
 
@@ -262,7 +262,10 @@ def test_cli_run_writes_table_json_and_figure(tmp_path, capsys) -> None:
     (["run", "nope"], "error: scenario = 'nope' is invalid: must be one of"),
     (["run", "demo", "-s", "duration"], "error: Invalid value for --set: 'duration' is not "
                                         "KEY=VALUE"),
-    (["run", "demo", "-s", "duration=-1"], "error: duration = -1.0 is invalid: must be > 0"),
+    (["run", "demo", "-s", "duration=-1"], "error: task.duration: must be > 0, got -1"),
+    (["run", "biped-flight", "-s", "task.flight_time=-1"], "error: task.flight_time: must be > 0, got -1"),
+    (["run", "fall", "-s", "simulation.dt=0.0015"], "error: controller.control_period: must be a whole "
+                                                    "multiple of dt = 0.0015 s, got 0.002"),
 ])
 def test_cli_run_bad_input_is_one_line(argv, err, capsys) -> None:
     assert main(argv) == 2

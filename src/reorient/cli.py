@@ -538,33 +538,21 @@ def scenarios_cmd(show: str | None, as_json: bool) -> None:
         click.echo(f"{name}: {sc.description}")
         for key, value in sc.settable().items():
             click.echo(f"    {key} = {_show(value)}")
-        home = "demo" if name == "demo" else name  # planar files sit with the planar demo
         for fname, f in files.items():
-            kind = f.scenario.name
-            if kind == home or (home == "demo" and kind not in SCENARIOS):
-                note = "" if kind == name else f" (scenario {kind})"
-                click.echo(f"    file {fname}{note}: {describe(fname)}")
+            if f.scenario.name == name:
+                click.echo(f"    file {fname}: {describe(fname)}")
 
 
 def _show_scenario(name: str, files: dict[str, object]) -> str:
     """A built-in file's text, or a registered scenario's defaults as a scenario file."""
     from reorient.scenarios import SCENARIOS, scenario
-    from reorient.scenarios.files import builtin, written
+    from reorient.scenarios.files import builtin, defaults_text
 
     if name in files:
         return builtin()[name].read_text(encoding="utf-8")
-    sc = scenario(name) if name in SCENARIOS else None
-    if sc is None:
+    if name not in SCENARIOS:
         raise InvalidParameterError("scenario", name, f"one of {sorted(files) + sorted(SCENARIOS)}")
-    lines = [f"# the defaults of the registered scenario {name!r} (SI units)",
-             f'description = "{sc.description}"', "", "[task]", f'scenario = "{name}"']
-    settable = sc.settable()
-    lines += [f"{k} = {written(list(v) if isinstance(v, tuple) else v)}" for k, v in settable.items()
-              if k not in ("dt", "steps")]
-    sim = [f"{k} = {written(settable[k])}" for k in ("dt", "steps") if k in settable]
-    if sim:
-        lines += ["", "[simulation]", *sim]
-    return "\n".join(lines) + "\n"
+    return defaults_text(scenario(name))
 
 
 def _show(value: object) -> str:
@@ -574,18 +562,13 @@ def _show(value: object) -> str:
 
 
 def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
-    """A scenario file (a path or a built-in name), or a registered scenario with ``--set``
-    options, checked before any work starts."""
-    from reorient import plausible
+    """A scenario file (a path or a built-in name), or a registered scenario's defaults
+    (:func:`~reorient.scenarios.files.defaults_text`), with ``--set`` keys applied, checked
+    before any work starts. The keys are the file's key paths (``task.flight_time``,
+    ``task.posture_deg``); a registered scenario also takes an option's bare name
+    (``duration=0.2``, tuples comma-separated)."""
     from reorient.scenarios import SCENARIOS, scenario
-    from reorient.scenarios.files import (
-        ANGLE_OPTIONS,
-        DEFAULT_BOUND_DEG,
-        ScenarioFile,
-        builtin,
-        check_size,
-        load,
-    )
+    from reorient.scenarios.files import builtin, defaults_text, load, loads
 
     path = Path(name)
     pairs = dict(_assignment(a) for a in assignments)
@@ -597,15 +580,34 @@ def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
         raise InvalidParameterError("scenario", name, f"one of {sorted(builtin()) + sorted(SCENARIOS)}"
                                     " or a scenario file")
     sc = scenario(name)
-    options = sc.parse(pairs)
-    for key in pairs:
-        if key in ANGLE_OPTIONS:  # options are radians on the command line
-            plausible.check(key, getattr(options, key), degrees=False)
-    check_size(name, options)
-    text = "\n".join(["# a registered scenario with options set on the command line", "[task]",
-                      f'scenario = "{name}"', *(f"{k} = {v}" for k, v in pairs.items())])
-    return ScenarioFile(name, sc.description, text + "\n", None, sc, options,
-                        math.radians(DEFAULT_BOUND_DEG), False)
+    settings = dict(_key_path(sc, k, v) for k, v in pairs.items())
+    return loads(defaults_text(sc, omit=tuple(settings)), name=name, settings=settings)
+
+
+def _key_path(sc: Any, key: str, text: str) -> tuple[str, str]:
+    """``--set`` ``key=text`` of a registered scenario as a file key path and a TOML value: a
+    bare option name goes to the key that sets it (radians), ``a,b`` to a TOML list."""
+    if "." in key or "[" in key:
+        return key, text
+    path = sc.key_path(key)
+    if path is None:
+        return f"task.{key}", text  # refused by the reader, naming the table's keys
+    import tomllib
+
+    try:
+        tomllib.loads(f"v = {text}")
+    except tomllib.TOMLDecodeError:
+        if "," in text or (key in sc.settable() and isinstance(sc.settable()[key], tuple)):
+            from reorient.scenarios.files import written
+
+            items = []
+            for item in (v.strip() for v in text.split(",") if v.strip()):
+                try:
+                    items.append(tomllib.loads(f"v = {item}")["v"])
+                except tomllib.TOMLDecodeError:
+                    items.append(item)
+            text = written(items)
+    return path, text
 
 
 def _check_out(out: Path) -> None:
@@ -620,8 +622,13 @@ def _check_out(out: Path) -> None:
     try:  # a real write where the folder will be made, removed at once
         tempfile.TemporaryDirectory(dir=probe, prefix=".reorient-probe-").cleanup()
     except OSError as exc:
+        import errno
+
+        why = exc.strerror
+        if exc.errno == errno.ENOENT:  # the folder exists but takes no new entries (/proc)
+            why = "it exists but takes no new folders (a virtual file system such as /proc)"
         raise InvalidParameterError("--out", str(out), f"a folder that can be created and written "
-                                    f"({probe}: {exc.strerror})") from None
+                                    f"(cannot create a folder in {probe}: {why})") from None
 
 
 def _record(sf: ScenarioFile, argv: Sequence[str] | None) -> RunRecord:
@@ -643,9 +650,10 @@ def _record(sf: ScenarioFile, argv: Sequence[str] | None) -> RunRecord:
 @cli.command(name="run")
 @click.argument("name", metavar="FILE|NAME")
 @click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
-              help="set a key of a scenario file by its path (task.rotation_deg=20, "
-                   "controller.kind=bang-bang; values as in TOML), or an option of a registered "
-                   "scenario (SI units, tuples comma-separated); repeatable")
+              help="set a key by the path `reorient scenarios --show NAME` prints "
+                   "(task.rotation_deg=20, controller.kind=bang-bang; values as in TOML), of a "
+                   "file or of a registered scenario (which also takes an option's bare name, "
+                   "SI units, tuples comma-separated); repeatable")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="report folder  [default: out/NAME]")
 @click.option("--csv", "with_csv", is_flag=True, help="also write trajectory.csv")
@@ -679,6 +687,7 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     verdict = record.verdict
     if as_json:
         click.echo(json.dumps(jsonable({**verdict.fields(), "scenario": sf.name,
+                                        "primary_error": record.primary_error(),
                                         "final_attitude_error": error,
                                         "report": str(report), "flagged": record.flagged,
                                         "status": {k: v.name for k, v in record.statuses().items()},
@@ -691,10 +700,15 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     for run, why in record.flagged.items():
         click.echo(f"FLAGGED {run}: {why}")
     click.echo(summary.removeprefix(verdict.line()).lstrip("\n"))
+    primary = record.primary_error()
     if error:
         axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
         click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
                                                         for a, v in zip(axes, error, strict=True)))
+    elif primary is not None:
+        shown = [f"{math.degrees(v):+.4g} deg" if primary.unit == "rad" else f"{v:+.4g} {primary.unit}"
+                 for v in primary.values]
+        click.echo(f"{primary.name}: {', '.join(shown)}".rstrip())
     click.echo(f"table: {out / f'{stem}.csv'}; data: {out / f'{stem}.json'}; "
                f"figure: {out / f'{stem}.png'}")
     click.echo(f"report: {report}")
@@ -714,13 +728,15 @@ def _run_failed(record: RunRecord) -> None:
 
 @cli.command(name="validate")
 @click.argument("name", metavar="FILE|NAME")
+@click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
+              help="set a key by its path, as `reorient run -s` does (repeatable)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def validate_cmd(name: str, as_json: bool) -> None:
+def validate_cmd(name: str, assignments: tuple[str, ...], as_json: bool) -> None:
     """Run a scenario in our engine and in MuJoCo; compare.
 
     The bound is the file's validation.bound_deg; the exit status is 1 when a run misses it.
     """
-    sf = _resolve(name, ()).validating()
+    sf = _resolve(name, assignments).validating()
     with _working(f"running {sf.name} in both engines ..."):
         result = sf.run()
     from reorient.report import RunRecord

@@ -4,6 +4,12 @@ A result is a frozen dataclass of arrays and numbers deriving from :class:`Resul
 :meth:`~Result.to_pandas` and :meth:`~Result.summary`, and inherits :meth:`~Result.plot` (the
 figure :mod:`reorient.plot` registers for its type; a result may forward to its own instead)
 and :meth:`~Result.to_dict`, which turns its fields into plain JSON types with :func:`jsonable`.
+
+It also declares what a report reads of it (:mod:`reorient.report.record` asks, never probes):
+its runs by name (:meth:`~Result.named_runs`), the error it reports first
+(:meth:`~Result.primary_error`, a :class:`PrimaryError`), its table of figures
+(:meth:`~Result.results_table`), its MuJoCo agreement (:meth:`~Result.mujoco_differences`) and
+its motor-driven joints (:meth:`~Result.motor_runs`).
 """
 
 from __future__ import annotations
@@ -52,6 +58,25 @@ def jsonable(value: Any) -> Any:
     raise TypeError(f"{type(value).__name__} has no JSON form")
 
 
+@dataclasses.dataclass(frozen=True)
+class PrimaryError:
+    """The error a result reports first: what it measures (:attr:`name`), its :attr:`values`
+    (one per item of :attr:`axes`) in :attr:`unit` (``"rad"``; ``""`` for a fraction), and
+    whether it is the attitude error at the end of the primary run (:attr:`attitude`: the
+    ``final_attitude_error`` of ``reorient run --json``)."""
+
+    name: str
+    values: tuple[float, ...]
+    unit: str = "rad"
+    axes: tuple[str, ...] = ()
+    attitude: bool = False
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "values", tuple(float(v) for v in self.values))
+        if not self.values or (self.axes and len(self.axes) != len(self.values)):
+            raise ValueError(f"PrimaryError {self.name!r}: one value per axis, at least one")
+
+
 class Result(abc.ABC):
     """What every run returns: its table, its figure, a short text and a JSON-ready dict.
 
@@ -82,6 +107,31 @@ class Result(abc.ABC):
     def summary(self) -> str:
         """A few lines of plain text stating what ran and what it measured."""
 
+    def named_runs(self) -> dict[str, Any]:
+        """The result's runs by name, each a :class:`~reorient.sim.trajectory.Trajectory` or
+        an object with a ``trajectory`` (and its own ``to_pandas`` when it has columns of its
+        own): one run, the result itself, unless a result of several says otherwise."""
+        return {"run": self}
+
+    def primary_error(self) -> PrimaryError | None:
+        """The error the result reports first, or None when it measures none."""
+        return None
+
+    def results_table(self) -> pd.DataFrame | None:
+        """The result's table of figures (one row per run, configuration, strategy or
+        variant), or None when its table is its trajectory (``to_pandas`` has a ``t``)."""
+        df = self.to_pandas()
+        return None if "t" in df.columns else df
+
+    def mujoco_differences(self) -> dict[str, float]:
+        """The MuJoCo agreement of each run that was replayed there (rad), by run name."""
+        return {}
+
+    def motor_runs(self) -> dict[str, tuple[Any, Any, str, str, str]]:
+        """The motor-driven joints: name -> (trajectory, motor, torque input, speed state,
+        angle state); none unless the result says."""
+        return {}
+
     def to_dict(self) -> dict[str, Any]:
         """Every field as JSON types, ``"type"`` naming the class (:func:`jsonable`)."""
         if not dataclasses.is_dataclass(self):
@@ -89,4 +139,4 @@ class Result(abc.ABC):
         return jsonable(self)
 
 
-__all__ = ["Result", "jsonable"]
+__all__ = ["PrimaryError", "Result", "jsonable"]

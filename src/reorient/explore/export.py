@@ -48,7 +48,7 @@ class ScenarioRobot:
 def scenario_robot(sf: ScenarioFile) -> ScenarioRobot:
     """The robot of a scenario file (module docstring); :class:`InvalidParameterError` for a
     scenario whose robot is not a description of its own (the registered runners)."""
-    from reorient.scenarios.files import ROBOT_SCENARIOS
+    from reorient.scenarios.files import robot_scenarios
 
     kind = sf.scenario.name
     o = sf.options
@@ -60,7 +60,7 @@ def scenario_robot(sf: ScenarioFile) -> ScenarioRobot:
     if kind == "fall":
         return ScenarioRobot(o.spec, o.dt)
     raise InvalidParameterError("scenario", kind, f"a scenario with a robot to export "
-                                f"({', '.join(ROBOT_SCENARIOS)})")
+                                f"({', '.join(robot_scenarios())})")
 
 
 def export(sf: ScenarioFile, fmt: str, out: str | Path) -> Path:

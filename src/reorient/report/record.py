@@ -1,11 +1,12 @@
 """What a report says about one run: the scenario, the result, how it was made, and the
 numbers drawn from the result (:class:`RunRecord`).
 
-The numbers come from the result's own fields, by kind of result: a fall's touchdown error
-(``[yaw, pitch, roll]``, rad, :attr:`FallResult.touchdown_error`), a planar maneuver's final
-body-angle error, the demo's simulation-minus-closed-form rotation; the trajectories are the
-result's :class:`~reorient.sim.trajectory.Trajectory` objects (one per run, configuration or
-strategy) with the result's own columns (:meth:`Result.to_pandas` of each run).
+The numbers are what the result declares (:class:`~reorient.results.Result`): its primary
+error (:meth:`Result.primary_error`: a fall's touchdown error ``[yaw, pitch, roll]`` in rad, a
+planar maneuver's final body-angle error, ...), its table (:meth:`Result.results_table`), its
+MuJoCo agreement and motor-driven joints; the trajectories are those of its runs
+(:meth:`Result.named_runs`: one per run, configuration or strategy) with each run's own columns
+(:meth:`Result.to_pandas` of a run that is a result).
 """
 
 from __future__ import annotations
@@ -19,7 +20,7 @@ import numpy as np
 
 from reorient._validate import typed_args
 from reorient.electrical import MotorUse, motor_use
-from reorient.results import Result, jsonable
+from reorient.results import PrimaryError, Result, jsonable
 from reorient.sim.trajectory import Status, Trajectory
 from reorient.verdict import Verdict
 
@@ -124,30 +125,26 @@ class RunRecord:
         return {name: f"{traj.status.name}: {traj.message}" for name, traj in self.trajectories().items()
                 if traj.status in (Status.INACCURATE, Status.FAILED)}
 
+    def primary_error(self) -> PrimaryError | None:
+        """The error the result reports first (:meth:`Result.primary_error`)."""
+        return self.result.primary_error()
+
     def final_attitude_error(self) -> list[float]:
         """The attitude error at the end of the primary run (rad): ``[yaw, pitch, roll]`` for
-        a fall, ``[theta]`` for a planar maneuver or the demo; empty when the scenario has no
-        attitude target."""
-        return [float(v) for v in _attitude_error(self.result)]
+        a fall, ``[theta]`` for a planar maneuver or the demo; empty when the result's primary
+        error is not an attitude error (:attr:`PrimaryError.attitude`)."""
+        error = self.primary_error()
+        return list(error.values) if error is not None and error.attitude else []
 
     def mujoco_difference(self) -> dict[str, float]:
-        """The MuJoCo agreement of each run that was replayed (rad); a fall from a URDF file
-        also has ``"<run> (raw URDF)"``, MuJoCo's own import of the file."""
-        out = {}
-        for name, run in _named_runs(self.result).items():
-            diff = getattr(run, "mujoco_difference", None)
-            if diff is not None:
-                out[name] = float(diff)
-            raw = getattr(run, "raw_difference", None)  # MuJoCo from the raw URDF file
-            if raw is not None:
-                out[f"{name} (raw URDF)"] = float(raw)
-        return out
+        """The MuJoCo agreement of each run that was replayed (rad; :meth:`Result.mujoco_differences`):
+        a fall from a URDF file also has ``"<run> (raw URDF)"``, MuJoCo's own import of the file."""
+        return dict(self.result.mujoco_differences())
 
     def motor_runs(self) -> dict[str, tuple[Trajectory, Any, str, str, str]]:
-        """The result's motor-driven joints (its ``motor_runs()``: name -> (trajectory, motor,
-        torque input, speed state, angle state)); empty when it reports none."""
-        runs = getattr(self.result, "motor_runs", None)
-        return dict(runs()) if callable(runs) else {}
+        """The result's motor-driven joints (:meth:`Result.motor_runs`: name -> (trajectory,
+        motor, torque input, speed state, angle state)); empty when it reports none."""
+        return dict(self.result.motor_runs())
 
     def motor_uses(self) -> dict[str, MotorUse]:
         """What each motor-driven joint's run asked of its motor (:func:`motor_use`)."""
@@ -186,25 +183,11 @@ class RunRecord:
         return pd.concat(frames, ignore_index=True) if frames else pd.DataFrame({"run": []})
 
     def results_table(self) -> pd.DataFrame | None:
-        """The result's table of figures (one row per run, configuration or strategy), or
-        None when its table is its trajectory."""
-        import pandas as pd
-
-        table = getattr(self.result, "table", None)
-        if isinstance(table, pd.DataFrame):
-            return table
-        r = self.result
-        figures = getattr(r, "figures", None)
-        if callable(figures) and hasattr(r, "trajectory"):  # one run: its figures, by name
-            return pd.DataFrame([{header(k): v for k, v in figures().items()}])
-        if hasattr(r, "final_error") and hasattr(r, "trajectory"):  # one run: its figures
-            return pd.DataFrame([{header(k): getattr(r, k) for k in
-                                  ("q_end", "final_error", "peak_torque", "peak_speed", "peak_power",
-                                   "mujoco_difference") if getattr(r, k, None) is not None}])
-        df = self.result.to_pandas()
-        if "t" in df.columns:
-            return None
-        return df.rename(columns={c: header(str(c)) for c in df.columns})
+        """The result's table of figures (:meth:`Result.results_table`: one row per run,
+        configuration, strategy or variant), each column headed with its unit, or None when
+        its table is its trajectory."""
+        df = self.result.results_table()
+        return None if df is None else df.rename(columns={c: header(str(c)) for c in df.columns})
 
     def parameters(self) -> list[tuple[str, str, str]]:
         """The resolved options, flattened: ``(key, value, unit)`` rows."""
@@ -220,6 +203,7 @@ class RunRecord:
             "scenario": self.name, "description": self.scenario.description,
             "runs": self.scenario.scenario.name,
             "source": None if self.scenario.path is None else str(self.scenario.path),
+            "primary_error": self.primary_error(),
             "final_attitude_error": self.final_attitude_error(),
             "final_attitude_error_deg": [math.degrees(v) for v in self.final_attitude_error()],
             "status": {k: v.name for k, v in self.statuses().items()},
@@ -259,42 +243,14 @@ def _numeric(value: list[Any]) -> bool:
     return True
 
 
-def _named_runs(result: Result) -> dict[str, Any]:
-    """The result's runs by name (the result itself when it is one run)."""
-    if hasattr(result, "runs"):
-        runs = result.runs
-        names = [getattr(r, "name", None) for r in runs]
-        spec = getattr(result, "spec", None)
-        if spec is not None and hasattr(spec, "values"):
-            names = [f"{spec.parameter}={v:g}" for v in spec.values]
-        return {n if n is not None else str(i): r for i, (n, r) in enumerate(zip(names, runs, strict=True))}
-    if hasattr(result, "strokes"):
-        return {s.strategy: s for s in result.strokes}
-    return {"run": result}
-
-
 def _runs(result: Result) -> dict[str, tuple[Trajectory, pd.DataFrame]]:
+    """Each run's trajectory and table (a run that is a result with time samples of its own
+    gives its own columns)."""
     out = {}
-    for name, run in _named_runs(result).items():
+    for name, run in result.named_runs().items():
         traj = run if isinstance(run, Trajectory) else getattr(run, "trajectory", None)
         if not isinstance(traj, Trajectory):
             continue
-        if isinstance(run, Trajectory) or not hasattr(run, "to_pandas") or hasattr(run, "strokes"):
-            df = traj.to_pandas()
-        else:
-            df = run.to_pandas()
-            if "t" not in df.columns:
-                df = traj.to_pandas()
-        out[name] = (traj, df)
+        df = run.to_pandas() if isinstance(run, Result) else None
+        out[name] = (traj, df if df is not None and "t" in df.columns else traj.to_pandas())
     return out
-
-
-def _attitude_error(result: Result) -> np.ndarray:
-    if hasattr(result, "touchdown_error"):
-        return np.asarray(result.touchdown_error, dtype=float)
-    if hasattr(result, "final_error"):
-        return np.array([result.final_error])
-    if hasattr(result, "simulated_rotation") and hasattr(result, "closed_form_rotation"):
-        return np.array([result.simulated_rotation - result.closed_form_rotation])
-    return np.array([])
-

@@ -39,8 +39,8 @@ from reorient.models.biped import (
     pitch_jacobian,
 )
 from reorient.motor import Motor
-from reorient.results import Result
-from reorient.scenarios.registry import register
+from reorient.results import PrimaryError, Result
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Trajectory, simulate
 from reorient.verdict import Verdict
 
@@ -137,6 +137,10 @@ class StanceResult(Result):
     peak_torque: np.ndarray
     saturated_fraction: np.ndarray
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`max_torso_error`, the torso pitch's largest departure from its posture."""
+        return PrimaryError("largest torso pitch error", (self.max_torso_error,), "rad", ("pitch",))
+
     @property
     def verdict(self) -> Verdict:
         """No task to verify (:meth:`~reorient.verdict.Verdict.no_task`)."""
@@ -167,8 +171,16 @@ class StanceResult(Result):
 STANCE_SETTLE = 0.5
 
 
+def stance_steps(options: StanceOptions) -> int:
+    """Integrator steps of the stance run: the base's schedule plus :data:`STANCE_SETTLE`."""
+    wheel = options.wheel or WheelParams.default()
+    base = RollingBase(wheel.radius, options.speed, options.accel, options.decel, options.cruise)
+    return step_count("cruise", options.cruise, base.duration + STANCE_SETTLE, options.dt)
+
+
 @register("biped-stance", StanceOptions, "wheeled biped rolls, cruises and brakes holding its "
-          "torso by computed torque under motor limits (the wheeled biped appendix)")
+          "torso by computed torque under motor limits (the wheeled biped appendix)",
+          steps=stance_steps, angles=("posture",), robots=("biped",))
 def run_stance(options: StanceOptions) -> StanceResult:
     """The stance run ``options`` describes (:func:`stance_demo`)."""
     params = options.params or BipedParams.default()
@@ -234,6 +246,18 @@ class FlightCorrection(Result):
             if s.strategy == strategy:
                 return s
         raise UnknownNameError("strategy", strategy, f"one of {STRATEGIES}")
+
+    def named_runs(self) -> dict[str, FlightStroke]:
+        """Each strategy's stroke by name."""
+        return {s.strategy: s for s in self.strokes}
+
+    def primary_error(self) -> PrimaryError | None:
+        """The largest joint tracking error over the strategies (rad): how far the legs and
+        wheel were from the strokes that make the corrections compared."""
+        if not self.strokes:
+            return None
+        return PrimaryError("largest joint tracking error over the strategies",
+                            (max(s.max_tracking_error for s in self.strokes),), "rad")
 
     @property
     def verdict(self) -> Verdict:
@@ -384,8 +408,15 @@ class FlightOptions:
         object.__setattr__(self, "posture", posture)
 
 
+def flight_steps(options: FlightOptions) -> int:
+    """Integrator steps of the flight: ``flight_time`` at ``dt`` for every strategy."""
+    return step_count("flight_time", options.flight_time, options.flight_time,
+                      options.dt) * len(STRATEGIES)
+
+
 @register("biped-flight", FlightOptions, "wheeled biped in free flight turns its torso by leg "
-          "swing, wheel spin, both, or a closed leg cycle (the wheeled biped appendix)")
+          "swing, wheel spin, both, or a closed leg cycle (the wheeled biped appendix)",
+          steps=flight_steps, angles=("posture",), robots=("biped",))
 def run_flight(options: FlightOptions) -> FlightCorrection:
     """The strategies of :data:`STRATEGIES` in the flight ``options`` describes
     (:func:`flight_correction`)."""

@@ -54,9 +54,9 @@ from reorient.errors import InvalidParameterError
 from reorient.models.biped import BipedParams, FlightModel, WheelParams, absolute_angles
 from reorient.models.biped_ground import RollingStance, posture_joints, upright_posture
 from reorient.motor import Motor
-from reorient.results import Result
+from reorient.results import PrimaryError, Result
 from reorient.scenarios.biped import HIP_RANGE, KNEE_RANGE, default_motors
-from reorient.scenarios.registry import register
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Trajectory, simulate
 from reorient.sim.mujoco_ground import DEFAULT_FRICTION, ground_rollout
 from reorient.verdict import Reason, Verdict
@@ -179,6 +179,11 @@ class BalanceResult(Result):
     peak_speed: np.ndarray
     peak_power: np.ndarray
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`max_pitch_error` (MuJoCo), the verdict's error."""
+        return PrimaryError("largest torso pitch error (MuJoCo)", (self.max_pitch_error,), "rad",
+                            ("pitch",))
+
     @property
     def verdict(self) -> Verdict:
         """Recovered from the push: in MuJoCo the torso ends within :data:`RECOVERY_TOL` of its
@@ -228,7 +233,9 @@ def _recovered(x: np.ndarray, pitch: np.ndarray, target: float, radius: float) -
 
 
 @register("biped-balance", BalanceOptions, "wheeled biped balances on the floor after a torso push "
-          "(LQR, motor limits; MuJoCo with wheel-floor contact vs the rolling model)")
+          "(LQR, motor limits; MuJoCo with wheel-floor contact vs the rolling model)",
+          steps=lambda o: 2 * step_count("duration", o.duration, o.duration, o.dt),  # both engines
+          angles=("knee", "torso_pitch"), robots=("biped",))
 def run_balance(options: BalanceOptions) -> BalanceResult:
     """The balance run ``options`` describes (:func:`biped_balance`)."""
     model, flight, ctrl, x0 = _balance_setup(options)
@@ -525,6 +532,11 @@ class JumpResult(Result):
     peak_speed: np.ndarray
     peak_power: np.ndarray
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`touchdown_pitch_error`, the verdict's error."""
+        return PrimaryError("torso pitch error at touchdown", (self.touchdown_pitch_error,), "rad",
+                            ("pitch",))
+
     @property
     def verdict(self) -> Verdict:
         """Landed upright: the torso within :data:`UPRIGHT_TOL` of upright from
@@ -572,8 +584,18 @@ def _jump_setup(options: JumpOptions) -> tuple[RollingStance, tuple[Motor, Motor
     return model, motors, plan, landing
 
 
+def jump_steps(options: JumpOptions) -> int:
+    """Integrator steps of the jump, at most: the longest stroke searched
+    (:data:`STROKE_BOUNDS`), ``max_flight`` and ``settle`` at ``dt``."""
+    seconds = STROKE_BOUNDS[1] + options.max_flight + options.settle
+    longer = "max_flight" if options.max_flight > options.settle else "settle"
+    return step_count(longer, getattr(options, longer), seconds, options.dt)
+
+
 @register("biped-jump", JumpOptions, "wheeled biped jumps (knee stroke within motor limits), "
-          "corrects its pitch in flight and lands compliantly (MuJoCo with wheel-floor contact)")
+          "corrects its pitch in flight and lands compliantly (MuJoCo with wheel-floor contact)",
+          steps=jump_steps, angles=("crouch_knee", "extended_knee", "landing_knee"),
+          robots=("biped",))
 def run_jump(options: JumpOptions) -> JumpResult:
     """The jump ``options`` describes (:func:`biped_jump`)."""
     model, motors, plan, landing = _jump_setup(options)

@@ -20,8 +20,8 @@ from reorient.control import Quintic, TailAngleController
 from reorient.errors import InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
-from reorient.results import Result
-from reorient.scenarios.registry import register
+from reorient.results import PrimaryError, Result
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Trajectory, simulate
 from reorient.verdict import Verdict
 
@@ -70,6 +70,12 @@ class PlanarDemo(Result):
     momentum_drift: float
     options: DemoOptions
 
+    def primary_error(self) -> PrimaryError:
+        """The simulated body rotation minus the closed form's (eq. 7)."""
+        return PrimaryError("simulated minus closed-form body rotation",
+                            (self.simulated_rotation - self.closed_form_rotation,), "rad", ("body",),
+                            attitude=True)
+
     def closed_form(self) -> np.ndarray:
         """Body angle at every sample by eq. (7) from the simulated tail angle (rad)."""
         th, q = self.trajectory.state("theta"), self.trajectory.state("q")
@@ -107,7 +113,8 @@ class PlanarDemo(Result):
 
 
 @register("demo", DemoOptions, "the planar tail paper quadruped's tail stroke at zero momentum: simulated "
-          "body rotation against the closed form (eq. 7)")
+          "body rotation against the closed form (eq. 7)", angles=("stroke",),
+          steps=lambda o: step_count("duration", o.duration, o.duration + o.settle, o.dt))
 def run_demo(options: DemoOptions) -> PlanarDemo:
     """Simulate the tail stroke of ``options`` and measure the body rotation."""
     model = machairas_quadruped()

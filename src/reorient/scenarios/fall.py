@@ -64,7 +64,7 @@ from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
 from reorient.models.stops import JointStops, check_step, joint_torques, spec_limits
 from reorient.motor import Motor
-from reorient.results import Result
+from reorient.results import PrimaryError, Result
 from reorient.robot import RobotSpec, builders
 from reorient.rotations import (
     euler_to_quat,
@@ -73,7 +73,7 @@ from reorient.rotations import (
     rotation_log,
     wrap_angle,
 )
-from reorient.scenarios.registry import register
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Status, Trajectory, joint_limit, simulate
 from reorient.sim.floating_loop import simulate_qp
 from reorient.sim.loop import PlantEngine, Run, guard
@@ -460,6 +460,30 @@ class FallResult(Result):
         """``[yaw, pitch, roll]`` error at touchdown of the primary run (rad)."""
         return self.run(self.primary).touchdown_error
 
+    def named_runs(self) -> dict[str, FallRun]:
+        """Every configuration's run by name."""
+        return {r.name: r for r in self.runs}
+
+    def primary_error(self) -> PrimaryError:
+        """The primary run's :attr:`touchdown_error`."""
+        return PrimaryError(f"touchdown attitude error ({self.primary})", tuple(self.touchdown_error),
+                            "rad", ("yaw", "pitch", "roll"), attitude=True)
+
+    def results_table(self) -> pd.DataFrame:
+        """:attr:`table`."""
+        return self.table
+
+    def mujoco_differences(self) -> dict[str, float]:
+        """Each replayed run's MuJoCo agreement; a fall from a URDF file also has
+        ``"<run> (raw URDF)"``, MuJoCo's own import of the file (rad)."""
+        out = {}
+        for r in self.runs:
+            if r.mujoco_difference is not None:
+                out[r.name] = float(r.mujoco_difference)
+            if r.raw_difference is not None:
+                out[f"{r.name} (raw URDF)"] = float(r.raw_difference)
+        return out
+
     def motor_runs(self) -> dict[str, tuple[Trajectory, Motor, str, str, str]]:
         """For the report's ``motor_use`` figure, each motor-driven group of the primary run by
         name: (trajectory, motor, torque input, speed state, angle state) of its first joint
@@ -646,7 +670,7 @@ class FallSetup:
             check_step(stops.stops, options.dt)
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
-        t_f = math.sqrt(2.0 * options.height / G_EARTH)
+        t_f = free_fall_time(options.height)
         quat0 = euler_to_quat(theta0)
         phi0 = release_shape(spec, options.initial_shape)
         A0, _ = model.momentum_matrices(phi0)
@@ -677,8 +701,35 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
                                               initial_shape))
 
 
+def free_fall_time(height: float) -> float:
+    """The time (s) a body dropped from rest falls ``height`` (m): ``sqrt(2 h / g)``."""
+    return math.sqrt(2.0 * height / G_EARTH)
+
+
+def fall_steps(options: FallOptions) -> int:
+    """Integrator steps of the fall ``options`` describes: every configuration's
+    :func:`free_fall_time` at ``dt``."""
+    runs = len(configurations(options.spec, options.configurations))
+    return step_count("height", options.height, free_fall_time(options.height), options.dt) * runs
+
+
+#: a fall's scenario-file keys (:data:`~reorient.scenarios.registry.Schema`)
+FALL_KEYS = {
+    "task": {"height": ("height", "float"), "yaw_deg": ("initial_attitude[0]", "deg"),
+             "pitch_deg": ("initial_attitude[1]", "deg"), "roll_deg": ("initial_attitude[2]", "deg"),
+             "rate_deg_s": ("initial_rate", "degs"), "configurations": ("configurations", "strs"),
+             "initial_shape": ("initial_shape", "floats"),
+             "initial_shape_deg": ("initial_shape", "degs"), "tolerance_deg": ("tolerance", "deg")},
+    "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
+                   "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
+    "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
+}
+
+
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
-          "each group alone and all together (default: the hybrid tail + wheel robot)")
+          "each group alone and all together (default: the hybrid tail + wheel robot)",
+          steps=fall_steps, schema=FALL_KEYS, controllers=("qp",), angles=("initial_attitude",),
+          robots=("hybrid", "two_axis_tail", "urdf"))
 def run_fall(options: FallOptions) -> FallResult:
     """One run per configuration of ``options`` (:func:`falling`)."""
     s = FallSetup.from_options(options)

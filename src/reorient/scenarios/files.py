@@ -2,7 +2,9 @@
 library's dataclasses (:func:`load`, :func:`loads`), and the built-in files (:func:`builtin`).
 
 A file names the scenario it runs in ``[task] scenario`` (``fall``, ``planar``, or any
-registered scenario of :mod:`.registry`) and fills its options dataclass from these tables:
+registered scenario of :mod:`.registry`) and fills its options dataclass from these tables (each
+scenario's keys, controller kinds, robot builders and step count are its registry entry's:
+:class:`~reorient.scenarios.registry.Scenario`):
 
 * ``[robot]``: ``builder = "hybrid" | "planar" | "two_axis_tail" | "biped"`` with the parts'
   parameters in sub-tables (``[robot.body]``, ``[robot.tail]``, ``[robot.wheels]``,
@@ -33,11 +35,11 @@ written (:class:`ScenarioFileError`: ``robot.tail.mass: must be > 0, got -1.5``)
 from __future__ import annotations
 
 import dataclasses
+import difflib
 import functools
 import json
 import math
 import tomllib
-import typing
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -46,12 +48,11 @@ from typing import Any
 import numpy as np
 
 from reorient import plausible
-from reorient.constants import G_EARTH
 from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.files import file_stem
 from reorient.motor import Motor
 from reorient.results import Result
-from reorient.scenarios.registry import SCENARIOS, Scenario, scenario
+from reorient.scenarios.registry import OPTION_TABLES, SCENARIOS, Scenario, scenario
 
 #: the folder of the built-in scenario files (package data)
 BUILTIN_DIR = Path(__file__).with_name("files")
@@ -60,8 +61,9 @@ DEFAULT_BOUND_DEG = 0.01
 #: largest number of integrator steps a run may take unless ``simulation.max_steps`` says (a
 #: step of the fall or the flight costs about 1-2 ms: some minutes)
 DEFAULT_MAX_STEPS = 200_000
-#: the scenarios that take a robot from ``[robot]`` (the rest have a fixed robot)
-ROBOT_SCENARIOS = ("fall", "planar")
+#: the top-level keys and tables of a scenario file
+FILE_KEYS = ("name", "description", "robot", "motors", "task", "controller", "simulation",
+             "validation")
 
 _MISSING = object()
 
@@ -133,12 +135,21 @@ class _Table:
         return _Table(self.raw(key), _join(self.path, key), self.origin)
 
     def done(self, known: Sequence[str] = ()) -> None:
-        """Refuse the keys not read, naming the ``known`` keys of the table."""
+        """Refuse the keys not read, naming the ``known`` keys of the table (and the nearest
+        one to a misspelt key)."""
         extra = [k for k in self.data if k not in self.used]
         if extra:
-            names = ", ".join(sorted(set(known) | self.used)) or "no keys"
-            raise ScenarioFileError(_join(self.path, extra[0]), _MISSING,
-                                    f"one of the table's keys (unknown key; it takes {names})")
+            raise unknown_key(_join(self.path, extra[0]), sorted(set(known) | self.used))
+
+
+def unknown_key(path: str, known: Sequence[str]) -> ScenarioFileError:
+    """The error of an unknown key ``path`` (``task.heigth``) in a table that takes ``known``,
+    naming the nearest known key when one is close (``did you mean height?``)."""
+    names = ", ".join(known) or "no keys"
+    near = difflib.get_close_matches(path.rsplit(".", 1)[-1], list(known), n=1)
+    hint = f"; did you mean {near[0]}?" if near else ""
+    return ScenarioFileError(path, _MISSING, f"one of the table's keys (unknown key; it takes "
+                             f"{names}){hint}")
 
 
 def _number(raw: Any, key: str, kind: str) -> float:
@@ -231,24 +242,28 @@ _MOTOR_KEYS = (*_OUTPUT_KEYS, *_DATASHEET_KEYS, "gear_ratio", "max_current", "cu
                "from_urdf", *_ACTUATOR_KEYS)
 
 
-def _build(factory: Callable[..., Any], fields: Mapping[str, Any], t: _Table, file: str) -> Any:
+def _build(factory: Callable[..., Any], fields: Mapping[str, Any], t: _Table, file: str,
+           sc: Scenario[Any] | None = None) -> Any:
     """``factory(**fields)``, its :class:`InvalidParameterError` reported at the key the field
-    came from (:attr:`_Table.origin`)."""
+    came from (:attr:`_Table.origin`), or at the key of scenario ``sc`` that sets it."""
     try:
         return factory(**fields)
     except ScenarioFileError:
         raise
     except InvalidParameterError as exc:
-        raise _located(exc, t.origin, file) from None
+        raise _located(exc, t.origin, file, sc) from None
 
 
 def _located(exc: InvalidParameterError, origin: Mapping[str, tuple[str, Any]],
-             file: str) -> ScenarioFileError:
+             file: str, sc: Scenario[Any] | None = None) -> ScenarioFileError:
+    """``exc`` at the key path its field came from (``origin``), or, for an option the file
+    left at its default, at the key path that sets it (:meth:`Scenario.key_path`)."""
     name = exc.field
     for field, (key, raw) in origin.items():
         if name == field or name.startswith((f"{field}.", f"{field} ", f"{field}[")):
             return ScenarioFileError(key, raw, exc.bound, file)
-    return ScenarioFileError(name, exc.value, exc.bound, file)
+    path = sc.key_path(name) if sc is not None and isinstance(name, str) else None
+    return ScenarioFileError(path or name, exc.value, exc.bound, file)
 
 
 def _motor(t: _Table, file: str, urdf_limits: Any = None) -> Motor:
@@ -427,61 +442,108 @@ class ScenarioFile:
 
     def validating(self) -> ScenarioFile:
         """The same scenario with the MuJoCo replay on."""
-        if "validate" not in {f.name for f in dataclasses.fields(self.options)}:
+        if not self.scenario.twin:
             raise InvalidParameterError("scenario", self.scenario.name,
-                                        f"a scenario with a MuJoCo twin ({', '.join(ROBOT_SCENARIOS)})")
+                                        f"a scenario with a MuJoCo twin ({', '.join(twin_scenarios())})")
         return dataclasses.replace(self, options=dataclasses.replace(self.options, validate=True),
                                    mujoco=True)
 
 
-def _scenario(name: str) -> Scenario[Any]:
-    if name == "planar":
-        from reorient.scenarios.planar import planar_scenario
-
-        return planar_scenario()
-    return scenario(name)
+def twin_scenarios() -> list[str]:
+    """The scenarios that replay in MuJoCo (:attr:`Scenario.twin`)."""
+    return [name for name, sc in SCENARIOS.items() if sc.twin]
 
 
-#: per scenario with its own schema: section -> {key: (options field, kind)}
-_SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
-    "fall": {
-        "task": {"height": ("height", "float"), "yaw_deg": ("yaw", "deg"), "pitch_deg": ("pitch", "deg"),
-                 "roll_deg": ("roll", "deg"), "rate_deg_s": ("initial_rate", "degs"),
-                 "configurations": ("configurations", "strs"),
-                 "initial_shape": ("initial_shape", "floats"),
-                 "initial_shape_deg": ("initial_shape", "degs"),
-                 "tolerance_deg": ("tolerance", "deg")},
-        "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
-                       "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
-        "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
-    },
-    "planar": {
-        "task": {"rotation_deg": ("rotation", "deg"), "duration": ("duration", "float"),
-                 "q0_deg": ("q0", "deg"), "tolerance_deg": ("tolerance", "deg")},
-        "controller": {"kp": ("kp", "float"), "kv": ("kv", "float")},
-        "simulation": {"dt": ("dt", "float"), "settle": ("settle", "float")},
-    },
-}
-#: options of the registered scenarios that are angles (rad): ``NAME_deg`` gives them in degrees
-ANGLE_OPTIONS = frozenset({"stroke", "center", "q0", "posture", "initial_attitude", "rotation"})
-_CONTROLLER_KINDS = {"fall": ("qp",), "planar": ("quintic", "plan", "bang-bang")}
+def robot_scenarios() -> list[str]:
+    """The scenarios that take a ``[robot]`` of a builder with parts (not a fixed robot)."""
+    return [name for name, sc in SCENARIOS.items() if set(sc.robots) - {"biped"}]
 
 
-def _generic_schema(sc: Scenario[Any]) -> dict[str, dict[str, tuple[str, str]]]:
-    """Keys of a registered scenario: its text-settable options (:meth:`Scenario.settable`),
-    ``dt`` and ``steps`` under ``[simulation]``, the rest under ``[task]``; the angles of
-    :data:`ANGLE_OPTIONS` (rad) are also accepted in degrees as ``NAME_deg``."""
-    hints = typing.get_type_hints(sc.options)
-    schema: dict[str, dict[str, tuple[str, str]]] = {"task": {}, "simulation": {}}
-    for name, default in sc.settable().items():
-        kind = {int: "int", float: "float", str: "str"}.get(hints[name])
-        if kind is None:  # a tuple of one of them
-            kind = "strs" if default and isinstance(default[0], str) else "floats"
-        section = "simulation" if name in ("dt", "steps") else "task"
-        schema[section][name] = (name, kind)
-        if name in ANGLE_OPTIONS:
-            schema[section][f"{name}_deg"] = (name, "deg" if kind == "float" else "degs")
-    return schema
+def _robot_fields(builder: str, robot: Any) -> dict[str, Any]:
+    """The options a ``[robot]`` of ``builder`` fills: a planar body and its motor, nothing
+    for the fixed biped, else the 3-D robot."""
+    if builder == "planar":
+        model, motor = robot
+        return {"model": model, "motor": motor}
+    return {} if builder == "biped" else {"robot": robot}
+
+
+def _assemble(fields: dict[str, Any], options: type, origin: dict[str, tuple[str, Any]]) -> None:
+    """Fold the items ``NAME[i]`` of ``fields`` (``initial_attitude[1]`` from ``pitch_deg``)
+    into the tuple option ``NAME``, its other items the options' defaults."""
+    items: dict[str, dict[int, Any]] = {}
+    for key in [k for k in fields if "[" in k]:
+        name, _, index = key.partition("[")
+        items.setdefault(name, {})[int(index.rstrip("]"))] = fields.pop(key)
+        if key in origin:
+            origin.setdefault(name, origin[key])
+    for name, given in items.items():
+        value = list(getattr(options, name))
+        for i, v in given.items():
+            value[i] = v
+        fields[name] = tuple(value)
+
+
+def option_path(sc: Scenario[Any], key: str) -> tuple[str, Callable[[Any], Any]]:
+    """The options key path (:mod:`reorient.sweep.spec`) that the file key path ``key`` of
+    scenario ``sc`` sets, and the conversion of its value: ``task.flight_time`` ->
+    ``flight_time``; ``task.pitch_deg`` -> ``initial_attitude.1``, degrees to radians;
+    ``controller.kind`` -> ``controller``. An unknown key is a :class:`ScenarioFileError`
+    naming the table's keys (and the nearest one)."""
+    section, _, name = key.partition(".")
+    keys = sc.keys()
+    if section not in OPTION_TABLES:
+        raise unknown_key(section, list(OPTION_TABLES))
+    table = dict(keys.get(section, {}))
+    if section == "controller" and sc.controllers and "controller" in {
+            f.name for f in dataclasses.fields(sc.options)}:
+        table["kind"] = ("controller", "str")
+    if name not in table:
+        raise unknown_key(key, list(table))
+    field, kind = table[name]
+    convert: Callable[[Any], Any] = {
+        "deg": math.radians, "degs": lambda v: tuple(math.radians(x) for x in v)}.get(kind, lambda v: v)
+    return field.replace("[", ".").rstrip("]"), convert
+
+
+def defaults_text(sc: Scenario[Any], omit: Sequence[str] = ()) -> str:
+    """Scenario ``sc``'s defaults as a scenario file: its keys (:meth:`Scenario.keys`), one per
+    option (the radian key where there are two), with the options dataclass's defaults;
+    options without a default to write (a robot, ``None``) are left out, and so are the key
+    paths ``omit`` and every other key of the options they set (``task.stroke_deg`` omits
+    ``task.stroke``)."""
+    options = sc.options()
+    keys = sc.keys()
+    omitted = {keys[k.partition(".")[0]][k.partition(".")[2]][0] for k in omit
+               if k.partition(".")[2] in keys.get(k.partition(".")[0], {})}
+    lines = [f"# the defaults of the registered scenario {sc.name!r} (SI units)",
+             f"description = {written(sc.description)}", ""]
+    done: set[str] = set()
+    for section, keys in sc.keys().items():
+        rows = [f'scenario = "{sc.name}"'] if section == "task" else []
+        if section == "controller" and sc.controllers:
+            rows.append(f"kind = {written(getattr(options, 'controller', sc.controllers[0]))}")
+        for key, (field, kind) in keys.items():
+            name, _, index = field.partition("[")
+            if field in done or field in omitted or (kind in ("deg", "degs") and name in done):
+                continue
+            value = getattr(options, name)
+            if index:
+                value = value[int(index.rstrip("]"))]
+            if value is None or isinstance(value, np.ndarray) or (
+                    isinstance(value, tuple) and not all(isinstance(v, int | float | str) for v in value)):
+                continue
+            if kind == "deg":
+                value = math.degrees(value)
+            elif kind == "degs":
+                value = [math.degrees(v) for v in value]
+            done.add(field)
+            rows.append(f"{key} = {written(list(value) if isinstance(value, tuple) else value)}")
+        if rows:
+            lines += [f"[{section}]", *rows, ""]
+    if "task" not in sc.keys():
+        lines += ["[task]", f'scenario = "{sc.name}"', ""]
+    return "\n".join(lines).rstrip() + "\n"
 
 
 def _setting_value(text: str) -> Any:
@@ -560,6 +622,10 @@ def loads(text: str, name: str = "scenario", base: Path | None = None, file: str
 
 
 def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioFile:
+    unknown = [k for k in doc.data if k not in FILE_KEYS]
+    if unknown:  # a misspelt table ([taks]) is unknown, not a missing [task]
+        exc = unknown_key(unknown[0], FILE_KEYS)
+        raise ScenarioFileError(exc.field, _MISSING, exc.bound, file)
     name = doc.value("name", "str", default=name)
     try:
         file_stem(name)  # the report's files are named after it
@@ -569,32 +635,25 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
     task = doc.table("task")
     if task is None:
         raise ScenarioFileError("task", _MISSING, "a [task] table with scenario = one of "
-                                f"{['planar', *SCENARIOS]}", file)
+                                f"{list(SCENARIOS)}", file)
     kind = task.value("scenario", "str")
-    if kind != "planar" and kind not in SCENARIOS:
-        raise ScenarioFileError("task.scenario", kind, f"one of {['planar', *SCENARIOS]}", file)
-    sc = _scenario(kind)
+    if kind not in SCENARIOS:
+        raise ScenarioFileError("task.scenario", kind, f"one of {list(SCENARIOS)}", file)
+    sc = scenario(kind)
     robot = _read_robot(doc, base, file)
     fields: dict[str, Any] = {}
-    if robot is not None and robot != "biped":
-        if kind not in ROBOT_SCENARIOS:
+    if robot is not None:
+        builder = doc.data["robot"]["builder"]
+        if not sc.robots:
             raise ScenarioFileError("robot", _MISSING, f"absent for scenario {kind!r} (its robot is "
-                                    f"fixed; scenarios with a robot: {list(ROBOT_SCENARIOS)})", file)
-        if kind == "planar":
-            if not isinstance(robot, tuple):
-                raise ScenarioFileError("robot.builder", doc.data["robot"]["builder"],
-                                        '"planar" for scenario "planar"', file)
-            fields["model"], fields["motor"] = robot
-            doc.origin["model"] = ("robot", doc.data["robot"])
-        else:
-            if isinstance(robot, tuple):
-                raise ScenarioFileError("robot.builder", "planar", "a 3-D robot for scenario 'fall' "
-                                        "(hybrid, two_axis_tail, urdf)", file)
-            fields["robot"] = robot
-            doc.origin["robot"] = ("robot", doc.data["robot"])
-    elif robot == "biped" and not kind.startswith("biped"):
-        raise ScenarioFileError("robot.builder", "biped", f"a robot scenario {kind!r} takes", file)
-    schema = _SCHEMAS.get(kind) or _generic_schema(sc)
+                                    f"fixed; scenarios with a robot: {robot_scenarios()})", file)
+        if builder not in sc.robots:
+            raise ScenarioFileError("robot.builder", builder, f"one of {list(sc.robots)} for "
+                                    f"scenario {kind!r}", file)
+        fields.update(_robot_fields(builder, robot))
+        for field in fields:
+            doc.origin[field] = ("robot", doc.data["robot"])
+    schema = sc.keys()
     tables = {"task": task}
     max_steps = DEFAULT_MAX_STEPS
     for section in ("controller", "simulation"):
@@ -605,13 +664,14 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
         keys = schema.get(section, {})
         if section == "controller" and t.has("kind"):
             choice = t.value("kind", "str")
-            kinds = _CONTROLLER_KINDS.get(kind, ())
+            kinds = sc.controllers
             if choice not in kinds:
                 raise ScenarioFileError("controller.kind", choice, f"one of {list(kinds)} for scenario "
                                         f"{kind!r}" if kinds else f"absent: {kind!r} has one controller",
                                         file)
-            if kind == "planar":
+            if "controller" in {f.name for f in dataclasses.fields(sc.options)}:
                 fields["controller"] = choice
+                doc.origin["controller"] = ("controller.kind", choice)
         if section == "simulation" and t.has("max_steps"):
             max_steps = t.value("max_steps", "int")
             if max_steps < 1:
@@ -622,19 +682,11 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
                     raise ScenarioFileError(_join(section, key), t.data[key],
                                             f"given once (also set as {doc.origin[field][0]})", file)
                 fields[field] = t.value(key, k, field)
-                if field in ANGLE_OPTIONS and k in ("float", "floats"):  # radians
+                if field.split("[")[0] in sc.angles and k in ("float", "floats"):  # radians
                     plausible.check(_join(section, key), fields[field], degrees=False)
         extra = {"controller": ("kind",), "simulation": ("max_steps",)}.get(section, ("scenario",))
         t.done((*keys, *extra))
-    if kind == "fall" and {"yaw", "pitch", "roll"} & set(fields):
-        from reorient.scenarios.fall import FallOptions
-
-        yaw, pitch, roll = FallOptions.initial_attitude
-        fields["initial_attitude"] = (fields.pop("yaw", yaw), fields.pop("pitch", pitch),
-                                      fields.pop("roll", roll))
-        for axis in ("yaw", "pitch", "roll"):
-            if axis in doc.origin:
-                doc.origin.setdefault("initial_attitude", doc.origin[axis])
+    _assemble(fields, sc.options, doc.origin)
     validation = doc.table("validation")
     mujoco, bound_deg = False, DEFAULT_BOUND_DEG
     if validation is not None:
@@ -643,20 +695,19 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
         if bound_deg <= 0.0:
             raise ScenarioFileError("validation.bound_deg", validation.data["bound_deg"], "> 0", file)
         validation.done(("mujoco", "bound_deg"))
-    has_twin = kind in ROBOT_SCENARIOS
-    if mujoco and not has_twin:
+    if mujoco and not sc.twin:
         raise ScenarioFileError("validation.mujoco", True, f"false for scenario {kind!r} (no MuJoCo "
-                                f"twin; scenarios with one: {list(ROBOT_SCENARIOS)})", file)
-    if has_twin:
+                                f"twin; scenarios with one: {twin_scenarios()})", file)
+    if sc.twin:
         fields["validate"] = mujoco
-    doc.done(("name", "description", "robot", "motors", "task", "controller", "simulation", "validation"))
-    options = _build(sc.options, fields, doc, file)
+    doc.done(FILE_KEYS)
+    options = _build(sc.options, fields, doc, file, sc)
     try:
         check_size(kind, options, max_steps, file)
     except ScenarioFileError:
         raise
     except InvalidParameterError as exc:
-        raise _located(exc, doc.origin, file) from None
+        raise _located(exc, doc.origin, file, sc) from None
     return ScenarioFile(name, description, doc_text(text), None, sc, options,
                         math.radians(bound_deg), mujoco)
 
@@ -668,34 +719,10 @@ def doc_text(text: str) -> str:
 
 def predicted_steps(kind: str, options: Any) -> int:
     """Integrator steps the run of ``options`` will take (every configuration of a fall, every
-    strategy of a flight); 0 for the scenarios not counted. A count too large to be a number
-    (``height = 1e308``) is an :class:`InvalidParameterError` naming the option that makes it."""
-    if kind == "fall":
-        from reorient.scenarios.fall import configurations
-
-        runs = len(configurations(options.spec, options.configurations))
-        return _steps("height", options.height, math.sqrt(2.0 * options.height / G_EARTH),
-                      options.dt) * runs
-    if kind == "planar":
-        longer = "settle" if options.settle > options.duration else "duration"
-        return _steps(longer, getattr(options, longer), options.duration + options.settle, options.dt)
-    if kind == "biped-flight":
-        from reorient.scenarios.biped import STRATEGIES
-
-        return _steps("flight_time", options.flight_time, options.flight_time,
-                      options.dt) * len(STRATEGIES)
-    return 0
-
-
-def _steps(field: str, value: float, seconds: float, dt: float) -> int:
-    """``ceil(seconds / dt)``, or a typed error naming ``field`` when it is not finite."""
-    if not dt > 0.0:  # a zero or negative step is the options' own error to name; not a count
-        raise InvalidParameterError("dt", dt, "> 0")
-    ratio = seconds / dt
-    if not math.isfinite(ratio):
-        raise InvalidParameterError(field, value, f"small enough that the run takes a finite "
-                                    f"number of steps of dt = {dt:g} s")
-    return math.ceil(ratio)
+    strategy of a flight): scenario ``kind``'s own count (:attr:`Scenario.steps`). A count too
+    large to be a number (``height = 1e308``) is an :class:`InvalidParameterError` naming the
+    option that makes it."""
+    return int(scenario(kind).steps(options))
 
 
 def check_size(kind: str, options: Any, max_steps: int = DEFAULT_MAX_STEPS, file: str = "") -> None:
@@ -745,5 +772,6 @@ def describe(name: str) -> str:
     return str(data.get("description", "")).splitlines()[0] if data.get("description") else ""
 
 
-__all__ = ["BUILDERS", "BUILTIN_DIR", "ScenarioFile", "ScenarioFileError", "apply_settings", "builtin",
-           "check_size", "describe", "load", "loads", "predicted_steps", "source", "written"]
+__all__ = ["BUILDERS", "BUILTIN_DIR", "FILE_KEYS", "ScenarioFile", "ScenarioFileError", "apply_settings",
+           "builtin", "check_size", "describe", "load", "loads", "predicted_steps", "robot_scenarios",
+           "source", "twin_scenarios", "unknown_key", "written"]

@@ -50,13 +50,15 @@ from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
-from reorient.results import Result
-from reorient.scenarios.registry import Scenario
+from reorient.results import PrimaryError, Result
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Controller, Trajectory, simulate
 from reorient.verdict import ROTATION_TOLERANCE, Verdict, planar_verdict
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from reorient.scenarios.registry import Scenario
 
 #: the controllers a planar maneuver can use (module docstring)
 CONTROLLERS = ("quintic", "plan", "bang-bang")
@@ -156,6 +158,21 @@ class PlanarManeuver(Result):
         motor = self.options.motor
         return {} if motor is None else {"tail": (self.trajectory, motor, "tau", "q_dot", "q")}
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`final_error`, the body angle's at the end."""
+        return PrimaryError("final body-angle error", (self.final_error,), "rad", ("body",),
+                            attitude=True)
+
+    def results_table(self) -> pd.DataFrame:
+        """One row: :meth:`figures`."""
+        import pandas as pd
+
+        return pd.DataFrame([self.figures()])
+
+    def mujoco_differences(self) -> dict[str, float]:
+        """The MuJoCo replay's largest body-angle difference (rad), when replayed."""
+        return {} if self.mujoco_difference is None else {"run": float(self.mujoco_difference)}
+
     def figures(self) -> dict[str, float]:
         """The run's figures (SI; names known to the report's units): the stroke planned and
         reached, the final error, the peaks and, with a motor, its energy and current."""
@@ -239,6 +256,24 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
     return law if o.motor is None else MotorLimited(law, o.motor)
 
 
+def planar_steps(o: PlanarOptions) -> int:
+    """Integrator steps of the maneuver: ``duration + settle`` at ``dt``."""
+    longer = "settle" if o.settle > o.duration else "duration"
+    return step_count(longer, getattr(o, longer), o.duration + o.settle, o.dt)
+
+
+#: the planar scenario's file keys (:data:`~reorient.scenarios.registry.Schema`)
+PLANAR_KEYS = {
+    "task": {"rotation_deg": ("rotation", "deg"), "duration": ("duration", "float"),
+             "q0_deg": ("q0", "deg"), "tolerance_deg": ("tolerance", "deg")},
+    "controller": {"kp": ("kp", "float"), "kv": ("kv", "float")},
+    "simulation": {"dt": ("dt", "float"), "settle": ("settle", "float")},
+}
+
+
+@register("planar", PlanarOptions, "a planar body + appendage turns its body by a given angle in "
+          "a given time (the planar tail paper, sec. 4)", steps=planar_steps, schema=PLANAR_KEYS,
+          controllers=CONTROLLERS, angles=("rotation", "q0"), robots=("planar",))
 def run_planar(o: PlanarOptions) -> PlanarManeuver:
     """Simulate the maneuver ``o`` describes (module docstring)."""
     model = o.model.with_rotor(o.motor)
@@ -266,9 +301,11 @@ def run_planar(o: PlanarOptions) -> PlanarManeuver:
 
 
 def planar_scenario() -> Scenario[PlanarOptions]:
-    """The ``planar`` scenario (runner + options) for scenario files."""
-    return Scenario("planar", run_planar, PlanarOptions, "a planar body + appendage turns its body "
-                    "by a given angle in a given time (the planar tail paper, sec. 4)")
+    """The registered ``planar`` scenario (:func:`reorient.scenarios.registry.scenario`)."""
+    from reorient.scenarios.registry import scenario
+
+    return scenario("planar")
+
 
 __all__ = ["CONTROLLERS", "PlanarManeuver", "PlanarOptions", "planar_scenario", "reachable_rotation",
            "run_planar", "stroke_end", "template_plan"]

@@ -1,10 +1,11 @@
 """The TOML key reference of scenario files, generated from the schemas the reader uses.
 
 Every table and key comes from the reader's own tables (:data:`~reorient.scenarios.files.BUILDERS`,
-:data:`~reorient.scenarios.files.BUILDER_MOTORS`, the motor keys, the per-scenario schemas and
-:func:`~reorient.scenarios.files._generic_schema` over the registry
-:data:`~reorient.scenarios.registry.SCENARIOS`), and every default from the dataclass the key
-fills, so the reference cannot drift from what :func:`~reorient.scenarios.files.loads` accepts.
+:data:`~reorient.scenarios.files.BUILDER_MOTORS`, the motor keys) and the registry's entries
+(:meth:`Scenario.keys <reorient.scenarios.registry.Scenario.keys>`, their controller kinds and
+robot builders, over :data:`~reorient.scenarios.registry.SCENARIOS`), and every default from the
+dataclass the key fills, so the reference cannot drift from what
+:func:`~reorient.scenarios.files.loads` accepts.
 :func:`key_reference` returns it as Markdown (the documentation's "TOML keys" page).
 """
 
@@ -118,30 +119,27 @@ def _motor_section() -> list[str]:
 
 
 def _scenario_sections() -> list[str]:
-    from reorient.scenarios.files import _CONTROLLER_KINDS, _SCHEMAS, _generic_schema, _scenario
-
     out = ["## [task], [controller], [simulation]", "",
            "`[task] scenario` names the scenario; its options fill these tables. Besides the keys "
            "below, `[controller] kind` picks the controller where a scenario has several, and "
            "`[simulation] max_steps` lifts the limit of "
-           f"{files.DEFAULT_MAX_STEPS:,} integrator steps.", ""]
-    names = ["planar", *SCENARIOS]
-    for name in names:
-        sc = _scenario(name)
-        schema = _SCHEMAS.get(name) or _generic_schema(sc)
+           f"{files.DEFAULT_MAX_STEPS:,} integrator steps. `reorient run NAME -s KEY=VALUE`, "
+           "`reorient validate -s` and sweep specs take the same key paths.", ""]
+    for name, sc in SCENARIOS.items():
         default = _defaults(sc.options)
         rows = []
-        for section, keys in schema.items():
+        for section, keys in sc.keys().items():
             for key, (field, kind) in keys.items():
-                value = default(field)
-                if name == "fall" and field in ("yaw", "pitch", "roll"):
-                    value = default("initial_attitude")[("yaw", "pitch", "roll").index(field)]
+                option, _, index = field.partition("[")
+                value = default(option)
+                if index:
+                    value = value[int(index.rstrip("]"))]
                 rows.append([f"`{section}.{key}`", KINDS[kind], f"`{field}`", _shown(value, kind)])
-        kinds = _CONTROLLER_KINDS.get(name)
-        if kinds:
-            rows.append(["`controller.kind`", "string", f"one of {', '.join(kinds)}",
-                         files.written(kinds[0])])
-        robot = "takes a `[robot]`" if name in files.ROBOT_SCENARIOS else "has a fixed robot"
+        if sc.controllers:
+            rows.append(["`controller.kind`", "string", f"one of {', '.join(sc.controllers)}",
+                         files.written(sc.controllers[0])])
+        robot = (f"takes a `[robot]` of builder {', '.join(f'`{b}`' for b in sc.robots)}"
+                 if sc.robots else "has a fixed robot")
         out += [f"### scenario = \"{name}\"", "", f"{sc.description} ({robot}; options "
                 f"`{sc.options.__module__}.{sc.options.__name__}`).", "",
                 *_table(["key", "value", "sets", "default"], rows)]
@@ -150,7 +148,7 @@ def _scenario_sections() -> list[str]:
 
 def _validation_section() -> list[str]:
     rows = [["`validation.mujoco`", "true / false", "replay the run in MuJoCo (robot scenarios: "
-             + ", ".join(files.ROBOT_SCENARIOS) + ")", "false"],
+             + ", ".join(files.twin_scenarios()) + ")", "false"],
             ["`validation.bound_deg`", "number (deg)", "agreement `reorient validate` asks for",
              _shown(files.DEFAULT_BOUND_DEG, "")]]
     return ["## [validation]", "", *_table(["key", "value", "meaning", "default"], rows)]

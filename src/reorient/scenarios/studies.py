@@ -31,7 +31,7 @@ from reorient.errors import InfeasibleError, InvalidParameterError
 from reorient.files import write_csv
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
-from reorient.results import Result
+from reorient.results import PrimaryError, Result
 from reorient.scenarios.registry import register
 from reorient.sim.core import Status, Trajectory, simulate
 from reorient.verdict import Verdict
@@ -118,6 +118,19 @@ class StudyResult(Result):
     spec: StudySpec
     runs: tuple[Trajectory, ...]
     references: tuple[Quintic, ...] = field(repr=False)
+
+    def named_runs(self) -> dict[str, Trajectory]:
+        """Each variant's run, named by its value of the varied parameter."""
+        return {f"{self.spec.parameter}={v:g}": r for v, r in zip(self.spec.values, self.runs, strict=True)}
+
+    def primary_error(self) -> PrimaryError:
+        """The largest body tracking error over the variants (:meth:`table`)."""
+        return PrimaryError("largest body tracking error over the variants",
+                            (float(self.table()["tracking_error"].max()),), "rad", ("body",))
+
+    def results_table(self) -> pd.DataFrame:
+        """:meth:`table`."""
+        return self.table()
 
     def table(self) -> pd.DataFrame:
         """One row per variant: the varied parameter, peaks (SI) and run diagnostics.
@@ -212,7 +225,8 @@ def _check_stroke(model: PlanarTwoBody, q0: float, delta_theta: float, label: st
 
 
 @register("machairas", StudyOptions, "one of the planar tail paper's five tail studies (sec. 5): peak motor "
-          "torque, speed and power as a parameter varies")
+          "torque, speed and power as a parameter varies", angles=("q0",),
+          steps=lambda o: o.steps * len(_spec(o.study).values))  # each variant's RK4 steps
 def run_machairas(options: StudyOptions) -> StudyResult:
     """Simulate every variant of the study ``options`` names (:func:`run_study`).
 

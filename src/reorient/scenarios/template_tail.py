@@ -27,8 +27,8 @@ from reorient.analysis.template_sim import bang_bang, run_to_halt
 from reorient.errors import InvalidParameterError, NotApplicableError
 from reorient.models.planar import DimensionlessTail, PlanarTwoBody
 from reorient.motor import Motor
-from reorient.results import Result
-from reorient.scenarios.registry import register
+from reorient.results import PrimaryError, Result
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Trajectory
 from reorient.verdict import Verdict
 
@@ -41,6 +41,8 @@ STROKE_SAMPLES = 257
 TASK_TIME = 1.0
 #: the nonlinear run stops when the body halts or after this many task times
 HALT_HORIZON = 3.0
+#: the sampling step of the adaptive run (s): the step guard counts its samples
+SAMPLE_DT = 1e-3
 #: the scalar figures of a comparison, the columns of its table
 FIGURES = ("xi", "eta", "stroke", "beta", "angle_error", "time_error", "stroke_error",
            "momentum_drift", "reverses")
@@ -118,6 +120,16 @@ class NonlinearTailComparison(Result):
     predicted_time: float
     trajectory: Trajectory = field(repr=False)
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`angle_error`, the body rotation's relative to the template's (a fraction)."""
+        return PrimaryError("body rotation error relative to the template", (self.angle_error,), "")
+
+    def results_table(self) -> pd.DataFrame:
+        """One row: :meth:`figures`."""
+        import pandas as pd
+
+        return pd.DataFrame([self.figures()])
+
     def figures(self) -> dict[str, float | bool]:
         """The scalar figures (:data:`FIGURES`), one row of :func:`nonlinear_tail_error_table`."""
         return {name: getattr(self, name) for name in FIGURES}
@@ -148,7 +160,8 @@ class NonlinearTailComparison(Result):
 
 @register("template-tail", TailComparisonOptions, "the motor template's prediction against the "
           "full nonlinear tail driven by its optimally geared bang-bang (the motor template "
-          "report, secs. III-IV)")
+          "report, secs. III-IV)", angles=("stroke", "center"),
+          steps=lambda o: step_count("stroke", o.stroke, HALT_HORIZON * TASK_TIME, SAMPLE_DT))
 def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparison:
     """The comparison ``options`` describes (:func:`nonlinear_tail_comparison`)."""
     tail = DimensionlessTail(options.xi, options.eta)
@@ -169,7 +182,7 @@ def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparis
         controller = bang_bang(motor, t_switch=g.switch_fraction * t_f)
     else:
         controller = bang_bang(motor, theta_switch=g.theta_switch * theta_f)
-    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f)
+    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f, dt=SAMPLE_DT)
     th, q_end = traj.final_state[0], traj.final_state[1]
     return NonlinearTailComparison(tail.xi, tail.eta, stroke, beta, (th - theta_f) / theta_f,
                                    (traj.t[-1] - t_f) / t_f, (abs(q_end - q0) - stroke) / stroke,

@@ -10,16 +10,19 @@ TOML form::
     metric = "hybrid: roll error (deg)"   # optional: the metric of the sweep's figure
 
     [fixed]                      # optional: key paths set at every point
-    configurations = ["hybrid"]
+    "task.configurations" = ["hybrid"]
 
     [parameters]
-    height = { low = 0.5, high = 1.5 }
-    "initial_attitude.1" = { low = -0.8, high = 0.8 }   # tuple item 1 (pitch)
-    gain = { values = [10.0, 15.0, 20.0] }
+    "task.height" = { low = 0.5, high = 1.5 }
+    "task.pitch_deg" = { low = -45, high = 45 }         # degrees, as in a scenario file
+    "controller.gain" = { values = [10.0, 15.0, 20.0] }
 
-A *key path* names an option of the scenario (a field of its options dataclass), then fields
-of nested dataclasses or indices of tuples and arrays, joined by dots
-(``robot.tail_motor.stall_torque``, ``robot.body_inertia.1.1``). ``grid`` is the Cartesian product
+A *key path* is a scenario file's (the paths ``reorient scenarios --show NAME`` prints and
+``reorient run -s`` takes: ``task.flight_time``, ``task.pitch_deg`` in degrees,
+``controller.control_period``), or names an option of the scenario (a field of its options
+dataclass), then fields of nested dataclasses or indices of tuples and arrays, joined by dots
+(``height``, ``initial_attitude.1``, ``robot.tail_motor.stall_torque``,
+``robot.body_inertia.1.1``): the robot's parameters are reached this way. ``grid`` is the Cartesian product
 of every ``values`` list and ``n`` evenly spaced points of every ``{low, high}`` range;
 ``random`` draws uniform points from ``numpy.random.default_rng(seed)``; ``sobol`` (scrambled)
 and ``lhs`` use :mod:`scipy.stats.qmc` seeded with ``seed``. A ``values`` axis of a sampled
@@ -37,6 +40,7 @@ their streams; ``lhs`` has no stream and draws all ``n`` coordinates (``n x d`` 
 from __future__ import annotations
 
 import dataclasses
+import functools
 import hashlib
 import json
 import math
@@ -51,7 +55,7 @@ import numpy as np
 
 from reorient._validate import real
 from reorient.errors import InvalidParameterError, InvalidTypeError
-from reorient.scenarios.registry import SCENARIOS, Scenario, scenario
+from reorient.scenarios.registry import OPTION_TABLES, SCENARIOS, Scenario, scenario
 
 #: sampling methods of a spec
 METHODS = ("grid", "random", "sobol", "lhs")
@@ -104,6 +108,32 @@ class Axis:
         if self.values is not None:
             return list(self.values)
         return list(np.linspace(self.low, self.high, n))  # type: ignore[arg-type]
+
+
+def option_path(sc: Scenario[Any], path: str) -> tuple[str, Any]:
+    """The options key path that key path ``path`` names, and the conversion of its value: a
+    scenario file's key path (its table one of ``task``, ``controller``, ``simulation``) through
+    the scenario's keys (:func:`reorient.scenarios.files.option_path`: ``task.pitch_deg`` is
+    ``initial_attitude.1``, its value in degrees), any other path as it is."""
+    if "." in path and path.split(".")[0] in OPTION_TABLES:
+        from reorient.scenarios.files import option_path as file_option
+
+        return file_option(sc, path)
+    return path, _same
+
+
+def _same(value: Any) -> Any:
+    return value
+
+
+@functools.lru_cache(maxsize=16)
+def _scenario_of(name: str) -> Scenario[Any]:
+    """The scenario a spec's ``scenario`` runs: a registered name's, or its file's."""
+    if name in SCENARIOS:
+        return scenario(name)
+    from reorient.scenarios import files
+
+    return files.load(name).scenario
 
 
 def get_path(options: Any, path: str) -> Any:
@@ -209,11 +239,12 @@ class SweepSpec:
                                         f"a spec of at most {self.max_points} points (it spans "
                                         f"{self.n_points}; max_points, reorient sweep "
                                         f"--max-points, lifts the limit)")
-        _, base = self.base()
+        sc, base = self.base()
         for path, value in self.fixed:
-            base = set_path(base, path, value)
+            key, convert = option_path(sc, path)
+            base = set_path(base, key, convert(value))
         for a in self.axes:
-            get_path(base, a.path)
+            get_path(base, option_path(sc, a.path)[0])
 
     @classmethod
     def from_mapping(cls, data: Mapping[str, Any], max_points: int = MAX_POINTS) -> SweepSpec:
@@ -340,8 +371,10 @@ class SweepSpec:
         """The scenario's options at ``point``: ``base`` (default: :meth:`base`'s) with the
         fixed and swept key paths set."""
         opts = self.base()[1] if base is None else base
+        sc = _scenario_of(self.scenario)
         for path, value in (*self.fixed, *point.items()):
-            opts = set_path(opts, path, value)
+            key, convert = option_path(sc, path)
+            opts = set_path(opts, key, convert(value))
         return opts
 
     def n_chunks(self) -> int:
