@@ -77,7 +77,7 @@ def test_every_public_name_resolves_to_its_module():
     for name in reorient.__all__:
         value = getattr(reorient, name)
         if name in reorient._LAZY:
-            assert value is getattr(importlib.import_module(reorient._LAZY[name]), name)
+            assert value is getattr(importlib.import_module(reorient._LAZY[name]), name), name
     assert set(reorient.__all__) <= set(dir(reorient))
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         reorient.nope  # noqa: B018
