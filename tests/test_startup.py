@@ -59,6 +59,17 @@ def test_the_hubs_are_front_door_names_and_load_nothing_heavy():
         "reorient", "reorient.errors"}
 
 
+def test_design_is_the_sizing_function_whichever_is_imported_first():
+    code = ("import reorient.design.gearing, reorient\n"  # the package bound first
+            "import numpy as np\n"
+            "r = reorient.design(np.radians(10), 0.2, 30.0, 2.0, 0.4, 0.4)\n"
+            "from reorient.design.sizing import DesignReport\n"
+            "assert isinstance(r, DesignReport)\n"
+            "print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    assert out.stdout.strip() == "ok"
+
+
 def test_lazy_commands_show_their_own_help_line():
     import click
 
@@ -76,6 +87,9 @@ def test_every_public_name_resolves_to_its_module():
 
     for name in reorient.__all__:
         value = getattr(reorient, name)
+        if name == "design":  # the hub or the package of the same name, which calls it
+            assert callable(value) and reorient.design.__call__ is not None
+            continue
         if name in reorient._LAZY:
             assert value is getattr(importlib.import_module(reorient._LAZY[name]), name), name
     assert set(reorient.__all__) <= set(dir(reorient))
