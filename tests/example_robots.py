@@ -19,9 +19,10 @@ from pathlib import Path
 import numpy as np
 
 from reorient.errors import InvalidParameterError
-from reorient.models.stops import STOP_STEP_LIMIT, JointStops
+from reorient.models.stops import STOP_STEP_LIMIT
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, FixedBaseError, RobotSpec, UnphysicalBodyError
+from reorient.robot.stops import joint_stops
 from reorient.scenarios.fall import DEFAULT_STEP, FallOptions, fall_step
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file(
@@ -70,7 +71,7 @@ class Case:
     @property
     def refused_at_default(self) -> bool:
         """A stop of this robot rings too fast for 1 ms (:func:`reorient.models.stops.check_step`)."""
-        stops = JointStops.from_spec(self.spec).stops if self.spec is not None else ()
+        stops = joint_stops(self.spec).stops if self.spec is not None else ()
         return any(s.frequency * DEFAULT_STEP > STOP_STEP_LIMIT for s in stops)
 
 

@@ -391,7 +391,8 @@ def _targets() -> list[Target]:
 
     @add("analysis", "run_to_halt", budget=0.3)
     def _():
-        from reorient.analysis.template_sim import bang_bang, run_to_halt, template_model
+        from reorient.analysis.template_sim import bang_bang, template_model
+        from reorient.sim.template import run_to_halt
         return run_to_halt, _a(model=Arg(template_model(0.2, 0.3), "object"),
                                controller=Arg(bang_bang(_motor(), t_switch=0.05), "callable"),
                                x0=Arg(np.zeros(4), "vec4"), t_final=0.3, direction=1.0,

@@ -110,7 +110,7 @@ def test_planar_last_frame_is_the_kinematics_of_the_final_state(planar):
 def test_a_wheel_is_a_disc_of_its_inertia_with_a_spoke():
     """The offset wheel (l = 0, the planar tail paper Table 1, eq. (5)) on a synthetic run."""
     from reorient.models.planar import PlanarTwoBody
-    from reorient.sim.trajectory import Trajectory
+    from reorient.trajectory import Trajectory
 
     model = PlanarTwoBody.offset_wheel(10.0, 0.5, 1.0, 0.02, 0.1)
     t = np.linspace(0.0, 1.0, 30)

@@ -12,7 +12,7 @@ import pytest
 from scipy.integrate import quad
 
 from reorient.analysis import template as tp
-from reorient.analysis.template_sim import bang_bang, run_to_halt
+from reorient.analysis.template_sim import bang_bang
 from reorient.design.compare import compare_appendages, quadruped_appendages
 from reorient.design.sizing import (
     design,
@@ -27,6 +27,7 @@ from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
 from reorient.sim.core import joint_limit, simulate
+from reorient.sim.template import run_to_halt
 
 
 def raw_connection(model: PlanarTwoBody, q: float, h: float = 1e-6) -> float:

@@ -19,10 +19,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from reorient.analysis.template_sim import bang_bang, run_to_halt, template_model
+from reorient.analysis.template_sim import bang_bang, template_model
 from reorient.cli import main
 from reorient.explore.session import DEFAULT_FILE, Session, predict, toml_text
 from reorient.scenarios.files import builtin, load
+from reorient.sim.template import run_to_halt
 
 ROOT = Path(__file__).resolve().parents[1]
 

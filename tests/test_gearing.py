@@ -16,10 +16,11 @@ from scipy.optimize import minimize_scalar
 
 from reorient import InvalidParameterError
 from reorient.analysis.template import plan, switched_halting_time
-from reorient.analysis.template_sim import bang_bang, run_to_halt
+from reorient.analysis.template_sim import bang_bang
 from reorient.design.gearing import gearing, halting_times, rotorless_optimum
 from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor
+from reorient.sim.template import run_to_halt
 
 LIZARD = PlanarTwoBody(1.5, 0.004, 0.12, 2e-5, 0.06, 0.2)
 ROTATION = math.radians(60)

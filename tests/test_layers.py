@@ -133,3 +133,43 @@ def test_main_exit_status(tmp_path: Path, capsys, argv_src: str, status: int) ->
     assert layers.main([str(src)]) == status
     out = capsys.readouterr().out
     assert (out == "") == (status == 0)
+
+
+def test_the_allow_list_covers_every_package_and_root_module() -> None:
+    modules = layers.module_names(ROOT / "src")
+    assert {layers.layer(m) for m in modules} <= set(layers.ALLOWED)
+    for allowed in layers.ALLOWED.values():
+        assert allowed <= set(layers.ALLOWED)  # no rule names a layer that has none
+
+
+def test_a_new_layer_without_a_rule_fails(tmp_path: Path) -> None:
+    src = _package(tmp_path, {"reorient/gadgets/tool.py": "from reorient import errors\n",
+                              "reorient/errors.py": ""})
+    assert _messages(src) == ["reorient/gadgets/tool.py:1: reorient.gadgets.tool: layer 'gadgets' "
+                              "has no rule in ALLOWED (tools/check_layers.py)"]
+
+
+def test_importlib_strings_and_lazy_tables_are_followed(tmp_path: Path) -> None:
+    src = _package(tmp_path, {
+        "reorient/scenarios/fall.py": "X = 1\n",
+        "reorient/models/lazy.py": "import importlib\n\n\ndef f():\n"
+                                   "    return importlib.import_module('reorient.scenarios.fall')\n",
+        "reorient/robot/table.py": "_LAZY = {'fall': 'reorient.scenarios.fall'}\n",
+        "reorient/control/dunder.py": "def g():\n    return __import__(f'reorient.scenarios.{1}')\n",
+    })
+    assert _messages(src) == [
+        "reorient/control/dunder.py:2: reorient.control.dunder imports reorient.scenarios: control "
+        "may not import scenarios",
+        "reorient/models/lazy.py:5: reorient.models.lazy imports reorient.scenarios.fall: models may "
+        "not import scenarios",
+        "reorient/robot/table.py:1: reorient.robot.table imports reorient.scenarios.fall: robot may "
+        "not import scenarios",
+    ]
+
+
+def test_the_contracts_sit_below_control_and_sim() -> None:
+    found = [i for i in layers.imports(ROOT / "src") if i.target.startswith("reorient.")]
+    for low in ("control", "models", "robot", "analysis"):
+        assert not [i for i in found if layers.layer(i.source) == low and layers.layer(i.target) == "sim"]
+    assert not [i for i in found if layers.layer(i.source) == "models"
+                and layers.layer(i.target) == "robot"]

@@ -11,7 +11,7 @@ import pytest
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import body_rotation
 from reorient.analysis.template import plan as template_plan
-from reorient.analysis.template_sim import bang_bang, run_to_halt
+from reorient.analysis.template_sim import bang_bang
 from reorient.control.quintic import Quintic
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
 from reorient.models.planar import PlanarTwoBody
@@ -19,6 +19,7 @@ from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
 from reorient.plan import PlanarTracker, minimum_energy, minimum_time, resimulate
 from reorient.plan.planar import FEASIBILITY_TOL, copper_loss, motor_band, planar_dynamics
+from reorient.sim.template import run_to_halt
 
 pytest.importorskip("casadi")
 

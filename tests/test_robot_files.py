@@ -19,10 +19,11 @@ import pytest
 
 import example_robots
 from reorient.errors import InvalidParameterError
-from reorient.models.stops import STOP_DEFLECTION, STOP_FREQUENCY, JointStops, joint_torques
+from reorient.models.stops import STOP_DEFLECTION, STOP_FREQUENCY
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, rigid_bodies
 from reorient.robot.parts import AppendageGroup
+from reorient.robot.stops import joint_stops, joint_torques
 from reorient.rotations import quat_to_matrix, rotation_log
 from reorient.scenarios import falling
 from reorient.scenarios.fall import (
@@ -478,7 +479,7 @@ def test_a_stop_holds_its_joints_stall_torque_within_a_degree():
     # torque push it 42 deg past its stop, this one ~1 deg. Oracle: RK4 of the plant
     # inside its stops, the motor at stall from the stop onwards, the penetration measured
     c = example_robots.case(example_robots.ROBOTS / "allegro_hand_description/urdf/allegro_left_hand.urdf")
-    stops = JointStops.from_spec(c.spec)
+    stops = joint_stops(c.spec)
     joint = "joint_14.0"
     (stop,) = [s for s in stops.stops if s.joint == joint]
     tau = joint_torques(c.spec)[joint]

@@ -203,7 +203,7 @@ def test_design_flags_a_tail_reaching_its_stop() -> None:
     """A motor geared for the template on a tail with a narrow stroke: when the run ends at a
     stop instead of the halt, :attr:`verification` says so and :meth:`summary` leads with it."""
     from reorient.design.sizing import _verification
-    from reorient.sim.trajectory import EventRecord, Status, Trajectory
+    from reorient.trajectory import EventRecord, Status, Trajectory
 
     x = np.zeros((2, 4))
     stop = Trajectory(np.array([0.0, 0.1]), x, np.zeros((2, 1)), np.zeros(2), ("a",) * 4, ("u",),

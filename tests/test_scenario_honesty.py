@@ -1,7 +1,7 @@
 """No scenario summarises a run it should not trust (issue 26, "honest results").
 
 Every trajectory any run makes is given a status by the test (a data property on
-:class:`~reorient.sim.trajectory.Trajectory`, which wins over the stored field), and every
+:class:`~reorient.trajectory.Trajectory`, which wins over the stored field), and every
 registered scenario (and the scenario files' ``planar``) is run with its defaults:
 
 * every run FAILED: the scenario raises :class:`SimulationFailedError` (it checked the run,
@@ -22,7 +22,7 @@ from reorient.errors import SimulationFailedError
 from reorient.report.record import RunRecord
 from reorient.scenarios.planar import planar_scenario
 from reorient.scenarios.registry import SCENARIOS
-from reorient.sim.trajectory import Status, Trajectory
+from reorient.trajectory import Status, Trajectory
 
 #: options that keep a scenario's run short (the check does not depend on its length)
 QUICK = {"biped-balance": {"duration": 0.2}, "biped-jump": {"settle": 0.1, "max_flight": 0.5},

@@ -24,7 +24,7 @@ from reorient.models.presets import machairas_quadruped
 from reorient.sim import Status, joint_limit
 from reorient.sim.batch import rollout_batch
 from reorient.sim.schedule import DEFAULT_DT, MAX_STEPS
-from reorient.sim.trajectory import DRIFT_FLOOR, DRIFT_TOL
+from reorient.trajectory import DRIFT_FLOOR, DRIFT_TOL
 
 ZERO4 = [0.0, 0.0, 0.0, 0.0]
 

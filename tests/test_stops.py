@@ -29,6 +29,7 @@ from reorient.models.stops import (
 )
 from reorient.robot import builders
 from reorient.robot.mjcf import STOP_IMPEDANCE
+from reorient.robot.stops import joint_stops
 from reorient.robot.tail2 import TwoAxisTailParams, two_axis_tail
 from reorient.rotations import quat_to_matrix
 from reorient.sim.core import joint_limit, simulate
@@ -149,7 +150,7 @@ def test_a_held_torque_rests_at_tau_over_k(sign):
 
 def test_custom_stops_are_copied_to_mujoco():
     # a softer, underdamped stop given to the writer as the plant's JointStops
-    plant = JointStops.from_spec(HYBRID, frequency=2 * math.pi * 20.0, damping_ratio=0.7)
+    plant = joint_stops(HYBRID, frequency=2 * math.pi * 20.0, damping_ratio=0.7)
     s = plant.stops[0]
     assert s.frequency == pytest.approx(2 * math.pi * 20.0) and s.damping_ratio == pytest.approx(0.7)
     engine = FloatingTree(HYBRID.to_mjcf(DT, stops=plant), HYBRID.driven_joints)

@@ -16,10 +16,11 @@ from scipy.integrate import solve_ivp
 from scipy.special import lambertw
 
 from reorient.analysis import template as tp
-from reorient.analysis.template_sim import bang_bang, run_to_halt, template_model
+from reorient.analysis.template_sim import bang_bang, template_model
 from reorient.control.switched import saturated_pd
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
+from reorient.sim.template import run_to_halt
 
 BETAS = (1.0, 0.75, 0.5, 0.25)
 

@@ -13,13 +13,14 @@ from scipy.integrate import quad, solve_ivp
 
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.holonomy import body_rotation
-from reorient.analysis.template_sim import bang_bang, run_to_halt, template_model
+from reorient.analysis.template_sim import bang_bang, template_model
 from reorient.errors import InvalidTypeError, NotApplicableError, UnrealizableError
 from reorient.models.limbs import LimbAssemblage
 from reorient.models.planar import PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
 from reorient.scenarios.template_tail import nonlinear_tail_comparison
+from reorient.sim.template import run_to_halt
 
 
 def test_template_model_is_the_template(rng: np.random.Generator) -> None:

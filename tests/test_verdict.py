@@ -23,7 +23,7 @@ from reorient.motor import Motor
 from reorient.scenarios import SCENARIOS, FallOptions
 from reorient.scenarios.files import builtin, load, loads
 from reorient.scenarios.planar import PlanarOptions
-from reorient.sim.trajectory import EventRecord, Trajectory
+from reorient.trajectory import EventRecord, Trajectory
 from reorient.verdict import (
     LEVEL_TOLERANCE,
     REASONS,

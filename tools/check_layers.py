@@ -2,24 +2,30 @@
 
 Rules (README, "Layout"; docs DESIGN "Where the house is going"):
 
-1. ``models`` and ``robot`` import nothing from analysis, design, control, sim, scenarios,
-   plot, cli (nor the runner modules ``studies``, ``demo``).
-2. ``analysis`` and ``design`` import no plotting (``reorient.plot``, matplotlib).
-3. Only ``reorient.plot`` imports matplotlib.
-4. Nothing below the runners imports them: no layer other than ``scenarios`` itself, the
-   runner re-exports and ``cli`` imports ``scenarios`` or ``cli``; ``explore`` (the export
-   and the browser app of a scenario file) is a runner too.
-5. No import cycles inside the package.
-6. Every import inside the package names a module that exists (a stale import in a function
+1. Every layer -- each package (``models``, ``sim``, ...) and each root module (``errors``,
+   ``verdict``, ...) -- imports only the layers :data:`ALLOWED` lists for it (an allow-list:
+   a new package or root module has no rule until one is written, and fails the check). The
+   order is core (errors, validation, rotations, the motor, the run contracts ``trajectory``
+   and ``events``) <- models <- robot; control, analysis and plan over models; sim drives
+   control; design over them; scenarios over all; the face (cli, report, explore, sweep) on
+   top. The few arrows the design still breaks are listed one by one in :data:`EXCEPTIONS`
+   (module, layer it imports, why), so they cannot grow unnoticed.
+2. Only ``reorient.plot`` imports matplotlib.
+3. No import cycles inside the package.
+4. Every import inside the package names a module that exists (a stale import in a function
    body fails only when it runs).
 
-Every ``import`` statement counts, wherever it is (module level or inside a function): the
-source is parsed with :mod:`ast`, nothing is imported. An import under ``if TYPE_CHECKING:``
-counts for rules 1-4 and 6 (a type from a higher layer is still a dependency on it) but not
-for rule 5: it never runs, and a module annotating with the type of the module that imports
-it (a writer taking a ``RobotSpec``) is not an import cycle. An import
-``from a.b import c`` is an edge to the module ``a.b.c`` when that module exists, else to
-``a.b``; importing a module is not counted as importing its parent packages.
+Every ``import`` statement counts, wherever it is (module level or inside a function), and so
+does every ``importlib.import_module(...)`` or ``__import__(...)`` of a constant name (an
+f-string counts as its constant prefix, ``f"reorient.scenarios.{name}"`` as
+``reorient.scenarios``) and every string constant that is the dotted name of one of the
+package's modules (a lazy table's ``"reorient.sim.batch"``): the source is parsed with
+:mod:`ast`, nothing is imported. An import under ``if TYPE_CHECKING:`` and a module named in a
+string count for rules 1, 2 and 4 (a type from a higher layer is still a dependency on it) but
+not for rule 3: they do not run when the module is imported, and a module annotating with the
+type of the module that imports it (a writer taking a ``RobotSpec``) is not an import cycle.
+An import ``from a.b import c`` is an edge to the module ``a.b.c`` when that module exists,
+else to ``a.b``; importing a module is not counted as importing its parent packages.
 
 Usage: ``python tools/check_layers.py [SRC_DIR]`` (default ``src``); prints one line per
 violation as ``path:line: message`` and exits 1 if there is any.
@@ -34,18 +40,51 @@ from dataclasses import dataclass
 from pathlib import Path
 
 PACKAGE = "reorient"
-#: layers (second component of a module's name) that may not import the listed layers
-RUNNERS = frozenset({"scenarios", "cli", "studies", "demo", "explore"})
-FORBIDDEN: Mapping[str, frozenset[str]] = {
-    "models": frozenset({"analysis", "design", "control", "sim", "plot"}) | RUNNERS,
-    "robot": frozenset({"analysis", "design", "control", "sim", "plot"}) | RUNNERS,
-    "analysis": frozenset({"plot"}) | RUNNERS,
-    "design": frozenset({"plot"}) | RUNNERS,
-    "control": RUNNERS,
-    "sim": RUNNERS,
-    "plot": RUNNERS,
-    "results": RUNNERS,
+#: the core: layers every layer above it may import
+CORE = frozenset({"errors", "constants", "_validate", "_numba", "_kernels", "rotation_kernels",
+                  "rotations", "motor", "files", "plausible", "results", "trajectory", "events",
+                  "electrical", "verdict"})
+#: the face: commands, reports and apps over the scenarios
+FACE = frozenset({"cli", "__main__", "report", "explore", "sweep", "studies"})
+#: the layers each layer may import (layer: second component of a module's name; ``""`` the
+#: front door ``reorient/__init__.py``, which names every public module lazily)
+ALLOWED: Mapping[str, frozenset[str]] = {
+    "errors": frozenset(),
+    "constants": frozenset(),
+    "_numba": frozenset(),
+    "_validate": frozenset({"errors"}),
+    "files": frozenset({"errors"}),
+    "plausible": frozenset({"errors"}),
+    "_kernels": frozenset({"_numba", "errors"}),
+    "rotation_kernels": frozenset({"_numba", "constants"}),
+    "rotations": frozenset({"_validate", "constants", "errors", "_numba", "rotation_kernels"}),
+    "motor": frozenset({"_validate", "constants", "errors"}),
+    "results": frozenset({"_validate", "errors", "plot"}),  # plot: the lazy Result.plot forward
+    "trajectory": frozenset({"_validate", "errors", "results", "plot"}),
+    "events": frozenset({"_validate", "errors", "trajectory"}),
+    "electrical": frozenset({"_validate", "errors", "motor", "trajectory"}),
+    "verdict": frozenset({"_validate", "errors", "motor", "trajectory"}),
+    "models": CORE,
+    "robot": CORE | {"models"},
+    "analysis": CORE | {"models", "control"},
+    "control": CORE | {"models", "plan"},
+    "plan": CORE | {"models", "analysis", "control", "robot", "sim", "plot"},  # plot: Plan.plot
+    "sim": CORE | {"models", "robot", "control", "plot"},  # plot: the lazy Trajectory.plot
+    "design": CORE | {"models", "robot", "analysis", "control", "plan", "sim"},
+    "plot": CORE | {"models", "robot", "analysis", "control", "plan", "sim", "design"},
+    "scenarios": CORE | {"models", "robot", "analysis", "control", "plan", "sim", "design", "plot"},
+    "report": CORE | {"models", "robot", "sim", "plot", "scenarios", "explore"},
+    "explore": CORE | {"models", "robot", "analysis", "control", "plan", "sim", "design", "plot",
+                       "scenarios"},
+    "sweep": CORE | {"models", "robot", "sim", "plot", "scenarios"},
+    "studies": frozenset({"scenarios"}),
+    "cli": CORE | {"", "models", "robot", "analysis", "control", "plan", "sim", "design", "plot",
+                   "scenarios", "report", "explore", "sweep"},  # "": the front door's names
+    "__main__": frozenset({"cli"}),
+    "": CORE | {"models", "robot", "analysis", "control", "plan", "sim", "design", "scenarios"},
 }
+#: the arrows the design still breaks, one by one: (module, layer it imports) -> why
+EXCEPTIONS: Mapping[tuple[str, str], str] = {}
 #: external packages only ``plot`` may import
 PLOTTING = frozenset({"matplotlib", "pylab", "mpl_toolkits"})
 PLOT_LAYER = "plot"
@@ -115,14 +154,42 @@ def _import_nodes(tree: ast.AST) -> list[tuple[ast.Import | ast.ImportFrom, bool
     return sorted(out, key=lambda item: item[0].lineno)
 
 
+def _named(tree: ast.AST, modules: Mapping[str, Path], package: str
+           ) -> list[tuple[str, int, bool]]:
+    """``(module, line, runs)`` of every module named in a string: the argument of an
+    ``importlib.import_module`` / ``__import__`` call (``runs``: it is an import when the call
+    runs; an f-string by its constant prefix), or a string constant that is a module's name."""
+    out = []
+    calls: set[int] = set()
+    for node in ast.walk(tree):
+        if isinstance(node, ast.Call) and node.args and (
+                (isinstance(node.func, ast.Attribute) and node.func.attr == "import_module")
+                or (isinstance(node.func, ast.Name) and node.func.id in ("__import__", "import_module"))):
+            arg = node.args[0]
+            text = arg.value if isinstance(arg, ast.Constant) and isinstance(arg.value, str) else None
+            runs = text is not None  # an f-string names a module of a package: not one module
+            if isinstance(arg, ast.JoinedStr) and arg.values and isinstance(arg.values[0], ast.Constant):
+                text = str(arg.values[0].value).rstrip(".")
+            if text and (text == package or text.startswith(package + ".")):
+                out.append((text, node.lineno, runs))
+                calls.add(id(arg))
+    for node in ast.walk(tree):
+        if (isinstance(node, ast.Constant) and isinstance(node.value, str) and id(node) not in calls
+                and node.value in modules and node.value != package):
+            out.append((node.value, node.lineno, False))
+    return out
+
+
 def imports(src: Path, package: str = PACKAGE) -> list[Import]:
     """Every import of the package's modules (internal and external), one per statement and
-    target."""
+    target, with the modules named in strings (module docstring)."""
     modules = module_names(src, package)
     found: dict[Import, None] = {}
     for name, path in modules.items():
         tree = ast.parse(path.read_text(), filename=str(path))
         is_package = path.name == "__init__.py"
+        for target, line, runs in _named(tree, modules, package):
+            found[Import(name, target, path, line, not runs)] = None
         for node, type_only in _import_nodes(tree):
             if isinstance(node, ast.Import):
                 found.update((Import(name, a.name, path, node.lineno, type_only), None)
@@ -147,24 +214,36 @@ def _internal(target: str, package: str) -> bool:
 
 
 def layer_violations(found: Iterable[Import], modules: Iterable[str] = (),
-                     package: str = PACKAGE) -> list[Violation]:
-    """Rules 1-4 and 6 of the module docstring (6 only when ``modules`` are given)."""
+                     package: str = PACKAGE, allowed: Mapping[str, frozenset[str]] | None = None,
+                     exceptions: Mapping[tuple[str, str], str] | None = None) -> list[Violation]:
+    """Rules 1, 2 and 4 of the module docstring (4 only when ``modules`` are given)."""
+    allowed = ALLOWED if allowed is None else allowed
+    exceptions = EXCEPTIONS if exceptions is None else exceptions
     known = set(modules)
     out = []
+    unruled: set[str] = set()
     for imp in found:
         if known and _internal(imp.target, package) and imp.target not in known:
             out.append(Violation(imp.path, imp.line, f"{imp.source} imports {imp.target}, "
                                  "which does not exist"))
+            continue
         src_layer = layer(imp.source)
         top = imp.target.split(".")[0]
         if top in PLOTTING and src_layer != PLOT_LAYER:
             out.append(Violation(imp.path, imp.line, f"{imp.source} imports {imp.target}: only "
                                  f"{package}.{PLOT_LAYER} imports matplotlib"))
+        if src_layer not in allowed:
+            if src_layer not in unruled:
+                unruled.add(src_layer)
+                out.append(Violation(imp.path, 1, f"{imp.source}: layer {src_layer!r} has no rule "
+                                     "in ALLOWED (tools/check_layers.py)"))
+            continue
         if _internal(imp.target, package):
             dst_layer = layer(imp.target)
-            if dst_layer in FORBIDDEN.get(src_layer, frozenset()) and dst_layer != src_layer:
+            if (dst_layer != src_layer and dst_layer not in allowed[src_layer]
+                    and (imp.source, dst_layer) not in exceptions):
                 out.append(Violation(imp.path, imp.line, f"{imp.source} imports {imp.target}: "
-                                     f"{src_layer} may not import {dst_layer}"))
+                                     f"{src_layer or 'the front door'} may not import {dst_layer}"))
     return out
 
 

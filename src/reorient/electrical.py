@@ -2,7 +2,7 @@
 loss and the energy of the run (:func:`motor_use`, from :meth:`Motor.electrical`).
 
 **Energy under the held input.** The run's input is held over each step (``u[k]`` from
-``t[k]`` to ``t[k+1]``, :class:`~reorient.sim.trajectory.Trajectory`), so the current is too and
+``t[k]`` to ``t[k+1]``, :class:`~reorient.trajectory.Trajectory`), so the current is too and
 only the speed varies within a step. The power drawn ``P = v i = R i^2 + k G w i``
 (:meth:`Motor.electrical`) is then affine in the speed, so its integral over a step is its
 value at the step's mean speed ``w_k = (q[k+1] - q[k]) / dt_k``, exactly:
@@ -24,7 +24,7 @@ from reorient.errors import InvalidTypeError, UnknownNameError
 from reorient.motor import Electrical, Motor
 
 if TYPE_CHECKING:
-    from reorient.sim.trajectory import Trajectory
+    from reorient.trajectory import Trajectory
 
 
 def mechanical_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:

@@ -86,3 +86,28 @@ def write_csv(table: object, path: str | Path, **kwargs: object) -> Path:
     with atomic_path(path) as tmp:
         table.to_csv(tmp, **kwargs)  # type: ignore[attr-defined]
     return Path(path)
+
+
+def urdf_text(path_or_text: str | Path) -> str:
+    """URDF text as given, or the text of the UTF-8 file at that path; anything else (another
+    type, a NUL byte, a name the file system refuses, a missing or binary file) is an
+    :class:`InvalidParameterError` naming ``urdf``."""
+    if not isinstance(path_or_text, str | os.PathLike):
+        raise InvalidTypeError("urdf", path_or_text, "URDF text or the path of a URDF file")
+    if isinstance(path_or_text, str) and "<robot" in path_or_text:
+        return path_or_text
+    want = "URDF text or the path of a URDF file"
+    if "\0" in str(path_or_text):
+        raise InvalidParameterError("urdf", path_or_text, f"{want} (a path has no NUL byte)")
+    path = Path(path_or_text)
+    try:
+        if not path.is_file():
+            raise InvalidParameterError("urdf", str(path_or_text), want)
+        data = path.read_bytes()
+    except OSError as exc:  # a name too long, a folder not readable, ...
+        raise InvalidParameterError("urdf", str(path_or_text), f"{want} ({exc.strerror})") from None
+    try:
+        return data.decode("utf-8")
+    except UnicodeDecodeError as exc:
+        raise InvalidParameterError("urdf", str(path_or_text), f"a UTF-8 text file (byte {exc.start} "
+                                    f"is not UTF-8: a binary file?)") from None

@@ -108,7 +108,7 @@ class Result(abc.ABC):
         """A few lines of plain text stating what ran and what it measured."""
 
     def named_runs(self) -> dict[str, Any]:
-        """The result's runs by name, each a :class:`~reorient.sim.trajectory.Trajectory` or
+        """The result's runs by name, each a :class:`~reorient.trajectory.Trajectory` or
         an object with a ``trajectory`` (and its own ``to_pandas`` when it has columns of its
         own): one run, the result itself, unless a result of several says otherwise."""
         return {"run": self}

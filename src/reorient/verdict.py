@@ -40,7 +40,7 @@ from reorient.errors import InvalidParameterError
 
 if TYPE_CHECKING:
     from reorient.motor import Motor
-    from reorient.sim.trajectory import Trajectory
+    from reorient.trajectory import Trajectory
 
 #: the kinds of reason a task can be missed for (module docstring)
 REASONS = ("short", "over", "turning", "stop", "saturated", "level", "fell")

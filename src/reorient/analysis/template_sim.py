@@ -12,23 +12,18 @@ The template itself is exactly the beanie (wheel at the body CoM, the planar tai
 ``I0 = I_d`` and ``I1 = xi I_d / (1 - xi)``: then ``I_d theta_dd = -tau`` and
 ``theta_dot = -xi q_dot``, which is how the closed forms are checked by integration. The
 template against the full nonlinear tail is the scenario
-:mod:`reorient.scenarios.template_tail`.
+:mod:`reorient.scenarios.template_tail`; the run until the body halts is
+:func:`reorient.sim.template.run_to_halt` (analysis does not simulate).
 """
 
 from __future__ import annotations
 
-import numpy as np
-
 from reorient._validate import in_interval, positive, real
-from reorient.control.switched import (
-    EventSwitchedBangBang,
-    TimeSwitchedBangBang,
-    body_at_rest,
-)
-from reorient.errors import InvalidParameterError, InvalidTypeError
-from reorient.models.planar import PlanarTwoBody, check_planar
+from reorient.control.switched import EventSwitchedBangBang, TimeSwitchedBangBang
+from reorient.errors import InvalidParameterError
+from reorient.models.planar import PlanarTwoBody
 from reorient.motor import Motor, check_motor
-from reorient.sim.core import Controller, Trajectory, simulate
+from reorient.trajectory import Controller
 
 
 def template_model(body_inertia: float, xi: float) -> PlanarTwoBody:
@@ -53,14 +48,3 @@ def bang_bang(motor: Motor, t_switch: float | None = None, theta_switch: float |
     if t_switch is not None:
         return TimeSwitchedBangBang(motor, t_switch, direction)
     return EventSwitchedBangBang(motor, theta_switch, direction)
-
-
-def run_to_halt(model: PlanarTwoBody, controller: Controller, x0: np.ndarray, t_final: float,
-                direction: float = 1.0, dt: float = 1e-3) -> Trajectory:
-    """Adaptive (DOP853) integration until the body halts or ``t_final`` passes."""
-    check_planar("model", model)
-    if not callable(controller):
-        raise InvalidTypeError("controller", controller, "a callable u = controller(t, x)")
-    direction = real("direction", direction)
-    return simulate(model, controller, x0, t_final, dt=dt, integrator="adaptive",
-                    events=(body_at_rest(direction),))

@@ -19,7 +19,7 @@ from reorient._validate import bounded_fields, typed_args, typed_fields
 from reorient.electrical import mechanical_power
 from reorient.errors import InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.motor import Motor
-from reorient.sim.core import Controller, Trajectory
+from reorient.trajectory import Controller, Trajectory
 
 from ._planar import Q_DOT
 

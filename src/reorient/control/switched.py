@@ -29,8 +29,8 @@ import numpy as np
 
 from reorient._validate import finite, nonnegative, real, typed_fields
 from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.events import Event
 from reorient.motor import Motor
-from reorient.sim.core import Event
 
 from ._planar import Q_DOT, THETA, THETA_DOT
 from .motor_limits import MotorLimited

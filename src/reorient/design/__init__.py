@@ -22,7 +22,6 @@ from reorient.design.sizing import (
 )
 
 
-
 class _CallableModule(types.ModuleType):
     """This package, called: :func:`~reorient.design.sizing.design`."""
 

@@ -43,8 +43,7 @@ from reorient.sim.core import Status, joint_limit, simulate
 if TYPE_CHECKING:
     import pandas as pd
 
-    from reorient.sim.hold import Controller
-    from reorient.sim.trajectory import Trajectory
+    from reorient.trajectory import Controller, Trajectory
 
 ArrayLike = np.ndarray | float
 

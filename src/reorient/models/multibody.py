@@ -38,6 +38,7 @@ import pinocchio as pin
 
 from reorient._validate import finite
 from reorient.errors import InvalidParameterError
+from reorient.files import urdf_text
 from reorient.models.contracts import ReducedModel, StateLayout
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_arrays
 from reorient.motor import Motor
@@ -54,8 +55,6 @@ def _load_urdf(urdf: str | Path) -> pin.Model:
     """Pinocchio's free-flyer model of ``urdf`` (text or a path, read as
     :func:`reorient.robot.urdf.read_urdf` reads it); Pinocchio's refusal of the text is an
     :class:`InvalidParameterError` naming ``urdf``."""
-    from reorient.robot.urdf import urdf_text
-
     text = urdf_text(urdf)
     try:
         return pin.buildModelFromXML(text, pin.JointModelFreeFlyer())

@@ -69,16 +69,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
 from reorient._validate import finite_array, instance, nonnegative, positive, real_array
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
-
-if TYPE_CHECKING:
-    from reorient.robot.spec import RobotSpec
 
 #: default natural frequency of a stop, ``omega_n`` (rad/s): 50 Hz (module docstring)
 STOP_FREQUENCY = 2.0 * math.pi * 50.0
@@ -198,16 +195,6 @@ class Stop:
         return self.damping / (2.0 * math.sqrt(self.stiffness * self.inertia))
 
 
-def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
-    """``{joint: (lower, upper)}`` of the plant's joints of ``spec`` with finite limits (its
-    revolute and prismatic joints, and those whose mimic followers have limits:
-    :meth:`~reorient.robot.spec.RobotSpec.plant_limits`), in
-    :attr:`~reorient.robot.spec.RobotSpec.plant_joints` order: the joints that get stops in
-    the plant and in the MJCF."""
-    return {name: (lo, hi) for name, (lo, hi) in spec.plant_limits().items()
-            if math.isfinite(lo) and math.isfinite(hi)}
-
-
 def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
     """Refuse a step ``dt`` (s) longer than :data:`STOP_STEP_LIMIT` ``/ omega_n`` of any of
     ``stops``, naming the joint, its frequency and the step it needs."""
@@ -230,24 +217,6 @@ def resolving_step(stops: Sequence[Stop], longest: float) -> float:
     while fastest * dt > STOP_ACCURACY:
         dt /= 2.0
     return dt
-
-
-def joint_torques(spec: RobotSpec) -> dict[str, float]:
-    """``{joint: largest drive torque}`` (N m or N) of each of the plant's joints of ``spec``
-    (:attr:`~reorient.robot.spec.RobotSpec.plant_groups`): its group's motor's stall torque at
-    the output (:attr:`~reorient.motor.Motor.output_stall_torque`, the gearbox's included)
-    through the servo's split ``tau_k = r_k tau / sum r^2`` (the least-norm joint torques
-    giving the coordinate ``tau``), ``|r_k| tau_s / sum r^2``; without a motor, the joint's URDF
-    effort when known; neither: absent."""
-    out = {}
-    for g in spec.plant_groups:
-        norm = math.fsum(r * r for r in g.ratios)
-        for name, r in zip(g.joints, g.ratios, strict=True):
-            if g.motor is not None:
-                out[name] = abs(r) * g.motor.output_stall_torque / norm
-            elif math.isfinite(spec.joint(name).effort):
-                out[name] = spec.joint(name).effort
-    return out
 
 
 class JointStops:
@@ -329,15 +298,6 @@ class JointStops:
         if extra:
             raise InvalidParameterError("stiffness", extra, f"joints with limits ({sorted(limits)})")
         return {name: positive(f"stiffness of {name!r}", k) for name, k in stiffness.items()}
-
-    @classmethod
-    def from_spec(cls, spec: RobotSpec, stiffness: float | Mapping[str, float] | None = None,
-                  damping_ratio: float = STOP_DAMPING_RATIO,
-                  frequency: float = STOP_FREQUENCY) -> JointStops:
-        """``spec.plant()`` with stops at the limits of its revolute and prismatic driven
-        joints (:func:`spec_limits`), holding its motors (:func:`joint_torques`)."""
-        return cls(spec.plant(), spec_limits(spec), stiffness, damping_ratio, frequency,
-                   joint_torques(spec))
 
     @property
     def state_names(self) -> tuple[str, ...]:

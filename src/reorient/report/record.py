@@ -22,7 +22,7 @@ from reorient._validate import typed_args
 from reorient.electrical import MotorUse, motor_use
 from reorient.errors import InvalidParameterError
 from reorient.results import PrimaryError, Result, jsonable
-from reorient.sim.trajectory import Status, Trajectory
+from reorient.trajectory import Status, Trajectory
 from reorient.verdict import Verdict
 
 if TYPE_CHECKING:

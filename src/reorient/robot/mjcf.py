@@ -83,6 +83,7 @@ from reorient.errors import InvalidParameterError
 from reorient.models.stops import STOP_STEP_LIMIT, JointStops
 from reorient.robot.bodies import rigid_bodies
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
+from reorient.robot.stops import joint_stops
 from reorient.robot.urdf import format_number, format_vector
 from reorient.rotations import matrix_to_quat
 
@@ -177,7 +178,7 @@ def stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
         laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio) for s in stops.stops}
     elif stops is True:  # the plant's own stops (plant(stops=True))
         laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio)
-                for s in JointStops.from_spec(spec).stops}
+                for s in joint_stops(spec).stops}
     elif stops is False:
         return {}
     else:

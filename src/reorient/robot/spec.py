@@ -409,5 +409,7 @@ class RobotSpec:
         ``stops``, inside :class:`~reorient.models.stops.JointStops` at the limits of the
         revolute and prismatic joints (default stiffness and damping, holding the motors)."""
         if stops:
-            return JointStops.from_spec(self)
+            from reorient.robot.stops import joint_stops
+
+            return joint_stops(self)
         return dynamics.plant(self)

@@ -29,7 +29,6 @@ from __future__ import annotations
 
 import dataclasses
 import math
-import os
 import warnings
 import xml.etree.ElementTree as ET
 from collections.abc import Mapping, Sequence
@@ -40,7 +39,8 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from reorient._validate import finite, finite_array
-from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.errors import InvalidParameterError
+from reorient.files import urdf_text
 from reorient.motor import Motor
 from reorient.robot.bodies import DescriptionWarning
 from reorient.robot.parts import (
@@ -91,33 +91,8 @@ def format_vector(v: Sequence[float]) -> str:
     return " ".join(repr(x) for x in finite_array("v", v, (None,)).tolist())
 
 
-def _text(path_or_text: str | Path) -> str:
-    """URDF text as given, or the text of the UTF-8 file at that path; anything else (another
-    type, a NUL byte, a name the file system refuses, a missing or binary file) is an
-    :class:`InvalidParameterError` naming ``urdf``."""
-    if not isinstance(path_or_text, str | os.PathLike):
-        raise InvalidTypeError("urdf", path_or_text, "URDF text or the path of a URDF file")
-    if isinstance(path_or_text, str) and "<robot" in path_or_text:
-        return path_or_text
-    want = "URDF text or the path of a URDF file"
-    if "\0" in str(path_or_text):
-        raise InvalidParameterError("urdf", path_or_text, f"{want} (a path has no NUL byte)")
-    path = Path(path_or_text)
-    try:
-        if not path.is_file():
-            raise InvalidParameterError("urdf", str(path_or_text), want)
-        data = path.read_bytes()
-    except OSError as exc:  # a name too long, a folder not readable, ...
-        raise InvalidParameterError("urdf", str(path_or_text), f"{want} ({exc.strerror})") from None
-    try:
-        return data.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InvalidParameterError("urdf", str(path_or_text), f"a UTF-8 text file (byte {exc.start} "
-                                    f"is not UTF-8: a binary file?)") from None
-
-
 #: the text of a URDF given as text or a path (every reader of URDF refuses alike)
-urdf_text = _text
+_text = urdf_text
 
 
 def _floats(element: ET.Element | None, attribute: str, default: str, n: int, where: str) -> np.ndarray:

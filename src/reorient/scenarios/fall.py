@@ -74,19 +74,15 @@ from reorient.control.landing import (
 )
 from reorient.control.qp import GroupServo, ReorientationQP
 from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.events import Event
 from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import (
-    JointStops,
-    check_step,
-    joint_torques,
-    resolving_step,
-    spec_limits,
-)
+from reorient.models.stops import JointStops, check_step, resolving_step
 from reorient.motor import Motor
 from reorient.results import PrimaryError, Result
 from reorient.robot import RobotSpec, builders
+from reorient.robot.stops import joint_torques, spec_limits
 from reorient.rotations import (
     euler_to_quat,
     matrix_to_euler,
@@ -96,7 +92,6 @@ from reorient.rotations import (
 )
 from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Status, Trajectory, simulate
-from reorient.sim.events import Event
 from reorient.sim.floating_loop import simulate_qp
 from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.verdict import LEVEL_TOLERANCE, Verdict, attitude_verdict

@@ -24,13 +24,14 @@ from reorient.analysis.template import (
     positive_result,
     required_power,
 )
-from reorient.analysis.template_sim import bang_bang, run_to_halt
+from reorient.analysis.template_sim import bang_bang
 from reorient.errors import InvalidParameterError, NotApplicableError
 from reorient.models.planar import DimensionlessTail, PlanarTwoBody
 from reorient.motor import Motor
 from reorient.results import PrimaryError, Result
 from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Trajectory
+from reorient.sim.template import run_to_halt
 from reorient.verdict import Verdict
 
 if TYPE_CHECKING:

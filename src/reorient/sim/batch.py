@@ -31,7 +31,7 @@ from reorient.sim import batch_kernels as K
 from reorient.sim.hold import AppliedInput
 from reorient.sim.loop import PlantEngine, run
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
-from reorient.sim.trajectory import DRIFT_FLOOR, relative_drift
+from reorient.trajectory import DRIFT_FLOOR, relative_drift
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -54,8 +54,8 @@ class BatchRollout:
         return self.x[-1]
 
     def relative_drift(self) -> np.ndarray:
-        """Each row's :func:`~reorient.sim.trajectory.relative_drift` (N,): NaN for a row
-        that diverged. Compare with :data:`~reorient.sim.trajectory.DRIFT_TOL`."""
+        """Each row's :func:`~reorient.trajectory.relative_drift` (N,): NaN for a row
+        that diverged. Compare with :data:`~reorient.trajectory.DRIFT_TOL`."""
         return np.array([relative_drift(self.momentum[:, i]) for i in range(self.x.shape[1])])
 
 
@@ -213,7 +213,7 @@ class BatchMetrics:
     ``final`` (N, 4) final states; ``peak_torque``, ``peak_speed``, ``peak_power`` over the
     samples (N m, rad/s, W; :func:`reorient.control.motor_peaks`); ``saturated_time`` (s) and
     ``saturation_fraction`` (:meth:`MotorLimited.saturation`); ``momentum_drift``
-    (:func:`~reorient.sim.trajectory.relative_drift`); ``rest_time`` (s), the first sample from
+    (:func:`~reorient.trajectory.relative_drift`); ``rest_time`` (s), the first sample from
     which ``|theta_dot| <= rest_rate`` to the end (NaN: still moving); ``stop_time`` (s), the first
     sample with ``q`` beyond its stops (NaN: none); ``rollout`` the samples when recorded."""
 

@@ -25,7 +25,7 @@ its mechanical stop silently.
 :data:`~reorient.sim.integrators.INTEGRATORS`): the loop every engine, MuJoCo included, runs.
 
 **The drift guard.** Every run measures its own momentum drift
-(:func:`~reorient.sim.trajectory.relative_drift`: ``max |H_k - H_0|`` over
+(:func:`~reorient.trajectory.relative_drift`: ``max |H_k - H_0|`` over
 ``max(|H_0|, 1 kg m^2/s)``) and is held to ``drift_tol`` (default 1e-9): a run over it ends
 :attr:`Status.INACCURATE` with the drift and a step that would meet it, or raises
 :class:`~reorient.errors.DriftError` with ``on_drift="raise"``.
@@ -52,8 +52,8 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
+from reorient.events import EVENT_ITERATIONS, Event, joint_limit
 from reorient.models.contracts import Plant
-from reorient.sim.events import EVENT_ITERATIONS, Event, joint_limit
 from reorient.sim.hold import Controller, SampleHold
 from reorient.sim.integrators import (
     ADAPTIVE_ATOL,
@@ -66,7 +66,7 @@ from reorient.sim.integrators import (
 )
 from reorient.sim.loop import PlantEngine, drift_action, drift_tolerance, drive
 from reorient.sim.schedule import DEFAULT_DT, n_steps, sample_times, step_lengths
-from reorient.sim.trajectory import DRIFT_TOL, EventRecord, Status, Trajectory
+from reorient.trajectory import DRIFT_TOL, EventRecord, Status, Trajectory
 
 #: re-runs of a default-step run that missed its drift tolerance
 AUTO_RETRIES = 2

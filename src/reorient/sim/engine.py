@@ -27,9 +27,9 @@ from typing import Any, Protocol
 
 import numpy as np
 
-from reorient.sim.events import Event
+from reorient.events import Event
 from reorient.sim.hold import InputFunction
-from reorient.sim.trajectory import EventRecord
+from reorient.trajectory import EventRecord
 
 
 @dataclass(frozen=True)

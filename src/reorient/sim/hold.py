@@ -19,8 +19,8 @@ import numpy as np
 
 from reorient._validate import REAL_KINDS, positive, real_array
 from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.trajectory import Controller
 
-Controller = Callable[[float, np.ndarray], np.ndarray | float]
 #: the input an engine applies at a stage: ``u = inputs(t, x)``
 InputFunction = Callable[[float, np.ndarray], np.ndarray]
 #: a sample is due when ``t`` is within this fraction of a period of its grid point
@@ -155,7 +155,7 @@ def _equal(a: np.ndarray, b: np.ndarray) -> bool:
 class RecordedInput:
     """A recorded run's inputs as a controller: the zero-order hold ``u(t) = u[k]`` for
     ``t_k <= t < t_{k+1}`` (the input each step of the run applied from its start, as a
-    :class:`~reorient.sim.trajectory.Trajectory` records it), and ``u[-1]`` from the last
+    :class:`~reorient.trajectory.Trajectory` records it), and ``u[-1]`` from the last
     sample on. ``columns`` picks and orders the recorded inputs. Replay it where the input is
     held over each step (a MuJoCo engine, or ``control_period`` equal to the recorded step):
     a native stage at a step's end time would already read the next sample."""

@@ -4,12 +4,12 @@
 steps and samples of :meth:`Schedule.uniform <reorient.sim.schedule.Schedule.uniform>`,
 inputs by :class:`~reorient.sim.hold.AppliedInput`
 (held every ``control_period``, or continuous), events located inside the step by the
-engine, and one :class:`~reorient.sim.trajectory.Trajectory` back. :func:`reorient.simulate`
+engine, and one :class:`~reorient.trajectory.Trajectory` back. :func:`reorient.simulate`
 is ``drive(PlantEngine(model, integrator), ...)``; :func:`reorient.sim.batch.rollout_batch`
 and the MuJoCo engines (:mod:`reorient.sim.mujoco`) go through the same :func:`run`.
 
-Every run of :func:`drive` is held to its momentum drift (:mod:`reorient.sim.trajectory`):
-over ``drift_tol`` it ends :attr:`~reorient.sim.trajectory.Status.INACCURATE` with the step
+Every run of :func:`drive` is held to its momentum drift (:mod:`reorient.trajectory`):
+over ``drift_tol`` it ends :attr:`~reorient.trajectory.Status.INACCURATE` with the step
 that would meet the tolerance by the engine's ``order`` (if it declares one), or raises
 :class:`~reorient.errors.DriftError` when ``on_drift="raise"``.
 """
@@ -24,14 +24,14 @@ import numpy as np
 
 from reorient._validate import positive, real, real_array
 from reorient.errors import DriftError, InvalidParameterError
+from reorient.events import Event, check_initial
 from reorient.models.contracts import Plant
 from reorient.models.stops import EVENT_TOL, MAX_EVENTS
 from reorient.sim.engine import Engine, Step
-from reorient.sim.events import Event, check_initial
 from reorient.sim.hold import AppliedInput, Controller, InputFunction
 from reorient.sim.integrators import RK4, Integrator
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
-from reorient.sim.trajectory import (
+from reorient.trajectory import (
     DRIFT_FLOOR,
     DRIFT_TOL,
     EventRecord,
@@ -282,7 +282,7 @@ def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
     as :class:`DriftError` if ``on_drift == "raise"``. An engine whose ``momentum_conserved``
     is False (external torques act) is not held to it (``drift_tol = inf`` on the result).
     ``drift_floor`` is the momentum a drift is measured against when ``|H_0|`` is smaller
-    (:func:`~reorient.sim.trajectory.relative_drift`)."""
+    (:func:`~reorient.trajectory.relative_drift`)."""
     if not getattr(engine, "momentum_conserved", True):
         return r.trajectory(engine, math.inf)
     drift = relative_drift(r.momentum, drift_floor)
@@ -321,9 +321,9 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
         If given, the controller is sampled at this period (a whole number of steps) and
         held; otherwise it is evaluated at every stage the engine evaluates an input.
     events
-        :class:`~reorient.sim.events.Event` guards; a terminal one stops the run at its crossing.
+        :class:`~reorient.events.Event` guards; a terminal one stops the run at its crossing.
     drift_tol
-        Tolerance of the run's relative momentum drift (:mod:`reorient.sim.trajectory`).
+        Tolerance of the run's relative momentum drift (:mod:`reorient.trajectory`).
     on_drift
         ``"flag"``: a run over ``drift_tol`` returns :attr:`Status.INACCURATE`; ``"raise"``:
         it raises :class:`~reorient.errors.DriftError` (carrying the trajectory).

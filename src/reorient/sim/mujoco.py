@@ -26,7 +26,7 @@ precision, contact off, RK4, one motor (gear 1) per joint, wheels as real bodies
 Every run here is the drive loop of :func:`reorient.simulate` (:func:`reorient.sim.loop.drive`)
 on an engine of :mod:`reorient.sim.mujoco_engine` (:func:`planar_engine`, :func:`hybrid_engine`,
 :class:`FloatingTree`, :class:`PlanarChain`): the same schedule (a run ends at ``t_final``), the
-same sample-and-hold, the same events, and a :class:`~reorient.sim.trajectory.Trajectory` back.
+same sample-and-hold, the same events, and a :class:`~reorient.trajectory.Trajectory` back.
 
 MuJoCo's RK4 advances a free joint's quaternion by the exponential map of the stage-weighted
 body rate rather than by RK4 on ``q_dot = q ⊗ [0, omega] / 2``; the two schemes differ in
@@ -54,7 +54,7 @@ from reorient.sim.hold import AppliedInput, Controller, RecordedInput
 from reorient.sim.loop import drive, run
 from reorient.sim.mujoco_engine import ROOT_JOINT, FloatingTree, MujocoEngine, PlanarChain
 from reorient.sim.schedule import Schedule
-from reorient.sim.trajectory import Trajectory
+from reorient.trajectory import Trajectory
 
 __all__ = [
     "INERTIA_FLOOR",

@@ -33,11 +33,11 @@ import mujoco
 import numpy as np
 
 from reorient.errors import InvalidParameterError
+from reorient.events import Event, crossings
 from reorient.models.biped import FLOATING_COORDINATES, FlightModel
 from reorient.models.contracts import StateLayout
 from reorient.robot.mjcf import ROOT_JOINT
 from reorient.sim.engine import Step
-from reorient.sim.events import Event, crossings
 from reorient.sim.hold import InputFunction
 
 if TYPE_CHECKING:

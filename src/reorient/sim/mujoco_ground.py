@@ -39,7 +39,7 @@ from reorient.robot.urdf import format_number, format_vector
 from reorient.sim.hold import Controller
 from reorient.sim.loop import drive
 from reorient.sim.mujoco_engine import PlanarChain
-from reorient.sim.trajectory import Trajectory
+from reorient.trajectory import Trajectory
 
 #: contact time constant (s) and damping ratio of the wheel–floor contact
 CONTACT_TIMECONST = 0.004

@@ -1,0 +1,196 @@
+"""The run contracts, below both :mod:`reorient.control` and :mod:`reorient.sim`: what a
+controller is (:data:`Controller`, ``u = controller(t, x)``) and what a run returns:
+:class:`Trajectory` (samples of time, state, input and momentum), how it ended
+(:class:`Status`) and the event crossings it met (:class:`EventRecord`).
+
+**Momentum drift** (the guard of :func:`reorient.sim.loop.drive`). A run records the engine's
+angular momentum ``H_k`` at every sample (a number in the plane, a 3-vector in space); its
+drift is the largest change from the start relative to a reference,
+
+    drift = max_k |H_k - H_0| / max(|H_0|, DRIFT_FLOOR)        (|.| the Euclidean norm)
+
+so a run with momentum is judged against what it carries and a zero-momentum run (the
+reference then is the floor) against :data:`DRIFT_FLOOR` kg m^2/s: at the default tolerance
+:data:`DRIFT_TOL` that is 1e-9 kg m^2/s absolute, the momentum of a 1 kg m^2 body turning at
+1e-9 rad/s. A run over its tolerance ends with :attr:`Status.INACCURATE`.
+"""
+
+from __future__ import annotations
+
+import enum
+import math
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING, Any
+
+import numpy as np
+
+from reorient._validate import integer, positive, real, real_array
+from reorient.errors import InvalidParameterError, UnknownNameError
+from reorient.results import Result
+
+if TYPE_CHECKING:
+    import pandas as pd
+
+
+#: a controller: ``u = controller(t, x)``, the input (a number or an array) at time ``t`` (s)
+#: and state ``x``
+Controller = Callable[[float, np.ndarray], np.ndarray | float]
+
+#: default tolerance of the drift guard (relative, module docstring)
+DRIFT_TOL = 1e-9
+#: reference of the drift of a run with less momentum than this (kg m^2/s, module docstring)
+DRIFT_FLOOR = 1.0
+#: margin of :func:`step_for_drift` over its order estimate
+DRIFT_SAFETY = 0.8
+
+
+class Status(enum.Enum):
+    """How a run ended. ``INACCURATE``: it ran to its end (``t_final`` or a terminal event,
+    see :attr:`Trajectory.events`) but its momentum drift is over its tolerance."""
+
+    COMPLETED = "reached t_final"
+    EVENT = "stopped by a terminal event"
+    FAILED = "integrator failed"
+    INACCURATE = "momentum drift over tolerance"
+
+
+def relative_drift(momentum: np.ndarray, floor: float = DRIFT_FLOOR) -> float:
+    """``max_k |H_k - H_0| / max(|H_0|, floor)`` of samples ``momentum`` (``(T,)`` or
+    ``(T, 3)``; module docstring; ``floor`` default :data:`DRIFT_FLOOR`, or a scale of the
+    momentum the run moves, e.g. a fall's appendages' ``|B phi_dot|``). NaN if any sample is
+    not finite."""
+    h = real_array("momentum", momentum)
+    if h.ndim not in (1, 2) or len(h) == 0:
+        raise InvalidParameterError("momentum", h.shape, "samples of shape (T,) or (T, 3), T >= 1")
+    h = h.reshape(len(h), -1)
+    if not np.all(np.isfinite(h)):
+        return math.nan
+    return float(np.max(np.linalg.norm(h - h[0], axis=1))) / max(float(np.linalg.norm(h[0])),
+                                                                 floor)
+
+
+def step_for_drift(dt: float, drift: float, tol: float, order: int | None) -> float | None:
+    """A step that would bring ``drift`` (measured at step ``dt``) under ``tol`` for a method
+    of global ``order`` (``drift ~ dt^order``): ``dt / k`` with the integer
+    ``k = ceil((drift / tol)^(1/order) / DRIFT_SAFETY)`` (a whole fraction of ``dt``, so a
+    control period that is a multiple of ``dt`` stays one). None if the method has no order
+    or the drift is not finite."""
+    dt, drift, tol = positive("dt", dt), real("drift", drift), positive("tol", tol)
+    if order is not None and integer("order", order) < 1:
+        raise InvalidParameterError("order", order, "an integer >= 1 or None")
+    if order is None or not math.isfinite(drift) or drift <= tol:
+        return None
+    return dt / math.ceil((drift / tol) ** (1.0 / order) / DRIFT_SAFETY)
+
+
+
+@dataclass(frozen=True)
+class EventRecord:
+    """One located event crossing."""
+
+    name: str
+    t: float
+    x: np.ndarray
+
+
+@dataclass(frozen=True)
+class Trajectory(Result):
+    """What every engine's run returns (:func:`reorient.sim.loop.drive`): samples of time,
+    state, input and momentum.
+
+    ``t`` is the grid of :mod:`reorient.sim.schedule` (ending at ``t_final``, or at the
+    crossing of the terminal event that stopped the run). ``u[k]`` is the input applied from
+    ``t[k]`` on: the held sample, or the controller's output at ``(t[k], x[k])``, which is the
+    very value the step's first stage used; the last row is the input due at the final state.
+    ``momentum[k]`` is the engine's own angular momentum at ``x[k]``; ``drift_tol`` the
+    tolerance the run's :meth:`relative_drift` was held to (module docstring) and, when that
+    failed (``status`` is :attr:`Status.INACCURATE`), ``suggested_dt`` a step that would meet
+    it by the method's order (None if the method has none, e.g. the adaptive one: tighten
+    ``rtol``/``atol`` instead).
+    """
+
+    t: np.ndarray
+    x: np.ndarray
+    u: np.ndarray
+    momentum: np.ndarray
+    state_names: tuple[str, ...]
+    input_names: tuple[str, ...]
+    status: Status = Status.COMPLETED
+    events: tuple[EventRecord, ...] = field(default_factory=tuple)
+    message: str = ""
+    drift_tol: float = DRIFT_TOL
+    suggested_dt: float | None = None
+    drift_floor: float = DRIFT_FLOOR
+    """The momentum (kg m^2/s) a drift is measured against when ``|H_0|`` is smaller."""
+
+    @property
+    def final_state(self) -> np.ndarray:
+        return self.x[-1]
+
+    def state(self, name: str) -> np.ndarray:
+        """The time series of the state called ``name``."""
+        if not isinstance(name, str) or name not in self.state_names:
+            raise UnknownNameError("state", name, f"one of the states {self.state_names}")
+        return self.x[:, self.state_names.index(name)]
+
+    def check(self, what: str) -> Trajectory:
+        """``self``, or :class:`~reorient.errors.SimulationFailedError` naming ``what`` if the run
+        failed: the guard of every result built from a run (an inaccurate run is returned, its
+        status says so first in its summary)."""
+        if self.status is Status.FAILED:
+            from reorient.errors import SimulationFailedError
+
+            raise SimulationFailedError(f"{what}: the run failed at t = {self.t[-1]:.6g} s "
+                                        f"({self.message})", self)
+        return self
+
+    def momentum_drift(self) -> float:
+        """Largest change of momentum from its initial value (norm for a vector)."""
+        h = self.momentum.reshape(len(self.t), -1)
+        return float(np.max(np.linalg.norm(h - h[0], axis=1)))
+
+    def relative_drift(self) -> float:
+        """:func:`relative_drift` of the run against its :attr:`drift_floor`."""
+        return relative_drift(self.momentum, self.drift_floor)
+
+    @property
+    def accurate(self) -> bool:
+        """Whether the run's momentum drift is within ``drift_tol`` (False if not finite)."""
+        return self.relative_drift() <= self.drift_tol
+
+    def to_pandas(self) -> pd.DataFrame:
+        import pandas as pd
+
+        cols: dict[str, np.ndarray] = {"t": self.t}
+        cols.update({n: self.x[:, i] for i, n in enumerate(self.state_names)})
+        cols.update({n: self.u[:, i] for i, n in enumerate(self.input_names)})
+        h = self.momentum.reshape(len(self.t), -1)
+        if h.shape[1] == 1:
+            cols["momentum"] = h[:, 0]
+        else:
+            cols.update({f"momentum_{k}": h[:, k] for k in range(h.shape[1])})
+        return pd.DataFrame(cols)
+
+    def plot(self, names: Sequence[str] | None = None, ax: Any = None) -> Any:
+        from reorient.plot import plot_trajectory
+
+        return plot_trajectory(self, names=names, ax=ax)
+
+    def summary(self) -> str:
+        """One line; an inaccurate run says so first, with its drift and the step to take."""
+        text = (f"{len(self.t)} samples to t = {self.t[-1]:.6g} s, momentum drift "
+                f"{self.momentum_drift():.3g} kg m^2/s")
+        if self.status is Status.INACCURATE:
+            return f"INACCURATE: {self.message}; {text}"
+        return f"{self.status.name.lower()}: {text}; {self.message}"
+
+
+def drift_text(drift: float, drift_tol: float, suggested_dt: float | None) -> str:
+    """What an inaccurate run reports: its relative ``drift``, the tolerance and the step that
+    would meet it (or what to change when there is none)."""
+    drift, drift_tol = real("drift", drift), positive("drift_tol", drift_tol)
+    suggested_dt = None if suggested_dt is None else positive("suggested_dt", suggested_dt)
+    fix = (f"dt <= {suggested_dt:.3g} s would meet it" if suggested_dt is not None
+           else "a smaller step or tighter tolerances")
+    return f"relative drift {drift:.3g} > drift_tol {drift_tol:.3g}; {fix}"
