@@ -76,7 +76,7 @@ class InvalidTypeError(InvalidParameterError, TypeError):
 class SimulationFailedError(ReorientError, ArithmeticError):
     """A run a result was to be built from failed (non-finite state or controller output, an
     integrator failure): the result would be wrong, so it is not built. :attr:`trajectory` is
-    the failed run (:meth:`reorient.trajectory.Trajectory.check`)."""
+    the failed run (:meth:`reorient.sim.trajectory.Trajectory.check`)."""
 
     def __init__(self, message: str, trajectory: object) -> None:
         self.trajectory = trajectory

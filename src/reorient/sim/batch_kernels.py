@@ -413,7 +413,7 @@ def rollout(C: np.ndarray, kind: int, limited: bool, P: np.ndarray, M: np.ndarra
     Metrics: the final state; peaks of ``|tau|``, ``|q_dot|``, ``|tau q_dot|`` over the
     samples (:func:`reorient.control.motor_peaks`); the time spent saturated
     (:meth:`MotorLimited.saturation`, each sample over the step that follows it); the relative
-    momentum drift (:func:`reorient.trajectory.relative_drift`); the first sample time from
+    momentum drift (:func:`reorient.sim.trajectory.relative_drift`); the first sample time from
     which ``|theta_dot| <= rest_rate`` holds to the end (NaN if not at rest at the end); the first
     sample time with ``q`` outside ``stops[i] = [q_min, q_max]`` (NaN if none); 1.0 where the
     body law met ``M01 = 0``. Divisions follow IEEE (a row that divides by zero turns

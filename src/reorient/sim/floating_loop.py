@@ -13,7 +13,7 @@ is the compiled tree of :mod:`reorient.models.floating_kernel` (Pinocchio's ABA 
 plus the stop law on one branch at a time, each step cut where a stop's contact changes
 (:func:`~reorient._kernels.scalar.stop_branch`; :mod:`reorient.models.stops`, "Steps cut at
 contact", as the Python engine does). The result is the same
-:class:`~reorient.trajectory.Trajectory` with the drift guard applied; non-terminal event
+:class:`~reorient.sim.trajectory.Trajectory` with the drift guard applied; non-terminal event
 crossings are not recorded (the states are). The controller is sampled (a ``control_period``
 is required: the QP's horizon is its period).
 """
@@ -48,7 +48,7 @@ from reorient.sim.core import Status, Trajectory
 from reorient.sim.hold import sample_times
 from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.sim.schedule import Schedule, hold_period
-from reorient.trajectory import DRIFT_TOL
+from reorient.sim.trajectory import DRIFT_TOL
 
 #: kernel exit codes beyond the QP's status codes
 _NONFINITE_STATE = -1

@@ -27,9 +27,9 @@ from typing import ClassVar
 import numpy as np
 
 from reorient._validate import positive
-from reorient.events import Event, crossings
 from reorient.sim.engine import Step
-from reorient.trajectory import EventRecord
+from reorient.sim.events import Event, crossings
+from reorient.sim.trajectory import EventRecord
 
 RHS = Callable[[float, np.ndarray], np.ndarray]
 Normalize = Callable[[np.ndarray], np.ndarray]
@@ -57,7 +57,7 @@ class Integrator(abc.ABC):
     """A method that advances a native plant over one step (module docstring: the contract).
 
     ``ORDER`` is the method's global order at a fixed step (the drift guard's estimate of a
-    step that meets its tolerance, :func:`reorient.trajectory.step_for_drift`), None for
+    step that meets its tolerance, :func:`reorient.sim.trajectory.step_for_drift`), None for
     a method that controls its own error.
     """
 
