@@ -39,7 +39,8 @@ def test_the_key_follows_the_listed_kernel_modules_only(tmp_path, monkeypatch):
 
 
 def _package_sources() -> dict[str, str]:
-    return {p.relative_to(ROOT).as_posix(): p.read_text() for p in sorted(ROOT.rglob("*.py"))}
+    return {p.relative_to(ROOT).as_posix(): p.read_text() for p in sorted(ROOT.rglob("*.py"))
+            if "__pycache__" not in p.parts}
 
 
 def test_every_module_that_imports_numba_is_a_listed_kernel_module():

@@ -39,11 +39,13 @@ KERNEL_MODULES = (
     "control/attitude.py",
     "control/qp.py",
     "control/qpsolve.py",
+    "control/shape_pd.py",
     "models/floating_kernel.py",
     "models/planar.py",
     "models/tree_kernel.py",
     "rotation_kernels.py",
     "sim/batch_kernels.py",
+    "sim/compose.py",
     "sim/floating_loop.py",
 )
 

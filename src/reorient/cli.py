@@ -788,10 +788,10 @@ def replay_cmd(name: str, out: Path, run_name: str | None) -> None:
 def compile_cmd(processes: int | None) -> None:
     """Compile every numba kernel into the disk cache.
 
-    So no later run pauses to compile: runs each built-in scenario file, the fall's Python engine and every controller kind of
-    the planar batch in fresh processes, then says what was compiled, how long it took and
-    where the cache is. Run once after installing or changing the package (make demo and make
-    test do).
+    So no later run pauses to compile: runs each built-in scenario file, the fall's Python
+    engine and every controller kind of the planar batch in fresh processes, then says what
+    was compiled, how long it took and where the cache is. Run once after installing or
+    changing the package (make demo and make test do).
     """
     from reorient.scenarios.warm import compile_kernels, describe
 

@@ -20,8 +20,8 @@ QP (:class:`~reorient.control.qp.ReorientationQP`) and turns the rates into join
 the QP's own servo law. It never gives up mid-flight: a step whose torque rows leave no command
 is re-solved without them (``relaxed``); a coordinate past its stop by more than the QP's
 tolerance is driven back (``beyond_stop``); a step with no command even then holds the
-previous one (``held``). The counters restart at ``t = 0`` so a replay of the recorded states
-reproduces the commands.
+previous one (``held``). Every run starts with :meth:`QPController.reset` (no previous command,
+counters at zero), so a replay of the recorded states reproduces the commands.
 """
 
 from __future__ import annotations
@@ -37,25 +37,30 @@ from reorient._validate import positive, typed_fields
 from reorient.control.qp import (
     BODY,
     EULER,
+    HORIZON,
     STATUS_BEYOND_STOP,
     STATUS_NO_COMMON_POINT,
     STATUS_OK,
     GroupServo,
     ReorientationQP,
     _reduced_terms_into,
+    _table_matrix,
     _tick,
     reference_rate_one,
+    servo_coordinates,
     servo_torques,
 )
 from reorient.control.quintic import Quintic
 from reorient.errors import InvalidParameterError
-from reorient.models.contracts import StateLayout
+from reorient.models.contracts import CompiledStep, StateLayout
+from reorient.models.tree_kernel import locked_inertia, placeholder_tree
 from reorient.rotation_kernels import (
     euler_rate,
     euler_to_matrix_into,
     matrix_to_euler,
     matrix_to_quat_into,
     quat_to_log,
+    quat_to_matrix_into,
     wrap_angle,
 )
 from reorient.rotations import quat_to_matrix
@@ -183,7 +188,7 @@ def control_step(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: in
         for i in range(n):
             acc = 0.0
             for j in range(n):
-                acc += M_red[i, j] / consts[4] * (u_prev[j] - phi_dot[j])
+                acc += M_red[i, j] / consts[HORIZON] * (u_prev[j] - phi_dot[j])
             qp_out[n + i] = acc
     elif status == STATUS_BEYOND_STOP:
         counts[_BEYOND] += 1
@@ -197,6 +202,29 @@ def control_step(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: in
             counts[_CLIPPED] += 1
             break
     return STATUS_OK
+
+
+@_jit
+def qp_step(c: tuple, t: float, x: np.ndarray, starts: np.ndarray,  # type: ignore[type-arg]
+            u: np.ndarray) -> int:
+    """:class:`QPController`'s compiled step (:class:`~reorient.models.contracts.CompiledStep`
+    of :meth:`QPController.compiled_step`): the attitude and reference
+    (:func:`reference_into`), the group coordinates, the body-frame momentum, the locked inertia
+    (the hybrid table or the tree kernel) and :func:`control_step`, whose joint torques land in
+    ``u``; a status other than OK ends the run (the Python controller raises there)."""
+    (tree, table, use_table, consts, groups, servo_rows, motor_rows, clip, ref_row, h_world,
+     counts, u_prev, R, R3, theta, ref, h_body, phi, phi_dot, req, qp_out, work, iwork) = c
+    quat, joints, omega, rates, end = starts[0], starts[1], starts[2], starts[3], starts[4]
+    quat_to_matrix_into(x[quat:joints], R)
+    mode = reference_into(ref_row, t, R, theta, ref, R3)
+    if mode == BODY:
+        counts[_BODY_MODE] += 1
+    servo_coordinates(servo_rows, x[joints:omega], x[rates:end], phi, phi_dot)
+    for a in range(3):
+        h_body[a] = R[0, a] * h_world[0] + R[1, a] * h_world[1] + R[2, a] * h_world[2]
+    M = _table_matrix(table, phi[0], phi[1]) if use_table else locked_inertia(tree, phi)
+    return control_step(M, consts, groups, mode, theta, ref, h_body, phi, phi_dot, x[rates:end],
+                        servo_rows, motor_rows, clip, u_prev, counts, req, u, qp_out, work, iwork)
 
 
 class QPController:
@@ -216,11 +244,47 @@ class QPController:
                                    default=np.inf)
         self._requested, self._applied = np.empty(servo.n_joints), np.empty(servo.n_joints)
         self._qp_out = np.empty(2 * qp.n)
-        self._reset()
+        #: the step's workspace (data), this controller's own: two controllers on one QP
+        #: model never share scratch
+        self._work, self._iwork = qp.workspace()
+        self.reset()
 
-    def _reset(self) -> None:
+    def reset(self) -> None:
+        """Back to the state before a run: no previous command, counters at zero (every run
+        calls it first: :func:`reorient.sim.hold.reset_controller`)."""
         self.u_prev = np.zeros(self.qp.n)
         self.counts = np.zeros(len(COUNTERS), np.int64)
+
+    def compiled_step(self) -> CompiledStep:
+        """The compiled step :func:`qp_step` and its data (fresh counters and previous command;
+        :meth:`after_compiled` reads them back): the reference must be an
+        :class:`AttitudeReference` and the QP's model the hybrid table or a rigid-body tree."""
+        if type(self.reference) is not AttitudeReference:
+            raise InvalidParameterError("controller", type(self).__name__, "a QPController "
+                                        "with an AttitudeReference")
+        qp = self.qp
+        tree, table = qp._tree, qp._coef
+        if table is None and tree is None:
+            raise InvalidParameterError("controller", type(qp.model).__name__, "a QP whose model "
+                                        "is a rigid-body tree or the hybrid robot's table")
+        h_world = np.asarray(self.h_world, dtype=float)
+        if h_world.shape != (3,) or not np.all(np.isfinite(h_world)):
+            raise InvalidParameterError("controller.h_world", self.h_world,
+                                        "a finite world-frame momentum (3,)")
+        n, nj = qp.n, self.servo.n_joints
+        work, iwork = qp.workspace()
+        data = (placeholder_tree() if tree is None else tree,
+                np.zeros((1, 1)) if table is None else table, table is not None, qp._consts,
+                qp._groups, self.servo.rows, self.servo.motor_rows, self.clip, self.reference.row,
+                np.ascontiguousarray(h_world), np.zeros(len(COUNTERS), np.int64), np.zeros(n),
+                np.empty((3, 3)), np.empty((3, 3)), np.empty(3), np.empty(3), np.empty(3),
+                np.empty(n), np.empty(n), np.empty(nj), np.empty(2 * n), work, iwork)
+        return CompiledStep(__name__, "qp_step", data)
+
+    def after_compiled(self, step: CompiledStep) -> None:
+        """Read a compiled run's counters and last command back (:meth:`compiled_step`)."""
+        self.counts[:] = step.data[10]
+        self.u_prev = step.data[11].copy()
 
     @property
     def counters(self) -> dict[str, int]:
@@ -228,8 +292,6 @@ class QPController:
         return dict(zip(COUNTERS, (int(c) for c in self.counts), strict=True))
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
-        if t == 0.0:
-            self._reset()
         quat, joints, _, rates = self.layout.split(np.asarray(x, dtype=float))
         R = quat_to_matrix(quat)
         mode, theta, ref = self.reference(t, R)
@@ -241,7 +303,8 @@ class QPController:
                               np.asarray(theta, dtype=float), np.asarray(ref, dtype=float),
                               h_body, phi, phi_dot, np.ascontiguousarray(rates), self.servo.rows,
                               self.servo.motor_rows, self.clip, self.u_prev, self.counts,
-                              self._requested, self._applied, self._qp_out, qp._work, qp._iwork)
+                              self._requested, self._applied, self._qp_out, self._work,
+                              self._iwork)
         if status != STATUS_OK:
             raise qp.error(status, theta, phi, phi_dot, ref, h_body, self.u_prev, mode=mode)
         return self._applied.copy()

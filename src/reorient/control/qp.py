@@ -50,10 +50,11 @@ codes; the Python methods turn them into typed errors.
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
@@ -71,7 +72,7 @@ from reorient.errors import (
 )
 from reorient.models.contracts import ReducedModel
 from reorient.models.hybrid import HybridTailWheel
-from reorient.models.tree_kernel import TreeArrays, locked_inertia
+from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_buffers, tree_from_buffers
 from reorient.motor import Motor
 from reorient.rotation_kernels import wrap_angle as wrap_one
 from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map
@@ -96,11 +97,43 @@ _OK, _SINGULAR_PITCH, _BEYOND_STOP, _NO_COMMON_POINT, _NONFINITE = 0, 1, 2, 3, 4
 STATUS_OK, STATUS_SINGULAR, STATUS_BEYOND_STOP = _OK, _SINGULAR_PITCH, _BEYOND_STOP
 STATUS_NO_COMMON_POINT, STATUS_NONFINITE = _NO_COMMON_POINT, _NONFINITE
 
+#: ``h_body``'s default: no momentum
+_NO_MOMENTUM = (0.0, 0.0, 0.0)
+#: the ``tick`` entry's answer when an argument is not a float64 vector of its length: the
+#: Python side then checks and converts it (:meth:`ReorientationQP.tick`)
+_BAD_ARGUMENTS = -1
+
 # The kernels below are compiled with numba and cached on disk. Module-level constants are
-# frozen into the compiled code, and the cache is invalidated only when this file changes, so
-# the kernels read only constants defined here; EULER_SINGULAR_COS (another module) is passed
-# in ``consts`` instead.
+# frozen into the compiled code, and the cache is keyed by the kernel modules' sources
+# (reorient._numba); EULER_SINGULAR_COS (another module) is passed in ``consts`` instead.
 _jit = numba.njit(cache=True)
+
+
+class QPConstants(NamedTuple):
+    """The step's constants (the model side of :class:`ReorientationQP`, fixed at construction;
+    the kernels read them as one float array, ``ReorientationQP.workspace()``'s companion
+    ``consts``, at the positions :data:`W_YAW` ... :data:`SINGULAR_COS` named after its fields)."""
+
+    #: weights on the yaw, pitch and roll rate errors
+    w_yaw: float
+    w_pitch: float
+    w_roll: float
+    #: ``lambda``, the pull toward the previous command
+    regularization: float
+    #: control period ``T`` (s)
+    horizon: float
+    #: fraction of a motor's torque limit assumed available to brake before a stop
+    braking_fraction: float
+    #: how far past a stop (rad) still counts as resting on it
+    stop_tolerance: float
+    #: below this ``|cos(pitch)|`` the Euler metric is singular
+    #: (:data:`reorient.constants.EULER_SINGULAR_COS`)
+    singular_cos: float
+
+
+#: where each :class:`QPConstants` field sits in the kernels' ``consts`` array
+W_YAW, W_PITCH, W_ROLL, REGULARIZATION, HORIZON, BRAKING, STOP_TOLERANCE, SINGULAR_COS = range(8)
+assert QPConstants._fields[HORIZON] == "horizon" and len(QPConstants._fields) == SINGULAR_COS + 1
 
 
 def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarray,
@@ -267,8 +300,9 @@ def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
     one period is not enough), :data:`_SINGULAR_PITCH` or :data:`_NONFINITE` (then the arrays
     are undefined). The arrays are views of ``work`` (:func:`work_size`); nothing is allocated."""
     n = M.shape[0] - 3
-    w_yaw, w_pitch, w_roll, lam, T = consts[0], consts[1], consts[2], consts[3], consts[4]
-    braking, stop_tol, singular_cos = consts[5], consts[6], consts[7]
+    w_yaw, w_pitch, w_roll = consts[W_YAW], consts[W_PITCH], consts[W_ROLL]
+    lam, T, braking = consts[REGULARIZATION], consts[HORIZON], consts[BRAKING]
+    stop_tol, singular_cos = consts[STOP_TOLERANCE], consts[SINGULAR_COS]
     H, f, lb, ub, G, glo, ghi, Jw, c, M_red, J, d, _, _ = _views(work, n)
     if not (_finite(M) and _finite(ref) and _finite(h) and _finite(phi) and _finite(phi_dot)
             and _finite(prev) and math.isfinite(theta_2) and math.isfinite(theta_3)):
@@ -483,7 +517,7 @@ def _tick(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int, thet
     if not ok:
         out[:] = math.nan
         return _NO_COMMON_POINT
-    T = consts[4]
+    T = consts[HORIZON]
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -511,6 +545,57 @@ def _tick_tree(tree: TreeArrays, consts: np.ndarray, groups: np.ndarray, mode: i
     (:func:`~reorient.models.tree_kernel.locked_inertia`)."""
     return _tick(locked_inertia(tree, phi), consts, groups, mode, theta_2, theta_3, ref, h, phi,
                  phi_dot, prev, relax_torque, out, work, iwork)
+
+
+@_jit
+def _shapes_ok(n: int, theta: np.ndarray, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+               phi_dot: np.ndarray, prev: np.ndarray, out: np.ndarray) -> bool:
+    return (theta.shape[0] == 3 and ref.shape[0] == 3 and h.shape[0] == 3 and phi.shape[0] == n
+            and phi_dot.shape[0] == n and prev.shape[0] == n and out.shape[0] == 2 * n)
+
+
+@_jit
+def _entry_table(coef: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
+                 theta: np.ndarray, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+                 phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray,
+                 work: np.ndarray, iwork: np.ndarray) -> int:
+    """:meth:`ReorientationQP.tick`'s call of :func:`_tick_table` from Python: the arguments as
+    given (``theta`` whole), their lengths checked here (:data:`_BAD_ARGUMENTS` if one is off)."""
+    if not _shapes_ok(groups.shape[1], theta, ref, h, phi, phi_dot, prev, out):
+        return _BAD_ARGUMENTS
+    return _tick_table(coef, consts, groups, mode, theta[1], theta[2], ref, h, phi, phi_dot, prev,
+                       relax_torque, out, work, iwork)
+
+
+@_jit
+def _entry_tree(tree_f: np.ndarray, tree_i: np.ndarray, consts: np.ndarray, groups: np.ndarray,
+                mode: int, theta: np.ndarray, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+                phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray,
+                work: np.ndarray, iwork: np.ndarray) -> int:
+    """:func:`_entry_table` for a tree, given as its two buffers
+    (:func:`~reorient.models.tree_kernel.tree_buffers`: two arrays cross from Python faster
+    than the fifteen of a :class:`TreeArrays`)."""
+    if not _shapes_ok(groups.shape[1], theta, ref, h, phi, phi_dot, prev, out):
+        return _BAD_ARGUMENTS
+    return _tick_tree(tree_from_buffers(tree_f, tree_i), consts, groups, mode, theta[1],
+                      theta[2], ref, h, phi, phi_dot, prev, relax_torque, out, work, iwork)
+
+
+_F1, _F2, _F3 = numba.float64[::1], numba.float64[:, ::1], numba.float64[:, :, ::1]
+_I1 = numba.int64[::1]
+_ENTRY_TAIL = (numba.int64, _F1, _F1, _F1, _F1, _F1, _F1, numba.boolean, _F1, _F1, _I1)
+
+
+@functools.cache
+def _entries() -> tuple[Any, Any]:
+    """The two entries compiled (or loaded from the cache) for float64 vectors only, then closed
+    to other argument types: anything else raises TypeError at once (never a compile), and
+    :meth:`ReorientationQP.tick` then checks and converts it."""
+    _entry_table.compile((_F2, _F1, _F2, *_ENTRY_TAIL))
+    _entry_tree.compile((_F1, _I1, _F1, _F2, *_ENTRY_TAIL))
+    for entry in (_entry_table, _entry_tree):
+        entry.disable_compile()
+    return _entry_table, _entry_tree
 
 
 def _no_common_point(rows: np.ndarray) -> InfeasibleError:
@@ -661,9 +746,11 @@ class ReorientationQP:
                 groups[[_HAS_MOTOR, _STALL, _NO_LOAD, _TORQUE_LIMIT], g] = (
                     1.0, m.output_stall_torque, m.output_no_load_speed, m.torque_limit)
         self._groups = groups
-        # constants of :func:`_assemble`; EULER_SINGULAR_COS comes from another module
-        self._consts = np.array([*self.weights, self.regularization, self.horizon,
-                                 self.braking_fraction, self.stop_tolerance, EULER_SINGULAR_COS])
+        #: the step's constants (:class:`QPConstants`); the kernels read them as :attr:`consts`
+        self.constants = QPConstants(*self.weights, self.regularization, self.horizon,
+                                     self.braking_fraction, self.stop_tolerance,
+                                     EULER_SINGULAR_COS)
+        self._consts = np.array(self.constants)
         self._zeros = np.zeros(n)
         #: the step kernels' workspace (one instance is not to be stepped from two threads)
         nw, niw = work_size(n)
@@ -673,11 +760,21 @@ class ReorientationQP:
         self._coef = _mass_table(model) if isinstance(model, HybridTailWheel) and n == 2 else None
         tree = getattr(model, "tree", None)
         self._tree = tree if isinstance(tree, TreeArrays) else None
+        self._tree_buffers = None if self._tree is None else tree_buffers(self._tree)
+        self._n = n
+        self._zero3 = np.zeros(3)
 
     @property
     def n(self) -> int:
         """Number of decision variables (appendage coordinates)."""
         return self.model.n_appendages
+
+    def workspace(self) -> tuple[np.ndarray, np.ndarray]:
+        """A fresh ``(float64, int64)`` workspace of the step kernels (:func:`work_size`): the
+        data side, owned by whoever steps (a :class:`~reorient.control.attitude.QPController`
+        has its own; :meth:`tick` uses the QP's)."""
+        nw, niw = work_size(self.n)
+        return np.empty(nw), np.empty(niw, np.int64)
 
     def mass_matrix(self, phi: Sequence[float] | np.ndarray) -> np.ndarray:
         """The locked inertia the step uses at ``phi`` (the table, the tree kernel or the model's)."""
@@ -718,7 +815,7 @@ class ReorientationQP:
                 self._zeros if u_prev is None else _vec(u_prev, n, "u_prev"))
 
     def tick(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
-             ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
+             ref: Sequence[float], h_body: Sequence[float] = _NO_MOMENTUM,
              u_prev: Sequence[float] | None = None, relax_torque: bool = False,
              mode: int = EULER) -> tuple[np.ndarray, np.ndarray, int]:
         """``(u, tau, status)``: one control step as one compiled call, without raising (the
@@ -734,11 +831,28 @@ class ReorientationQP:
         :data:`STATUS_SINGULAR` (Euler mode at pitch ±pi/2) or :data:`STATUS_NONFINITE` (NaN
         or infinite input).
         """
-        n = self.n
+        n = self._n
+        out = np.empty(2 * n)
+        prev = self._zeros if u_prev is None else u_prev
+        h = self._zero3 if h_body is _NO_MOMENTUM else h_body
+        status = _BAD_ARGUMENTS
+        if self._coef is not None or self._tree is not None:
+            table, tree = _entries()
+            try:  # float64 vectors of the right lengths go straight in (the closed loop's case)
+                if self._coef is not None:
+                    status = table(self._coef, self._consts, self._groups, mode, theta, ref, h,
+                                   phi, phi_dot, prev, relax_torque, out, self._work, self._iwork)
+                else:
+                    f, i = self._tree_buffers
+                    status = tree(f, i, self._consts, self._groups, mode, theta, ref, h, phi,
+                                  phi_dot, prev, relax_torque, out, self._work, self._iwork)
+            except TypeError:  # other types: checked and converted below
+                pass
+        if status != _BAD_ARGUMENTS:
+            return out[:n], out[n:], status
         t2, t3, ref_, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, ref, h_body, u_prev)
         args = (self._consts, self._groups, int(mode), t2, t3, ref_, h, phi_, dphi, prev,
                 bool(relax_torque))
-        out = np.empty(2 * n)
         if self._coef is not None:
             status = _tick_table(self._coef, *args, out, self._work, self._iwork)
         elif self._tree is not None:

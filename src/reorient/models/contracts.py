@@ -124,6 +124,30 @@ class StateLayout:
                         dtype=np.int64)
 
 
+@dataclass(frozen=True)
+class CompiledStep:
+    """A compiled step (numba) that one loop factory composes (:func:`reorient.sim.compose.loop`):
+    the function ``function`` of module ``module`` (named, not held, so the composed loop is a
+    real source file numba can cache), called with ``data`` (a tuple of arrays and numbers its
+    kernel unpacks) first.
+
+    * a **controller step** (:meth:`compiled_step` of a controller) is
+      ``step(data, t, x, starts, u) -> status``: it writes the input ``u`` applied from the
+      sample ``(t, x)`` on and returns 0, or a nonzero status that ends the run at that sample;
+    * a **plant step** is three functions of one module, ``rhs(data, starts, x, u, out)`` (the
+      state derivative), ``momentum(data, starts, x, out)`` (the conserved momentum, 3) and
+      ``normalize(starts, x)`` (back on the state's manifold after a step); ``function`` is
+      their common prefix.
+
+    ``starts`` are the state's block offsets (:meth:`StateLayout.starts`): no step writes an
+    offset by hand.
+    """
+
+    module: str
+    function: str
+    data: tuple[Any, ...]
+
+
 @runtime_checkable
 class Plant(Protocol):
     """What an integrator needs of a native model (:class:`reorient.sim.loop.PlantEngine`).

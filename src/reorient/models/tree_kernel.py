@@ -36,6 +36,7 @@ not with the number of groups squared per body.
 
 from __future__ import annotations
 
+import functools
 from collections.abc import Sequence
 from typing import NamedTuple
 
@@ -168,6 +169,61 @@ def tree_arrays(model: pin.Model, groups: Sequence[Sequence[str]],
         t.n_ancestors[b] = len(chains[b])
     depth = max(1, int(t.n_ancestors.max()))
     return t._replace(ancestors=np.ascontiguousarray(t.ancestors[:, :depth]))
+
+
+@functools.cache
+def placeholder_tree() -> TreeArrays:
+    """A one-body tree: stands in for an unused tree argument of a compiled kernel (a QP step
+    on the hybrid robot's table)."""
+    model = pin.Model()
+    model.addJoint(0, pin.JointModelFreeFlyer(), pin.SE3.Identity(), "root")
+    model.appendBodyToJoint(1, pin.Inertia.FromSphere(1.0, 0.1), pin.SE3.Identity())
+    return tree_arrays(model, [], [], [], pin.neutral(model))
+
+
+#: the float and the integer fields of :class:`TreeArrays`, in the order of :func:`tree_buffers`
+_FLOAT_FIELDS = ("rotation", "translation", "axis", "mass", "com", "inertia", "ratio", "offset",
+                 "armature")
+_INT_FIELDS = ("parent", "kind", "group", "ancestors", "n_ancestors", "n_groups")
+
+
+def tree_buffers(tree: TreeArrays) -> tuple[np.ndarray, np.ndarray]:
+    """``tree`` as two flat arrays (float64, int64: ``[n_bodies, depth]`` then the fields),
+    which :func:`tree_from_buffers` reads back as views inside compiled code: two arrays cross
+    from Python to a kernel much faster than a tuple of fifteen."""
+    nb, depth = tree.parent.shape[0], tree.ancestors.shape[1]
+    floats = np.concatenate([np.asarray(getattr(tree, k), np.float64).ravel() for k in _FLOAT_FIELDS])
+    ints = np.concatenate([np.array([nb, depth], np.int64)]
+                          + [np.asarray(getattr(tree, k), np.int64).ravel() for k in _INT_FIELDS])
+    return floats, ints
+
+
+@numba.njit(cache=True)
+def tree_from_buffers(floats: np.ndarray, ints: np.ndarray) -> TreeArrays:
+    """The :class:`TreeArrays` of :func:`tree_buffers`, its arrays views of the two buffers."""
+    nb, depth = ints[0], ints[1]
+    a = 0
+    rotation = floats[a:a + 9 * nb].reshape((nb, 3, 3))
+    a += 9 * nb
+    translation = floats[a:a + 3 * nb].reshape((nb, 3))
+    a += 3 * nb
+    axis = floats[a:a + 3 * nb].reshape((nb, 3))
+    a += 3 * nb
+    mass = floats[a:a + nb]
+    a += nb
+    com = floats[a:a + 3 * nb].reshape((nb, 3))
+    a += 3 * nb
+    inertia = floats[a:a + 9 * nb].reshape((nb, 3, 3))
+    a += 9 * nb
+    ratio, offset, armature = floats[a:a + nb], floats[a + nb:a + 2 * nb], floats[a + 2 * nb:a + 3 * nb]
+    b = 2
+    parent, kind, group = ints[b:b + nb], ints[b + nb:b + 2 * nb], ints[b + 2 * nb:b + 3 * nb]
+    b += 3 * nb
+    ancestors = ints[b:b + nb * depth].reshape((nb, depth))
+    b += nb * depth
+    n_ancestors, n_groups = ints[b:b + nb], ints[b + nb:b + nb + 1]
+    return TreeArrays(parent, kind, rotation, translation, axis, mass, com, inertia, group, ratio,
+                      offset, armature, ancestors, n_ancestors, n_groups)
 
 
 @numba.njit(cache=True, inline="always")

@@ -19,7 +19,8 @@ round-off (``1e-12``):
 
 Layout: one row per system in each parameter array (model constants ``(N, 3)``, controller
 ``(N, P_WIDTH)``, motor ``(N, 3)``), so a sweep gives every system its own parameters. The
-systems are split into blocks of :data:`BLOCK` run in parallel (``prange``). A block is kept
+systems are split into blocks of :data:`BLOCK`, one contiguous chunk of blocks per thread
+(``prange``; each chunk allocates its work arrays once). A block is kept
 as structure-of-arrays lanes: one work array holds a row of ``BLOCK`` values per state,
 parameter and running metric at fixed offsets, and each sample advances all the block's
 lanes in one loop (:func:`_advance`: sample stage, metrics, the RK4 stages) whose body has no
@@ -330,13 +331,13 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
 def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np.ndarray,
            X0: np.ndarray, times: np.ndarray, stops: np.ndarray, rest_rate: float,
            sat_rtol: float, drift_floor: float, record: bool, X: np.ndarray, U: np.ndarray,
-           H: np.ndarray, metrics: np.ndarray) -> None:
-    """The rollouts of block ``b`` (systems ``b BLOCK`` to ``(b + 1) BLOCK``) of :func:`rollout`."""
+           H: np.ndarray, metrics: np.ndarray, W: np.ndarray, excess: np.ndarray) -> None:
+    """The rollouts of block ``b`` (systems ``b BLOCK`` to ``(b + 1) BLOCK``) of :func:`rollout`,
+    in the thread's work arrays ``W`` (``_ROWS BLOCK``) and ``excess`` (``T BLOCK``), which it
+    initialises."""
     T = times.shape[0]
     i0 = b * BLOCK
     n = min(X0.shape[0], i0 + BLOCK) - i0
-    W = np.empty(_ROWS * BLOCK)
-    excess = np.empty(T * BLOCK)
     for j in range(n):
         i = i0 + j
         W[_TH + j], W[_Q + j], W[_WB + j], W[_WQ + j] = X0[i, 0], X0[i, 1], X0[i, 2], X0[i, 3]
@@ -387,16 +388,23 @@ def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np
 @functools.cache
 def _kernel(kind: int) -> Callable[..., None]:
     """The parallel kernel of :func:`rollout` for controller ``kind``, compiled on first use
-    (the closure's constant folds into the lane loop; numba caches each closure apart)."""
+    (the closure's constant folds into the lane loop; numba caches each closure apart). The
+    blocks are split into one contiguous chunk per thread, each allocating its work arrays once
+    (an allocation per block made the threads contend on fresh pages: 2 threads gave no speed-up
+    at N >= 1e4)."""
 
     @numba.njit(cache=True, parallel=True, error_model="numpy")
     def run(C: np.ndarray, limited: bool, P: np.ndarray, M: np.ndarray, X0: np.ndarray,
             times: np.ndarray, stops: np.ndarray, rest_rate: float, sat_rtol: float,
             drift_floor: float, record: bool, X: np.ndarray, U: np.ndarray, H: np.ndarray,
             metrics: np.ndarray) -> None:
-        for b in numba.prange((X0.shape[0] + BLOCK - 1) // BLOCK):
-            _block(kind, limited, b, C, P, M, X0, times, stops, rest_rate, sat_rtol,
-                   drift_floor, record, X, U, H, metrics)
+        blocks = (X0.shape[0] + BLOCK - 1) // BLOCK
+        chunks = min(blocks, numba.get_num_threads())
+        for c in numba.prange(chunks):  # one chunk of whole blocks per thread, its arrays once
+            W, excess = np.empty(_ROWS * BLOCK), np.empty(times.shape[0] * BLOCK)
+            for b in range(c * blocks // chunks, (c + 1) * blocks // chunks):
+                _block(kind, limited, b, C, P, M, X0, times, stops, rest_rate, sat_rtol,
+                       drift_floor, record, X, U, H, metrics, W, excess)
 
     return run
 

@@ -21,6 +21,15 @@ from reorient._validate import REAL_KINDS, positive, real_array
 from reorient.errors import InvalidParameterError, InvalidTypeError
 
 Controller = Callable[[float, np.ndarray], np.ndarray | float]
+
+
+def reset_controller(controller: Controller) -> None:
+    """A controller that keeps state across calls (a QP's previous command, its counters) has
+    a ``reset()`` method; every run calls it before its first sample (:class:`AppliedInput`
+    is where a run starts), so a run, a re-run and a replay all start from the same state."""
+    reset = getattr(controller, "reset", None)
+    if callable(reset):
+        reset()
 #: the input an engine applies at a stage: ``u = inputs(t, x)``
 InputFunction = Callable[[float, np.ndarray], np.ndarray]
 #: a sample is due when ``t`` is within this fraction of a period of its grid point
@@ -126,6 +135,7 @@ class AppliedInput:
 
     def __init__(self, controller: Controller, shape: tuple[int, ...],
                  period: float | None = None) -> None:
+        reset_controller(controller)
         self.controller, self.shape = controller, shape
         self._hold = SampleHold(controller, period, shape) if period is not None else None
         self._last: tuple[float, np.ndarray, np.ndarray] | None = None

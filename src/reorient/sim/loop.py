@@ -27,7 +27,7 @@ from reorient.errors import DriftError, InvalidParameterError
 from reorient.models.contracts import Plant
 from reorient.sim.engine import Engine, Step
 from reorient.sim.events import Event, check_initial
-from reorient.sim.hold import AppliedInput, Controller, InputFunction
+from reorient.sim.hold import AppliedInput, Controller, InputFunction, reset_controller, sample_times
 from reorient.sim.integrators import RK4, Integrator
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
 from reorient.sim.trajectory import (
@@ -282,6 +282,10 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
     on_drift
         ``"flag"``: a run over ``drift_tol`` returns :attr:`Status.INACCURATE`; ``"raise"``:
         it raises :class:`~reorient.errors.DriftError` (carrying the trajectory).
+
+    An engine with a ``compiled_run(controller, x0, times, due)`` (a compiled loop:
+    :class:`reorient.sim.floating_loop.CompiledFloating`) runs the whole run itself when it
+    returns one (a controller with a compiled step, sampled, no events); otherwise this loop.
     """
     t_final = positive("t_final", t_final)
     dt = engine.default_dt if dt is None else positive("dt", dt)
@@ -291,6 +295,13 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
     period = hold_period(control_period, dt)
     schedule = Schedule.uniform(t_final, dt)
     check_initial(events, x)
+    compiled = getattr(engine, "compiled_run", None)
+    if compiled is not None and not events:  # an engine that runs a whole run compiled
+        reset_controller(controller)
+        done = compiled(controller, x, schedule.times,
+                        None if period is None else sample_times(schedule.times, period))
+        if done is not None:
+            return guard(engine, done, dt, drift_tol, on_drift)
     inputs = AppliedInput(controller, (len(engine.input_names),), period)
     return guard(engine, run(engine, inputs, x, schedule, events), dt, drift_tol, on_drift)
 
