@@ -38,6 +38,8 @@ KERNEL_MODULES = (
     "constants.py",
     "control/attitude.py",
     "control/qp.py",
+    "control/qp2.py",
+    "control/qp_table.py",
     "control/qpsolve.py",
     "control/shape_pd.py",
     "models/floating_kernel.py",

@@ -41,9 +41,9 @@ give :data:`STATUS_NO_COMMON_POINT` (:meth:`ReorientationQP.solve` raises
 :class:`~reorient.errors.InfeasibleError`).
 
 **Kernels.** One step is one compiled call (numba, ``cache=True``): the locked inertia from the
-hybrid robot's table fitted once, exactly (:func:`_mass_table`), from a rigid-body tree's
-compiled kernel (:func:`reorient.models.tree_kernel.locked_inertia`), or from the model's own
-``mass_matrix``; then ``Jw``, ``c``, ``M_red`` (:func:`_reduced_terms`), the QP
+hybrid robot's table fitted once, exactly (the plug-in :mod:`reorient.control.qp_table`), from a
+rigid-body tree's compiled kernel (:func:`reorient.models.tree_kernel.locked_inertia`), or from the
+model's own ``mass_matrix``; then ``Jw``, ``c``, ``M_red`` (:func:`_reduced_terms`), the QP
 (:func:`_assemble`) and its solve (:func:`_tick`). The kernels report failures as status
 codes; the Python methods turn them into typed errors.
 """
@@ -61,17 +61,20 @@ import numpy as np
 from reorient._kernels.scalar import torque_band
 from reorient._numba import numba
 from reorient._validate import in_interval, integer, nonnegative, positive, real, real_array, typed_fields
+from reorient.control.qp2 import KKT_TOL as KKT_TOL
+from reorient.control.qp2 import _qp2, _rows2
+from reorient.control.qp_table import _mass_entries as _mass_entries  # re-exported (tests)
+from reorient.control.qp_table import _mass_table as _mass_table
+from reorient.control.qp_table import _table_matrix, table_for
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
 from reorient.errors import (
     InfeasibleError,
     InvalidParameterError,
-    NotApplicableError,
     ReorientError,
     SingularityError,
 )
 from reorient.models.contracts import ReducedModel
-from reorient.models.hybrid import HybridTailWheel
 from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_buffers, tree_from_buffers
 from reorient.motor import Motor
 from reorient.rotation_kernels import wrap_angle as wrap_one
@@ -88,10 +91,6 @@ BRAKING_FRACTION = 0.5
 #: default distance (rad) a coordinate may be measured past a stop and still count as resting on
 #: it: one control period of overshoot (the servo lags the commanded rate) or a stop's compliance
 DEFAULT_STOP_TOLERANCE = 2e-3
-#: feasibility / multiplier tolerance of the enumeration (relative to unit-normal rows)
-KKT_TOL = 1e-11
-#: number of configurations used to fit (and then verify) the mass-matrix table
-_FIT_POINTS = 16
 #: status codes of the step kernels (:func:`_assemble`, :func:`_tick`)
 _OK, _SINGULAR_PITCH, _BEYOND_STOP, _NO_COMMON_POINT, _NONFINITE = 0, 1, 2, 3, 4
 STATUS_OK, STATUS_SINGULAR, STATUS_BEYOND_STOP = _OK, _SINGULAR_PITCH, _BEYOND_STOP
@@ -155,54 +154,6 @@ def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarr
 def reference_rate_one(theta: float, theta_d: float, theta_dot_d: float, gain: float) -> float:
     """:func:`reference_rate` of one angle (compiled)."""
     return theta_dot_d + gain * wrap_one(theta_d - theta)
-
-
-# -- the model: mass-matrix table -------------------------------------------------------
-@_jit
-def _basis(phi_w: float, phi_t: float) -> tuple[float, ...]:
-    """``(1, s, c, s^2, s c, cos 2 phi_w, sin 2 phi_w)`` with ``s, c = sin, cos phi_T``."""
-    s, c = math.sin(phi_t), math.cos(phi_t)
-    return (1.0, s, c, s * s, s * c, math.cos(2.0 * phi_w), math.sin(2.0 * phi_w))
-
-
-@_jit
-def _mass_entries(coef: np.ndarray, phi_w: float, phi_t: float) -> np.ndarray:
-    """``coef @ basis(phi)``: the 15 entries ``(A00 A01 A02 Bw0 Bt0 A11 A12 Bw1 Bt1 A22 Bw2
-    Bt2 Cww Cwt Ctt)`` of the upper triangle of ``[[A, B], [B^T, C]]`` (:func:`_mass_table`)."""
-    b = _basis(phi_w, phi_t)
-    out = np.empty(coef.shape[0])
-    for k in range(coef.shape[0]):
-        acc = 0.0
-        for j in range(len(b)):
-            acc += coef[k, j] * b[j]
-        out[k] = acc
-    return out
-
-
-def _mass_table(model: HybridTailWheel) -> np.ndarray:
-    """Table ``coef`` (15 x 7) of :func:`_mass_entries`, fitted to
-    :meth:`HybridTailWheel.mass_matrix` and verified.
-
-    Every entry of the coupled model's locked inertia is a quadratic form in
-    ``(1, sin phi_T, cos phi_T)`` plus, for wheels with ``(I_W)_xx != (I_W)_zz``, terms in
-    ``(cos 2 phi_w, sin 2 phi_w)`` (``Rot_y I_W Rot_y^T``), so a least-squares fit on that
-    basis (:func:`_basis`) is exact. Coefficients below ``1e-14`` of the largest (the fit's
-    round-off) are set to zero, and the table is checked against the model's kernel at fresh
-    configurations to ``1e-12``.
-    """
-    rng = np.random.default_rng(0)
-    pts = rng.uniform(-np.pi, np.pi, (2 * _FIT_POINTS, 2))
-    iu = np.triu_indices(5)
-    entries = np.array([model.mass_matrix(p)[iu] for p in pts])
-    basis = np.array([_basis(*p) for p in pts])
-    fit = slice(0, _FIT_POINTS)
-    coef = np.linalg.lstsq(basis[fit], entries[fit], rcond=None)[0].T.copy()
-    coef[np.abs(coef) <= 1e-14 * np.abs(coef).max()] = 0.0
-    got = np.array([_mass_entries(coef, *p) for p in pts[_FIT_POINTS:]])
-    err = np.abs(got - entries[_FIT_POINTS:]).max()
-    if err > 1e-12 * np.abs(entries).max():
-        raise NotApplicableError(f"mass matrix is not in the fitted basis (error {err:.3g})")
-    return coef
 
 
 # -- the QP of one step, for any number of coordinates ---------------------------------
@@ -374,119 +325,6 @@ def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
         else:
             glo[g], ghi[g] = -math.inf, math.inf
     return status, H, f, lb, ub, G, glo, ghi, M_red
-
-
-@_jit
-def _rows2(lb: np.ndarray, ub: np.ndarray, G: np.ndarray, glo: np.ndarray, ghi: np.ndarray
-           ) -> np.ndarray:
-    """The four two-sided rows ``(n1, n2, lo, hi)`` of :func:`_qp2` for ``n = 2``."""
-    rows = np.zeros((4, 4))
-    rows[0, 0], rows[0, 2], rows[0, 3] = 1.0, lb[0], ub[0]
-    rows[1, 1], rows[1, 2], rows[1, 3] = 1.0, lb[1], ub[1]
-    for k in range(2):
-        rows[2 + k, 0], rows[2 + k, 1], rows[2 + k, 2], rows[2 + k, 3] = (
-            G[k, 0], G[k, 1], glo[k], ghi[k])
-    return rows
-
-@_jit
-def _inside(rows: np.ndarray, v1: float, v2: float) -> bool:
-    """``lo - t <= n . v <= hi + t`` for every row, ``t`` the relative :data:`KKT_TOL`."""
-    t = KKT_TOL * (1.0 + abs(v1) + abs(v2))
-    for k in range(rows.shape[0]):
-        if not rows[k, 2] - t <= rows[k, 0] * v1 + rows[k, 1] * v2 <= rows[k, 3] + t:
-            return False
-    return True
-
-
-@_jit
-def _bound(rows: np.ndarray, k: int, side: int) -> tuple[float, float, float]:
-    """One bound of row ``k`` as ``p . u <= pb``: ``(n, hi)`` for side 0, ``(-n, -lo)`` for 1."""
-    if side == 0:
-        return rows[k, 0], rows[k, 1], rows[k, 3]
-    return -rows[k, 0], -rows[k, 1], -rows[k, 2]
-
-
-@_jit
-def _corner(h11: float, h12: float, h22: float, f1: float, f2: float, rows: np.ndarray,
-            p: tuple[float, float, float], q: tuple[float, float, float]
-            ) -> tuple[bool, float, float]:
-    """``(ok, v)``: the vertex ``v`` of ``p.u = pb``, ``q.u = qb``, ok if it satisfies KKT."""
-    p1, p2, pb = p
-    q1, q2, qb = q
-    d = p1 * q2 - p2 * q1
-    if -1e-12 < d < 1e-12:
-        return False, 0.0, 0.0
-    v1, v2 = (pb * q2 - p2 * qb) / d, (p1 * qb - pb * q1) / d
-    # multipliers: [p q] lam = -(H v + f), both >= 0
-    r1, r2 = -(h11 * v1 + h12 * v2 + f1), -(h12 * v1 + h22 * v2 + f2)
-    lt = -KKT_TOL * (1.0 + abs(r1) + abs(r2))
-    ok = ((r1 * q2 - q1 * r2) / d >= lt and (p1 * r2 - r1 * p2) / d >= lt
-          and _inside(rows, v1, v2))
-    return ok, v1, v2
-
-
-@_jit
-def _qp2(h11: float, h12: float, h22: float, f1: float, f2: float, rows: np.ndarray
-         ) -> tuple[float, float, bool]:
-    """``(u1, u2, ok)``: the exact minimiser of :func:`solve_qp2`; ``ok`` False (and ``u``
-    NaN) when the constraints have no common point."""
-    det = h11 * h22 - h12 * h12
-    g11, g12, g22 = h22 / det, -h12 / det, h11 / det  # H^-1
-    u1, u2 = -(g11 * f1 + g12 * f2), -(g12 * f1 + g22 * f2)
-    if _inside(rows, u1, u2):
-        return u1, u2, True
-    tol = KKT_TOL * (1.0 + abs(u1) + abs(u2))
-    # the bounds u0 violates, in row order: row vk[i], side vs[i] (0 upper, 1 lower)
-    vk = np.empty(4, np.int64)
-    vs = np.empty(4, np.int64)
-    n = 0
-    for k in range(4):
-        x = rows[k, 0] * u1 + rows[k, 1] * u2
-        if x > rows[k, 3] + tol or x < rows[k, 2] - tol:
-            vk[n], vs[n] = k, 0 if x > rows[k, 3] + tol else 1
-            n += 1
-    # any candidate that passes the KKT test is the optimum, so the order is free. First the
-    # corners of two rows that u0 violates, with either bound of each (violated bounds first):
-    # where both motors saturate, the optimum is a corner of the torque parallelogram
-    for i in range(n):
-        for m in range(i + 1, n):
-            for far_i in range(2):
-                for far_m in range(2):
-                    ok, v1, v2 = _corner(h11, h12, h22, f1, f2, rows,
-                                         _bound(rows, vk[i], vs[i] ^ far_i),
-                                         _bound(rows, vk[m], vs[m] ^ far_m))
-                    if ok:
-                        return v1, v2, True
-    for i in range(n):  # lambda = (n.u0 - b) / (n^T H^-1 n) > 0 by construction
-        n1, n2, b = _bound(rows, vk[i], vs[i])
-        hn1, hn2 = g11 * n1 + g12 * n2, g12 * n1 + g22 * n2
-        lam = (n1 * u1 + n2 * u2 - b) / (n1 * hn1 + n2 * hn2)
-        v1, v2 = u1 - lam * hn1, u2 - lam * hn2
-        if _inside(rows, v1, v2):
-            return v1, v2, True
-    for i in range(n):
-        # partners: either bound of every row u0 satisfies
-        for k in range(4):
-            if k not in vk[:n]:
-                for side in range(2):
-                    ok, v1, v2 = _corner(h11, h12, h22, f1, f2, rows, _bound(rows, vk[i], vs[i]),
-                                         _bound(rows, k, side))
-                    if ok:
-                        return v1, v2, True
-    return math.nan, math.nan, False
-
-
-@_jit
-def _table_matrix(coef: np.ndarray, phi_w: float, phi_t: float) -> np.ndarray:
-    """The 5 x 5 locked inertia of the coupled hybrid model from :func:`_mass_entries`."""
-    e = _mass_entries(coef, phi_w, phi_t)
-    M = np.empty((5, 5))
-    k = 0
-    for i in range(5):
-        for j in range(i, 5):
-            M[i, j] = M[j, i] = e[k]
-            k += 1
-    return M
 
 
 @_jit
@@ -757,7 +595,7 @@ class ReorientationQP:
         self._work, self._iwork = np.empty(nw), np.empty(niw, np.int64)
         #: where the step's locked inertia comes from: the hybrid robot's fitted table, a
         #: tree's compiled kernel, or the model's own ``mass_matrix``
-        self._coef = _mass_table(model) if isinstance(model, HybridTailWheel) and n == 2 else None
+        self._coef = table_for(model)
         tree = getattr(model, "tree", None)
         self._tree = tree if isinstance(tree, TreeArrays) else None
         self._tree_buffers = None if self._tree is None else tree_buffers(self._tree)

@@ -397,9 +397,9 @@ def _kernel(kind: int) -> Callable[..., None]:
     def run(C: np.ndarray, limited: bool, P: np.ndarray, M: np.ndarray, X0: np.ndarray,
             times: np.ndarray, stops: np.ndarray, rest_rate: float, sat_rtol: float,
             drift_floor: float, record: bool, X: np.ndarray, U: np.ndarray, H: np.ndarray,
-            metrics: np.ndarray) -> None:
+            metrics: np.ndarray, threads: int) -> None:
         blocks = (X0.shape[0] + BLOCK - 1) // BLOCK
-        chunks = min(blocks, numba.get_num_threads())
+        chunks = max(1, min(blocks, threads))
         for c in numba.prange(chunks):  # one chunk of whole blocks per thread, its arrays once
             W, excess = np.empty(_ROWS * BLOCK), np.empty(times.shape[0] * BLOCK)
             for b in range(c * blocks // chunks, (c + 1) * blocks // chunks):
@@ -428,4 +428,4 @@ def rollout(C: np.ndarray, kind: int, limited: bool, P: np.ndarray, M: np.ndarra
     non-finite, the others go on). One parallel kernel is compiled per ``kind``.
     """
     _kernel(int(kind))(C, bool(limited), P, M, X0, times, stops, rest_rate, sat_rtol,
-                       drift_floor, record, X, U, H, metrics)
+                       drift_floor, record, X, U, H, metrics, numba.get_num_threads())
