@@ -134,10 +134,11 @@ class CompiledStep:
     * a **controller step** (:meth:`compiled_step` of a controller) is
       ``step(data, t, x, starts, u) -> status``: it writes the input ``u`` applied from the
       sample ``(t, x)`` on and returns 0, or a nonzero status that ends the run at that sample;
-    * a **plant step** is three functions of one module, ``rhs(data, starts, x, u, out)`` (the
-      state derivative), ``momentum(data, starts, x, out)`` (the conserved momentum, 3) and
-      ``normalize(starts, x)`` (back on the state's manifold after a step); ``function`` is
-      their common prefix.
+    * a **plant step** is three functions of one module, ``advance(data, starts, x, u, h) ->
+      finite`` (``x`` over ``h`` in place, the input ``u`` held: the plant's integrator step),
+      ``momentum(data, starts, x, out)`` (the conserved momentum, 3) and
+      ``normalize(starts, x)`` (the initial state on its manifold); ``function`` is their
+      common prefix.
 
     ``starts`` are the state's block offsets (:meth:`StateLayout.starts`): no step writes an
     offset by hand.

@@ -46,8 +46,9 @@ from typing import Any
 import numpy as np
 
 from reorient import plausible
+from reorient._validate import instance, integer
 from reorient.constants import G_EARTH
-from reorient.errors import InfeasibleError, InvalidParameterError
+from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.files import file_stem
 from reorient.motor import Motor
 from reorient.results import Result
@@ -452,7 +453,8 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
                  "initial_shape_deg": ("initial_shape", "degs"),
                  "tolerance_deg": ("tolerance", "deg")},
         "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
-                       "weights": ("weights", "floats"), "control_period": ("control_period", "float")},
+                       "weights": ("weights", "floats"), "control_period": ("control_period", "float"),
+                       "replan_period": ("replan_period", "float")},
         "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
     },
     "planar": {
@@ -464,7 +466,7 @@ _SCHEMAS: dict[str, dict[str, dict[str, tuple[str, str]]]] = {
 }
 #: options of the registered scenarios that are angles (rad): ``NAME_deg`` gives them in degrees
 ANGLE_OPTIONS = frozenset({"stroke", "center", "q0", "posture", "initial_attitude", "rotation"})
-_CONTROLLER_KINDS = {"fall": ("qp",), "planar": ("quintic", "plan", "bang-bang")}
+_CONTROLLER_KINDS = {"fall": ("qp", "plan"), "planar": ("quintic", "plan", "bang-bang")}
 
 
 def _generic_schema(sc: Scenario[Any]) -> dict[str, dict[str, tuple[str, str]]]:
@@ -538,6 +540,10 @@ def loads(text: str, name: str = "scenario", base: Path | None = None, file: str
     paths (a URDF) start from, ``file`` the name errors are prefixed with. ``settings``
     (``{"task.rotation_deg": "20"}``, ``reorient run FILE --set``) replace or add keys before
     the file is checked (:func:`apply_settings`); the text then records them as comments."""
+    if not isinstance(text, str):
+        raise InvalidTypeError("text", text, f"a scenario file's text (str), not {type(text).__name__}")
+    if settings is not None:
+        instance("settings", settings, Mapping)
     try:
         data = tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
@@ -610,7 +616,7 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
                 raise ScenarioFileError("controller.kind", choice, f"one of {list(kinds)} for scenario "
                                         f"{kind!r}" if kinds else f"absent: {kind!r} has one controller",
                                         file)
-            if kind == "planar":
+            if kind in ("planar", "fall"):
                 fields["controller"] = choice
         if section == "simulation" and t.has("max_steps"):
             max_steps = t.value("max_steps", "int")
@@ -663,6 +669,8 @@ def _read(doc: _Table, name: str, base: Path, file: str, text: str) -> ScenarioF
 
 def doc_text(text: str) -> str:
     """The file's text as given (trailing whitespace trimmed, one final newline)."""
+    if not isinstance(text, str):
+        raise InvalidTypeError("text", text, f"the file's text (a str), not {type(text).__name__}")
     return text.rstrip() + "\n"
 
 
@@ -670,12 +678,19 @@ def predicted_steps(kind: str, options: Any) -> int:
     """Integrator steps the run of ``options`` will take (every configuration of a fall, every
     strategy of a flight); 0 for the scenarios not counted. A count too large to be a number
     (``height = 1e308``) is an :class:`InvalidParameterError` naming the option that makes it."""
+    if not isinstance(kind, str):
+        raise InvalidTypeError("kind", kind, f"a scenario name, not {type(kind).__name__}")
+    try:
+        sc = _scenario(kind)
+    except InvalidParameterError as exc:
+        raise UnknownNameError("kind", kind, exc.bound) from None
+    instance("options", options, sc.options)
     if kind == "fall":
-        from reorient.scenarios.fall import configurations
+        from reorient.scenarios.fall import configurations, fall_step
 
         runs = len(configurations(options.spec, options.configurations))
         return _steps("height", options.height, math.sqrt(2.0 * options.height / G_EARTH),
-                      options.dt) * runs
+                      fall_step(options)) * runs
     if kind == "planar":
         longer = "settle" if options.settle > options.duration else "duration"
         return _steps(longer, getattr(options, longer), options.duration + options.settle, options.dt)
@@ -701,6 +716,10 @@ def _steps(field: str, value: float, seconds: float, dt: float) -> int:
 def check_size(kind: str, options: Any, max_steps: int = DEFAULT_MAX_STEPS, file: str = "") -> None:
     """Refuse a run of scenario ``kind`` that would take more than ``max_steps`` integrator steps
     (:func:`predicted_steps`), before it starts: :class:`InfeasibleError` with the count."""
+    if integer("max_steps", max_steps) < 1:
+        raise InvalidParameterError("max_steps", max_steps, ">= 1")
+    if not isinstance(file, str):
+        raise InvalidTypeError("file", file, f"a file name (str), not {type(file).__name__}")
     n = predicted_steps(kind, options)
     if n > max_steps:
         prefix = f"{file}: " if file else ""
@@ -717,6 +736,8 @@ def builtin() -> dict[str, Path]:
 
 def source(name_or_path: str | Path) -> tuple[str, Path]:
     """The text and path of a scenario file: a path to a file, or a built-in name."""
+    if not isinstance(name_or_path, str | Path) or not str(name_or_path):
+        raise InvalidTypeError("name_or_path", name_or_path, "a scenario file's path or a built-in name")
     path = Path(name_or_path)
     files = builtin()
     if str(name_or_path) in files:
@@ -734,6 +755,8 @@ def source(name_or_path: str | Path) -> tuple[str, Path]:
 def load(name_or_path: str | Path, settings: Mapping[str, str] | None = None) -> ScenarioFile:
     """Read and validate a scenario file (a path, or a built-in name, :func:`builtin`), with
     ``settings`` applied (:func:`loads`)."""
+    if settings is not None:
+        instance("settings", settings, Mapping)
     text, path = source(name_or_path)
     loaded = loads(text, name=path.stem, base=path.parent, file=path.name, settings=settings)
     return dataclasses.replace(loaded, path=path)
@@ -741,7 +764,10 @@ def load(name_or_path: str | Path, settings: Mapping[str, str] | None = None) ->
 
 def describe(name: str) -> str:
     """The ``description`` of built-in file ``name`` (its first line)."""
-    data = tomllib.loads(builtin()[name].read_text(encoding="utf-8"))
+    files = builtin()
+    if not isinstance(name, str) or name not in files:
+        raise UnknownNameError("name", name, f"one of the built-in files {tuple(files)}")
+    data = tomllib.loads(files[name].read_text(encoding="utf-8"))
     return str(data.get("description", "")).splitlines()[0] if data.get("description") else ""
 
 

@@ -15,12 +15,13 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import positive, typed_fields
+from reorient._validate import bounded_fields, positive, sequence_items, typed_fields
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.template import (
     check_beta,
     optimal_gearing,
     optimal_no_load_speed,
+    positive_result,
     required_power,
 )
 from reorient.analysis.template_sim import bang_bang, run_to_halt
@@ -69,6 +70,7 @@ class TailComparisonOptions:
         DimensionlessTail(self.xi, self.eta)
         positive("stroke", self.stroke)
         check_beta(self.beta)
+        bounded_fields(self, finite=("center",))
         if self.switch not in ("time", "angle"):
             raise InvalidParameterError("switch", self.switch, "'time' or 'angle'")
         if self.anchoring not in ("local", "stroke"):
@@ -118,6 +120,13 @@ class NonlinearTailComparison(Result):
     predicted_time: float
     trajectory: Trajectory = field(repr=False)
 
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, positive=("stroke", "beta", "predicted_time"),
+                       nonnegative=("momentum_drift",),
+                       finite=("xi", "eta", "angle_error", "time_error", "stroke_error",
+                               "predicted_rotation"))
+
     def figures(self) -> dict[str, float | bool]:
         """The scalar figures (:data:`FIGURES`), one row of :func:`nonlinear_tail_error_table`."""
         return {name: getattr(self, name) for name in FIGURES}
@@ -162,14 +171,17 @@ def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparis
     theta_f = a.xi * stroke
     t_f = TASK_TIME
     motor = Motor.from_power(
-        float(required_power(a.effective_inertia, theta_f, t_f, a.xi, beta)),
+        float(positive_result(required_power(a.effective_inertia, theta_f, t_f, a.xi, beta),
+                              xi=options.xi, eta=options.eta, stroke=stroke)),
         float(optimal_no_load_speed(theta_f, t_f, a.xi, beta)), beta)
     g = optimal_gearing(beta)
     if options.switch == "time":
         controller = bang_bang(motor, t_switch=g.switch_fraction * t_f)
     else:
         controller = bang_bang(motor, theta_switch=g.theta_switch * theta_f)
-    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f)
+    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f
+                       ).check(f"nonlinear tail run (xi = {tail.xi:g}, eta = {tail.eta:g}, "
+                               f"stroke = {stroke:g} rad)")
     th, q_end = traj.final_state[0], traj.final_state[1]
     return NonlinearTailComparison(tail.xi, tail.eta, stroke, beta, (th - theta_f) / theta_f,
                                    (traj.t[-1] - t_f) / t_f, (abs(q_end - q0) - stroke) / stroke,
@@ -206,6 +218,7 @@ def nonlinear_tail_error_table(xi: float, etas: Sequence[float], strokes: Sequen
     each (columns :data:`FIGURES`)."""
     import pandas as pd
 
+    etas, strokes = sequence_items("etas", etas), sequence_items("strokes", strokes)
     return pd.DataFrame([nonlinear_tail_comparison(xi, e, s, beta, switch=switch,
                                                    anchoring=anchoring).figures()
                          for e in etas for s in strokes])

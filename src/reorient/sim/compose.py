@@ -4,14 +4,14 @@
 (:class:`~reorient.models.contracts.CompiledStep`, each named by module and function), it
 returns the compiled closed loop
 
-    for each sample k of times:  record x;  if due[k]: status = step(c, t, x, starts, u)
-                                 record u and the momentum;  RK4 to the next sample;
-                                 normalise the state
+    normalise x0;  for each sample k of times:  record x;  if due[k]: status = step(c, t, x, starts, u)
+                   record u and the momentum;  advance(p, starts, x, u, h) to the next sample
 
 the loop of :func:`reorient.sim.loop.drive` with the sample-and-hold rule (``due`` from
-:func:`reorient.sim.hold.sample_times`) and the integrator contract's RK4, written once compiled
-(:func:`reorient._kernels.scalar.rk4_stage`, :func:`~reorient._kernels.scalar.rk4_combine`, held
-to :func:`reorient.sim.integrators.rk4_step` bit for bit). The loop's body is
+:func:`reorient.sim.hold.sample_times`); the plant's ``advance`` is its integrator step (the
+floating plant's: RK4 written once compiled, :func:`reorient._kernels.scalar.rk4_stage` and
+:func:`~reorient._kernels.scalar.rk4_combine`, held to :func:`reorient.sim.integrators.rk4_step`
+bit for bit, its steps cut where a stop's contact changes). The loop's body is
 :data:`_TEMPLATE`, written once; the factory writes it, with the two steps' imports, as a real
 module into a folder named after the numba cache folder (in the system's temporary folder) and
 imports it, so numba's disk cache keeps
@@ -39,23 +39,18 @@ from reorient.errors import InvalidParameterError
 NONFINITE_STATE = -1
 
 _TEMPLATE = '''"""Composed by reorient.sim.compose (generated: do not edit)."""
-import math
-
 import numpy as np
 
-from reorient._kernels.scalar import rk4_combine, rk4_stage
 from reorient._numba import numba
+from {plant_module} import {plant}_advance as advance
 from {plant_module} import {plant}_momentum as momentum
 from {plant_module} import {plant}_normalize as normalize
-from {plant_module} import {plant}_rhs as rhs
 from {step_module} import {step} as step
 
 
 @numba.njit(cache=True)
 def loop(p, c, starts, times, due, x0, X, U, H):
-    nx = x0.shape[0]
     u = np.zeros(U.shape[1])
-    k1, k2, k3, k4, y = np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx), np.empty(nx)
     h_k = np.empty(H.shape[1])
     x = x0.copy()
     normalize(starts, x)
@@ -72,24 +67,8 @@ def loop(p, c, starts, times, due, x0, X, U, H):
         H[k] = h_k
         if k == T - 1:
             break
-        h = times[k + 1] - t
-        rhs(p, starts, x, u, k1)
-        for a in range(nx):
-            y[a] = rk4_stage(x[a], h / 2, k1[a])
-        rhs(p, starts, y, u, k2)
-        for a in range(nx):
-            y[a] = rk4_stage(x[a], h / 2, k2[a])
-        rhs(p, starts, y, u, k3)
-        for a in range(nx):
-            y[a] = rk4_stage(x[a], h, k3[a])
-        rhs(p, starts, y, u, k4)
-        finite = True
-        for a in range(nx):
-            x[a] = rk4_combine(x[a], h, k1[a], k2[a], k3[a], k4[a])
-            finite = finite and math.isfinite(x[a])
-        if not finite:
+        if not advance(p, starts, x, u, times[k + 1] - t):
             return {nonfinite}, k + 1
-        normalize(starts, x)
     return 0, T - 1
 '''
 
