@@ -177,6 +177,8 @@ class FallOptions:
         positive("control_period", self.control_period)
         if self.dt is not None:
             positive("dt", self.dt)
+            if self.dt > self.control_period:  # the step is the one too long (a period holds whole steps)
+                raise InvalidParameterError("dt", self.dt, f"<= control_period = {self.control_period:g} s")
         # the chosen step (fall_step) halves the longest one, so this covers it too
         _check_period(self.control_period, self.dt if self.dt is not None
                       else min(DEFAULT_STEP, self.control_period))
@@ -185,7 +187,7 @@ class FallOptions:
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
-                                        f"of at least one control period, {self.control_period:g} s)")
+                                        f"of at least one control_period = {self.control_period:g} s)")
         theta0 = real_array("initial_attitude", self.initial_attitude, (3,))
         if not np.all(np.isfinite(theta0)):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,
