@@ -48,13 +48,15 @@ as well) and the contact lasts a few steps. Measured on the hybrid robot's tail 
 stop at 29 rad/s: at RK4 1 ms the step that meets the stop errs by ~3e-3 rad in the tail
 angle and the momentum moves by ~3e-5 kg m^2/s (the drift guard flags the run INACCURATE);
 the adaptive integrator conserves it to ~1e-14 and agrees with RK4 at 20 us to ~1e-4 rad.
+Run a slam that matters adaptively, or at the step the drift guard suggests.
 
 **Steps cut at contact.** That kink is what a fixed step cannot follow: on A1's legs (every
 leg joint a group, its URDF motors, calves starting on their stops) a fall's touchdown attitude
 at 1, 1/2, ..., 1/64 ms wandered by 0.02-1 deg without converging, while the same fall without
 stops converged to 5e-7 deg at 1 ms. So an engine integrates each stop on one branch of its law
-at a time (:func:`stop_mode`: pushing from below, from above, or not at all;
-:func:`stop_branch`: that branch's torque, continued smoothly), and where a step's end is on
+at a time (:func:`~reorient._kernels.scalar.stop_mode`: pushing from below, from above, or
+not at all; :func:`~reorient._kernels.scalar.stop_branch`: that branch's torque, continued
+smoothly), and where a step's end is on
 another branch it bisects for the change (to :data:`EVENT_TOL` of the step) and steps to it
 first, then on, up to :data:`MAX_EVENTS` changes a step
 (:meth:`JointStops.contact_modes`, :meth:`reorient.sim.loop.PlantEngine.step`, the compiled
@@ -73,8 +75,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._numba import numba
-from reorient._validate import nonnegative, positive
+from reorient._validate import finite_array, instance, nonnegative, positive, real_array
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
 
@@ -114,76 +115,43 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     """The one-sided stop law of the module docstring, elementwise (broadcasting):
     ``+max(0, k (L - q) - c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above
     ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
-    :func:`stop_torque_one`, for this and the compiled loops."""
-    args = np.broadcast_arrays(*(np.asarray(a, dtype=float) for a in
-                                 (q, q_dot, lower, upper, stiffness, damping)))
-    flat = [np.ascontiguousarray(a).ravel() for a in args]
+    :func:`~reorient._kernels.scalar.stop_torque_one`, for this and the compiled loops.
+
+    Every argument is a real number or array (a string, a bool or a complex value raises
+    naming it); ``q`` and ``q_dot`` finite, ``lower`` and ``upper`` not NaN (infinite: no
+    stop), ``stiffness`` and ``damping`` finite and ``>= 0``; they must broadcast together."""
+    named = {"q": q, "q_dot": q_dot, "lower": lower, "upper": upper, "stiffness": stiffness,
+             "damping": damping}
+    arrays = {}
+    for name, value in named.items():
+        a = real_array(name, value)
+        bad = np.isnan(a) if name in ("lower", "upper") else ~np.isfinite(a)
+        if name in ("stiffness", "damping"):
+            bad |= a < 0.0
+        if bad.any():
+            want = "not NaN" if name in ("lower", "upper") else (
+                "finite and >= 0" if name in ("stiffness", "damping") else "finite")
+            raise InvalidParameterError(name, value, want)
+        arrays[name] = a
+    try:
+        shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
+    except ValueError:
+        raise InvalidParameterError("q", {k: a.shape for k, a in arrays.items()},
+                                    "arrays that broadcast together") from None
+    return stop_law(*(np.broadcast_to(a, shape) for a in arrays.values()))
+
+
+def stop_law(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+             stiffness: np.ndarray, damping: np.ndarray) -> np.ndarray:
+    """:func:`stop_torque` of float arrays of one shape, unchecked (the plant's hot path; NaN
+    propagates as in :func:`~reorient._kernels.scalar.stop_torque_one`)."""
+    flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (q, q_dot, lower, upper,
+                                                                    stiffness, damping)]
     out = np.empty(flat[0].shape)
-    _stop_torques(*flat, out)
-    return out.reshape(args[0].shape)
+    from reorient._kernels.scalar import stop_torques  # numba: loaded on first use
 
-
-@numba.njit(cache=True)
-def stop_torque_one(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
-                    damping: float) -> float:
-    """:func:`stop_torque` of one joint (compiled); NaN propagates as through ``np.maximum``."""
-    if q < lower:
-        push = stiffness * (lower - q) - damping * q_dot
-        return 0.0 if push <= 0.0 else push
-    if q > upper:
-        push = stiffness * (q - upper) + damping * q_dot
-        return 0.0 if push <= 0.0 else -push
-    return 0.0
-
-
-@numba.njit(cache=True)
-def stop_mode(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
-              damping: float) -> int:
-    """Which branch of :func:`stop_torque_one` acts: ``+1`` pushing down from the upper stop,
-    ``-1`` pushing up from the lower one, ``0`` none (inside, or past a stop moving out faster
-    than its spring pushes). The law is smooth on each branch; a fixed step that straddles a
-    change of branch is first order (the damper's jump on contact), so the compiled fall cuts
-    its steps there (:mod:`reorient.sim.floating_loop`)."""
-    if q < lower:
-        return -1 if stiffness * (lower - q) - damping * q_dot > 0.0 else 0
-    if q > upper:
-        return 1 if stiffness * (q - upper) + damping * q_dot > 0.0 else 0
-    return 0
-
-
-@numba.njit(cache=True)
-def stop_branch(mode: int, q: float, q_dot: float, lower: float, upper: float,
-                stiffness: float, damping: float) -> float:
-    """The stop torque of branch ``mode`` (:func:`stop_mode`), continued smoothly past where
-    the branch ends: ``stop_branch(stop_mode(...), ...)`` is :func:`stop_torque_one`."""
-    if mode > 0:
-        return -(stiffness * (q - upper) + damping * q_dot)
-    if mode < 0:
-        return stiffness * (lower - q) - damping * q_dot
-    return 0.0
-
-
-@numba.njit(cache=True)
-def _branch_torques(modes: np.ndarray, q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray,
-                    upper: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
-                    out: np.ndarray) -> None:
-    for i in range(q.shape[0]):
-        out[i] = stop_branch(modes[i], q[i], q_dot[i], lower[i], upper[i], stiffness[i],
-                             damping[i])
-
-
-@numba.njit(cache=True)
-def _stop_modes(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
-    for i in range(q.shape[0]):
-        out[i] = stop_mode(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
-
-
-@numba.njit(cache=True)
-def _stop_torques(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                  stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
-    for i in range(q.shape[0]):
-        out[i] = stop_torque_one(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
+    stop_torques(*flat, out)
+    return out.reshape(np.shape(q))
 
 
 def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.ndarray:
@@ -191,7 +159,9 @@ def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.
     ``phi`` (default 0): the inertia a torque on coordinate ``j`` alone accelerates with the
     body and every other coordinate free (``M_red`` of
     :meth:`~reorient.models.contracts.ReducedModel.joint_inertia`)."""
-    phi = np.zeros(model.n_appendages) if phi is None else phi
+    instance("model", model, ReducedModel)
+    phi = np.zeros(model.n_appendages) if phi is None else finite_array(
+        "phi", phi, (model.n_appendages,))
     return 1.0 / np.diag(np.linalg.inv(model.joint_inertia(phi)))
 
 
@@ -384,16 +354,19 @@ class JointStops:
         joints and inside the limits), :func:`stop_torque`."""
         x = np.asarray(x, dtype=float)
         tau = np.zeros(self._n_inputs)
-        tau[self._u] = stop_torque(x[self._q], x[self._v], *self._law)
+        tau[self._u] = stop_law(x[self._q], x[self._v], *self._law)
         return tau
 
     def contact_modes(self, x: np.ndarray) -> np.ndarray:
-        """Each stop's contact branch at state ``x`` (:func:`stop_mode`: +1, -1 or 0), in
-        :attr:`stops` order: an engine cuts its step where these change (module docstring,
-        "Steps cut at contact"; :meth:`reorient.sim.loop.PlantEngine.step`)."""
+        """Each stop's contact branch at state ``x`` (+1, -1 or 0:
+        :func:`~reorient._kernels.scalar.stop_mode`), in :attr:`stops` order: an engine cuts
+        its step where these change (module docstring, "Steps cut at contact";
+        :meth:`reorient.sim.loop.PlantEngine.step`)."""
+        from reorient._kernels.scalar import stop_modes  # numba: loaded on first use
+
         x = np.asarray(x, dtype=float)
         out = np.empty(len(self.stops), np.int64)
-        _stop_modes(x[self._q], x[self._v], *self._law, out)
+        stop_modes(x[self._q], x[self._v], *self._law, out)
         return out
 
     def forward_dynamics(self, x: np.ndarray, u: np.ndarray,
@@ -401,16 +374,19 @@ class JointStops:
         """The inner plant's ``x_dot`` under ``u`` plus the stop torques; with no stop engaged
         the inner plant sees ``u`` itself (the same ``x_dot`` to the bit). With ``modes``
         (:meth:`contact_modes`) each stop stays on that branch of its law, continued smoothly
-        (:func:`stop_branch`): the vector field an engine integrates between contact changes."""
+        (:func:`~reorient._kernels.scalar.stop_branch`): the vector field an engine integrates
+        between contact changes."""
         if modes is None:
             tau = self.stop_torques(x)
         else:
+            from reorient._kernels.scalar import branch_torques
+
             x = np.asarray(x, dtype=float)
             tau = np.zeros(self._n_inputs)
             if self.stops:
                 branch = np.empty(len(self.stops))
-                _branch_torques(np.asarray(modes, dtype=np.int64), x[self._q], x[self._v],
-                                *self._law, branch)
+                branch_torques(np.asarray(modes, dtype=np.int64), x[self._q], x[self._v],
+                               *self._law, branch)
                 tau[self._u] = branch
         if not tau.any():
             return self.plant.forward_dynamics(x, u)
@@ -419,3 +395,13 @@ class JointStops:
     def momentum(self, x: np.ndarray) -> Any:
         """The inner plant's angular momentum (the stop torques are internal: it is conserved)."""
         return self.plant.momentum(x)
+
+
+def __getattr__(name: str) -> object:
+    """``stop_torque_one``, the compiled stop law of one joint, from
+    :mod:`reorient._kernels.scalar` (loaded on first use: importing this module loads no numba)."""
+    if name == "stop_torque_one":
+        from reorient._kernels.scalar import stop_torque_one
+
+        return stop_torque_one
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")
