@@ -175,11 +175,17 @@ def test_the_compiled_loop_refuses_what_it_cannot_run_as_python_would():
 
 
 def test_nan_stays_nan_in_the_stop_law_and_the_servo():
-    from reorient.models.stops import stop_torque
+    from reorient.errors import InvalidParameterError
+    from reorient.models.stops import stop_law, stop_torque
 
-    tau = stop_torque([-2.0, -2.0, 3.0, 0.0], [np.nan, 1.0, np.nan, np.nan], -1.0, 1.0,
-                      [100.0, np.nan, 100.0, 100.0], 5.0)
+    args = [np.array(a, dtype=float) for a in ([-2.0, -2.0, 3.0, 0.0],
+                                               [np.nan, 1.0, np.nan, np.nan], [-1.0] * 4,
+                                               [1.0] * 4, [100.0, np.nan, 100.0, 100.0],
+                                               [5.0] * 4)]
+    tau = stop_law(*args)  # the unchecked law the plant runs
     assert np.isnan(tau[:3]).all() and tau[3] == 0.0  # inside the stops: no torque at all
+    with pytest.raises(InvalidParameterError, match="q_dot"):  # the public entry refuses NaN
+        stop_torque(*args)
     servo = fall_setup(configurations=("hybrid",)).controller("hybrid").servo
     requested, applied = servo.command(np.array([0.1, 0.2]), np.array([np.nan, 0.0, 0.0, 0.0, 0.0]))
     assert np.isnan(applied).sum() == 1 and np.isfinite(requested).all()

@@ -48,7 +48,6 @@ as well) and the contact lasts a few steps. Measured on the hybrid robot's tail 
 stop at 29 rad/s: at RK4 1 ms the step that meets the stop errs by ~3e-3 rad in the tail
 angle and the momentum moves by ~3e-5 kg m^2/s (the drift guard flags the run INACCURATE);
 the adaptive integrator conserves it to ~1e-14 and agrees with RK4 at 20 us to ~1e-4 rad.
-Run a slam that matters adaptively, or at the step the drift guard suggests.
 
 **Steps cut at contact.** That kink is what a fixed step cannot follow: on A1's legs (every
 leg joint a group, its URDF motors, calves starting on their stops) a fall's touchdown attitude
@@ -56,9 +55,8 @@ at 1, 1/2, ..., 1/64 ms wandered by 0.02-1 deg without converging, while the sam
 stops converged to 5e-7 deg at 1 ms. So an engine integrates each stop on one branch of its law
 at a time (:func:`~reorient._kernels.scalar.stop_mode`: pushing from below, from above, or
 not at all; :func:`~reorient._kernels.scalar.stop_branch`: that branch's torque, continued
-smoothly), and where a step's end is on
-another branch it bisects for the change (to :data:`EVENT_TOL` of the step) and steps to it
-first, then on, up to :data:`MAX_EVENTS` changes a step
+smoothly), and where a step's end is on another branch it bisects for the change (to
+:data:`EVENT_TOL` of the step) and steps to it first, then on, up to :data:`MAX_EVENTS` changes a step
 (:meth:`JointStops.contact_modes`, :meth:`reorient.sim.loop.PlantEngine.step`, the compiled
 fall's ``_step``). Each piece is smooth, so RK4 keeps its order through a contact: A1's fall then
 converges (1 ms 0.034 deg, 0.5 ms 0.0036 deg, 0.25 ms 9e-4 deg from 1/16 ms). MuJoCo's twin does
@@ -358,14 +356,14 @@ class JointStops:
         return tau
 
     def contact_modes(self, x: np.ndarray) -> np.ndarray:
-        """Each stop's contact branch at state ``x`` (+1, -1 or 0:
-        :func:`~reorient._kernels.scalar.stop_mode`), in :attr:`stops` order: an engine cuts
-        its step where these change (module docstring, "Steps cut at contact";
-        :meth:`reorient.sim.loop.PlantEngine.step`)."""
-        from reorient._kernels.scalar import stop_modes  # numba: loaded on first use
-
+        """Each stop's contact branch at state ``x``
+        (:func:`~reorient._kernels.scalar.stop_mode`: +1, -1 or 0), in :attr:`stops` order: an
+        engine cuts its step where these change (module docstring,
+        "Steps cut at contact"; :meth:`reorient.sim.loop.PlantEngine.step`)."""
         x = np.asarray(x, dtype=float)
         out = np.empty(len(self.stops), np.int64)
+        from reorient._kernels.scalar import stop_modes  # numba: loaded on first use
+
         stop_modes(x[self._q], x[self._v], *self._law, out)
         return out
 
@@ -379,14 +377,14 @@ class JointStops:
         if modes is None:
             tau = self.stop_torques(x)
         else:
-            from reorient._kernels.scalar import branch_torques
-
             x = np.asarray(x, dtype=float)
             tau = np.zeros(self._n_inputs)
             if self.stops:
                 branch = np.empty(len(self.stops))
+                from reorient._kernels.scalar import branch_torques  # numba: on first use
+
                 branch_torques(np.asarray(modes, dtype=np.int64), x[self._q], x[self._v],
-                               *self._law, branch)
+                                *self._law, branch)
                 tau[self._u] = branch
         if not tau.any():
             return self.plant.forward_dynamics(x, u)

@@ -121,10 +121,9 @@ def _normalize(x: np.ndarray, start: int) -> None:
 @numba.njit(cache=True)
 def _rhs(d_plant: TreeArrays, starts: np.ndarray, y: np.ndarray, u: np.ndarray, law: np.ndarray,
          modes: np.ndarray, tau: np.ndarray, work: np.ndarray, out: np.ndarray) -> None:
-    """``x_dot`` of the plant with each stop held on its contact branch ``modes``
-    (:func:`~reorient._kernels.scalar.stop_branch`; :meth:`JointStops.forward_dynamics` with
-    ``modes``); the state's blocks start at ``starts``
-    (:meth:`~reorient.models.contracts.StateLayout.starts`)."""
+    """``x_dot`` of the plant with each stop held in its contact mode ``modes`` (the smooth
+    branch of :func:`~reorient._kernels.scalar.stop_torque_one` it is on: :func:`stop_branch`);
+    the state's blocks start at ``starts`` (:meth:`~reorient.models.contracts.StateLayout.starts`)."""
     joints, rates = starts[1], starts[3]
     for k in range(u.shape[0]):
         tau[k] = u[k] + stop_branch(modes[k], y[joints + k], y[rates + k], law[k, 0], law[k, 1],
@@ -133,12 +132,13 @@ def _rhs(d_plant: TreeArrays, starts: np.ndarray, y: np.ndarray, u: np.ndarray, 
 
 
 @numba.njit(cache=True)
-def _modes_into(starts: np.ndarray, y: np.ndarray, law: np.ndarray, modes: np.ndarray) -> bool:
-    """Each joint's stop contact branch at ``y`` (:func:`~reorient._kernels.scalar.stop_mode`)
-    into ``modes``; True if any changed."""
+def _modes_into(starts: np.ndarray, y: np.ndarray, law: np.ndarray, nj: int,
+                modes: np.ndarray) -> bool:
+    """Each joint's stop contact mode at ``y`` (:func:`stop_mode`) into ``modes``; True if any
+    changed."""
     joints, rates = starts[1], starts[3]
     changed = False
-    for k in range(modes.shape[0]):
+    for k in range(nj):
         m = stop_mode(y[joints + k], y[rates + k], law[k, 0], law[k, 1], law[k, 2], law[k, 3])
         if m != modes[k]:
             changed = True
@@ -148,12 +148,13 @@ def _modes_into(starts: np.ndarray, y: np.ndarray, law: np.ndarray, modes: np.nd
 
 @numba.njit(cache=True)
 def _rk4_into(d_plant: TreeArrays, starts: np.ndarray, x: np.ndarray, u: np.ndarray,
-              law: np.ndarray, modes: np.ndarray, h: float, tau: np.ndarray, work: np.ndarray,
-              k1: np.ndarray, k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, y: np.ndarray,
-              out: np.ndarray) -> bool:
-    """``out`` = one RK4 step of ``h`` from ``x`` (the compiled form of
-    :func:`reorient.sim.integrators.rk4_step`) with the stops held on ``modes``, the quaternion
-    normalised; False if it is not finite."""
+              law: np.ndarray,
+              modes: np.ndarray, h: float, tau: np.ndarray, work: np.ndarray, k1: np.ndarray,
+              k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, y: np.ndarray, out: np.ndarray
+              ) -> bool:
+    """``out`` = one RK4 step of ``h`` from ``x`` with the stops held in ``modes``, the
+    quaternion normalised; False if it is not finite. The compiled form of
+    :func:`reorient.sim.integrators.rk4_step` (:func:`rk4_stage`, :func:`rk4_combine`)."""
     nx = x.shape[0]
     _rhs(d_plant, starts, x, u, law, modes, tau, work, k1)
     for a in range(nx):
@@ -175,40 +176,40 @@ def _rk4_into(d_plant: TreeArrays, starts: np.ndarray, x: np.ndarray, u: np.ndar
 
 
 @numba.njit(cache=True)
-def _step(d_plant: TreeArrays, starts: np.ndarray, x: np.ndarray, u: np.ndarray,
-          law: np.ndarray, h: float, tau: np.ndarray, work: np.ndarray, k1: np.ndarray,
-          k2: np.ndarray, k3: np.ndarray, k4: np.ndarray, y: np.ndarray, trial: np.ndarray,
-          modes: np.ndarray, probe: np.ndarray, event_tol: float, max_events: int) -> bool:
+def _step(d_plant: TreeArrays, starts: np.ndarray, x: np.ndarray, u: np.ndarray, law: np.ndarray, h: float,
+          tau: np.ndarray, work: np.ndarray, k1: np.ndarray, k2: np.ndarray, k3: np.ndarray,
+          k4: np.ndarray, y: np.ndarray, trial: np.ndarray, modes: np.ndarray,
+          probe: np.ndarray, event_tol: float, max_events: int) -> bool:
     """``x`` advanced by ``h`` in place: RK4 on each stop's smooth branch, the step cut where a
     stop's contact branch changes, located by bisection to ``event_tol`` of the step left, at
     most ``max_events`` times (:mod:`reorient.models.stops`, "Steps cut at contact"; the
     Python engine's :meth:`~reorient.sim.loop.PlantEngine.step`); False on a non-finite state."""
+    nj = u.shape[0]
     left = h
     for event in range(max_events + 1):
-        _modes_into(starts, x, law, modes)
-        if not _rk4_into(d_plant, starts, x, u, law, modes, left, tau, work, k1, k2, k3, k4, y,
-                         trial):
+        _modes_into(starts, x, law, nj, modes)
+        if not _rk4_into(d_plant, starts, x, u, law, modes, left, tau, work, k1, k2, k3, k4, y, trial):
             return False
-        for k in range(modes.shape[0]):
+        for k in range(nj):
             probe[k] = modes[k]
-        if event == max_events or not _modes_into(starts, trial, law, probe):
+        if event == max_events or not _modes_into(starts, trial, law, nj, probe):
             for a in range(x.shape[0]):
                 x[a] = trial[a]
             return True
-        lo, hi = 0.0, 1.0  # on the start's branches at lo * left, off them at hi * left
+        lo, hi = 0.0, 1.0  # the mode at lo * left is the start's, at hi * left it is not
         while (hi - lo) > event_tol:
             mid = 0.5 * (lo + hi)
-            if not _rk4_into(d_plant, starts, x, u, law, modes, mid * left, tau, work, k1, k2,
-                             k3, k4, y, trial):
+            if not _rk4_into(d_plant, starts, x, u, law, modes, mid * left, tau, work, k1, k2, k3, k4, y,
+                             trial):
                 return False
-            for k in range(modes.shape[0]):
+            for k in range(nj):
                 probe[k] = modes[k]
-            if _modes_into(starts, trial, law, probe):
+            if _modes_into(starts, trial, law, nj, probe):
                 hi = mid
             else:
                 lo = mid
-        if not _rk4_into(d_plant, starts, x, u, law, modes, hi * left, tau, work, k1, k2, k3,
-                         k4, y, trial):
+        if not _rk4_into(d_plant, starts, x, u, law, modes, hi * left, tau, work, k1, k2, k3, k4, y,
+                         trial):
             return False
         for a in range(x.shape[0]):
             x[a] = trial[a]
