@@ -51,5 +51,6 @@ nav:
   - User guide: guide.md
   - Examples: examples.md
   - TOML keys: keys.md
+  - Example robots: example-robots.md
   - Errata: errata.md
   - Benchmarks: benchmarks.md
