@@ -311,7 +311,10 @@ FLAP_TAIL = f"""<robot name="flap_tail">
 
 
 #: a mimic follower off its leader in MuJoCo through a fall: its joint equality leaks 1e-4 of
-#: the load (robot.mjcf, "Mimic joints"; measured 1.84e-8 rad on the flap-and-tail toy)
+#: the load (robot.mjcf, "Mimic joints"; measured 1.84e-8 rad on the flap-and-tail toy at 1 ms,
+#: 3.5e-9 at 0.5 ms, 1.2e-9 at 0.25 ms, 2.6e-10 at 0.125 ms: solimp is capped at MuJoCo's
+#: mjMAXIMP = 0.9999, and omega_n dt = 2 is the stiffest reference measured best (1: 4.4e-8,
+#: 1.5: 2.3e-8, 2.25: 1.8e-8, 2.5: 2.3e-8 at 1 ms))
 MUJOCO_MIMIC_TOL = 5e-8
 
 
@@ -369,6 +372,16 @@ def test_mimic_follower_stays_on_its_leader_through_a_fall_in_both_engines(engin
     engine_mj._advance = recording
     twin = floating_rollout(engine_mj, s.controller("all"), s.x0, s.flight_time, s.dt, s.control_period)
     assert worst[0] < MUJOCO_MIMIC_TOL, worst[0]
+    if engine == "compiled":  # MuJoCo's leak shrinks with its step: 1e-9 rad at an eighth of it
+        fine = fall_setup(spec, height=0.5, configurations=("all",), dt=s.dt / 8)
+        engine_mj = FloatingTree(spec.to_mjcf(fine.dt, stops=fine.stops or False),
+                                 spec.plant_joints)
+        flap, lead = engine_mj.model.joint("flap"), engine_mj.model.joint("boom")
+        worst[0], advance = 0.0, engine_mj._advance
+        engine_mj._advance = recording
+        floating_rollout(engine_mj, fine.controller("all"), fine.x0, fine.flight_time, fine.dt,
+                         fine.control_period)
+        assert worst[0] < 1e-9, worst[0]
     R_ours = quat_to_matrix(s.plant.layout.block(run.trajectory.x[-1], "quat"))
     R_mj = quat_to_matrix(s.plant.layout.block(twin.x[-1], "quat"))
     assert math.degrees(np.linalg.norm(rotation_log(R_ours.T @ R_mj))) < 0.01

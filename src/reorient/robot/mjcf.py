@@ -59,7 +59,11 @@ with ``omega_n dt`` = :data:`MIMIC_POLE` (``k = omega_n^2``, ``b = 2 omega_n``; 
 constraint's double pole ``-omega_n`` stays inside RK4's stability interval). What is left
 is MuJoCo's leak ``1 - d = 1e-4`` of the load: measured on the mimic tree of
 ``tests/test_robot_tree.py`` over 0.5 s, the follower stays within 5e-10 rad of its leader
-(8e-9 at the time constant of two steps ``refsafe`` allows). The motors are those of the plant's joints
+(8e-9 at the time constant of two steps ``refsafe`` allows); through the flap-and-tail toy's
+fall (``tests/test_robot_files.py``) within 1.8e-8 rad at 1 ms, 3.5e-9 at 0.5 ms and 2.6e-10
+at 0.125 ms. A higher impedance is clamped to ``mjMAXIMP`` (0.99999 gives the same run), and
+``omega_n dt`` = 2 is the best reference measured (1, 1.5, 2.25, 2.5: 4.4e-8, 2.3e-8,
+1.8e-8, 2.3e-8 rad at 1 ms): the leak shrinks only with the step. The motors are those of the plant's joints
 (:attr:`RobotSpec.plant_joints <reorient.robot.spec.RobotSpec.plant_joints>`).
 
 MuJoCo refuses inertias that Pinocchio takes: ``fullinertia`` needs positive principal
