@@ -249,6 +249,27 @@ def test_placeholder_limits_read_as_the_urdf_world_reads_them(tmp_path):
         spec.appendages[1].urdf_limits({j.name: j for j in spec.joints})
 
 
+def test_an_exporters_round_limits_are_placeholders_named_with_the_key_to_set():
+    """effort x velocity >= 1e5 W (a 25 kW joint) is no robot's joint: Solo12's effort="1000"
+    velocity="1000" on all twelve joints is read as unknown, with one warning naming them and
+    the keys to set; a real 1e4 W joint (100 N m, 100 rad/s) is kept."""
+    from reorient.robot.urdf import PLACEHOLDER_POWER
+
+    with pytest.warns(DescriptionWarning, match=r"urdf joints 'FL_HAA', 'FL_HFE', 'FL_KFE', "
+                      r"'FR_HAA' and 8 more: effort x velocity >= 100000 W.*placeholders.*"
+                      r"\[motors.<group>\] stall_torque and no_load_speed"):
+        solo = RobotSpec.from_urdf(ROBOTS / "solo_description/robots/solo12.urdf",
+                                   appendages=["FL_HAA"])
+    assert all(j.effort == j.velocity == math.inf for j in solo.joints if j.type != "fixed")
+    with pytest.raises(InvalidParameterError, match=r"joint 'FL_HAA'.*known <limit"):
+        solo.appendages[0].urdf_limits({j.name: j for j in solo.joints})
+    real = PLACEHOLDERS.replace('effort="3" velocity="0"', 'effort="100" velocity="100"')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DescriptionWarning)
+        kept = RobotSpec.from_urdf(real).joint("swing")
+    assert (kept.effort, kept.velocity) == (100.0, 100.0) and 100.0 * 100.0 < PLACEHOLDER_POWER
+
+
 def test_urdf_group_motor_sums_the_efforts_along_the_ratios(tmp_path):
     # A1's four thighs as one group: four 33.5 N m joints give the coordinate 134 N m
     toml = f"""
@@ -460,14 +481,9 @@ def test_every_example_robot_loads_or_is_refused_for_a_stated_reason():
     assert len(loaded) == 69 - len(REFUSED) == 52
     shorter = {c.name for c in loaded if c.refused_at_default}
     # a stop holding a strong motor on a light link needs a shorter step (refused at 1 ms): the
-    # Allegro fingers, and the robots whose URDF efforts are 1000 N m placeholders
+    # Allegro fingers (the 1000 N m placeholders of ODRI's files are unknown: a user motor)
     assert shorter == {"allegro_hand_description/urdf/allegro_left_hand.urdf",
-                            "allegro_hand_description/urdf/allegro_right_hand.urdf",
-                            "bolt_description/robots/bolt.urdf",
-                            "finger_edu_description/robots/finger_edu.urdf",
-                            "quadruped_description/urdf/quadruped.urdf",
-                            "solo_description/robots/solo.urdf",
-                            "solo_description/robots/solo12.urdf"}, shorter
+                       "allegro_hand_description/urdf/allegro_right_hand.urdf"}, shorter
     for c in loaded:  # every fall starts within the joints' limits
         s = fall_setup(c.spec, configurations=("all",), dt=c.dt)
         _, q0, _, _ = s.plant.split(s.x0)

@@ -14,6 +14,13 @@
   limit (urdfdom, MuJoCo), and an ``effort`` or ``velocity`` of 0 or absent is unknown
   (``inf``; a group with such a joint needs a motor from the user); :func:`write_urdf` writes
   them back the same way;
+* an ``effort`` and ``velocity`` whose product (a motor's stall torque times its no-load speed,
+  four times its peak mechanical power) is at least :data:`PLACEHOLDER_POWER` are an
+  exporter's placeholders (``effort="1000" velocity="1000"`` of ODRI's Solo, Bolt and
+  finger_edu; ``1000, 100`` of Alex), read as unknown too, with one
+  :class:`~reorient.robot.bodies.DescriptionWarning` naming the joints and the keys to set: of
+  the 69 example-robot-data files the real joints stay below 2.5e4 W, the placeholders are
+  1e5 W and above;
 * ``<mimic joint multiplier offset>`` is kept (multiplier 1 and offset 0 by default); on a
   fixed joint it is ignored with a :class:`~reorient.robot.bodies.DescriptionWarning`, as
   urdfdom, Pinocchio and MuJoCo ignore it;
@@ -149,6 +156,28 @@ def _number(element: ET.Element, attribute: str, where: str, default: float | No
         raise InvalidParameterError(f"urdf {where} {attribute}", text, "a number") from None
 
 
+#: an ``effort * velocity`` (W: stall torque times no-load speed, four times the motor's peak
+#: power) at or above which a joint's limits are read as placeholders (module docstring): a
+#: 25 kW joint
+PLACEHOLDER_POWER = 1e5
+
+
+def _unknown_placeholders(joints: tuple[Joint, ...]) -> tuple[Joint, ...]:
+    """``joints`` with the efforts and velocities of :data:`PLACEHOLDER_POWER` and above read
+    as unknown (``inf``), one :class:`DescriptionWarning` naming them (module docstring)."""
+    fake = [j.name for j in joints if j.type != "fixed"
+            and math.isfinite(j.effort * j.velocity) and j.effort * j.velocity >= PLACEHOLDER_POWER]
+    if not fake:
+        return joints
+    shown = ", ".join(repr(n) for n in fake[:4]) + (f" and {len(fake) - 4} more" if len(fake) > 4 else "")
+    warnings.warn(f"urdf joints {shown}: effort x velocity >= {PLACEHOLDER_POWER:g} W (a "
+                  f"{PLACEHOLDER_POWER / 4e3:g} kW joint) read as placeholders, unknown: give "
+                  "their groups a motor ([motors.<group>] stall_torque and no_load_speed, or "
+                  "AppendageGroup.motor)", DescriptionWarning, stacklevel=4)
+    return tuple(dataclasses.replace(j, effort=math.inf, velocity=math.inf) if j.name in fake
+                 else j for j in joints)
+
+
 def _read_link(element: ET.Element) -> Link:
     name = _required(element, "name", "link")
     inertial = element.find("inertial")
@@ -237,7 +266,7 @@ def read_urdf(path_or_text: str | Path) -> UrdfTree:
     if not links:
         xacro = ": a xacro stub, expand the xacro first" if "xacro" in text else ""
         raise InvalidParameterError("urdf links", "none", f"at least one <link>{xacro}")
-    joints = tuple(_read_joint(e) for e in robot.findall("joint"))
+    joints = _unknown_placeholders(tuple(_read_joint(e) for e in robot.findall("joint")))
     children = {j.child for j in joints}
     roots = [x.name for x in links if x.name not in children]
     if WORLD_LINK in roots:

@@ -30,9 +30,19 @@ appendages' own ``|B phi_dot|`` at its largest (:meth:`FallSetup.motion_momentum
 if larger), not against 1 kg m^2/s: an attitude error from a momentum error ``dh`` grows as
 ``dh / A`` over the flight and the motion as ``|B phi_dot| / A``, so the ratio is about the
 attitude error relative to the motion. Over :data:`FALL_DRIFT_TOL` the run is INACCURATE,
-with the RK4 step that would meet it. Measured (1 ms, the suggested step meets it): the hybrid
-robot and Solo12 (real motors) COMPLETE within 1e-8 and 2.5e-4 deg of an eighth of the step;
-Go2 with its URDF motors is flagged (1.3e-4, 0.0115 deg off), and at 0.33 ms completes.
+with the RK4 step that would meet it. The step is the robot's unless given (:func:`fall_step`:
+1 ms halved until its fastest stop has ``omega_n dt <=``
+:data:`~reorient.models.stops.STOP_ACCURACY`), and every step is cut where a stop's contact
+changes (:mod:`reorient.models.stops`, "Steps cut at contact"). Measured, every leg joint a
+group: Go2 and A1 with their URDF motors (0.25 ms: their calves' stops ring at 1323 and 944
+rad/s) and Solo12 with its real 2.7 N m motors COMPLETE within 3.4e-5, 9.5e-4 and 5e-8 deg
+of an eighth of the step (before the cuts, at 1 ms: Go2 INACCURATE 0.0115 deg off, A1
+INACCURATE 1.05 deg off and not converging down to 1/64 ms). A closed loop can still be
+chaotic on its own: Solo12 given 1000 N m, 1000 rad/s motors (its file's placeholders) whirls
+its legs at 790 rad/s and its body at 100 rad/s, a group turning ~1.6 rad per control period
+where the QP predicts one period ahead; our engine and MuJoCo then part from 1e-11 to degrees
+after 0.1 s (an open-loop replay of the same torques agrees to 2e-6 deg), and so do runs
+0.1 ms apart. The placeholders are read as unknown (:data:`reorient.robot.urdf.PLACEHOLDER_POWER`).
 
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
