@@ -41,8 +41,8 @@ INACCURATE 1.05 deg off and not converging down to 1/64 ms). A closed loop can s
 chaotic on its own: Solo12 given 1000 N m, 1000 rad/s motors (its file's placeholders) whirls
 its legs at 790 rad/s and its body at 100 rad/s, a group turning ~1.6 rad per control period
 where the QP predicts one period ahead; our engine and MuJoCo then part from 1e-11 to degrees
-after 0.1 s (an open-loop replay of the same torques agrees to 2e-6 deg), and so do runs
-0.1 ms apart. The placeholders are read as unknown (:data:`reorient.robot.urdf.PLACEHOLDER_POWER`).
+after 0.1 s (an open-loop replay of the same torques agrees to 2e-6 deg).
+The placeholders are read as unknown (:data:`reorient.robot.urdf.PLACEHOLDER_POWER`).
 
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
