@@ -636,3 +636,43 @@ def test_the_drift_guard_measures_against_the_momentum_the_motion_moves():
     assert run.trajectory.relative_drift() == pytest.approx(
         run.trajectory.momentum_drift() / legs_momentum, rel=1e-9)
     assert run.trajectory.drift_tol == FALL_DRIFT_TOL
+
+
+def test_balance_inertia_takes_a_broken_file_as_mujoco_does(tmp_path):
+    """Romeo's small file has two moving links whose positive principal moments break the
+    triangle inequality: refused by default; with balance_inertia (API and TOML) each gets its
+    moments' mean, tr(I) / 3 (oracle: the link as read without balancing), with a warning
+    naming it. The LAAS variant's negative moment stays refused, as MuJoCo refuses it."""
+    from reorient.robot import urdf
+
+    path = ROBOTS / "romeo_description/urdf/romeo_small.urdf"
+    with pytest.raises(UnphysicalBodyError, match="RShoulderYawLink.*RElbowYawLink"):
+        load(path)
+    with pytest.warns(DescriptionWarning, match=r"link 'RShoulderYawLink'.*balanced to their mean"):
+        spec = RobotSpec.from_urdf(path, balance_inertia=True)
+    raw = {x.name: x for x in urdf.read_urdf(path).links}
+    for name in ("RShoulderYawLink", "RElbowYawLink"):
+        before = raw[name].inertia_matrix
+        w = np.linalg.eigvalsh(before)
+        assert w[0] > 0.0 and w[0] + w[1] < w[2]  # positive, but no rigid body's
+        np.testing.assert_allclose(spec.link(name).inertia_matrix, np.trace(before) / 3 * np.eye(3),
+                                   rtol=1e-15, atol=0.0)
+    untouched = [n for n in raw if n not in ("RShoulderYawLink", "RElbowYawLink")]
+    assert all(np.array_equal(spec.link(n).inertia_matrix, raw[n].inertia_matrix) for n in untouched)
+    with pytest.raises(UnphysicalBodyError, match="base_link"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DescriptionWarning)
+        RobotSpec.from_urdf(ROBOTS / "romeo_description/urdf/romeo_laas_small.urdf",
+                            balance_inertia=True)
+    # the scenario file's key: [robot] balance_inertia = true
+    joint = spec.moving_joints[0]
+    text = (f'[robot]\nbuilder = "urdf"\nurdf = "{path}"\nbalance_inertia = true\n'
+            f'[[robot.appendages]]\nname = "g"\njoints = ["{joint}"]\n'
+            f'[motors.g]\nstall_torque = 2.0\nno_load_speed = 20.0\n[task]\nscenario = "fall"\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DescriptionWarning)
+        filed = loads(text).options.spec
+        assert filed.link("RElbowYawLink") == spec.link("RElbowYawLink")
+        with pytest.raises(ScenarioFileError, match="robot.urdf"):
+            loads(text.replace("balance_inertia = true\n", ""))
+        with pytest.raises(ScenarioFileError, match="robot.balance_inertia"):
+            loads(text.replace("balance_inertia = true", 'balance_inertia = "yes"'))

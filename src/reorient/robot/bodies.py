@@ -16,6 +16,12 @@ trunk, sensor and cover links with sloppy inertias): unphysical alone, they are 
 merged. :func:`check_bodies` takes them with a :class:`DescriptionWarning` giving the change each
 makes to its body's inertia, and refuses the bodies that are unphysical as a whole in one
 :class:`UnphysicalBodyError` that lists every one of them.
+
+For a broken file, :func:`balance_inertia` (opt-in: ``RobotSpec.from_urdf(...,
+balance_inertia=True)``, ``[robot] balance_inertia = true``) does what MuJoCo's
+``balanceinertia`` does to a body: a link whose positive principal moments break the triangle
+inequality gets all three set to their mean, ``I = tr(I) / 3 * 1`` (the trace kept), with a
+warning naming the link and the change; a negative moment is still refused.
 """
 
 from __future__ import annotations
@@ -92,6 +98,29 @@ def rigid_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> t
         parts = _parts(name, by_name, below)
         m, c, I = _composite(parts)
         out.append(RigidBody(name, tuple(p[0] for p in parts), m, c, I))
+    return tuple(out)
+
+
+def balance_inertia(links: Sequence[Link]) -> tuple[Link, ...]:
+    """``links`` with each link whose inertia is unphysical alone balanced as MuJoCo's
+    ``balanceinertia`` balances a body (module docstring): its principal moments set to their
+    mean ``tr(I) / 3``, one :class:`DescriptionWarning` per link giving its moments before and
+    after. As in MuJoCo, only positive moments that break the triangle inequality are balanced:
+    a link with a moment <= 0 stays as it is (and its body is refused as before; MuJoCo refuses
+    it too, "inertia must have positive eigenvalues")."""
+    out = []
+    for x in links:
+        I = x.inertia_matrix
+        mean = float(np.trace(I)) / 3.0
+        w = principal_moments(I)
+        if _physical(f"link {x.name!r}", I) is None or not w[0] > 0.0:
+            out.append(x)
+            continue
+        warnings.warn(f"link {x.name!r}: principal moments [{', '.join(f'{v:.3g}' for v in w)}] "
+                      f"kg m^2 are no rigid body's; balanced to their mean {mean:.3g} kg m^2 "
+                      "(balance_inertia, as MuJoCo's balanceinertia)", DescriptionWarning,
+                      stacklevel=4)
+        out.append(Link(x.name, x.mass, x.com, mean * np.eye(3)))
     return tuple(out)
 
 

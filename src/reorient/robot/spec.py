@@ -29,12 +29,14 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal, overload
 
+from reorient._validate import flag
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import nearest_admissible
 from reorient.models.multibody import MissingJointError, ReducedMultibody
 from reorient.models.stops import JointStops
 from reorient.motor import Motor
 from reorient.robot import dynamics, mjcf, urdf
+from reorient.robot.bodies import balance_inertia as balanced_links
 from reorient.robot.bodies import check_bodies
 from reorient.robot.parts import AppendageGroup, Joint, Link
 
@@ -358,17 +360,23 @@ class RobotSpec:
     def from_urdf(cls, path_or_text: str | Path,
                   appendages: Sequence[str | Sequence[str]] = (),
                   held: Mapping[str, float] | None = None,
-                  motors: Mapping[str, Motor] | None = None) -> RobotSpec:
+                  motors: Mapping[str, Motor] | None = None,
+                  balance_inertia: bool = False) -> RobotSpec:
         """A description from URDF text or a file (:func:`reorient.robot.urdf.read_urdf`).
 
         ``appendages`` lists the groups: a joint name, or a tuple of joint names driven
         together (ratio +1 each; a mimic joint named beside its leader gets its multiplier).
         A group is named by its joint, or its joints joined with ``+``. ``motors`` maps group
         names to motors; ``held`` gives values of joints outside the groups.
+        ``balance_inertia`` (opt-in, for a broken file) balances each link whose inertia is
+        unphysical alone as MuJoCo's ``balanceinertia`` does
+        (:func:`reorient.robot.bodies.balance_inertia`), with a warning per link.
         """
+        flag("balance_inertia", balance_inertia)
         tree = urdf.read_urdf(path_or_text)
+        links = balanced_links(tree.links) if balance_inertia else tree.links
         groups = urdf.appendage_groups(tree.joints, appendages, motors)
-        return cls(tree.name, tree.links, tree.joints, tree.root, groups, held, tree.text)
+        return cls(tree.name, links, tree.joints, tree.root, groups, held, tree.text)
 
     def to_urdf(self) -> str:
         """URDF text of the tree (:func:`reorient.robot.urdf.write_urdf`); the groups and held

@@ -369,8 +369,9 @@ def _read_urdf(doc: _Table, robot: _Table, base: Path, file: str) -> Any:
     if not (isinstance(raw_groups, list) and raw_groups):
         raise ScenarioFileError("robot.appendages", raw_groups, "a list of [[robot.appendages]] tables",
                                 file)
+    balance = robot.value("balance_inertia", "bool", default=False)
     try:
-        spec = RobotSpec.from_urdf(path)
+        spec = RobotSpec.from_urdf(path, balance_inertia=balance)
     except InvalidParameterError as exc:
         raise ScenarioFileError("robot.urdf", rel, f"a readable URDF ({exc})", file) from None
     groups = []
@@ -390,13 +391,14 @@ def _read_urdf(doc: _Table, robot: _Table, base: Path, file: str) -> Any:
                 "offset": "offsets_deg"}  # AppendageGroup's error fields -> the file's keys
         groups.append((name, joints, ratios, offsets, {f"{where} {k}": (f"{t.path}.{v}", g.get(v))
                                                       for k, v in keys.items()}))
-    robot.done(("builder", "urdf", "appendages"))
+    robot.done(("builder", "urdf", "appendages", "balance_inertia"))
     parts = []
     for name, joints, ratios, offsets, origin in groups:
         robot.origin.update(origin)
         parts.append(_build(AppendageGroup, {"name": name, "joints": joints, "ratios": ratios,
                                              "offsets": offsets}, robot, file))
-    grouped = RobotSpec.from_urdf(path, appendages=[tuple(g[1]) for g in groups])
+    grouped = RobotSpec.from_urdf(path, appendages=[tuple(g[1]) for g in groups],
+                                  balance_inertia=balance)
     grouped = _build(lambda **kw: dataclasses.replace(grouped, **kw), {"appendages": tuple(parts)},
                      robot, file)
     by_name = {j.name: j for j in grouped.joints}

@@ -92,7 +92,9 @@ def _robot_section() -> list[str]:
            "`builder` is one of " + ", ".join(f"`{b}`" for b in files.BUILDERS) + ". A builder's parts "
            "are sub-tables; a key left out keeps the builder's default (below). `builder = \"urdf\"` "
            "takes `urdf` (a path relative to the file) and `[[robot.appendages]]` groups: `name`, "
-           "`joints` (list of joint names), optional `ratios` and `offsets_deg`. `biped` takes no "
+           "`joints` (list of joint names), optional `ratios` and `offsets_deg`, and optionally "
+           "`balance_inertia = true` (a broken file: each link whose inertia is unphysical alone "
+           "balanced as MuJoCo's balanceinertia does, with a warning per link). `biped` takes no "
            "parts.", ""]
     defaults = _builder_defaults()
     for builder, parts in files.BUILDERS.items():
