@@ -646,7 +646,7 @@ def test_balance_inertia_takes_a_broken_file_as_mujoco_does(tmp_path):
     from reorient.robot import urdf
 
     path = ROBOTS / "romeo_description/urdf/romeo_small.urdf"
-    with pytest.raises(UnphysicalBodyError, match="RShoulderYawLink.*RElbowYawLink"):
+    with pytest.raises(UnphysicalBodyError, match=r"RShoulderYawLink.*RElbowYawLink"):
         load(path)
     with pytest.warns(DescriptionWarning, match=r"link 'RShoulderYawLink'.*balanced to their mean"):
         spec = RobotSpec.from_urdf(path, balance_inertia=True)
@@ -672,7 +672,7 @@ def test_balance_inertia_takes_a_broken_file_as_mujoco_does(tmp_path):
         warnings.simplefilter("ignore", DescriptionWarning)
         filed = loads(text).options.spec
         assert filed.link("RElbowYawLink") == spec.link("RElbowYawLink")
-        with pytest.raises(ScenarioFileError, match="robot.urdf"):
+        with pytest.raises(ScenarioFileError, match=r"robot\.urdf"):
             loads(text.replace("balance_inertia = true\n", ""))
-        with pytest.raises(ScenarioFileError, match="robot.balance_inertia"):
+        with pytest.raises(ScenarioFileError, match=r"robot\.balance_inertia"):
             loads(text.replace("balance_inertia = true", 'balance_inertia = "yes"'))
