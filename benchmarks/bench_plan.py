@@ -143,8 +143,16 @@ def _kinematic(robot) -> None:
           f"(490 s) {490.0 / cold_s:.0f}x")
     start = time.perf_counter()
     fastest = kinematic.minimum_time(robot, start=R0)
-    print(f"  minimum time {fastest.minimum_time:.4g} s in {(time.perf_counter() - start) * 1e3:.0f} ms "
+    fastest_s = time.perf_counter() - start
+    print(f"  minimum time {fastest.minimum_time:.4g} s in {fastest_s * 1e3:.0f} ms "
           f"({fastest.stats.iterations} iterations)")
+    start = time.perf_counter()
+    old = shape_change(robot, np.eye(3), start=R0, free_yaw=True, closed=False, nodes=30,
+                       motors=False, amplitude=0.5)
+    old_s = time.perf_counter() - start
+    print(f"  the collocation planner's kinematic minimum time (N = 30, free yaw, free final shape, "
+          f"same run): {old.duration:.4g} s in {old_s * 1e3:.0f} ms ({old.stats.iterations} "
+          f"iterations), feasible {old.feasible}; ratio {old_s / fastest_s:.0f}x")
     phi, rate, _ = cold.shape(1e-3)
     R1 = cold.attitude(1e-3)
 

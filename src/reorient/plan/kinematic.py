@@ -87,6 +87,8 @@ IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
 WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
         "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
         "ipopt.warm_start_slack_bound_push": 1e-8}
+#: Newton steps and end-row tolerance of a warm re-plan by projection (:func:`_project`)
+PROJECTION_STEPS, PROJECTION_TOL = 4, 1e-6
 #: the three objectives of the one NLP (module docstring)
 KINDS = ("fixed_time", "minimum_time", "closest")
 
@@ -137,6 +139,7 @@ class _NLP:
 
     solver: ca.Function
     warm: ca.Function
+    goal: ca.Function
     n: int
     K: int
     M: int
@@ -241,7 +244,8 @@ def _nlp(space: ShapeSpace, K: int, M: int, free_yaw: bool, momentum: bool) -> _
     nlp = {"x": z, "f": J, "g": ca.vertcat(*g), "p": p}
     solver = ca.nlpsol("kinematic", "ipopt", nlp, IPOPT)
     warm = ca.nlpsol("kinematic_warm", "ipopt", nlp, {**IPOPT, **WARM})
-    return _NLP(solver, warm, n, K, M, k, rows, attitude, time.perf_counter() - start)
+    goal = ca.Function("goal", [z, p], [ends, ca.jacobian(ends, z)])
+    return _NLP(solver, warm, goal, n, K, M, k, rows, attitude, time.perf_counter() - start)
 
 
 def motor_bounds(model: object, phi: np.ndarray | None = None,
@@ -436,6 +440,60 @@ def _guess(K: int, n: int, phi0: np.ndarray, phi_dot0: np.ndarray, T: float,
     return C
 
 
+def _project(nlp: _NLP, space: ShapeSpace, z0: np.ndarray, params: np.ndarray, phi0: np.ndarray,
+             phi_dot0: np.ndarray, rates: np.ndarray, acc: np.ndarray, inset: float
+             ) -> tuple[np.ndarray, int] | None:
+    """A warm re-plan by Newton projection onto the goal: the guess ``z0`` (the previous plan's
+    remaining part, its duration fixed) with the start conditions imposed, corrected by the
+    least-norm change of the free control points ``c_2 .. c_{K-2}`` (``c_{K-1} = c_{K-2}``)
+    that zeroes the linearised end rows, up to :data:`PROJECTION_STEPS` times. Returns
+    ``(z, steps)`` when the end rows vanish within :data:`PROJECTION_TOL` and every bound and
+    linear row of the NLP holds (:data:`FEASIBILITY_TOL`), else None (IPOPT then solves)."""
+    n, K = nlp.n, nlp.K
+    T = float(z0[0])
+    C = z0[1:].reshape(K, n).copy()
+    C[0], C[1] = phi0, phi0 + T * phi_dot0 / (3 * (K - 3))
+    C[-1] = C[-2]
+    free = np.zeros((1 + n * K, n * (K - 3)))   # d z / d y, y = vec(c_2 .. c_{K-2})
+    for j in range(K - 3):
+        for g in range(n):
+            free[1 + (j + 2) * n + g, j * n + g] = 1.0
+            if j == K - 4:
+                free[1 + (K - 1) * n + g, j * n + g] = 1.0
+    span = np.where(np.isfinite(space.upper - space.lower), space.upper - space.lower, np.inf)
+    dd = np.minimum(inset, 0.25 * span)
+    box_lo, box_hi = np.minimum(space.lower + dd, phi0), np.maximum(space.upper - dd, phi0)
+
+    def boxed(z: np.ndarray) -> np.ndarray:  # the free points into the stops (a projection)
+        C = z[1:].reshape(K, n)
+        C[2:] = np.clip(C[2:], box_lo, box_hi)
+        C[-1] = C[-2]
+        return z
+
+    z = boxed(np.concatenate([[T], C.ravel()]))
+    lo_y = np.repeat(box_lo[None], K - 3, 0).ravel()
+    hi_y = np.repeat(box_hi[None], K - 3, 0).ravel()
+    for step in range(PROJECTION_STEPS + 1):
+        e, J = (np.asarray(v) for v in nlp.goal(z, params))
+        if np.max(np.abs(e)) <= PROJECTION_TOL:
+            break
+        if step == PROJECTION_STEPS:
+            return None
+        y = z[1 + 2 * n:1 + (K - 1) * n]
+        moving = free[:, (y > lo_y + 1e-12) & (y < hi_y - 1e-12)]  # those on a stop stay there
+        Jy = J @ moving
+        z = boxed(z - moving @ (Jy.T @ np.linalg.solve(Jy @ Jy.T, e.ravel())))
+    C = z[1:].reshape(K, n)
+    D, E, _, _, _ = _bases(K, nlp.M)
+    d = D @ C
+    inner = C[2:]
+    tol = FEASIBILITY_TOL
+    ok = (np.all(np.abs(d) <= rates * T + tol) and np.all(np.abs(E @ d) <= acc * T * T + tol)
+          and np.all(C[1] >= space.lower - tol) and np.all(C[1] <= space.upper + tol)
+          and np.all(inner >= box_lo - tol) and np.all(inner <= box_hi + tol))
+    return (z, step) if ok else None
+
+
 def _solve(nlp: _NLP, space: ShapeSpace, kind: str, T_bounds: tuple[float, float], z0: np.ndarray,
            params: np.ndarray, phi0: np.ndarray, multipliers: tuple | None, reach: bool,
            inset: float) -> tuple[dict, dict]:
@@ -516,7 +574,15 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
     z0 = np.concatenate([[T0], C0.ravel()])
     same = warm_start is not None and warm_start.z.size == z0.size
     mult = warm_start.multipliers if same and warm_start.kind == kind else None
-    _, sol = _solve(nlp, space, kind, T_bounds, z0, params(weights), p0, mult, False, inset)
+    projected = None
+    if same and kind == "fixed_time":
+        begin = time.perf_counter()
+        projected = _project(nlp, space, z0, params(weights), p0, v0, r, a, inset)
+        if projected is not None:
+            sol = {"z": projected[0], "iterations": projected[1], "time": time.perf_counter() - begin,
+                   "status": "Newton_Projection", "path": 0.0, "lam": warm_start.multipliers}
+    if projected is None:
+        _, sol = _solve(nlp, space, kind, T_bounds, z0, params(weights), p0, mult, False, inset)
     iterations, status = sol["iterations"], sol["status"]
     solve_time = sol["time"]
     refine = _refined(space, K, M, momentum)

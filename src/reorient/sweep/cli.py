@@ -143,10 +143,12 @@ def envelope(scenario: str, out: str, roll_deg: tuple[float, float], pitch_deg: 
              progress: bool | None) -> None:
     """Map which releases of the fall SCENARIO land level.
 
-    SCENARIO is a scenario file or a built-in name. Flies the grid of release roll x pitch (at each height) with each controller, one resumable
-    sweep per controller in DIR/<controller>; a release lands when its roll and pitch at
-    touchdown are within the scenario's task.tolerance_deg and no joint went past its stop.
-    Writes DIR/_envelope.png (the maps side by side)."""
+    SCENARIO is a scenario file or a built-in name. Flies the grid of release roll x pitch (at
+    each height) with each controller, one resumable sweep per controller in DIR/<controller>; a
+    release lands when its roll and pitch at touchdown are within the scenario's
+    task.tolerance_deg and no joint went past its stop. Writes DIR/_envelope.png (the maps side
+    by side).
+    """
     import json
 
     try:
