@@ -6,7 +6,9 @@ Each is the compiled form of one formula whose numpy form is the public API:
 * :func:`horner`: :meth:`reorient.control.quintic.Quintic.__call__`'s ``polyval``;
 * :func:`torque_band`: :meth:`reorient.motor.Motor.torque_bounds` (the motor template report,
   eq. 36), re-exported by :mod:`reorient.control.motor_limits`;
-* :func:`stop_torque_one`: :func:`reorient.models.stops.stop_torque` (which runs it);
+* :func:`stop_torque_one`: :func:`reorient.models.stops.stop_torque` (which runs it), and
+  :func:`stop_mode` / :func:`stop_branch`, its contact branches ("Steps cut at contact" in
+  :mod:`reorient.models.stops`);
 * :func:`floating_starts`: the offsets of :meth:`reorient.models.contracts.StateLayout.floating`;
 * :func:`rk4_stage` and :func:`rk4_combine`: :func:`reorient.sim.integrators.rk4_step`, the one
   RK4 every compiled loop steps with (``tests/test_integrators_twins.py`` holds them to it bit
@@ -85,3 +87,46 @@ def rk4_combine(x: float, h: float, k1: float, k2: float, k3: float, k4: float) 
     """The RK4 step ``x + h/6 (k1 + 2 k2 + 2 k3 + k4)`` of one state entry, operation for
     operation as :func:`reorient.sim.integrators.rk4_step`."""
     return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
+@numba.njit(cache=True)
+def stop_mode(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
+              damping: float) -> int:
+    """Which branch of :func:`stop_torque_one` acts: ``+1`` pushing down from the upper stop,
+    ``-1`` pushing up from the lower one, ``0`` none (inside, or past a stop moving out faster
+    than its spring pushes). The law is smooth on each branch; a fixed step that straddles a
+    change of branch is first order (the damper's jump on contact), so the compiled fall cuts
+    its steps there (:mod:`reorient.sim.floating_loop`)."""
+    if q < lower:
+        return -1 if stiffness * (lower - q) - damping * q_dot > 0.0 else 0
+    if q > upper:
+        return 1 if stiffness * (q - upper) + damping * q_dot > 0.0 else 0
+    return 0
+
+
+@numba.njit(cache=True)
+def stop_branch(mode: int, q: float, q_dot: float, lower: float, upper: float,
+                stiffness: float, damping: float) -> float:
+    """The stop torque of branch ``mode`` (:func:`stop_mode`), continued smoothly past where
+    the branch ends: ``stop_branch(stop_mode(...), ...)`` is :func:`stop_torque_one`."""
+    if mode > 0:
+        return -(stiffness * (q - upper) + damping * q_dot)
+    if mode < 0:
+        return stiffness * (lower - q) - damping * q_dot
+    return 0.0
+
+
+@numba.njit(cache=True)
+def branch_torques(modes: np.ndarray, q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray,
+                    upper: np.ndarray, stiffness: np.ndarray, damping: np.ndarray,
+                    out: np.ndarray) -> None:
+    for i in range(q.shape[0]):
+        out[i] = stop_branch(modes[i], q[i], q_dot[i], lower[i], upper[i], stiffness[i],
+                             damping[i])
+
+
+@numba.njit(cache=True)
+def stop_modes(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
+                stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
+    for i in range(q.shape[0]):
+        out[i] = stop_mode(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])

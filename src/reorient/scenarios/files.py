@@ -686,11 +686,11 @@ def predicted_steps(kind: str, options: Any) -> int:
         raise UnknownNameError("kind", kind, exc.bound) from None
     instance("options", options, sc.options)
     if kind == "fall":
-        from reorient.scenarios.fall import configurations
+        from reorient.scenarios.fall import configurations, fall_step
 
         runs = len(configurations(options.spec, options.configurations))
         return _steps("height", options.height, math.sqrt(2.0 * options.height / G_EARTH),
-                      options.dt) * runs
+                      fall_step(options)) * runs
     if kind == "planar":
         longer = "settle" if options.settle > options.duration else "duration"
         return _steps(longer, getattr(options, longer), options.duration + options.settle, options.dt)
