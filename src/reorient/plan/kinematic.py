@@ -87,6 +87,9 @@ IPOPT = {"ipopt.print_level": 0, "print_time": False, "ipopt.sb": "yes",
 WARM = {"ipopt.warm_start_init_point": "yes", "ipopt.mu_init": 1e-5,
         "ipopt.warm_start_bound_push": 1e-8, "ipopt.warm_start_mult_bound_push": 1e-8,
         "ipopt.warm_start_slack_bound_push": 1e-8}
+#: from this angle (rad) from the goal on a cold plan starts from a small shape loop, not the
+#: held shape (a stationary point at the opposite pole)
+POLE = math.radians(170.0)
 #: Newton steps and end-row tolerance of a warm re-plan by projection (:func:`_project`)
 PROJECTION_STEPS, PROJECTION_TOL = 4, 1e-6
 #: the three objectives of the one NLP (module docstring)
@@ -571,17 +574,32 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
         T0 = warm_start.duration if warm_start is not None else min(max_duration, 0.5)
         T_bounds, weights = (1e-3, max_duration), (1.0, 0.0, 0.0)
     C0 = _guess(K, n, p0, v0, T0, warm_start, elapsed)
+    if warm_start is None and _angle(q0, Rt, fy) > POLE:
+        # near the opposite pole the held shape is a stationary point of the end rows and of
+        # the attitude error: start from a small loop of every group instead (phases apart)
+        span = np.minimum(np.where(np.isfinite(space.upper - space.lower),
+                                   space.upper - space.lower, 1.0), 1.0)
+        k = np.arange(K)[:, None] / (K - 1)
+        loop = 0.1 * span * np.sin(2 * np.pi * k + np.arange(n)[None, :]) * np.sin(np.pi * k)
+        C0[2:-1] = np.clip(C0[2:-1] + loop[2:-1], space.lower, space.upper)
+        C0[-1] = C0[-2]
     z0 = np.concatenate([[T0], C0.ravel()])
     same = warm_start is not None and warm_start.z.size == z0.size
     mult = warm_start.multipliers if same and warm_start.kind == kind else None
-    projected = None
-    if same and kind == "fixed_time":
+    sol: dict | None = None
+    # the previous plan was a closest approach: the goal stays out of reach as the time left
+    # shrinks, so the re-plan is the closest approach again, warm-started
+    hopeless = same and kind == "fixed_time" and not warm_start.feasible
+    if hopeless:
+        sol = {"z": z0, "iterations": 0, "time": 0.0, "path": math.inf, "lam": None,
+               "status": "not tried (the previous plan was the closest approach)"}
+    elif same and kind == "fixed_time":
         begin = time.perf_counter()
         projected = _project(nlp, space, z0, params(weights), p0, v0, r, a, inset)
         if projected is not None:
             sol = {"z": projected[0], "iterations": projected[1], "time": time.perf_counter() - begin,
                    "status": "Newton_Projection", "path": 0.0, "lam": warm_start.multipliers}
-    if projected is None:
+    if sol is None:
         _, sol = _solve(nlp, space, kind, T_bounds, z0, params(weights), p0, mult, False, inset)
     iterations, status = sol["iterations"], sol["status"]
     solve_time = sol["time"]
@@ -607,10 +625,10 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
             T_fix = float(sol["z"][0]) if kind != "fixed_time" else duration
             start_angle = _angle(q0, Rt, fy)
             best = None
-            for guess in (sol["z"], z0):
+            for guess in (z0,) if hopeless else (sol["z"], z0):
                 _, rs = _solve(nlp, space, "closest", (T_fix, T_fix) if kind == "fixed_time"
                                else (1e-3, max_duration), guess, params((0.0, 1e-6, 1.0)), p0,
-                               None, True, inset)
+                               warm_start.multipliers if hopeless else None, True, inset)
                 iterations += rs["iterations"]
                 solve_time += rs["time"]
                 if rs["path"] <= FEASIBILITY_TOL:
