@@ -2,7 +2,7 @@
 plan-and-track: the issue-23 release (3 m, roll 90 deg) in our engine and in MuJoCo, and a
 coarse landing envelope over release roll x pitch at 1 m and 3 m (each release flown with
 reorient.scenarios.falling, dt = 1/3000 s, the step at which Go2's falls meet the drift
-guard). Usage: PYTHONPATH=src python tools/go2_landing.py [ROLL_STEPS PITCH_STEPS]"""
+guard). Usage: PYTHONPATH=src python tools/go2_landing.py [ROLL_STEPS PITCH_STEPS [HEIGHT ...]]"""
 
 from __future__ import annotations
 
@@ -36,7 +36,7 @@ def main() -> None:
               f"{time.perf_counter() - start:.1f} s", flush=True)
     rolls = np.linspace(-180.0, 180.0, n_roll)
     pitches = np.linspace(-90.0, 90.0, n_pitch)
-    for height in (1.0, 3.0):
+    for height in [float(h) for h in sys.argv[3:]] or (1.0, 3.0):
         for controller in ("qp", "plan"):
             start = time.perf_counter()
             landed, unreachable = [], 0
