@@ -151,6 +151,9 @@ def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarr
     (broadcasting) :func:`reference_rate_one`, the law the compiled controller step runs."""
     args = [real_array(k, v) for k, v in (("theta", theta), ("theta_d", theta_d),
                                            ("theta_dot_d", theta_dot_d), ("gain", gain))]
+    for name, a in zip(("theta", "theta_d", "theta_dot_d", "gain"), args, strict=True):
+        if not np.all(np.isfinite(a)):
+            raise InvalidParameterError(name, a.tolist(), "finite (rad, rad/s, 1/s)")
     try:
         np.broadcast_shapes(*(a.shape for a in args))
     except ValueError:

@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from reorient._numba import numba
+from reorient._validate import typed_args
 from reorient.errors import NotApplicableError
 from reorient.models.contracts import ReducedModel
 from reorient.models.hybrid import HybridTailWheel
@@ -26,6 +27,7 @@ _FIT_POINTS = 16
 _jit = numba.njit(cache=True)
 
 
+@typed_args
 def table_for(model: ReducedModel) -> np.ndarray | None:
     """The fitted table of ``model`` if it is the two-coordinate hybrid robot, else None."""
     return _mass_table(model) if isinstance(model, HybridTailWheel) and model.n_appendages == 2 \

@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, finite, positive, real_array, typed_fields
+from reorient._validate import bounded_fields, finite, positive, real_array, typed_args, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
@@ -171,6 +171,7 @@ class StanceResult(Result):
 STANCE_SETTLE = 0.5
 
 
+@typed_args
 def stance_steps(options: StanceOptions) -> int:
     """Integrator steps of the stance run: the base's schedule plus :data:`STANCE_SETTLE`."""
     wheel = options.wheel or WheelParams.default()
@@ -412,6 +413,7 @@ class FlightOptions:
         object.__setattr__(self, "posture", posture)
 
 
+@typed_args
 def flight_steps(options: FlightOptions) -> int:
     """Integrator steps of the flight: ``flight_time`` at ``dt`` for every strategy."""
     return step_count("flight_time", options.flight_time, options.flight_time,

@@ -42,7 +42,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, finite, instance, positive, typed_fields
+from reorient._validate import bounded_fields, finite, instance, positive, typed_args, typed_fields
 from reorient.control.balance import (
     BalanceController,
     FlightPostureController,
@@ -605,6 +605,7 @@ def _jump_setup(options: JumpOptions) -> tuple[RollingStance, tuple[Motor, Motor
     return model, motors, plan, landing
 
 
+@typed_args
 def jump_steps(options: JumpOptions) -> int:
     """Integrator steps of the jump, at most: the longest stroke searched
     (:data:`STROKE_BOUNDS`), ``max_flight`` and ``settle`` at ``dt``."""

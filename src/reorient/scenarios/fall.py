@@ -72,6 +72,7 @@ from reorient._validate import (
     positive,
     real_array,
     sequence_items,
+    typed_args,
     typed_fields,
 )
 from reorient.constants import G_EARTH
@@ -827,9 +828,10 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
 
 def free_fall_time(height: float) -> float:
     """The time (s) a body dropped from rest falls ``height`` (m): ``sqrt(2 h / g)``."""
-    return math.sqrt(2.0 * height / G_EARTH)
+    return math.sqrt(2.0 * positive("height", height) / G_EARTH)
 
 
+@typed_args
 def fall_steps(options: FallOptions) -> int:
     """Integrator steps of the fall ``options`` describes: every configuration's
     :func:`free_fall_time` at its step (:func:`fall_step`)."""

@@ -47,6 +47,7 @@ from reorient._validate import (
     instance,
     nonnegative,
     positive,
+    typed_args,
     typed_fields,
 )
 from reorient.analysis.anchors import stroke_anchor
@@ -283,6 +284,7 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
     return law if o.motor is None else MotorLimited(law, o.motor)
 
 
+@typed_args
 def planar_steps(o: PlanarOptions) -> int:
     """Integrator steps of the maneuver: ``duration + settle`` at ``dt``."""
     longer = "settle" if o.settle > o.duration else "duration"
