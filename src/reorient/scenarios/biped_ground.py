@@ -42,7 +42,16 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, finite, instance, positive, typed_args, typed_fields
+from reorient._validate import (
+    bounded_fields,
+    finite,
+    instance,
+    positive,
+    real_array,
+    sequence_items,
+    typed_args,
+    typed_fields,
+)
 from reorient.control.balance import (
     BalanceController,
     FlightPostureController,
@@ -424,7 +433,18 @@ def reachable_apex(model: RollingStance, motors: tuple[Motor, Motor, Motor],
                    crouch: float = CROUCH_KNEE, extended: float = EXTENDED_KNEE,
                    landing: tuple[float, float, float] | None = None) -> float:
     """The largest predicted axle apex (m) of a knee stroke within the motors' limits."""
-    landing = landing or upright_posture(model.params, BALANCE_KNEE)
+    instance("model", model, RollingStance)
+    motors = tuple(sequence_items("motors", motors, 3))
+    for i, m in enumerate(motors):
+        instance(f"motors[{i}]", m, Motor)
+    crouch, extended = finite("crouch", crouch), finite("extended", extended)
+    if landing is None:
+        landing = upright_posture(model.params, BALANCE_KNEE)
+    else:
+        pitches = real_array("landing", landing, (3,))
+        if not np.all(np.isfinite(pitches)):
+            raise InvalidParameterError("landing", landing, "three finite pitches (rad)")
+        landing = (float(pitches[0]), float(pitches[1]), float(pitches[2]))
     return _shortest_stroke(
         lambda T: _stroke_prediction(model, motors, crouch, extended, landing, T))[1]
 
