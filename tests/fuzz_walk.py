@@ -6,9 +6,12 @@ becomes a :class:`fuzz_api.Target` with a valid call built from its signature
 (:func:`baseline`): a hand-written call of :data:`fuzz_api.TARGETS` when there is one, else
 every parameter's default, and for a parameter without one a value of its annotation (a
 number, a flag, an instance of a ``reorient`` class from :data:`FACTORIES`, the class's
-``default()`` or its own baseline). Each argument's domain of bad values is the kind of its
-annotation (:func:`kind_of`: a real, an optional real, an integer, a flag, a choice, an object,
-a callable, an array of the baseline's shape). A callable with no valid call found is
+``default()`` or its own baseline), or of its name (:data:`NAME_VALUES`, and by callable
+:data:`TARGET_VALUES`); a folder argument (:data:`PATHS`) is always a fresh temporary folder,
+so nothing is written in the working tree. Each argument's domain of bad values is the kind of
+its annotation (:func:`kind_of`: a real, an optional real, an integer, a flag, a choice, an
+object, a callable, a path, an array of the baseline's shape, a sequence of reals of any
+length). A callable with no valid call found is
 *unbuilt* (listed with why, not counted); one whose valid call is slow is fuzzed by
 ``tools/fuzz_counts.py --walk`` only.
 
