@@ -360,10 +360,21 @@ KERNEL_MODULES = ("reorient.rotations", "reorient.rotation_kernels", "reorient.m
 QUATERNION = ("reorient.rotations.quat_rate", "reorient.rotations.quat_to_matrix")
 
 
+_SCRATCH: list[Any] = []
+
+
+def _scratch() -> str:
+    """A new empty folder inside this process's temporary folder (removed when it exits)."""
+    import tempfile
+
+    if not _SCRATCH:
+        _SCRATCH.append(tempfile.TemporaryDirectory(prefix="fuzz_walk_"))
+    return tempfile.mkdtemp(dir=_SCRATCH[0].name)
+
+
 def _value_for(tp: Any, name: str, depth: int) -> object:
     if name in PATHS:
-        import tempfile
-        return tempfile.mkdtemp(prefix="fuzz_walk_")
+        return _scratch()
     if name in NAME_VALUES:
         return NAME_VALUES[name]()
     for m in _members(tp):
