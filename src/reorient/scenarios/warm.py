@@ -161,6 +161,11 @@ def ensure_compiled(processes: int | None = None) -> CompileReport | None:
     """:func:`compile_kernels` unless it already ran to the end for these kernel sources (the
     cache folder holds its :data:`STAMP`); what the sweeps' process and Dask workers rely on,
     so that they load the kernels instead of each compiling them at once. None: nothing to do."""
+    from reorient._validate import integer
+    from reorient.errors import InvalidParameterError
+
+    if processes is not None and integer("processes", processes) < 1:  # checked if nothing runs too
+        raise InvalidParameterError("processes", processes, "a whole number >= 1")
     return None if (cache_folder() / STAMP).is_file() else compile_kernels(processes)
 
 
