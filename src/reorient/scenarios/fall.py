@@ -304,6 +304,7 @@ def fall_step(options: FallOptions) -> float:
     :data:`DEFAULT_STEP` (or the control period if shorter) halved until every stop resolves
     (:func:`~reorient.models.stops.resolving_step`, ``omega_n dt <=``
     :data:`~reorient.models.stops.STOP_ACCURACY`)."""
+    instance("options", options, FallOptions)
     if options.dt is not None:
         return options.dt
     stops = _kit(options.robot).parts()[2]
