@@ -38,12 +38,16 @@ KERNEL_MODULES = (
     "constants.py",
     "control/attitude.py",
     "control/qp.py",
+    "control/qp2.py",
+    "control/qp_table.py",
     "control/qpsolve.py",
+    "control/shape_pd.py",
     "models/floating_kernel.py",
     "models/planar.py",
     "models/tree_kernel.py",
     "rotation_kernels.py",
     "sim/batch_kernels.py",
+    "sim/compose.py",
     "sim/floating_loop.py",
 )
 
