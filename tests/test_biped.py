@@ -24,6 +24,7 @@ from reorient.models.biped import (
     floating_mass_matrix,
 )
 from reorient.sim.core import simulate
+from support import pinocchio_model
 
 TOL = 1e-10
 PARAM_NAMES = ("m1", "m2", "m3", "l1", "l2", "l3", "x1c", "x2c", "I1", "I2", "I3")
@@ -230,29 +231,6 @@ def test_printed_G_is_the_transpose_of_the_matrix_multiplying_a(rng: np.random.G
 # Pinocchio: the same chain on planar base joints (PX, PY, RZ), links along local +y
 
 
-def pinocchio_model(p: BipedParams, wheel: WheelParams | None, g: float) -> pin.Model:
-    model = pin.Model()
-    model.gravity = pin.Motion(np.array([0.0, -g, 0.0]), np.zeros(3))
-    parent = 0
-    for k, joint in enumerate((pin.JointModelPX(), pin.JointModelPY(), pin.JointModelRZ())):
-        parent = model.addJoint(parent, joint, pin.SE3.Identity(), f"base_{k}")
-    if wheel is not None:
-        model.appendBodyToJoint(parent, pin.Inertia(wheel.mass, np.zeros(3),
-                                                    np.diag([1.0, 1.0, wheel.inertia])),
-                                pin.SE3.Identity())
-    offset = 0.0
-    for k, (m, c, inertia, length) in enumerate([(p.m1, p.x1c, p.I1, p.l1),
-                                                 (p.m2, p.x2c, p.I2, p.l2),
-                                                 (p.m3, p.l3, p.I3, 0.0)]):
-        parent = model.addJoint(parent, pin.JointModelRZ(),
-                                pin.SE3(np.eye(3), np.array([0.0, offset, 0.0])), f"j{k + 1}")
-        model.appendBodyToJoint(parent, pin.Inertia(m, np.array([0.0, c, 0.0]),
-                                                    np.diag([1.0, 1.0, inertia])),
-                                pin.SE3.Identity())
-        offset = length
-    return model
-
-
 def _pin_state(s: dict, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     qf = np.concatenate([rng.uniform(-1, 1, 2), [s["theta0"]], s["q"]])
     vf = np.concatenate([rng.uniform(-2, 2, 2), [s["theta0_dot"]], s["q_dot"]])
@@ -332,7 +310,8 @@ def test_momentum_map_agrees_with_the_general_reduced_multibody_model(
         rng: np.random.Generator) -> None:
     """The angular row against ``reorient.models.multibody.ReducedMultibody`` on the same
     chain under a free flyer (3-D, pitch about z): ``A_theta0 = A[2, 2]``, ``A_q = B[2]``."""
-    multibody = pytest.importorskip("reorient.models.multibody")
+    from reorient.models import multibody
+
     for _ in range(5):
         p, wheel = random_params(rng), _random_wheel(rng)
         model = pin.Model()

@@ -25,7 +25,7 @@ from reorient.scenarios.biped import (
     flight_correction,
     stance_demo,
 )
-from test_biped import pinocchio_model
+from support import pinocchio_model
 
 
 @pytest.fixture(scope="module")

@@ -14,39 +14,23 @@ import numpy as np
 import pytest
 
 from reorient.models.biped import BipedParams, FlightModel, WheelParams, centroidal_momentum_map
-from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.limbs import LimbAssemblage
-from reorient.models.planar import PlanarTwoBody
 from reorient.robot import RobotSpec, builders
-from reorient.robot.tail2 import TwoAxisTail, TwoAxisTailParams, two_axis_tail
 from reorient.sim.core import simulate
 from reorient.sim.mujoco import FloatingTree, floating_rollout
+from support import ALL, PLANAR_CASES, THREE_D
 
 #: exact algebra through two independent routes (relative to the largest entry)
 EXACT = 1e-12
 #: MuJoCo vs Pinocchio ABA over a 0.5 s RK4 run (same step, same held inputs)
 ENGINE = 1e-10
 
-PLANAR = {
-    "point_mass_tail": PlanarTwoBody.point_mass_tail(30.0, 2.0, 1.5, 0.4, 0.4),
-    "tail_at_com": PlanarTwoBody.tail_at_com(30.0, 2.0, 1.5, 0.4),
-    "offset_wheel": PlanarTwoBody.offset_wheel(30.0, 2.0, 1.5, 0.24, 0.4),
-    "beanie": PlanarTwoBody.beanie(30.0, 2.0, 1.5, 0.24),
-    "general": PlanarTwoBody(5.0, 0.3, 0.8, 0.02, 0.15, 0.35),
-}
 LIMBS = {
     "four_legs": LimbAssemblage(30.0, 2.0, [0.4, 0.4, -0.4, -0.4], [0.2] * 4, [1.0] * 4,
                                 [0.375] * 4, [0.375 * 0.16 / 12] * 4),
     "uneven": LimbAssemblage(2.0, 0.05, [0.1, -0.15, 0.05], [0.1, 0.2, 0.12], [1.0, -1.0, 1.0],
                              [0.1, 0.2, 0.15], [1e-4, 0.0, 2e-4]),
 }
-
-
-def _analytic_planar(m: PlanarTwoBody) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
-    def terms(phi: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        M = m.mass_matrix(phi[0])  # seed 001 eq. (1): H = M00 theta_dot + M01 q_dot
-        return np.array([M[0, 0]]), np.array([M[0, 1]])
-    return terms
 
 
 def _analytic_limbs(m: LimbAssemblage) -> Callable[[np.ndarray], tuple[np.ndarray, np.ndarray]]:
@@ -65,7 +49,6 @@ def _analytic_biped(p: BipedParams, w: WheelParams
     return terms
 
 
-PLANAR_CASES = [(f"planar-{k}", builders.planar(m), _analytic_planar(m)) for k, m in PLANAR.items()]
 PLANAR_CASES += [(f"limbs-{k}", builders.limbs(m), _analytic_limbs(m)) for k, m in LIMBS.items()]
 PLANAR_CASES.append(("biped", builders.biped(), _analytic_biped(BipedParams.default(),
                                                                  WheelParams.default())))
@@ -98,14 +81,6 @@ def test_biped_joint_inertia_matches_the_flight_model():
         assert np.allclose(red.joint_inertia(q), M_r, rtol=0, atol=EXACT * abs(M_r).max())
 
 
-THREE_D = [
-    ("hybrid", builders.hybrid(HybridParams.default()), HybridTailWheel(HybridParams.default())),
-    ("hybrid-independent", builders.hybrid(HybridParams.default(), independent_wheels=True),
-     HybridTailWheel(HybridParams.default(), independent_wheels=True)),
-    ("two-axis-tail", two_axis_tail(TwoAxisTailParams()), TwoAxisTail(TwoAxisTailParams())),
-]
-
-
 @pytest.mark.parametrize(("name", "spec", "model"), THREE_D, ids=[c[0] for c in THREE_D])
 def test_3d_families_match_pinocchio(name, spec, model):
     # the whole locked inertia [[A, B], [B^T, C]], hence J, M_red, body rates
@@ -119,9 +94,6 @@ def test_3d_families_match_pinocchio(name, spec, model):
         theta = rng.uniform(-1.0, 1.0, 3)
         J = model.jacobian(theta, phi)
         assert np.allclose(red.jacobian(theta, phi), J, rtol=0, atol=EXACT * abs(J).max())
-
-
-ALL = [(c[0], c[1]) for c in PLANAR_CASES] + [(c[0], c[1]) for c in THREE_D]
 
 
 @pytest.mark.parametrize(("name", "spec"), ALL, ids=[c[0] for c in ALL])

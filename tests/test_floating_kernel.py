@@ -34,8 +34,7 @@ from reorient.models.multibody import FloatingBaseDynamics
 from reorient.models.tree_kernel import TreeArrays
 from reorient.robot import RobotSpec, builders
 from reorient.robot.tail2 import two_axis_tail
-from test_robot_real import CASES, ROBOTS
-from test_robot_tree import APPENDAGES, HELD, TREE
+from support import APPENDAGES, CASES, HELD, ROBOTS, TREE
 
 #: two exact routes to the same accelerations (relative to the largest entry of each block;
 #: measured 1.5e-14 at most, Solo12; 9e-16 for the coupled groups)

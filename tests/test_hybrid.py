@@ -24,13 +24,7 @@ from reorient.models.multibody import FloatingBaseDynamics, ReducedMultibody
 from reorient.robot import builders
 from reorient.rotations import euler_to_matrix, matrix_to_euler, quat_to_matrix, rot_x
 from reorient.sim.core import simulate
-
-
-def physical_moments(rng: np.random.Generator, lo: float, hi: float) -> np.ndarray:
-    """Principal moments of a real body: two in [lo, hi], the third obeying the triangle
-    inequality ``|a - b| <= c <= a + b``."""
-    a, b = rng.uniform(lo, hi, 2)
-    return rng.permutation([a, b, rng.uniform(abs(a - b), a + b)])
+from support import physical_moments
 
 
 def random_params(rng: np.random.Generator) -> HybridParams:

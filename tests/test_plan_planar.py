@@ -21,8 +21,6 @@ from reorient.plan import PlanarTracker, minimum_energy, minimum_time, resimulat
 from reorient.plan.planar import FEASIBILITY_TOL, copper_loss, motor_band, planar_dynamics
 from reorient.sim.template import run_to_halt
 
-pytest.importorskip("casadi")
-
 WHEEL = PlanarTwoBody.beanie(5.0, 0.1, 0.5, 0.01)
 TAIL = machairas_quadruped()
 TAIL_MOTOR = Motor.from_output(20.0, 30.0)

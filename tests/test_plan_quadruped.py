@@ -12,8 +12,6 @@ from scipy.integrate import solve_ivp
 from reorient.plan.spatial import FEASIBILITY_TOL, shape_change
 from reorient.rotations import quat_rate, quat_to_matrix, rot_x, rotation_log
 
-pytest.importorskip("casadi")
-
 
 @pytest.mark.slow
 def test_go2_rolls_by_its_legs() -> None:

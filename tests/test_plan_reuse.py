@@ -6,11 +6,11 @@ from __future__ import annotations
 import dataclasses
 
 import numpy as np
-from tests.test_plan_spatial import falling_cat
 
 from reorient.plan.spatial import ShapeSpace, shape_change, shape_torque
 from reorient.robot.spec import Link
 from reorient.rotations import rot_x
+from support import falling_cat
 
 
 def test_equal_robots_share_one_space_by_content() -> None:

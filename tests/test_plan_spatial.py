@@ -12,36 +12,12 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from reorient.models.tree_kernel import locked_inertia
-from reorient.motor import Motor
 from reorient.plan.spatial import FEASIBILITY_TOL, ShapeSpace, shape_change, shape_cycles, shape_torque
 from reorient.plan.track import PlanReference
 from reorient.plan.tree import locked_blocks
-from reorient.robot.parts import AppendageGroup, Joint, Link
-from reorient.robot.spec import RobotSpec
 from reorient.rotations import matrix_to_euler, quat_rate, quat_to_matrix, rot_x, rotation_log
 from reorient.sim.core import simulate
-
-#: the cat's bend motors (N m, rad/s at the joint)
-CAT_MOTOR = Motor.from_output(2.0, 10.0)
-
-pytest.importorskip("casadi")
-
-
-def falling_cat(mass: float = 2.0, length: float = 0.3, radius: float = 0.05) -> RobotSpec:
-    """Two equal cylinders (axis x) joined at their ends by a 2-DOF bend joint (about y, then z;
-    no twist about the cylinders' axis), the classical falling-cat model."""
-    ia, it = 0.5 * mass * radius**2, mass * (3 * radius**2 + length**2) / 12
-    inertia = ((ia, 0, 0), (0, it, 0), (0, 0, it))
-    tiny = ((1e-9, 0, 0), (0, 1e-9, 0), (0, 0, 1e-9))
-    links = (Link("front", mass, (-length / 2, 0, 0), inertia), Link("mid", 1e-6, (0, 0, 0), tiny),
-             Link("rear", mass, (length / 2, 0, 0), inertia))
-    joints = (Joint("bend_y", "revolute", "front", "mid", axis=(0, 1, 0), lower=-1.2, upper=1.2,
-                    velocity=8.0, effort=5.0),
-              Joint("bend_z", "revolute", "mid", "rear", axis=(0, 0, 1), lower=-1.2, upper=1.2,
-                    velocity=8.0, effort=5.0))
-    return RobotSpec("cat", links, joints, "front",
-                     (AppendageGroup("bend_y", ("bend_y",), motor=CAT_MOTOR),
-                      AppendageGroup("bend_z", ("bend_z",), motor=CAT_MOTOR)))
+from support import CAT_MOTOR, falling_cat
 
 
 @pytest.fixture(scope="module")

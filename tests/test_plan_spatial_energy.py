@@ -9,7 +9,6 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
-from tests.test_plan_spatial import falling_cat
 
 from reorient.errors import InvalidParameterError
 from reorient.plan.spatial import (
@@ -23,8 +22,7 @@ from reorient.plan.spatial import (
 from reorient.robot.spec import RobotSpec
 from reorient.rotations import quat_rate, quat_to_matrix, rot_y, rotation_log
 from reorient.sim.core import simulate
-
-pytest.importorskip("casadi")
+from support import falling_cat
 
 #: the hybrid levelling's options (as tests/test_plan_spatial.py)
 LEVEL = {"free_yaw": True, "closed": False, "nodes": 30, "acceleration": 1e5}

@@ -7,10 +7,10 @@ import re
 
 import numpy as np
 import pytest
-from tests.test_plan_spatial import falling_cat
 
 from reorient.plan.spatial import shape_change
 from reorient.rotations import quat_to_matrix, rot_x
+from support import falling_cat
 
 KW = dict(closed=False, nodes=12, cycles=1, amplitude=0.6)
 

@@ -48,11 +48,16 @@ def test_unknown_names_and_mixed_kinds_on_one_axes_are_refused(traj):
 
 
 def test_closed_form_overlay_leaves_the_simulated_line_visible(traj):
-    ax = plot_trajectory(traj, names=["theta"], overlays={"closed form": traj.state("theta")})
+    # a closed form distinct from the run (half its body angle), so each line is checked
+    # against its own data, in degrees, not the one against the other
+    closed = 0.5 * traj.state("theta")
+    ax = plot_trajectory(traj, names=["theta"], overlays={"closed form": closed})
     simulated, overlay = ax.lines
     assert simulated.get_linewidth() > 2 * overlay.get_linewidth() * 0.99
     assert simulated.get_linestyle() == "-" and overlay.get_linestyle() != "-"
-    np.testing.assert_allclose(overlay.get_ydata(), simulated.get_ydata(), rtol=1e-15)
+    np.testing.assert_allclose(simulated.get_ydata(), traj.state("theta") * 180.0 / np.pi, rtol=1e-15)
+    np.testing.assert_allclose(overlay.get_ydata(), closed * 180.0 / np.pi, rtol=1e-15)
+    assert np.ptp(traj.state("theta")) > 0  # the two curves differ
     assert ax.get_ylabel() == "angle (deg)"
     plt.close("all")
 

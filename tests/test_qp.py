@@ -26,7 +26,7 @@ from reorient.errors import InfeasibleError, InvalidParameterError, SingularityE
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
-from test_hybrid import physical_moments
+from support import physical_moments, random_qp
 
 
 def _random_params(rng, isotropic_wheels: bool) -> HybridParams:
@@ -138,30 +138,11 @@ def _n_active(G, g, u):
     return int(np.sum(np.abs(G @ u - g) < 1e-9 * (1 + np.abs(g))))
 
 
-def _random_qp(rng):
-    L = rng.normal(size=(2, 2))
-    H = L @ L.T + 0.05 * np.eye(2)
-    f = rng.normal(size=2) * rng.choice([0.1, 3.0, 30.0])
-    z = rng.normal(size=2)
-    ang = rng.uniform(0, np.pi, 2)
-    normals = np.array([[1.0, 0.0], [0.0, 1.0], *np.column_stack([np.cos(ang), np.sin(ang)])])
-    x = normals @ z
-    width = rng.uniform(0.01, 2.0, 4) * rng.choice([1.0, 30.0])
-    lo, hi = x - width * rng.uniform(0, 1, 4), x + width * rng.uniform(0, 1, 4)
-    if rng.uniform() < 0.3:  # symmetric bounds (rate limits): lo = -hi
-        hi = np.abs(x) + width * rng.uniform(0, 1, 4)
-        lo = -hi
-    rows = tuple((float(n[0]), float(n[1]), float(a), float(b))
-                 for n, a, b in zip(normals, lo, hi, strict=True))
-    G = np.vstack([normals, -normals])
-    return H, f, G, np.concatenate([hi, -lo]), rows
-
-
 def test_solver_matches_exhaustive_enumeration_and_qpsolvers(rng):
     # every instance is feasible by construction; each reference must find an optimum
     counts = {0: 0, 1: 0, 2: 0}
     for _ in range(500):
-        H, f, G, g, rows = _random_qp(rng)
+        H, f, G, g, rows = random_qp(rng)
         u = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))
         ref = _exhaustive(H, f, G, g)
         assert ref is not None
@@ -171,7 +152,7 @@ def test_solver_matches_exhaustive_enumeration_and_qpsolvers(rng):
     # worse-conditioned instances and sometimes gives up (None), so it is a looser third opinion
     daqp_counts, n_prox = {0: 0, 1: 0, 2: 0}, 0
     for _ in range(60):
-        H, f, G, g, rows = _random_qp(rng)
+        H, f, G, g, rows = random_qp(rng)
         u = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))
         ref = qpsolvers.solve_qp(H, f, G, g, solver="daqp")
         assert ref is not None

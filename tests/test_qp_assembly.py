@@ -37,7 +37,7 @@ from reorient.control.qp import ReorientationQP, reference_rate
 from reorient.models.hybrid import N_WHEELS, HybridParams, HybridTailWheel
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
-from test_hybrid import physical_moments
+from support import physical_moments
 
 #: relative agreement of the compiled assembly with the twin (the fitted mass table is exact
 #: to ~1e-13; the twin solves with LAPACK)

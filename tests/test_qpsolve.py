@@ -29,7 +29,7 @@ from reorient.control.qpsolve import (
     work_sizes,
 )
 from reorient.errors import InfeasibleError, InvalidParameterError, ReorientError
-from test_qp import _random_qp
+from support import random_qp
 
 #: feasibility / sign tolerance of the enumeration (relative to the data)
 ENUM_TOL = 1e-9
@@ -225,7 +225,7 @@ def test_matches_daqp_up_to_12_variables(rng):
 def test_matches_exact_two_variable_kernel(rng):
     # solve_qp2's rows: four two-sided constraints with unit normals, rows 0 and 1 the boxes
     for _ in range(300):
-        H, f, _, _, rows = _random_qp(rng)
+        H, f, _, _, rows = random_qp(rng)
         R = np.array(rows)
         assert np.array_equal(R[:2, :2], np.eye(2))
         ref = np.array(solve_qp2(H[0, 0], H[0, 1], H[1, 1], f[0], f[1], rows))

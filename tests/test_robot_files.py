@@ -34,7 +34,7 @@ from reorient.scenarios.fall import (
     release_shape,
 )
 from reorient.scenarios.files import ScenarioFileError, builtin, loads
-from test_robot_tree import pinocchio_matrices
+from support import pinocchio_matrices
 
 ROBOTS = Path(str(distribution("example-robot-data").locate_file(
     "cmeel.prefix/share/example-robot-data/robots")))

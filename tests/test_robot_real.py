@@ -12,8 +12,6 @@ bolted to the world.
 from __future__ import annotations
 
 import math
-from importlib.metadata import distribution
-from pathlib import Path
 
 import mujoco
 import numpy as np
@@ -21,22 +19,11 @@ import pinocchio as pin
 import pytest
 
 from reorient.robot import ROOT_JOINT, DescriptionWarning, FixedBaseError, RobotSpec
-from test_robot_tree import mujoco_matrices, pinocchio_matrices, welded_inertia
+from support import CASES, ROBOTS, mujoco_matrices, pinocchio_matrices, welded_inertia
 
-ROBOTS = Path(str(distribution("example-robot-data").locate_file(
-    "cmeel.prefix/share/example-robot-data/robots")))
 #: exact algebra through two parsers and two engines, relative to the largest entry of A
 #: (measured 2e-14: Talos against MuJoCo; 6e-16 against Pinocchio)
 ALGEBRA_RTOL = 1e-12
-
-#: (URDF, appendage groups): legs, a mimic-jointed gripper, joints driven in pairs
-CASES = {
-    "solo12": ("solo_description/robots/solo12.urdf", ["FL_HAA", ("FL_HFE", "FR_HFE"), "HR_KFE"]),
-    "talos": ("talos_data/robots/talos_full_v2.urdf",
-              ["gripper_left_joint", "arm_left_4_joint", ("leg_left_4_joint", "leg_right_4_joint")]),
-    "g1": ("g1_description/urdf/g1_29dof_rev_1_0.urdf",
-           ["left_shoulder_pitch_joint", ("left_knee_joint", "right_knee_joint"), "waist_yaw_joint"]),
-}
 
 
 @pytest.fixture(scope="module", params=sorted(CASES))

@@ -21,8 +21,24 @@ from reorient.errors import InvalidParameterError
 from reorient.models.multibody import MissingJointError
 from reorient.motor import Motor
 from reorient.robot import INERTIA_FLOOR, ROOT_JOINT, FixedBaseError, RobotSpec
-from reorient.robot.parts import rpy_matrix
 from reorient.rotations import euler_rate_map, quat_to_matrix
+from support import (
+    APPENDAGES,
+    HELD,
+    TREE,
+    group_angles,
+    mujoco_matrices,
+    pinocchio_matrices,
+    tree_urdf,
+    urdf_joint,
+    welded_inertia,
+)
+
+
+@pytest.fixture(scope="module")
+def spec() -> RobotSpec:
+    return RobotSpec.from_urdf(TREE, appendages=APPENDAGES, held=HELD)
+
 
 #: exact algebra through two parsers and two engines (measured 9e-16)
 ALGEBRA_TOL = 1e-12
@@ -32,69 +48,8 @@ ALGEBRA_TOL = 1e-12
 MIMIC_TOL = 1e-9
 
 
-def _inertial(mass: float, xyz: str, rpy: str, moments: tuple[float, ...]) -> str:
-    """``<inertial>`` with ``moments = (ixx, ixy, ixz, iyy, iyz, izz)`` in the frame ``rpy``."""
-    keys = ("ixx", "ixy", "ixz", "iyy", "iyz", "izz")
-    entries = " ".join(f'{k}="{v}"' for k, v in zip(keys, moments, strict=True))
-    return (f'<inertial><origin xyz="{xyz}" rpy="{rpy}"/><mass value="{mass}"/>'
-            f"<inertia {entries}/></inertial>")
-
-
-def _joint(name: str, kind: str, parent: str, child: str, xyz: str, rpy: str, axis: str,
-           extra: str = "") -> str:
-    limit = ('<limit lower="-2.5" upper="2.5" effort="7" velocity="30"/>'
-             if kind in ("revolute", "prismatic") else "")
-    return (f'<joint name="{name}" type="{kind}"><origin xyz="{xyz}" rpy="{rpy}"/>'
-            f'<parent link="{parent}"/><child link="{child}"/><axis xyz="{axis}"/>{limit}{extra}'
-            "</joint>")
-
-
-def tree_urdf(l2_inertial: bool = True) -> str:
-    """Chain zeta -> eta -> theta and branch alpha -> beta; document order is not Pinocchio's.
-    Without ``l2_inertial`` the link ``l2`` (between ``eta`` and ``theta``) is massless."""
-    l2 = _inertial(0.3, "0 0.05 0.02", "0 0 0", (0.001, 0, 0, 0.0012, 0, 0.0015)) if l2_inertial else ""
-    return "\n".join([
-        '<robot name="tree">',
-        '<link name="torso">' + _inertial(2.0, "0.01 -0.02 0.03", "0 0 0",
-                                          (0.05, 0.002, -0.001, 0.04, 0.003, 0.03)) + "</link>",
-        '<link name="l1">' + _inertial(0.4, "0.1 0 0", "0.3 -0.2 0.5", (0.002, 0, 0, 0.003, 0, 0.004))
-        + "</link>",
-        f'<link name="l2">{l2}</link>',
-        '<link name="l3">' + _inertial(0.2, "0.02 0 0", "0 0 0", (0.0004, 0.0001, 0, 0.0005, 0, 0.0006))
-        + "</link>",
-        '<link name="b1">' + _inertial(0.5, "0 0 -0.1", "0.1 0.2 0.3", (0.003, 0, 0, 0.0035, 0, 0.002))
-        + "</link>",
-        '<link name="b2">' + _inertial(0.25, "0 0 -0.08", "0 0 0", (0.001, 0, 0, 0.001, 0, 0.0005))
-        + "</link>",
-        '<link name="sensor">' + _inertial(0.1, "0.01 0.01 0", "0 0 0", (1e-4, 0, 0, 1e-4, 0, 1e-4))
-        + "</link>",
-        '<link name="frame"/>',
-        _joint("zeta", "revolute", "torso", "l1", "0.2 0.1 0", "0.1 0.2 -0.3", "0 0 1"),
-        _joint("eta", "continuous", "l1", "l2", "0.15 0 0.02", "-0.4 0.1 0.2", "0 1 0"),
-        _joint("theta", "prismatic", "l2", "l3", "0 0.1 0", "0.2 0 0.1", "1 1 0"),
-        _joint("alpha", "revolute", "torso", "b1", "-0.2 0 0.05", "0 0.3 0", "1 0 0"),
-        _joint("mount", "fixed", "torso", "sensor", "0 0 0.2", "0.5 0.5 0.5", "0 0 0"),
-        _joint("beta", "revolute", "b1", "b2", "0 0 -0.2", "0.2 0 0", "0 1 0",
-               '<mimic joint="alpha" multiplier="-0.5" offset="0.1"/>'),
-        _joint("frame_joint", "fixed", "sensor", "frame", "0.1 0 0", "0 0 1", "0 0 1"),
-        '<transmission name="t1"><type>SimpleTransmission</type><joint name="zeta">'
-        "<hardwareInterface>EffortJointInterface</hardwareInterface></joint>"
-        '<actuator name="m1"><mechanicalReduction>50</mechanicalReduction></actuator></transmission>',
-        '<gazebo reference="l1"><joint name="ghost"/><material>Gazebo/Red</material></gazebo>',
-        "</robot>",
-    ])
-
-
-TREE = tree_urdf()
 #: Pinocchio's order: torso's children by joint name (alpha < mount < zeta), depth first
 PINOCCHIO_ORDER = ("alpha", "beta", "zeta", "eta", "theta")
-APPENDAGES = ["alpha", "eta", "theta"]
-HELD = {"zeta": 0.4}
-
-
-@pytest.fixture(scope="module")
-def spec() -> RobotSpec:
-    return RobotSpec.from_urdf(TREE, appendages=APPENDAGES, held=HELD)
 
 
 @pytest.fixture(scope="module")
@@ -153,74 +108,12 @@ def test_masses_and_inertias_match_pinocchio(spec, full_model):
     assert spec.link("frame").mass == 0.0 and not np.any(spec.link("frame").inertia_matrix)
 
 
-def welded_inertia(spec: RobotSpec, link: str) -> tuple[float, np.ndarray, np.ndarray]:
-    """Mass, CoM and inertia about the CoM (link axes) of ``link`` and everything welded to
-    it by fixed joints: ``I_O = sum R I_k R^T + m_k (|p_k|^2 1 - p_k p_k^T)``."""
-    parts = []
-
-    def walk(name: str, R: np.ndarray, p: np.ndarray) -> None:
-        x = spec.link(name)
-        parts.append((x.mass, p + R @ np.array(x.com), R @ x.inertia_matrix @ R.T))
-        for j in spec.joints:
-            if j.parent == name and j.type == "fixed":
-                walk(j.child, R @ rpy_matrix(j.rpy), p + R @ np.array(j.xyz))
-
-    walk(link, np.eye(3), np.zeros(3))
-    m = sum(k[0] for k in parts)
-    c = sum(k[0] * k[1] for k in parts) / m
-    I = sum(k[2] + k[0] * (np.dot(k[1] - c, k[1] - c) * np.eye(3)
-                           - np.outer(k[1] - c, k[1] - c)) for k in parts)
-    return m, c, I
-
-
 def test_urdf_round_trips(spec):
     text = spec.to_urdf()
     assert RobotSpec.from_urdf(text, appendages=APPENDAGES, held=HELD) == spec
     assert RobotSpec.from_urdf(text, appendages=APPENDAGES, held=dict(spec.held)) == spec
     again = pin.buildModelFromXML(text, pin.JointModelFreeFlyer())
     assert tuple(again.names)[2:] == PINOCCHIO_ORDER
-
-
-def group_angles(spec: RobotSpec, phi: np.ndarray) -> dict[str, float]:
-    """Every moving joint's value: ``ratio * phi + offset`` in the groups, held otherwise."""
-    out = dict(spec.held)
-    for g, p in zip(spec.appendages, phi, strict=True):
-        for n, r, o in zip(g.joints, g.ratios, g.offsets, strict=True):
-            out[n] = r * p + o
-    return out
-
-
-def pinocchio_matrices(model: pin.Model, spec: RobotSpec, phi: np.ndarray
-                       ) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, B)`` from the centroidal map of the *full* model (no joint locked): the angular
-    rows, group columns summed with their ratios."""
-    q = pin.neutral(model)
-    for n, value in group_angles(spec, phi).items():
-        j = model.joints[model.getJointId(n)]
-        q[j.idx_q:j.idx_q + j.nq] = [value] if j.nq == 1 else [math.cos(value), math.sin(value)]
-    Ag = pin.computeCentroidalMap(model, model.createData(), q)
-    B = np.column_stack([sum(r * Ag[3:6, model.joints[model.getJointId(n)].idx_v]
-                             for n, r in zip(g.joints, g.ratios, strict=True))
-                         for g in spec.appendages])
-    return Ag[3:6, 3:6], B
-
-
-def mujoco_matrices(mj: mujoco.MjModel, spec: RobotSpec, phi: np.ndarray
-                    ) -> tuple[np.ndarray, np.ndarray]:
-    """``(A, B)`` from MuJoCo's ``mj_angmomMat`` (about the subtree CoM, world axes = body axes
-    at the identity attitude), group columns summed with their ratios."""
-    data = mujoco.MjData(mj)
-    data.qpos[3] = 1.0
-    angles = group_angles(spec, phi)
-    for n in spec.driven_joints:
-        data.qpos[mj.joint(n).qposadr[0]] = angles[n]
-    mujoco.mj_forward(mj, data)
-    H = np.zeros((3, mj.nv))
-    mujoco.mj_angmomMat(mj, data, H, mj.body(spec.root).id)
-    B = np.column_stack([sum(r * H[:, mj.joint(n).dofadr[0]]
-                             for n, r in zip(g.joints, g.ratios, strict=True))
-                         for g in spec.appendages])
-    return H[:, 3:6], B
 
 
 def test_reduced_momentum_matrices_match_pinocchio_and_mujoco(spec, full_model, rng):
@@ -400,7 +293,7 @@ def test_held_values_are_checked_against_limits():
 
 def test_fixed_base_urdf_is_refused():
     bolted = TREE.replace('<robot name="tree">', '<robot name="tree"><link name="world"/>'
-                          + _joint("anchor", "fixed", "world", "torso", "0 0 1", "0 0 0", "1 0 0"))
+                          + urdf_joint("anchor", "fixed", "world", "torso", "0 0 1", "0 0 0", "1 0 0"))
     with pytest.raises(FixedBaseError, match=r"'world'.*cannot reorient in flight"):
         RobotSpec.from_urdf(bolted, appendages=["eta"])
 

@@ -232,9 +232,9 @@ def test_fall_monte_carlo_is_a_sweep_and_success_is_the_touchdown(tmp_path):
 
 
 def test_a_scenario_file_and_nested_key_paths(tmp_path):
-    files = pytest.importorskip("reorient.scenarios.files")
-    if "quadruped-tail" not in files.builtin():
-        pytest.skip("no built-in planar scenario file")
+    from reorient.scenarios import files
+
+    assert "quadruped-tail" in files.builtin()
     spec = SweepSpec.from_mapping({"scenario": "quadruped-tail", "method": "grid", "chunk": 1,
                                    "fixed": {"validate": False, "settle": 0.0},
                                    "parameters": {"model.appendage_mass": {"values": [1.0, 2.0]}}})
@@ -268,9 +268,9 @@ def test_cli_runs_a_spec_to_a_parquet_dataset(tmp_path):
 
 
 def test_fall_parameter_uncertainty_reaches_the_robot():
-    files = pytest.importorskip("reorient.scenarios.files")
-    if "hybrid-fall" not in files.builtin():
-        pytest.skip("no built-in hybrid fall file")
+    from reorient.scenarios import files
+
+    assert "hybrid-fall" in files.builtin()
     from reorient.sweep.montecarlo import fall_releases
 
     spec = fall_releases(4, seed=2, scenario="hybrid-fall", uncertainty={

@@ -34,9 +34,7 @@ from reorient.models.tree_kernel import (
     tree_arrays,
 )
 from reorient.robot import RobotSpec
-from test_builders import ALL
-from test_robot_real import CASES, ROBOTS
-from test_robot_tree import APPENDAGES, HELD, TREE, mujoco_matrices
+from support import ALL, APPENDAGES, CASES, HELD, ROBOTS, TREE, mujoco_matrices
 
 #: exact algebra through two independent routes (relative to the largest entry of M)
 EXACT = 1e-12
