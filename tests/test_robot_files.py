@@ -250,6 +250,27 @@ def test_placeholder_limits_read_as_the_urdf_world_reads_them(tmp_path):
         spec.appendages[1].urdf_limits({j.name: j for j in spec.joints})
 
 
+def test_an_exporters_round_limits_are_placeholders_named_with_the_key_to_set():
+    """effort x velocity >= 1e5 W (a 25 kW joint) is no robot's joint: Solo12's effort="1000"
+    velocity="1000" on all twelve joints is read as unknown, with one warning naming them and
+    the keys to set; a real 1e4 W joint (100 N m, 100 rad/s) is kept."""
+    from reorient.robot.urdf import PLACEHOLDER_POWER
+
+    with pytest.warns(DescriptionWarning, match=r"urdf joints 'FL_HAA', 'FL_HFE', 'FL_KFE', "
+                      r"'FR_HAA' and 8 more: effort x velocity >= 100000 W.*placeholders.*"
+                      r"\[motors.<group>\] stall_torque and no_load_speed"):
+        solo = RobotSpec.from_urdf(ROBOTS / "solo_description/robots/solo12.urdf",
+                                   appendages=["FL_HAA"])
+    assert all(j.effort == j.velocity == math.inf for j in solo.joints if j.type != "fixed")
+    with pytest.raises(InvalidParameterError, match=r"joint 'FL_HAA'.*known <limit"):
+        solo.appendages[0].urdf_limits({j.name: j for j in solo.joints})
+    real = PLACEHOLDERS.replace('effort="3" velocity="0"', 'effort="100" velocity="100"')
+    with warnings.catch_warnings():
+        warnings.simplefilter("error", DescriptionWarning)
+        kept = RobotSpec.from_urdf(real).joint("swing")
+    assert (kept.effort, kept.velocity) == (100.0, 100.0) and 100.0 * 100.0 < PLACEHOLDER_POWER
+
+
 def test_urdf_group_motor_sums_the_efforts_along_the_ratios(tmp_path):
     # A1's four thighs as one group: four 33.5 N m joints give the coordinate 134 N m
     toml = f"""
@@ -312,7 +333,10 @@ FLAP_TAIL = f"""<robot name="flap_tail">
 
 
 #: a mimic follower off its leader in MuJoCo through a fall: its joint equality leaks 1e-4 of
-#: the load (robot.mjcf, "Mimic joints"; measured 1.84e-8 rad on the flap-and-tail toy)
+#: the load (robot.mjcf, "Mimic joints"; measured 1.84e-8 rad on the flap-and-tail toy at 1 ms,
+#: 3.5e-9 at 0.5 ms, 1.2e-9 at 0.25 ms, 2.6e-10 at 0.125 ms: solimp is capped at MuJoCo's
+#: mjMAXIMP = 0.9999, and omega_n dt = 2 is the stiffest reference measured best (1: 4.4e-8,
+#: 1.5: 2.3e-8, 2.25: 1.8e-8, 2.5: 2.3e-8 at 1 ms))
 MUJOCO_MIMIC_TOL = 5e-8
 
 
@@ -370,6 +394,16 @@ def test_mimic_follower_stays_on_its_leader_through_a_fall_in_both_engines(engin
     engine_mj._advance = recording
     twin = floating_rollout(engine_mj, s.controller("all"), s.x0, s.flight_time, s.dt, s.control_period)
     assert worst[0] < MUJOCO_MIMIC_TOL, worst[0]
+    if engine == "compiled":  # MuJoCo's leak shrinks with its step: 1e-9 rad at an eighth of it
+        fine = fall_setup(spec, height=0.5, configurations=("all",), dt=s.dt / 8)
+        engine_mj = FloatingTree(spec.to_mjcf(fine.dt, stops=fine.stops or False),
+                                 spec.plant_joints)
+        flap, lead = engine_mj.model.joint("flap"), engine_mj.model.joint("boom")
+        worst[0], advance = 0.0, engine_mj._advance
+        engine_mj._advance = recording
+        floating_rollout(engine_mj, fine.controller("all"), fine.x0, fine.flight_time, fine.dt,
+                         fine.control_period)
+        assert worst[0] < 1e-9, worst[0]
     R_ours = quat_to_matrix(s.plant.layout.block(run.trajectory.x[-1], "quat"))
     R_mj = quat_to_matrix(s.plant.layout.block(twin.x[-1], "quat"))
     assert math.degrees(np.linalg.norm(rotation_log(R_ours.T @ R_mj))) < 0.01
@@ -448,14 +482,9 @@ def test_every_example_robot_loads_or_is_refused_for_a_stated_reason():
     assert len(loaded) == 69 - len(REFUSED) == 52
     shorter = {c.name for c in loaded if c.refused_at_default}
     # a stop holding a strong motor on a light link needs a shorter step (refused at 1 ms): the
-    # Allegro fingers, and the robots whose URDF efforts are 1000 N m placeholders
+    # Allegro fingers (the 1000 N m placeholders of ODRI's files are unknown: a user motor)
     assert shorter == {"allegro_hand_description/urdf/allegro_left_hand.urdf",
-                            "allegro_hand_description/urdf/allegro_right_hand.urdf",
-                            "bolt_description/robots/bolt.urdf",
-                            "finger_edu_description/robots/finger_edu.urdf",
-                            "quadruped_description/urdf/quadruped.urdf",
-                            "solo_description/robots/solo.urdf",
-                            "solo_description/robots/solo12.urdf"}, shorter
+                       "allegro_hand_description/urdf/allegro_right_hand.urdf"}, shorter
     for c in loaded:  # every fall starts within the joints' limits
         s = fall_setup(c.spec, configurations=("all",), dt=c.dt)
         _, q0, _, _ = s.plant.split(s.x0)
@@ -608,3 +637,43 @@ def test_the_drift_guard_measures_against_the_momentum_the_motion_moves():
     assert run.trajectory.relative_drift() == pytest.approx(
         run.trajectory.momentum_drift() / legs_momentum, rel=1e-9)
     assert run.trajectory.drift_tol == FALL_DRIFT_TOL
+
+
+def test_balance_inertia_takes_a_broken_file_as_mujoco_does(tmp_path):
+    """Romeo's small file has two moving links whose positive principal moments break the
+    triangle inequality: refused by default; with balance_inertia (API and TOML) each gets its
+    moments' mean, tr(I) / 3 (oracle: the link as read without balancing), with a warning
+    naming it. The LAAS variant's negative moment stays refused, as MuJoCo refuses it."""
+    from reorient.robot import urdf
+
+    path = ROBOTS / "romeo_description/urdf/romeo_small.urdf"
+    with pytest.raises(UnphysicalBodyError, match=r"RShoulderYawLink.*RElbowYawLink"):
+        load(path)
+    with pytest.warns(DescriptionWarning, match=r"link 'RShoulderYawLink'.*balanced to their mean"):
+        spec = RobotSpec.from_urdf(path, balance_inertia=True)
+    raw = {x.name: x for x in urdf.read_urdf(path).links}
+    for name in ("RShoulderYawLink", "RElbowYawLink"):
+        before = raw[name].inertia_matrix
+        w = np.linalg.eigvalsh(before)
+        assert w[0] > 0.0 and w[0] + w[1] < w[2]  # positive, but no rigid body's
+        np.testing.assert_allclose(spec.link(name).inertia_matrix, np.trace(before) / 3 * np.eye(3),
+                                   rtol=1e-15, atol=0.0)
+    untouched = [n for n in raw if n not in ("RShoulderYawLink", "RElbowYawLink")]
+    assert all(np.array_equal(spec.link(n).inertia_matrix, raw[n].inertia_matrix) for n in untouched)
+    with pytest.raises(UnphysicalBodyError, match="base_link"), warnings.catch_warnings():
+        warnings.simplefilter("ignore", DescriptionWarning)
+        RobotSpec.from_urdf(ROBOTS / "romeo_description/urdf/romeo_laas_small.urdf",
+                            balance_inertia=True)
+    # the scenario file's key: [robot] balance_inertia = true
+    joint = spec.moving_joints[0]
+    text = (f'[robot]\nbuilder = "urdf"\nurdf = "{path}"\nbalance_inertia = true\n'
+            f'[[robot.appendages]]\nname = "g"\njoints = ["{joint}"]\n'
+            f'[motors.g]\nstall_torque = 2.0\nno_load_speed = 20.0\n[task]\nscenario = "fall"\n')
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", DescriptionWarning)
+        filed = loads(text).options.spec
+        assert filed.link("RElbowYawLink") == spec.link("RElbowYawLink")
+        with pytest.raises(ScenarioFileError, match=r"robot\.urdf"):
+            loads(text.replace("balance_inertia = true\n", ""))
+        with pytest.raises(ScenarioFileError, match=r"robot\.balance_inertia"):
+            loads(text.replace("balance_inertia = true", 'balance_inertia = "yes"'))

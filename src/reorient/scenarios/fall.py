@@ -30,9 +30,19 @@ appendages' own ``|B phi_dot|`` at its largest (:meth:`FallSetup.motion_momentum
 if larger), not against 1 kg m^2/s: an attitude error from a momentum error ``dh`` grows as
 ``dh / A`` over the flight and the motion as ``|B phi_dot| / A``, so the ratio is about the
 attitude error relative to the motion. Over :data:`FALL_DRIFT_TOL` the run is INACCURATE,
-with the RK4 step that would meet it. Measured (1 ms, the suggested step meets it): the hybrid
-robot and Solo12 (real motors) COMPLETE within 1e-8 and 2.5e-4 deg of an eighth of the step;
-Go2 with its URDF motors is flagged (1.3e-4, 0.0115 deg off), and at 0.33 ms completes.
+with the RK4 step that would meet it. The step is the robot's unless given (:func:`fall_step`:
+1 ms halved until its fastest stop has ``omega_n dt <=``
+:data:`~reorient.models.stops.STOP_ACCURACY`), and every step is cut where a stop's contact
+changes (:mod:`reorient.models.stops`, "Steps cut at contact"). Measured, every leg joint a
+group: Go2 and A1 with their URDF motors (0.25 ms: their calves' stops ring at 1323 and 944
+rad/s) and Solo12 with its real 2.7 N m motors COMPLETE within 3.4e-5, 9.5e-4 and 5e-8 deg
+of an eighth of the step (before the cuts, at 1 ms: Go2 INACCURATE 0.0115 deg off, A1
+INACCURATE 1.05 deg off and not converging down to 1/64 ms). A closed loop can still be
+chaotic on its own: Solo12 given 1000 N m, 1000 rad/s motors (its file's placeholders) whirls
+its legs at 790 rad/s and its body at 100 rad/s, a group turning ~1.6 rad per control period
+where the QP predicts one period ahead; our engine and MuJoCo then part from 1e-11 to degrees
+after 0.1 s (an open-loop replay of the same torques agrees to 2e-6 deg).
+The placeholders are read as unknown (:data:`reorient.robot.urdf.PLACEHOLDER_POWER`).
 
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
@@ -177,6 +187,8 @@ class FallOptions:
         positive("control_period", self.control_period)
         if self.dt is not None:
             positive("dt", self.dt)
+            if self.dt > self.control_period:  # the step is the one too long (a period holds whole steps)
+                raise InvalidParameterError("dt", self.dt, f"<= control_period = {self.control_period:g} s")
         # the chosen step (fall_step) halves the longest one, so this covers it too
         _check_period(self.control_period, self.dt if self.dt is not None
                       else min(DEFAULT_STEP, self.control_period))
@@ -185,7 +197,7 @@ class FallOptions:
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
-                                        f"of at least one control period, {self.control_period:g} s)")
+                                        f"of at least one control_period = {self.control_period:g} s)")
         theta0 = real_array("initial_attitude", self.initial_attitude, (3,))
         if not np.all(np.isfinite(theta0)):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,
