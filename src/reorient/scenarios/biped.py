@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, finite, positive, real_array, typed_fields
+from reorient._validate import bounded_fields, finite, instance, positive, real_array, typed_fields
 from reorient.control.computed_torque import (
     FlightController,
     JointReference,
@@ -173,6 +173,7 @@ STANCE_SETTLE = 0.5
 
 def stance_steps(options: StanceOptions) -> int:
     """Integrator steps of the stance run: the base's schedule plus :data:`STANCE_SETTLE`."""
+    instance("options", options, StanceOptions)
     wheel = options.wheel or WheelParams.default()
     base = RollingBase(wheel.radius, options.speed, options.accel, options.decel, options.cruise)
     return step_count("cruise", options.cruise, base.duration + STANCE_SETTLE, options.dt)
@@ -414,6 +415,7 @@ class FlightOptions:
 
 def flight_steps(options: FlightOptions) -> int:
     """Integrator steps of the flight: ``flight_time`` at ``dt`` for every strategy."""
+    instance("options", options, FlightOptions)
     return step_count("flight_time", options.flight_time, options.flight_time,
                       options.dt) * len(STRATEGIES)
 

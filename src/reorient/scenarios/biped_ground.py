@@ -237,7 +237,8 @@ def _recovered(x: np.ndarray, pitch: np.ndarray, target: float, radius: float) -
 
 @register("biped-balance", BalanceOptions, "wheeled biped balances on the floor after a torso push "
           "(LQR, motor limits; MuJoCo with wheel-floor contact vs the rolling model)",
-          steps=lambda o: 2 * step_count("duration", o.duration, o.duration, o.dt),  # both engines
+          steps=lambda o: 2 * step_count("duration", instance("options", o, BalanceOptions).duration,
+                                         o.duration, o.dt),  # both engines
           angles=("knee", "torso_pitch"), robots=("biped",))
 def run_balance(options: BalanceOptions) -> BalanceResult:
     """The balance run ``options`` describes (:func:`biped_balance`)."""
@@ -608,6 +609,7 @@ def _jump_setup(options: JumpOptions) -> tuple[RollingStance, tuple[Motor, Motor
 def jump_steps(options: JumpOptions) -> int:
     """Integrator steps of the jump, at most: the longest stroke searched
     (:data:`STROKE_BOUNDS`), ``max_flight`` and ``settle`` at ``dt``."""
+    instance("options", options, JumpOptions)
     seconds = STROKE_BOUNDS[1] + options.max_flight + options.settle
     longer = "max_flight" if options.max_flight > options.settle else "settle"
     return step_count(longer, getattr(options, longer), seconds, options.dt)

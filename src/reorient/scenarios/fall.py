@@ -826,12 +826,13 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
 
 def free_fall_time(height: float) -> float:
     """The time (s) a body dropped from rest falls ``height`` (m): ``sqrt(2 h / g)``."""
-    return math.sqrt(2.0 * height / G_EARTH)
+    return math.sqrt(2.0 * positive("height", height) / G_EARTH)
 
 
 def fall_steps(options: FallOptions) -> int:
     """Integrator steps of the fall ``options`` describes: every configuration's
     :func:`free_fall_time` at its step (:func:`fall_step`)."""
+    instance("options", options, FallOptions)
     runs = len(configurations(options.spec, options.configurations))
     return step_count("height", options.height, free_fall_time(options.height),
                       fall_step(options)) * runs

@@ -285,6 +285,7 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
 
 def planar_steps(o: PlanarOptions) -> int:
     """Integrator steps of the maneuver: ``duration + settle`` at ``dt``."""
+    instance("options", o, PlanarOptions)
     longer = "settle" if o.settle > o.duration else "duration"
     return step_count(longer, getattr(o, longer), o.duration + o.settle, o.dt)
 
