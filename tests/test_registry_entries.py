@@ -122,3 +122,38 @@ def test_out_in_proc_names_the_real_problem(capsys):
     assert main(["run", "demo", "--out", "/proc/x"]) == 2
     err = capsys.readouterr().err
     assert "cannot create a folder in /proc: it exists but takes no new folders" in err
+
+
+def test_a_new_scenario_is_one_registration(tmp_path, capsys):
+    """Everything a user reaches a scenario by -- files, -s, --show, the key reference, the step
+    guard -- reads the one entry (here registered from a test instead of a new module)."""
+    from reorient.scenarios import DemoOptions, run
+    from reorient.scenarios.reference import key_reference
+    from reorient.scenarios.registry import _REGISTRY
+
+    @dataclasses.dataclass(frozen=True)
+    class StrokeOptions:
+        swing: float = 1.0   # rad
+        duration: float = 0.2
+        dt: float = 1e-3
+
+    name = "test-one-file-stroke"
+    try:
+        @register(name, StrokeOptions, "a tail swing of a given size (test)", angles=("swing",),
+                  steps=lambda o: step_count("duration", o.duration, o.duration, o.dt))
+        def _stroke(o: StrokeOptions):
+            return run("demo", DemoOptions(stroke=(-o.swing / 2, o.swing / 2), duration=o.duration))
+
+        sf = loads(f'[task]\nscenario = "{name}"\nswing_deg = 30\n[simulation]\ndt = 0.002\n')
+        assert sf.options == StrokeOptions(swing=math.radians(30), dt=0.002)
+        assert main(["scenarios", "--show", name]) == 0
+        assert "swing = 1.0" in capsys.readouterr().out
+        assert f'### scenario = "{name}"' in key_reference() and "`task.swing_deg`" in key_reference()
+        with pytest.raises(Exception, match="integrator steps, over the limit"):
+            loads(f'[task]\nscenario = "{name}"\nduration = 1e3\n')
+        assert main(["run", name, "-s", "task.swing_deg=20", "--out", str(tmp_path), "--json"]) == 0
+        printed = json.loads(capsys.readouterr().out)
+        assert printed["scenario"] == name and printed["primary_error"]["values"]
+    finally:
+        _REGISTRY.pop(name, None)
+    assert name not in SCENARIOS
