@@ -157,3 +157,16 @@ def test_a_new_scenario_is_one_registration(tmp_path, capsys):
     finally:
         _REGISTRY.pop(name, None)
     assert name not in SCENARIOS
+
+
+def test_robustness_uncertainty_takes_file_key_paths():
+    from reorient.sweep.montecarlo import fall_releases
+
+    spec = fall_releases(4, uncertainty={"controller.gain": 0.1})
+    gain = FallOptions().gain
+    axis = spec.axes[-1]
+    assert (axis.path, axis.low, axis.high) == ("controller.gain", pytest.approx(0.9 * gain),
+                                                pytest.approx(1.1 * gain))
+    assert 0.9 * gain <= spec.options(spec.points()[0]).gain <= 1.1 * gain
+    with pytest.raises(Exception, match=r"controller\.gian: .*did you mean gain\?"):
+        fall_releases(4, uncertainty={"controller.gian": 0.1})

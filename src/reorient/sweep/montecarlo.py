@@ -23,7 +23,7 @@ from typing import TYPE_CHECKING
 from reorient._validate import finite, instance, positive, real, sequence_items
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.sweep.runner import SweepReport, run_sweep
-from reorient.sweep.spec import Axis, SweepSpec, get_path
+from reorient.sweep.spec import Axis, SweepSpec, get_path, option_path
 from reorient.verdict import LEVEL_TOLERANCE
 
 if TYPE_CHECKING:
@@ -52,7 +52,8 @@ def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi /
     """``n`` releases drawn by ``method`` over the ranges given (rad, rad/s, m) of
     ``scenario`` (a fall: the registered ``fall`` or a scenario file running it) in
     ``configuration`` (default: the one using every group, ``hybrid`` for the hybrid robot),
-    each key path of ``uncertainty`` drawn uniformly within ``value (1 -+ tolerance)``."""
+    each key path of ``uncertainty`` (a scenario file's, ``task.height``, in its unit, or an
+    option's, ``robot.tail_mass``) drawn uniformly within ``value (1 -+ tolerance)``."""
     from reorient.scenarios.fall import configurations, primary_configuration
 
     roll, pitch, rate, height = (_range(k, v) for k, v in (("roll", roll), ("pitch", pitch),
@@ -65,7 +66,7 @@ def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi /
             Axis("initial_rate.0", low=rate[0], high=rate[1]),
             Axis("initial_rate.1", low=rate[0], high=rate[1]),
             Axis("height", low=height[0], high=height[1])]
-    _, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()  # read once
+    sc, base = SweepSpec(scenario, method, tuple(axes), n, seed, chunk).base()  # read once
     spec = getattr(base, "spec", None)
     if spec is None:
         raise InvalidParameterError("scenario", scenario, "a fall (its options name a robot)")
@@ -79,7 +80,8 @@ def fall_releases(n: int, seed: int = 0, roll: tuple[float, float] = (-math.pi /
     metric = f"{configuration}: roll error (deg)"
     if uncertainty:
         for path, tol in uncertainty.items():
-            value = float(get_path(base, path))
+            key, convert = option_path(sc, path)  # a file's key path (task.height) or an option's
+            value = float(get_path(base, key)) / float(convert(1.0))  # in the key's unit
             tol = real(f"uncertainty[{path!r}]", tol)
             if not 0.0 <= tol < 1.0:
                 raise InvalidParameterError(f"uncertainty[{path!r}]", tol, "in [0, 1)")
