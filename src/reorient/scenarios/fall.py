@@ -835,6 +835,7 @@ def free_fall_time(height: float) -> float:
 def fall_steps(options: FallOptions) -> int:
     """Integrator steps of the fall ``options`` describes: every configuration's
     :func:`free_fall_time` at its step (:func:`fall_step`)."""
+    instance("options", options, FallOptions)
     runs = len(configurations(options.spec, options.configurations))
     return step_count("height", options.height, free_fall_time(options.height),
                       fall_step(options)) * runs
