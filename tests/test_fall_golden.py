@@ -1,6 +1,6 @@
 """The default fall's table (reorient.falling(): the hybrid robot from 1 m, tail only, wheels only,
 both) against the table main's compiled fall produced before the composed loop replaced it
-(tests/golden/fall_table.csv, written by commit 78d5189's code with %.17g): a refactor of the
+(tests/golden/fall_table.csv, written by main's code at 1ce26bf with %.17g): a refactor of the
 compiled path that changes a digit of the fall shows here. The momentum drift is round-off
 itself (1e-12 of kg m^2/s), held to an absolute 1e-14; the other columns to 1e-12 relative (1e-10
 absolute, for the entries that are round-off: a wheels-only run's tail torque)."""
