@@ -5,13 +5,13 @@ machine code in the package's cache folder (:mod:`reorient._numba`, keyed by the
 modules' sources). :data:`JOBS` are the calls that reach every kernel the built-in scenarios,
 the batch rollouts and the sweeps run: each built-in scenario file as written (its MuJoCo
 replay included where the file asks for one, which drives the controller step from Python),
-the fall's Python engine, and each controller kind of the compiled planar batch (one parallel
-kernel per kind). :func:`compile_kernels` runs them in fresh processes (a kernel shared by
-several jobs is compiled by the first group that reaches it: the groups of :data:`GROUPS` run
-their jobs in order), so afterwards no run pauses to compile; a job whose kernels are cached
-takes well under a second; a complete run leaves :data:`STAMP` in the folder, and
-:func:`ensure_compiled` (called before a sweep starts its worker processes) runs the jobs only
-without it. :func:`describe` is the one-line account the command prints: what
+the fall's Python engine, the QP's tick from Python, and each controller kind of the compiled
+planar batch (one parallel kernel per kind). :func:`compile_kernels` runs them in fresh
+processes (a kernel shared by several jobs is compiled by the first group that reaches it:
+the groups of :data:`GROUPS` run their jobs in order), so afterwards no run pauses to compile;
+a job whose kernels are cached takes well under a second; a complete run leaves :data:`STAMP`
+in the folder, and :func:`ensure_compiled` (called before a sweep starts its worker processes)
+runs the jobs only without it. :func:`describe` is the one-line account the command prints: what
 was built, how long it took (wall and CPU), how many cache files were written and where.
 """
 
@@ -40,6 +40,18 @@ def _fall_python() -> None:
     from reorient.scenarios.fall import falling
 
     falling(height=0.3, engine="python")
+
+
+def _tick() -> None:
+    import numpy as np
+
+    from reorient.control.qp import ReorientationQP
+    from reorient.models.hybrid import HybridParams, HybridTailWheel
+    from reorient.robot.tail2 import two_axis_tail
+
+    for model in (HybridTailWheel(HybridParams.default()), two_axis_tail().reduced()):
+        n = model.n_appendages
+        ReorientationQP(model).tick(np.zeros(3), np.zeros(n), np.zeros(n), np.zeros(3))
 
 
 def _batch(kind: str) -> Callable[[], None]:
@@ -74,6 +86,7 @@ JOBS: dict[str, Callable[[], None]] = {
     "urdf-fall": _builtin("urdf-fall"),
     "hybrid-fall --validate": _builtin("hybrid-fall", validate=True),  # the table step from Python
     "fall, Python engine": _fall_python,  # the compiled plant and step called from Python
+    "QP tick": _tick,  # ReorientationQP.tick's two entries (the table and a tree)
     "quadruped-tail": _builtin("quadruped-tail"),
     "biped-flight-pitch": _builtin("biped-flight-pitch"),
     **{f"planar batch: {k}": _batch(k) for k in ("pd", "time-bang", "event-bang", "tail", "body")},
@@ -81,7 +94,8 @@ JOBS: dict[str, Callable[[], None]] = {
 #: the jobs each process runs in order (jobs sharing a kernel share a process)
 GROUPS: tuple[tuple[str, ...], ...] = (
     ("hybrid-fall", "tail2-fall", "urdf-fall"),
-    ("hybrid-fall --validate", "fall, Python engine", "quadruped-tail", "biped-flight-pitch"),
+    ("hybrid-fall --validate", "fall, Python engine", "QP tick", "quadruped-tail",
+     "biped-flight-pitch"),
     ("planar batch: pd", "planar batch: time-bang", "planar batch: event-bang"),
     ("planar batch: tail", "planar batch: body"),
 )
