@@ -16,6 +16,7 @@ import math
 import numpy as np
 
 from reorient._numba import numba
+from reorient._validate import instance
 from reorient.errors import NotApplicableError
 from reorient.models.contracts import ReducedModel
 from reorient.models.hybrid import HybridTailWheel
@@ -28,6 +29,7 @@ _jit = numba.njit(cache=True)
 
 def table_for(model: ReducedModel) -> np.ndarray | None:
     """The fitted table of ``model`` if it is the two-coordinate hybrid robot, else None."""
+    instance("model", model, ReducedModel)
     return _mass_table(model) if isinstance(model, HybridTailWheel) and model.n_appendages == 2 \
         else None
 

@@ -147,11 +147,7 @@ def compile_kernels(processes: int | None = None,
                     groups: Sequence[Sequence[str]] = GROUPS) -> CompileReport:
     """Run :data:`JOBS` by ``groups`` in up to ``processes`` fresh processes (default: the
     machine's CPUs), filling the kernel cache (module docstring)."""
-    from reorient._validate import integer
-    from reorient.errors import InvalidParameterError
-
-    if processes is not None and integer("processes", processes) < 1:
-        raise InvalidParameterError("processes", processes, "a whole number >= 1")
+    _processes(processes)
     workers = min(len(groups), (os.cpu_count() or 1) if processes is None else processes)
     folder = cache_folder()
     before = _cache_files(folder)
@@ -175,7 +171,18 @@ def ensure_compiled(processes: int | None = None) -> CompileReport | None:
     """:func:`compile_kernels` unless it already ran to the end for these kernel sources (the
     cache folder holds its :data:`STAMP`); what the sweeps' process and Dask workers rely on,
     so that they load the kernels instead of each compiling them at once. None: nothing to do."""
+    _processes(processes)
     return None if (cache_folder() / STAMP).is_file() else compile_kernels(processes)
+
+
+def _processes(processes: int | None) -> int | None:
+    """``processes`` checked: None or a whole number >= 1."""
+    from reorient._validate import integer
+    from reorient.errors import InvalidParameterError
+
+    if processes is not None and integer("processes", processes) < 1:
+        raise InvalidParameterError("processes", processes, "a whole number >= 1")
+    return processes
 
 
 def describe(report: CompileReport) -> str:
