@@ -30,9 +30,19 @@ appendages' own ``|B phi_dot|`` at its largest (:meth:`FallSetup.motion_momentum
 if larger), not against 1 kg m^2/s: an attitude error from a momentum error ``dh`` grows as
 ``dh / A`` over the flight and the motion as ``|B phi_dot| / A``, so the ratio is about the
 attitude error relative to the motion. Over :data:`FALL_DRIFT_TOL` the run is INACCURATE,
-with the RK4 step that would meet it. Measured (1 ms, the suggested step meets it): the hybrid
-robot and Solo12 (real motors) COMPLETE within 1e-8 and 2.5e-4 deg of an eighth of the step;
-Go2 with its URDF motors is flagged (1.3e-4, 0.0115 deg off), and at 0.33 ms completes.
+with the RK4 step that would meet it. The step is the robot's unless given (:func:`fall_step`:
+1 ms halved until its fastest stop has ``omega_n dt <=``
+:data:`~reorient.models.stops.STOP_ACCURACY`), and every step is cut where a stop's contact
+changes (:mod:`reorient.models.stops`, "Steps cut at contact"). Measured, every leg joint a
+group: Go2 and A1 with their URDF motors (0.25 ms: their calves' stops ring at 1323 and 944
+rad/s) and Solo12 with its real 2.7 N m motors COMPLETE within 3.4e-5, 9.5e-4 and 5e-8 deg
+of an eighth of the step (before the cuts, at 1 ms: Go2 INACCURATE 0.0115 deg off, A1
+INACCURATE 1.05 deg off and not converging down to 1/64 ms). A closed loop can still be
+chaotic on its own: Solo12 given 1000 N m, 1000 rad/s motors (its file's placeholders) whirls
+its legs at 790 rad/s and its body at 100 rad/s, a group turning ~1.6 rad per control period
+where the QP predicts one period ahead; our engine and MuJoCo then part from 1e-11 to degrees
+after 0.1 s (an open-loop replay of the same torques agrees to 2e-6 deg).
+The placeholders are read as unknown (:data:`reorient.robot.urdf.PLACEHOLDER_POWER`).
 
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
@@ -74,19 +84,15 @@ from reorient.control.landing import (
 )
 from reorient.control.qp import GroupServo, ReorientationQP
 from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.events import Event
 from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import (
-    JointStops,
-    check_step,
-    joint_torques,
-    resolving_step,
-    spec_limits,
-)
+from reorient.models.stops import JointStops, check_step, resolving_step
 from reorient.motor import Motor
-from reorient.results import Result
+from reorient.results import PrimaryError, Result
 from reorient.robot import RobotSpec, builders
+from reorient.robot.stops import joint_torques, spec_limits
 from reorient.rotations import (
     euler_to_quat,
     matrix_to_euler,
@@ -94,9 +100,8 @@ from reorient.rotations import (
     rotation_log,
     wrap_angle,
 )
-from reorient.scenarios.registry import register
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Status, Trajectory, simulate
-from reorient.sim.events import Event
 from reorient.sim.floating_loop import simulate_qp
 from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.verdict import LEVEL_TOLERANCE, Verdict, attitude_verdict
@@ -182,6 +187,8 @@ class FallOptions:
         positive("control_period", self.control_period)
         if self.dt is not None:
             positive("dt", self.dt)
+            if self.dt > self.control_period:  # the step is the one too long (a period holds whole steps)
+                raise InvalidParameterError("dt", self.dt, f"<= control_period = {self.control_period:g} s")
         # the chosen step (fall_step) halves the longest one, so this covers it too
         _check_period(self.control_period, self.dt if self.dt is not None
                       else min(DEFAULT_STEP, self.control_period))
@@ -190,7 +197,7 @@ class FallOptions:
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
-                                        f"of at least one control period, {self.control_period:g} s)")
+                                        f"of at least one control_period = {self.control_period:g} s)")
         theta0 = real_array("initial_attitude", self.initial_attitude, (3,))
         if not np.all(np.isfinite(theta0)):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,
@@ -538,6 +545,30 @@ class FallResult(Result):
         """``[yaw, pitch, roll]`` error at touchdown of the primary run (rad)."""
         return self.run(self.primary).touchdown_error
 
+    def named_runs(self) -> dict[str, FallRun]:
+        """Every configuration's run by name."""
+        return {r.name: r for r in self.runs}
+
+    def primary_error(self) -> PrimaryError:
+        """The primary run's :attr:`touchdown_error`."""
+        return PrimaryError(f"touchdown attitude error ({self.primary})", tuple(self.touchdown_error),
+                            "rad", ("yaw", "pitch", "roll"), attitude=True)
+
+    def results_table(self) -> pd.DataFrame:
+        """:attr:`table`."""
+        return self.table
+
+    def mujoco_differences(self) -> dict[str, float]:
+        """Each replayed run's MuJoCo agreement; a fall from a URDF file also has
+        ``"<run> (raw URDF)"``, MuJoCo's own import of the file (rad)."""
+        out = {}
+        for r in self.runs:
+            if r.mujoco_difference is not None:
+                out[r.name] = float(r.mujoco_difference)
+            if r.raw_difference is not None:
+                out[f"{r.name} (raw URDF)"] = float(r.raw_difference)
+        return out
+
     def motor_runs(self) -> dict[str, tuple[Trajectory, Motor, str, str, str]]:
         """For the report's ``motor_use`` figure, each motor-driven group of the primary run by
         name: (trajectory, motor, torque input, speed state, angle state) of its first joint
@@ -758,7 +789,7 @@ class FallSetup:
             check_step(stops.stops, options.dt)              # ring too fast for the step
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
-        t_f = math.sqrt(2.0 * options.height / G_EARTH)
+        t_f = free_fall_time(options.height)
         quat0 = euler_to_quat(theta0)
         phi0 = release_shape(spec, options.initial_shape)
         A0, _ = model.momentum_matrices(phi0)
@@ -793,8 +824,37 @@ def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = Fa
                                               replan_period=replan_period))
 
 
+def free_fall_time(height: float) -> float:
+    """The time (s) a body dropped from rest falls ``height`` (m): ``sqrt(2 h / g)``."""
+    return math.sqrt(2.0 * height / G_EARTH)
+
+
+def fall_steps(options: FallOptions) -> int:
+    """Integrator steps of the fall ``options`` describes: every configuration's
+    :func:`free_fall_time` at its step (:func:`fall_step`)."""
+    runs = len(configurations(options.spec, options.configurations))
+    return step_count("height", options.height, free_fall_time(options.height),
+                      fall_step(options)) * runs
+
+
+#: a fall's scenario-file keys (:data:`~reorient.scenarios.registry.Schema`)
+FALL_KEYS = {
+    "task": {"height": ("height", "float"), "yaw_deg": ("initial_attitude[0]", "deg"),
+             "pitch_deg": ("initial_attitude[1]", "deg"), "roll_deg": ("initial_attitude[2]", "deg"),
+             "rate_deg_s": ("initial_rate", "degs"), "configurations": ("configurations", "strs"),
+             "initial_shape": ("initial_shape", "floats"),
+             "initial_shape_deg": ("initial_shape", "degs"), "tolerance_deg": ("tolerance", "deg")},
+    "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
+                   "weights": ("weights", "floats"), "control_period": ("control_period", "float"),
+                   "replan_period": ("replan_period", "float")},
+    "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
+}
+
+
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
-          "each group alone and all together (default: the hybrid tail + wheel robot)")
+          "each group alone and all together (default: the hybrid tail + wheel robot)",
+          steps=fall_steps, schema=FALL_KEYS, controllers=CONTROLLERS, angles=("initial_attitude",),
+          robots=("hybrid", "two_axis_tail", "urdf"))
 def run_fall(options: FallOptions) -> FallResult:
     """One run per configuration of ``options`` (:func:`falling`)."""
     s = FallSetup.from_options(options)

@@ -40,23 +40,33 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, finite, instance, nonnegative, positive, typed_fields
+from reorient._validate import (
+    bounded_fields,
+    finite,
+    in_interval,
+    instance,
+    nonnegative,
+    positive,
+    typed_fields,
+)
 from reorient.analysis.anchors import stroke_anchor
 from reorient.analysis.holonomy import reachable_rotation, stroke_end
 from reorient.analysis.template import TemplatePlan, plan
 from reorient.analysis.template_sim import bang_bang
 from reorient.control import MotorLimited, MotorUse, Quintic, TailAngleController, motor_peaks, motor_use
 from reorient.errors import InfeasibleError, InvalidParameterError
-from reorient.models.planar import PlanarTwoBody
+from reorient.models.planar import MAX_ANGLE, PlanarTwoBody
 from reorient.models.presets import machairas_quadruped
 from reorient.motor import Motor
-from reorient.results import Result
-from reorient.scenarios.registry import Scenario
+from reorient.results import PrimaryError, Result
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Controller, Trajectory, simulate
 from reorient.verdict import ROTATION_TOLERANCE, Verdict, planar_verdict
 
 if TYPE_CHECKING:
     import pandas as pd
+
+    from reorient.scenarios.registry import Scenario
 
 #: the controllers a planar maneuver can use (module docstring)
 CONTROLLERS = ("quintic", "plan", "bang-bang")
@@ -164,6 +174,21 @@ class PlanarManeuver(Result):
         motor = self.options.motor
         return {} if motor is None else {"tail": (self.trajectory, motor, "tau", "q_dot", "q")}
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`final_error`, the body angle's at the end."""
+        return PrimaryError("final body-angle error", (self.final_error,), "rad", ("body",),
+                            attitude=True)
+
+    def results_table(self) -> pd.DataFrame:
+        """One row: :meth:`figures`."""
+        import pandas as pd
+
+        return pd.DataFrame([self.figures()])
+
+    def mujoco_differences(self) -> dict[str, float]:
+        """The MuJoCo replay's largest body-angle difference (rad), when replayed."""
+        return {} if self.mujoco_difference is None else {"run": float(self.mujoco_difference)}
+
     def figures(self) -> dict[str, float]:
         """The run's figures (SI; names known to the report's units): the stroke planned and
         reached, the final error, the peaks and, with a motor, its energy and current."""
@@ -219,10 +244,18 @@ def template_plan(model: PlanarTwoBody, motor: Motor, q0: float, q_end: float,
     no-load speed and its current limit (:func:`reorient.analysis.template.plan`)."""
     instance("model", model, PlanarTwoBody)
     instance("motor", motor, Motor)
-    q0, q_end, rotation = finite("q0", q0), finite("q_end", q_end), finite("rotation", rotation)
+    q0 = in_interval("q0", q0, -MAX_ANGLE, MAX_ANGLE)
+    q_end = in_interval("q_end", q_end, -MAX_ANGLE, MAX_ANGLE)
+    rotation = finite("rotation", rotation)
+    if q_end == q0:
+        raise InvalidParameterError("q_end", q_end, f"!= q0 = {q0:g} (a stroke)")
     a = stroke_anchor(model.with_rotor(motor), q0, q_end)
-    return plan(a.effective_inertia, rotation, motor.output_rated_power, motor.output_no_load_speed,
-                a.xi, motor.current_limit)
+    try:
+        return plan(a.effective_inertia, rotation, motor.output_rated_power,
+                    motor.output_no_load_speed, a.xi, motor.current_limit)
+    except InvalidParameterError as exc:  # plan's angle is this rotation
+        field = ", ".join("rotation" if f == "angle" else f for f in str(exc.field).split(", "))
+        raise InvalidParameterError(field, exc.value, exc.bound) from None
 
 
 def _controller(o: PlanarOptions, q_end: float) -> Controller:
@@ -250,6 +283,24 @@ def _controller(o: PlanarOptions, q_end: float) -> Controller:
     return law if o.motor is None else MotorLimited(law, o.motor)
 
 
+def planar_steps(o: PlanarOptions) -> int:
+    """Integrator steps of the maneuver: ``duration + settle`` at ``dt``."""
+    longer = "settle" if o.settle > o.duration else "duration"
+    return step_count(longer, getattr(o, longer), o.duration + o.settle, o.dt)
+
+
+#: the planar scenario's file keys (:data:`~reorient.scenarios.registry.Schema`)
+PLANAR_KEYS = {
+    "task": {"rotation_deg": ("rotation", "deg"), "duration": ("duration", "float"),
+             "q0_deg": ("q0", "deg"), "tolerance_deg": ("tolerance", "deg")},
+    "controller": {"kp": ("kp", "float"), "kv": ("kv", "float")},
+    "simulation": {"dt": ("dt", "float"), "settle": ("settle", "float")},
+}
+
+
+@register("planar", PlanarOptions, "a planar body + appendage turns its body by a given angle in "
+          "a given time (the planar tail paper, sec. 4)", steps=planar_steps, schema=PLANAR_KEYS,
+          controllers=CONTROLLERS, angles=("rotation", "q0"), robots=("planar",))
 def run_planar(o: PlanarOptions) -> PlanarManeuver:
     """Simulate the maneuver ``o`` describes (module docstring)."""
     instance("o", o, PlanarOptions)
@@ -278,9 +329,11 @@ def run_planar(o: PlanarOptions) -> PlanarManeuver:
 
 
 def planar_scenario() -> Scenario[PlanarOptions]:
-    """The ``planar`` scenario (runner + options) for scenario files."""
-    return Scenario("planar", run_planar, PlanarOptions, "a planar body + appendage turns its body "
-                    "by a given angle in a given time (the planar tail paper, sec. 4)")
+    """The registered ``planar`` scenario (:func:`reorient.scenarios.registry.scenario`)."""
+    from reorient.scenarios.registry import scenario
+
+    return scenario("planar")
+
 
 __all__ = ["CONTROLLERS", "PlanarManeuver", "PlanarOptions", "planar_scenario", "reachable_rotation",
            "run_planar", "stroke_end", "template_plan"]

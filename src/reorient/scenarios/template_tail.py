@@ -15,7 +15,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import bounded_fields, positive, sequence_items, typed_fields
+from reorient._validate import bounded_fields, finite, positive, sequence_items, typed_fields
 from reorient.analysis.anchors import anchor, stroke_anchor
 from reorient.analysis.template import (
     check_beta,
@@ -24,13 +24,14 @@ from reorient.analysis.template import (
     positive_result,
     required_power,
 )
-from reorient.analysis.template_sim import bang_bang, run_to_halt
+from reorient.analysis.template_sim import bang_bang
 from reorient.errors import InvalidParameterError, NotApplicableError
 from reorient.models.planar import DimensionlessTail, PlanarTwoBody
 from reorient.motor import Motor
-from reorient.results import Result
-from reorient.scenarios.registry import register
+from reorient.results import PrimaryError, Result
+from reorient.scenarios.registry import register, step_count
 from reorient.sim.core import Trajectory
+from reorient.sim.template import run_to_halt
 from reorient.verdict import Verdict
 
 if TYPE_CHECKING:
@@ -42,6 +43,8 @@ STROKE_SAMPLES = 257
 TASK_TIME = 1.0
 #: the nonlinear run stops when the body halts or after this many task times
 HALT_HORIZON = 3.0
+#: the sampling step of the adaptive run (s): the step guard counts its samples
+SAMPLE_DT = 1e-3
 #: the scalar figures of a comparison, the columns of its table
 FIGURES = ("xi", "eta", "stroke", "beta", "angle_error", "time_error", "stroke_error",
            "momentum_drift", "reverses")
@@ -120,6 +123,15 @@ class NonlinearTailComparison(Result):
     predicted_time: float
     trajectory: Trajectory = field(repr=False)
 
+    def primary_error(self) -> PrimaryError:
+        """:attr:`angle_error`, the body rotation's relative to the template's (a fraction)."""
+        return PrimaryError("body rotation error relative to the template", (self.angle_error,), "")
+
+    def results_table(self) -> pd.DataFrame:
+        """One row: :meth:`figures`."""
+        import pandas as pd
+
+        return pd.DataFrame([self.figures()])
     def __post_init__(self) -> None:
         typed_fields(self)
         bounded_fields(self, positive=("stroke", "beta", "predicted_time"),
@@ -157,7 +169,8 @@ class NonlinearTailComparison(Result):
 
 @register("template-tail", TailComparisonOptions, "the motor template's prediction against the "
           "full nonlinear tail driven by its optimally geared bang-bang (the motor template "
-          "report, secs. III-IV)")
+          "report, secs. III-IV)", angles=("stroke", "center"),
+          steps=lambda o: step_count("stroke", o.stroke, HALT_HORIZON * TASK_TIME, SAMPLE_DT))
 def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparison:
     """The comparison ``options`` describes (:func:`nonlinear_tail_comparison`)."""
     tail = DimensionlessTail(options.xi, options.eta)
@@ -179,7 +192,7 @@ def run_tail_comparison(options: TailComparisonOptions) -> NonlinearTailComparis
         controller = bang_bang(motor, t_switch=g.switch_fraction * t_f)
     else:
         controller = bang_bang(motor, theta_switch=g.theta_switch * theta_f)
-    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f
+    traj = run_to_halt(model, controller, np.array([0.0, q0, 0.0, 0.0]), HALT_HORIZON * t_f, dt=SAMPLE_DT
                        ).check(f"nonlinear tail run (xi = {tail.xi:g}, eta = {tail.eta:g}, "
                                f"stroke = {stroke:g} rad)")
     th, q_end = traj.final_state[0], traj.final_state[1]
@@ -218,7 +231,8 @@ def nonlinear_tail_error_table(xi: float, etas: Sequence[float], strokes: Sequen
     each (columns :data:`FIGURES`)."""
     import pandas as pd
 
-    etas, strokes = sequence_items("etas", etas), sequence_items("strokes", strokes)
+    etas = [finite(f"etas[{i}]", e) for i, e in enumerate(sequence_items("etas", etas))]
+    strokes = [finite(f"strokes[{i}]", s) for i, s in enumerate(sequence_items("strokes", strokes))]
     return pd.DataFrame([nonlinear_tail_comparison(xi, e, s, beta, switch=switch,
                                                    anchoring=anchoring).figures()
                          for e in etas for s in strokes])
