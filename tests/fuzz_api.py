@@ -16,7 +16,9 @@ sorts a call into
 * ``ok``: an edge value accepted with a valid result;
 * ``untyped``: any other exception, a hang past :data:`CALL_TIMEOUT` or a blown memory cap;
 * ``silent``: a reject value accepted, or a result that is not finite / stores a raw value
-  (a string kept as a mass), or a run that reports success with non-finite numbers.
+  (a string kept as a mass), a run that reports success with non-finite numbers, or a
+  FAILED run (an INACCURATE one is flagged where the reader looks first, and judged by its
+  numbers).
 
 The harness imports nothing from ``reorient`` at module import, so the counts script can
 point ``PYTHONPATH`` at an older tree; a target whose callable is missing there is skipped.
@@ -650,10 +652,11 @@ def invalid_result(value: object, depth: int = 0) -> str | None:
                 return why
         return None
     status = getattr(value, "status", None)
-    if isinstance(status, enum.Enum) and status.name not in ("COMPLETED", "EVENT"):
-        return None  # a run that carries its failure where the reader looks first
+    if isinstance(status, enum.Enum) and status.name == "FAILED":
+        # neither a result nor a typed error: an extreme valid value must work or raise
+        return f"a FAILED run ({str(getattr(value, 'message', ''))[:80]})"
     if getattr(value, "verified", True) is False:
-        return None
+        return None  # a design not simulated, as it says first (its simulated fields are NaN)
     if dataclasses.is_dataclass(value) and not isinstance(value, type):
         if (why := _stored_raw(value)):
             return why

@@ -38,6 +38,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 import fuzz_api
+import fuzz_calls
 from fuzz_api import REJECT, Arg, Target
 
 #: modules not walked: the command line (its commands are click objects, fuzzed through their
@@ -120,6 +121,9 @@ def _factories() -> dict[str, Callable[[], object]]:
 
 #: instances of ``reorient`` classes by class name, for parameters annotated with them
 FACTORIES: dict[str, Callable[[], object]] = {}
+#: valid values of some parameters of a callable, by its qualified name, where its signature
+#: alone gives no valid call (:mod:`fuzz_calls`)
+CALLS: dict[str, Callable[[], dict[str, object]]] = fuzz_calls.CALLS
 
 
 class Unbuilt(Exception):
@@ -129,6 +133,7 @@ class Unbuilt(Exception):
 def _instance(cls: type, depth: int) -> object:
     if not FACTORIES:
         FACTORIES.update(_factories())
+        FACTORIES.update(fuzz_calls.FACTORIES)
     if cls.__name__ in FACTORIES:
         return FACTORIES[cls.__name__]()
     if callable(getattr(cls, "default", None)) and isinstance(inspect.getattr_static(cls, "default"),
@@ -217,7 +222,19 @@ def Motor_() -> object:
 #: modules of array kernels documented to propagate NaN and infinities like numpy (they must
 #: still refuse wrong kinds and shapes): ``tests/test_robustness.py`` holds the rotations to it
 KERNEL_MODULES = ("reorient.rotations", "reorient.rotation_kernels", "reorient.models.floating_kernel",
-                  "reorient.models.tree_kernel")
+                  "reorient.models.tree_kernel",
+                  # laws and steps documented to propagate NaN (a plant's state may be NaN)
+                  "reorient.models.stops.stop_torque", "reorient.models.stops.stop_law",
+                  "reorient.sim.integrators.rk4_step", "reorient.sim.trajectory.relative_drift",
+                  # a batch row that diverges turns non-finite, the others go on (documented)
+                  "reorient.sim.batch.rollout_metrics", "reorient.sim.batch.rollout_batch",
+                  # a controller's output passes as it is: the engine refuses a non-finite one
+                  "reorient.sim.hold.as_input",
+                  # a failed step's x is not a state (Step's docstring)
+                  "reorient.sim.engine.Step",
+                  *(f"reorient.models.biped.{f}" for f in (
+                      "absolute_angles", "floating_terms", "floating_mass_matrix",
+                      "centroidal_momentum_map", "pitch_jacobian", "center_of_mass", "link_points")))
 #: quaternion arguments of the rotation kernels (w, x, y, z)
 QUATERNION = ("reorient.rotations.quat_rate", "reorient.rotations.quat_to_matrix")
 
@@ -237,8 +254,11 @@ def _value_for(tp: Any, name: str, depth: int) -> object:
     raise Unbuilt(f"no value for {name}: {tp!r}")
 
 
-def baseline_args(fn: Callable[..., Any], depth: int = 0) -> dict[str, Arg]:
-    """A valid call of ``fn`` as ``{name: Arg}`` (module docstring), or :class:`Unbuilt`."""
+def baseline_args(fn: Callable[..., Any], depth: int = 0,
+                  given: dict[str, object] | None = None) -> dict[str, Arg]:
+    """A valid call of ``fn`` as ``{name: Arg}`` (module docstring), or :class:`Unbuilt`;
+    ``given`` values (an :class:`Arg`, or a value whose kind the annotation gives) win."""
+    given = given or {}
     try:
         sig = inspect.signature(fn)
     except (TypeError, ValueError) as exc:
@@ -249,13 +269,19 @@ def baseline_args(fn: Callable[..., Any], depth: int = 0) -> dict[str, Arg]:
         if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD) or p.name == "self":
             continue
         tp = hints.get(p.name, Any)
-        if p.default is not p.empty:
+        if isinstance(given.get(p.name), Arg):
+            args[p.name] = given[p.name]  # type: ignore[assignment]
+            continue
+        if p.name in given:
+            value = given[p.name]
+        elif p.default is not p.empty:
             value = p.default
         else:
             value = _value_for(tp, p.name, depth)
         kind = kind_of(tp, value, p.name)
-        # None where it is the default is valid; a big integer is valid where any count is
-        allow = frozenset({"none"} if value is None else ()) | frozenset(
+        # None where it is the default or the annotation admits it is valid; a big integer is
+        # valid where any count is
+        allow = frozenset({"none"} if value is None or type(None) in _members(tp) else ()) | frozenset(
             {"index"} if kind == "index" else ())
         args[p.name] = Arg(value, kind, allow)
     return args
@@ -302,7 +328,7 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
                             target.timeout)
         else:
             def build(fn=fn, name=name):
-                args = baseline_args(fn)
+                args = baseline_args(fn, given=CALLS[name]() if name in CALLS else None)
                 if name in QUATERNION:
                     args["q"] = Arg(np.array([0.9, 0.1, 0.3, 0.3]) / np.linalg.norm([0.9, 0.1, 0.3, 0.3]),
                                     "vec4")
@@ -322,7 +348,7 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
                               math.inf if slow else 0.0))
             continue
         why = fuzz_api.invalid_result(result)
-        if why and "nan" in why.lower():
+        if why and ("nan" in why.lower() or why.startswith("a FAILED run")):
             out.append(Walked(package, name, None, f"valid call gave an invalid result: {why}"))
             continue
         # an infinity the valid call gives too is a documented value (no stop, no tolerance)

@@ -28,7 +28,11 @@ import fuzz_api
 EXAMPLES = 60
 
 #: findings in modules this change does not own (control/, sim/): target -> what is left
-KNOWN: dict[str, str] = {}
+KNOWN: dict[str, str] = {
+    # a FAILED run is no valid result (issue 26); the template's run is analysis's to check
+    "analysis.run_to_halt": "a huge joint rate x0 gives a FAILED run (the adaptive step "
+                            "underflows), not a typed error",
+}
 
 
 def _param(target: fuzz_api.Target):
@@ -94,3 +98,20 @@ def test_harness_catches_untyped_silent_and_hang() -> None:
     raw = fuzz_api.Target("test", "Raw", lambda: (Raw, {"mass": fuzz_api.Arg(1.0)}))
     assert fuzz_api.classify(raw, "mass", "real", 2.0).verdict == "ok"
     assert "holds str" in fuzz_api.classify(raw, "mass", "edge_list", "2").detail
+
+
+def test_a_failed_run_is_not_a_valid_result():
+    # issue 26: the harness accepted a FAILED run as a valid result; now only a run that
+    # completed (or stopped at its event, or is flagged INACCURATE) with finite numbers is one
+    import numpy as np
+
+    from reorient import simulate
+    from reorient.models.presets import machairas_quadruped
+    from reorient.sim import Status
+
+    ok = simulate(machairas_quadruped(), lambda t, x: 0.01, np.zeros(4), 0.02)
+    assert fuzz_api.invalid_result(ok) is None
+    failed = simulate(machairas_quadruped(), lambda t, x: 1e300 if t > 0.005 else 0.0, np.zeros(4), 0.02)
+    assert failed.status is Status.FAILED
+    assert fuzz_api.invalid_result(failed).startswith("a FAILED run")
+    assert fuzz_api.invalid_result([failed]).startswith("a FAILED run")  # inside a container too

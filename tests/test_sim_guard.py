@@ -24,7 +24,7 @@ from reorient.models.presets import machairas_quadruped
 from reorient.sim import Status, joint_limit
 from reorient.sim.batch import rollout_batch
 from reorient.sim.schedule import DEFAULT_DT, MAX_STEPS
-from reorient.sim.trajectory import DRIFT_FLOOR, DRIFT_TOL
+from reorient.sim.trajectory import DRIFT_TOL
 
 ZERO4 = [0.0, 0.0, 0.0, 0.0]
 
@@ -36,10 +36,13 @@ def _still(t: float, x: np.ndarray) -> float:
 def _drift(model: PlanarTwoBody, x: np.ndarray) -> float:
     """The relative drift recomputed from the recorded states: the planar momentum
     ``H = m00 theta_dot + m01 q_dot`` (seed 001 eq. (1)) with ``m00 = locked_inertia(q)`` and
-    ``m01 = -connection(q) m00``, over ``max(|H_0|, 1 kg m^2/s)``."""
+    ``m01 = -connection(q) m00``, over ``max(|H_0|, S)``, ``S = max_k (|m00 theta_dot| +
+    |m01 q_dot|)`` the momentum body and tail carry (sim.trajectory's scale)."""
     m00 = model.locked_inertia(x[:, 1])
-    h = m00 * x[:, 2] - model.connection(x[:, 1]) * m00 * x[:, 3]
-    return float(np.max(np.abs(h - h[0])) / max(abs(h[0]), 1.0))
+    body, tail = m00 * x[:, 2], -model.connection(x[:, 1]) * m00 * x[:, 3]
+    h = body + tail
+    change, reference = np.max(np.abs(h - h[0])), max(abs(h[0]), np.max(np.abs(body) + np.abs(tail)))
+    return 0.0 if change == reference == 0.0 else float(change / reference)
 
 
 # --- 1. the drift guard ----------------------------------------------------------------------
@@ -51,13 +54,30 @@ def test_fast_tail_spin_up_is_flagged_not_completed():
     traj = simulate(m, lambda t, x: m.d11 * 2 * math.pi * 1e4 / 25 if t < 5 else 0.0, ZERO4, 10.0)
     assert traj.status is Status.INACCURATE and not traj.accurate
     assert traj.relative_drift() == pytest.approx(_drift(m, traj.x), rel=1e-9)
-    assert traj.relative_drift() > 1e3  # kg m^2/s from a start at rest (the floor: 1 kg m^2/s)
+    assert traj.relative_drift() > 0.1  # of the momentum body and tail exchange, from rest
     # the order-4 estimate, as a whole fraction of the step: far below the re-run budget
     k = DEFAULT_DT / traj.suggested_dt
-    assert k == round(k) and traj.suggested_dt == pytest.approx(
-        DEFAULT_DT * 0.8 * (DRIFT_TOL / traj.relative_drift()) ** 0.25, rel=1e-3)
+    assert k == pytest.approx(round(k), rel=1e-12) and traj.suggested_dt == pytest.approx(
+        DEFAULT_DT * 0.8 * (DRIFT_TOL / traj.relative_drift()) ** 0.25, rel=1.0 / k)  # k whole
     assert traj.summary().startswith("INACCURATE: ")
     assert f"dt <= {traj.suggested_dt:.3g} s" in traj.summary() and "reached t_final" in traj.message
+
+
+def test_the_drift_verdict_does_not_depend_on_the_mass_scale():
+    # issue 26: against a 1 kg m^2/s floor the same relative error was INACCURATE at 1 kg and
+    # COMPLETED at 1e-6 kg; the reference is now the momentum body and tail exchange, so both
+    # runs (the same motion: every mass and the torque scaled by 1e-6) get the same verdict
+    runs = []
+    for scale in (1.0, 1e-6):
+        m = PlanarTwoBody(10.0 * scale, 0.2 * scale, 1.0 * scale, 0.01 * scale, 0.1, 0.3)
+        traj = simulate(m, lambda t, x, s=scale: s * 3.0 * math.sin(40.0 * t), ZERO4, 0.5, dt=4e-3)
+        assert traj.relative_drift() == pytest.approx(_drift(m, traj.x), rel=1e-9)  # raw route
+        runs.append(traj)
+    big, small = runs
+    np.testing.assert_allclose(small.x, big.x, rtol=1e-9, atol=1e-12)
+    assert big.status is small.status is Status.INACCURATE
+    assert small.relative_drift() == pytest.approx(big.relative_drift(), rel=1e-6)
+    assert small.drift_floor == pytest.approx(1e-6 * big.drift_floor, rel=1e-9)
 
 
 def test_on_drift_raise_carries_the_flagged_run():
@@ -173,12 +193,15 @@ def test_property_random_spatial_runs_meet_the_tolerance_or_are_flagged(rates, s
     x0[plant.layout.slice("omega")] = [0.0, 0.0, spin]
     traj = simulate(plant, lambda t, x: np.array([torque, -torque]), x0, 0.05, dt=1e-3)
     quat, phi, omega, rate = plant.layout.split(traj.x)
-    h = []
+    h, gross = [], []
     for qk, pk, wk, rk in zip(quat, phi, omega, rate, strict=True):
         M = plant.reduced.mass_matrix(pk)
         h.append(quat_to_matrix(qk) @ (M[:3, :3] @ wk + M[:3, 3:] @ rk))
+        # the scale: what each body rate and joint rate carries alone (the norm is frame-free)
+        gross.append(sum(np.linalg.norm(M[:3, j] * v) for j, v in enumerate([*wk, *rk])))
     h = np.array(h)
-    drift = np.max(np.linalg.norm(h - h[0], axis=1)) / max(np.linalg.norm(h[0]), DRIFT_FLOOR)
+    change, reference = np.max(np.linalg.norm(h - h[0], axis=1)), max(np.linalg.norm(h[0]), max(gross))
+    drift = 0.0 if change == reference == 0.0 else change / reference
     assert (drift > DRIFT_TOL) == (traj.status is Status.INACCURATE)
 
 

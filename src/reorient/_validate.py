@@ -20,7 +20,7 @@ import math
 import numbers
 import types
 import typing
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any
 
 import numpy as np
@@ -178,12 +178,38 @@ def instance(field: str, value: object, cls: type | tuple[type, ...]) -> Any:
     return value
 
 
+def sequence_of(field: str, value: object, cls: type | tuple[type, ...]) -> tuple[Any, ...]:
+    """``value`` as a tuple if it is a list or tuple (not a string) of instances of ``cls``,
+    else :class:`InvalidTypeError` naming ``field`` (``field[i]`` for an item)."""
+    if not isinstance(value, list | tuple):
+        raise InvalidTypeError(field, value, f"a sequence, not {type(value).__name__}")
+    return tuple(instance(f"{field}[{i}]", v, cls) for i, v in enumerate(value))
+
+
+def mapping(field: str, value: object) -> Mapping[Any, Any]:
+    """``value`` if it is a mapping (a dict), else :class:`InvalidTypeError` naming ``field``."""
+    if not isinstance(value, Mapping):
+        raise InvalidTypeError(field, value, f"a mapping, not {type(value).__name__}")
+    return value
+
+
 def flag(field: str, value: object) -> bool:
     """``value`` as a bool if it is one (``True``/``False``, a numpy bool), else
     :class:`InvalidTypeError` naming ``field``: ``"no"``, ``2`` or ``None`` is not a flag."""
     if isinstance(value, bool | np.bool_):
         return bool(value)
     raise InvalidTypeError(field, value, f"True or False, not {type(value).__name__}")
+
+
+def label(field: str, value: object) -> str:
+    """``value`` if it is a non-empty string (a name, a key, a phrase), else
+    :class:`InvalidTypeError` (not a string) or :class:`InvalidParameterError` (empty) naming
+    ``field``."""
+    if not isinstance(value, str):
+        raise InvalidTypeError(field, value, f"a string, not {type(value).__name__}")
+    if not value:
+        raise InvalidParameterError(field, value, "a non-empty string")
+    return value
 
 
 def integer(field: str, value: object) -> int:

@@ -29,7 +29,11 @@ if TYPE_CHECKING:
 
 def mechanical_power(traj: Trajectory, torque: str = "tau", speed: str = "q_dot") -> np.ndarray:
     """Mechanical power at the motor output, ``P = tau q_dot`` (W), per sample of ``traj``."""
-    if torque not in traj.input_names:
+    if not all(hasattr(traj, a) for a in ("t", "u", "input_names", "state")):
+        raise InvalidTypeError("traj", traj, f"a Trajectory, not {type(traj).__name__}")
+    if not isinstance(speed, str) or speed not in traj.state_names:
+        raise UnknownNameError("speed", speed, f"one of the states {traj.state_names}")
+    if not isinstance(torque, str) or torque not in traj.input_names:
         raise UnknownNameError("torque", torque, f"one of the inputs {traj.input_names}")
     return traj.u[:, traj.input_names.index(torque)] * traj.state(speed)
 

@@ -34,7 +34,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import in_interval, nonnegative, positive
+from reorient._validate import in_interval, label, nonnegative, positive
 from reorient.errors import InvalidParameterError, InvalidTypeError
 
 
@@ -277,6 +277,7 @@ class Motor:
 
 def check_motor(field: str, value: object) -> Motor:
     """``value`` if it is a :class:`Motor`, else :class:`InvalidTypeError` naming ``field``."""
+    label("field", field)
     if not isinstance(value, Motor):
         raise InvalidTypeError(field, value, f"a reorient.Motor, not {type(value).__name__}")
     return value

@@ -21,6 +21,8 @@ import math
 import warnings
 from collections.abc import Iterable
 
+from reorient._validate import flag, label, real, real_array
+
 #: read as radians, a degree value this close (deg) to a round angle looks like radians
 ROUND_TOLERANCE_DEG = 0.05
 #: the round angles (deg): whole multiples of this
@@ -43,7 +45,7 @@ def _round_in_radians(value: float) -> bool:
 
 def degrees_look_like_radians(key: str, value: float) -> str | None:
     """Why ``value`` of the degree key ``key`` looks like radians, or None (module docstring)."""
-    v = float(value)
+    key, v = label("key", key), real("value", value)
     if v == 0.0 or not math.isfinite(v) or abs(v) > 2.0 * math.pi:
         return None
     name = key.rsplit(".", 1)[-1]
@@ -60,7 +62,7 @@ def degrees_look_like_radians(key: str, value: float) -> str | None:
 
 def radians_look_like_degrees(key: str, value: float) -> str | None:
     """Why ``value`` (rad) of the angle ``key`` looks like degrees, or None (module docstring)."""
-    v = float(value)
+    key, v = label("key", key), real("value", value)
     if not math.isfinite(v) or abs(v) <= 2.0 * math.pi:
         return None
     return (f"{key} = {v:g} is in radians, more than a turn ({math.degrees(v):.4g} deg): if "
@@ -70,9 +72,11 @@ def radians_look_like_degrees(key: str, value: float) -> str | None:
 
 def check(key: str, values: float | Iterable[float], degrees: bool) -> None:
     """Warn (:class:`PlausibilityWarning`) for each of ``values`` of angle ``key`` that looks
-    given in the wrong unit: in degrees when ``degrees``, else in radians."""
-    items = [values] if isinstance(values, int | float) else list(values)
-    rule = degrees_look_like_radians if degrees else radians_look_like_degrees
+    given in the wrong unit: in degrees when ``degrees``, else in radians. ``values`` are real
+    numbers (a NaN or an infinity is not judged: its bound is the key's own check)."""
+    label("key", key)
+    rule = degrees_look_like_radians if flag("degrees", degrees) else radians_look_like_degrees
+    items = real_array("values", values).ravel().tolist()
     for v in items:
         note = rule(key, v)
         if note is not None:

@@ -150,7 +150,11 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
 
 
 def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
-    """``q_dot = 1/2 q ⊗ [0, omega^B]`` for a body-frame angular velocity."""
+    """``q_dot = 1/2 q ⊗ [0, omega^B]`` for a body-frame angular velocity (NaN propagates)."""
+    if not (isinstance(q, np.ndarray) and q.dtype.kind == "f"):
+        q = real_array("q", q)
+    if not (isinstance(omega_body, np.ndarray) and omega_body.dtype.kind == "f"):
+        omega_body = real_array("omega_body", omega_body)
     try:
         w, x, y, z = q
         p, r, s = omega_body

@@ -31,16 +31,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import finite, finite_array, flag, label, positive, typed_args, typed_fields
 from reorient.errors import InvalidParameterError
-
-if TYPE_CHECKING:
-    from reorient.motor import Motor
-    from reorient.sim.trajectory import Trajectory
+from reorient.motor import Motor
+from reorient.sim.trajectory import Trajectory
 
 #: the kinds of reason a task can be missed for (module docstring)
 REASONS = ("short", "over", "turning", "stop", "saturated", "level", "fell")
@@ -63,8 +60,9 @@ class Reason:
     text: str
 
     def __post_init__(self) -> None:
-        if self.kind not in REASONS:
+        if not isinstance(self.kind, str) or self.kind not in REASONS:
             raise InvalidParameterError("kind", self.kind, f"one of {REASONS}")
+        label("text", self.text)
 
 
 @dataclass(frozen=True)
@@ -78,6 +76,12 @@ class Verdict:
     error: float = math.nan
     tolerance: float = math.nan
     reasons: tuple[Reason, ...] = ()
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        label("task", self.task)
+        if self.met is not None:
+            flag("met", self.met)
 
     @classmethod
     def no_task(cls, why: str) -> Verdict:
@@ -113,16 +117,34 @@ class Verdict:
                 "task": self.task}
 
 
+def _names(traj: Trajectory, **names: str) -> None:
+    """Each of ``names`` (an input ``torque``, else a state) one the run has, else raise naming it."""
+    for arg, name in names.items():
+        known = traj.input_names if arg == "torque" else traj.state_names
+        if name not in known:
+            kind = "inputs" if arg == "torque" else "states"
+            raise InvalidParameterError(arg, name, f"one of the run's {kind} {list(known)}")
+
+
+def _stops(stops: object) -> tuple[float, float]:
+    lo, hi = finite_array("stops", stops, (2,)).tolist()
+    if not lo < hi:
+        raise InvalidParameterError("stops", stops, "(lo, hi) with lo < hi (rad)")
+    return lo, hi
+
+
 def _deg(value: float) -> str:
     return f"{math.degrees(value):.3g} deg"
 
 
+@typed_args
 def saturation(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
                speed: str = "q_dot") -> tuple[float, float]:
     """The fractions of the samples with ``t <= until`` whose applied ``torque`` lies on
     ``motor``'s torque-speed limit at the run's ``speed`` (module docstring), and of those on
     its current limit ``|tau| = beta G tau_s`` (the rest are on the voltage line: back-EMF)."""
-    keep = traj.t <= until
+    _names(traj, torque=torque, speed=speed)
+    keep = traj.t <= finite("until", until)
     tau = traj.u[keep, traj.input_names.index(torque)]
     lo, hi = motor.torque_bounds(traj.state(speed)[keep])
     edge = SATURATION_RTOL * motor.torque_limit
@@ -133,6 +155,7 @@ def saturation(traj: Trajectory, motor: Motor, until: float, torque: str = "tau"
     return float(np.mean(on)), float(np.sum(current) / np.sum(on))
 
 
+@typed_args
 def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
                        speed: str = "q_dot") -> float:
     """The fraction of the samples with ``t <= until`` on the motor's limit
@@ -140,16 +163,18 @@ def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str
     return saturation(traj, motor, until, torque, speed)[0]
 
 
+@typed_args
 def stop_reason(traj: Trajectory, joint: str = "q",
                 stops: Sequence[float] | None = None) -> Reason | None:
     """``stop`` when the run recorded an event crossing named ``*stop*`` or its ``joint`` came within
     :data:`STOP_MARGIN` of ``stops`` ``(lo, hi)`` (rad), else None."""
+    _names(traj, joint=joint)
+    lo, hi = (-math.inf, math.inf) if stops is None else _stops(stops)
     for e in traj.events:
         if "stop" in e.name:
             return Reason("stop", f"a stop hit ({e.name} at t = {e.t:.3g} s)")
     if stops is None:
         return None
-    lo, hi = (float(s) for s in stops)
     q = traj.state(joint)
     if np.min(q) <= lo + STOP_MARGIN:
         return Reason("stop", f"a stop hit (the joint reached its stop at {_deg(lo)})")
@@ -158,6 +183,7 @@ def stop_reason(traj: Trajectory, joint: str = "q",
     return None
 
 
+@typed_args
 def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance: float,
                    motor: Motor | None = None, stops: Sequence[float] | None = None,
                    task: str | None = None) -> Verdict:
@@ -166,6 +192,11 @@ def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance
     ``tau``); ``motor`` adds the saturation, ``stops`` ``(lo, hi)`` (rad) of the joint the stop
     check (module docstring)."""
     positive("tolerance", tolerance)
+    rotation, duration = finite("rotation", rotation), positive("duration", duration)
+    if task is not None:
+        label("task", task)
+    if stops is not None:
+        _stops(stops)
     theta, rate = traj.state("theta"), traj.state("theta_dot")
     error = float(theta[-1] - rotation)
     task = task or f"turn the body {_deg(rotation)} in {duration:g} s"
@@ -191,6 +222,7 @@ def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance
     return Verdict(task, met, error, tolerance, tuple(reasons))
 
 
+@typed_args
 def attitude_verdict(touchdown_error: Sequence[float], tolerance: float,
                      limit_margin: Mapping[str, float] | None = None,
                      task: str = "land level (roll and pitch)") -> Verdict:
@@ -198,7 +230,11 @@ def attitude_verdict(touchdown_error: Sequence[float], tolerance: float,
     ``|roll|``, ``|pitch|`` within ``tolerance`` (rad) and no stop margin (rad, by group)
     negative. The error is the larger of ``|roll|``, ``|pitch|``."""
     positive("tolerance", tolerance)
-    _, pitch, roll = (float(v) for v in touchdown_error)
+    _, pitch, roll = finite_array("touchdown_error", touchdown_error, (3,)).tolist()
+    if limit_margin is not None and not isinstance(limit_margin, Mapping):
+        raise InvalidParameterError("limit_margin", limit_margin, "a mapping of group -> margin (rad)")
+    limit_margin = {label("limit_margin", g): finite(f"limit_margin.{g}", m)
+                    for g, m in (limit_margin or {}).items()}
     reasons = []
     for axis, err in (("roll", roll), ("pitch", pitch)):
         if abs(err) > tolerance:

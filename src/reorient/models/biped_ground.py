@@ -44,7 +44,7 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import finite, positive, real, real_array, typed_args, typed_fields
+from reorient._validate import finite, finite_array, positive, real, typed_args, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError
 from reorient.models.biped import (
@@ -106,7 +106,7 @@ def upright_posture(p: BipedParams, knee: float, torso_pitch: float = 0.0) -> tu
 def posture_joints(posture: tuple[float, float, float], theta0: float = 0.0) -> np.ndarray:
     """Relative joints ``(theta1, theta2, theta3)`` of the absolute pitches ``posture`` with the
     wheel at ``theta0``."""
-    return np.diff(np.concatenate([[real("theta0", theta0)], real_array("posture", posture, (3,))]))
+    return np.diff(np.concatenate([[real("theta0", theta0)], finite_array("posture", posture, (3,))]))
 
 
 @dataclass(frozen=True)

@@ -32,7 +32,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from reorient._validate import integer, real_array, typed_fields
+from reorient._validate import finite_array, integer, real_array, typed_fields
 from reorient.errors import InvalidParameterError, SingularityError
 from reorient.motor import Motor
 from reorient.rotations import euler_rate_map, euler_to_matrix, skew
@@ -203,8 +203,19 @@ def nearest_admissible(lower: Sequence[float] | np.ndarray, upper: Sequence[floa
                        value: Sequence[float] | np.ndarray | float = 0.0) -> np.ndarray:
     """The admissible value nearest ``value`` (default 0) of each coordinate within
     ``[lower, upper]``: the rest shape of a plan and of a fall, the held value of a joint."""
-    return np.clip(np.asarray(value, dtype=float), np.asarray(lower, dtype=float),
-                   np.asarray(upper, dtype=float))
+    lo, hi = real_array("lower", lower), real_array("upper", upper)
+    v = finite_array("value", value)
+    for name, a in (("lower", lo), ("upper", hi)):
+        if np.isnan(a).any():
+            raise InvalidParameterError(name, lower if name == "lower" else upper,
+                                        "bounds that are not NaN (infinite: none)")
+    try:
+        shape = np.broadcast_shapes(lo.shape, hi.shape, v.shape)
+    except ValueError:
+        raise InvalidParameterError("upper", upper, f"the shape of lower {lo.shape}") from None
+    if np.any(np.broadcast_to(lo, shape) > np.broadcast_to(hi, shape)):
+        raise InvalidParameterError("upper", upper, f">= lower = {lower}")
+    return np.clip(v, lo, hi)
 
 
 def _solve(a: np.ndarray, b: np.ndarray, what: str) -> np.ndarray:

@@ -65,7 +65,7 @@ from typing import TYPE_CHECKING, Any, ClassVar
 
 import numpy as np
 
-from reorient._validate import finite, finite_array, nonnegative, positive, real
+from reorient._validate import finite, finite_array, label, nonnegative, positive, real
 from reorient.errors import InvalidParameterError, InvalidTypeError, SingularityError, UnrealizableError
 
 if TYPE_CHECKING:
@@ -115,7 +115,12 @@ def body_terms(S: Any, n: Any, m11: Any, s10: Any, q_dot: Any, theta_dot: Any) -
 def check_limits(field: str, value: object) -> tuple[float, float]:
     """``(lower, upper)`` joint stops (rad): two finite real numbers, ``lower < upper``, else
     :class:`InvalidParameterError` naming ``field``."""
-    if isinstance(value, str | bytes) or np.shape(value) != (2,):
+    label("field", field)
+    try:
+        shape = np.shape(value)
+    except ValueError:  # ragged
+        shape = None
+    if isinstance(value, str | bytes) or shape != (2,):
         raise InvalidParameterError(field, value, "(lower, upper), two angles in rad")
     lo, hi = (real(f"{field}[{i}]", v) for i, v in enumerate(value))  # type: ignore[union-attr]
     if not (lo < hi and math.isfinite(lo) and math.isfinite(hi)):
@@ -125,6 +130,7 @@ def check_limits(field: str, value: object) -> tuple[float, float]:
 
 def check_planar(field: str, value: object) -> PlanarTwoBody:
     """``value`` if it is a :class:`PlanarTwoBody`, else :class:`InvalidTypeError` naming ``field``."""
+    label("field", field)
     if not isinstance(value, PlanarTwoBody):
         raise InvalidTypeError(field, value, f"a PlanarTwoBody, not {type(value).__name__}")
     return value

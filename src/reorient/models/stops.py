@@ -61,8 +61,8 @@ from typing import TYPE_CHECKING, Any
 import numpy as np
 
 from reorient._numba import numba
-from reorient._validate import finite_array, instance, nonnegative, positive, real_array
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite_array, instance, label, nonnegative, positive, real_array, typed_fields
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
 
 if TYPE_CHECKING:
@@ -92,21 +92,16 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
     :func:`stop_torque_one`, for this and the compiled loops.
 
-    Every argument is a real number or array (a string, a bool or a complex value raises
-    naming it); ``q`` and ``q_dot`` finite, ``lower`` and ``upper`` not NaN (infinite: no
-    stop), ``stiffness`` and ``damping`` finite and ``>= 0``; they must broadcast together."""
+    Every argument is a real number or array (a string, a bool, a complex value or a ragged
+    list raises naming it); ``stiffness`` and ``damping`` not negative; they must broadcast
+    together. NaN propagates, as in the compiled law (a kernel: the plant's state may be NaN)."""
     named = {"q": q, "q_dot": q_dot, "lower": lower, "upper": upper, "stiffness": stiffness,
              "damping": damping}
     arrays = {}
     for name, value in named.items():
         a = real_array(name, value)
-        bad = np.isnan(a) if name in ("lower", "upper") else ~np.isfinite(a)
-        if name in ("stiffness", "damping"):
-            bad |= a < 0.0
-        if bad.any():
-            want = "not NaN" if name in ("lower", "upper") else (
-                "finite and >= 0" if name in ("stiffness", "damping") else "finite")
-            raise InvalidParameterError(name, value, want)
+        if name in ("stiffness", "damping") and np.any(a < 0.0):  # NaN passes: propagated
+            raise InvalidParameterError(name, value, ">= 0")
         arrays[name] = a
     try:
         shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))
@@ -172,8 +167,9 @@ class Stop:
     inertia: float
 
     def __post_init__(self) -> None:
-        where = f"stop of joint {self.joint!r}"
-        lo, hi = float(self.lower), float(self.upper)  # one side may be infinite
+        typed_fields(self)
+        where = f"stop of joint {label('joint', self.joint)!r}"
+        lo, hi = self.lower, self.upper  # one side may be infinite
         if not lo < hi:  # NaN fails too
             raise InvalidParameterError(f"{where} limits", (self.lower, self.upper), "lower < upper")
         object.__setattr__(self, "lower", lo)
@@ -193,12 +189,20 @@ class Stop:
         return self.damping / (2.0 * math.sqrt(self.stiffness * self.inertia))
 
 
+def _spec(spec: object) -> None:
+    """Refuse anything but a :class:`~reorient.robot.spec.RobotSpec` (by its interface: the robot
+    layer sits above this one)."""
+    if not all(hasattr(spec, a) for a in ("plant_limits", "plant_groups", "joint", "links")):
+        raise InvalidTypeError("spec", spec, f"a RobotSpec, not {type(spec).__name__}")
+
+
 def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
     """``{joint: (lower, upper)}`` of the plant's joints of ``spec`` with finite limits (its
     revolute and prismatic joints, and those whose mimic followers have limits:
     :meth:`~reorient.robot.spec.RobotSpec.plant_limits`), in
     :attr:`~reorient.robot.spec.RobotSpec.plant_joints` order: the joints that get stops in
     the plant and in the MJCF."""
+    _spec(spec)
     return {name: (lo, hi) for name, (lo, hi) in spec.plant_limits().items()
             if math.isfinite(lo) and math.isfinite(hi)}
 
@@ -206,6 +210,12 @@ def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
 def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
     """Refuse a step ``dt`` (s) longer than :data:`STOP_STEP_LIMIT` ``/ omega_n`` of any of
     ``stops``, naming the joint, its frequency and the step it needs."""
+    label("field", field)
+    dt = positive(field, dt)
+    if isinstance(stops, str) or not isinstance(stops, Sequence):
+        raise InvalidTypeError("stops", stops, "a sequence of Stop")
+    for i, s in enumerate(stops):
+        instance(f"stops[{i}]", s, Stop)
     for s in stops:
         if s.frequency * dt > STOP_STEP_LIMIT:
             raise InvalidParameterError(
@@ -222,6 +232,7 @@ def joint_torques(spec: RobotSpec) -> dict[str, float]:
     through the servo's split ``tau_k = r_k tau / sum r^2`` (the least-norm joint torques
     giving the coordinate ``tau``), ``|r_k| tau_s / sum r^2``; without a motor, the joint's URDF
     effort when known; neither: absent."""
+    _spec(spec)
     out = {}
     for g in spec.plant_groups:
         norm = math.fsum(r * r for r in g.ratios)

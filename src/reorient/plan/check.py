@@ -39,6 +39,8 @@ def band_excess(motor: Motor, tau: np.ndarray, speed: np.ndarray) -> np.ndarray:
     stall torque (0 inside the band)."""
     instance("motor", motor, Motor)
     tau, speed = finite_array("tau", tau), finite_array("speed", speed)
+    if tau.shape != speed.shape:
+        raise InvalidParameterError("speed", speed.shape, f"the shape of tau {tau.shape}")
     lo, hi = motor.torque_bounds(speed)
     return np.maximum(np.maximum(tau - hi, lo - tau), 0.0) / motor.output_stall_torque
 

@@ -30,6 +30,7 @@ from dataclasses import dataclass
 import casadi as ca
 import numpy as np
 
+from reorient._validate import finite_array
 from reorient.errors import InvalidParameterError, SolverError, quoted
 
 #: IPOPT options of every plan: quiet, exact Hessian, MUMPS; the NLP's functions with common
@@ -251,7 +252,11 @@ class Transcription:
 
 def simpson(t: np.ndarray, y: np.ndarray) -> float:
     """Simpson's rule on the ``2N + 1`` points (the transcription's own quadrature of a running
-    cost), ``sum h (y_k + 4 y_m + y_{k+1}) / 6``."""
+    cost), ``sum h (y_k + 4 y_m + y_{k+1}) / 6``; ``t`` evenly spaced, ``y`` one value at each."""
+    t = finite_array("t", t, (None,))
+    if len(t) < 3 or len(t) % 2 == 0:
+        raise InvalidParameterError("t", t.shape, "2N + 1 >= 3 points")
+    y = finite_array("y", y, (len(t),))
     h = t[2] - t[0]
     return float(h / 6.0 * np.sum(y[0:-1:2] + 4.0 * y[1::2] + y[2::2]))
 

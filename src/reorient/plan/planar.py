@@ -46,6 +46,9 @@ from reorient.plan.result import Plan, SolverStats
 
 #: default number of collocation intervals
 NODES = 60
+#: most collocation intervals a planar plan takes (an NLP of ~10^4 variables solves in seconds;
+#: a bigger one is refused up front, naming ``nodes``)
+MAX_NODES = 2000
 #: largest constraint violation (state units, torque / stall torque) a feasible plan may show
 FEASIBILITY_TOL = 1e-6
 #: samples of the stroke on which reachability under joint stops is checked (zero momentum)
@@ -75,6 +78,11 @@ def planar_dynamics(model: PlanarTwoBody) -> ca.Function:
 def motor_band(motor: Motor, speed_index: int, nx: int) -> tuple[ca.Function, tuple, tuple]:
     """The torque-speed band of ``motor`` at state ``x[speed_index]`` as path rows
     ``[tau / tau_s, tau / tau_s + w / w0]`` in ``[-beta, beta] x [-1, 1]`` (module docstring)."""
+    instance("motor", motor, Motor)
+    if integer("nx", nx) < 1:
+        raise InvalidParameterError("nx", nx, "an integer >= 1")
+    if not 0 <= integer("speed_index", speed_index) < nx:
+        raise InvalidParameterError("speed_index", speed_index, f"a state index in [0, {nx})")
     x = ca.SX.sym("x", nx)
     tau = ca.SX.sym("tau", 1)
     ts, w0 = motor.output_stall_torque, motor.output_no_load_speed
@@ -201,8 +209,8 @@ def _check(model: object, motor: object, target: float, q0: float, h0: float, no
         raise InvalidTypeError("model", model, "a PlanarTwoBody (use reorient.plan.spatial for 3-D)")
     if not isinstance(motor, Motor):
         raise InvalidTypeError("motors", motor, "a reorient.Motor")
-    if isinstance(nodes, bool) or not isinstance(nodes, int) or nodes < 4:
-        raise InvalidParameterError("nodes", nodes, "an integer >= 4")
+    if isinstance(nodes, bool) or not isinstance(nodes, int) or not 4 <= nodes <= MAX_NODES:
+        raise InvalidParameterError("nodes", nodes, f"an integer in [4, {MAX_NODES}] (MAX_NODES)")
     return finite("target", target), finite("q0", q0), finite("h0", h0)
 
 
@@ -210,6 +218,8 @@ def _plan(kind: str, model: PlanarTwoBody, motor: Motor, target: float, q0: floa
           q_limits: tuple[float, float] | None, h0: float, nodes: int,
           duration_bounds: tuple[float, float], rate_limit: float | None,
           warm_start: Plan | None) -> Plan:
+    if warm_start is not None:
+        instance("warm_start", warm_start, Plan)
     lo, hi = _limits(q0, q_limits)
     w_max = np.inf if rate_limit is None else positive("rate_limit", rate_limit)
     hits = _transcription.cache_info().hits

@@ -26,7 +26,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import inertia_matrix
+from reorient._validate import inertia_matrix, label, sequence_of
 from reorient.errors import InvalidParameterError
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix
 
@@ -80,9 +80,25 @@ def _composite(parts: Sequence[tuple[str, float, np.ndarray, np.ndarray]]
     return m, np.asarray(c, dtype=float), (I + I.T) / 2.0
 
 
+def _tree_parts(root: object, links: object, joints: object
+                ) -> tuple[str, tuple[Link, ...], tuple[Joint, ...]]:
+    """The kinds of a tree's parts checked: ``root`` one of the links' names."""
+    links, joints = sequence_of("links", links, Link), sequence_of("joints", joints, Joint)
+    names = {x.name for x in links}
+    if label("root", root) not in names:
+        raise InvalidParameterError("root", root, f"one of the links {sorted(names)}")
+    for i, j in enumerate(joints):
+        for end in ("parent", "child"):
+            if getattr(j, end) not in names:
+                raise InvalidParameterError(f"joints[{i}].{end}", getattr(j, end),
+                                            f"one of the links {sorted(names)}")
+    return root, links, joints  # type: ignore[return-value]
+
+
 def rigid_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> tuple[RigidBody, ...]:
     """The rigid bodies of the tree (module docstring), the root's first, then one per moving
     joint in the order of ``joints``."""
+    root, links, joints = _tree_parts(root, links, joints)
     by_name = {x.name: x for x in links}
     below: dict[str, list[Joint]] = {}
     for j in joints:
@@ -109,6 +125,7 @@ def check_bodies(root: str, links: Sequence[Link], joints: Sequence[Joint]) -> t
     physical body gives a :class:`DescriptionWarning` with its change to the body's inertia,
     ``|I - I_without| / |I|`` (spectral norms) and its mass; unphysical bodies raise one
     :class:`UnphysicalBodyError` naming every one, its links and its principal moments."""
+    root, links, joints = _tree_parts(root, links, joints)
     by_name = {x.name: x for x in links}
     below: dict[str, list[Joint]] = {}
     for j in joints:

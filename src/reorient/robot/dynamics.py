@@ -23,7 +23,7 @@ import pinocchio as pin
 
 from reorient.models.multibody import FloatingBaseDynamics, ReducedMultibody
 from reorient.robot import urdf
-from reorient.robot.parts import AppendageGroup, Joint
+from reorient.robot.parts import AppendageGroup, Joint, check_spec
 
 if TYPE_CHECKING:
     from reorient.robot.spec import RobotSpec
@@ -35,6 +35,7 @@ def _velocity_index(model: pin.Model, joint: str) -> int:
 
 def pinocchio_model(spec: RobotSpec) -> pin.Model:
     """Free-flyer model of ``spec`` with its held joints locked at their values, no gravity."""
+    check_spec(spec)
     full = pin.buildModelFromXML(urdf.write_urdf(spec, pinocchio=True), pin.JointModelFreeFlyer())
     step = np.zeros(full.nv)
     for name, value in spec.held.items():  # type: ignore[union-attr]
@@ -49,6 +50,7 @@ def pinocchio_model(spec: RobotSpec) -> pin.Model:
 
 def reduced(spec: RobotSpec) -> ReducedMultibody:
     """The reduced attitude model over ``spec``'s appendage groups (names, ratios, offsets)."""
+    check_spec(spec)
     groups = spec.appendages
     joints = {j.name: j for j in spec.joints}
     return ReducedMultibody(pinocchio_model(spec), [g.joints for g in groups],
@@ -69,4 +71,5 @@ def _rate_limit(group: AppendageGroup, joints: Mapping[str, Joint]) -> float:
 def plant(spec: RobotSpec) -> FloatingBaseDynamics:
     """Forward dynamics of ``spec`` about its CoM (Pinocchio), one DOF per driven joint that
     mimics none (:attr:`RobotSpec.plant_joints`), its followers held on it."""
+    check_spec(spec)
     return FloatingBaseDynamics(pinocchio_model(spec), spec.followers)

@@ -82,7 +82,7 @@ from reorient._validate import nonnegative, positive
 from reorient.errors import InvalidParameterError
 from reorient.models.stops import STOP_STEP_LIMIT, JointStops
 from reorient.robot.bodies import rigid_bodies
-from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix, vector3
+from reorient.robot.parts import Joint, Link, check_spec, principal_moments, rpy_matrix, vector3
 from reorient.robot.urdf import format_number, format_vector
 from reorient.rotations import matrix_to_quat
 
@@ -173,6 +173,8 @@ def stop_laws(spec: RobotSpec, stops: bool | JointStops, dt: float
     """``{joint: (lower, upper, timeconst, dampratio)}`` of the limits to write (module
     docstring, "Stops"): the spec's limits at the default frequency and damping ratio, or
     those of ``stops``."""
+    check_spec(spec)
+    dt = positive("dt", dt)
     if isinstance(stops, JointStops):
         laws = {s.joint: (s.lower, s.upper, s.frequency, s.damping_ratio) for s in stops.stops}
     elif stops is True:  # the plant's own stops (plant(stops=True))
@@ -205,10 +207,12 @@ def write_mjcf(spec: RobotSpec, dt: float = 1e-3, gravity: float | Sequence[floa
     along ``-z`` or a vector; ``planar_root`` names the root's ``x``, ``y`` slides and ``z``
     hinge in place of the free joint; ``stops`` writes the driven joints' limits as soft
     limits (module docstring, "Stops")."""
+    check_spec(spec)
     dt = positive("dt", dt)
     g = _gravity(gravity)
     limits = stop_laws(spec, stops, dt)
-    if planar_root is not None and (isinstance(planar_root, str) or len(planar_root) != 3):
+    if planar_root is not None and (not isinstance(planar_root, list | tuple) or len(planar_root) != 3
+                                    or not all(isinstance(n, str) and n for n in planar_root)):
         raise InvalidParameterError("planar_root", planar_root, "three joint names (x, y, theta)")
     driven = set(spec.driven_joints)
     below: dict[str, list[Joint]] = {}

@@ -28,7 +28,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import finite, inertia_matrix, nonnegative, real, real_array
+from reorient._validate import finite, inertia_matrix, label, nonnegative, real, real_array
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.rotations import euler_to_matrix
@@ -42,9 +42,20 @@ LIMITED_TYPES = ("revolute", "prismatic")
 UNIT_AXIS_TOL = 1e-12
 
 
+#: what a :class:`~reorient.robot.spec.RobotSpec` has (the modules it is built from check an
+#: argument by its interface: they sit below it)
+SPEC_INTERFACE = ("name", "links", "joints", "root", "appendages", "held", "driven_joints")
+
+
+def check_spec(value: object, field: str = "spec") -> None:
+    """Refuse anything but a :class:`~reorient.robot.spec.RobotSpec`, naming ``field``."""
+    if not all(hasattr(value, a) for a in SPEC_INTERFACE):
+        raise InvalidTypeError(field, value, f"a RobotSpec, not {type(value).__name__}")
+
+
 def vector3(name: str, value: Sequence[float] | np.ndarray) -> tuple[float, float, float]:
-    """``value`` as a tuple of three finite floats."""
-    a = real_array(name, value)
+    """``value`` as a tuple of three finite floats (``name`` the field to name)."""
+    a = real_array(label("name", name), value)
     if a.shape != (3,) or not np.all(np.isfinite(a)):
         raise InvalidParameterError(name, value, "three finite numbers")
     return (float(a[0]), float(a[1]), float(a[2]))
@@ -223,8 +234,10 @@ class AppendageGroup:
         for attr in ("ratios", "offsets"):
             if isinstance(getattr(self, attr), str) or not hasattr(getattr(self, attr), "__iter__"):
                 raise InvalidTypeError(f"{where} {attr}", getattr(self, attr), "a sequence of numbers")
-        ratios = tuple(finite(f"{where} ratio", r) for r in self.ratios) or (1.0,) * len(joints)
-        offsets = tuple(finite(f"{where} offset", o) for o in self.offsets) or (0.0,) * len(joints)
+        ratios = tuple(finite(f"{where} ratios[{i}]", r) for i, r in enumerate(self.ratios)
+                       ) or (1.0,) * len(joints)
+        offsets = tuple(finite(f"{where} offsets[{i}]", o) for i, o in enumerate(self.offsets)
+                        ) or (0.0,) * len(joints)
         if len(ratios) != len(joints) or any(r == 0.0 for r in ratios):
             raise InvalidParameterError(f"{where} ratios", self.ratios,
                                         f"{len(joints)} nonzero numbers, one per joint")

@@ -29,6 +29,7 @@ from pathlib import Path
 from types import MappingProxyType
 from typing import TYPE_CHECKING, Literal, overload
 
+from reorient._validate import label, mapping, sequence_of
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import nearest_admissible
 from reorient.models.multibody import MissingJointError, ReducedMultibody
@@ -52,6 +53,10 @@ def pinocchio_order(root: str, joints: Sequence[Joint]) -> tuple[Joint, ...]:
     """Joints in Pinocchio's order: depth-first from ``root``, the child joints of each link
     in the byte order of their names (module docstring). Joints not below ``root`` are left
     out."""
+    root, joints = label("root", root), sequence_of("joints", joints, Joint)
+    named = {j.parent for j in joints} | {j.child for j in joints}
+    if joints and root not in named:
+        raise InvalidParameterError("root", root, f"a link the joints name, one of {sorted(named)}")
     children: dict[str, list[Joint]] = {}
     for j in joints:
         children.setdefault(j.parent, []).append(j)
@@ -107,6 +112,16 @@ class RobotSpec:
     def __post_init__(self) -> None:
         if not isinstance(self.name, str) or not self.name:
             raise InvalidParameterError("robot name", self.name, "a non-empty string")
+        # the kinds first (a wrong one is an InvalidTypeError naming the field)
+        sequence_of("links", self.links, Link)
+        sequence_of("joints", self.joints, Joint)
+        sequence_of("appendages", self.appendages, AppendageGroup)
+        if self.root is not None:
+            label("root", self.root)
+        if self.held is not None:
+            mapping("held", self.held)
+        if self.source is not None:
+            label("source", self.source)
         links, joints, root = self._tree()
         object.__setattr__(self, "root", root)
         object.__setattr__(self, "links", links)

@@ -39,7 +39,7 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
-from reorient._validate import finite, finite_array
+from reorient._validate import finite, finite_array, flag, instance, mapping, sequence_of
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.motor import Motor
 from reorient.robot.bodies import DescriptionWarning
@@ -51,6 +51,7 @@ from reorient.robot.parts import (
     Joint,
     Link,
     Mimic,
+    check_spec,
     rpy_matrix,
 )
 
@@ -255,6 +256,10 @@ def appendage_groups(joints: Sequence[Joint], appendages: Sequence[str | Sequenc
     """Groups from ``appendages``: each item a joint name or a tuple of names driven together
     (ratio +1; a mimic joint beside its leader gets its multiplier and offset). A group is
     named by its joint, or its joints joined with ``+``; ``motors`` maps names to motors."""
+    joints = sequence_of("joints", joints, Joint)
+    if motors is not None:
+        for k, m in mapping("motors", motors).items():
+            instance(f"motors.{k}", m, Motor)
     if isinstance(appendages, str) or not isinstance(appendages, Sequence):
         raise InvalidParameterError("appendages", appendages, "a list whose items are a joint name "
                                     "or a tuple of joint names (not a bare string)")
@@ -324,6 +329,7 @@ def pinocchio_link_names(spec: RobotSpec) -> dict[str, str]:
     (ANYmal C's ``LF_HAA``, SO-100's ``gripper``) or like one of Pinocchio's own frames
     (:data:`PINOCCHIO_FRAMES`) gets the suffix ``__link`` (repeated until the name is free),
     since Pinocchio looks frames up by name alone and refuses a name two frames share."""
+    check_spec(spec)
     taken = {j.name for j in spec.joints} | set(PINOCCHIO_FRAMES)
     names = {x.name for x in spec.links}
     out = {}
@@ -342,6 +348,8 @@ def pinocchio_link_names(spec: RobotSpec) -> dict[str, str]:
 def write_urdf(spec: RobotSpec, pinocchio: bool = False) -> str:
     """URDF text of ``spec``'s tree, links and joints in its (Pinocchio's) order; with
     ``pinocchio``, the links renamed apart from the joints (:func:`pinocchio_link_names`)."""
+    check_spec(spec)
+    flag("pinocchio", pinocchio)
     rename = pinocchio_link_names(spec) if pinocchio else {x.name: x.name for x in spec.links}
     robot = ET.Element("robot", name=spec.name)
     robot.extend(_link_element(x if rename[x.name] == x.name else dataclasses.replace(x, name=rename[x.name]))

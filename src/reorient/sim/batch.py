@@ -18,7 +18,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import integer, nonnegative, positive, real_array
+from reorient._validate import flag, integer, nonnegative, positive, real_array
 from reorient.control.feedback import BodyAngleController, TailAngleController
 from reorient.control.motor_limits import SATURATION_RTOL, MotorLimited
 from reorient.control.quintic import Quintic
@@ -31,7 +31,7 @@ from reorient.sim import batch_kernels as K
 from reorient.sim.hold import AppliedInput
 from reorient.sim.loop import PlantEngine, run
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
-from reorient.sim.trajectory import DRIFT_FLOOR, relative_drift
+from reorient.sim.trajectory import DRIFT_FLOOR, momentum_scale, relative_drift
 
 if TYPE_CHECKING:
     import pandas as pd
@@ -42,12 +42,14 @@ BatchController = Callable[[float, np.ndarray], np.ndarray]
 @dataclass(frozen=True)
 class BatchRollout:
     """``t`` (n_steps + 1,), ``x`` (n_steps + 1, N, nx), ``u`` (n_steps + 1, N, nu),
-    ``momentum`` (n_steps + 1, N) or (n_steps + 1, N, 3)."""
+    ``momentum`` (n_steps + 1, N) or (n_steps + 1, N, 3); ``drift_scale`` (N,) the reference
+    of each row's drift (:func:`~reorient.sim.trajectory.momentum_scale`)."""
 
     t: np.ndarray
     x: np.ndarray
     u: np.ndarray
     momentum: np.ndarray
+    drift_scale: np.ndarray
 
     @property
     def final_states(self) -> np.ndarray:
@@ -56,7 +58,8 @@ class BatchRollout:
     def relative_drift(self) -> np.ndarray:
         """Each row's :func:`~reorient.sim.trajectory.relative_drift` (N,): NaN for a row
         that diverged. Compare with :data:`~reorient.sim.trajectory.DRIFT_TOL`."""
-        return np.array([relative_drift(self.momentum[:, i]) for i in range(self.x.shape[1])])
+        return np.array([relative_drift(self.momentum[:, i], self.drift_scale[i])
+                         for i in range(self.x.shape[1])])
 
 
 def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_final: float,
@@ -84,7 +87,9 @@ def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_f
     inputs = AppliedInput(controller, (len(X), nu), hold_period(control_period, dt))
     r = run(PlantEngine(model, finite_inputs=False), inputs, X, Schedule.uniform(t_final, dt),
             stop_on_nonfinite=False)
-    return BatchRollout(r.t, r.x, r.u, r.momentum)
+    scale = [momentum_scale(model.momentum, r.x[:, i], tuple(model.state_names))
+             for i in range(r.x.shape[1])]
+    return BatchRollout(r.t, r.x, r.u, r.momentum, np.nan_to_num(scale, nan=DRIFT_FLOOR))
 
 
 def _states(x0: Any, nx: int) -> np.ndarray:
@@ -193,6 +198,8 @@ def _constants(models: PlanarTwoBody | Sequence[PlanarTwoBody], n: int) -> np.nd
     """Kernel model rows :func:`_model_row` (the planar tail paper, Appendix), one per
     system: ``models`` one model for all ``n`` or one per system."""
     one = isinstance(models, PlanarTwoBody)
+    if not one and (isinstance(models, str) or not isinstance(models, Sequence)):
+        raise InvalidTypeError("models", models, "a PlanarTwoBody or a sequence of them")
     plants = [models] if one else list(models)  # type: ignore[list-item,arg-type]
     if not one and len(plants) != n:
         raise InvalidParameterError("models", len(plants), f"one model or {n}")
@@ -250,13 +257,13 @@ def _run_compiled(C: np.ndarray, law: CompiledController, X: np.ndarray, t_final
     out = np.empty((n, len(K.METRICS)))
     K.rollout(C, law.kind, law.limited, law.P, law.M, np.ascontiguousarray(X, dtype=float),
               times, np.ascontiguousarray(lim, dtype=float), float(rest_rate), SATURATION_RTOL,
-              DRIFT_FLOOR, record, Xs, U, H, out)
+              0.0, record, Xs, U, H, out)
     if np.any(out[:, 11] > 0):
         bad = int(np.argmax(out[:, 11] > 0))
         raise SingularityError(f"D*(q) is singular in rollout {bad}: d11 + mu r l cos q = 0, "
                                "the appendage cannot accelerate the body there")
     span = float(times[-1] - times[0])
-    rollout = BatchRollout(times, Xs, U[:, :, None], H) if record else None
+    rollout = BatchRollout(times, Xs, U[:, :, None], H, out[:, 12]) if record else None
     return BatchMetrics(out[:, :4], out[:, 4], out[:, 5], out[:, 6], out[:, 7], out[:, 7] / span,
                         out[:, 8], out[:, 9], out[:, 10], rollout)
 
@@ -282,8 +289,12 @@ def rollout_metrics(models: PlanarTwoBody | Sequence[PlanarTwoBody], controller:
         raise InvalidParameterError("controller", controller, "a library controller the compiled "
                                     "kernels implement (reorient.sim.batch.compile_controller)")
     lim = None
+    record = flag("record", record)
     if stops is not None:
-        lim = np.broadcast_to(np.asarray(stops, dtype=float), (n, 2))
+        given = real_array("stops", stops)
+        if given.shape not in ((2,), (n, 2)) or np.isnan(given).any():
+            raise InvalidParameterError("stops", stops, f"(q_min, q_max), shared or one per system ({n}, 2)")
+        lim = np.broadcast_to(given, (n, 2))
         if not np.all(lim[:, 0] <= lim[:, 1]):
             raise InvalidParameterError("stops", stops, "(q_min, q_max) with q_min <= q_max")
     return _run_compiled(C, law, X, t_final, dt, lim, rest_rate, record)

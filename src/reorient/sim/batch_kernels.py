@@ -70,7 +70,7 @@ C_WIDTH = 4
 #: per-rollout metrics, the columns of the kernel's ``metrics`` output
 METRICS = ("theta_final", "q_final", "theta_dot_final", "q_dot_final", "peak_torque",
            "peak_speed", "peak_power", "saturated_time", "momentum_drift", "rest_time",
-           "stop_time", "singular")
+           "stop_time", "singular", "drift_scale")
 #: systems per parallel block, the lanes one thread advances together
 BLOCK = 64
 
@@ -243,14 +243,22 @@ def _momentum(c: np.ndarray, cq: float, wb: float, wq: float) -> float:
     return (c[0] + 2.0 * d10) * wb + (c[1] + d10) * wq
 
 
+@_inline
+def _gross(c: np.ndarray, cq: float, wb: float, wq: float) -> float:
+    """``|M00 theta_dot| + |M01 q_dot|``: the momentum body and tail carry, the drift's scale
+    (:func:`reorient.sim.trajectory.momentum_scale`)."""
+    d10 = c[3] * cq
+    return abs((c[0] + 2.0 * d10) * wb) + abs((c[1] + d10) * wq)
+
+
 # --- lanes ---------------------------------------------------------------------------------------
 # a block's work array: row r (BLOCK lanes) starts at r * BLOCK: the state, model (C_WIDTH rows),
 # motor (3), stops, the running metrics, the sample's applied torque and momentum (for the record),
-# the redo flag, then the P_WIDTH controller parameters
+# the redo flag, the drift's scale, then the P_WIDTH controller parameters
 (_TH, _Q, _WB, _WQ, _C, _M, _QMIN, _QMAX, _H0, _PEAK_TAU, _PEAK_W, _PEAK_P, _DRIFT, _MAX_REQ,
- _LAST, _STOP, _SING, _FIN, _TAU, _HK, _REDO, _P) = (BLOCK * r for r in (
-     0, 1, 2, 3, 4, 8, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26))
-_ROWS = 26 + P_WIDTH
+ _LAST, _STOP, _SING, _FIN, _TAU, _HK, _REDO, _GROSS, _P) = (BLOCK * r for r in (
+     0, 1, 2, 3, 4, 8, 11, 12, 13, 14, 15, 16, 17, 18, 19, 20, 21, 22, 23, 24, 25, 26, 27))
+_ROWS = 27 + P_WIDTH
 
 
 @_inline
@@ -279,6 +287,7 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
         cq, sq, redo = _trig(fast, q)
         req, tau, sing = control(kind, limited, p, m, t, th, q, wb, wq, cq, sq)
         hk = _momentum(c, cq, wb, wq)
+        gross = _gross(c, cq, wb, wq)
         # rk4_step: x + h/6 (k1 + 2 k2 + 2 k3 + k4), stages at t, t + h/2, t + h/2, t + h
         half = h / 2
         a1b, a1q = _plant(c, cq, sq, wb, wq, tau)
@@ -308,6 +317,7 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
             W[_SING + j] = max(W[_SING + j], 1.0 if sing else 0.0)
             W[_FIN + j] = W[_FIN + j] if abs(hk) < math.inf else 0.0
             W[_DRIFT + j] = max(W[_DRIFT + j], abs(hk - W[_H0 + j]))
+            W[_GROSS + j] = max(W[_GROSS + j], gross)
             W[_PEAK_TAU + j] = max(W[_PEAK_TAU + j], abs(tau))
             W[_PEAK_W + j] = max(W[_PEAK_W + j], abs(wq))
             W[_PEAK_P + j] = max(W[_PEAK_P + j], abs(tau * wq))
@@ -348,6 +358,7 @@ def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np
         W[_QMIN + j], W[_QMAX + j] = stops[i, 0], stops[i, 1]
         W[_H0 + j] = _momentum(C[i], math.cos(X0[i, 1]), X0[i, 2], X0[i, 3])
         W[_PEAK_TAU + j] = W[_PEAK_W + j] = W[_PEAK_P + j] = W[_DRIFT + j] = 0.0
+        W[_GROSS + j] = 0.0
         W[_MAX_REQ + j] = W[_SING + j] = 0.0
         W[_LAST + j] = W[_STOP + j] = -1.0
         W[_FIN + j] = 1.0
@@ -377,10 +388,14 @@ def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np
         out[0], out[1], out[2], out[3] = W[_TH + j], W[_Q + j], W[_WB + j], W[_WQ + j]
         out[4], out[5], out[6] = W[_PEAK_TAU + j], W[_PEAK_W + j], W[_PEAK_P + j]
         out[7] = sat
-        out[8] = W[_DRIFT + j] / max(abs(h_0), drift_floor) if W[_FIN + j] > 0 else math.nan
+        ref = max(abs(h_0), W[_GROSS + j], drift_floor)
+        drift = W[_DRIFT + j]
+        out[8] = (math.nan if W[_FIN + j] <= 0 else drift / ref if ref > 0.0 else
+                  0.0 if drift == 0.0 else math.inf)
         out[9] = times[last + 1] if last + 1 < T else math.nan
         out[10] = times[stop] if stop >= 0 else math.nan
         out[11] = W[_SING + j]
+        out[12] = ref
 
 
 @functools.cache
@@ -415,7 +430,9 @@ def rollout(C: np.ndarray, kind: int, limited: bool, P: np.ndarray, M: np.ndarra
     momentum drift (:func:`reorient.sim.trajectory.relative_drift`); the first sample time from
     which ``|theta_dot| <= rest_rate`` holds to the end (NaN if not at rest at the end); the first
     sample time with ``q`` outside ``stops[i] = [q_min, q_max]`` (NaN if none); 1.0 where the
-    body law met ``M01 = 0``. Divisions follow IEEE (a row that divides by zero turns
+    body law met ``M01 = 0``; the drift's reference ``max(|h_0|, S, drift_floor)``, ``S`` the
+    largest ``|M00 theta_dot| + |M01 q_dot|`` (:func:`reorient.sim.trajectory.momentum_scale`).
+    Divisions follow IEEE (a row that divides by zero turns
     non-finite, the others go on). One parallel kernel is compiled per ``kind``.
     """
     _kernel(int(kind))(C, bool(limited), P, M, X0, times, stops, rest_rate, sat_rtol,

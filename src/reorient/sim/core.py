@@ -51,7 +51,7 @@ from collections.abc import Sequence
 import numpy as np
 
 from reorient._validate import positive
-from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
+from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError, ReorientError
 from reorient.models.contracts import Plant
 from reorient.sim.events import EVENT_ITERATIONS, Event, joint_limit
 from reorient.sim.hold import Controller, SampleHold
@@ -64,7 +64,7 @@ from reorient.sim.integrators import (
     Integrator,
     rk4_step,
 )
-from reorient.sim.loop import PlantEngine, drift_action, drift_tolerance, drive
+from reorient.sim.loop import PlantEngine, drift_action, drift_tolerance, drive, initial_state
 from reorient.sim.schedule import DEFAULT_DT, n_steps, sample_times, step_lengths
 from reorient.sim.trajectory import DRIFT_TOL, EventRecord, Status, Trajectory
 
@@ -94,6 +94,22 @@ def _integrator(integrator: str | Integrator, rtol: float, atol: float) -> Integ
     for k, v in tolerances.items():  # checked even where the method does not use them
         positive(k, v)
     return cls(**{k: v for k, v in tolerances.items() if k in names})
+
+
+def _integrable(model: Plant, given: object, x0: np.ndarray) -> None:
+    """Refuse an ``x0`` at which the model's own dynamics (at zero input) are not finite: a
+    state so large it overflows the model would only give a run FAILED at t = 0."""
+    try:
+        with np.errstate(all="ignore"):
+            x_dot = np.asarray(model.forward_dynamics(x0, np.zeros(len(model.input_names))),
+                               dtype=float)
+    except ReorientError:
+        return  # the run reports it (a singular configuration, a stop, ...)
+    except (ArithmeticError, ValueError):
+        x_dot = np.array([np.nan])
+    if not np.all(np.isfinite(x_dot)):
+        raise InvalidParameterError("x0", given, "a state whose dynamics are finite (x_dot at "
+                                    "x0 overflows: the state is too large for the model)")
 
 
 def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndarray,
@@ -137,6 +153,7 @@ def simulate(model: Plant, controller: Controller, x0: Sequence[float] | np.ndar
     if not callable(controller):
         raise InvalidTypeError("controller", controller, "a callable controller(t, x) -> u")
     engine = PlantEngine(model, _integrator(integrator, rtol, atol))
+    _integrable(model, x0, initial_state(x0, engine.state_names))
     if dt is not None:
         return drive(engine, controller, x0, t_final, dt, control_period, events, drift_tol,
                      on_drift)

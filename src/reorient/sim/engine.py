@@ -27,6 +27,8 @@ from typing import Any, Protocol
 
 import numpy as np
 
+from reorient._validate import real_array
+from reorient.errors import InvalidTypeError
 from reorient.sim.events import Event
 from reorient.sim.hold import InputFunction
 from reorient.sim.trajectory import EventRecord
@@ -46,6 +48,17 @@ class Step:
     events: tuple[EventRecord, ...] = ()
     stopped: bool = False
     failure: str = ""
+
+    def __post_init__(self) -> None:
+        # cheap checks (one a step): the kinds an engine must return
+        if not (isinstance(self.x, np.ndarray) and self.x.dtype.kind == "f"):
+            object.__setattr__(self, "x", real_array("x", self.x))
+        if not isinstance(self.events, tuple) or not all(isinstance(e, EventRecord) for e in self.events):
+            raise InvalidTypeError("events", self.events, "a tuple of EventRecord")
+        if not isinstance(self.stopped, bool | np.bool_):
+            raise InvalidTypeError("stopped", self.stopped, "True or False")
+        if not isinstance(self.failure, str):
+            raise InvalidTypeError("failure", self.failure, "a string (empty: the step succeeded)")
 
 
 class Engine(Protocol):

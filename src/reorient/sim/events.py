@@ -14,7 +14,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import real
+from reorient._validate import label, real
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError
 from reorient.sim.trajectory import EventRecord
 
@@ -40,8 +40,7 @@ class Event:
     index: int | None = None
 
     def __post_init__(self) -> None:
-        if not isinstance(self.name, str):
-            raise InvalidTypeError("Event.name", self.name, "a str")
+        label("Event.name", self.name)
         if not callable(self.function):
             raise InvalidTypeError("Event.function", self.function, "a callable g(t, x)")
         if not isinstance(self.terminal, bool | np.bool_):

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from reorient._validate import REAL_KINDS, positive, real_array
+from reorient._validate import REAL_KINDS, finite_array, positive
 from reorient.errors import InvalidParameterError, InvalidTypeError
 
 Controller = Callable[[float, np.ndarray], np.ndarray | float]
@@ -39,7 +39,10 @@ def as_input(u: np.ndarray | float, shape: tuple[int, ...]) -> np.ndarray:
         raise InvalidTypeError("shape", shape, "(nu,) or (N, nu), positive integers")
     if isinstance(u, bool | np.bool_):
         raise InvalidTypeError("controller output", u, "real numbers, not a bool")
-    arr = np.asarray(u)
+    try:
+        arr = np.asarray(u)
+    except (ValueError, TypeError):  # ragged nesting
+        raise InvalidTypeError("controller output", u, "a rectangular array of real numbers") from None
     if arr.dtype.kind not in REAL_KINDS:  # complex is refused, never truncated
         raise InvalidTypeError("controller output", u, f"real numbers, not {arr.dtype}")
     arr = arr.astype(float, copy=False)
@@ -99,10 +102,12 @@ def _next_sample(t: float, period: float) -> int:
 def sample_times(times: Sequence[float], period: float | None) -> np.ndarray:
     """Which of a run's sample ``times`` a :class:`SampleHold` of ``period`` samples at (the
     first always; every one without a period), as booleans."""
-    grid = real_array("times", times, (None,))
+    grid = finite_array("times", times, (None,))
     if period is None:
         return np.ones(len(grid), dtype=np.bool_)
     period = positive("period", period)
+    if len(grid) and not math.isfinite(float(np.max(np.abs(grid))) / period):
+        raise InvalidParameterError("times", times, f"a finite number of periods {period:g} s")
     out = np.zeros(len(grid), dtype=np.bool_)
     next_k = None
     for k, t in enumerate(grid.tolist()):
@@ -126,6 +131,13 @@ class AppliedInput:
 
     def __init__(self, controller: Controller, shape: tuple[int, ...],
                  period: float | None = None) -> None:
+        if not callable(controller):
+            raise InvalidTypeError("controller", controller, f"a control law u(t, x), not "
+                                   f"{type(controller).__name__}")
+        if not (isinstance(shape, tuple) and len(shape) in (1, 2) and all(
+                isinstance(n, int) and not isinstance(n, bool) and n >= 1 for n in shape)):
+            raise InvalidTypeError("shape", shape, "(nu,) or (N, nu), positive integers")
+        period = None if period is None else positive("period", period)
         self.controller, self.shape = controller, shape
         self._hold = SampleHold(controller, period, shape) if period is not None else None
         self._last: tuple[float, np.ndarray, np.ndarray] | None = None

@@ -26,7 +26,8 @@ from typing import ClassVar
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import positive, real, real_array
+from reorient.errors import InvalidTypeError
 from reorient.sim.engine import Step
 from reorient.sim.events import Event, crossings
 from reorient.sim.trajectory import EventRecord
@@ -45,7 +46,15 @@ def _identity(x: np.ndarray) -> np.ndarray:
 
 def rk4_step(rhs: RHS, t: float, x: np.ndarray, h: float) -> np.ndarray:
     """One classical Runge-Kutta step of ``x_dot = rhs(t, x)`` (``x`` may carry batch axes):
-    ``x + h/6 (k1 + 2 k2 + 2 k3 + k4)``."""
+    ``x + h/6 (k1 + 2 k2 + 2 k3 + k4)``. ``t`` and ``h`` real numbers, ``x`` a real array
+    (NaN propagates, as in any kernel); a wrong kind raises naming the argument."""
+    if not callable(rhs):
+        raise InvalidTypeError("rhs", rhs, f"a function rhs(t, x), not {type(rhs).__name__}")
+    return _rk4(rhs, real("t", t), real_array("x", x), real("h", h))
+
+
+def _rk4(rhs: RHS, t: float, x: np.ndarray, h: float) -> np.ndarray:
+    """:func:`rk4_step` of checked arguments (the integrator's hot path)."""
     k1 = rhs(t, x)
     k2 = rhs(t + h / 2, x + h / 2 * k1)
     k3 = rhs(t + h / 2, x + h / 2 * k2)
@@ -79,7 +88,7 @@ class RK4(Integrator):
     def step(self, rhs: RHS, t: float, x: np.ndarray, h: float, events: Sequence[Event] = (),
              normalize: Normalize = _identity) -> Step:
         def advance(c: float) -> np.ndarray:
-            return normalize(rk4_step(rhs, t, x, c))
+            return normalize(_rk4(rhs, t, x, c))
 
         x1 = advance(h)
         records, stop = crossings(events, advance, t, x, h, x1)

@@ -23,7 +23,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 
 from reorient._validate import positive, real, real_array
-from reorient.errors import DriftError, InvalidParameterError
+from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import Plant
 from reorient.sim.engine import Engine, Step
 from reorient.sim.events import Event, check_initial
@@ -37,6 +37,7 @@ from reorient.sim.trajectory import (
     Status,
     Trajectory,
     drift_text,
+    momentum_scale,
     relative_drift,
     step_for_drift,
 )
@@ -230,16 +231,20 @@ def drift_action(on_drift: str) -> str:
 
 
 def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
-          drift_floor: float = DRIFT_FLOOR) -> Trajectory:
+          drift_floor: float | None = None) -> Trajectory:
     """The :class:`Trajectory` of run ``r`` (at step ``dt``) held to ``drift_tol``: a run that
     did not fail and drifted more (or whose momentum is not finite) is
     :attr:`Status.INACCURATE`, with :func:`step_for_drift` of the engine's ``order``; raised
     as :class:`DriftError` if ``on_drift == "raise"``. An engine whose ``momentum_conserved``
     is False (external torques act) is not held to it (``drift_tol = inf`` on the result).
     ``drift_floor`` is the momentum a drift is measured against when ``|H_0|`` is smaller
-    (:func:`~reorient.sim.trajectory.relative_drift`)."""
+    (:func:`~reorient.sim.trajectory.relative_drift`); None (default): the momentum the run's
+    parts move, :func:`~reorient.sim.trajectory.momentum_scale` (scale-free: the same relative
+    error gets the same verdict at any mass)."""
     if not getattr(engine, "momentum_conserved", True):
         return r.trajectory(engine, math.inf)
+    if drift_floor is None:
+        drift_floor = _run_scale(engine, r)
     drift = relative_drift(r.momentum, drift_floor)
     if r.status is Status.FAILED or drift <= drift_tol:
         return r.trajectory(engine, drift_tol, None, drift_floor)
@@ -251,6 +256,15 @@ def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
     if on_drift == "raise":
         raise DriftError(flagged.message, flagged)
     return flagged
+
+
+def _run_scale(engine: Engine, r: Run) -> float:
+    """:func:`momentum_scale` of a run of one system (``x`` of shape ``(T, nx)``); a batch, or a
+    scale that is not finite (the drift is NaN then anyway), falls back to :data:`DRIFT_FLOOR`."""
+    if r.x.ndim != 2 or len(r.x) == 0 or not np.all(np.isfinite(r.x)):
+        return DRIFT_FLOOR
+    scale = momentum_scale(engine.momentum, r.x, tuple(engine.state_names))
+    return scale if math.isfinite(scale) else DRIFT_FLOOR
 
 
 def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarray,
@@ -297,6 +311,9 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
 
 def initial_state(x0: object, names: Sequence[str]) -> np.ndarray:
     """``x0`` as a float state of ``len(names)`` finite real numbers, or a typed error."""
+    if isinstance(names, str) or not isinstance(names, Sequence) or not all(
+            isinstance(n, str) for n in names):
+        raise InvalidTypeError("names", names, "a sequence of state names")
     x = real_array("x0", x0)
     if x.shape != (len(names),) or not np.all(np.isfinite(x)):
         raise InvalidParameterError("x0", x0, f"{len(names)} finite numbers ({', '.join(names)})")

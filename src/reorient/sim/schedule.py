@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import positive
+from reorient._validate import positive, real_array
 from reorient.errors import InvalidParameterError
 
 #: default fixed step (s)
@@ -63,7 +63,7 @@ class Schedule:
     times: np.ndarray
 
     def __post_init__(self) -> None:
-        times = np.array(self.times, dtype=float)
+        times = real_array("times", self.times).copy()
         if times.ndim != 1 or len(times) < 2 or times[0] != 0.0 or np.any(np.diff(times) <= 0):
             raise InvalidParameterError("times", self.times, "increasing samples from 0")
         times.setflags(write=False)

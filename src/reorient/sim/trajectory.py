@@ -5,25 +5,28 @@ how it ended (:class:`Status`) and the event crossings it met (:class:`EventReco
 angular momentum ``H_k`` at every sample (a number in the plane, a 3-vector in space); its
 drift is the largest change from the start relative to a reference,
 
-    drift = max_k |H_k - H_0| / max(|H_0|, DRIFT_FLOOR)        (|.| the Euclidean norm)
+    drift = max_k |H_k - H_0| / max(|H_0|, S)        (|.| the Euclidean norm)
 
-so a run with momentum is judged against what it carries and a zero-momentum run (the
-reference then is the floor) against :data:`DRIFT_FLOOR` kg m^2/s: at the default tolerance
-:data:`DRIFT_TOL` that is 1e-9 kg m^2/s absolute, the momentum of a 1 kg m^2 body turning at
-1e-9 rad/s. A run over its tolerance ends with :attr:`Status.INACCURATE`.
+with ``S`` the momentum the run's parts move (:func:`momentum_scale`): the largest, over the
+samples, of ``sum_j |H(x_k with every velocity but v_j zeroed)|``, what each velocity coordinate
+carries alone (a zero-momentum run's tail and body carry equal and opposite momenta; ``S`` is
+their sum). So a run with momentum is judged against what it carries, a zero-momentum run
+against what it exchanges inside, and both are scale-free: scaling every mass (or every rate)
+of a run scales ``H`` and ``S`` alike, and the same relative error gets the same verdict at
+1 kg and at 1e-6 kg. A run over its tolerance ends with :attr:`Status.INACCURATE`.
 """
 
 from __future__ import annotations
 
 import enum
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import integer, positive, real, real_array
+from reorient._validate import finite, integer, label, nonnegative, positive, real, real_array
 from reorient.errors import InvalidParameterError, UnknownNameError
 from reorient.results import Result
 
@@ -33,8 +36,11 @@ if TYPE_CHECKING:
 
 #: default tolerance of the drift guard (relative, module docstring)
 DRIFT_TOL = 1e-9
-#: reference of the drift of a run with less momentum than this (kg m^2/s, module docstring)
+#: reference (kg m^2/s) of the batch kernels' planar drift metric
+#: (:func:`reorient.sim.batch.rollout_metrics`); a run's guard uses :func:`momentum_scale`
 DRIFT_FLOOR = 1.0
+#: samples of a run :func:`momentum_scale` reads at most (evenly spaced, the ends included)
+SCALE_SAMPLES = 257
 #: margin of :func:`step_for_drift` over its order estimate
 DRIFT_SAFETY = 0.8
 
@@ -57,11 +63,69 @@ def relative_drift(momentum: np.ndarray, floor: float = DRIFT_FLOOR) -> float:
     h = real_array("momentum", momentum)
     if h.ndim not in (1, 2) or len(h) == 0:
         raise InvalidParameterError("momentum", h.shape, "samples of shape (T,) or (T, 3), T >= 1")
+    floor = nonnegative("floor", floor)
     h = h.reshape(len(h), -1)
     if not np.all(np.isfinite(h)):
         return math.nan
-    return float(np.max(np.linalg.norm(h - h[0], axis=1))) / max(float(np.linalg.norm(h[0])),
-                                                                 floor)
+    change = float(np.max(np.linalg.norm(h - h[0], axis=1)))
+    reference = max(float(np.linalg.norm(h[0])), floor)
+    if reference == 0.0:  # nothing moves: no drift, or an infinite one
+        return 0.0 if change == 0.0 else math.inf
+    return change / reference
+
+
+def velocity_columns(state_names: Sequence[str]) -> list[int]:
+    """The state columns that are velocities: ``*_dot`` and the body rates ``omega_*``."""
+    return [i for i, n in enumerate(state_names) if n.endswith("_dot") or n.startswith("omega_")]
+
+
+def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
+                   state_names: Sequence[str], samples: int = SCALE_SAMPLES) -> float:
+    """``S = max_k sum_j |H(x_k with only velocity j)|`` (kg m^2/s, module docstring) over the
+    states ``x`` (``(T, nx)``), ``momentum`` the engine's ``H(x)`` (linear in the velocities,
+    :func:`velocity_columns`): over every sample when ``momentum`` takes the whole ``(T, nx)``
+    array at once (a vectorised model), else over ``samples`` evenly spaced ones (the ends
+    included). 0 when nothing moves; the largest ``|H(x_k)|`` for a state with no velocity
+    named; NaN if not finite."""
+    x = real_array("x", x)
+    if x.ndim != 2 or len(x) == 0 or x.shape[1] != len(state_names):
+        raise InvalidParameterError("x", x.shape, f"samples of shape (T, {len(state_names)})")
+    columns = velocity_columns(state_names)
+    alone = [x] if not columns else []
+    for j in columns:
+        a = x.copy()
+        a[:, [c for c in columns if c != j]] = 0.0
+        alone.append(a)
+    gross = _norms_at_once(momentum, alone)
+    if gross is None:
+        picks = np.unique(np.linspace(0, len(x) - 1, min(len(x), integer("samples", samples)))
+                          .round().astype(int))
+        gross = np.array([[float(np.linalg.norm(np.asarray(momentum(a[k]), dtype=float)))
+                           for k in picks] for a in alone])
+    total = gross.sum(axis=0)
+    if not np.all(np.isfinite(total)):
+        return math.nan
+    return float(total.max())
+
+
+def _norms_at_once(momentum: Callable[[np.ndarray], Any], states: list[np.ndarray]
+                   ) -> np.ndarray | None:
+    """``|H|`` of every row of each of ``states`` by one call each, or None if ``momentum``
+    does not take a batch of states (its value at the last row differs from the batch's)."""
+    out = []
+    for a in states:
+        try:
+            with np.errstate(all="ignore"):
+                h = np.asarray(momentum(a), dtype=float)
+        except Exception:
+            return None
+        if h.ndim == 0 or h.shape[0] != len(a) or h.ndim > 2:
+            return None
+        last = np.asarray(momentum(a[-1]), dtype=float).reshape(-1)
+        if not np.allclose(h[-1].reshape(-1), last, rtol=1e-12, atol=0.0, equal_nan=True):
+            return None
+        out.append(np.linalg.norm(h.reshape(len(a), -1), axis=1))
+    return np.array(out)
 
 
 def step_for_drift(dt: float, drift: float, tol: float, order: int | None) -> float | None:
@@ -86,6 +150,11 @@ class EventRecord:
     name: str
     t: float
     x: np.ndarray
+
+    def __post_init__(self) -> None:
+        label("name", self.name)
+        object.__setattr__(self, "t", finite("t", self.t))
+        object.__setattr__(self, "x", real_array("x", self.x))
 
 
 @dataclass(frozen=True)
@@ -116,7 +185,8 @@ class Trajectory(Result):
     drift_tol: float = DRIFT_TOL
     suggested_dt: float | None = None
     drift_floor: float = DRIFT_FLOOR
-    """The momentum (kg m^2/s) a drift is measured against when ``|H_0|`` is smaller."""
+    """The momentum (kg m^2/s) a drift is measured against when ``|H_0|`` is smaller: the
+    run's :func:`momentum_scale` when the guard of :func:`reorient.sim.loop.drive` made it."""
 
     @property
     def final_state(self) -> np.ndarray:
