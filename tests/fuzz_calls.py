@@ -246,12 +246,12 @@ def _():
     return {"model": obj(m), "phi": arr(np.zeros(m.n_appendages))}
 
 
-@call("models.stops.joint_torques")
+@call("robot.stops.joint_torques")
 def _():
     return {"spec": obj(_hybrid_spec())}
 
 
-@call("models.stops.spec_limits")
+@call("robot.stops.spec_limits")
 def _():
     return {"spec": obj(_hybrid_spec())}
 
@@ -304,7 +304,7 @@ def _():
     return {"path_or_text": kind(_hybrid_spec().to_urdf(), "object")}
 
 
-@call("robot.urdf.urdf_text")
+@call("files.urdf_text")
 def _():
     return {"path_or_text": kind(_hybrid_spec().to_urdf(), "object")}
 

@@ -28,11 +28,7 @@ import fuzz_api
 EXAMPLES = 60
 
 #: findings in modules this change does not own (control/, sim/): target -> what is left
-KNOWN: dict[str, str] = {
-    # a FAILED run is no valid result (issue 26); the template's run is analysis's to check
-    "analysis.run_to_halt": "a huge joint rate x0 gives a FAILED run (the adaptive step "
-                            "underflows), not a typed error",
-}
+KNOWN: dict[str, str] = {}
 
 
 def _param(target: fuzz_api.Target):

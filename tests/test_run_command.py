@@ -57,9 +57,9 @@ def test_run_writes_the_report_folder_and_prints_one_json_object(tmp_path, capsy
 
 def test_a_flagged_run_says_so_at_the_top(tmp_path, capsys):
     """Unitree Go2 from its URDF, every leg joint a group with its URDF motor, its calves
-    starting on their stops: at dt = 1 ms the drift is 1.3e-4 of the momentum the legs move,
-    over the fall's tolerance (the touchdown attitude is 0.01 deg off the one at an eighth of
-    the step): INACCURATE."""
+    starting on their stops, at dt = 1 ms given in the file (its default is 0.25 ms, which its
+    calves' stops need): the drift is 1.0e-4 of the momentum the legs move, over the fall's
+    tolerance: INACCURATE."""
     from importlib.metadata import distribution
 
     robots = Path(str(distribution("example-robot-data").locate_file(
@@ -68,7 +68,7 @@ def test_a_flagged_run_says_so_at_the_top(tmp_path, capsys):
     groups = "".join(f'[[robot.appendages]]\nname = "{j}"\njoints = ["{j}"]\n' for j in legs)
     motors = "".join(f"[motors.{j}]\nfrom_urdf = true\n" for j in legs)
     text = (f'[robot]\nbuilder = "urdf"\nurdf = "{robots}/go2_description/urdf/go2.urdf"\n{groups}'
-            f'{motors}[task]\nscenario = "fall"\nconfigurations = ["all"]\n')
+            f'{motors}[task]\nscenario = "fall"\nconfigurations = ["all"]\n[simulation]\ndt = 0.001\n')
     (tmp_path / "coarse.toml").write_text(text)
     out = tmp_path / "out"
     assert main(["run", str(tmp_path / "coarse.toml"), "--out", str(out)]) == 1
@@ -103,6 +103,13 @@ def test_the_other_builtin_scenarios_run(name, tmp_path, capsys):
     printed = json.loads(capsys.readouterr().out)
     assert printed["flagged"] == {} and set(printed["status"].values()) == {"COMPLETED"}
     assert len(printed["final_attitude_error"]) == (0 if name.startswith("biped") else 3)
+    primary = printed["primary_error"]  # every built-in reports its primary error
+    assert primary["unit"] == "rad" and primary["values"]
+    if name.startswith("biped"):  # the joints' tracking, not an attitude target
+        assert primary["values"] == [pytest.approx(max(
+            s.max_tracking_error for s in load(tmp_path / f"{name}.toml").run().strokes), abs=1e-12)]
+    else:
+        assert primary["values"] == printed["final_attitude_error"]
     assert len(pd.read_parquet(tmp_path / "out" / "trajectory.parquet")) > 100
     # a 3-D robot's report links its replay, which holds every moving link of the robot
     replay = tmp_path / "out" / "replay.html"

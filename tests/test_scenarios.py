@@ -44,7 +44,7 @@ from reorient.scenarios import (
 from reorient.scenarios.biped import default_motors
 from reorient.sim.core import Status, Trajectory
 
-NAMES = {"fall", "biped-stance", "biped-flight", "template-tail", "machairas", "demo",
+NAMES = {"fall", "planar", "biped-stance", "biped-flight", "template-tail", "machairas", "demo",
          "biped-balance", "biped-jump"}
 
 
@@ -84,13 +84,19 @@ def test_public_functions_take_their_defaults_from_the_options(function: Callabl
 
 
 def test_cli_defaults_are_the_options() -> None:
+    import click
+
     from reorient.cli import biped, fall
 
     params = {p.name: p for p in fall.params}
-    assert params["height"].default == FallOptions.height
-    assert params["roll_deg"].show_default == f"{math.degrees(FallOptions.initial_attitude[2]):g}"
-    assert params["pitch_deg"].show_default == f"{math.degrees(FallOptions.initial_attitude[1]):g}"
-    assert {p.name: p for p in biped.params}["flight_time"].default == FlightOptions.flight_time
+    assert params["height"].get_default(click.Context(fall)) == FallOptions.height
+    shown = {name: params[name].get_help_record(click.Context(fall))[1]
+             for name in ("height", "roll_deg", "pitch_deg")}
+    assert shown["height"].endswith(f"[default: {FallOptions.height}]")
+    assert shown["roll_deg"].endswith(f"[default: ({math.degrees(FallOptions.initial_attitude[2]):g})]")
+    assert shown["pitch_deg"].endswith(f"[default: ({math.degrees(FallOptions.initial_attitude[1]):g})]")
+    assert {p.name: p for p in biped.params}["flight_time"].get_default(click.Context(biped)) == \
+        FlightOptions.flight_time
 
 
 def test_options_parse_from_text_and_refuse_what_text_cannot_set() -> None:
@@ -256,7 +262,10 @@ def test_cli_run_writes_table_json_and_figure(tmp_path, capsys) -> None:
     (["run", "nope"], "error: scenario = 'nope' is invalid: must be one of"),
     (["run", "demo", "-s", "duration"], "error: Invalid value for --set: 'duration' is not "
                                         "KEY=VALUE"),
-    (["run", "demo", "-s", "duration=-1"], "error: duration = -1.0 is invalid: must be > 0"),
+    (["run", "demo", "-s", "duration=-1"], "error: task.duration: must be > 0, got -1"),
+    (["run", "biped-flight", "-s", "task.flight_time=-1"], "error: task.flight_time: must be > 0, got -1"),
+    (["run", "fall", "-s", "simulation.dt=0.0015"], "error: controller.control_period: must be a whole "
+                                                    "multiple of dt = 0.0015 s, got 0.002"),
 ])
 def test_cli_run_bad_input_is_one_line(argv, err, capsys) -> None:
     assert main(argv) == 2

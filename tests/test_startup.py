@@ -33,6 +33,53 @@ def test_model_and_simulate_names_load_no_engine(names):
     assert not loaded & {"mujoco", "pinocchio", "numba", "matplotlib"}
 
 
+def test_cli_help_loads_no_heavy_module():
+    """``reorient --help`` builds every command without importing a scenario (their defaults
+    are read when a command runs or shows its own help): no engine, not even numpy."""
+    loaded = _loaded_after("from reorient.cli import main\nimport contextlib, io\n"
+                           "with contextlib.redirect_stdout(io.StringIO()) as out:\n"
+                           "    assert main(['--help']) == 0\n"
+                           "assert 'sweep' in out.getvalue() and 'robustness' in out.getvalue()")
+    assert not {m for m in loaded if m.split(".")[0] in HEAVY}
+    assert "numpy" not in loaded
+    assert not {m for m in loaded if m.startswith(("reorient.scenarios.", "reorient.sweep."))}
+
+
+def test_the_hubs_are_front_door_names_and_load_nothing_heavy():
+    import reorient
+    from reorient import errors
+
+    hubs = {"RobotSpec", "falling", "run", "design", "ReorientationQP", "rollout_batch"}
+    every_error = {n for n, v in vars(errors).items()
+                   if isinstance(v, type) and issubclass(v, errors.ReorientError)}
+    assert hubs | every_error <= set(reorient.__all__)
+    for name in every_error:  # loaded with the package, no lookup
+        assert vars(reorient)[name] is getattr(errors, name)
+    assert not {m for m in _loaded_after("import reorient") if m.startswith("reorient.")} - {
+        "reorient", "reorient.errors"}
+
+
+def test_design_is_the_sizing_function_whichever_is_imported_first():
+    code = ("import reorient.design.gearing, reorient\n"  # the package bound first
+            "import numpy as np\n"
+            "r = reorient.design(np.radians(10), 0.2, 30.0, 2.0, 0.4, 0.4)\n"
+            "from reorient.design.sizing import DesignReport\n"
+            "assert isinstance(r, DesignReport)\n"
+            "print('ok')")
+    out = subprocess.run([sys.executable, "-c", code], check=True, capture_output=True, text=True)
+    assert out.stdout.strip() == "ok"
+
+
+def test_lazy_commands_show_their_own_help_line():
+    import click
+
+    from reorient.cli import LAZY_COMMANDS, cli
+
+    ctx = click.Context(cli)
+    for name, (_, _, line) in LAZY_COMMANDS.items():
+        assert cli.get_command(ctx, name).get_short_help_str(limit=200) == line
+
+
 def test_every_public_name_resolves_to_its_module():
     import importlib
 
@@ -40,8 +87,11 @@ def test_every_public_name_resolves_to_its_module():
 
     for name in reorient.__all__:
         value = getattr(reorient, name)
+        if name == "design":  # the hub or the package of the same name, which calls it
+            assert callable(value) and reorient.design.__call__ is not None
+            continue
         if name in reorient._LAZY:
-            assert value is getattr(importlib.import_module(reorient._LAZY[name]), name)
+            assert value is getattr(importlib.import_module(reorient._LAZY[name]), name), name
     assert set(reorient.__all__) <= set(dir(reorient))
     with pytest.raises(AttributeError, match="no attribute 'nope'"):
         reorient.nope  # noqa: B018

@@ -11,33 +11,99 @@ import json
 import math
 import sys
 import warnings
-from collections.abc import Iterator, Sequence
+from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from pathlib import Path
 from typing import TYPE_CHECKING, Any, TypeVar
 
 import click
 
-from reorient.design.sizing import TASK_TOLERANCE
 from reorient.errors import DriftError, InvalidParameterError, ReorientError, SimulationFailedError
 from reorient.files import write_csv
 from reorient.plausible import PlausibilityWarning
-from reorient.results import jsonable
-from reorient.scenarios.biped import FlightOptions
-from reorient.scenarios.fall import ENGINES, FallOptions
 
 if TYPE_CHECKING:
     from reorient.design.sizing import DesignReport
     from reorient.report import RunRecord
+    from reorient.scenarios.fall import FallOptions
     from reorient.scenarios.files import ScenarioFile
 
 T = TypeVar("T")
 
 
+def jsonable(value: Any) -> Any:
+    """:func:`reorient.results.jsonable`, imported when a command prints JSON (numpy with it)."""
+    from reorient.results import jsonable as to_json
+
+    return to_json(value)
+
+
+class _Shown(click.Option):
+    """An option whose default is read from the library when it is needed (``default`` a
+    callable) and whose help shows that value, or ``shown()`` when given: building the command
+    imports no scenario, so ``reorient --help`` loads no numba, Pinocchio or MuJoCo."""
+
+    def __init__(self, *args: Any, shown: Callable[[], str] | None = None, **kwargs: Any) -> None:
+        super().__init__(*args, show_default=True, **kwargs)
+        self._shown = shown
+
+    def get_help_record(self, ctx: click.Context) -> tuple[str, str] | None:
+        if self._shown is not None:
+            self.show_default = self._shown()
+            return super().get_help_record(ctx)
+        lazy = self.default
+        self.default = lazy() if callable(lazy) else lazy
+        try:
+            return super().get_help_record(ctx)
+        finally:
+            self.default = lazy
+
+
+class _LazyChoice(click.Choice):  # type: ignore[type-arg]
+    """A :class:`click.Choice` whose choices are read from the library on first use."""
+
+    def __init__(self, choices: Callable[[], Sequence[str]]) -> None:
+        self._read = choices
+        super().__init__(())
+
+    @property  # type: ignore[override]
+    def choices(self) -> Sequence[str]:
+        return tuple(self._read())
+
+    @choices.setter
+    def choices(self, value: Sequence[str]) -> None:
+        pass
+
+
+def _fall_options() -> FallOptions:
+    from reorient.scenarios.fall import FallOptions
+
+    return FallOptions()
+
+
+def _engines() -> Sequence[str]:
+    from reorient.scenarios.fall import ENGINES
+
+    return ENGINES
+
+
+def _flight_time() -> float:
+    from reorient.scenarios.biped import FlightOptions
+
+    return FlightOptions.flight_time
+
+
+def _task_tolerance() -> float:
+    from reorient.design.sizing import TASK_TOLERANCE
+
+    return TASK_TOLERANCE
+
+
 @contextmanager
 def _working(message: str) -> Iterator[None]:
     """A spinner with ``message`` on stderr while the block runs, when stderr is a terminal
-    (the first run also compiles the numba kernels, a few seconds); silent otherwise."""
+    (a run before ``reorient compile`` also compiles the numba kernels it needs: tens of
+    seconds); silent otherwise."""
     if not sys.stderr.isatty():
         yield
         return
@@ -78,7 +144,60 @@ def _debug(ctx: click.Context, param: click.Parameter, value: bool) -> None:
         os.environ[DEBUG_ENV] = "1"
 
 
-@click.group(context_settings={"help_option_names": ["-h", "--help"]},
+#: commands defined in other modules, imported when run: name -> (module, attribute, the
+#: one-line help ``reorient --help`` shows; a test checks it is the command's own)
+LAZY_COMMANDS: dict[str, tuple[str, str, str]] = {
+    "sweep": ("reorient.sweep.cli", "sweep", "Run (or resume) the sweep of the TOML file SPEC into DIR."),
+    "robustness": ("reorient.sweep.cli", "robustness", "Count the random releases that land level."),
+    "envelope": ("reorient.sweep.cli", "envelope",
+                 "Map which releases of the fall SCENARIO land level."),
+}
+
+
+class _Group(click.Group):
+    """The ``reorient`` group: the commands of :data:`LAZY_COMMANDS` are imported only when
+    one of them runs (or shows its own help), so ``reorient --help`` stays light."""
+
+    def list_commands(self, ctx: click.Context) -> list[str]:
+        return sorted({*super().list_commands(ctx), *LAZY_COMMANDS})
+
+    def get_command(self, ctx: click.Context, cmd_name: str) -> click.Command | None:
+        if cmd_name in LAZY_COMMANDS and cmd_name not in self.commands:
+            self.add_command(_out_checked(*LAZY_COMMANDS[cmd_name][:2]), cmd_name)
+        return super().get_command(ctx, cmd_name)
+
+    def format_commands(self, ctx: click.Context, formatter: click.HelpFormatter) -> None:
+        rows = []
+        for name in self.list_commands(ctx):
+            if name in LAZY_COMMANDS and name not in self.commands:
+                rows.append((name, LAZY_COMMANDS[name][2]))
+                continue
+            command = self.get_command(ctx, name)
+            if command is not None and not command.hidden:
+                rows.append((name, command.get_short_help_str(formatter.width - 6 - len(name))))
+        if rows:
+            with formatter.section("Commands"):
+                formatter.write_dl(rows)
+
+
+def _out_checked(module: str, attribute: str) -> click.Command:
+    """Command ``module.attribute`` (:mod:`reorient.sweep.cli`'s ``sweep``, ``robustness``),
+    its ``--out`` folder checked first (:func:`_check_out`) as every command's is."""
+    import copy
+    import importlib
+
+    original = getattr(importlib.import_module(module), attribute)
+    command = copy.copy(original)
+
+    def checked(run: Any = original.callback, **kwargs: object) -> object:
+        _check_out(Path(str(kwargs["out"])))
+        return run(**kwargs)
+
+    command.callback = checked
+    return command  # type: ignore[no-any-return]
+
+
+@click.group(cls=_Group, context_settings={"help_option_names": ["-h", "--help"]},
              invoke_without_command=True)
 @click.version_option(_version(), "--version", prog_name="reorient",
                       message="%(prog)s %(version)s")
@@ -111,7 +230,7 @@ def demo(out: Path, as_json: bool) -> None:
     _check_out(out)
     with _working("planar tail stroke ..."):
         result = planar_demo(out)
-    text, fall_data = _fall_report(FallOptions(), out)
+    text, fall_data = _fall_report(_fall_options(), out)
     if as_json:
         _echo_json({"command": "demo", "simulated_rotation": result.simulated_rotation,
                     "closed_form_rotation": result.closed_form_rotation,
@@ -190,7 +309,7 @@ def _table(df: object) -> str:
                    "gives the gear ratio  [default: a motor at the joint]")
 @click.option("--beta", type=float, default=1.0, show_default=True,
               help="current limit as a fraction of stall torque")
-@click.option("--tolerance", type=float, default=TASK_TOLERANCE, show_default=True,
+@click.option("--tolerance", type=float, default=_task_tolerance, cls=_Shown,
               help="shortfall of the simulated rotation, and overrun of its halting time, "
                    "accepted (fraction of the task)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
@@ -283,8 +402,7 @@ def compare(angle_deg: float, duration: float, beta: float, as_json: bool) -> No
 
 
 @cli.command()
-@click.option("--flight-time", type=float, default=FlightOptions.flight_time, show_default=True,
-              help="s")
+@click.option("--flight-time", type=float, default=_flight_time, cls=_Shown, help="s")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for figures")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
@@ -296,6 +414,7 @@ def biped(flight_time: float, out: Path, as_json: bool) -> None:
     """
     from reorient.plot import save
     from reorient.scenarios import run
+    from reorient.scenarios.biped import FlightOptions
     from reorient.scenarios.files import check_size
 
     options = FlightOptions(flight_time=flight_time)  # checked before the stance runs
@@ -322,22 +441,20 @@ def _deg(value: float) -> str:
     return f"{math.degrees(value):g}"
 
 
-_FALL = FallOptions()
-
-
 @cli.command()
-@click.option("--height", type=float, default=_FALL.height, show_default=True,
+@click.option("--height", type=float, default=lambda: _fall_options().height, cls=_Shown,
               help="drop height (m)")
-@click.option("--roll-deg", type=float, default=None, show_default=_deg(_FALL.initial_attitude[2]),
-              help="initial roll")
-@click.option("--pitch-deg", type=float, default=None,
-              show_default=_deg(_FALL.initial_attitude[1]), help="initial pitch")
-@click.option("--rate-deg", type=(float, float, float), default=None,
-              show_default=" ".join(_deg(w) for w in _FALL.initial_rate),
+@click.option("--roll-deg", type=float, default=None, cls=_Shown,
+              shown=lambda: _deg(_fall_options().initial_attitude[2]), help="initial roll")
+@click.option("--pitch-deg", type=float, default=None, cls=_Shown,
+              shown=lambda: _deg(_fall_options().initial_attitude[1]), help="initial pitch")
+@click.option("--rate-deg", type=(float, float, float), default=None, cls=_Shown,
+              shown=lambda: " ".join(_deg(w) for w in _fall_options().initial_rate),
               help="initial body angular velocity (deg/s, body x y z)")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=Path("out"),
               show_default=True, help="folder for the figure and table")
-@click.option("--engine", type=click.Choice(ENGINES), default=_FALL.engine, show_default=True,
+@click.option("--engine", type=_LazyChoice(_engines), default=lambda: _fall_options().engine,
+              cls=_Shown,
               help="compiled closed loop, or reorient.simulate with Pinocchio (the reference)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
 def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
@@ -348,12 +465,14 @@ def fall(height: float, roll_deg: float | None, pitch_deg: float | None,
     The hybrid tail + reaction-wheel robot of the hybrid robot appendix, levelled with the
     tail, the wheels, or both.
     """
+    from reorient.scenarios.fall import FallOptions
     from reorient.scenarios.files import check_size
 
-    yaw, pitch, roll = _FALL.initial_attitude
+    default = _fall_options()
+    yaw, pitch, roll = default.initial_attitude
     attitude = (yaw, pitch if pitch_deg is None else math.radians(pitch_deg),
                 roll if roll_deg is None else math.radians(roll_deg))
-    rate = _FALL.initial_rate if rate_deg is None else tuple(math.radians(r) for r in rate_deg)
+    rate = default.initial_rate if rate_deg is None else tuple(math.radians(r) for r in rate_deg)
     options = FallOptions(height=height, initial_attitude=attitude, initial_rate=rate, engine=engine)
     check_size("fall", options)
     _check_out(out)
@@ -422,33 +541,21 @@ def scenarios_cmd(show: str | None, as_json: bool) -> None:
         click.echo(f"{name}: {sc.description}")
         for key, value in sc.settable().items():
             click.echo(f"    {key} = {_show(value)}")
-        home = "demo" if name == "demo" else name  # planar files sit with the planar demo
         for fname, f in files.items():
-            kind = f.scenario.name
-            if kind == home or (home == "demo" and kind not in SCENARIOS):
-                note = "" if kind == name else f" (scenario {kind})"
-                click.echo(f"    file {fname}{note}: {describe(fname)}")
+            if f.scenario.name == name:
+                click.echo(f"    file {fname}: {describe(fname)}")
 
 
 def _show_scenario(name: str, files: dict[str, object]) -> str:
     """A built-in file's text, or a registered scenario's defaults as a scenario file."""
     from reorient.scenarios import SCENARIOS, scenario
-    from reorient.scenarios.files import builtin, written
+    from reorient.scenarios.files import builtin, defaults_text
 
     if name in files:
         return builtin()[name].read_text(encoding="utf-8")
-    sc = scenario(name) if name in SCENARIOS else None
-    if sc is None:
+    if name not in SCENARIOS:
         raise InvalidParameterError("scenario", name, f"one of {sorted(files) + sorted(SCENARIOS)}")
-    lines = [f"# the defaults of the registered scenario {name!r} (SI units)",
-             f'description = "{sc.description}"', "", "[task]", f'scenario = "{name}"']
-    settable = sc.settable()
-    lines += [f"{k} = {written(list(v) if isinstance(v, tuple) else v)}" for k, v in settable.items()
-              if k not in ("dt", "steps")]
-    sim = [f"{k} = {written(settable[k])}" for k in ("dt", "steps") if k in settable]
-    if sim:
-        lines += ["", "[simulation]", *sim]
-    return "\n".join(lines) + "\n"
+    return defaults_text(scenario(name))
 
 
 def _show(value: object) -> str:
@@ -458,18 +565,13 @@ def _show(value: object) -> str:
 
 
 def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
-    """A scenario file (a path or a built-in name), or a registered scenario with ``--set``
-    options, checked before any work starts."""
-    from reorient import plausible
+    """A scenario file (a path or a built-in name), or a registered scenario's defaults
+    (:func:`~reorient.scenarios.files.defaults_text`), with ``--set`` keys applied, checked
+    before any work starts. The keys are the file's key paths (``task.flight_time``,
+    ``task.posture_deg``); a registered scenario also takes an option's bare name
+    (``duration=0.2``, tuples comma-separated)."""
     from reorient.scenarios import SCENARIOS, scenario
-    from reorient.scenarios.files import (
-        ANGLE_OPTIONS,
-        DEFAULT_BOUND_DEG,
-        ScenarioFile,
-        builtin,
-        check_size,
-        load,
-    )
+    from reorient.scenarios.files import builtin, defaults_text, load, loads
 
     path = Path(name)
     pairs = dict(_assignment(a) for a in assignments)
@@ -481,15 +583,34 @@ def _resolve(name: str, assignments: tuple[str, ...]) -> ScenarioFile:
         raise InvalidParameterError("scenario", name, f"one of {sorted(builtin()) + sorted(SCENARIOS)}"
                                     " or a scenario file")
     sc = scenario(name)
-    options = sc.parse(pairs)
-    for key in pairs:
-        if key in ANGLE_OPTIONS:  # options are radians on the command line
-            plausible.check(key, getattr(options, key), degrees=False)
-    check_size(name, options)
-    text = "\n".join(["# a registered scenario with options set on the command line", "[task]",
-                      f'scenario = "{name}"', *(f"{k} = {v}" for k, v in pairs.items())])
-    return ScenarioFile(name, sc.description, text + "\n", None, sc, options,
-                        math.radians(DEFAULT_BOUND_DEG), False)
+    settings = dict(_key_path(sc, k, v) for k, v in pairs.items())
+    return loads(defaults_text(sc, omit=tuple(settings)), name=name, settings=settings)
+
+
+def _key_path(sc: Any, key: str, text: str) -> tuple[str, str]:
+    """``--set`` ``key=text`` of a registered scenario as a file key path and a TOML value: a
+    bare option name goes to the key that sets it (radians), ``a,b`` to a TOML list."""
+    if "." in key or "[" in key:
+        return key, text
+    path = sc.key_path(key)
+    if path is None:
+        return f"task.{key}", text  # refused by the reader, naming the table's keys
+    import tomllib
+
+    try:
+        tomllib.loads(f"v = {text}")
+    except tomllib.TOMLDecodeError:
+        if "," in text or (key in sc.settable() and isinstance(sc.settable()[key], tuple)):
+            from reorient.scenarios.files import written
+
+            items = []
+            for item in (v.strip() for v in text.split(",") if v.strip()):
+                try:
+                    items.append(tomllib.loads(f"v = {item}")["v"])
+                except tomllib.TOMLDecodeError:
+                    items.append(item)
+            text = written(items)
+    return path, text
 
 
 def _check_out(out: Path) -> None:
@@ -504,8 +625,13 @@ def _check_out(out: Path) -> None:
     try:  # a real write where the folder will be made, removed at once
         tempfile.TemporaryDirectory(dir=probe, prefix=".reorient-probe-").cleanup()
     except OSError as exc:
+        import errno
+
+        why = exc.strerror
+        if exc.errno == errno.ENOENT:  # the folder exists but takes no new entries (/proc)
+            why = "it exists but takes no new folders (a virtual file system such as /proc)"
         raise InvalidParameterError("--out", str(out), f"a folder that can be created and written "
-                                    f"({probe}: {exc.strerror})") from None
+                                    f"(cannot create a folder in {probe}: {why})") from None
 
 
 def _record(sf: ScenarioFile, argv: Sequence[str] | None) -> RunRecord:
@@ -527,9 +653,10 @@ def _record(sf: ScenarioFile, argv: Sequence[str] | None) -> RunRecord:
 @cli.command(name="run")
 @click.argument("name", metavar="FILE|NAME")
 @click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
-              help="set a key of a scenario file by its path (task.rotation_deg=20, "
-                   "controller.kind=bang-bang; values as in TOML), or an option of a registered "
-                   "scenario (SI units, tuples comma-separated); repeatable")
+              help="set a key by the path `reorient scenarios --show NAME` prints "
+                   "(task.rotation_deg=20, controller.kind=bang-bang; values as in TOML), of a "
+                   "file or of a registered scenario (which also takes an option's bare name, "
+                   "SI units, tuples comma-separated); repeatable")
 @click.option("--out", type=click.Path(file_okay=False, path_type=Path), default=None,
               help="report folder  [default: out/NAME]")
 @click.option("--csv", "with_csv", is_flag=True, help="also write trajectory.csv")
@@ -563,6 +690,7 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     verdict = record.verdict
     if as_json:
         click.echo(json.dumps(jsonable({**verdict.fields(), "scenario": sf.name,
+                                        "primary_error": record.primary_error(),
                                         "final_attitude_error": error,
                                         "report": str(report), "flagged": record.flagged,
                                         "status": {k: v.name for k, v in record.statuses().items()},
@@ -575,10 +703,15 @@ def run_cmd(ctx: click.Context, name: str, assignments: tuple[str, ...], out: Pa
     for run, why in record.flagged.items():
         click.echo(f"FLAGGED {run}: {why}")
     click.echo(summary.removeprefix(verdict.line()).lstrip("\n"))
+    primary = record.primary_error()
     if error:
         axes = ("yaw", "pitch", "roll") if len(error) == 3 else ("body",) * len(error)
         click.echo("final attitude error: " + ", ".join(f"{a} {math.degrees(v):+.4g} deg"
                                                         for a, v in zip(axes, error, strict=True)))
+    elif primary is not None:
+        shown = [f"{math.degrees(v):+.4g} deg" if primary.unit == "rad" else f"{v:+.4g} {primary.unit}"
+                 for v in primary.values]
+        click.echo(f"{primary.name}: {', '.join(shown)}".rstrip())
     click.echo(f"table: {out / f'{stem}.csv'}; data: {out / f'{stem}.json'}; "
                f"figure: {out / f'{stem}.png'}")
     click.echo(f"report: {report}")
@@ -598,13 +731,15 @@ def _run_failed(record: RunRecord) -> None:
 
 @cli.command(name="validate")
 @click.argument("name", metavar="FILE|NAME")
+@click.option("--set", "-s", "assignments", multiple=True, metavar="KEY=VALUE",
+              help="set a key by its path, as `reorient run -s` does (repeatable)")
 @click.option("--json", "as_json", is_flag=True, help="print one JSON object")
-def validate_cmd(name: str, as_json: bool) -> None:
+def validate_cmd(name: str, assignments: tuple[str, ...], as_json: bool) -> None:
     """Run a scenario in our engine and in MuJoCo; compare.
 
     The bound is the file's validation.bound_deg; the exit status is 1 when a run misses it.
     """
-    sf = _resolve(name, ()).validating()
+    sf = _resolve(name, assignments).validating()
     with _working(f"running {sf.name} in both engines ..."):
         result = sf.run()
     from reorient.report import RunRecord
@@ -781,32 +916,30 @@ def replay_cmd(name: str, out: Path, run_name: str | None) -> None:
     click.echo(f"3-D replay of {sf.name} ({title}): {path}")
 
 
+@cli.command("compile")
+@click.option("--processes", type=click.IntRange(min=1), default=None,
+              help="processes compiling at once (default: the machine's CPUs)")
+def compile_cmd(processes: int | None) -> None:
+    """Compile every numba kernel into the disk cache.
+
+    So no later run pauses to compile: runs each built-in scenario file, the fall's Python
+    engine and every controller kind of the planar batch in fresh processes, then says what
+    was compiled, how long it took and where the cache is. Run once after installing or
+    changing the package (make demo and make test do).
+    """
+    from reorient.scenarios.warm import compile_kernels, describe
+
+    click.echo("compiling the numba kernels (every built-in scenario, the batch kinds) ...",
+               err=True)
+    click.echo(describe(compile_kernels(processes)))
+
+
 def _assignment(text: str) -> tuple[str, str]:
     key, sep, value = text.partition("=")
     if not sep or not key.strip():
         raise click.BadParameter(f"{text!r} is not KEY=VALUE", param_hint="--set")
     return key.strip(), value
 
-
-def _add_sweep() -> None:
-    """The ``sweep`` and ``robustness`` commands of :mod:`reorient.sweep.cli`, their ``--out``
-    folder checked first (:func:`_check_out`) as every command's is."""
-    import copy
-
-    from reorient.sweep.cli import robustness, sweep
-
-    for original in (sweep, robustness):
-        command = copy.copy(original)
-
-        def checked(run: Any = original.callback, **kwargs: object) -> object:
-            _check_out(Path(str(kwargs["out"])))
-            return run(**kwargs)
-
-        command.callback = checked
-        cli.add_command(command)
-
-
-_add_sweep()
 
 
 @contextmanager
@@ -816,11 +949,22 @@ def _as_given(given: dict[str, tuple[str, float]]) -> Iterator[None]:
     try:
         yield
     except InvalidParameterError as exc:
-        if exc.field not in given:
+        names = [n.strip() for n in str(exc.field).split(",")]
+        if not any(n in given for n in names):
             raise
-        option, value = given[exc.field]
-        raise InvalidParameterError(option, value, f"a value whose {exc.field} (rad) is "
-                                    f"{exc.bound}") from exc
+        if len(names) == 1:
+            option, value = given[exc.field]
+            raise InvalidParameterError(option, value, f"a value whose {exc.field} (rad) is "
+                                        f"{exc.bound}") from exc
+        # several quantities together (``rotation, mass_max``): each converted one by its option
+        values = list(exc.value) if isinstance(exc.value, tuple) and len(exc.value) == len(names) \
+            else None
+        for i, n in enumerate(names):
+            if n in given and values is not None:
+                values[i] = given[n][1]
+        raise InvalidParameterError(", ".join(given[n][0] if n in given else n for n in names),
+                                    exc.value if values is None else tuple(values),
+                                    f"{exc.bound} (radians where converted)") from exc
 
 
 class _Terminated(Exception):

@@ -37,7 +37,7 @@ import numpy as np
 from reorient._validate import finite, finite_array, flag, label, positive, typed_args, typed_fields
 from reorient.errors import InvalidParameterError
 from reorient.motor import Motor
-from reorient.sim.trajectory import Trajectory
+from reorient.trajectory import Trajectory
 
 #: the kinds of reason a task can be missed for (module docstring)
 REASONS = ("short", "over", "turning", "stop", "saturated", "level", "fell")

@@ -41,37 +41,50 @@ give :data:`STATUS_NO_COMMON_POINT` (:meth:`ReorientationQP.solve` raises
 :class:`~reorient.errors.InfeasibleError`).
 
 **Kernels.** One step is one compiled call (numba, ``cache=True``): the locked inertia from the
-hybrid robot's table fitted once, exactly (:func:`_mass_table`), from a rigid-body tree's
-compiled kernel (:func:`reorient.models.tree_kernel.locked_inertia`), or from the model's own
-``mass_matrix``; then ``Jw``, ``c``, ``M_red`` (:func:`_reduced_terms`), the QP
+hybrid robot's table fitted once, exactly (the plug-in :mod:`reorient.control.qp_table`), from a
+rigid-body tree's compiled kernel (:func:`reorient.models.tree_kernel.locked_inertia`), or from the
+model's own ``mass_matrix``; then ``Jw``, ``c``, ``M_red`` (:func:`_reduced_terms`), the QP
 (:func:`_assemble`) and its solve (:func:`_tick`). The kernels report failures as status
 codes; the Python methods turn them into typed errors.
 """
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Collection, Sequence
 from dataclasses import dataclass, field
-from typing import Any
+from typing import Any, NamedTuple
 
 import numpy as np
 
+from reorient._kernels.scalar import torque_band
 from reorient._numba import numba
-from reorient._validate import in_interval, integer, nonnegative, positive, real, real_array, typed_fields
-from reorient.control.motor_limits import torque_band
+from reorient._validate import (
+    in_interval,
+    integer,
+    nonnegative,
+    positive,
+    real,
+    real_array,
+    sequence_items,
+    typed_fields,
+)
+from reorient.control.qp2 import KKT_TOL as KKT_TOL
+from reorient.control.qp2 import _qp2, _rows2
+from reorient.control.qp_table import _mass_entries as _mass_entries  # re-exported (tests)
+from reorient.control.qp_table import _mass_table as _mass_table
+from reorient.control.qp_table import _table_matrix, table_for
 from reorient.control.qpsolve import ITER_PER_BOUND, solve_qp, work_sizes
 from reorient.control.qpsolve import OK as QP_OK
 from reorient.errors import (
     InfeasibleError,
     InvalidParameterError,
-    NotApplicableError,
     ReorientError,
     SingularityError,
 )
 from reorient.models.contracts import ReducedModel
-from reorient.models.hybrid import HybridTailWheel
-from reorient.models.tree_kernel import TreeArrays, locked_inertia
+from reorient.models.tree_kernel import TreeArrays, locked_inertia, tree_buffers, tree_from_buffers
 from reorient.motor import Motor
 from reorient.rotation_kernels import wrap_angle as wrap_one
 from reorient.rotations import EULER_SINGULAR_COS, euler_rate_map
@@ -87,20 +100,48 @@ BRAKING_FRACTION = 0.5
 #: default distance (rad) a coordinate may be measured past a stop and still count as resting on
 #: it: one control period of overshoot (the servo lags the commanded rate) or a stop's compliance
 DEFAULT_STOP_TOLERANCE = 2e-3
-#: feasibility / multiplier tolerance of the enumeration (relative to unit-normal rows)
-KKT_TOL = 1e-11
-#: number of configurations used to fit (and then verify) the mass-matrix table
-_FIT_POINTS = 16
 #: status codes of the step kernels (:func:`_assemble`, :func:`_tick`)
 _OK, _SINGULAR_PITCH, _BEYOND_STOP, _NO_COMMON_POINT, _NONFINITE = 0, 1, 2, 3, 4
 STATUS_OK, STATUS_SINGULAR, STATUS_BEYOND_STOP = _OK, _SINGULAR_PITCH, _BEYOND_STOP
 STATUS_NO_COMMON_POINT, STATUS_NONFINITE = _NO_COMMON_POINT, _NONFINITE
 
+#: ``h_body``'s default: no momentum
+_NO_MOMENTUM = (0.0, 0.0, 0.0)
+#: the ``tick`` entry's answer when an argument is not a float64 vector of its length: the
+#: Python side then checks and converts it (:meth:`ReorientationQP.tick`)
+_BAD_ARGUMENTS = -1
+
 # The kernels below are compiled with numba and cached on disk. Module-level constants are
-# frozen into the compiled code, and the cache is invalidated only when this file changes, so
-# the kernels read only constants defined here; EULER_SINGULAR_COS (another module) is passed
-# in ``consts`` instead.
+# frozen into the compiled code, and the cache is keyed by the kernel modules' sources
+# (reorient._numba); EULER_SINGULAR_COS (another module) is passed in ``consts`` instead.
 _jit = numba.njit(cache=True)
+
+
+class QPConstants(NamedTuple):
+    """The step's constants (the model side of :class:`ReorientationQP`, fixed at construction;
+    the kernels read them as one float array, ``ReorientationQP.workspace()``'s companion
+    ``consts``, at the positions :data:`W_YAW` ... :data:`SINGULAR_COS` named after its fields)."""
+
+    #: weights on the yaw, pitch and roll rate errors
+    w_yaw: float
+    w_pitch: float
+    w_roll: float
+    #: ``lambda``, the pull toward the previous command
+    regularization: float
+    #: control period ``T`` (s)
+    horizon: float
+    #: fraction of a motor's torque limit assumed available to brake before a stop
+    braking_fraction: float
+    #: how far past a stop (rad) still counts as resting on it
+    stop_tolerance: float
+    #: below this ``|cos(pitch)|`` the Euler metric is singular
+    #: (:data:`reorient.constants.EULER_SINGULAR_COS`)
+    singular_cos: float
+
+
+#: where each :class:`QPConstants` field sits in the kernels' ``consts`` array
+W_YAW, W_PITCH, W_ROLL, REGULARIZATION, HORIZON, BRAKING, STOP_TOLERANCE, SINGULAR_COS = range(8)
+assert QPConstants._fields[HORIZON] == "horizon" and len(QPConstants._fields) == SINGULAR_COS + 1
 
 
 def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarray,
@@ -122,54 +163,6 @@ def reference_rate(theta: np.ndarray, theta_d: np.ndarray, theta_dot_d: np.ndarr
 def reference_rate_one(theta: float, theta_d: float, theta_dot_d: float, gain: float) -> float:
     """:func:`reference_rate` of one angle (compiled)."""
     return theta_dot_d + gain * wrap_one(theta_d - theta)
-
-
-# -- the model: mass-matrix table -------------------------------------------------------
-@_jit
-def _basis(phi_w: float, phi_t: float) -> tuple[float, ...]:
-    """``(1, s, c, s^2, s c, cos 2 phi_w, sin 2 phi_w)`` with ``s, c = sin, cos phi_T``."""
-    s, c = math.sin(phi_t), math.cos(phi_t)
-    return (1.0, s, c, s * s, s * c, math.cos(2.0 * phi_w), math.sin(2.0 * phi_w))
-
-
-@_jit
-def _mass_entries(coef: np.ndarray, phi_w: float, phi_t: float) -> np.ndarray:
-    """``coef @ basis(phi)``: the 15 entries ``(A00 A01 A02 Bw0 Bt0 A11 A12 Bw1 Bt1 A22 Bw2
-    Bt2 Cww Cwt Ctt)`` of the upper triangle of ``[[A, B], [B^T, C]]`` (:func:`_mass_table`)."""
-    b = _basis(phi_w, phi_t)
-    out = np.empty(coef.shape[0])
-    for k in range(coef.shape[0]):
-        acc = 0.0
-        for j in range(len(b)):
-            acc += coef[k, j] * b[j]
-        out[k] = acc
-    return out
-
-
-def _mass_table(model: HybridTailWheel) -> np.ndarray:
-    """Table ``coef`` (15 x 7) of :func:`_mass_entries`, fitted to
-    :meth:`HybridTailWheel.mass_matrix` and verified.
-
-    Every entry of the coupled model's locked inertia is a quadratic form in
-    ``(1, sin phi_T, cos phi_T)`` plus, for wheels with ``(I_W)_xx != (I_W)_zz``, terms in
-    ``(cos 2 phi_w, sin 2 phi_w)`` (``Rot_y I_W Rot_y^T``), so a least-squares fit on that
-    basis (:func:`_basis`) is exact. Coefficients below ``1e-14`` of the largest (the fit's
-    round-off) are set to zero, and the table is checked against the model's kernel at fresh
-    configurations to ``1e-12``.
-    """
-    rng = np.random.default_rng(0)
-    pts = rng.uniform(-np.pi, np.pi, (2 * _FIT_POINTS, 2))
-    iu = np.triu_indices(5)
-    entries = np.array([model.mass_matrix(p)[iu] for p in pts])
-    basis = np.array([_basis(*p) for p in pts])
-    fit = slice(0, _FIT_POINTS)
-    coef = np.linalg.lstsq(basis[fit], entries[fit], rcond=None)[0].T.copy()
-    coef[np.abs(coef) <= 1e-14 * np.abs(coef).max()] = 0.0
-    got = np.array([_mass_entries(coef, *p) for p in pts[_FIT_POINTS:]])
-    err = np.abs(got - entries[_FIT_POINTS:]).max()
-    if err > 1e-12 * np.abs(entries).max():
-        raise NotApplicableError(f"mass matrix is not in the fitted basis (error {err:.3g})")
-    return coef
 
 
 # -- the QP of one step, for any number of coordinates ---------------------------------
@@ -267,8 +260,9 @@ def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
     one period is not enough), :data:`_SINGULAR_PITCH` or :data:`_NONFINITE` (then the arrays
     are undefined). The arrays are views of ``work`` (:func:`work_size`); nothing is allocated."""
     n = M.shape[0] - 3
-    w_yaw, w_pitch, w_roll, lam, T = consts[0], consts[1], consts[2], consts[3], consts[4]
-    braking, stop_tol, singular_cos = consts[5], consts[6], consts[7]
+    w_yaw, w_pitch, w_roll = consts[W_YAW], consts[W_PITCH], consts[W_ROLL]
+    lam, T, braking = consts[REGULARIZATION], consts[HORIZON], consts[BRAKING]
+    stop_tol, singular_cos = consts[STOP_TOLERANCE], consts[SINGULAR_COS]
     H, f, lb, ub, G, glo, ghi, Jw, c, M_red, J, d, _, _ = _views(work, n)
     if not (_finite(M) and _finite(ref) and _finite(h) and _finite(phi) and _finite(phi_dot)
             and _finite(prev) and math.isfinite(theta_2) and math.isfinite(theta_3)):
@@ -343,119 +337,6 @@ def _assemble(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
 
 
 @_jit
-def _rows2(lb: np.ndarray, ub: np.ndarray, G: np.ndarray, glo: np.ndarray, ghi: np.ndarray
-           ) -> np.ndarray:
-    """The four two-sided rows ``(n1, n2, lo, hi)`` of :func:`_qp2` for ``n = 2``."""
-    rows = np.zeros((4, 4))
-    rows[0, 0], rows[0, 2], rows[0, 3] = 1.0, lb[0], ub[0]
-    rows[1, 1], rows[1, 2], rows[1, 3] = 1.0, lb[1], ub[1]
-    for k in range(2):
-        rows[2 + k, 0], rows[2 + k, 1], rows[2 + k, 2], rows[2 + k, 3] = (
-            G[k, 0], G[k, 1], glo[k], ghi[k])
-    return rows
-
-@_jit
-def _inside(rows: np.ndarray, v1: float, v2: float) -> bool:
-    """``lo - t <= n . v <= hi + t`` for every row, ``t`` the relative :data:`KKT_TOL`."""
-    t = KKT_TOL * (1.0 + abs(v1) + abs(v2))
-    for k in range(rows.shape[0]):
-        if not rows[k, 2] - t <= rows[k, 0] * v1 + rows[k, 1] * v2 <= rows[k, 3] + t:
-            return False
-    return True
-
-
-@_jit
-def _bound(rows: np.ndarray, k: int, side: int) -> tuple[float, float, float]:
-    """One bound of row ``k`` as ``p . u <= pb``: ``(n, hi)`` for side 0, ``(-n, -lo)`` for 1."""
-    if side == 0:
-        return rows[k, 0], rows[k, 1], rows[k, 3]
-    return -rows[k, 0], -rows[k, 1], -rows[k, 2]
-
-
-@_jit
-def _corner(h11: float, h12: float, h22: float, f1: float, f2: float, rows: np.ndarray,
-            p: tuple[float, float, float], q: tuple[float, float, float]
-            ) -> tuple[bool, float, float]:
-    """``(ok, v)``: the vertex ``v`` of ``p.u = pb``, ``q.u = qb``, ok if it satisfies KKT."""
-    p1, p2, pb = p
-    q1, q2, qb = q
-    d = p1 * q2 - p2 * q1
-    if -1e-12 < d < 1e-12:
-        return False, 0.0, 0.0
-    v1, v2 = (pb * q2 - p2 * qb) / d, (p1 * qb - pb * q1) / d
-    # multipliers: [p q] lam = -(H v + f), both >= 0
-    r1, r2 = -(h11 * v1 + h12 * v2 + f1), -(h12 * v1 + h22 * v2 + f2)
-    lt = -KKT_TOL * (1.0 + abs(r1) + abs(r2))
-    ok = ((r1 * q2 - q1 * r2) / d >= lt and (p1 * r2 - r1 * p2) / d >= lt
-          and _inside(rows, v1, v2))
-    return ok, v1, v2
-
-
-@_jit
-def _qp2(h11: float, h12: float, h22: float, f1: float, f2: float, rows: np.ndarray
-         ) -> tuple[float, float, bool]:
-    """``(u1, u2, ok)``: the exact minimiser of :func:`solve_qp2`; ``ok`` False (and ``u``
-    NaN) when the constraints have no common point."""
-    det = h11 * h22 - h12 * h12
-    g11, g12, g22 = h22 / det, -h12 / det, h11 / det  # H^-1
-    u1, u2 = -(g11 * f1 + g12 * f2), -(g12 * f1 + g22 * f2)
-    if _inside(rows, u1, u2):
-        return u1, u2, True
-    tol = KKT_TOL * (1.0 + abs(u1) + abs(u2))
-    # the bounds u0 violates, in row order: row vk[i], side vs[i] (0 upper, 1 lower)
-    vk = np.empty(4, np.int64)
-    vs = np.empty(4, np.int64)
-    n = 0
-    for k in range(4):
-        x = rows[k, 0] * u1 + rows[k, 1] * u2
-        if x > rows[k, 3] + tol or x < rows[k, 2] - tol:
-            vk[n], vs[n] = k, 0 if x > rows[k, 3] + tol else 1
-            n += 1
-    # any candidate that passes the KKT test is the optimum, so the order is free. First the
-    # corners of two rows that u0 violates, with either bound of each (violated bounds first):
-    # where both motors saturate, the optimum is a corner of the torque parallelogram
-    for i in range(n):
-        for m in range(i + 1, n):
-            for far_i in range(2):
-                for far_m in range(2):
-                    ok, v1, v2 = _corner(h11, h12, h22, f1, f2, rows,
-                                         _bound(rows, vk[i], vs[i] ^ far_i),
-                                         _bound(rows, vk[m], vs[m] ^ far_m))
-                    if ok:
-                        return v1, v2, True
-    for i in range(n):  # lambda = (n.u0 - b) / (n^T H^-1 n) > 0 by construction
-        n1, n2, b = _bound(rows, vk[i], vs[i])
-        hn1, hn2 = g11 * n1 + g12 * n2, g12 * n1 + g22 * n2
-        lam = (n1 * u1 + n2 * u2 - b) / (n1 * hn1 + n2 * hn2)
-        v1, v2 = u1 - lam * hn1, u2 - lam * hn2
-        if _inside(rows, v1, v2):
-            return v1, v2, True
-    for i in range(n):
-        # partners: either bound of every row u0 satisfies
-        for k in range(4):
-            if k not in vk[:n]:
-                for side in range(2):
-                    ok, v1, v2 = _corner(h11, h12, h22, f1, f2, rows, _bound(rows, vk[i], vs[i]),
-                                         _bound(rows, k, side))
-                    if ok:
-                        return v1, v2, True
-    return math.nan, math.nan, False
-
-
-@_jit
-def _table_matrix(coef: np.ndarray, phi_w: float, phi_t: float) -> np.ndarray:
-    """The 5 x 5 locked inertia of the coupled hybrid model from :func:`_mass_entries`."""
-    e = _mass_entries(coef, phi_w, phi_t)
-    M = np.empty((5, 5))
-    k = 0
-    for i in range(5):
-        for j in range(i, 5):
-            M[i, j] = M[j, i] = e[k]
-            k += 1
-    return M
-
-
-@_jit
 def _tick(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int, theta_2: float,
           theta_3: float, ref: np.ndarray, h: np.ndarray, phi: np.ndarray, phi_dot: np.ndarray,
           prev: np.ndarray, relax_torque: bool, out: np.ndarray, work: np.ndarray,
@@ -483,7 +364,7 @@ def _tick(M: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int, thet
     if not ok:
         out[:] = math.nan
         return _NO_COMMON_POINT
-    T = consts[4]
+    T = consts[HORIZON]
     for i in range(n):
         acc = 0.0
         for j in range(n):
@@ -511,6 +392,57 @@ def _tick_tree(tree: TreeArrays, consts: np.ndarray, groups: np.ndarray, mode: i
     (:func:`~reorient.models.tree_kernel.locked_inertia`)."""
     return _tick(locked_inertia(tree, phi), consts, groups, mode, theta_2, theta_3, ref, h, phi,
                  phi_dot, prev, relax_torque, out, work, iwork)
+
+
+@_jit
+def _shapes_ok(n: int, theta: np.ndarray, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+               phi_dot: np.ndarray, prev: np.ndarray, out: np.ndarray) -> bool:
+    return (theta.shape[0] == 3 and ref.shape[0] == 3 and h.shape[0] == 3 and phi.shape[0] == n
+            and phi_dot.shape[0] == n and prev.shape[0] == n and out.shape[0] == 2 * n)
+
+
+@_jit
+def _entry_table(coef: np.ndarray, consts: np.ndarray, groups: np.ndarray, mode: int,
+                 theta: np.ndarray, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+                 phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray,
+                 work: np.ndarray, iwork: np.ndarray) -> int:
+    """:meth:`ReorientationQP.tick`'s call of :func:`_tick_table` from Python: the arguments as
+    given (``theta`` whole), their lengths checked here (:data:`_BAD_ARGUMENTS` if one is off)."""
+    if not _shapes_ok(groups.shape[1], theta, ref, h, phi, phi_dot, prev, out):
+        return _BAD_ARGUMENTS
+    return _tick_table(coef, consts, groups, mode, theta[1], theta[2], ref, h, phi, phi_dot, prev,
+                       relax_torque, out, work, iwork)
+
+
+@_jit
+def _entry_tree(tree_f: np.ndarray, tree_i: np.ndarray, consts: np.ndarray, groups: np.ndarray,
+                mode: int, theta: np.ndarray, ref: np.ndarray, h: np.ndarray, phi: np.ndarray,
+                phi_dot: np.ndarray, prev: np.ndarray, relax_torque: bool, out: np.ndarray,
+                work: np.ndarray, iwork: np.ndarray) -> int:
+    """:func:`_entry_table` for a tree, given as its two buffers
+    (:func:`~reorient.models.tree_kernel.tree_buffers`: two arrays cross from Python faster
+    than the fifteen of a :class:`TreeArrays`)."""
+    if not _shapes_ok(groups.shape[1], theta, ref, h, phi, phi_dot, prev, out):
+        return _BAD_ARGUMENTS
+    return _tick_tree(tree_from_buffers(tree_f, tree_i), consts, groups, mode, theta[1],
+                      theta[2], ref, h, phi, phi_dot, prev, relax_torque, out, work, iwork)
+
+
+_F1, _F2, _F3 = numba.float64[::1], numba.float64[:, ::1], numba.float64[:, :, ::1]
+_I1 = numba.int64[::1]
+_ENTRY_TAIL = (numba.int64, _F1, _F1, _F1, _F1, _F1, _F1, numba.boolean, _F1, _F1, _I1)
+
+
+@functools.cache
+def _entries() -> tuple[Any, Any]:
+    """The two entries compiled (or loaded from the cache) for float64 vectors only, then closed
+    to other argument types: anything else raises TypeError at once (never a compile), and
+    :meth:`ReorientationQP.tick` then checks and converts it."""
+    _entry_table.compile((_F2, _F1, _F2, *_ENTRY_TAIL))
+    _entry_tree.compile((_F1, _I1, _F1, _F2, *_ENTRY_TAIL))
+    for entry in (_entry_table, _entry_tree):
+        entry.disable_compile()
+    return _entry_table, _entry_tree
 
 
 def _no_common_point(rows: np.ndarray) -> InfeasibleError:
@@ -630,21 +562,20 @@ class ReorientationQP:
         self.model = model
         n = model.n_appendages
         names = model.appendage_names
-        if len(weights) != 3:
-            raise InvalidParameterError("weights", weights, "three weights (yaw, pitch, roll)")
-        self.weights = tuple(nonnegative(f"weights[{i}]", w) for i, w in enumerate(weights))
+        self.weights = tuple(nonnegative(f"weights[{i}]", w)
+                             for i, w in enumerate(sequence_items("weights", weights, 3)))
         self.regularization = positive("regularization", regularization)
         self.horizon = positive("horizon", horizon)
         self.stop_tolerance = nonnegative("stop_tolerance", stop_tolerance)
         self.braking_fraction = in_interval("braking_fraction", braking_fraction, 0.0, 1.0,
                                             closed_lo=False)
         self.actuated = _actuated(actuated, names)
-        self.motors = tuple(model.motors if motors is None else motors)
+        self.motors = tuple(model.motors if motors is None else sequence_items("motors", motors))
         if len(self.motors) != n or not all(m is None or isinstance(m, Motor) for m in self.motors):
             raise InvalidParameterError("motors", motors, f"{n} Motors or None, one per coordinate "
                                         f"({', '.join(names)})")
         self.limits = _limits(model.coordinate_limits if limits is None else limits, names)
-        given = model.rate_limits if rate_limits is None else rate_limits
+        given = model.rate_limits if rate_limits is None else sequence_items("rate_limits", rate_limits)
         if len(given) != n:
             raise InvalidParameterError("rate_limits", rate_limits, f"{n} rates, one per coordinate")
         rates = tuple(_rate(f"rate_limits[{i}]", r) for i, r in enumerate(given))
@@ -661,23 +592,35 @@ class ReorientationQP:
                 groups[[_HAS_MOTOR, _STALL, _NO_LOAD, _TORQUE_LIMIT], g] = (
                     1.0, m.output_stall_torque, m.output_no_load_speed, m.torque_limit)
         self._groups = groups
-        # constants of :func:`_assemble`; EULER_SINGULAR_COS comes from another module
-        self._consts = np.array([*self.weights, self.regularization, self.horizon,
-                                 self.braking_fraction, self.stop_tolerance, EULER_SINGULAR_COS])
+        #: the step's constants (:class:`QPConstants`); the kernels read them as :attr:`consts`
+        self.constants = QPConstants(*self.weights, self.regularization, self.horizon,
+                                     self.braking_fraction, self.stop_tolerance,
+                                     EULER_SINGULAR_COS)
+        self._consts = np.array(self.constants)
         self._zeros = np.zeros(n)
         #: the step kernels' workspace (one instance is not to be stepped from two threads)
         nw, niw = work_size(n)
         self._work, self._iwork = np.empty(nw), np.empty(niw, np.int64)
         #: where the step's locked inertia comes from: the hybrid robot's fitted table, a
         #: tree's compiled kernel, or the model's own ``mass_matrix``
-        self._coef = _mass_table(model) if isinstance(model, HybridTailWheel) and n == 2 else None
+        self._coef = table_for(model)
         tree = getattr(model, "tree", None)
         self._tree = tree if isinstance(tree, TreeArrays) else None
+        self._tree_buffers = None if self._tree is None else tree_buffers(self._tree)
+        self._n = n
+        self._zero3 = np.zeros(3)
 
     @property
     def n(self) -> int:
         """Number of decision variables (appendage coordinates)."""
         return self.model.n_appendages
+
+    def workspace(self) -> tuple[np.ndarray, np.ndarray]:
+        """A fresh ``(float64, int64)`` workspace of the step kernels (:func:`work_size`): the
+        data side, owned by whoever steps (a :class:`~reorient.control.attitude.QPController`
+        has its own; :meth:`tick` uses the QP's)."""
+        nw, niw = work_size(self.n)
+        return np.empty(nw), np.empty(niw, np.int64)
 
     def mass_matrix(self, phi: Sequence[float] | np.ndarray) -> np.ndarray:
         """The locked inertia the step uses at ``phi`` (the table, the tree kernel or the model's)."""
@@ -718,7 +661,7 @@ class ReorientationQP:
                 self._zeros if u_prev is None else _vec(u_prev, n, "u_prev"))
 
     def tick(self, theta: Sequence[float], phi: Sequence[float], phi_dot: Sequence[float],
-             ref: Sequence[float], h_body: Sequence[float] = (0.0, 0.0, 0.0),
+             ref: Sequence[float], h_body: Sequence[float] = _NO_MOMENTUM,
              u_prev: Sequence[float] | None = None, relax_torque: bool = False,
              mode: int = EULER) -> tuple[np.ndarray, np.ndarray, int]:
         """``(u, tau, status)``: one control step as one compiled call, without raising (the
@@ -734,11 +677,28 @@ class ReorientationQP:
         :data:`STATUS_SINGULAR` (Euler mode at pitch ±pi/2) or :data:`STATUS_NONFINITE` (NaN
         or infinite input).
         """
-        n = self.n
+        n = self._n
+        out = np.empty(2 * n)
+        prev = self._zeros if u_prev is None else u_prev
+        h = self._zero3 if h_body is _NO_MOMENTUM else h_body
+        status = _BAD_ARGUMENTS
+        if self._coef is not None or self._tree is not None:
+            table, tree = _entries()
+            try:  # float64 vectors of the right lengths go straight in (the closed loop's case)
+                if self._coef is not None:
+                    status = table(self._coef, self._consts, self._groups, mode, theta, ref, h,
+                                   phi, phi_dot, prev, relax_torque, out, self._work, self._iwork)
+                else:
+                    f, i = self._tree_buffers
+                    status = tree(f, i, self._consts, self._groups, mode, theta, ref, h, phi,
+                                  phi_dot, prev, relax_torque, out, self._work, self._iwork)
+            except TypeError:  # other types: checked and converted below
+                pass
+        if status != _BAD_ARGUMENTS:
+            return out[:n], out[n:], status
         t2, t3, ref_, h, phi_, dphi, prev = self._args(theta, phi, phi_dot, ref, h_body, u_prev)
         args = (self._consts, self._groups, int(mode), t2, t3, ref_, h, phi_, dphi, prev,
                 bool(relax_torque))
-        out = np.empty(2 * n)
         if self._coef is not None:
             status = _tick_table(self._coef, *args, out, self._work, self._iwork)
         elif self._tree is not None:
@@ -824,7 +784,8 @@ def _actuated(actuated: Sequence[bool] | Collection[str] | None, names: tuple[st
     """One flag per coordinate from flags or a set of coordinate names."""
     if actuated is None:
         return (True,) * len(names)
-    items = list(actuated)
+    items = sorted(actuated) if isinstance(actuated, set | frozenset) else sequence_items(
+        "actuated", actuated)
     if all(isinstance(a, str) for a in items):
         unknown = [a for a in items if a not in names]
         if unknown or not items:
@@ -840,7 +801,7 @@ def _actuated(actuated: Sequence[bool] | Collection[str] | None, names: tuple[st
 
 def _rate(field: str, value: float) -> float:
     """A rate limit: > 0, possibly infinite (none known)."""
-    r = float(value)
+    r = real(field, value)
     if not r > 0.0:
         raise InvalidParameterError(field, value, "> 0")
     return r
@@ -848,11 +809,11 @@ def _rate(field: str, value: float) -> float:
 
 def _limits(limits: Sequence[tuple[float, float]], names: tuple[str, ...]
             ) -> tuple[tuple[float, float], ...]:
-    if len(limits) != len(names):
+    if len(sequence_items("limits", limits)) != len(names):
         raise InvalidParameterError("limits", limits, f"{len(names)} (lower, upper) pairs")
     out = []
     for name, pair in zip(names, limits, strict=True):
-        lo, hi = (float(v) for v in pair)
+        lo, hi = (real(f"limits[{name!r}]", v) for v in sequence_items(f"limits[{name!r}]", pair, 2))
         if not lo < hi or math.isnan(lo) or math.isnan(hi):
             raise InvalidParameterError(f"limits[{name!r}]", pair, "lower < upper")
         out.append((lo, hi))

@@ -48,7 +48,20 @@ as well) and the contact lasts a few steps. Measured on the hybrid robot's tail 
 stop at 29 rad/s: at RK4 1 ms the step that meets the stop errs by ~3e-3 rad in the tail
 angle and the momentum moves by ~3e-5 kg m^2/s (the drift guard flags the run INACCURATE);
 the adaptive integrator conserves it to ~1e-14 and agrees with RK4 at 20 us to ~1e-4 rad.
-Run a slam that matters adaptively, or at the step the drift guard suggests.
+
+**Steps cut at contact.** That kink is what a fixed step cannot follow: on A1's legs (every
+leg joint a group, its URDF motors, calves starting on their stops) a fall's touchdown attitude
+at 1, 1/2, ..., 1/64 ms wandered by 0.02-1 deg without converging, while the same fall without
+stops converged to 5e-7 deg at 1 ms. So an engine integrates each stop on one branch of its law
+at a time (:func:`~reorient._kernels.scalar.stop_mode`: pushing from below, from above, or
+not at all; :func:`~reorient._kernels.scalar.stop_branch`: that branch's torque, continued
+smoothly), and where a step's end is on another branch it bisects for the change (to
+:data:`EVENT_TOL` of the step) and steps to it first, then on, up to :data:`MAX_EVENTS` changes a step
+(:meth:`JointStops.contact_modes`, :meth:`reorient.sim.loop.PlantEngine.step`, the compiled
+fall's ``_step``). Each piece is smooth, so RK4 keeps its order through a contact: A1's fall then
+converges (1 ms 0.034 deg, 0.5 ms 0.0036 deg, 0.25 ms 9e-4 deg from 1/16 ms). MuJoCo's twin does
+not cut its steps, so its difference to our engine on a fall that slams a stop is MuJoCo's own
+step error there.
 """
 
 from __future__ import annotations
@@ -56,17 +69,13 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 import numpy as np
 
-from reorient._numba import numba
 from reorient._validate import finite_array, instance, label, nonnegative, positive, real_array, typed_fields
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
-
-if TYPE_CHECKING:
-    from reorient.robot.spec import RobotSpec
 
 #: default natural frequency of a stop, ``omega_n`` (rad/s): 50 Hz (module docstring)
 STOP_FREQUENCY = 2.0 * math.pi * 50.0
@@ -82,6 +91,17 @@ STOP_DEFLECTION = math.radians(1.0)
 STOP_STEP_LIMIT = 2.0
 #: the stop law's ``[lower, upper, stiffness, damping]`` of a joint without stops
 NO_STOP = (-math.inf, math.inf, 0.0, 0.0)
+#: the longest step a fall takes by default, as ``omega_n dt`` of its fastest stop
+#: (:func:`resolving_step`): RK4's relative error on the stop's mode, ``(omega_n dt)^5 / 120``,
+#: is then 1e-4 a step. Measured with the steps cut at contact: A1's fall at ``omega_n dt =
+#: 0.47`` drifts 1.1e-5 of its motion (over the fall's 1e-5) and lands 0.0036 deg from 1/16
+#: ms; at 0.24, 9e-7 and 9e-4 deg
+STOP_ACCURACY = 0.4
+#: a change of a stop's contact branch inside a step is located to this fraction of the
+#: step's remaining length (bisection; module docstring, "Steps cut at contact")
+EVENT_TOL = 1e-12
+#: most contact changes located in one step; a step with more takes its rest unsplit
+MAX_EVENTS = 16
 
 
 def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndarray | float,
@@ -90,7 +110,7 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     """The one-sided stop law of the module docstring, elementwise (broadcasting):
     ``+max(0, k (L - q) - c q_dot)`` below ``L``, ``-max(0, k (q - U) + c q_dot)`` above
     ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
-    :func:`stop_torque_one`, for this and the compiled loops.
+    :func:`~reorient._kernels.scalar.stop_torque_one`, for this and the compiled loops.
 
     Every argument is a real number or array (a string, a bool, a complex value or a ragged
     list raises naming it); ``stiffness`` and ``damping`` not negative; they must broadcast
@@ -114,32 +134,14 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
 def stop_law(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
              stiffness: np.ndarray, damping: np.ndarray) -> np.ndarray:
     """:func:`stop_torque` of float arrays of one shape, unchecked (the plant's hot path; NaN
-    propagates as in :func:`stop_torque_one`)."""
+    propagates as in :func:`~reorient._kernels.scalar.stop_torque_one`)."""
     flat = [np.ascontiguousarray(a, dtype=float).ravel() for a in (q, q_dot, lower, upper,
                                                                     stiffness, damping)]
     out = np.empty(flat[0].shape)
-    _stop_torques(*flat, out)
+    from reorient._kernels.scalar import stop_torques  # numba: loaded on first use
+
+    stop_torques(*flat, out)
     return out.reshape(np.shape(q))
-
-
-@numba.njit(cache=True)
-def stop_torque_one(q: float, q_dot: float, lower: float, upper: float, stiffness: float,
-                    damping: float) -> float:
-    """:func:`stop_torque` of one joint (compiled); NaN propagates as through ``np.maximum``."""
-    if q < lower:
-        push = stiffness * (lower - q) - damping * q_dot
-        return 0.0 if push <= 0.0 else push
-    if q > upper:
-        push = stiffness * (q - upper) + damping * q_dot
-        return 0.0 if push <= 0.0 else -push
-    return 0.0
-
-
-@numba.njit(cache=True)
-def _stop_torques(q: np.ndarray, q_dot: np.ndarray, lower: np.ndarray, upper: np.ndarray,
-                  stiffness: np.ndarray, damping: np.ndarray, out: np.ndarray) -> None:
-    for i in range(q.shape[0]):
-        out[i] = stop_torque_one(q[i], q_dot[i], lower[i], upper[i], stiffness[i], damping[i])
 
 
 def effective_inertia(model: ReducedModel, phi: np.ndarray | None = None) -> np.ndarray:
@@ -189,24 +191,6 @@ class Stop:
         return self.damping / (2.0 * math.sqrt(self.stiffness * self.inertia))
 
 
-def _spec(spec: object) -> None:
-    """Refuse anything but a :class:`~reorient.robot.spec.RobotSpec` (by its interface: the robot
-    layer sits above this one)."""
-    if not all(hasattr(spec, a) for a in ("plant_limits", "plant_groups", "joint", "links")):
-        raise InvalidTypeError("spec", spec, f"a RobotSpec, not {type(spec).__name__}")
-
-
-def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
-    """``{joint: (lower, upper)}`` of the plant's joints of ``spec`` with finite limits (its
-    revolute and prismatic joints, and those whose mimic followers have limits:
-    :meth:`~reorient.robot.spec.RobotSpec.plant_limits`), in
-    :attr:`~reorient.robot.spec.RobotSpec.plant_joints` order: the joints that get stops in
-    the plant and in the MJCF."""
-    _spec(spec)
-    return {name: (lo, hi) for name, (lo, hi) in spec.plant_limits().items()
-            if math.isfinite(lo) and math.isfinite(hi)}
-
-
 def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
     """Refuse a step ``dt`` (s) longer than :data:`STOP_STEP_LIMIT` ``/ omega_n`` of any of
     ``stops``, naming the joint, its frequency and the step it needs."""
@@ -225,23 +209,16 @@ def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
                 f"{math.degrees(STOP_DEFLECTION):g} deg)")
 
 
-def joint_torques(spec: RobotSpec) -> dict[str, float]:
-    """``{joint: largest drive torque}`` (N m or N) of each of the plant's joints of ``spec``
-    (:attr:`~reorient.robot.spec.RobotSpec.plant_groups`): its group's motor's stall torque at
-    the output (:attr:`~reorient.motor.Motor.output_stall_torque`, the gearbox's included)
-    through the servo's split ``tau_k = r_k tau / sum r^2`` (the least-norm joint torques
-    giving the coordinate ``tau``), ``|r_k| tau_s / sum r^2``; without a motor, the joint's URDF
-    effort when known; neither: absent."""
-    _spec(spec)
-    out = {}
-    for g in spec.plant_groups:
-        norm = math.fsum(r * r for r in g.ratios)
-        for name, r in zip(g.joints, g.ratios, strict=True):
-            if g.motor is not None:
-                out[name] = abs(r) * g.motor.output_stall_torque / norm
-            elif math.isfinite(spec.joint(name).effort):
-                out[name] = spec.joint(name).effort
-    return out
+def resolving_step(stops: Sequence[Stop], longest: float) -> float:
+    """``longest`` (s) halved until every stop of ``stops`` has ``omega_n dt <=``
+    :data:`STOP_ACCURACY`: the step a fall takes unless given one (a stop that holds a strong
+    motor on a light link rings fast; halving keeps a control period that is a multiple of
+    ``longest`` a multiple of the step)."""
+    dt = positive("longest", longest)
+    fastest = max((s.frequency for s in stops), default=0.0)
+    while fastest * dt > STOP_ACCURACY:
+        dt /= 2.0
+    return dt
 
 
 class JointStops:
@@ -324,15 +301,6 @@ class JointStops:
             raise InvalidParameterError("stiffness", extra, f"joints with limits ({sorted(limits)})")
         return {name: positive(f"stiffness of {name!r}", k) for name, k in stiffness.items()}
 
-    @classmethod
-    def from_spec(cls, spec: RobotSpec, stiffness: float | Mapping[str, float] | None = None,
-                  damping_ratio: float = STOP_DAMPING_RATIO,
-                  frequency: float = STOP_FREQUENCY) -> JointStops:
-        """``spec.plant()`` with stops at the limits of its revolute and prismatic driven
-        joints (:func:`spec_limits`), holding its motors (:func:`joint_torques`)."""
-        return cls(spec.plant(), spec_limits(spec), stiffness, damping_ratio, frequency,
-                   joint_torques(spec))
-
     @property
     def state_names(self) -> tuple[str, ...]:
         return tuple(self.plant.state_names)
@@ -349,10 +317,37 @@ class JointStops:
         tau[self._u] = stop_law(x[self._q], x[self._v], *self._law)
         return tau
 
-    def forward_dynamics(self, x: np.ndarray, u: np.ndarray) -> np.ndarray:
+    def contact_modes(self, x: np.ndarray) -> np.ndarray:
+        """Each stop's contact branch at state ``x``
+        (:func:`~reorient._kernels.scalar.stop_mode`: +1, -1 or 0), in :attr:`stops` order: an
+        engine cuts its step where these change (module docstring,
+        "Steps cut at contact"; :meth:`reorient.sim.loop.PlantEngine.step`)."""
+        x = np.asarray(x, dtype=float)
+        out = np.empty(len(self.stops), np.int64)
+        from reorient._kernels.scalar import stop_modes  # numba: loaded on first use
+
+        stop_modes(x[self._q], x[self._v], *self._law, out)
+        return out
+
+    def forward_dynamics(self, x: np.ndarray, u: np.ndarray,
+                         modes: np.ndarray | None = None) -> np.ndarray:
         """The inner plant's ``x_dot`` under ``u`` plus the stop torques; with no stop engaged
-        the inner plant sees ``u`` itself (the same ``x_dot`` to the bit)."""
-        tau = self.stop_torques(x)
+        the inner plant sees ``u`` itself (the same ``x_dot`` to the bit). With ``modes``
+        (:meth:`contact_modes`) each stop stays on that branch of its law, continued smoothly
+        (:func:`~reorient._kernels.scalar.stop_branch`): the vector field an engine integrates
+        between contact changes."""
+        if modes is None:
+            tau = self.stop_torques(x)
+        else:
+            x = np.asarray(x, dtype=float)
+            tau = np.zeros(self._n_inputs)
+            if self.stops:
+                branch = np.empty(len(self.stops))
+                from reorient._kernels.scalar import branch_torques  # numba: on first use
+
+                branch_torques(np.asarray(modes, dtype=np.int64), x[self._q], x[self._v],
+                                *self._law, branch)
+                tau[self._u] = branch
         if not tau.any():
             return self.plant.forward_dynamics(x, u)
         return self.plant.forward_dynamics(x, np.asarray(u, dtype=float) + tau)
@@ -360,3 +355,13 @@ class JointStops:
     def momentum(self, x: np.ndarray) -> Any:
         """The inner plant's angular momentum (the stop torques are internal: it is conserved)."""
         return self.plant.momentum(x)
+
+
+def __getattr__(name: str) -> object:
+    """``stop_torque_one``, the compiled stop law of one joint, from
+    :mod:`reorient._kernels.scalar` (loaded on first use: importing this module loads no numba)."""
+    if name == "stop_torque_one":
+        from reorient._kernels.scalar import stop_torque_one
+
+        return stop_torque_one
+    raise AttributeError(f"module {__name__!r} has no attribute {name!r}")

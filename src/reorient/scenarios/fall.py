@@ -30,9 +30,19 @@ appendages' own ``|B phi_dot|`` at its largest (:meth:`FallSetup.motion_momentum
 if larger), not against 1 kg m^2/s: an attitude error from a momentum error ``dh`` grows as
 ``dh / A`` over the flight and the motion as ``|B phi_dot| / A``, so the ratio is about the
 attitude error relative to the motion. Over :data:`FALL_DRIFT_TOL` the run is INACCURATE,
-with the RK4 step that would meet it. Measured (1 ms, the suggested step meets it): the hybrid
-robot and Solo12 (real motors) COMPLETE within 1e-8 and 2.5e-4 deg of an eighth of the step;
-Go2 with its URDF motors is flagged (1.3e-4, 0.0115 deg off), and at 0.33 ms completes.
+with the RK4 step that would meet it. The step is the robot's unless given (:func:`fall_step`:
+1 ms halved until its fastest stop has ``omega_n dt <=``
+:data:`~reorient.models.stops.STOP_ACCURACY`), and every step is cut where a stop's contact
+changes (:mod:`reorient.models.stops`, "Steps cut at contact"). Measured, every leg joint a
+group: Go2 and A1 with their URDF motors (0.25 ms: their calves' stops ring at 1323 and 944
+rad/s) and Solo12 with its real 2.7 N m motors COMPLETE within 3.4e-5, 9.5e-4 and 5e-8 deg
+of an eighth of the step (before the cuts, at 1 ms: Go2 INACCURATE 0.0115 deg off, A1
+INACCURATE 1.05 deg off and not converging down to 1/64 ms). A closed loop can still be
+chaotic on its own: Solo12 given 1000 N m, 1000 rad/s motors (its file's placeholders) whirls
+its legs at 790 rad/s and its body at 100 rad/s, a group turning ~1.6 rad per control period
+where the QP predicts one period ahead; our engine and MuJoCo then part from 1e-11 to degrees
+after 0.1 s (an open-loop replay of the same torques agrees to 2e-6 deg).
+The placeholders are read as unknown (:data:`reorient.robot.urdf.PLACEHOLDER_POWER`).
 
 A *configuration* is the same robot with only some groups used (the others held at zero
 rate): named subsets, or group names joined with ``+`` (``"tail+wheel"``). Default: each group
@@ -54,18 +64,35 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, in_interval, instance, positive
+from reorient._validate import (
+    finite,
+    in_interval,
+    instance,
+    nonnegative,
+    positive,
+    real_array,
+    sequence_items,
+    typed_fields,
+)
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
+from reorient.control.landing import (
+    QP_STOP_INSET,
+    LandingReport,
+    PlanController,
+    check_replan_period,
+)
 from reorient.control.qp import GroupServo, ReorientationQP
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, InvalidTypeError
+from reorient.events import Event
 from reorient.models.contracts import ReducedModel, nearest_admissible
 from reorient.models.hybrid import HybridParams, HybridTailWheel
 from reorient.models.multibody import FloatingBaseDynamics
-from reorient.models.stops import JointStops, check_step, joint_torques, spec_limits
+from reorient.models.stops import JointStops, check_step, resolving_step
 from reorient.motor import Motor
-from reorient.results import Result
+from reorient.results import PrimaryError, Result
 from reorient.robot import RobotSpec, builders
+from reorient.robot.stops import joint_torques, spec_limits
 from reorient.rotations import (
     euler_to_quat,
     matrix_to_euler,
@@ -73,8 +100,8 @@ from reorient.rotations import (
     rotation_log,
     wrap_angle,
 )
-from reorient.scenarios.registry import register
-from reorient.sim.core import Status, Trajectory, joint_limit, simulate
+from reorient.scenarios.registry import register, step_count
+from reorient.sim.core import Status, Trajectory, simulate
 from reorient.sim.floating_loop import simulate_qp
 from reorient.sim.loop import PlantEngine, Run, guard
 from reorient.verdict import LEVEL_TOLERANCE, Verdict, attitude_verdict
@@ -91,11 +118,19 @@ ALL = "all"
 #: error from a momentum error ``dh`` grows as ``dh / A`` over the flight, the motion's as
 #: ``|B phi_dot| / A``: this is about the attitude error relative to the motion (module docstring)
 FALL_DRIFT_TOL = 1e-5
+#: the longest step a fall takes unless given one (s): RK4 at 1 ms, halved for a robot whose
+#: fastest stop needs it (:func:`fall_step`)
+DEFAULT_STEP = 1e-3
 #: the least motion momentum a drift is measured against (kg m^2/s): a fall that moves nothing
 MOTION_FLOOR = 1e-12
 #: how a fall is simulated: the compiled closed loop (:func:`reorient.sim.floating_loop.simulate_qp`)
 #: or :func:`reorient.simulate` with the Python plant (Pinocchio) and controller
 ENGINES = ("compiled", "python")
+#: the fall's controllers: the per-step QP on a minimum-jerk reference, or plan-and-track
+#: (:class:`~reorient.control.landing.PlanController`; flown with the Python engine)
+CONTROLLERS = ("qp", "plan")
+#: the part of the flight a landing plan takes (the rest is tracked level)
+LANDING_FRACTION = 0.9
 
 
 @dataclass(frozen=True)
@@ -108,14 +143,18 @@ class FallOptions:
     ``initial_attitude`` is ZYX ``[yaw, pitch, roll]`` (rad); ``initial_rate`` the initial body
     angular velocity ``omega^B`` (rad/s) with the appendages at rest; ``configurations`` the
     configuration names (module docstring; empty: the default set). ``dt`` is the RK4 step
-    (s), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
+    (s; None, the default: :data:`DEFAULT_STEP` halved until the robot's fastest stop resolves,
+    :func:`fall_step`), ``control_period`` the sampling of the controller (s, a multiple of ``dt``), ``gain``
     the attitude feedback gain (1/s), ``reference_fraction`` the part of the flight the
     minimum-jerk reference takes, ``weights`` the QP's; ``validate`` adds a MuJoCo run of each
     configuration; ``engine`` is one of :data:`ENGINES` (:func:`falling`); ``initial_shape``
     each group's coordinate at release, one per group or ``{group: value}`` (rad or m; default
     each group's admissible value nearest 0, :func:`release_shape`; stored completed, one per
     group); ``tolerance`` (rad, > 0) the roll and pitch error a level landing accepts
-    (:attr:`FallResult.verdict`). Sequences are stored as tuples.
+    (:attr:`FallResult.verdict`); ``controller`` one of :data:`CONTROLLERS` (``"plan"``: a
+    kinematic landing plan made at release and every ``replan_period`` s, a whole multiple of
+    ``control_period``, done by :data:`LANDING_FRACTION` of the flight and tracked through the
+    QP; :mod:`reorient.control.landing`). Sequences are stored as tuples.
     """
 
     robot: RobotSpec | HybridParams | None = None
@@ -123,7 +162,7 @@ class FallOptions:
     initial_attitude: Sequence[float] = (0.0, math.radians(-40.0), math.radians(60.0))
     initial_rate: Sequence[float] = (0.0, 0.0, 0.0)
     configurations: Sequence[str] = ()
-    dt: float = 1e-3
+    dt: float | None = None
     control_period: float = 2e-3
     gain: float = 15.0
     reference_fraction: float = 0.75
@@ -132,34 +171,39 @@ class FallOptions:
     engine: str = "compiled"
     initial_shape: Sequence[float] | Mapping[str, float] | None = None
     tolerance: float = LEVEL_TOLERANCE
+    controller: str = "qp"
+    replan_period: float = 0.1
 
     def __post_init__(self) -> None:
+        typed_fields(self)  # every field's kind (flags, numbers, objects)
         positive("tolerance", self.tolerance)
+        if self.controller not in CONTROLLERS:
+            raise InvalidParameterError("controller", self.controller, f"one of {CONTROLLERS}")
         if self.engine not in ENGINES:
             raise InvalidParameterError("engine", self.engine, f"one of {ENGINES}")
         if not (self.robot is None or isinstance(self.robot, RobotSpec | HybridParams)):
             raise InvalidParameterError("robot", self.robot, "a RobotSpec or HybridParams")
         positive("height", self.height)
-        positive("dt", self.dt)
         positive("control_period", self.control_period)
-        ratio = self.control_period / self.dt
-        if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-            raise InvalidParameterError("control_period", self.control_period,
-                                        f"a whole multiple of dt = {self.dt:g} s")
+        if self.dt is not None:
+            positive("dt", self.dt)
+            if self.dt > self.control_period:  # the step is the one too long (a period holds whole steps)
+                raise InvalidParameterError("dt", self.dt, f"<= control_period = {self.control_period:g} s")
+        # the chosen step (fall_step) halves the longest one, so this covers it too
+        _check_period(self.control_period, self.dt if self.dt is not None
+                      else min(DEFAULT_STEP, self.control_period))
         in_interval("reference_fraction", self.reference_fraction, 0.0, 1.0, closed_lo=False)
+        check_replan_period(self.replan_period, self.control_period)
         shortest = 0.5 * G_EARTH * self.control_period**2  # a flight of one control period
         if self.height < shortest:
             raise InvalidParameterError("height", self.height, f">= {shortest:.3g} m (a flight "
-                                        f"of at least one control period, {self.control_period:g} s)")
-        theta0 = np.array(self.initial_attitude, dtype=float)
-        if theta0.shape != (3,):
-            raise InvalidParameterError("initial_attitude", self.initial_attitude,
-                                        "[yaw, pitch, roll]")
+                                        f"of at least one control_period = {self.control_period:g} s)")
+        theta0 = real_array("initial_attitude", self.initial_attitude, (3,))
         if not np.all(np.isfinite(theta0)):
             raise InvalidParameterError("initial_attitude", self.initial_attitude,
                                         "finite angles (rad)")
-        omega0 = np.array(self.initial_rate, dtype=float)
-        if omega0.shape != (3,) or not np.all(np.isfinite(omega0)):
+        omega0 = real_array("initial_rate", self.initial_rate, (3,))
+        if not np.all(np.isfinite(omega0)):
             raise InvalidParameterError("initial_rate", self.initial_rate,
                                         "a finite body angular velocity [wx, wy, wz] (rad/s)")
         positive("gain", self.gain)
@@ -168,13 +212,20 @@ class FallOptions:
                                         "group (RobotSpec.from_urdf(..., appendages=[...]))")
         _check_actuation(self.spec)
         if isinstance(self.configurations, str):
-            raise InvalidParameterError("configurations", self.configurations,
-                                        f"a sequence of names among {tuple(configurations(self.spec))}")
-        object.__setattr__(self, "configurations", tuple(self.configurations))
+            raise InvalidTypeError("configurations", self.configurations,
+                                   f"a sequence of names among {tuple(configurations(self.spec))}")
+        names = tuple(sequence_items("configurations", self.configurations))
+        for i, name in enumerate(names):
+            if not isinstance(name, str):
+                raise InvalidTypeError(f"configurations[{i}]", name, "a configuration name among "
+                                       f"{tuple(configurations(self.spec))}")
+        object.__setattr__(self, "configurations", names)
         configurations(self.spec, self.configurations)  # names known
         object.__setattr__(self, "initial_attitude", tuple(float(v) for v in theta0))
         object.__setattr__(self, "initial_rate", tuple(float(v) for v in omega0))
-        object.__setattr__(self, "weights", tuple(self.weights))
+        weights = sequence_items("weights", self.weights, 3)
+        object.__setattr__(self, "weights", tuple(nonnegative(f"weights[{i}]", w)
+                                                  for i, w in enumerate(weights)))
         if self.initial_shape is not None:
             object.__setattr__(self, "initial_shape",  # a mapping completed with the defaults
                                tuple(float(v) for v in release_shape(self.spec, self.initial_shape)))
@@ -237,6 +288,26 @@ def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
     return kit
 
 
+def _check_period(control_period: float, dt: float) -> None:
+    """``control_period`` a whole multiple of the step ``dt`` (s), or the typed error naming it."""
+    ratio = control_period / dt
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise InvalidParameterError("control_period", control_period,
+                                    f"a whole multiple of dt = {dt:g} s")
+
+
+def fall_step(options: FallOptions) -> float:
+    """The RK4 step (s) of the fall ``options`` describes: its ``dt``, or when that is None
+    :data:`DEFAULT_STEP` (or the control period if shorter) halved until every stop resolves
+    (:func:`~reorient.models.stops.resolving_step`, ``omega_n dt <=``
+    :data:`~reorient.models.stops.STOP_ACCURACY`)."""
+    if options.dt is not None:
+        return options.dt
+    stops = _kit(options.robot).parts()[2]
+    return resolving_step(() if stops is None else stops.stops,
+                          min(DEFAULT_STEP, options.control_period))
+
+
 def _check_actuation(spec: RobotSpec) -> None:
     """Every group without a motor has a known speed bound from its joints' velocities (the
     QP's rate limit); a joint whose velocity is unknown (URDF's placeholder 0, or no
@@ -256,10 +327,10 @@ class InitialShapeError(InvalidParameterError):
     joints' limits."""
 
 
-def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] | None = None
+def release_shape(spec: RobotSpec, initial_shape: Sequence[float] | Mapping[str, float] | None = None
                   ) -> np.ndarray:
     """Each group's coordinate ``phi`` at release, in :attr:`RobotSpec.appendage_names` order:
-    ``shape`` gives one value per group (rad or m), or ``{group: value}`` for some of them;
+    ``initial_shape`` gives one value per group (rad or m), or ``{group: value}`` for some of them;
     the others (all, for None) start at their admissible value nearest 0
     (:func:`~reorient.models.contracts.nearest_admissible`, as the planner rests), so no joint
     starts outside its limits. A value outside the range that keeps every joint of its group
@@ -276,6 +347,7 @@ def release_shape(spec: RobotSpec, shape: Sequence[float] | Mapping[str, float] 
     lower, upper = (np.array([r[i] for r in ranges]) for i in (0, 1))
     phi = nearest_admissible(lower, upper)
     names = [g.name for g in groups]
+    shape = initial_shape
     if isinstance(shape, Mapping):
         unknown = sorted(str(k) for k in shape if k not in names)
         if unknown:
@@ -305,15 +377,17 @@ def configurations(spec: RobotSpec, names: Sequence[str] = ()) -> dict[str, tupl
     """``{configuration: groups it uses}`` for ``names`` (empty: each group alone and all;
     the hybrid robot's ``tail``, ``wheels``, ``hybrid``). A name is a named configuration or
     group names joined with ``+``."""
+    instance("spec", spec, RobotSpec)
+    names = sequence_items("names", names)
     groups = spec.appendage_names
     named = (dict(HYBRID_CONFIGURATIONS) if set(groups) == {"wheel", "tail"}
              else {**{g: (g,) for g in groups}, ALL: groups})
     if not names:
         return named
     out = {}
-    for name in names:
+    for i, name in enumerate(names):
         if not isinstance(name, str):
-            raise InvalidParameterError("configurations", name, "a configuration name")
+            raise InvalidTypeError(f"names[{i}]", name, "a configuration name")
         parts = named.get(name) or tuple(p.strip() for p in name.split("+"))
         unknown = [p for p in parts if p not in groups]
         if unknown:
@@ -357,6 +431,9 @@ class FallRun(Result):
     (rad; :func:`reorient.sim.mujoco.raw_urdf_mjcf`), if run and MuJoCo takes the file."""
     raw_note: str = ""
     """Why the raw-file replay did not run (no file, or MuJoCo's refusal), if asked for."""
+    landing: LandingReport | None = None
+    """The plan-and-track controller's account (``controller="plan"``): reachable or not, the
+    planner's minimum time and the height that would suffice, the plans made."""
 
     @property
     def relaxed_steps(self) -> int:
@@ -390,6 +467,12 @@ class FallRun(Result):
             out["MuJoCo attitude difference (deg)"] = math.degrees(self.mujoco_difference)
         if self.raw_difference is not None:
             out["raw-file MuJoCo attitude difference (deg)"] = math.degrees(self.raw_difference)
+        if self.landing is not None:
+            out["plan reachable"] = float(self.landing.reachable)
+            out["plan minimum time (s)"] = (math.nan if self.landing.minimum_time is None
+                                            else self.landing.minimum_time)
+            out["plan sufficient height (m)"] = (math.nan if self.landing.sufficient_height is None
+                                                 else self.landing.sufficient_height)
         return out
 
     def to_pandas(self) -> pd.DataFrame:
@@ -421,6 +504,8 @@ class FallRun(Result):
             text += f", MuJoCo from the raw file by {math.degrees(self.raw_difference):.3g} deg"
         elif self.raw_note:
             text += f" (no raw-file replay: {self.raw_note})"
+        if self.landing is not None:
+            text += f"; {self.landing.line()}"
         if self.trajectory.status is not Status.COMPLETED:  # the reader sees it first
             text = f"[{self.trajectory.status.name}: {self.trajectory.message}] {text}"
         return text
@@ -459,6 +544,30 @@ class FallResult(Result):
     def touchdown_error(self) -> np.ndarray:
         """``[yaw, pitch, roll]`` error at touchdown of the primary run (rad)."""
         return self.run(self.primary).touchdown_error
+
+    def named_runs(self) -> dict[str, FallRun]:
+        """Every configuration's run by name."""
+        return {r.name: r for r in self.runs}
+
+    def primary_error(self) -> PrimaryError:
+        """The primary run's :attr:`touchdown_error`."""
+        return PrimaryError(f"touchdown attitude error ({self.primary})", tuple(self.touchdown_error),
+                            "rad", ("yaw", "pitch", "roll"), attitude=True)
+
+    def results_table(self) -> pd.DataFrame:
+        """:attr:`table`."""
+        return self.table
+
+    def mujoco_differences(self) -> dict[str, float]:
+        """Each replayed run's MuJoCo agreement; a fall from a URDF file also has
+        ``"<run> (raw URDF)"``, MuJoCo's own import of the file (rad)."""
+        out = {}
+        for r in self.runs:
+            if r.mujoco_difference is not None:
+                out[r.name] = float(r.mujoco_difference)
+            if r.raw_difference is not None:
+                out[f"{r.name} (raw URDF)"] = float(r.raw_difference)
+        return out
 
     def motor_runs(self) -> dict[str, tuple[Trajectory, Motor, str, str, str]]:
         """For the report's ``motor_use`` figure, each motor-driven group of the primary run by
@@ -521,28 +630,42 @@ class FallSetup:
 
     @property
     def dt(self) -> float:
-        return self.options.dt
+        """The RK4 step (s): :func:`fall_step`."""
+        return fall_step(self.options)
 
     @property
     def control_period(self) -> float:
         return self.options.control_period
 
-    def controller(self, configuration: str) -> QPController:
-        """A fresh sampled QP + servo controller for ``configuration``; call it with
+    def controller(self, configuration: str) -> QPController | PlanController:
+        """A fresh sampled QP + servo controller for ``configuration`` (or, with
+        ``controller="plan"``, the plan-and-track one around the same QP); call it with
         ``control_period`` sampling."""
         if configuration not in self.configurations:
             raise InvalidParameterError("configurations", configuration,
                                         f"one of {tuple(self.configurations)}")
         o = self.options
-        key = (o.weights, o.control_period, self.configurations[configuration])
+        key = (o.weights, o.control_period, self.configurations[configuration], o.controller)
         qps = _kit(o.robot).qps
         qp = qps.get(key)
         if qp is None or qp.model is not self.model:
             if len(qps) >= _KITS_KEPT * 4:  # a sweep of the QP's own settings keeps a few
                 qps.clear()
+            # the plan's QP keeps QP_STOP_INSET inside the stops (room for the servo's lag)
+            limits = None if o.controller == "qp" else tuple(
+                (lo + min(QP_STOP_INSET, 0.25 * (hi - lo)), hi - min(QP_STOP_INSET, 0.25 * (hi - lo)))
+                for lo, hi in self.model.coordinate_limits)
             qp = qps[key] = ReorientationQP(self.model, weights=o.weights, horizon=o.control_period,
-                                            actuated=self.configurations[configuration])
+                                            actuated=self.configurations[configuration],
+                                            limits=limits)
         servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
+        if o.controller == "plan":
+            used = self.configurations[configuration]
+            planning = self.model if hasattr(self.model, "tree") else self.spec.reduced()
+            return PlanController(self.plant.layout, qp, servo, planning,
+                                  LANDING_FRACTION * self.flight_time, self.flight_time,
+                                  o.replan_period, o.gain,
+                                  tuple(g in used for g in self.spec.appendage_names))
         reference = AttitudeReference(self.theta0, self.theta_target,
                                       o.reference_fraction * self.flight_time, o.gain)
         return QPController(self.plant.layout, qp, servo, reference, self.h_world)
@@ -551,20 +674,17 @@ class FallSetup:
         """Simulate one configuration from release to touchdown (and in MuJoCo if asked)."""
         ctrl = self.controller(configuration)
         what = f"fall of {self.spec.name}, configuration {configuration!r}"
-        if self.options.engine == "compiled":
+        if self.options.engine == "compiled" and isinstance(ctrl, QPController):
             traj = simulate_qp(self.stops or self.plant, ctrl, self.x0, self.flight_time, self.dt,
                                self.control_period, drift_tol=math.inf).check(what)
         else:  # the stop crossings are recorded as events (the compiled loop records states only)
-            events = tuple(joint_limit(self.plant.layout.index(g.joints[0]), lo, hi,
-                                       f"{g.name} stop", terminal=False)
-                           for g, (lo, hi) in zip(self.spec.appendages, self.model.coordinate_limits,
-                                                  strict=True)
-                           if math.isfinite(lo) or math.isfinite(hi))
             traj = simulate(self.stops or self.plant, ctrl, self.x0, self.flight_time, dt=self.dt,
-                            control_period=self.control_period, events=events,
+                            control_period=self.control_period, events=self.stop_events(),
                             drift_tol=math.inf).check(what)
         traj = self._judged(traj)
         run = self._summarise(configuration, traj, dict(ctrl.counters))
+        if isinstance(ctrl, PlanController):
+            run = dataclasses.replace(run, landing=ctrl.report)
         if not self.options.validate:
             return run
         from reorient.sim.mujoco import RawImportError
@@ -572,6 +692,7 @@ class FallSetup:
         R_ours = quat_to_matrix(self.plant.layout.block(traj.x[-1], "quat"))
 
         def difference(twin: Trajectory) -> float:
+            twin.check(f"MuJoCo replay of the {what}")  # a failed replay is an error, not a number
             R_mj = quat_to_matrix(self.plant.layout.block(twin.x[-1], "quat"))
             return float(np.linalg.norm(rotation_log(R_ours.T @ R_mj)))
 
@@ -596,6 +717,28 @@ class FallSetup:
                   FloatingTree(self.spec.to_mjcf(self.dt, stops=stops), self.spec.plant_joints))
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
+
+    def stop_events(self) -> tuple[Event, ...]:
+        """One non-terminal event per group with a limit, ``"<group> stop"``: its coordinate
+        ``phi_g`` as the servo reads it from the plant's joints
+        (:meth:`~reorient.control.qp.GroupServo.coordinates`: the least-squares fit over the
+        group's ratios and offsets, mimic followers moving with their leaders) leaving the
+        group's coordinate range."""
+        layout = self.plant.layout
+        servo = GroupServo.for_plant(self.plant.joint_names, self.spec.plant_groups)
+        events = []
+        for k, (g, (lo, hi)) in enumerate(zip(self.spec.plant_groups, self.model.coordinate_limits,
+                                              strict=True)):
+            if not (math.isfinite(lo) or math.isfinite(hi)):
+                continue
+
+            def margin(t: float, x: np.ndarray, k: int = k, lo: float = lo, hi: float = hi) -> float:
+                _, joints, _, rates = layout.split(x)
+                phi = float(servo.coordinates(joints, rates)[0][k])
+                return min(phi - lo, hi - phi)
+
+            events.append(Event(f"{g.name} stop", margin, terminal=False, direction=-1.0))
+        return tuple(events)
 
     def motion_momentum(self, traj: Trajectory) -> float:
         """The momentum the run's motion moves (kg m^2/s): the largest ``|B(phi) phi_dot|``, the
@@ -642,11 +785,11 @@ class FallSetup:
         """The plant, initial state and configurations of the fall ``options`` describes."""
         spec = options.spec
         model, plant, stops = _kit(options.robot).parts()
-        if stops is not None:  # a stop that holds its motor may ring too fast for the step
-            check_step(stops.stops, options.dt)
+        if stops is not None and options.dt is not None:  # a stop that holds its motor may
+            check_step(stops.stops, options.dt)              # ring too fast for the step
         theta0 = np.array(options.initial_attitude)
         omega0 = np.array(options.initial_rate)
-        t_f = math.sqrt(2.0 * options.height / G_EARTH)
+        t_f = free_fall_time(options.height)
         quat0 = euler_to_quat(theta0)
         phi0 = release_shape(spec, options.initial_shape)
         A0, _ = model.momentum_matrices(phi0)
@@ -663,22 +806,55 @@ class FallSetup:
 
 def fall_setup(robot: RobotSpec | HybridParams | None = None, height: float = FallOptions.height,
                initial_attitude: Sequence[float] = FallOptions.initial_attitude,
-               initial_rate: Sequence[float] = FallOptions.initial_rate, dt: float = FallOptions.dt,
+               initial_rate: Sequence[float] = FallOptions.initial_rate,
+               dt: float | None = FallOptions.dt,
                control_period: float = FallOptions.control_period, gain: float = FallOptions.gain,
                reference_fraction: float = FallOptions.reference_fraction,
                weights: Sequence[float] = FallOptions.weights,
                configurations: Sequence[str] = (), validate: bool = False,
                engine: str = FallOptions.engine,
-               initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallSetup:
+               initial_shape: Sequence[float] | Mapping[str, float] | None = None,
+               controller: str = FallOptions.controller,
+               replan_period: float = FallOptions.replan_period) -> FallSetup:
     """Validate a fall's inputs and build its :class:`FallSetup` (arguments as :func:`falling`)."""
     return FallSetup.from_options(FallOptions(robot, height, initial_attitude, initial_rate,
                                               configurations, dt, control_period, gain,
                                               reference_fraction, weights, validate, engine,
-                                              initial_shape))
+                                              initial_shape, controller=controller,
+                                              replan_period=replan_period))
+
+
+def free_fall_time(height: float) -> float:
+    """The time (s) a body dropped from rest falls ``height`` (m): ``sqrt(2 h / g)``."""
+    return math.sqrt(2.0 * height / G_EARTH)
+
+
+def fall_steps(options: FallOptions) -> int:
+    """Integrator steps of the fall ``options`` describes: every configuration's
+    :func:`free_fall_time` at its step (:func:`fall_step`)."""
+    runs = len(configurations(options.spec, options.configurations))
+    return step_count("height", options.height, free_fall_time(options.height),
+                      fall_step(options)) * runs
+
+
+#: a fall's scenario-file keys (:data:`~reorient.scenarios.registry.Schema`)
+FALL_KEYS = {
+    "task": {"height": ("height", "float"), "yaw_deg": ("initial_attitude[0]", "deg"),
+             "pitch_deg": ("initial_attitude[1]", "deg"), "roll_deg": ("initial_attitude[2]", "deg"),
+             "rate_deg_s": ("initial_rate", "degs"), "configurations": ("configurations", "strs"),
+             "initial_shape": ("initial_shape", "floats"),
+             "initial_shape_deg": ("initial_shape", "degs"), "tolerance_deg": ("tolerance", "deg")},
+    "controller": {"gain": ("gain", "float"), "reference_fraction": ("reference_fraction", "float"),
+                   "weights": ("weights", "floats"), "control_period": ("control_period", "float"),
+                   "replan_period": ("replan_period", "float")},
+    "simulation": {"dt": ("dt", "float"), "engine": ("engine", "str")},
+}
 
 
 @register("fall", FallOptions, "a robot dropped and levelled by touchdown with its appendages, "
-          "each group alone and all together (default: the hybrid tail + wheel robot)")
+          "each group alone and all together (default: the hybrid tail + wheel robot)",
+          steps=fall_steps, schema=FALL_KEYS, controllers=CONTROLLERS, angles=("initial_attitude",),
+          robots=("hybrid", "two_axis_tail", "urdf"))
 def run_fall(options: FallOptions) -> FallResult:
     """One run per configuration of ``options`` (:func:`falling`)."""
     s = FallSetup.from_options(options)
@@ -690,7 +866,10 @@ def run_fall(options: FallOptions) -> FallResult:
 def primary_configuration(spec: RobotSpec, named: dict[str, tuple[str, ...]] | None = None) -> str:
     """The configuration a fall reports first: the first of ``named`` (default: the robot's
     default set, :func:`configurations`) that uses every group, else the last one."""
-    named = configurations(spec) if named is None else named
+    instance("spec", spec, RobotSpec)
+    named = configurations(spec) if named is None else instance("named", named, Mapping)
+    if not named:
+        raise InvalidParameterError("named", named, "at least one configuration")
     full = [n for n, g in named.items() if len(g) == len(spec.appendages)]
     return full[0] if full else list(named)[-1]
 
@@ -699,11 +878,14 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
             initial_attitude: Sequence[float] = FallOptions.initial_attitude,
             initial_rate: Sequence[float] = FallOptions.initial_rate,
             configurations: Sequence[str] = FallOptions.configurations,
-            dt: float = FallOptions.dt, control_period: float = FallOptions.control_period,
+            dt: float | None = FallOptions.dt,
+            control_period: float = FallOptions.control_period,
             gain: float = FallOptions.gain, reference_fraction: float = FallOptions.reference_fraction,
             weights: Sequence[float] = FallOptions.weights, validate: bool = False,
             engine: str = FallOptions.engine,
-            initial_shape: Sequence[float] | Mapping[str, float] | None = None) -> FallResult:
+            initial_shape: Sequence[float] | Mapping[str, float] | None = None,
+            controller: str = FallOptions.controller,
+            replan_period: float = FallOptions.replan_period) -> FallResult:
     """Drop ``robot`` from ``height`` (m) and level it by touchdown; one run per configuration.
 
     ``robot`` is a :class:`RobotSpec` with appendage groups and motors, or the hybrid robot's
@@ -714,9 +896,15 @@ def falling(robot: RobotSpec | HybridParams | None = None, height: float = FallO
     the whole closed loop in one compiled call) or ``"python"`` (:func:`reorient.simulate`
     with Pinocchio's ABA and the Python controller, which also records the stop crossings as
     events); they agree to round-off. ``initial_shape`` is each group's coordinate at release
-    (:func:`release_shape`; default: its admissible value nearest 0). Defaults:
+    (:func:`release_shape`; default: its admissible value nearest 0). ``controller`` is
+    ``"qp"`` (default: the per-step QP on a minimum-jerk reference) or ``"plan"``
+    (plan-and-track, :mod:`reorient.control.landing`: a kinematic landing plan from the
+    measured state at release and every ``replan_period`` s, tracked through the same QP; run
+    with the Python engine whatever ``engine`` says, the compiled loop taking the QP
+    controller only); a release it cannot land says so in :attr:`FallRun.landing`. Defaults:
     :class:`FallOptions`.
     """
     return run_fall(FallOptions(robot, height, initial_attitude, initial_rate, configurations,
                                 dt, control_period, gain, reference_fraction, weights, validate,
-                                engine, initial_shape))
+                                engine, initial_shape, controller=controller,
+                                replan_period=replan_period))

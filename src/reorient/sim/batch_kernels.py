@@ -19,7 +19,8 @@ round-off (``1e-12``):
 
 Layout: one row per system in each parameter array (model constants ``(N, 3)``, controller
 ``(N, P_WIDTH)``, motor ``(N, 3)``), so a sweep gives every system its own parameters. The
-systems are split into blocks of :data:`BLOCK` run in parallel (``prange``). A block is kept
+systems are split into blocks of :data:`BLOCK`, one contiguous chunk of blocks per thread
+(``prange``; each chunk allocates its work arrays once). A block is kept
 as structure-of-arrays lanes: one work array holds a row of ``BLOCK`` values per state,
 parameter and running metric at fixed offsets, and each sample advances all the block's
 lanes in one loop (:func:`_advance`: sample stage, metrics, the RK4 stages) whose body has no
@@ -43,9 +44,8 @@ from collections.abc import Callable
 
 import numpy as np
 
+from reorient._kernels.scalar import horner, rk4_combine, rk4_stage, torque_band
 from reorient._numba import numba
-from reorient.control.motor_limits import torque_band
-from reorient.control.quintic import horner
 from reorient.models.planar import accelerations, body_terms, tail_terms
 
 #: the kernels' helpers: numba functions that LLVM inlines into each kernel (so its constant
@@ -288,21 +288,24 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
         req, tau, sing = control(kind, limited, p, m, t, th, q, wb, wq, cq, sq)
         hk = _momentum(c, cq, wb, wq)
         gross = _gross(c, cq, wb, wq)
-        # rk4_step: x + h/6 (k1 + 2 k2 + 2 k3 + k4), stages at t, t + h/2, t + h/2, t + h
+        # rk4_step (rk4_stage / rk4_combine): stages at t, t + h/2, t + h/2, t + h
         half = h / 2
         a1b, a1q = _plant(c, cq, sq, wb, wq, tau)
         k1 = (wb, wq, a1b, a1q)
-        y = (th + half * k1[0], q + half * k1[1], wb + half * k1[2], wq + half * k1[3])
+        y = (rk4_stage(th, half, k1[0]), rk4_stage(q, half, k1[1]), rk4_stage(wb, half, k1[2]),
+             rk4_stage(wq, half, k1[3]))
         cq, sq, r2 = _trig(fast, y[1])
         tau2 = control(kind, limited, p, m, t + half, y[0], y[1], y[2], y[3], cq, sq)[1]
         a2b, a2q = _plant(c, cq, sq, y[2], y[3], tau2)
         k2 = (y[2], y[3], a2b, a2q)
-        y = (th + half * k2[0], q + half * k2[1], wb + half * k2[2], wq + half * k2[3])
+        y = (rk4_stage(th, half, k2[0]), rk4_stage(q, half, k2[1]), rk4_stage(wb, half, k2[2]),
+             rk4_stage(wq, half, k2[3]))
         cq, sq, r3 = _trig(fast, y[1])
         tau3 = control(kind, limited, p, m, t + half, y[0], y[1], y[2], y[3], cq, sq)[1]
         a3b, a3q = _plant(c, cq, sq, y[2], y[3], tau3)
         k3 = (y[2], y[3], a3b, a3q)
-        y = (th + h * k3[0], q + h * k3[1], wb + h * k3[2], wq + h * k3[3])
+        y = (rk4_stage(th, h, k3[0]), rk4_stage(q, h, k3[1]), rk4_stage(wb, h, k3[2]),
+             rk4_stage(wq, h, k3[3]))
         cq, sq, r4 = _trig(fast, y[1])
         tau4 = control(kind, limited, p, m, t + h, y[0], y[1], y[2], y[3], cq, sq)[1]
         a4b, a4q = _plant(c, cq, sq, y[2], y[3], tau4)
@@ -327,11 +330,10 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
             beyond = (W[_STOP + j] < 0.0) & ((q < W[_QMIN + j]) | (q > W[_QMAX + j]))
             W[_STOP + j] = k if beyond else W[_STOP + j]
             if advance:
-                sixth = h / 6
-                W[_TH + j] = th + sixth * (k1[0] + 2 * k2[0] + 2 * k3[0] + y[2])
-                W[_Q + j] = q + sixth * (k1[1] + 2 * k2[1] + 2 * k3[1] + y[3])
-                W[_WB + j] = wb + sixth * (k1[2] + 2 * k2[2] + 2 * k3[2] + a4b)
-                W[_WQ + j] = wq + sixth * (k1[3] + 2 * k2[3] + 2 * k3[3] + a4q)
+                W[_TH + j] = rk4_combine(th, h, k1[0], k2[0], k3[0], y[2])
+                W[_Q + j] = rk4_combine(q, h, k1[1], k2[1], k3[1], y[3])
+                W[_WB + j] = rk4_combine(wb, h, k1[2], k2[2], k3[2], a4b)
+                W[_WQ + j] = rk4_combine(wq, h, k1[3], k2[3], k3[3], a4q)
     return redo_count
 
 
@@ -339,13 +341,13 @@ def _advance(kind: int, limited: bool, fast: bool, W: np.ndarray, n: int, k: int
 def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np.ndarray,
            X0: np.ndarray, times: np.ndarray, stops: np.ndarray, rest_rate: float,
            sat_rtol: float, drift_floor: float, record: bool, X: np.ndarray, U: np.ndarray,
-           H: np.ndarray, metrics: np.ndarray) -> None:
-    """The rollouts of block ``b`` (systems ``b BLOCK`` to ``(b + 1) BLOCK``) of :func:`rollout`."""
+           H: np.ndarray, metrics: np.ndarray, W: np.ndarray, excess: np.ndarray) -> None:
+    """The rollouts of block ``b`` (systems ``b BLOCK`` to ``(b + 1) BLOCK``) of :func:`rollout`,
+    in the thread's work arrays ``W`` (``_ROWS BLOCK``) and ``excess`` (``T BLOCK``), which it
+    initialises."""
     T = times.shape[0]
     i0 = b * BLOCK
     n = min(X0.shape[0], i0 + BLOCK) - i0
-    W = np.empty(_ROWS * BLOCK)
-    excess = np.empty(T * BLOCK)
     for j in range(n):
         i = i0 + j
         W[_TH + j], W[_Q + j], W[_WB + j], W[_WQ + j] = X0[i, 0], X0[i, 1], X0[i, 2], X0[i, 3]
@@ -401,16 +403,23 @@ def _block(kind: int, limited: bool, b: int, C: np.ndarray, P: np.ndarray, M: np
 @functools.cache
 def _kernel(kind: int) -> Callable[..., None]:
     """The parallel kernel of :func:`rollout` for controller ``kind``, compiled on first use
-    (the closure's constant folds into the lane loop; numba caches each closure apart)."""
+    (the closure's constant folds into the lane loop; numba caches each closure apart). The
+    blocks are split into one contiguous chunk per thread, each allocating its work arrays once
+    (an allocation per block made the threads contend on fresh pages: 2 threads gave no speed-up
+    at N >= 1e4)."""
 
     @numba.njit(cache=True, parallel=True, error_model="numpy")
     def run(C: np.ndarray, limited: bool, P: np.ndarray, M: np.ndarray, X0: np.ndarray,
             times: np.ndarray, stops: np.ndarray, rest_rate: float, sat_rtol: float,
             drift_floor: float, record: bool, X: np.ndarray, U: np.ndarray, H: np.ndarray,
-            metrics: np.ndarray) -> None:
-        for b in numba.prange((X0.shape[0] + BLOCK - 1) // BLOCK):
-            _block(kind, limited, b, C, P, M, X0, times, stops, rest_rate, sat_rtol,
-                   drift_floor, record, X, U, H, metrics)
+            metrics: np.ndarray, threads: int) -> None:
+        blocks = (X0.shape[0] + BLOCK - 1) // BLOCK
+        chunks = max(1, min(blocks, threads))
+        for c in numba.prange(chunks):  # one chunk of whole blocks per thread, its arrays once
+            W, excess = np.empty(_ROWS * BLOCK), np.empty(times.shape[0] * BLOCK)
+            for b in range(c * blocks // chunks, (c + 1) * blocks // chunks):
+                _block(kind, limited, b, C, P, M, X0, times, stops, rest_rate, sat_rtol,
+                       drift_floor, record, X, U, H, metrics, W, excess)
 
     return run
 
@@ -436,4 +445,4 @@ def rollout(C: np.ndarray, kind: int, limited: bool, P: np.ndarray, M: np.ndarra
     non-finite, the others go on). One parallel kernel is compiled per ``kind``.
     """
     _kernel(int(kind))(C, bool(limited), P, M, X0, times, stops, rest_rate, sat_rtol,
-                       drift_floor, record, X, U, H, metrics)
+                       drift_floor, record, X, U, H, metrics, numba.get_num_threads())

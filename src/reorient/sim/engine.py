@@ -29,9 +29,9 @@ import numpy as np
 
 from reorient._validate import real_array
 from reorient.errors import InvalidTypeError
-from reorient.sim.events import Event
+from reorient.events import Event
 from reorient.sim.hold import InputFunction
-from reorient.sim.trajectory import EventRecord
+from reorient.trajectory import EventRecord
 
 
 @dataclass(frozen=True)

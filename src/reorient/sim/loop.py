@@ -4,12 +4,12 @@
 steps and samples of :meth:`Schedule.uniform <reorient.sim.schedule.Schedule.uniform>`,
 inputs by :class:`~reorient.sim.hold.AppliedInput`
 (held every ``control_period``, or continuous), events located inside the step by the
-engine, and one :class:`~reorient.sim.trajectory.Trajectory` back. :func:`reorient.simulate`
+engine, and one :class:`~reorient.trajectory.Trajectory` back. :func:`reorient.simulate`
 is ``drive(PlantEngine(model, integrator), ...)``; :func:`reorient.sim.batch.rollout_batch`
 and the MuJoCo engines (:mod:`reorient.sim.mujoco`) go through the same :func:`run`.
 
-Every run of :func:`drive` is held to its momentum drift (:mod:`reorient.sim.trajectory`):
-over ``drift_tol`` it ends :attr:`~reorient.sim.trajectory.Status.INACCURATE` with the step
+Every run of :func:`drive` is held to its momentum drift (:mod:`reorient.trajectory`):
+over ``drift_tol`` it ends :attr:`~reorient.trajectory.Status.INACCURATE` with the step
 that would meet the tolerance by the engine's ``order`` (if it declares one), or raises
 :class:`~reorient.errors.DriftError` when ``on_drift="raise"``.
 """
@@ -17,20 +17,21 @@ that would meet the tolerance by the engine's ``order`` (if it declares one), or
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 
 import numpy as np
 
 from reorient._validate import positive, real, real_array
 from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
+from reorient.events import Event, check_initial
 from reorient.models.contracts import Plant
+from reorient.models.stops import EVENT_TOL, MAX_EVENTS
 from reorient.sim.engine import Engine, Step
-from reorient.sim.events import Event, check_initial
-from reorient.sim.hold import AppliedInput, Controller, InputFunction
+from reorient.sim.hold import AppliedInput, Controller, InputFunction, reset_controller, sample_times
 from reorient.sim.integrators import RK4, Integrator
 from reorient.sim.schedule import DEFAULT_DT, Schedule, hold_period
-from reorient.sim.trajectory import (
+from reorient.trajectory import (
     DRIFT_FLOOR,
     DRIFT_TOL,
     EventRecord,
@@ -101,13 +102,57 @@ class PlantEngine:
              events: Sequence[Event]) -> Step:
         model, check = self.model, self.finite_inputs
 
-        def rhs(s: float, y: np.ndarray) -> np.ndarray:
-            u = inputs(s, y)
-            if check and not np.all(np.isfinite(u)):
-                raise FloatingPointError(f"non-finite controller output {u} at t = {s:.6g} s")
-            return np.asarray(model.forward_dynamics(y, u), dtype=float)
+        def on(modes: np.ndarray | None) -> Callable[[float, np.ndarray], np.ndarray]:
+            def rhs(s: float, y: np.ndarray) -> np.ndarray:
+                u = inputs(s, y)
+                if check and not np.all(np.isfinite(u)):
+                    raise FloatingPointError(f"non-finite controller output {u} at t = {s:.6g} s")
+                if modes is None:
+                    return np.asarray(model.forward_dynamics(y, u), dtype=float)
+                return np.asarray(model.forward_dynamics(y, u, modes), dtype=float)
+            return rhs
 
-        return self.integrator.step(rhs, t, x, h, events, self.normalize)
+        modes_of = getattr(model, "contact_modes", None)
+        if modes_of is None or x.ndim != 1:
+            return self.integrator.step(on(None), t, x, h, events, self.normalize)
+        return self._cut_at_contact(modes_of, on, t, x, h, events)
+
+    def _cut_at_contact(self, modes_of: Callable[[np.ndarray], np.ndarray],
+                        on: Callable[[np.ndarray], Callable[[float, np.ndarray], np.ndarray]],
+                        t: float, x: np.ndarray, h: float, events: Sequence[Event]) -> Step:
+        """One step of a plant with contact branches (``contact_modes(x)`` and
+        ``forward_dynamics(x, u, modes)``, as :class:`~reorient.models.stops.JointStops`): the
+        integrator on the branches of the step's start, the step cut where its end is on other
+        ones, at the change located by bisection to :data:`~reorient.models.stops.EVENT_TOL` of
+        the step left, up to :data:`~reorient.models.stops.MAX_EVENTS` times
+        (:mod:`reorient.models.stops`, "Steps cut at contact"; the compiled fall does the same)."""
+        records: list[EventRecord] = []
+        left = h
+        for event in range(MAX_EVENTS + 1):
+            modes = modes_of(x)
+            rhs = on(modes)
+            step = self.integrator.step(rhs, t, x, left, events, self.normalize)
+            if (step.failure or step.stopped or event == MAX_EVENTS
+                    or np.array_equal(modes_of(step.x), modes)):
+                return replace(step, events=(*records, *step.events))
+            lo, hi = 0.0, 1.0  # on the start's branches at lo * left, off them at hi * left
+            while hi - lo > EVENT_TOL:
+                mid = 0.5 * (lo + hi)
+                trial = self.integrator.step(rhs, t, x, mid * left, (), self.normalize)
+                if trial.failure:
+                    return trial
+                if np.array_equal(modes_of(trial.x), modes):
+                    lo = mid
+                else:
+                    hi = mid
+            part = self.integrator.step(rhs, t, x, hi * left, events, self.normalize)
+            records.extend(part.events)
+            if part.failure or part.stopped:
+                return replace(part, events=tuple(records))
+            x, t, left = part.x, t + hi * left, left - hi * left
+            if left <= 0.0:
+                break
+        return Step(x, tuple(records))
 
     def momentum(self, x: np.ndarray) -> np.ndarray:
         return np.asarray(self.model.momentum(x), dtype=float)
@@ -238,8 +283,8 @@ def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
     as :class:`DriftError` if ``on_drift == "raise"``. An engine whose ``momentum_conserved``
     is False (external torques act) is not held to it (``drift_tol = inf`` on the result).
     ``drift_floor`` is the momentum a drift is measured against when ``|H_0|`` is smaller
-    (:func:`~reorient.sim.trajectory.relative_drift`); None (default): the momentum the run's
-    parts move, :func:`~reorient.sim.trajectory.momentum_scale` (scale-free: the same relative
+    (:func:`~reorient.trajectory.relative_drift`); None (default): the momentum the run's
+    parts move, :func:`~reorient.trajectory.momentum_scale` (scale-free: the same relative
     error gets the same verdict at any mass)."""
     if not getattr(engine, "momentum_conserved", True):
         return r.trajectory(engine, math.inf)
@@ -290,12 +335,16 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
         If given, the controller is sampled at this period (a whole number of steps) and
         held; otherwise it is evaluated at every stage the engine evaluates an input.
     events
-        :class:`~reorient.sim.events.Event` guards; a terminal one stops the run at its crossing.
+        :class:`~reorient.events.Event` guards; a terminal one stops the run at its crossing.
     drift_tol
-        Tolerance of the run's relative momentum drift (:mod:`reorient.sim.trajectory`).
+        Tolerance of the run's relative momentum drift (:mod:`reorient.trajectory`).
     on_drift
         ``"flag"``: a run over ``drift_tol`` returns :attr:`Status.INACCURATE`; ``"raise"``:
         it raises :class:`~reorient.errors.DriftError` (carrying the trajectory).
+
+    An engine with a ``compiled_run(controller, x0, times, due)`` (a compiled loop:
+    :class:`reorient.sim.floating_loop.CompiledFloating`) runs the whole run itself when it
+    returns one (a controller with a compiled step, sampled, no events); otherwise this loop.
     """
     t_final = positive("t_final", t_final)
     dt = engine.default_dt if dt is None else positive("dt", dt)
@@ -305,6 +354,13 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
     period = hold_period(control_period, dt)
     schedule = Schedule.uniform(t_final, dt)
     check_initial(events, x)
+    compiled = getattr(engine, "compiled_run", None)
+    if compiled is not None and not events:  # an engine that runs a whole run compiled
+        reset_controller(controller)
+        done = compiled(controller, x, schedule.times,
+                        None if period is None else sample_times(schedule.times, period))
+        if done is not None:
+            return guard(engine, done, dt, drift_tol, on_drift)
     inputs = AppliedInput(controller, (len(engine.input_names),), period)
     return guard(engine, run(engine, inputs, x, schedule, events), dt, drift_tol, on_drift)
 

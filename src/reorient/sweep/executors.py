@@ -72,11 +72,20 @@ def _tie_to_parent(parent: int) -> None:
     threading.Thread(target=watch, name="reorient-parent-watchdog", daemon=True).start()
 
 
+def _compiled() -> None:
+    """The kernels compiled once here before workers start (``reorient compile``; nothing when
+    it already ran for these sources), so the workers load them instead of each compiling."""
+    from reorient.scenarios.warm import ensure_compiled
+
+    ensure_compiled()
+
+
 @contextlib.contextmanager
 def _processes(workers: int) -> Iterator[Mapper]:
     import multiprocessing
     from concurrent.futures import ProcessPoolExecutor, as_completed
 
+    _compiled()
     with ProcessPoolExecutor(workers, mp_context=multiprocessing.get_context("spawn"),
                              initializer=_tie_to_parent, initargs=(os.getpid(),)) as pool:
         def mapper(fn: Callable[..., Any], tasks: Sequence[tuple[Any, ...]]) -> Iterator[Any]:
@@ -99,6 +108,7 @@ def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterat
                                     "'reorient[scale]')") from None
     cluster = None
     if scheduler is None:
+        _compiled()
         cluster = LocalCluster(n_workers=workers, threads_per_worker=1, processes=True,
                                dashboard_address=None, silence_logs=logging.ERROR)
         client = Client(cluster)
@@ -123,14 +133,21 @@ def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterat
             cluster.close()
 
 
+def check_executor(field: str, name: object) -> str:
+    """``name`` if it is one of :data:`EXECUTORS`, else :class:`InvalidParameterError` naming
+    ``field`` (the argument that gave it)."""
+    if not isinstance(name, str) or name not in EXECUTORS:
+        raise InvalidParameterError(field, name, f"an executor, one of {EXECUTORS}")
+    return name
+
+
 @contextlib.contextmanager
 def executor(name: str = "inprocess", workers: int | None = None,
              scheduler: str | None = None, connect_timeout: float = CONNECT_TIMEOUT
              ) -> Iterator[Mapper]:
     """The mapper of executor ``name`` (module docstring) for the duration of the block;
     ``connect_timeout`` (s) bounds the wait for a Dask ``scheduler``."""
-    if not isinstance(name, str) or name not in EXECUTORS:
-        raise InvalidParameterError("executor", name, f"one of {EXECUTORS}")
+    check_executor("name", name)
     if scheduler is not None and (name != "dask" or not isinstance(scheduler, str)):
         raise InvalidParameterError("scheduler", scheduler, "an address, given only with executor 'dask'")
     n = default_workers() if workers is None else integer("workers", workers)
