@@ -17,8 +17,9 @@ sorts a call into
 * ``untyped``: any other exception, a hang past :data:`CALL_TIMEOUT` or a blown memory cap;
 * ``silent``: a reject value accepted, or a result that is not finite / stores a raw value
   (a string kept as a mass), a run that reports success with non-finite numbers, or a
-  FAILED run (an INACCURATE one is flagged where the reader looks first, and judged by its
-  numbers).
+  result built on a FAILED run (a bare trajectory, what ``simulate`` returns, carries its
+  failure in its status; an INACCURATE run is flagged where the reader looks first, and
+  judged by its numbers).
 
 The harness imports nothing from ``reorient`` at module import, so the counts script can
 point ``PYTHONPATH`` at an older tree; a target whose callable is missing there is skipped.
@@ -662,7 +663,9 @@ def invalid_result(value: object, depth: int = 0) -> str | None:
         return None
     status = getattr(value, "status", None)
     if isinstance(status, enum.Enum) and status.name == "FAILED":
-        # neither a result nor a typed error: an extreme valid value must work or raise
+        if depth == 0 and type(value).__name__ == "Trajectory":
+            return None  # the run itself (simulate's contract): its status says it failed
+        # a result built on a failed run: neither a result nor a typed error
         return f"a FAILED run ({str(getattr(value, 'message', ''))[:80]})"
     if getattr(value, "verified", True) is False:
         return None  # a design not simulated, as it says first (its simulated fields are NaN)

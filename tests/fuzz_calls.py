@@ -204,7 +204,11 @@ def _():
 
 @call("models.contracts.nearest_admissible")
 def _():
-    return {"lower": arr([-1.0, -1.0]), "upper": arr([1.0, 1.0]), "value": kind(0.0, "broadcast")}
+    # the three broadcast together
+    # the three broadcast together; an infinite bound is no bound
+    return {"lower": kind(np.array([-1.0, -1.0]), "broadcast", frozenset({"-inf"})),
+            "upper": kind(np.array([1.0, 1.0]), "broadcast", frozenset({"inf"})),
+            "value": kind(0.0, "broadcast")}
 
 
 @call("models.planar.check_limits")
@@ -446,7 +450,8 @@ def _():
 def _():
     from reorient.control import BodyPD
     return {"models": obj(_quadruped()), "controller": kind(BodyPD(100.0, 10.0, 0.1), "callable"),
-            "x0": arr([[0.0, 0.0, 0.0, 0.0]]), "t_final": 0.05}
+            "x0": arr([[0.0, 0.0, 0.0, 0.0]]), "t_final": 0.05,
+            "stops": kind(np.array([-2.0, 2.0]), "vec2", frozenset({"none"}))}
 
 
 @call("sim.batch.compile_controller")

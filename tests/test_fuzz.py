@@ -96,9 +96,11 @@ def test_harness_catches_untyped_silent_and_hang() -> None:
     assert "holds str" in fuzz_api.classify(raw, "mass", "edge_list", "2").detail
 
 
-def test_a_failed_run_is_not_a_valid_result():
-    # issue 26: the harness accepted a FAILED run as a valid result; now only a run that
-    # completed (or stopped at its event, or is flagged INACCURATE) with finite numbers is one
+def test_a_result_built_on_a_failed_run_is_not_a_valid_result():
+    # issue 26: the harness accepted any result holding a FAILED run; now only the bare run
+    # (simulate's trajectory, its status saying it failed) passes, never a result built on it
+    import dataclasses
+
     import numpy as np
 
     from reorient import simulate
@@ -108,6 +110,13 @@ def test_a_failed_run_is_not_a_valid_result():
     ok = simulate(machairas_quadruped(), lambda t, x: 0.01, np.zeros(4), 0.02)
     assert fuzz_api.invalid_result(ok) is None
     failed = simulate(machairas_quadruped(), lambda t, x: 1e300 if t > 0.005 else 0.0, np.zeros(4), 0.02)
-    assert failed.status is Status.FAILED
-    assert fuzz_api.invalid_result(failed).startswith("a FAILED run")
-    assert fuzz_api.invalid_result([failed]).startswith("a FAILED run")  # inside a container too
+    assert failed.status is Status.FAILED and fuzz_api.invalid_result(failed) is None
+
+    @dataclasses.dataclass(frozen=True)
+    class Summary:
+        final_error: float
+        trajectory: object
+
+    assert fuzz_api.invalid_result(Summary(0.0, ok)) is None
+    assert fuzz_api.invalid_result(Summary(0.0, failed)).startswith("trajectory: a FAILED run")
+    assert fuzz_api.invalid_result([failed]).startswith("a FAILED run")

@@ -59,7 +59,7 @@ import numpy as np
 from reorient._validate import nonnegative, positive, real, real_array, typed_args, typed_fields
 from reorient.constants import G_EARTH
 from reorient.errors import InvalidParameterError, InvalidTypeError
-from reorient.models.contracts import StateLayout, condense
+from reorient.models.contracts import StateLayout, condensed
 
 #: which links each coordinate (theta0, theta1, theta2, theta3) rotates: S[k, i] = 1 if i <= k+1
 _ROTATES = np.tril(np.ones((3, 4)), k=1)
@@ -533,7 +533,7 @@ class FlightModel:
         The base ``(x0, y0, theta0)`` is free: :func:`~reorient.models.contracts.condense`.
         """
         mm, h = self.terms(x)
-        M_red, h_red = condense(mm, 3, h)
+        M_red, h_red = condensed(mm, 3, h)
         assert h_red is not None
         return M_red, h_red
 

@@ -219,16 +219,29 @@ def condense(M: np.ndarray, k: int, h: np.ndarray | None = None
     M = real_array("M", M)
     if M.ndim != 2 or M.shape[0] != M.shape[1]:
         raise InvalidParameterError("M", M.shape, "a square matrix")
+    if not np.all(np.isfinite(M)):
+        raise InvalidParameterError("M", M, "finite entries")
     k = integer("k", k)
     if not 1 <= k < M.shape[0]:
         raise InvalidParameterError("k", k, f"in [1, {M.shape[0] - 1}] (free coordinates of M)")
     if h is not None:
-        h = real_array("h", h, (M.shape[0],))
+        h = finite_array("h", h, (M.shape[0],))
+    with np.errstate(all="ignore"):
+        M_red, h_red = condensed(M, k, h)
+    if not (np.all(np.isfinite(M_red)) and (h_red is None or np.all(np.isfinite(h_red)))):
+        raise InvalidParameterError("M", M, "entries whose condensed matrix M_qq - M_qb M_bb^-1 "
+                                    "M_bq is finite (they overflow)")
+    return M_red, h_red
+
+
+def condensed(M: np.ndarray, k: int, h: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`condense` of a checked float ``M`` (square, ``1 <= k < n``) and ``h``: the
+    models' kernel (NaN propagates)."""
     rhs = M[:k, k:] if h is None else np.column_stack([M[:k, k:], h[:k]])
     sol = _solve(M[:k, :k], rhs, f"M's free block (its first {k} rows and columns)")
     n = M.shape[0] - k
-    M_red = M[k:, k:] - M[k:, :k] @ sol[:, :n]
-    return M_red, None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
+    return M[k:, k:] - M[k:, :k] @ sol[:, :n], None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
 
 
 def nearest_admissible(lower: Sequence[float] | np.ndarray, upper: Sequence[float] | np.ndarray,
@@ -320,7 +333,7 @@ class ReducedModel(abc.ABC):
     def joint_inertia(self, phi: np.ndarray) -> np.ndarray:
         """``M_red = C - B^T A^-1 B``: joint-space inertia with the body free and momentum
         conserved (what the motors accelerate)."""
-        return condense(self.mass_matrix(self._check_phi(phi)), 3)[0]
+        return condensed(self.mass_matrix(self._check_phi(phi)), 3)[0]
 
     @staticmethod
     def euler_rate_map(theta: np.ndarray) -> np.ndarray:

@@ -251,6 +251,10 @@ class JointStops:
                                         "`layout` and a ReducedModel `reduced` over its joints")
         self.plant = plant
         self.layout = layout
+        if not isinstance(limits, Mapping):
+            raise InvalidTypeError("limits", limits, "a mapping of joint -> (lower, upper)")
+        if torques is not None and not isinstance(torques, Mapping):
+            raise InvalidTypeError("torques", torques, "a mapping of joint -> holding torque")
         zeta = nonnegative("damping_ratio", damping_ratio)
         omega = positive("frequency", frequency)
         inputs = tuple(plant.input_names)

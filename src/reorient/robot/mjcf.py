@@ -75,6 +75,7 @@ of a massless moving body), far below any physical term.
 
 from __future__ import annotations
 
+import math
 import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
@@ -154,6 +155,9 @@ def limit_parameters(timeconst: float, zeta: float) -> tuple[list[float], list[f
     ``refsafe`` clamp."""
     timeconst, zeta = positive("timeconst", timeconst), positive("zeta", zeta)
     omega = 1.0 / (zeta * timeconst)
+    if not math.isfinite(omega * omega):
+        raise InvalidParameterError("zeta", zeta, f"large enough that omega_n = 1 / (zeta "
+                                    f"timeconst) squared is finite (timeconst {timeconst:g} s)")
     return ([-omega * omega, -2.0 * zeta * omega],
             [STOP_IMPEDANCE, STOP_IMPEDANCE, STOP_IMPEDANCE_WIDTH, 0.5, 2.0])
 

@@ -26,6 +26,9 @@ def reset_controller(controller: Controller) -> None:
     """A controller that keeps state across calls (a QP's previous command, its counters) has
     a ``reset()`` method; every run calls it before its first sample (:class:`AppliedInput`
     is where a run starts), so a run, a re-run and a replay all start from the same state."""
+    if not callable(controller):
+        raise InvalidTypeError("controller", controller, f"a control law u(t, x), not "
+                               f"{type(controller).__name__}")
     reset = getattr(controller, "reset", None)
     if callable(reset):
         reset()
