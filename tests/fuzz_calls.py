@@ -236,9 +236,11 @@ def _():
 
 @call("models.stops.stop_torque")
 def _():
-    return {k: kind(v, "broadcast") for k, v in (("q", 1.2), ("q_dot", 0.5), ("lower", -1.0),
-                                                 ("upper", 1.0), ("stiffness", 100.0),
-                                                 ("damping", 1.0))}
+    # the six broadcast together; an infinite bound is no stop
+    allow = {"lower": frozenset({"-inf"}), "upper": frozenset({"inf"})}
+    return {k: kind(v, "broadcast", allow.get(k, frozenset()))
+            for k, v in (("q", 1.2), ("q_dot", 0.5), ("lower", -1.0), ("upper", 1.0),
+                         ("stiffness", 100.0), ("damping", 1.0))}
 
 
 @call("models.stops.effective_inertia")
@@ -493,3 +495,58 @@ def _():
 @call("sim.mujoco.floating_urdf_mjcf")
 def _():
     return {"urdf": kind(_hybrid_spec().to_urdf(), "object")}
+
+
+# -- more core classes and runs -------------------------------------------------------------------
+
+def _traj_arrays() -> dict[str, object]:
+    t = _planar_traj()
+    return {"t": arr(t.t), "x": kind(t.x, "object"), "u": kind(t.u, "object"),
+            "momentum": kind(t.momentum, "object")}
+
+
+@call("trajectory.Trajectory")
+def _():
+    return {**_traj_arrays(), "state_names": kind(("theta", "q", "theta_dot", "q_dot"), "object"),
+            "input_names": kind(("tau",), "object"), "message": kind("", "name", frozenset({"choice"})),
+            "suggested_dt": kind(None, "optional", frozenset({"none"}))}
+
+
+@call("robot.bodies.RigidBody")
+def _():
+    return {"name": kind("body", "name"), "links": kind(("body",), "names"), "mass": 1.0,
+            "com": arr([0.0, 0.1, 0.0], "vec3"), "inertia": arr(np.diag([0.01, 0.02, 0.025]), "mat3")}
+
+
+@call("plan.result.SolverStats")
+def _():
+    return {"iterations": kind(10, "index", frozenset({"index"})), "solve_time": 0.1,
+            "build_time": 0.2, "status": kind("Solve_Succeeded", "name"), "violation": 1e-9}
+
+
+@call("models.contracts.StateLayout")
+def _():
+    return {"blocks": kind((("q", ("a", "b")), ("v", ("a_dot", "b_dot"))), "object")}
+
+
+@call("sim.loop.drive")
+def _():
+    from reorient.sim.loop import PlantEngine
+    return {"engine": obj(PlantEngine(_quadruped())), "controller": kind(lambda t, x: 0.01, "callable"),
+            "x0": arr([0.0, 0.0, 0.0, 0.0], "vec4"), "t_final": 0.02,
+            "dt": kind(1e-3, "optional", frozenset({"none"})),
+            "control_period": kind(None, "optional", frozenset({"none"})),
+            "events": kind((), "object"), "on_drift": kind("flag", "choice")}
+
+
+@call("sim.loop.PlantEngine")
+def _():
+    return {"model": obj(_quadruped()), "integrator": kind(None, "object", frozenset({"none"})),
+            "finite_inputs": kind(True, "flag")}
+
+
+@call("sim.batch.rollout_batch")
+def _():
+    return {"model": obj(_quadruped()), "controller": kind(lambda t, X: 0.01, "callable"),
+            "x0": arr([[0.0, 0.0, 0.0, 0.0]]), "t_final": 0.02,
+            "control_period": kind(None, "optional", frozenset({"none"}))}

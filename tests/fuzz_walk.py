@@ -358,7 +358,7 @@ def Motor_() -> object:
 KERNEL_MODULES = ("reorient.rotations", "reorient.rotation_kernels", "reorient.models.floating_kernel",
                   "reorient.models.tree_kernel",
                   # laws and steps documented to propagate NaN (a plant's state may be NaN)
-                  "reorient.models.stops.stop_torque", "reorient.models.stops.stop_law",
+                  "reorient.models.stops.stop_law",
                   "reorient.sim.integrators.rk4_step", "reorient.sim.trajectory.relative_drift",
                   # a batch row that diverges turns non-finite, the others go on (documented)
                   "reorient.sim.batch.rollout_metrics", "reorient.sim.batch.rollout_batch",

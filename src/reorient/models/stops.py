@@ -113,15 +113,21 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     :func:`~reorient._kernels.scalar.stop_torque_one`, for this and the compiled loops.
 
     Every argument is a real number or array (a string, a bool, a complex value or a ragged
-    list raises naming it); ``stiffness`` and ``damping`` not negative; they must broadcast
-    together. NaN propagates, as in the compiled law (a kernel: the plant's state may be NaN)."""
+    list raises naming it); ``q`` and ``q_dot`` finite, ``lower`` and ``upper`` not NaN
+    (infinite: no stop), ``stiffness`` and ``damping`` finite and ``>= 0``; they must broadcast
+    together. The plant's hot path reads the unchecked :func:`stop_law` (NaN propagates)."""
     named = {"q": q, "q_dot": q_dot, "lower": lower, "upper": upper, "stiffness": stiffness,
              "damping": damping}
     arrays = {}
     for name, value in named.items():
         a = real_array(name, value)
-        if name in ("stiffness", "damping") and np.any(a < 0.0):  # NaN passes: propagated
-            raise InvalidParameterError(name, value, ">= 0")
+        bad = np.isnan(a) if name in ("lower", "upper") else ~np.isfinite(a)
+        if name in ("stiffness", "damping"):
+            bad |= a < 0.0
+        if bad.any():
+            want = "not NaN" if name in ("lower", "upper") else (
+                "finite and >= 0" if name in ("stiffness", "damping") else "finite")
+            raise InvalidParameterError(name, value, want)
         arrays[name] = a
     try:
         shape = np.broadcast_shapes(*(a.shape for a in arrays.values()))

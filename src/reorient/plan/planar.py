@@ -186,8 +186,8 @@ def quintic_guess(model: PlanarTwoBody, motor: Motor, target: float, q0: float, 
     instance("motor", motor, Motor)
     target, q0, q1, h0 = (finite(k, v) for k, v in (("target", target), ("q0", q0), ("q1", q1),
                                                      ("h0", h0)))
-    if integer("nodes", nodes) < 1:
-        raise InvalidParameterError("nodes", nodes, "an integer >= 1")
+    if not 1 <= integer("nodes", nodes) <= MAX_NODES:
+        raise InvalidParameterError("nodes", nodes, f"an integer in [1, {MAX_NODES}] (MAX_NODES)")
     s = np.linspace(0.0, 1.0, 2 * nodes + 1)
     q, qd, qdd = Quintic.rest_to_rest(1.0, q0, q1)(s)
     D, C, _ = model.reduced_tail_dynamics(q, qd)

@@ -8,6 +8,8 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
+from reorient._validate import label, nonnegative, typed_fields
+from reorient.errors import InvalidParameterError
 from reorient.plan.collocation import interpolate
 from reorient.results import Result
 
@@ -26,6 +28,14 @@ class SolverStats:
     build_time: float
     status: str
     violation: float
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        label("status", self.status)
+        if self.iterations < 0:
+            raise InvalidParameterError("iterations", self.iterations, ">= 0")
+        for name in ("solve_time", "build_time", "violation"):
+            object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
 
 
 @dataclass(frozen=True)

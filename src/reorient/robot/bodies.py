@@ -32,7 +32,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import inertia_matrix, label, sequence_of
+from reorient._validate import finite_array, inertia_matrix, label, nonnegative, sequence_of
 from reorient.errors import InvalidParameterError
 from reorient.robot.parts import Joint, Link, principal_moments, rpy_matrix
 
@@ -57,6 +57,16 @@ class RigidBody:
     mass: float
     com: np.ndarray
     inertia: np.ndarray
+
+    def __post_init__(self) -> None:
+        label("name", self.name)
+        links = sequence_of("links", self.links, str)
+        if not links or links[0] != self.name:
+            raise InvalidParameterError("links", self.links, f"the body's links, {self.name!r} first")
+        object.__setattr__(self, "links", links)
+        object.__setattr__(self, "mass", nonnegative("mass", self.mass))
+        object.__setattr__(self, "com", finite_array("com", self.com, (3,)))
+        object.__setattr__(self, "inertia", finite_array("inertia", self.inertia, (3, 3)))
 
 
 def _parts(link: str, links: Mapping[str, Link], below: Mapping[str, Sequence[Joint]]

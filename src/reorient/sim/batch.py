@@ -75,6 +75,9 @@ def rollout_batch(model: Plant, controller: BatchController, x0: np.ndarray, t_f
     ``normalize_state`` is applied to every row after every step, as in ``simulate``. A row
     that diverges turns non-finite and the others go on.
     """
+    if not (isinstance(model, Plant) or callable(getattr(model, "forward_dynamics", None))):
+        raise InvalidTypeError("model", model, "a plant with state_names, input_names, "
+                               "forward_dynamics(x, u) and momentum(x)")
     t_final = positive("t_final", t_final)
     dt = positive("dt", dt)
     X = _states(x0, len(model.state_names))

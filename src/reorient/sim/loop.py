@@ -22,7 +22,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from reorient._validate import positive, real, real_array
+from reorient._validate import flag, positive, real, real_array
 from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
 from reorient.events import Event, check_initial
 from reorient.models.contracts import Plant
@@ -64,9 +64,15 @@ class PlantEngine:
 
     def __init__(self, model: Plant, integrator: Integrator | None = None,
                  finite_inputs: bool = True) -> None:
+        if not (isinstance(model, Plant) or callable(getattr(model, "forward_dynamics", None))):
+            raise InvalidTypeError("model", model, "a plant with state_names, input_names, "
+                                   "forward_dynamics(x, u) and momentum(x)")
+        if integrator is not None and not isinstance(integrator, Integrator):
+            raise InvalidTypeError("integrator", integrator, f"an Integrator (RK4, Adaptive), not "
+                                   f"{type(integrator).__name__}")
         self.model = model
         self.integrator = RK4() if integrator is None else integrator
-        self.finite_inputs = finite_inputs
+        self.finite_inputs = flag("finite_inputs", finite_inputs)
         self._normalize = getattr(model, "normalize_state", None)
 
     @property
@@ -346,6 +352,13 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
     :class:`reorient.sim.floating_loop.CompiledFloating`) runs the whole run itself when it
     returns one (a controller with a compiled step, sampled, no events); otherwise this loop.
     """
+    if not all(hasattr(engine, a) for a in ("state_names", "input_names", "default_dt", "step",
+                                             "momentum")):
+        raise InvalidTypeError("engine", engine, f"an Engine (PlantEngine or a MuJoCo engine), "
+                               f"not {type(engine).__name__}")
+    if isinstance(events, str) or not isinstance(events, Sequence) or not all(
+            isinstance(e, Event) for e in events):
+        raise InvalidTypeError("events", events, "a sequence of Event")
     t_final = positive("t_final", t_final)
     dt = engine.default_dt if dt is None else positive("dt", dt)
     drift_tol, on_drift = drift_tolerance(drift_tol), drift_action(on_drift)
