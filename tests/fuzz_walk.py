@@ -42,6 +42,7 @@ import numpy as np
 from hypothesis import strategies as st
 
 import fuzz_api
+import fuzz_calls
 from fuzz_api import REJECT, Arg, Target
 
 #: modules not walked: the command line (its commands are click objects, fuzzed through their
@@ -147,6 +148,9 @@ def _factories() -> dict[str, Callable[[], object]]:
 
 #: instances of ``reorient`` classes by class name, for parameters annotated with them
 FACTORIES: dict[str, Callable[[], object]] = {}
+#: valid values of some parameters of a callable, by its qualified name, where its signature
+#: alone gives no valid call (:mod:`fuzz_calls`)
+CALLS: dict[str, Callable[[], dict[str, object]]] = fuzz_calls.CALLS
 
 
 class Unbuilt(Exception):
@@ -156,6 +160,7 @@ class Unbuilt(Exception):
 def _instance(cls: type, depth: int) -> object:
     if not FACTORIES:
         FACTORIES.update(_factories())
+        FACTORIES.update(fuzz_calls.FACTORIES)
     if cls.__name__ in FACTORIES:
         return FACTORIES[cls.__name__]()
     if callable(getattr(cls, "default", None)) and isinstance(inspect.getattr_static(cls, "default"),
@@ -355,7 +360,19 @@ def Motor_() -> object:
 #: modules of array kernels documented to propagate NaN and infinities like numpy (they must
 #: still refuse wrong kinds and shapes): ``tests/test_robustness.py`` holds the rotations to it
 KERNEL_MODULES = ("reorient.rotations", "reorient.rotation_kernels", "reorient.models.floating_kernel",
-                  "reorient.models.tree_kernel")
+                  "reorient.models.tree_kernel",
+                  # laws and steps documented to propagate NaN (a plant's state may be NaN)
+                  "reorient.models.stops.stop_law",
+                  "reorient.sim.integrators.rk4_step", "reorient.sim.trajectory.relative_drift",
+                  # a batch row that diverges turns non-finite, the others go on (documented)
+                  "reorient.sim.batch.rollout_metrics", "reorient.sim.batch.rollout_batch",
+                  # a controller's output passes as it is: the engine refuses a non-finite one
+                  "reorient.sim.hold.as_input",
+                  # a failed step's x is not a state (Step's docstring)
+                  "reorient.sim.engine.Step",
+                  *(f"reorient.models.biped.{f}" for f in (
+                      "absolute_angles", "floating_terms", "floating_mass_matrix",
+                      "centroidal_momentum_map", "pitch_jacobian", "center_of_mass", "link_points")))
 #: quaternion arguments of the rotation kernels (w, x, y, z)
 QUATERNION = ("reorient.rotations.quat_rate", "reorient.rotations.quat_to_matrix")
 
@@ -389,8 +406,11 @@ def _value_for(tp: Any, name: str, depth: int) -> object:
     raise Unbuilt(f"no value for {name}: {tp!r}")
 
 
-def baseline_args(fn: Callable[..., Any], depth: int = 0, qualname: str = "") -> dict[str, Arg]:
-    """A valid call of ``fn`` as ``{name: Arg}`` (module docstring), or :class:`Unbuilt`."""
+def baseline_args(fn: Callable[..., Any], depth: int = 0, qualname: str = "",
+                  given: dict[str, object] | None = None) -> dict[str, Arg]:
+    """A valid call of ``fn`` as ``{name: Arg}`` (module docstring), or :class:`Unbuilt`;
+    ``given`` values (an :class:`Arg`, or a value whose kind the annotation gives) win."""
+    given = given or {}
     try:
         sig = inspect.signature(fn)
     except (TypeError, ValueError) as exc:
@@ -402,7 +422,12 @@ def baseline_args(fn: Callable[..., Any], depth: int = 0, qualname: str = "") ->
         if p.kind in (p.VAR_POSITIONAL, p.VAR_KEYWORD, p.POSITIONAL_ONLY) or p.name == "self":
             continue
         tp = hints.get(p.name, Any)
-        if p.name in special:
+        if isinstance(given.get(p.name), Arg):
+            args[p.name] = given[p.name]  # type: ignore[assignment]
+            continue
+        if p.name in given:
+            value = given[p.name]
+        elif p.name in special:
             value = special[p.name]()
         elif p.name in PATHS:  # never the working tree
             value = _value_for(tp, p.name, depth)
@@ -463,7 +488,7 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
                             target.timeout)
         else:
             def build(fn=fn, name=name):
-                args = baseline_args(fn, qualname=name)
+                args = baseline_args(fn, qualname=name, given=CALLS[name]() if name in CALLS else None)
                 if name in QUATERNION:
                     args["q"] = Arg(np.array([0.9, 0.1, 0.3, 0.3]) / np.linalg.norm([0.9, 0.1, 0.3, 0.3]),
                                     "vec4")
@@ -483,7 +508,7 @@ def walk(timeout: float | None = None) -> tuple[list[Walked], list[tuple[str, st
                               math.inf if slow else 0.0))
             continue
         why = fuzz_api.invalid_result(result)
-        if why and "nan" in why.lower():
+        if why and ("nan" in why.lower() or why.startswith("a FAILED run")):
             out.append(Walked(package, name, None, f"valid call gave an invalid result: {why}"))
             continue
         # an infinity the valid call gives too is a documented value (no stop, no tolerance)

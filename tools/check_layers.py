@@ -54,7 +54,7 @@ ALLOWED: Mapping[str, frozenset[str]] = {
     "_numba": frozenset(),
     "_validate": frozenset({"errors"}),
     "files": frozenset({"errors"}),
-    "plausible": frozenset({"errors"}),
+    "plausible": frozenset({"_validate", "errors"}),
     "_kernels": frozenset({"_numba", "errors"}),
     "rotation_kernels": frozenset({"_numba", "constants"}),
     "rotations": frozenset({"_validate", "constants", "errors", "_numba", "rotation_kernels"}),

@@ -32,7 +32,7 @@ from typing import Any, Protocol, runtime_checkable
 
 import numpy as np
 
-from reorient._validate import integer, real_array, typed_fields
+from reorient._validate import finite_array, integer, real_array, typed_fields
 from reorient.errors import InvalidParameterError, SingularityError
 from reorient.motor import Motor
 from reorient.rotations import euler_rate_map, euler_to_matrix, skew
@@ -219,24 +219,48 @@ def condense(M: np.ndarray, k: int, h: np.ndarray | None = None
     M = real_array("M", M)
     if M.ndim != 2 or M.shape[0] != M.shape[1]:
         raise InvalidParameterError("M", M.shape, "a square matrix")
+    if not np.all(np.isfinite(M)):
+        raise InvalidParameterError("M", M, "finite entries")
     k = integer("k", k)
     if not 1 <= k < M.shape[0]:
         raise InvalidParameterError("k", k, f"in [1, {M.shape[0] - 1}] (free coordinates of M)")
     if h is not None:
-        h = real_array("h", h, (M.shape[0],))
+        h = finite_array("h", h, (M.shape[0],))
+    with np.errstate(all="ignore"):
+        M_red, h_red = condensed(M, k, h)
+    if not (np.all(np.isfinite(M_red)) and (h_red is None or np.all(np.isfinite(h_red)))):
+        raise InvalidParameterError("M", M, "entries whose condensed matrix M_qq - M_qb M_bb^-1 "
+                                    "M_bq is finite (they overflow)")
+    return M_red, h_red
+
+
+def condensed(M: np.ndarray, k: int, h: np.ndarray | None = None
+              ) -> tuple[np.ndarray, np.ndarray | None]:
+    """:func:`condense` of a checked float ``M`` (square, ``1 <= k < n``) and ``h``: the
+    models' kernel (NaN propagates)."""
     rhs = M[:k, k:] if h is None else np.column_stack([M[:k, k:], h[:k]])
     sol = _solve(M[:k, :k], rhs, f"M's free block (its first {k} rows and columns)")
     n = M.shape[0] - k
-    M_red = M[k:, k:] - M[k:, :k] @ sol[:, :n]
-    return M_red, None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
+    return M[k:, k:] - M[k:, :k] @ sol[:, :n], None if h is None else h[k:] - M[k:, :k] @ sol[:, n]
 
 
 def nearest_admissible(lower: Sequence[float] | np.ndarray, upper: Sequence[float] | np.ndarray,
                        value: Sequence[float] | np.ndarray | float = 0.0) -> np.ndarray:
     """The admissible value nearest ``value`` (default 0) of each coordinate within
     ``[lower, upper]``: the rest shape of a plan and of a fall, the held value of a joint."""
-    return np.clip(np.asarray(value, dtype=float), np.asarray(lower, dtype=float),
-                   np.asarray(upper, dtype=float))
+    lo, hi = real_array("lower", lower), real_array("upper", upper)
+    v = finite_array("value", value)
+    for name, a in (("lower", lo), ("upper", hi)):
+        if np.isnan(a).any():
+            raise InvalidParameterError(name, lower if name == "lower" else upper,
+                                        "bounds that are not NaN (infinite: none)")
+    try:
+        shape = np.broadcast_shapes(lo.shape, hi.shape, v.shape)
+    except ValueError:
+        raise InvalidParameterError("upper", upper, f"the shape of lower {lo.shape}") from None
+    if np.any(np.broadcast_to(lo, shape) > np.broadcast_to(hi, shape)):
+        raise InvalidParameterError("upper", upper, f">= lower = {lower}")
+    return np.clip(v, lo, hi)
 
 
 def _solve(a: np.ndarray, b: np.ndarray, what: str) -> np.ndarray:
@@ -309,7 +333,7 @@ class ReducedModel(abc.ABC):
     def joint_inertia(self, phi: np.ndarray) -> np.ndarray:
         """``M_red = C - B^T A^-1 B``: joint-space inertia with the body free and momentum
         conserved (what the motors accelerate)."""
-        return condense(self.mass_matrix(self._check_phi(phi)), 3)[0]
+        return condensed(self.mass_matrix(self._check_phi(phi)), 3)[0]
 
     @staticmethod
     def euler_rate_map(theta: np.ndarray) -> np.ndarray:

@@ -73,8 +73,8 @@ from typing import Any
 
 import numpy as np
 
-from reorient._validate import finite_array, instance, nonnegative, positive, real_array
-from reorient.errors import InvalidParameterError
+from reorient._validate import finite_array, instance, label, nonnegative, positive, real_array, typed_fields
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.models.contracts import Plant, ReducedModel, StateLayout
 
 #: default natural frequency of a stop, ``omega_n`` (rad/s): 50 Hz (module docstring)
@@ -112,9 +112,10 @@ def stop_torque(q: np.ndarray | float, q_dot: np.ndarray | float, lower: np.ndar
     ``U``, 0 between (N m, or N for a slide); an infinite bound is never reached. One formula,
     :func:`~reorient._kernels.scalar.stop_torque_one`, for this and the compiled loops.
 
-    Every argument is a real number or array (a string, a bool or a complex value raises
-    naming it); ``q`` and ``q_dot`` finite, ``lower`` and ``upper`` not NaN (infinite: no
-    stop), ``stiffness`` and ``damping`` finite and ``>= 0``; they must broadcast together."""
+    Every argument is a real number or array (a string, a bool, a complex value or a ragged
+    list raises naming it); ``q`` and ``q_dot`` finite, ``lower`` and ``upper`` not NaN
+    (infinite: no stop), ``stiffness`` and ``damping`` finite and ``>= 0``; they must broadcast
+    together. The plant's hot path reads the unchecked :func:`stop_law` (NaN propagates)."""
     named = {"q": q, "q_dot": q_dot, "lower": lower, "upper": upper, "stiffness": stiffness,
              "damping": damping}
     arrays = {}
@@ -174,8 +175,9 @@ class Stop:
     inertia: float
 
     def __post_init__(self) -> None:
-        where = f"stop of joint {self.joint!r}"
-        lo, hi = float(self.lower), float(self.upper)  # one side may be infinite
+        typed_fields(self)
+        where = f"stop of joint {label('joint', self.joint)!r}"
+        lo, hi = self.lower, self.upper  # one side may be infinite
         if not lo < hi:  # NaN fails too
             raise InvalidParameterError(f"{where} limits", (self.lower, self.upper), "lower < upper")
         object.__setattr__(self, "lower", lo)
@@ -198,6 +200,12 @@ class Stop:
 def check_step(stops: Sequence[Stop], dt: float, field: str = "dt") -> None:
     """Refuse a step ``dt`` (s) longer than :data:`STOP_STEP_LIMIT` ``/ omega_n`` of any of
     ``stops``, naming the joint, its frequency and the step it needs."""
+    label("field", field)
+    dt = positive(field, dt)
+    if isinstance(stops, str) or not isinstance(stops, Sequence):
+        raise InvalidTypeError("stops", stops, "a sequence of Stop")
+    for i, s in enumerate(stops):
+        instance(f"stops[{i}]", s, Stop)
     for s in stops:
         if s.frequency * dt > STOP_STEP_LIMIT:
             raise InvalidParameterError(
@@ -249,6 +257,10 @@ class JointStops:
                                         "`layout` and a ReducedModel `reduced` over its joints")
         self.plant = plant
         self.layout = layout
+        if not isinstance(limits, Mapping):
+            raise InvalidTypeError("limits", limits, "a mapping of joint -> (lower, upper)")
+        if torques is not None and not isinstance(torques, Mapping):
+            raise InvalidTypeError("torques", torques, "a mapping of joint -> holding torque")
         zeta = nonnegative("damping_ratio", damping_ratio)
         omega = positive("frequency", frequency)
         inputs = tuple(plant.input_names)

@@ -9,6 +9,7 @@ from collections.abc import Mapping
 from typing import TYPE_CHECKING
 
 from reorient.models.stops import STOP_DAMPING_RATIO, STOP_FREQUENCY, JointStops
+from reorient.robot.parts import check_spec
 
 if TYPE_CHECKING:
     from reorient.robot.spec import RobotSpec
@@ -20,6 +21,7 @@ def spec_limits(spec: RobotSpec) -> dict[str, tuple[float, float]]:
     :meth:`~reorient.robot.spec.RobotSpec.plant_limits`), in
     :attr:`~reorient.robot.spec.RobotSpec.plant_joints` order: the joints that get stops in
     the plant and in the MJCF."""
+    check_spec(spec)
     return {name: (lo, hi) for name, (lo, hi) in spec.plant_limits().items()
             if math.isfinite(lo) and math.isfinite(hi)}
 
@@ -31,6 +33,7 @@ def joint_torques(spec: RobotSpec) -> dict[str, float]:
     through the servo's split ``tau_k = r_k tau / sum r^2`` (the least-norm joint torques
     giving the coordinate ``tau``), ``|r_k| tau_s / sum r^2``; without a motor, the joint's URDF
     effort when known; neither: absent."""
+    check_spec(spec)
     out = {}
     for g in spec.plant_groups:
         norm = math.fsum(r * r for r in g.ratios)
@@ -47,6 +50,7 @@ def joint_stops(spec: RobotSpec, stiffness: float | Mapping[str, float] | None =
                 frequency: float = STOP_FREQUENCY) -> JointStops:
     """``spec.plant()`` with stops at the limits of its revolute and prismatic driven
     joints (:func:`spec_limits`), holding its motors (:func:`joint_torques`)."""
+    check_spec(spec)
     return JointStops(spec.plant(), spec_limits(spec), stiffness, damping_ratio, frequency,
                       joint_torques(spec))
 

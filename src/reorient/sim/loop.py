@@ -22,8 +22,8 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from reorient._validate import positive, real, real_array
-from reorient.errors import DriftError, InvalidParameterError
+from reorient._validate import flag, positive, real, real_array
+from reorient.errors import DriftError, InvalidParameterError, InvalidTypeError
 from reorient.events import Event, check_initial
 from reorient.models.contracts import Plant
 from reorient.models.stops import EVENT_TOL, MAX_EVENTS
@@ -38,6 +38,7 @@ from reorient.trajectory import (
     Status,
     Trajectory,
     drift_text,
+    momentum_scale,
     relative_drift,
     step_for_drift,
 )
@@ -63,9 +64,15 @@ class PlantEngine:
 
     def __init__(self, model: Plant, integrator: Integrator | None = None,
                  finite_inputs: bool = True) -> None:
+        if not (isinstance(model, Plant) or callable(getattr(model, "forward_dynamics", None))):
+            raise InvalidTypeError("model", model, "a plant with state_names, input_names, "
+                                   "forward_dynamics(x, u) and momentum(x)")
+        if integrator is not None and not isinstance(integrator, Integrator):
+            raise InvalidTypeError("integrator", integrator, f"an Integrator (RK4, Adaptive), not "
+                                   f"{type(integrator).__name__}")
         self.model = model
         self.integrator = RK4() if integrator is None else integrator
-        self.finite_inputs = finite_inputs
+        self.finite_inputs = flag("finite_inputs", finite_inputs)
         self._normalize = getattr(model, "normalize_state", None)
 
     @property
@@ -275,16 +282,20 @@ def drift_action(on_drift: str) -> str:
 
 
 def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
-          drift_floor: float = DRIFT_FLOOR) -> Trajectory:
+          drift_floor: float | None = None) -> Trajectory:
     """The :class:`Trajectory` of run ``r`` (at step ``dt``) held to ``drift_tol``: a run that
     did not fail and drifted more (or whose momentum is not finite) is
     :attr:`Status.INACCURATE`, with :func:`step_for_drift` of the engine's ``order``; raised
     as :class:`DriftError` if ``on_drift == "raise"``. An engine whose ``momentum_conserved``
     is False (external torques act) is not held to it (``drift_tol = inf`` on the result).
     ``drift_floor`` is the momentum a drift is measured against when ``|H_0|`` is smaller
-    (:func:`~reorient.trajectory.relative_drift`)."""
+    (:func:`~reorient.trajectory.relative_drift`); None (default): the momentum the run's
+    parts move, :func:`~reorient.trajectory.momentum_scale` (scale-free: the same relative
+    error gets the same verdict at any mass)."""
     if not getattr(engine, "momentum_conserved", True):
         return r.trajectory(engine, math.inf)
+    if drift_floor is None:
+        drift_floor = _run_scale(engine, r)
     drift = relative_drift(r.momentum, drift_floor)
     if r.status is Status.FAILED or drift <= drift_tol:
         return r.trajectory(engine, drift_tol, None, drift_floor)
@@ -296,6 +307,15 @@ def guard(engine: Engine, r: Run, dt: float, drift_tol: float, on_drift: str,
     if on_drift == "raise":
         raise DriftError(flagged.message, flagged)
     return flagged
+
+
+def _run_scale(engine: Engine, r: Run) -> float:
+    """:func:`momentum_scale` of a run of one system (``x`` of shape ``(T, nx)``); a batch, or a
+    scale that is not finite (the drift is NaN then anyway), falls back to :data:`DRIFT_FLOOR`."""
+    if r.x.ndim != 2 or len(r.x) == 0 or not np.all(np.isfinite(r.x)):
+        return DRIFT_FLOOR
+    scale = momentum_scale(engine.momentum, r.x, tuple(engine.state_names))
+    return scale if math.isfinite(scale) else DRIFT_FLOOR
 
 
 def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarray,
@@ -332,6 +352,13 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
     :class:`reorient.sim.floating_loop.CompiledFloating`) runs the whole run itself when it
     returns one (a controller with a compiled step, sampled, no events); otherwise this loop.
     """
+    if not all(hasattr(engine, a) for a in ("state_names", "input_names", "default_dt", "step",
+                                             "momentum")):
+        raise InvalidTypeError("engine", engine, f"an Engine (PlantEngine or a MuJoCo engine), "
+                               f"not {type(engine).__name__}")
+    if isinstance(events, str) or not isinstance(events, Sequence) or not all(
+            isinstance(e, Event) for e in events):
+        raise InvalidTypeError("events", events, "a sequence of Event")
     t_final = positive("t_final", t_final)
     dt = engine.default_dt if dt is None else positive("dt", dt)
     drift_tol, on_drift = drift_tolerance(drift_tol), drift_action(on_drift)
@@ -353,6 +380,9 @@ def drive(engine: Engine, controller: Controller, x0: Sequence[float] | np.ndarr
 
 def initial_state(x0: object, names: Sequence[str]) -> np.ndarray:
     """``x0`` as a float state of ``len(names)`` finite real numbers, or a typed error."""
+    if isinstance(names, str) or not isinstance(names, Sequence) or not all(
+            isinstance(n, str) for n in names):
+        raise InvalidTypeError("names", names, "a sequence of state names")
     x = real_array("x0", x0)
     if x.shape != (len(names),) or not np.all(np.isfinite(x)):
         raise InvalidParameterError("x0", x0, f"{len(names)} finite numbers ({', '.join(names)})")

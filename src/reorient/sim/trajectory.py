@@ -5,14 +5,30 @@ from reorient.trajectory import (
     DRIFT_FLOOR,
     DRIFT_SAFETY,
     DRIFT_TOL,
+    SCALE_SAMPLES,
     Controller,
     EventRecord,
     Status,
     Trajectory,
     drift_text,
+    momentum_scale,
     relative_drift,
     step_for_drift,
+    velocity_columns,
 )
 
-__all__ = ["DRIFT_FLOOR", "DRIFT_SAFETY", "DRIFT_TOL", "Controller", "EventRecord", "Status", "Trajectory",
-           "drift_text", "relative_drift", "step_for_drift"]
+__all__ = [
+    "DRIFT_FLOOR",
+    "DRIFT_SAFETY",
+    "DRIFT_TOL",
+    "SCALE_SAMPLES",
+    "Controller",
+    "EventRecord",
+    "Status",
+    "Trajectory",
+    "drift_text",
+    "momentum_scale",
+    "relative_drift",
+    "step_for_drift",
+    "velocity_columns",
+]
