@@ -18,10 +18,26 @@ which the ``reorient`` command prints as one ``note:`` line on stderr. The rules
 from __future__ import annotations
 
 import math
+import numbers
 import warnings
 from collections.abc import Iterable
 
-from reorient._validate import flag, label, real, real_array
+from reorient.errors import InvalidParameterError, InvalidTypeError
+
+
+# the checks of reorient._validate, without numpy: the command line's help imports this module
+def _key(key: object) -> str:
+    if not isinstance(key, str):
+        raise InvalidTypeError("key", key, f"a string, not {type(key).__name__}")
+    if not key:
+        raise InvalidParameterError("key", key, "a non-empty string")
+    return key
+
+
+def _real(field: str, value: object) -> float:
+    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+        raise InvalidTypeError(field, value, f"a real number, not {type(value).__name__}")
+    return float(value)
 
 #: read as radians, a degree value this close (deg) to a round angle looks like radians
 ROUND_TOLERANCE_DEG = 0.05
@@ -45,7 +61,7 @@ def _round_in_radians(value: float) -> bool:
 
 def degrees_look_like_radians(key: str, value: float) -> str | None:
     """Why ``value`` of the degree key ``key`` looks like radians, or None (module docstring)."""
-    key, v = label("key", key), real("value", value)
+    key, v = _key(key), _real("value", value)
     if v == 0.0 or not math.isfinite(v) or abs(v) > 2.0 * math.pi:
         return None
     name = key.rsplit(".", 1)[-1]
@@ -62,7 +78,7 @@ def degrees_look_like_radians(key: str, value: float) -> str | None:
 
 def radians_look_like_degrees(key: str, value: float) -> str | None:
     """Why ``value`` (rad) of the angle ``key`` looks like degrees, or None (module docstring)."""
-    key, v = label("key", key), real("value", value)
+    key, v = _key(key), _real("value", value)
     if not math.isfinite(v) or abs(v) <= 2.0 * math.pi:
         return None
     return (f"{key} = {v:g} is in radians, more than a turn ({math.degrees(v):.4g} deg): if "
@@ -74,9 +90,14 @@ def check(key: str, values: float | Iterable[float], degrees: bool) -> None:
     """Warn (:class:`PlausibilityWarning`) for each of ``values`` of angle ``key`` that looks
     given in the wrong unit: in degrees when ``degrees``, else in radians. ``values`` are real
     numbers (a NaN or an infinity is not judged: its bound is the key's own check)."""
-    label("key", key)
-    rule = degrees_look_like_radians if flag("degrees", degrees) else radians_look_like_degrees
-    items = real_array("values", values).ravel().tolist()
+    _key(key)
+    if not isinstance(degrees, bool):
+        raise InvalidTypeError("degrees", degrees, f"True or False, not {type(degrees).__name__}")
+    rule = degrees_look_like_radians if degrees else radians_look_like_degrees
+    if isinstance(values, str | bytes) or not isinstance(values, numbers.Real | Iterable):
+        raise InvalidTypeError("values", values, "a real number or a sequence of them")
+    items = [_real("values", values)] if isinstance(values, numbers.Real) else [
+        _real(f"values[{i}]", v) for i, v in enumerate(values)]
     for v in items:
         note = rule(key, v)
         if note is not None:

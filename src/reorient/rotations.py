@@ -17,6 +17,7 @@ but a string, ``None``, complex input or a wrong trailing shape raises
 from __future__ import annotations
 
 import math
+import numbers
 
 import numpy as np
 
@@ -175,12 +176,26 @@ def matrix_to_quat(R: np.ndarray) -> np.ndarray:
     return -out if out[0] < 0 else out
 
 
+def _entries(field: str, value: object) -> object:
+    """``value`` checked for :func:`quat_rate`: a float array as it is, numbers as a float
+    array, symbolic entries (a CasADi planner's) as given; a string, a bool, a complex or a
+    missing entry raises naming ``field``."""
+    if isinstance(value, np.ndarray) and value.dtype.kind == "f":
+        return value
+    if isinstance(value, str | bytes) or value is None:
+        return real_array(field, value)
+    items = list(value) if isinstance(value, list | tuple | np.ndarray) else [value]
+    if any(v is None or isinstance(v, str | bytes | bool | np.bool_ | complex | np.complexfloating)
+           for v in items):
+        return real_array(field, value)
+    if all(isinstance(v, numbers.Real) for v in items):
+        return real_array(field, value)
+    return value
+
+
 def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
     """``q_dot = 1/2 q ⊗ [0, omega^B]`` for a body-frame angular velocity (NaN propagates)."""
-    if not (isinstance(q, np.ndarray) and q.dtype.kind == "f"):
-        q = real_array("q", q)
-    if not (isinstance(omega_body, np.ndarray) and omega_body.dtype.kind == "f"):
-        omega_body = real_array("omega_body", omega_body)
+    q, omega_body = _entries("q", q), _entries("omega_body", omega_body)
     try:
         w, x, y, z = q
         p, r, s = omega_body

@@ -47,6 +47,8 @@ DRIFT_TOL = 1e-9
 DRIFT_FLOOR = 1.0
 #: samples of a run :func:`momentum_scale` reads at most (evenly spaced, the ends included)
 SCALE_SAMPLES = 257
+#: rows of a run :func:`momentum_scale` evaluates at once (its memory stays a few chunks)
+SCALE_CHUNK = 512
 #: margin of :func:`step_for_drift` over its order estimate
 DRIFT_SAFETY = 0.8
 
@@ -97,29 +99,44 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
     if x.ndim != 2 or len(x) == 0 or x.shape[1] != len(state_names):
         raise InvalidParameterError("x", x.shape, f"samples of shape (T, {len(state_names)})")
     columns = velocity_columns(state_names)
-    alone = [x] if not columns else []
-    for j in columns:
-        a = x.copy()
-        a[:, [c for c in columns if c != j]] = 0.0
-        alone.append(a)
-    gross = _norms_at_once(momentum, alone)
-    if gross is None:
-        picks = np.unique(np.linspace(0, len(x) - 1, min(len(x), integer("samples", samples)))
-                          .round().astype(int))
-        gross = np.array([[float(np.linalg.norm(np.asarray(momentum(a[k]), dtype=float)))
-                           for k in picks] for a in alone])
-    total = gross.sum(axis=0)
+    samples = integer("samples", samples)
+
+    def alone(j: int | None, rows: np.ndarray) -> np.ndarray:
+        """The states ``x[rows]`` with every velocity but column ``j`` zeroed (one copy)."""
+        a = x[rows]  # fancy indexing: a copy
+        if j is not None:
+            a[:, columns] = 0.0
+            a[:, j] = x[rows, j]
+        return a
+
+    parts = []
+    for start in range(0, len(x), SCALE_CHUNK):  # a chunk of rows at a time: memory bounded
+        part = _norms_at_once(momentum, alone, columns or [None],
+                              np.arange(start, min(start + SCALE_CHUNK, len(x))))
+        if part is None:
+            break
+        parts.append(part)
+    total = np.concatenate(parts) if len(parts) * SCALE_CHUNK >= len(x) else None
+    if total is None:
+        picks = np.unique(np.linspace(0, len(x) - 1, min(len(x), samples)).round().astype(int))
+        total = np.zeros(len(picks))
+        for j in columns or [None]:
+            a = alone(j, picks)
+            total += [float(np.linalg.norm(np.asarray(momentum(row), dtype=float))) for row in a]
     if not np.all(np.isfinite(total)):
         return math.nan
     return float(total.max())
 
 
-def _norms_at_once(momentum: Callable[[np.ndarray], Any], states: list[np.ndarray]
-                   ) -> np.ndarray | None:
-    """``|H|`` of every row of each of ``states`` by one call each, or None if ``momentum``
-    does not take a batch of states (its value at the last row differs from the batch's)."""
-    out = []
-    for a in states:
+def _norms_at_once(momentum: Callable[[np.ndarray], Any],
+                   alone: Callable[[int | None, Any], np.ndarray], columns: list[int | None],
+                   rows: np.ndarray) -> np.ndarray | None:
+    """``sum_j |H(alone(j))|`` at every sample by one call per column (one state copy alive at
+    a time), or None if ``momentum`` does not take a batch of states (its value at the last
+    row differs from the batch's)."""
+    total = None
+    for j in columns:
+        a = alone(j, rows)
         try:
             with np.errstate(all="ignore"):
                 h = np.asarray(momentum(a), dtype=float)
@@ -130,8 +147,10 @@ def _norms_at_once(momentum: Callable[[np.ndarray], Any], states: list[np.ndarra
         last = np.asarray(momentum(a[-1]), dtype=float).reshape(-1)
         if not np.allclose(h[-1].reshape(-1), last, rtol=1e-12, atol=0.0, equal_nan=True):
             return None
-        out.append(np.linalg.norm(h.reshape(len(a), -1), axis=1))
-    return np.array(out)
+        norms = np.linalg.norm(h.reshape(len(a), -1), axis=1)
+        total = norms if total is None else total + norms
+        del a, h
+    return total
 
 
 def step_for_drift(dt: float, drift: float, tol: float, order: int | None) -> float | None:

@@ -31,13 +31,16 @@ from __future__ import annotations
 import math
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
+from typing import TYPE_CHECKING
 
 import numpy as np
 
-from reorient._validate import finite, finite_array, flag, label, positive, typed_args, typed_fields
+from reorient._validate import finite, finite_array, flag, instance, label, positive, typed_fields
 from reorient.errors import InvalidParameterError
-from reorient.motor import Motor
-from reorient.trajectory import Trajectory
+
+if TYPE_CHECKING:  # imported where checked (the command line's help loads no numpy)
+    from reorient.motor import Motor
+    from reorient.trajectory import Trajectory
 
 #: the kinds of reason a task can be missed for (module docstring)
 REASONS = ("short", "over", "turning", "stop", "saturated", "level", "fell")
@@ -117,9 +120,21 @@ class Verdict:
                 "task": self.task}
 
 
+def _run(traj: object, motor: object = None) -> None:
+    """``traj`` a :class:`~reorient.trajectory.Trajectory` and ``motor`` (if given) a
+    :class:`~reorient.motor.Motor`, else :class:`~reorient.errors.InvalidTypeError` naming it."""
+    from reorient.motor import Motor
+    from reorient.trajectory import Trajectory
+
+    instance("traj", traj, Trajectory)
+    if motor is not None:
+        instance("motor", motor, Motor)
+
+
 def _names(traj: Trajectory, **names: str) -> None:
     """Each of ``names`` (an input ``torque``, else a state) one the run has, else raise naming it."""
     for arg, name in names.items():
+        label(arg, name)
         known = traj.input_names if arg == "torque" else traj.state_names
         if name not in known:
             kind = "inputs" if arg == "torque" else "states"
@@ -137,12 +152,14 @@ def _deg(value: float) -> str:
     return f"{math.degrees(value):.3g} deg"
 
 
-@typed_args
 def saturation(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
                speed: str = "q_dot") -> tuple[float, float]:
     """The fractions of the samples with ``t <= until`` whose applied ``torque`` lies on
     ``motor``'s torque-speed limit at the run's ``speed`` (module docstring), and of those on
     its current limit ``|tau| = beta G tau_s`` (the rest are on the voltage line: back-EMF)."""
+    if motor is None:
+        raise InvalidParameterError("motor", motor, "a Motor")
+    _run(traj, motor)
     _names(traj, torque=torque, speed=speed)
     keep = traj.t <= finite("until", until)
     tau = traj.u[keep, traj.input_names.index(torque)]
@@ -155,7 +172,6 @@ def saturation(traj: Trajectory, motor: Motor, until: float, torque: str = "tau"
     return float(np.mean(on)), float(np.sum(current) / np.sum(on))
 
 
-@typed_args
 def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str = "tau",
                        speed: str = "q_dot") -> float:
     """The fraction of the samples with ``t <= until`` on the motor's limit
@@ -163,11 +179,11 @@ def saturated_fraction(traj: Trajectory, motor: Motor, until: float, torque: str
     return saturation(traj, motor, until, torque, speed)[0]
 
 
-@typed_args
 def stop_reason(traj: Trajectory, joint: str = "q",
                 stops: Sequence[float] | None = None) -> Reason | None:
     """``stop`` when the run recorded an event crossing named ``*stop*`` or its ``joint`` came within
     :data:`STOP_MARGIN` of ``stops`` ``(lo, hi)`` (rad), else None."""
+    _run(traj)
     _names(traj, joint=joint)
     lo, hi = (-math.inf, math.inf) if stops is None else _stops(stops)
     for e in traj.events:
@@ -183,7 +199,6 @@ def stop_reason(traj: Trajectory, joint: str = "q",
     return None
 
 
-@typed_args
 def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance: float,
                    motor: Motor | None = None, stops: Sequence[float] | None = None,
                    task: str | None = None) -> Verdict:
@@ -191,6 +206,7 @@ def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance
     ``tolerance`` (rad) of the run ``traj`` (states ``theta``, ``q``, ``theta_dot``, input
     ``tau``); ``motor`` adds the saturation, ``stops`` ``(lo, hi)`` (rad) of the joint the stop
     check (module docstring)."""
+    _run(traj, motor)
     positive("tolerance", tolerance)
     rotation, duration = finite("rotation", rotation), positive("duration", duration)
     if task is not None:
@@ -222,7 +238,6 @@ def planar_verdict(traj: Trajectory, rotation: float, duration: float, tolerance
     return Verdict(task, met, error, tolerance, tuple(reasons))
 
 
-@typed_args
 def attitude_verdict(touchdown_error: Sequence[float], tolerance: float,
                      limit_margin: Mapping[str, float] | None = None,
                      task: str = "land level (roll and pitch)") -> Verdict:
@@ -231,6 +246,7 @@ def attitude_verdict(touchdown_error: Sequence[float], tolerance: float,
     negative. The error is the larger of ``|roll|``, ``|pitch|``."""
     positive("tolerance", tolerance)
     _, pitch, roll = finite_array("touchdown_error", touchdown_error, (3,)).tolist()
+    label("task", task)
     if limit_margin is not None and not isinstance(limit_margin, Mapping):
         raise InvalidParameterError("limit_margin", limit_margin, "a mapping of group -> margin (rad)")
     limit_margin = {label("limit_margin", g): finite(f"limit_margin.{g}", m)
