@@ -21,8 +21,6 @@ import math
 import warnings
 from collections.abc import Iterable
 
-from reorient._validate import flag, label, real, real_array
-
 #: read as radians, a degree value this close (deg) to a round angle looks like radians
 ROUND_TOLERANCE_DEG = 0.05
 #: the round angles (deg): whole multiples of this
@@ -45,6 +43,8 @@ def _round_in_radians(value: float) -> bool:
 
 def degrees_look_like_radians(key: str, value: float) -> str | None:
     """Why ``value`` of the degree key ``key`` looks like radians, or None (module docstring)."""
+    from reorient._validate import label, real  # numpy: not loaded with the CLI's warning class
+
     key, v = label("key", key), real("value", value)
     if v == 0.0 or not math.isfinite(v) or abs(v) > 2.0 * math.pi:
         return None
@@ -62,6 +62,8 @@ def degrees_look_like_radians(key: str, value: float) -> str | None:
 
 def radians_look_like_degrees(key: str, value: float) -> str | None:
     """Why ``value`` (rad) of the angle ``key`` looks like degrees, or None (module docstring)."""
+    from reorient._validate import label, real  # numpy: not loaded with the CLI's warning class
+
     key, v = label("key", key), real("value", value)
     if not math.isfinite(v) or abs(v) <= 2.0 * math.pi:
         return None
@@ -74,6 +76,8 @@ def check(key: str, values: float | Iterable[float], degrees: bool) -> None:
     """Warn (:class:`PlausibilityWarning`) for each of ``values`` of angle ``key`` that looks
     given in the wrong unit: in degrees when ``degrees``, else in radians. ``values`` are real
     numbers (a NaN or an infinity is not judged: its bound is the key's own check)."""
+    from reorient._validate import flag, label, real_array
+
     label("key", key)
     rule = degrees_look_like_radians if flag("degrees", degrees) else radians_look_like_degrees
     items = real_array("values", values).ravel().tolist()
