@@ -8,7 +8,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import label, nonnegative, typed_fields
+from reorient._validate import label, nonnegative, real, typed_fields
 from reorient.errors import InvalidParameterError
 from reorient.plan.collocation import interpolate
 from reorient.results import Result
@@ -21,7 +21,8 @@ if TYPE_CHECKING:
 class SolverStats:
     """IPOPT's account of one solve: ``iterations``, wall ``solve_time`` (s, the solve only),
     ``build_time`` (s, building the NLP; 0 when a cached one was reused), its ``status``
-    string and the largest constraint ``violation`` at the returned point."""
+    string and the largest constraint ``violation`` at the returned point (``inf`` when the
+    solve returned no finite point)."""
 
     iterations: int
     solve_time: float
@@ -34,8 +35,12 @@ class SolverStats:
         label("status", self.status)
         if self.iterations < 0:
             raise InvalidParameterError("iterations", self.iterations, ">= 0")
-        for name in ("solve_time", "build_time", "violation"):
+        for name in ("solve_time", "build_time"):
             object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
+        violation = real("violation", self.violation)  # infinite: a solve that failed outright
+        if not violation >= 0.0:
+            raise InvalidParameterError("violation", self.violation, ">= 0 (inf allowed), not NaN")
+        object.__setattr__(self, "violation", violation)
 
 
 @dataclass(frozen=True)
