@@ -17,6 +17,8 @@ but a string, ``None``, complex input or a wrong trailing shape raises
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
+from typing import Any
 
 import numpy as np
 
@@ -187,10 +189,16 @@ def quat_rate(q: np.ndarray, omega_body: np.ndarray) -> np.ndarray:
     except (TypeError, ValueError):
         raise InvalidParameterError("q, omega_body", (q, omega_body),
                                     "a quaternion (4 numbers) and an angular velocity (3)") from None
-    return 0.5 * np.array([-x * p - y * r - z * s,
-                           w * p + y * s - z * r,
-                           w * r + z * p - x * s,
-                           w * s + x * r - y * p])
+    return np.array(_quat_rate_terms((w, x, y, z), (p, r, s)))
+
+
+def _quat_rate_terms(q: Sequence[Any], omega_body: Sequence[Any]) -> list[Any]:
+    """The four terms of :func:`quat_rate`, unchecked, for any scalar type that multiplies
+    (floats, or CasADi symbols: the planners' kinematics)."""
+    w, x, y, z = q
+    p, r, s = omega_body
+    return [0.5 * (-x * p - y * r - z * s), 0.5 * (w * p + y * s - z * r),
+            0.5 * (w * r + z * p - x * s), 0.5 * (w * s + x * r - y * p)]
 
 
 def rotation_log(R: np.ndarray) -> np.ndarray:

@@ -58,7 +58,7 @@ from reorient.errors import InvalidParameterError, SolverError, quoted
 from reorient.plan.result import SolverStats
 from reorient.plan.spatial import ShapeSpace, _body_momentum, _body_z, _check_space
 from reorient.results import Result
-from reorient.rotations import matrix_to_quat, quat_rate, quat_to_matrix, rotation_log
+from reorient.rotations import _quat_rate_terms, matrix_to_quat, quat_to_matrix, rotation_log
 
 #: default number of B-spline control points of a kinematic plan
 CONTROLS = 8
@@ -174,7 +174,7 @@ def _attitude_function(space: ShapeSpace, K: int, M: int, momentum: bool) -> ca.
 
     def rate(qq: ca.SX, inv: ca.SX, v: ca.SX) -> ca.SX:
         w = (ca.reshape(inv, 3, 3) @ _body_momentum(qq, hb) - v) if momentum else -v
-        return ca.vertcat(*quat_rate([qq[0], qq[1], qq[2], qq[3]], [w[0], w[1], w[2]]))
+        return ca.vertcat(*_quat_rate_terms([qq[0], qq[1], qq[2], qq[3]], [w[0], w[1], w[2]]))
 
     k1 = rate(q, ia, va)
     k2 = rate(q + ds / 2 * k1, im, vm)
@@ -615,7 +615,7 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
     error, drift, Q = judge(sol["z"])
     feasible = sol["path"] <= FEASIBILITY_TOL and error <= GOAL_TOL and drift <= ATTITUDE_TOL
     reason = ""
-    z, lam = sol["z"], sol["lam"]
+    z, lam, violation = sol["z"], sol["lam"], sol["path"]
     if not feasible:
         if drift > ATTITUDE_TOL and sol["path"] <= FEASIBILITY_TOL and error <= GOAL_TOL:
             reason = (f"discretisation: the attitude re-integrated ends {math.degrees(drift):.3g} deg "
@@ -631,6 +631,8 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
                                warm_start.multipliers if hopeless else None, True, inset)
                 iterations += rs["iterations"]
                 solve_time += rs["time"]
+                if not math.isfinite(violation):  # the goal solve was not tried
+                    z, lam, violation = rs["z"], rs["lam"], rs["path"]
                 if rs["path"] <= FEASIBILITY_TOL:
                     e, d, Qr = judge(rs["z"])
                     if best is None or e < best[0]:
@@ -639,14 +641,14 @@ def _plan(model: object, kind: str, start: object, target: object, phi0: object,
                     break
             if best is not None:
                 error, drift, Q, rs = best
-                z, lam = rs["z"], rs["lam"]
+                z, lam, violation = rs["z"], rs["lam"], rs["path"]
             reason = (f"goal not reached within the limits in {z[0]:.4g} s (IPOPT: {status}): the "
                       f"closest approach ends {math.degrees(error):.4g} deg from it (the start: "
                       f"{math.degrees(start_angle):.4g} deg)")
     t = np.linspace(0.0, float(z[0]), Q.shape[0])
     return KinematicPlan(kind, float(z[0]), z[1:].reshape(K, n).copy(), t, Q, hv.copy(), Rt, fy,
                          bool(feasible), reason, float(error),
-                         SolverStats(iterations, solve_time, build, status, float(sol["path"])),
+                         SolverStats(iterations, solve_time, build, status, float(violation)),
                          z, lam)
 
 

@@ -58,7 +58,7 @@ from reorient.plan.collocation import OCP, Transcription, interpolate, simpson
 from reorient.plan.planar import copper_loss
 from reorient.plan.result import Plan, SolverStats
 from reorient.plan.tree import locked_blocks
-from reorient.rotations import matrix_to_quat, quat_rate, quat_to_matrix, rotation_log
+from reorient.rotations import _quat_rate_terms, matrix_to_quat, quat_to_matrix, rotation_log
 
 #: default number of collocation intervals of a spatial plan
 NODES = 80
@@ -195,7 +195,7 @@ def group_torque(space: ShapeSpace) -> ca.Function:
     A, B, C = space.blocks(phi)
     omega = ca.solve(A, _body_momentum(q, h) - B @ rate)
     shape_momentum = B.T @ omega + C @ rate
-    q_dot = ca.vertcat(*quat_rate([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
+    q_dot = ca.vertcat(*_quat_rate_terms([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
     d_dt = (ca.jacobian(shape_momentum, q) @ q_dot + ca.jacobian(shape_momentum, phi) @ rate
             + ca.jacobian(shape_momentum, rate) @ acc)
     xi = ca.SX.sym("xi", 3 + n)
@@ -226,7 +226,7 @@ def _dynamics(space: ShapeSpace, momentum: bool) -> ca.Function:
     q, phi, rate, h = _split(x, n, momentum)
     A, B, _ = space.blocks(phi)
     omega = ca.solve(A, _body_momentum(q, h) - B @ rate) if momentum else -ca.solve(A, B @ rate)
-    q_dot = ca.vertcat(*quat_rate([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
+    q_dot = ca.vertcat(*_quat_rate_terms([q[0], q[1], q[2], q[3]], [omega[0], omega[1], omega[2]]))
     rows = [q_dot, rate, u] + ([ca.DM.zeros(3)] if momentum else [])
     return ca.Function("shape", [x, u], [ca.vertcat(*rows)])
 
