@@ -80,6 +80,22 @@ def test_the_drift_verdict_does_not_depend_on_the_mass_scale():
     assert small.drift_floor == pytest.approx(1e-6 * big.drift_floor, rel=1e-9)
 
 
+def test_a_run_at_rest_is_judged_against_its_slowest_motion_not_its_round_off():
+    # a body held at rest (zero torque, zero rates) drifts only by round-off; against the
+    # round-off of its own rates that was a relative drift of about 1 (the biped's "hold"
+    # flight came out INACCURATE); the scale is at least each velocity alone at RATE_FLOOR
+    from reorient.trajectory import RATE_FLOOR, momentum_scale
+
+    m = PlanarTwoBody(10.0, 0.2, 1.0, 0.01, 0.1, 0.3)
+    x = np.array([[0.3, 0.2, 1e-17, -1e-17]])  # round-off rates
+    unit = sum(abs(float(m.momentum(np.array([0.3, 0.2, *v])))) for v in ((RATE_FLOOR, 0.0),
+                                                                          (0.0, RATE_FLOOR)))
+    assert momentum_scale(m.momentum, x, m.state_names) == pytest.approx(unit, rel=1e-12)
+    traj = simulate(m, lambda t, x: 1e-18 * math.sin(t), np.array([0.3, 0.2, 0.0, 0.0]), 0.5,
+                    dt=4e-3)
+    assert traj.status is Status.COMPLETED and traj.relative_drift() < DRIFT_TOL
+
+
 def test_on_drift_raise_carries_the_flagged_run():
     m = machairas_quadruped()
     with pytest.raises(DriftError, match="relative drift") as info:

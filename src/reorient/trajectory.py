@@ -15,7 +15,11 @@ carries alone (a zero-momentum run's tail and body carry equal and opposite mome
 their sum). So a run with momentum is judged against what it carries, a zero-momentum run
 against what it exchanges inside, and both are scale-free: scaling every mass (or every rate)
 of a run scales ``H`` and ``S`` alike, and the same relative error gets the same verdict at
-1 kg and at 1e-6 kg. A run over its tolerance ends with :attr:`Status.INACCURATE`.
+1 kg and at 1e-6 kg. ``S`` is at least what each velocity coordinate carries alone at
+:data:`RATE_FLOOR` (1 mrad/s or 1 mm/s) in the first state: a run whose parts barely move (a
+robot held at rest) is judged against the momentum of that slowest motion, not against the
+round-off of its own rates (which made a motionless run's drift about 1). A run over its
+tolerance ends with :attr:`Status.INACCURATE`.
 """
 
 from __future__ import annotations
@@ -45,6 +49,9 @@ DRIFT_TOL = 1e-9
 #: reference (kg m^2/s) of the batch kernels' planar drift metric
 #: (:func:`reorient.sim.batch.rollout_metrics`); a run's guard uses :func:`momentum_scale`
 DRIFT_FLOOR = 1.0
+#: the slowest rate (rad/s, or m/s) a run's momentum scale assumes its parts move at
+#: (:func:`momentum_scale`): below it, motion is round-off, not what the guard judges
+RATE_FLOOR = 1e-3
 #: samples of a run :func:`momentum_scale` reads at most (evenly spaced, the ends included)
 SCALE_SAMPLES = 257
 #: rows of a run :func:`momentum_scale` evaluates at once (its memory stays a few chunks)
@@ -93,8 +100,9 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
     states ``x`` (``(T, nx)``), ``momentum`` the engine's ``H(x)`` (linear in the velocities,
     :func:`velocity_columns`): over every sample when ``momentum`` takes the whole ``(T, nx)``
     array at once (a vectorised model), else over ``samples`` evenly spaced ones (the ends
-    included). 0 when nothing moves; the largest ``|H(x_k)|`` for a state with no velocity
-    named; NaN if not finite."""
+    included), and at least each velocity's momentum alone at :data:`RATE_FLOOR` in the first
+    state (module docstring); the largest ``|H(x_k)|`` for a state with no velocity named; NaN
+    if not finite."""
     x = real_array("x", x)
     if x.ndim != 2 or len(x) == 0 or x.shape[1] != len(state_names):
         raise InvalidParameterError("x", x.shape, f"samples of shape (T, {len(state_names)})")
@@ -125,7 +133,13 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
             total += [float(np.linalg.norm(np.asarray(momentum(row), dtype=float))) for row in a]
     if not np.all(np.isfinite(total)):
         return math.nan
-    return float(total.max())
+    unit = 0.0  # what each velocity carries alone at RATE_FLOOR, at the first sample
+    for j in columns:
+        a = x[:1].copy()
+        a[:, columns] = 0.0
+        a[:, j] = RATE_FLOOR
+        unit += float(np.linalg.norm(np.asarray(momentum(a[0]), dtype=float)))
+    return max(float(total.max()), unit) if math.isfinite(unit) else math.nan
 
 
 def _norms_at_once(momentum: Callable[[np.ndarray], Any],
