@@ -36,12 +36,15 @@ def _still(t: float, x: np.ndarray) -> float:
 def _drift(model: PlanarTwoBody, x: np.ndarray) -> float:
     """The relative drift recomputed from the recorded states: the planar momentum
     ``H = m00 theta_dot + m01 q_dot`` (seed 001 eq. (1)) with ``m00 = locked_inertia(q)`` and
-    ``m01 = -connection(q) m00``, over ``max(|H_0|, S)``, ``S = max_k (|m00 theta_dot| +
-    |m01 q_dot|)`` the momentum body and tail carry (sim.trajectory's scale)."""
+    ``m01 = -connection(q) m00``, over ``max(|H_0|, S, |m00| + |m01|)`` (at q_0), ``S = max_k
+    (|m00 theta_dot| + |m01 q_dot|)`` the momentum body and tail carry (reorient.trajectory's
+    scale, at least their momentum at unit rates)."""
     m00 = model.locked_inertia(x[:, 1])
     body, tail = m00 * x[:, 2], -model.connection(x[:, 1]) * m00 * x[:, 3]
     h = body + tail
-    change, reference = np.max(np.abs(h - h[0])), max(abs(h[0]), np.max(np.abs(body) + np.abs(tail)))
+    unit = m00[0] + abs(model.connection(x[0, 1]) * m00[0])  # both rates at 1 rad/s, at q_0
+    change = np.max(np.abs(h - h[0]))
+    reference = max(abs(h[0]), np.max(np.abs(body) + np.abs(tail)), unit)
     return 0.0 if change == reference == 0.0 else float(change / reference)
 
 
@@ -199,8 +202,11 @@ def test_property_random_spatial_runs_meet_the_tolerance_or_are_flagged(rates, s
         h.append(quat_to_matrix(qk) @ (M[:3, :3] @ wk + M[:3, 3:] @ rk))
         # the scale: what each body rate and joint rate carries alone (the norm is frame-free)
         gross.append(sum(np.linalg.norm(M[:3, j] * v) for j, v in enumerate([*wk, *rk])))
+    M0 = plant.reduced.mass_matrix(phi[0])
+    unit = sum(np.linalg.norm(M0[:3, j]) for j in range(M0.shape[1]))  # every rate at 1
     h = np.array(h)
-    change, reference = np.max(np.linalg.norm(h - h[0], axis=1)), max(np.linalg.norm(h[0]), max(gross))
+    change = np.max(np.linalg.norm(h - h[0], axis=1))
+    reference = max(np.linalg.norm(h[0]), max(gross), unit)
     drift = 0.0 if change == reference == 0.0 else change / reference
     assert (drift > DRIFT_TOL) == (traj.status is Status.INACCURATE)
 

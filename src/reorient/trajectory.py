@@ -11,11 +11,12 @@ drift is the largest change from the start relative to a reference,
 
 with ``S`` the momentum the run's parts move (:func:`momentum_scale`): the largest, over the
 samples, of ``sum_j |H(x_k with every velocity but v_j zeroed)|``, what each velocity coordinate
-carries alone (a zero-momentum run's tail and body carry equal and opposite momenta; ``S`` is
-their sum). So a run with momentum is judged against what it carries, a zero-momentum run
-against what it exchanges inside, and both are scale-free: scaling every mass (or every rate)
-of a run scales ``H`` and ``S`` alike, and the same relative error gets the same verdict at
-1 kg and at 1e-6 kg. A run over its tolerance ends with :attr:`Status.INACCURATE`.
+carries alone, and at least what they carry at a unit rate (a zero-momentum run's tail and
+body carry equal and opposite momenta; ``S`` is their sum). So a run with momentum is judged
+against what it carries, a zero-momentum run against what it exchanges inside, and both are
+scale-free in mass: scaling every mass of a run scales ``H`` and ``S`` alike, and the same
+relative error gets the same verdict at 1 kg and at 1e-6 kg. A run over its tolerance ends
+with :attr:`Status.INACCURATE`.
 """
 
 from __future__ import annotations
@@ -93,8 +94,10 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
     states ``x`` (``(T, nx)``), ``momentum`` the engine's ``H(x)`` (linear in the velocities,
     :func:`velocity_columns`): over every sample when ``momentum`` takes the whole ``(T, nx)``
     array at once (a vectorised model), else over ``samples`` evenly spaced ones (the ends
-    included). 0 when nothing moves; the largest ``|H(x_k)|`` for a state with no velocity
-    named; NaN if not finite."""
+    included); at least ``sum_j |H(x_0 with v_j = 1, the others 0)|``, the momentum the
+    coordinates carry at a unit rate (a run that barely moves is judged against its inertia,
+    still scale-free in mass); the largest ``|H(x_k)|`` for a state with no velocity named;
+    NaN if not finite."""
     x = real_array("x", x)
     if x.ndim != 2 or len(x) == 0 or x.shape[1] != len(state_names):
         raise InvalidParameterError("x", x.shape, f"samples of shape (T, {len(state_names)})")
@@ -123,9 +126,17 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
         for j in columns or [None]:
             a = alone(j, picks)
             total += [float(np.linalg.norm(np.asarray(momentum(row), dtype=float))) for row in a]
-    if not np.all(np.isfinite(total)):
+    # at least what each velocity carries at a unit rate (1 rad/s, 1 m/s) in the first sample's
+    # configuration: a run that barely moves is judged against its inertia, not its round-off
+    unit = 0.0
+    for j in columns:
+        a = x[:1].copy()
+        a[:, columns] = 0.0
+        a[:, j] = 1.0
+        unit += float(np.linalg.norm(np.asarray(momentum(a[0]), dtype=float)))
+    if not (np.all(np.isfinite(total)) and math.isfinite(unit)):
         return math.nan
-    return float(total.max())
+    return max(float(total.max()), unit)
 
 
 def _norms_at_once(momentum: Callable[[np.ndarray], Any],

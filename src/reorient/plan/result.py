@@ -34,8 +34,10 @@ class SolverStats:
         label("status", self.status)
         if self.iterations < 0:
             raise InvalidParameterError("iterations", self.iterations, ">= 0")
-        for name in ("solve_time", "build_time", "violation"):
+        for name in ("solve_time", "build_time"):
             object.__setattr__(self, name, nonnegative(name, getattr(self, name)))
+        if not self.violation >= 0.0:  # NaN fails; inf: a solve that failed
+            raise InvalidParameterError("violation", self.violation, ">= 0 (inf: a failed solve)")
 
 
 @dataclass(frozen=True)
