@@ -22,6 +22,7 @@ from reorient.errors import InvalidParameterError
 from reorient.models.stops import STOP_DEFLECTION, STOP_FREQUENCY
 from reorient.motor import Motor
 from reorient.robot import DescriptionWarning, RobotSpec, UnphysicalBodyError, rigid_bodies
+from reorient.robot.mjcf import MIMIC_SUBSTEPS
 from reorient.robot.parts import AppendageGroup
 from reorient.robot.stops import joint_stops, joint_torques
 from reorient.rotations import quat_to_matrix, rotation_log
@@ -336,8 +337,9 @@ FLAP_TAIL = f"""<robot name="flap_tail">
 #: the load (robot.mjcf, "Mimic joints"; measured 1.84e-8 rad on the flap-and-tail toy at 1 ms,
 #: 3.5e-9 at 0.5 ms, 1.2e-9 at 0.25 ms, 2.6e-10 at 0.125 ms: solimp is capped at MuJoCo's
 #: mjMAXIMP = 0.9999, and omega_n dt = 2 is the stiffest reference measured best (1: 4.4e-8,
-#: 1.5: 2.3e-8, 2.25: 1.8e-8, 2.5: 2.3e-8 at 1 ms))
-MUJOCO_MIMIC_TOL = 5e-8
+#: 1.5: 2.3e-8, 2.25: 1.8e-8, 2.5: 2.3e-8 at 1 ms)), so the fall's validation steps MuJoCo
+#: MIMIC_SUBSTEPS = 8 times per step of ours
+MUJOCO_MIMIC_TOL = 1e-9
 
 
 def flap_tail() -> RobotSpec:
@@ -379,8 +381,11 @@ def test_mimic_follower_stays_on_its_leader_through_a_fall_in_both_engines(engin
     assert off < 1e-15
     boom = run.trajectory.x[:, s.plant.layout.index("boom")]
     assert np.ptp(boom) > 0.2  # and it moved
-    # MuJoCo: the flap is a joint of its own, held by the joint equality; record it every step
-    engine_mj = FloatingTree(spec.to_mjcf(s.dt, stops=s.stops or False), spec.plant_joints)
+    # MuJoCo: the flap is a joint of its own, held by the joint equality; as the fall's
+    # validation builds it (MIMIC_SUBSTEPS MuJoCo steps per step of ours), recorded every step
+    assert s.spec.followers and MIMIC_SUBSTEPS == 8
+    engine_mj = FloatingTree(spec.to_mjcf(s.dt / MIMIC_SUBSTEPS, stops=s.stops or False),
+                             spec.plant_joints)
     flap, lead = engine_mj.model.joint("flap"), engine_mj.model.joint("boom")
     worst = [0.0]
     advance = engine_mj._advance
@@ -394,16 +399,8 @@ def test_mimic_follower_stays_on_its_leader_through_a_fall_in_both_engines(engin
     engine_mj._advance = recording
     twin = floating_rollout(engine_mj, s.controller("all"), s.x0, s.flight_time, s.dt, s.control_period)
     assert worst[0] < MUJOCO_MIMIC_TOL, worst[0]
-    if engine == "compiled":  # MuJoCo's leak shrinks with its step: 1e-9 rad at an eighth of it
-        fine = fall_setup(spec, height=0.5, configurations=("all",), dt=s.dt / 8)
-        engine_mj = FloatingTree(spec.to_mjcf(fine.dt, stops=fine.stops or False),
-                                 spec.plant_joints)
-        flap, lead = engine_mj.model.joint("flap"), engine_mj.model.joint("boom")
-        worst[0], advance = 0.0, engine_mj._advance
-        engine_mj._advance = recording
-        floating_rollout(engine_mj, fine.controller("all"), fine.x0, fine.flight_time, fine.dt,
-                         fine.control_period)
-        assert worst[0] < 1e-9, worst[0]
+    # the fall's own validation route is that engine: the same run to the bit
+    np.testing.assert_array_equal(s.mujoco("all").x, twin.x)
     R_ours = quat_to_matrix(s.plant.layout.block(run.trajectory.x[-1], "quat"))
     R_mj = quat_to_matrix(s.plant.layout.block(twin.x[-1], "quat"))
     assert math.degrees(np.linalg.norm(rotation_log(R_ours.T @ R_mj))) < 0.01

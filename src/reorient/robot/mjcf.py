@@ -113,6 +113,10 @@ STOP_IMPEDANCE_WIDTH = 1e-3
 MIMIC_IMPEDANCE = 0.9999
 #: ``omega_n dt`` of a mimic equality's critically damped reference (module docstring)
 MIMIC_POLE = 2.0
+#: MuJoCo steps per step of our engine when a fall validates a robot with mimic joints (the
+#: MJCF written at ``dt / MIMIC_SUBSTEPS``): the equality's leak shrinks with MuJoCo's step,
+#: 1.8e-8 rad at 1 ms, 2.6e-10 at 0.125 ms on the flap-and-tail toy (module docstring)
+MIMIC_SUBSTEPS = 8
 #: MuJoCo joint type of each moving URDF joint type
 MJCF_JOINTS = {"revolute": "hinge", "continuous": "hinge", "prismatic": "slide"}
 

@@ -710,13 +710,19 @@ class FallSetup:
         controller of ``configuration`` in the loop: the MJCF of the description's writer, or
         with ``raw`` the robot's own URDF file through MuJoCo's own import
         (:func:`reorient.sim.mujoco.raw_urdf_engine`, which raises
-        :class:`~reorient.sim.mujoco.RawImportError` when there is none or MuJoCo refuses it)."""
+        :class:`~reorient.sim.mujoco.RawImportError` when there is none or MuJoCo refuses it).
+        A robot with mimic joints steps MuJoCo :data:`~reorient.robot.mjcf.MIMIC_SUBSTEPS`
+        times per step of ours."""
+        from reorient.robot.mjcf import MIMIC_SUBSTEPS
         from reorient.sim.mujoco import floating_rollout, raw_urdf_engine
         from reorient.sim.mujoco_engine import FloatingTree
 
         stops = self.stops or False
-        engine = (raw_urdf_engine(self.spec, self.dt, stops) if raw else
-                  FloatingTree(self.spec.to_mjcf(self.dt, stops=stops), self.spec.plant_joints))
+        # a mimic follower's joint equality leaks less at a finer MuJoCo step: each of our
+        # steps is MIMIC_SUBSTEPS of MuJoCo's then (MujocoEngine._advance)
+        mj_dt = self.dt / (MIMIC_SUBSTEPS if self.spec.followers else 1)
+        engine = (raw_urdf_engine(self.spec, mj_dt, stops) if raw else
+                  FloatingTree(self.spec.to_mjcf(mj_dt, stops=stops), self.spec.plant_joints))
         return floating_rollout(engine, self.controller(configuration), self.x0, self.flight_time,
                                 self.dt, self.control_period)
 

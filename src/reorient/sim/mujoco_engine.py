@@ -5,7 +5,9 @@ package's :class:`~reorient.models.contracts.StateLayout` s: each block of the l
 set of ``qpos`` or ``qvel`` entries found by joint name, so no offset is written by hand.
 A step applies the input once at the step start and holds it (``data.ctrl``) over one
 ``mj_step`` of length ``h`` (MuJoCo's own integrator, the MJCF's, RK4 in this package's
-writers); a crossed event is located by restoring the step's start
+writers), or over ``ceil(h / timestep)`` equal ones when ``h`` is longer than the MJCF's own
+timestep (a fall validates a robot with mimic joints at a finer MuJoCo step than its control
+step: :data:`reorient.robot.mjcf.MIMIC_SUBSTEPS`); a crossed event is located by restoring the step's start
 (``mj_getState``/``mj_setState``) and stepping a shorter length, as the native RK4 does.
 MuJoCo resetting an unstable step (its bad ``qpos``/``qvel``/``qacc`` warnings) or zeroing a
 huge input (bad ``ctrl``) is a failed step, not a silent restart.
@@ -26,6 +28,7 @@ huge input (bad ``ctrl``) is a failed step, not a silent restart.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
@@ -194,9 +197,13 @@ class MujocoEngine:
         return Step(x1, records, stopped=stop is not None)
 
     def _advance(self, h: float) -> np.ndarray:
-        self.model.opt.timestep = h
+        """The state after ``h`` (s) of ``mj_step``: one step, or ``n = ceil(h / timestep)``
+        equal ones when ``h`` is longer than the MJCF's timestep (module docstring)."""
+        n = max(1, math.ceil(h / self._timestep * (1.0 - 1e-12)))
+        self.model.opt.timestep = h / n
         try:
-            mujoco.mj_step(self.model, self.data)
+            for _ in range(n):
+                mujoco.mj_step(self.model, self.data)
         finally:
             self.model.opt.timestep = self._timestep
         return self.state()
