@@ -4,8 +4,9 @@
   ``max_points`` lifts the limit, and a chunk's own slice of points equals the same points
   drawn whole (the samplers, independently: ``numpy`` / ``scipy.stats.qmc`` / ``itertools``);
 * a point that errors is a counted row and ``reorient sweep`` exits 1;
-* a SIGKILLed ``reorient sweep --executor processes`` leaves no process behind (its session's
-  processes listed from ``/proc``), and an interrupted write leaves no temporary file.
+* a SIGKILLed ``reorient sweep`` (``--executor processes`` or ``dask``) leaves no process
+  behind (its session's processes listed from ``/proc``), and an interrupted write leaves no
+  temporary file.
 """
 
 from __future__ import annotations
@@ -125,21 +126,22 @@ def _session(sid: int) -> list[int]:
 
 
 @pytest.mark.skipif(not Path("/proc/self/stat").exists(), reason="needs /proc")
-def test_a_sigkilled_process_sweep_leaves_no_process_behind(tmp_path):
+@pytest.mark.parametrize("executor", ["processes", "dask"])
+def test_a_sigkilled_process_sweep_leaves_no_process_behind(tmp_path, executor):
     spec = tmp_path / "s.toml"
     spec.write_text('scenario = "demo"\nmethod = "sobol"\nn = 64\nchunk = 1\n'
                     "[parameters]\nduration = { low = 0.5, high = 0.6 }\n")
     out = tmp_path / "o"
     code = "import sys; from reorient.cli import main; sys.exit(main(sys.argv[1:]))"
     proc = subprocess.Popen([sys.executable, "-c", code, "sweep", str(spec), "--out", str(out),
-                             "--executor", "processes", "--workers", "2", "--no-progress",
+                             "--executor", executor, "--workers", "2", "--no-progress",
                              "--no-figure"], start_new_session=True,
                             stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
     try:
         deadline = time.monotonic() + 90
         while time.monotonic() < deadline and proc.poll() is None:
             if len(_session(proc.pid)) >= 4 and list(out.glob("chunk-*.parquet")):
-                break  # the parent, two workers and the resource tracker, chunks flowing
+                break  # the parent, two workers and the resource tracker (or Dask's nannies), chunks flowing
             time.sleep(0.05)
         alive = _session(proc.pid)
         assert proc.poll() is None and len(alive) >= 4, "the sweep did not start its workers"
