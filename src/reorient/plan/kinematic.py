@@ -59,6 +59,7 @@ from reorient.plan.result import SolverStats
 from reorient.plan.spatial import ShapeSpace, _body_momentum, _body_z, _check_space
 from reorient.results import Result
 from reorient.rotations import _quat_rate_terms, matrix_to_quat, quat_to_matrix, rotation_log
+from reorient.sim.integrators import rk4_form
 
 #: default number of B-spline control points of a kinematic plan
 CONTROLS = 8
@@ -172,16 +173,13 @@ def _attitude_function(space: ShapeSpace, K: int, M: int, momentum: bool) -> ca.
     va, vm, vb = (ca.SX.sym(k, 3) for k in ("va", "vm", "vb"))
     ds = ca.SX.sym("ds")
 
-    def rate(qq: ca.SX, inv: ca.SX, v: ca.SX) -> ca.SX:
+    def rate(point: tuple, qq: ca.SX) -> ca.SX:
+        inv, v = point  # A^-1 and A^-1 B d phi / d s at the stage's point
         w = (ca.reshape(inv, 3, 3) @ _body_momentum(qq, hb) - v) if momentum else -v
         return ca.vertcat(*_quat_rate_terms([qq[0], qq[1], qq[2], qq[3]], [w[0], w[1], w[2]]))
 
-    k1 = rate(q, ia, va)
-    k2 = rate(q + ds / 2 * k1, im, vm)
-    k3 = rate(q + ds / 2 * k2, im, vm)
-    k4 = rate(q + ds * k3, ib, vb)
     step = ca.Function("rk4", [q, ia, va, im, vm, ib, vb, hb, ds],
-                       [q + ds / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+                       [rk4_form(rate, ((ia, va), (im, vm), (ib, vb)), q, ds)])
     sweep = step.mapaccum("sweep", M)
     C, T = ca.MX.sym("C", n, K), ca.MX.sym("T")
     q0, h = ca.MX.sym("q0", 4), ca.MX.sym("h", 3)

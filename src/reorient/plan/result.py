@@ -10,11 +10,23 @@ import numpy as np
 
 from reorient._validate import label, nonnegative, real, typed_fields
 from reorient.errors import InvalidParameterError
+from reorient.models.contracts import StateLayout
 from reorient.plan.collocation import interpolate
 from reorient.results import Result
 
 if TYPE_CHECKING:
     import pandas as pd
+
+
+def shape_layout(n: int, momentum: bool = False) -> StateLayout:
+    """The state of a spatial plan (:mod:`reorient.plan.spatial`) of ``n`` groups: blocks
+    ``quat`` (``q_w, q_x, q_y, q_z``), ``shape`` (``phi_k``), ``rates`` (``phi_dot_k``) and,
+    with ``momentum``, ``momentum`` (``h_x, h_y, h_z``): the offsets every planner stage and
+    :class:`~reorient.plan.track.PlanReference` read it by."""
+    blocks = (("quat", ("q_w", "q_x", "q_y", "q_z")),
+              ("shape", tuple(f"phi_{k}" for k in range(n))),
+              ("rates", tuple(f"phi_dot_{k}" for k in range(n))))
+    return StateLayout(blocks + ((("momentum", ("h_x", "h_y", "h_z")),) if momentum else ()))
 
 
 @dataclass(frozen=True)

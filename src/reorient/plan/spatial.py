@@ -56,9 +56,10 @@ from reorient.errors import InvalidParameterError
 from reorient.models.contracts import nearest_admissible
 from reorient.plan.collocation import OCP, Transcription, interpolate, simpson
 from reorient.plan.planar import copper_loss
-from reorient.plan.result import Plan, SolverStats
+from reorient.plan.result import Plan, SolverStats, shape_layout
 from reorient.plan.tree import locked_blocks
 from reorient.rotations import _quat_rate_terms, matrix_to_quat, quat_to_matrix, rotation_log
+from reorient.sim.integrators import rk4_form
 
 #: default number of collocation intervals of a spatial plan
 NODES = 80
@@ -205,8 +206,11 @@ def group_torque(space: ShapeSpace) -> ca.Function:
 
 
 def _split(x: object, n: int, momentum: bool) -> tuple:
-    """``(q, phi, phi_dot, h)`` of a state (``h`` zero without momentum)."""
-    return x[:4], x[4:4 + n], x[4 + n:4 + 2 * n], (x[4 + 2 * n:] if momentum else ca.DM.zeros(3))
+    """``(q, phi, phi_dot, h)`` of a state (:func:`~reorient.plan.result.shape_layout`; ``h``
+    zero without momentum)."""
+    L = shape_layout(n, momentum)
+    return (x[L.slice("quat")], x[L.slice("shape")], x[L.slice("rates")],
+            x[L.slice("momentum")] if momentum else ca.DM.zeros(3))
 
 
 def _torque(space: ShapeSpace, x: object, u: object, momentum: bool) -> object:
@@ -221,7 +225,7 @@ def _torque(space: ShapeSpace, x: object, u: object, momentum: bool) -> object:
 def _dynamics(space: ShapeSpace, momentum: bool) -> ca.Function:
     """``x_dot`` of the module docstring."""
     n = space.n
-    x = ca.SX.sym("x", 4 + 2 * n + 3 * momentum)
+    x = ca.SX.sym("x", shape_layout(n, momentum).size)
     u = ca.SX.sym("u", n)
     q, phi, rate, h = _split(x, n, momentum)
     A, B, _ = space.blocks(phi)
@@ -238,17 +242,18 @@ def _path(space: ShapeSpace, acceleration: float, motors: bool, momentum: bool
     ``|tau / tau_s + phi_dot / w0| <= 1`` (:func:`reorient.plan.planar.motor_band`'s rows).
     Returns the function, the bounds and each row's name (the binding constraints' names)."""
     n = space.n
-    x = ca.SX.sym("x", 4 + 2 * n + 3 * momentum)
+    x = ca.SX.sym("x", shape_layout(n, momentum).size)
     u = ca.SX.sym("u", n)
     rows, lo, hi = [u / acceleration], [-1.0] * n, [1.0] * n
     names = [f"acceleration bound of group {g}" for g in range(n)]
     if motors and any(m is not None for m in space.motors):
         tau = _torque(space, x, u, momentum)
+        rate = x[shape_layout(n, momentum).slice("rates")]
         for g, motor in enumerate(space.motors):
             if motor is None:
                 continue
             ts, w0 = motor.output_stall_torque, motor.output_no_load_speed
-            rows += [tau[g] / ts, tau[g] / ts + x[4 + n + g] / w0]
+            rows += [tau[g] / ts, tau[g] / ts + rate[g] / w0]
             lo += [-motor.current_limit, -1.0]
             hi += [motor.current_limit, 1.0]
             names += [f"current limit of group {g}", f"torque-speed line of group {g}"]
@@ -267,16 +272,18 @@ def _attitude_rows(x: ca.SX, p: ca.SX, free_yaw: bool) -> ca.SX:
     return tw * v - w * tv - ca.cross(tv, v)
 
 
-def _final(n: int, free_yaw: bool, closed: bool, nx: int, attitude: bool = True) -> ca.Function:
+def _final(n: int, free_yaw: bool, closed: bool, momentum: bool, attitude: bool = True
+           ) -> ca.Function:
     """End conditions, parameters ``p = [q_target (4), e1 (3), e2 (3), phi0 (n)]``: the attitude
     rows (:func:`_attitude_rows`, unless not ``attitude``), then ``phi = phi0`` (``closed``) and
     ``phi_dot = 0``. With ``free_yaw`` the rows vanish at both poles, ``z = +-z_t``: the plan
     is held to the target's by the angle check of :func:`_plan` (:data:`GOAL_TOL`)."""
-    x = ca.SX.sym("x", nx)
+    L = shape_layout(n, momentum)
+    x = ca.SX.sym("x", L.size)
     p = ca.SX.sym("p", 10 + n)
     att = [_attitude_rows(x, p, free_yaw)] if attitude else []
-    shape = [x[4:4 + n] - p[10:]] if closed else []
-    return ca.Function("final", [x, p], [ca.vertcat(*att, *shape, x[4 + n:4 + 2 * n])])
+    shape = [x[L.slice("shape")] - p[10:]] if closed else []
+    return ca.Function("final", [x, p], [ca.vertcat(*att, *shape, x[L.slice("rates")])])
 
 
 def _body_z(x: ca.SX) -> ca.SX:
@@ -303,7 +310,7 @@ def _reach_cost(nx: int, n: int, free_yaw: bool) -> ca.Function:
 def _copper(space: ShapeSpace, momentum: bool) -> ca.Function:
     """Running cost ``(x, u) -> sum_g tau_g^2 w0_g / tau_sg`` (:func:`copper_loss`)."""
     n = space.n
-    x = ca.SX.sym("x", 4 + 2 * n + 3 * momentum)
+    x = ca.SX.sym("x", shape_layout(n, momentum).size)
     u = ca.SX.sym("u", n)
     tau = _torque(space, x, u, momentum)
     loss = sum((copper_loss(m, tau[g]) for g, m in enumerate(space.motors)), ca.SX(0))
@@ -320,12 +327,12 @@ def _transcription(space: ShapeSpace, free_yaw: bool, closed: bool, acceleration
     its build time (s) and its path rows' names; cached."""
     start = time.perf_counter()
     n = space.n
-    nx = 4 + 2 * n + 3 * momentum
+    nx = shape_layout(n, momentum).size
     f = _dynamics(space, momentum)
     path, lo, hi, names = _path(space, acceleration, motors, momentum)
     cost = _copper(space, momentum) if kind == "minimum_energy" else None
     terminal = _reach_cost(nx, n, free_yaw) if kind == "reach" else None
-    ocp = OCP(f, path, lo, hi, _final(n, free_yaw, closed, nx, kind != "reach"), cost, 10 + n, nodes,
+    ocp = OCP(f, path, lo, hi, _final(n, free_yaw, closed, momentum, kind != "reach"), cost, 10 + n, nodes,
               terminal)
     tr = Transcription(ocp, ca.MX if n > MX_GROUPS else ca.SX)
     return tr, f, time.perf_counter() - start, names
@@ -346,18 +353,16 @@ def _guess(space: ShapeSpace, f: ca.Function, phi0: np.ndarray, amplitude: np.nd
         phi[:, k] += amplitude[k] * envelope * basis[:, k]
     rate = np.gradient(phi, s * duration, axis=0)
     acc = np.gradient(rate, s * duration, axis=0)
-    x = np.zeros((len(s), 4 + 2 * n))
-    x[:, 4:4 + n], x[:, 4 + n:] = phi, rate
-    x[0, :4] = matrix_to_quat(R_0)
+    L = shape_layout(n)
+    quat = L.slice("quat")
+    x = np.zeros((len(s), L.size))
+    x[:, L.slice("shape")], x[:, L.slice("rates")] = phi, rate
+    x[0, quat] = matrix_to_quat(R_0)
     dt = duration / (2 * nodes)
     for k in range(len(s) - 1):  # RK4 with the input held
-        xk = x[k]
-        k1 = np.asarray(f(xk, acc[k])).ravel()
-        k2 = np.asarray(f(xk + dt / 2 * k1, acc[k])).ravel()
-        k3 = np.asarray(f(xk + dt / 2 * k2, acc[k])).ravel()
-        k4 = np.asarray(f(xk + dt * k3, acc[k])).ravel()
-        q = xk[:4] + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)[:4]
-        x[k + 1, :4] = q / np.linalg.norm(q)
+        u = acc[k]
+        q = rk4_form(lambda u, y: np.asarray(f(y, u)).ravel(), (u, u, u), x[k], dt)[quat]
+        x[k + 1, quat] = q / np.linalg.norm(q)
     return x, acc
 
 
@@ -402,7 +407,8 @@ def _binding(tr: Transcription, names: tuple, space: ShapeSpace, sol: object, t_
         out.append(f"fixed duration {sol.duration:.6g} s")
     elif np.isfinite(t_max) and sol.duration >= t_max * (1 - tol):
         out.append(f"max_duration {t_max:.6g} s")
-    phi, rate = sol.x[:, 4:4 + n], sol.x[:, 4 + n:4 + 2 * n]
+    L = shape_layout(n)
+    phi, rate = sol.x[:, L.slice("shape")], sol.x[:, L.slice("rates")]
     for g in range(n):
         lo, hi = space.lower[g], space.upper[g]
         span = tol * max(hi - lo if np.isfinite(hi - lo) else 1.0, 1.0)
@@ -437,7 +443,8 @@ def _reintegrate(f: ca.Function, sol: object, steps: int = STEPS) -> np.ndarray:
     s = np.linspace(0.0, sol.duration, 2 * N * steps + 1)
     xs, us = interpolate(sol.t, sol.x, sol.u, sol.x_dot, s)
     dt = s[2] - s[0]
-    q = _rk4_sweep(f, N * steps)(sol.x[0, :4], xs[0:-1:2].T, xs[1::2].T, xs[2::2].T,
+    quat = shape_layout(1).slice("quat")
+    q = _rk4_sweep(f, N * steps)(sol.x[0, quat], xs[0:-1:2].T, xs[1::2].T, xs[2::2].T,
                                  us[0:-1:2].T, us[1::2].T, us[2::2].T, dt)
     q = np.asarray(q[:, -1]).ravel()
     return q / np.linalg.norm(q)
@@ -453,16 +460,14 @@ def _rk4_sweep(f: ca.Function, count: int) -> ca.Function:
     xa, xm, xb = (ca.SX.sym(k, nx) for k in ("xa", "xm", "xb"))
     ua, um, ub = (ca.SX.sym(k, nu) for k in ("ua", "um", "ub"))
     dt = ca.SX.sym("dt")
+    quat = shape_layout(1).slice("quat")  # the same offsets for every group count
 
-    def rate(qq: ca.SX, x: ca.SX, u: ca.SX) -> ca.SX:
-        return f(ca.vertcat(qq, x[4:]), u)[:4]
+    def rate(point: tuple, qq: ca.SX) -> ca.SX:
+        x, u = point
+        return f(ca.vertcat(qq, x[quat.stop:]), u)[quat]
 
-    k1 = rate(q, xa, ua)
-    k2 = rate(q + dt / 2 * k1, xm, um)
-    k3 = rate(q + dt / 2 * k2, xm, um)
-    k4 = rate(q + dt * k3, xb, ub)
     step = ca.Function("rk4", [q, xa, xm, xb, ua, um, ub, dt],
-                       [q + dt / 6 * (k1 + 2 * k2 + 2 * k3 + k4)])
+                       [rk4_form(rate, ((xa, ua), (xm, um), (xb, ub)), q, dt)])
     return step.mapaccum("rk4_sweep", count)
 
 
@@ -512,7 +517,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
         elif fixed:  # stretch the previous plan in time onto the fixed duration
             T, x, u = tr.unpack(warm_start.z)
             k = T / duration_bounds[0]
-            x[:, 4 + n:4 + 2 * n] *= k
+            x[:, shape_layout(n).slice("rates")] *= k
             z0 = tr.pack(duration_bounds[0], x, u * k * k)
     elif momentum:  # continuation: the zero-momentum plan, carrying h0
         base = _plan(kind, model, target, start, p0, free_yaw, closed, acceleration, cycles, amplitude,
@@ -583,8 +588,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
             feasible = False
             reason = (f"discretisation: the attitude re-integrated between the points ends "
                       f"{math.degrees(drift):.3g} deg from the plan's (more nodes)")
-    names_x = ("q_w", "q_x", "q_y", "q_z", *(f"phi_{k}" for k in range(n)),
-               *(f"phi_dot_{k}" for k in range(n)), *(("h_x", "h_y", "h_z") if momentum else ()))
+    names_x = shape_layout(n, momentum).names
     energy = 0.0
     if any(m is not None for m in space.motors):
         tau = np.asarray(_torque_function(space, momentum).map(len(sol.t))(sol.x.T, sol.u.T)).T
@@ -653,7 +657,8 @@ def shape_cycles(plan: Plan) -> float:
     projected on the plane of its two principal directions (SVD of the samples), i.e. the
     unwrapped polar angle there over ``2 pi``."""
     n = len(plan.input_names)
-    d = plan.x[:, 4:4 + n] - plan.x[0, 4:4 + n]
+    shape = shape_layout(n).slice("shape")
+    d = plan.x[:, shape] - plan.x[0, shape]
     _, _, vt = np.linalg.svd(d, full_matrices=False)
     a = d @ vt[0]
     b = d @ vt[1] if n > 1 else np.zeros_like(a)

@@ -12,7 +12,7 @@ from reorient._validate import nonnegative, positive, typed_fields
 from reorient.control._planar import Q_DOT, Q
 from reorient.control.qp import BODY
 from reorient.motor import Motor
-from reorient.plan.result import Plan
+from reorient.plan.result import Plan, shape_layout
 from reorient.rotations import matrix_to_euler, quat_to_matrix, rotation_log
 
 
@@ -65,9 +65,11 @@ class PlanReference:
     def __call__(self, t: float, R: np.ndarray) -> tuple[int, np.ndarray, np.ndarray]:
         n = len(self.plan.input_names)
         x, _ = self.plan.sample(min(t, self.plan.duration))
-        R_d = quat_to_matrix(x[0, :4])
-        h = x[0, 4 + 2 * n:] if "h_x" in self.plan.state_names else None
+        momentum = "h_x" in self.plan.state_names
+        L = shape_layout(n, momentum)
+        R_d = quat_to_matrix(x[0, L.slice("quat")])
+        h = x[0, L.slice("momentum")] if momentum else None
         omega_d = (np.zeros(3) if t >= self.plan.duration
-                   else self.model.body_rate(R_d, x[0, 4:4 + n], x[0, 4 + n:4 + 2 * n], h))
+                   else self.model.body_rate(R_d, x[0, L.slice("shape")], x[0, L.slice("rates")], h))
         R_err = R.T @ R_d
         return BODY, matrix_to_euler(R), self.gain * rotation_log(R_err) + R_err @ omega_d

@@ -53,13 +53,25 @@ def rk4_step(rhs: RHS, t: float, x: np.ndarray, h: float) -> np.ndarray:
     return _rk4(rhs, real("t", t), real_array("x", x), real("h", h))
 
 
+def rk4_form(rhs: Callable, points: tuple, x: object, h: object) -> object:
+    """The classical Runge-Kutta step ``x + h/6 (k1 + 2 k2 + 2 k3 + k4)`` of
+    ``x_dot = rhs(p, x)``: ``k1 = rhs(p0, x)``, ``k2 = rhs(p1, x + h/2 k1)``,
+    ``k3 = rhs(p1, x + h/2 k2)``, ``k4 = rhs(p2, x + h k3)``, ``points = (p0, p1, p2)`` what
+    ``rhs`` reads at the step's start, middle and end (the times, for :func:`rk4_step`; the
+    samples of an interpolated input there, for the planners' attitude sweeps). Arithmetic
+    only, so ``x`` and ``h`` may be numpy arrays or CasADi expressions: RK4 written once outside
+    compiled code (the compiled form is :func:`reorient._kernels.scalar.rk4_combine`)."""
+    p0, p1, p2 = points
+    k1 = rhs(p0, x)
+    k2 = rhs(p1, x + h / 2 * k1)
+    k3 = rhs(p1, x + h / 2 * k2)
+    k4 = rhs(p2, x + h * k3)
+    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+
+
 def _rk4(rhs: RHS, t: float, x: np.ndarray, h: float) -> np.ndarray:
     """:func:`rk4_step` of checked arguments (the integrator's hot path)."""
-    k1 = rhs(t, x)
-    k2 = rhs(t + h / 2, x + h / 2 * k1)
-    k3 = rhs(t + h / 2, x + h / 2 * k2)
-    k4 = rhs(t + h, x + h * k3)
-    return x + h / 6 * (k1 + 2 * k2 + 2 * k3 + k4)
+    return rk4_form(rhs, (t, t + h / 2, t + h), x, h)
 
 
 class Integrator(abc.ABC):
