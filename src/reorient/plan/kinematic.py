@@ -55,6 +55,7 @@ from scipy.interpolate import BSpline
 
 from reorient._validate import flag, integer, nonnegative, positive, real_array
 from reorient.errors import InvalidParameterError, SolverError, quoted
+from reorient.models.contracts import StateLayout
 from reorient.plan.result import SolverStats
 from reorient.plan.spatial import ShapeSpace, _body_momentum, _body_z, _check_space
 from reorient.results import Result
@@ -153,9 +154,19 @@ class _NLP:
     build_time: float
 
 
-def _param_size(n: int) -> int:
-    # q0 (4), h (3), phi_dot0 (n), weights (3), e1 (3), e2 (3), q_target (4), rate (n), acc (n)
-    return 20 + 3 * n
+@functools.lru_cache(maxsize=64)
+def _params(n: int) -> StateLayout:
+    """The NLP's parameters ``p`` of ``n`` groups, by block: ``q0`` (4), ``h`` (3),
+    ``phi_dot0`` (n), ``weights`` (time, smoothness, reach), ``e1``, ``e2`` (3 each),
+    ``target`` (the target quaternion, 4), ``rate``, ``acc`` (the bounds, n each)."""
+    groups = tuple(range(n))
+    return StateLayout((("q0", ("q0_w", "q0_x", "q0_y", "q0_z")), ("h", ("h_x", "h_y", "h_z")),
+                        ("phi_dot0", tuple(f"phi_dot0_{k}" for k in groups)),
+                        ("weights", ("w_time", "w_smooth", "w_reach")),
+                        ("e1", ("e1_x", "e1_y", "e1_z")), ("e2", ("e2_x", "e2_y", "e2_z")),
+                        ("target", ("target_w", "target_x", "target_y", "target_z")),
+                        ("rate", tuple(f"rate_{k}" for k in groups)),
+                        ("acc", tuple(f"acc_{k}" for k in groups))))
 
 
 def _attitude_function(space: ShapeSpace, K: int, M: int, momentum: bool) -> ca.Function:
@@ -203,18 +214,19 @@ def _final_attitude(attitude: ca.Function, n: int, K: int) -> ca.Function:
 @functools.lru_cache(maxsize=16)
 def _nlp(space: ShapeSpace, K: int, M: int, free_yaw: bool, momentum: bool) -> _NLP:
     """The kinematic NLP of one robot content, control count, step count, goal kind and
-    momentum (module docstring); parameters ``p`` (:func:`_param_size`), decision vector
+    momentum (module docstring); parameters ``p`` (:func:`_params`), decision vector
     ``z = [T, vec(C)]`` (``C`` (n, K): column ``k`` the control point ``c_k``)."""
     start = time.perf_counter()
     n = space.n
     D, E, _, _, S = _bases(K, M)
     z = ca.MX.sym("z", 1 + n * K)
-    p = ca.MX.sym("p", _param_size(n))
+    P = _params(n)
+    p = ca.MX.sym("p", P.size)
     T, C = z[0], ca.reshape(z[1:], n, K)
-    q0, h, phi_dot0 = p[0:4], p[4:7], p[7:7 + n]
-    w_time, w_smooth, w_reach = p[7 + n], p[8 + n], p[9 + n]
-    e1, e2, qt = p[10 + n:13 + n], p[13 + n:16 + n], p[16 + n:20 + n]
-    rate, acc = p[20 + n:20 + 2 * n], p[20 + 2 * n:20 + 3 * n]
+    q0, h, phi_dot0 = p[P.slice("q0")], p[P.slice("h")], p[P.slice("phi_dot0")]
+    w_time, w_smooth, w_reach = (p[P.index(w)] for w in ("w_time", "w_smooth", "w_reach"))
+    e1, e2, qt = p[P.slice("e1")], p[P.slice("e2")], p[P.slice("target")]
+    rate, acc = p[P.slice("rate")], p[P.slice("acc")]
     attitude = _attitude_function(space, K, M, momentum)
     qf = _final_attitude(attitude, n, K)(C, T, q0, h)
     dC = C @ ca.DM(D.T)            # d phi / d s control points (n, K - 1)

@@ -53,7 +53,7 @@ import numpy as np
 
 from reorient._validate import positive
 from reorient.errors import InvalidParameterError
-from reorient.models.contracts import nearest_admissible
+from reorient.models.contracts import StateLayout, nearest_admissible
 from reorient.plan.collocation import OCP, Transcription, interpolate, simpson
 from reorient.plan.planar import copper_loss
 from reorient.plan.result import Plan, SolverStats, shape_layout
@@ -80,6 +80,10 @@ ATTITUDE_TOL = 2e-3
 #: is a plan that reaches the goal, whatever IPOPT's status (with free yaw the end rows vanish
 #: at the opposite pole too: the angle tells the two apart)
 GOAL_TOL = 1e-4
+#: the goal parameters' fixed head, ``p = [q_target (4), e1 (3), e2 (3), phi0 (n)]``
+#: (:func:`_attitude_rows`; ``phi0`` follows from ``GOAL.size`` on)
+GOAL = StateLayout((("target", ("target_w", "target_x", "target_y", "target_z")),
+                    ("e1", ("e1_x", "e1_y", "e1_z")), ("e2", ("e2_x", "e2_y", "e2_z"))))
 
 
 @dataclass(frozen=True, eq=False)
@@ -266,8 +270,9 @@ def _attitude_rows(x: ca.SX, p: ca.SX, free_yaw: bool) -> ca.SX:
     target ``z``); zero at the goal. Parameters ``p = [q_target (4), e1 (3), e2 (3), ...]``."""
     if free_yaw:
         z = _body_z(x)
-        return ca.vertcat(ca.dot(p[4:7], z), ca.dot(p[7:10], z))
-    w, tw, tv = x[0], p[0], p[1:4]
+        return ca.vertcat(ca.dot(p[GOAL.slice("e1")], z), ca.dot(p[GOAL.slice("e2")], z))
+    target = p[GOAL.slice("target")]
+    w, tw, tv = x[0], target[0], target[1:4]
     v = x[1:4]  # conj(t) ⊗ q, vector part: tw v - w tv - tv x v
     return tw * v - w * tv - ca.cross(tv, v)
 
@@ -280,9 +285,9 @@ def _final(n: int, free_yaw: bool, closed: bool, momentum: bool, attitude: bool 
     is held to the target's by the angle check of :func:`_plan` (:data:`GOAL_TOL`)."""
     L = shape_layout(n, momentum)
     x = ca.SX.sym("x", L.size)
-    p = ca.SX.sym("p", 10 + n)
+    p = ca.SX.sym("p", GOAL.size + n)
     att = [_attitude_rows(x, p, free_yaw)] if attitude else []
-    shape = [x[L.slice("shape")] - p[10:]] if closed else []
+    shape = [x[L.slice("shape")] - p[GOAL.size:]] if closed else []
     return ca.Function("final", [x, p], [ca.vertcat(*att, *shape, x[L.slice("rates")])])
 
 
@@ -299,9 +304,9 @@ def _reach_cost(nx: int, n: int, free_yaw: bool) -> ca.Function:
     minus the cosine of the tilt) or ``|vec(conj(q_target) ⊗ q)|^2 = sin^2(angle / 2)`` (for a
     unit ``q``)."""
     x = ca.SX.sym("x", nx)
-    p = ca.SX.sym("p", 10 + n)
+    p = ca.SX.sym("p", GOAL.size + n)
     if free_yaw:
-        e = 1.0 - ca.dot(ca.cross(p[4:7], p[7:10]), _body_z(x)) / ca.sumsqr(x[:4])
+        e = 1.0 - ca.dot(ca.cross(p[GOAL.slice("e1")], p[GOAL.slice("e2")]), _body_z(x)) / ca.sumsqr(x[:4])
     else:
         e = ca.sumsqr(_attitude_rows(x, p, free_yaw))
     return ca.Function("reach", [x, p], [REACH_WEIGHT * e])
@@ -332,8 +337,8 @@ def _transcription(space: ShapeSpace, free_yaw: bool, closed: bool, acceleration
     path, lo, hi, names = _path(space, acceleration, motors, momentum)
     cost = _copper(space, momentum) if kind == "minimum_energy" else None
     terminal = _reach_cost(nx, n, free_yaw) if kind == "reach" else None
-    ocp = OCP(f, path, lo, hi, _final(n, free_yaw, closed, momentum, kind != "reach"), cost, 10 + n, nodes,
-              terminal)
+    final = _final(n, free_yaw, closed, momentum, kind != "reach")
+    ocp = OCP(f, path, lo, hi, final, cost, GOAL.size + n, nodes, terminal)
     tr = Transcription(ocp, ca.MX if n > MX_GROUPS else ca.SX)
     return tr, f, time.perf_counter() - start, names
 
