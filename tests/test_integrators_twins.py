@@ -1,4 +1,5 @@
-"""RK4 is written once in numpy (reorient.sim.integrators.rk4_step) and once compiled
+"""RK4 is written once for numpy and CasADi (reorient.sim.integrators.rk4_form, behind rk4_step
+and the planners' sweeps) and once compiled
 (reorient._kernels.scalar.rk4_stage / rk4_combine, which both compiled loops step with): the
 two give the same bits on the same right-hand side."""
 
@@ -75,3 +76,33 @@ def test_the_compiled_floating_offsets_are_the_layouts():
         assert names[starts[1]:starts[2]] == tuple(f"j{i}" for i in range(n))
         assert names[starts[2]:starts[3]] == ("omega_x", "omega_y", "omega_z")
         assert len(names) == starts[-1]
+
+
+def test_the_symbolic_rk4_form_is_the_step_for_casadi_and_the_exponential_series_on_a_linear_ode():
+    """The planners' attitude sweeps step by :func:`rk4_form` on CasADi expressions: on a
+    linear ``x' = A x`` the built step is the degree-4 Taylor polynomial of ``exp(h A)``
+    (classical RK4's stability function, an independent closed form), and on the Duffing
+    right-hand side it gives :func:`rk4_step`'s numbers."""
+    import casadi as ca
+
+    from reorient.sim.integrators import rk4_form
+
+    rng = np.random.default_rng(3)
+    A = rng.normal(size=(3, 3))
+    x, h = ca.SX.sym("x", 3), ca.SX.sym("h")
+    step = ca.Function("step", [x, h], [rk4_form(lambda _, y: ca.DM(A) @ y, (0, 0, 0), x, h)])
+    for dt in (1e-3, 0.1, 0.7):
+        x0 = rng.normal(size=3)
+        hA = dt * A
+        series = sum(np.linalg.matrix_power(hA, k) / f for k, f in enumerate((1, 1, 2, 6, 24)))
+        assert np.allclose(np.asarray(step(x0, dt)).ravel(), series @ x0, rtol=1e-13, atol=1e-14)
+    t = ca.SX.sym("t")
+
+    def duffing(s, y):
+        return ca.vertcat(y[1], -y[0] - 0.3 * y[1] - 0.8 * y[0] ** 3 + 0.5 * s - 0.25 * s * s)
+
+    y = ca.SX.sym("y", 2)
+    sym = ca.Function("duffing", [t, y, h], [rk4_form(duffing, (t, t + h / 2, t + h), y, h)])
+    for t0, y0, dt in ((0.0, [1.3, -0.4], 0.01), (0.7, [-0.2, 0.9], 0.05)):
+        got = np.asarray(sym(t0, y0, dt)).ravel()
+        assert np.allclose(got, rk4_step(_rhs_numpy, t0, np.array(y0), dt), rtol=1e-15, atol=1e-16)
