@@ -82,6 +82,8 @@ ATTITUDE_TOL = 2e-3
 GOAL_TOL = 1e-4
 #: the goal parameters' fixed head, ``p = [q_target (4), e1 (3), e2 (3), phi0 (n)]``
 #: (:func:`_attitude_rows`; ``phi0`` follows from ``GOAL.size`` on)
+#: the quaternion's place in every plan state, whatever the group count (:func:`shape_layout`)
+QUAT = shape_layout(0).slice("quat")
 GOAL = StateLayout((("target", ("target_w", "target_x", "target_y", "target_z")),
                     ("e1", ("e1_x", "e1_y", "e1_z")), ("e2", ("e2_x", "e2_y", "e2_z"))))
 
@@ -272,8 +274,9 @@ def _attitude_rows(x: ca.SX, p: ca.SX, free_yaw: bool) -> ca.SX:
         z = _body_z(x)
         return ca.vertcat(ca.dot(p[GOAL.slice("e1")], z), ca.dot(p[GOAL.slice("e2")], z))
     target = p[GOAL.slice("target")]
-    w, tw, tv = x[0], target[0], target[1:4]
-    v = x[1:4]  # conj(t) ⊗ q, vector part: tw v - w tv - tv x v
+    q = x[QUAT]
+    w, tw, tv = q[0], target[0], target[1:4]
+    v = q[1:4]  # conj(t) ⊗ q, vector part: tw v - w tv - tv x v
     return tw * v - w * tv - ca.cross(tv, v)
 
 
@@ -292,9 +295,10 @@ def _final(n: int, free_yaw: bool, closed: bool, momentum: bool, attitude: bool 
 
 
 def _body_z(x: ca.SX) -> ca.SX:
-    """``|q|^2 R(q) e_z`` of the quaternion ``q = x[:4]`` (homogeneous, so the end conditions
+    """``|q|^2 R(q) e_z`` of the quaternion ``q = x[QUAT]`` (homogeneous, so the end conditions
     hold for the normalised attitude whatever ``|q|``)."""
-    w, a, b, c = x[0], x[1], x[2], x[3]
+    q = x[QUAT]
+    w, a, b, c = q[0], q[1], q[2], q[3]
     return ca.vertcat(2 * (a * c + w * b), 2 * (b * c - w * a), w * w - a * a - b * b + c * c)
 
 
@@ -306,7 +310,7 @@ def _reach_cost(nx: int, n: int, free_yaw: bool) -> ca.Function:
     x = ca.SX.sym("x", nx)
     p = ca.SX.sym("p", GOAL.size + n)
     if free_yaw:
-        e = 1.0 - ca.dot(ca.cross(p[GOAL.slice("e1")], p[GOAL.slice("e2")]), _body_z(x)) / ca.sumsqr(x[:4])
+        e = 1.0 - ca.dot(ca.cross(p[GOAL.slice("e1")], p[GOAL.slice("e2")]), _body_z(x)) / ca.sumsqr(x[QUAT])
     else:
         e = ca.sumsqr(_attitude_rows(x, p, free_yaw))
     return ca.Function("reach", [x, p], [REACH_WEIGHT * e])
@@ -448,8 +452,7 @@ def _reintegrate(f: ca.Function, sol: object, steps: int = STEPS) -> np.ndarray:
     s = np.linspace(0.0, sol.duration, 2 * N * steps + 1)
     xs, us = interpolate(sol.t, sol.x, sol.u, sol.x_dot, s)
     dt = s[2] - s[0]
-    quat = shape_layout(1).slice("quat")
-    q = _rk4_sweep(f, N * steps)(sol.x[0, quat], xs[0:-1:2].T, xs[1::2].T, xs[2::2].T,
+    q = _rk4_sweep(f, N * steps)(sol.x[0, QUAT], xs[0:-1:2].T, xs[1::2].T, xs[2::2].T,
                                  us[0:-1:2].T, us[1::2].T, us[2::2].T, dt)
     q = np.asarray(q[:, -1]).ravel()
     return q / np.linalg.norm(q)
@@ -457,7 +460,7 @@ def _reintegrate(f: ca.Function, sol: object, steps: int = STEPS) -> np.ndarray:
 
 @functools.lru_cache(maxsize=32)
 def _rk4_sweep(f: ca.Function, count: int) -> ca.Function:
-    """``count`` RK4 steps of the attitude ``q' = f(x, u)[:4]`` (the rest of ``x`` the given
+    """``count`` RK4 steps of the attitude ``q' = f(x, u)[QUAT]`` (the rest of ``x`` the given
     interpolated shape at the step's start, middle and end), accumulated: ``(q0, xa, xm, xb,
     ua, um, ub, dt) -> q`` after each step (columns)."""
     nx, nu = f.size1_in(0), f.size1_in(1)
@@ -465,11 +468,10 @@ def _rk4_sweep(f: ca.Function, count: int) -> ca.Function:
     xa, xm, xb = (ca.SX.sym(k, nx) for k in ("xa", "xm", "xb"))
     ua, um, ub = (ca.SX.sym(k, nu) for k in ("ua", "um", "ub"))
     dt = ca.SX.sym("dt")
-    quat = shape_layout(1).slice("quat")  # the same offsets for every group count
 
     def rate(point: tuple, qq: ca.SX) -> ca.SX:
         x, u = point
-        return f(ca.vertcat(qq, x[quat.stop:]), u)[quat]
+        return f(ca.vertcat(qq, x[QUAT.stop:]), u)[QUAT]
 
     step = ca.Function("rk4", [q, xa, xm, xb, ua, um, ub, dt],
                        [rk4_form(rate, ((xa, ua), (xm, um), (xb, ub)), q, dt)])
@@ -552,7 +554,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
     # a point within every limit and the goal's tolerance reaches the goal, converged or not
     within = sol.path_violation <= FEASIBILITY_TOL
     feasible = (within and sol.final_violation <= GOAL_TOL
-                and _angle_from_goal(sol.x[-1, :4], R_t, free_yaw) <= GOAL_TOL)
+                and _angle_from_goal(sol.x[-1, QUAT], R_t, free_yaw) <= GOAL_TOL)
     reason, binding = "", ()
     iterations, solve_time, status = sol.iterations, sol.solve_time, sol.status
     if not feasible:
@@ -563,17 +565,17 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
         rt, _, rbuild, rnames = _transcription(space, free_yaw, closed, a_max, nodes, motors, "reach",
                                                momentum)
         build += 0.0 if _transcription.cache_info().hits > hits else rbuild
-        start_angle = _angle_from_goal(x0[:4], R_t, free_yaw)
+        start_angle = _angle_from_goal(x0[QUAT], R_t, free_yaw)
         candidates = []
         for guess in (rt.pack(sol.duration, sol.x, sol.u), z0):
             best = rt.solve(guess, params, duration_bounds, x_lo, x_hi, x0)
             iterations, solve_time = iterations + best.iterations, solve_time + best.solve_time
             if best.path_violation <= FEASIBILITY_TOL:
-                candidates.append((_angle_from_goal(best.x[-1, :4], R_t, free_yaw), best))
+                candidates.append((_angle_from_goal(best.x[-1, QUAT], R_t, free_yaw), best))
             if candidates and min(c[0] for c in candidates) < start_angle - ACTIVE_TOL:
                 break  # it moved the body towards the goal: no second try
         if within:  # the failed solve's own point may be nearer
-            candidates.append((_angle_from_goal(sol.x[-1, :4], R_t, free_yaw), sol))
+            candidates.append((_angle_from_goal(sol.x[-1, QUAT], R_t, free_yaw), sol))
         if candidates:
             angle, best = min(candidates, key=lambda c: c[0])
             binding = _binding(rt, rnames, space, best, duration_bounds[1], fixed)
@@ -588,7 +590,7 @@ def _plan(kind: str, model: object, target: np.ndarray, start: np.ndarray | None
         else:
             reason = f"IPOPT: {sol.status}; the closest-approach solves failed too"
     else:
-        drift = _angle_from_goal(_reintegrate(f, sol), quat_to_matrix(sol.x[-1, :4]), False)
+        drift = _angle_from_goal(_reintegrate(f, sol), quat_to_matrix(sol.x[-1, QUAT]), False)
         if drift > ATTITUDE_TOL:
             feasible = False
             reason = (f"discretisation: the attitude re-integrated between the points ends "
