@@ -3,12 +3,13 @@ solver's statistics and whether the plan is to be trusted (:attr:`Plan.feasible`
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import label, nonnegative, real, typed_fields
+from reorient._validate import flag, integer, label, nonnegative, real, typed_fields
 from reorient.errors import InvalidParameterError
 from reorient.models.contracts import StateLayout
 from reorient.plan.collocation import interpolate
@@ -22,7 +23,17 @@ def shape_layout(n: int, momentum: bool = False) -> StateLayout:
     """The state of a spatial plan (:mod:`reorient.plan.spatial`) of ``n`` groups: blocks
     ``quat`` (``q_w, q_x, q_y, q_z``), ``shape`` (``phi_k``), ``rates`` (``phi_dot_k``) and,
     with ``momentum``, ``momentum`` (``h_x, h_y, h_z``): the offsets every planner stage and
-    :class:`~reorient.plan.track.PlanReference` read it by."""
+    :class:`~reorient.plan.track.PlanReference` read it by. ``n`` an integer >= 0,
+    ``momentum`` a bool."""
+    n = integer("n", n)
+    if n < 0:
+        raise InvalidParameterError("n", n, ">= 0 groups")
+    return _shape_layout(n, flag("momentum", momentum))
+
+
+@functools.lru_cache(maxsize=64)
+def _shape_layout(n: int, momentum: bool) -> StateLayout:
+    """:func:`shape_layout` of checked arguments, built once."""
     blocks = (("quat", ("q_w", "q_x", "q_y", "q_z")),
               ("shape", tuple(f"phi_{k}" for k in range(n))),
               ("rates", tuple(f"phi_dot_{k}" for k in range(n))))
