@@ -227,6 +227,18 @@ class Trajectory(Result):
     """The momentum (kg m^2/s) a drift is measured against when ``|H_0|`` is smaller: the
     run's :func:`momentum_scale` when the guard of :func:`reorient.sim.loop.drive` made it."""
 
+    def __post_init__(self) -> None:
+        super().__post_init__()
+        n = len(self.t)
+        if self.t.ndim != 1 or n == 0:
+            raise InvalidParameterError("t", self.t.shape, "a 1-D grid of at least one time")
+        for name, width in (("x", len(self.state_names)), ("u", len(self.input_names))):
+            a = getattr(self, name)
+            if a.ndim < 2 or a.shape[0] != n or a.shape[-1] != width:
+                raise InvalidParameterError(name, a.shape, f"samples of shape ({n}, ..., {width})")
+        if self.momentum.ndim < 1 or self.momentum.shape[0] != n:
+            raise InvalidParameterError("momentum", self.momentum.shape, f"{n} samples")
+
     @property
     def final_state(self) -> np.ndarray:
         return self.x[-1]
