@@ -132,7 +132,7 @@ def _():
 
 @call("verdict.attitude_verdict")
 def _():
-    return {"touchdown_error": arr([0.01, 0.02]), "tolerance": 0.1}
+    return {"touchdown_error": arr([0.01, 0.02, 0.0]), "tolerance": 0.1}
 
 
 @call("verdict.planar_verdict")
@@ -550,3 +550,62 @@ def _():
     return {"model": obj(_quadruped()), "controller": kind(lambda t, X: 0.01, "callable"),
             "x0": arr([[0.0, 0.0, 0.0, 0.0]]), "t_final": 0.02,
             "control_period": kind(None, "optional", frozenset({"none"}))}
+
+
+# -- records and small reports ---------------------------------------------------------------------
+
+def _folder():
+    from pathlib import Path
+
+    import fuzz_walk
+    return Path(fuzz_walk._scratch())
+
+
+def _compile_report():
+    from reorient.scenarios.warm import CompileReport
+    return CompileReport((("planar", 0.5),), 1.0, 1.5, 1, 0, _folder())
+
+
+@call("results.PrimaryError")
+def _():
+    return {"name": kind("final attitude error", "name"), "values": (0.1, 0.2),
+            "axes": ("roll", "pitch")}
+
+
+@call("sweep.runner.SweepReport")
+def _():
+    return {"out": _folder(), "n_points": 4, "n_chunks": 2, "computed": (0, 1), "skipped": (),
+            "corrupted": (), "seconds": 0.5, "points_per_second": 8.0}
+
+
+@call("scenarios.warm.CompileReport")
+def _():
+    return {"jobs": (("planar", 0.5),), "wall": 1.0, "cpu": 1.5, "processes": 1, "new_files": 0,
+            "folder": _folder()}
+
+
+@call("scenarios.warm.describe")
+def _():
+    return {"report": obj(_compile_report())}
+
+
+@call("scenarios.registry.step_count")
+def _():
+    return {"option": kind("duration", "name"), "value": 1.0, "seconds": 1.0, "dt": 0.01}
+
+
+@call("sweep.executors.check_executor")
+def _():
+    return {"field": kind("executor", "name"), "name": kind("inprocess", "choice")}
+
+
+@call("trajectory.velocity_columns")
+def _():
+    return {"state_names": kind(("theta", "phi", "theta_dot", "phi_dot"), "names")}
+
+
+@call("control.qp.solve_qp2")
+def _():
+    rows = [[1.0, 0.0, -1.0, 1.0], [0.0, 1.0, -1.0, 1.0], [0.6, 0.8, -1.0, 1.0],
+            [0.8, -0.6, -1.0, 1.0]]
+    return {"h11": 2.0, "h12": 0.1, "h22": 1.0, "f1": 0.3, "f2": -0.2, "rows": arr(rows)}

@@ -72,9 +72,16 @@ class PrimaryError:
     attitude: bool = False
 
     def __post_init__(self) -> None:
-        object.__setattr__(self, "values", tuple(float(v) for v in self.values))
-        if not self.values or (self.axes and len(self.axes) != len(self.values)):
-            raise ValueError(f"PrimaryError {self.name!r}: one value per axis, at least one")
+        from reorient._validate import label, typed_fields
+        from reorient.errors import InvalidParameterError
+
+        typed_fields(self)
+        label("name", self.name)
+        if not self.values:
+            raise InvalidParameterError("values", self.values, "at least one value")
+        if self.axes and len(self.axes) != len(self.values):
+            raise InvalidParameterError("axes", self.axes, f"one axis per value "
+                                        f"({len(self.values)}), or none")
 
 
 class Result(abc.ABC):

@@ -32,7 +32,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, integer, label, nonnegative, positive, real, real_array
+from reorient._validate import finite, integer, label, nonnegative, positive, real, real_array, sequence_of
 from reorient.errors import InvalidParameterError, UnknownNameError
 from reorient.results import Result
 
@@ -91,7 +91,10 @@ def relative_drift(momentum: np.ndarray, floor: float = DRIFT_FLOOR) -> float:
 
 def velocity_columns(state_names: Sequence[str]) -> list[int]:
     """The state columns that are velocities: ``*_dot`` and the body rates ``omega_*``."""
-    return [i for i, n in enumerate(state_names) if n.endswith("_dot") or n.startswith("omega_")]
+    names = sequence_of("state_names", state_names, str)
+    if not names:
+        raise InvalidParameterError("state_names", state_names, "at least one state name")
+    return [i for i, n in enumerate(names) if n.endswith("_dot") or n.startswith("omega_")]
 
 
 def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,

@@ -30,7 +30,7 @@ from collections.abc import Callable, Iterator, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Generic, TypeVar
 
-from reorient._validate import instance
+from reorient._validate import instance, label, real
 from reorient.errors import InvalidParameterError
 from reorient.results import Result
 
@@ -197,6 +197,8 @@ def step_count(option: str, value: float, seconds: float, dt: float) -> int:
     """``ceil(seconds / dt)``, the steps of a run of ``seconds`` at step ``dt``, or a typed
     error naming ``option`` (whose ``value`` makes it) when it is not finite; a step
     ``dt <= 0`` is an error naming ``dt``."""
+    label("option", option)
+    value, seconds, dt = real("value", value), real("seconds", seconds), real("dt", dt)
     if not dt > 0.0:
         raise InvalidParameterError("dt", dt, "> 0")
     ratio = seconds / dt

@@ -26,6 +26,8 @@ from dataclasses import dataclass
 from multiprocessing import get_context
 from pathlib import Path
 
+from reorient._validate import bounded_fields, instance, typed_fields
+
 
 def _builtin(name: str, validate: bool = False) -> Callable[[], None]:
     def job() -> None:
@@ -126,6 +128,10 @@ class CompileReport:
     new_files: int
     folder: Path
 
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, nonnegative=("wall", "cpu"))
+
 
 #: the file :func:`compile_kernels` leaves in the cache folder when every job ran
 STAMP = "reorient-compiled.txt"
@@ -188,6 +194,7 @@ def _processes(processes: int | None) -> int | None:
 def describe(report: CompileReport) -> str:
     """The command's account: ``compiled ...`` when cache files were written, else ``kernels
     already compiled ...``; each job's time follows."""
+    instance("report", report, CompileReport)
     head = (f"compiled the kernels of {len(report.jobs)} jobs in {report.wall:.1f} s "
             f"({report.cpu:.0f} CPU-s on {report.processes} processes), {report.new_files} "
             f"cache files written" if report.new_files else

@@ -22,7 +22,7 @@ import os
 from collections.abc import Callable, Iterator, Sequence
 from typing import Any
 
-from reorient._validate import integer, positive
+from reorient._validate import integer, label, positive
 from reorient.errors import InvalidParameterError
 
 #: executor names
@@ -136,6 +136,7 @@ def _dask(workers: int, scheduler: str | None, connect_timeout: float) -> Iterat
 def check_executor(field: str, name: object) -> str:
     """``name`` if it is one of :data:`EXECUTORS`, else :class:`InvalidParameterError` naming
     ``field`` (the argument that gave it)."""
+    label("field", field)
     if not isinstance(name, str) or name not in EXECUTORS:
         raise InvalidParameterError(field, name, f"an executor, one of {EXECUTORS}")
     return name

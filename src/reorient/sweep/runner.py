@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import instance
+from reorient._validate import bounded_fields, instance, typed_fields
 from reorient.sweep.executors import check_executor, executor
 from reorient.sweep.spec import SweepSpec
 from reorient.sweep.store import Store
@@ -103,6 +103,10 @@ class SweepReport:
     points_per_second: float
     failed: int = 0
     first_failure: str = ""
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, nonnegative=("seconds", "points_per_second"))
 
     def summary(self) -> str:
         text = (f"{self.n_points} points in {self.n_chunks} chunks under {self.out}: computed "
