@@ -609,3 +609,43 @@ def _():
     rows = [[1.0, 0.0, -1.0, 1.0], [0.0, 1.0, -1.0, 1.0], [0.6, 0.8, -1.0, 1.0],
             [0.8, -0.6, -1.0, 1.0]]
     return {"h11": 2.0, "h12": 0.1, "h22": 1.0, "f1": 0.3, "f2": -0.2, "rows": arr(rows)}
+
+
+_RUN: list[object] = []
+
+
+def _scenario_run() -> tuple[object, object]:
+    """The built-in quadruped-tail scenario file and its result (run once, 1.3 s)."""
+    if not _RUN:
+        from reorient.scenarios.files import BUILTIN_DIR, loads
+        sf = loads((BUILTIN_DIR / "quadruped-tail.toml").read_text())
+        _RUN.extend([sf, sf.scenario.runner(sf.options)])
+    return _RUN[0], _RUN[1]
+
+
+def _record():
+    from reorient.report.record import RunRecord
+    sf, result = _scenario_run()
+    return RunRecord(sf, result, "reorient run quadruped-tail", "0.0", "2026-01-01T00:00:00Z", 1.5)
+
+
+#: an empty string is a valid command, version or date (a record made only to compare runs)
+_EMPTY = frozenset({"choice"})
+
+
+@call("report.record.RunRecord")
+def _():
+    sf, result = _scenario_run()
+    return {"scenario": obj(sf), "result": obj(result), "command": kind("reorient run x", "name", _EMPTY),
+            "version": kind("0.0", "name", _EMPTY), "date": kind("2026-01-01T00:00:00Z", "name", _EMPTY),
+            "elapsed": 1.5}
+
+
+@call("report.html.render")
+def _():
+    return {"record": obj(_record()), "figures": {}, "files": ()}
+
+
+@call("report.write_report")
+def _():
+    return {"record": obj(_record()), "out": kind(f"{_folder()}/out", "path")}

@@ -15,7 +15,7 @@ import math
 from collections.abc import Mapping, Sequence
 from typing import TYPE_CHECKING
 
-from reorient._validate import integer, sequence_items
+from reorient._validate import instance, integer, mapping, sequence_items, sequence_of
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.report.record import RunRecord, header
 
@@ -96,6 +96,11 @@ def render(record: RunRecord, figures: Mapping[str, bytes], files: Sequence[str]
     """The report page of ``record`` with ``figures`` (title -> PNG bytes), ``animations``
     (title -> GIF bytes, under "Animation") and the names of the other ``files`` of its
     folder."""
+    instance("record", record, RunRecord)
+    mapping("figures", figures)
+    sequence_of("files", files, str)
+    if animations is not None:
+        mapping("animations", animations)
     s = record.summary()
     name = html.escape(record.name)
     parts = [f"<h1>reorient report: {name}</h1>"]

@@ -18,9 +18,9 @@ from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
-from reorient._validate import typed_args
+from reorient._validate import bounded_fields, label, typed_args, typed_fields
 from reorient.electrical import MotorUse, motor_use
-from reorient.errors import InvalidParameterError
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.results import PrimaryError, Result, jsonable
 from reorient.trajectory import Status, Trajectory
 from reorient.verdict import Verdict
@@ -95,6 +95,15 @@ class RunRecord:
     version: str
     date: str
     elapsed: float
+
+    def __post_init__(self) -> None:
+        typed_fields(self)
+        bounded_fields(self, nonnegative=("elapsed",))
+        for attr in ("name", "description"):  # what a record reads of every scenario
+            if not hasattr(self.scenario, attr):
+                raise InvalidTypeError("scenario", self.scenario,
+                                       f"a scenario file (ScenarioFile), not {type(self.scenario).__name__}")
+        label("scenario.name", self.scenario.name)
 
     @property
     def name(self) -> str:
