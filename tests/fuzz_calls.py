@@ -649,3 +649,44 @@ def _():
 @call("report.write_report")
 def _():
     return {"record": obj(_record()), "out": kind(f"{_folder()}/out", "path")}
+
+
+def _scenario():
+    from reorient.scenarios.files import BUILTIN_DIR, loads
+    return loads((BUILTIN_DIR / "quadruped-tail.toml").read_text()).scenario
+
+
+FACTORIES["Scenario"] = _scenario
+
+
+@call("scenarios.files.defaults_text")
+def _():
+    return {"sc": obj(_scenario())}
+
+
+@call("scenarios.files.option_path")
+def _():
+    return {"sc": obj(_scenario()), "key": kind("task.duration", "name")}
+
+
+@call("sweep.spec.option_path")
+def _():
+    return {"sc": obj(_scenario()), "path": kind("task.duration", "name")}
+
+
+@call("trajectory.EventRecord")
+def _():
+    return {"name": kind("touchdown", "name"), "t": 0.1, "x": arr([0.1, 0.2])}
+
+
+@call("scenarios.studies.StudySpec")
+def _():
+    return {"number": 1, "parameter": kind("appendage_mass", "name"), "values": (0.5, 1.0),
+            "delta_theta": 0.05, "maneuver_time": 0.15, "caption": kind("Fig. 1", "name"),
+            "unit": kind("kg", "name")}
+
+
+@call("sim.hold.RecordedInput")
+def _():
+    return {"times": arr([0.0, 0.1, 0.2]), "inputs": arr([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]),
+            "columns": kind((1, 0), "object")}

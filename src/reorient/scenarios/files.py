@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from reorient import plausible
-from reorient._validate import instance, integer
+from reorient._validate import instance, integer, label, sequence_of
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.files import file_stem
 from reorient.motor import Motor
@@ -493,7 +493,8 @@ def option_path(sc: Scenario[Any], key: str) -> tuple[str, Callable[[Any], Any]]
     ``flight_time``; ``task.pitch_deg`` -> ``initial_attitude.1``, degrees to radians;
     ``controller.kind`` -> ``controller``. An unknown key is a :class:`ScenarioFileError`
     naming the table's keys (and the nearest one)."""
-    section, _, name = key.partition(".")
+    instance("sc", sc, Scenario)
+    section, _, name = label("key", key).partition(".")
     keys = sc.keys()
     if section not in OPTION_TABLES:
         raise unknown_key(section, list(OPTION_TABLES))
@@ -515,6 +516,8 @@ def defaults_text(sc: Scenario[Any], omit: Sequence[str] = ()) -> str:
     options without a default to write (a robot, ``None``) are left out, and so are the key
     paths ``omit`` and every other key of the options they set (``task.stroke_deg`` omits
     ``task.stroke``)."""
+    instance("sc", sc, Scenario)
+    omit = sequence_of("omit", omit, str)
     options = sc.options()
     keys = sc.keys()
     omitted = {keys[k.partition(".")[0]][k.partition(".")[2]][0] for k in omit

@@ -24,7 +24,7 @@ from typing import TYPE_CHECKING, Any
 
 import numpy as np
 
-from reorient._validate import finite, flag, positive, real_array, typed_fields
+from reorient._validate import finite, flag, label, positive, real_array, typed_fields
 from reorient.analysis.holonomy import body_rotation
 from reorient.control import BodyAngleController, Quintic, motor_peaks
 from reorient.errors import InfeasibleError, InvalidParameterError
@@ -68,6 +68,8 @@ class StudySpec:
 
     def __post_init__(self) -> None:
         typed_fields(self)  # every field's kind (flags, numbers, objects)
+        for name in ("parameter", "caption", "unit"):
+            label(name, getattr(self, name))
         finite("delta_theta", self.delta_theta)
         positive("maneuver_time", self.maneuver_time)
         for v in self.values:

@@ -17,7 +17,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
-from reorient._validate import REAL_KINDS, finite_array, positive
+from reorient._validate import REAL_KINDS, finite_array, integer, positive, sequence_items
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.trajectory import Controller
 
@@ -187,8 +187,15 @@ class RecordedInput:
     a native stage at a step's end time would already read the next sample."""
 
     def __init__(self, times: np.ndarray, inputs: np.ndarray, columns: Sequence[int]) -> None:
-        self.times = np.asarray(times, dtype=float)
-        self.inputs = np.asarray(inputs, dtype=float)[:, list(columns)]
+        self.times = finite_array("times", times, (None,))
+        if len(self.times) == 0 or np.any(np.diff(self.times) < 0.0):
+            raise InvalidParameterError("times", times, "at least one sample, non-decreasing")
+        recorded = finite_array("inputs", inputs, (len(self.times), None))
+        cols = [integer(f"columns[{i}]", c) for i, c in enumerate(sequence_items("columns", columns))]
+        for i, c in enumerate(cols):
+            if not 0 <= c < recorded.shape[1]:
+                raise InvalidParameterError(f"columns[{i}]", c, f"an input column in [0, {recorded.shape[1]})")
+        self.inputs = recorded[:, cols]
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
         k = int(np.searchsorted(self.times, t, side="right")) - 1

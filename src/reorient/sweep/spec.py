@@ -53,7 +53,7 @@ from typing import Any
 
 import numpy as np
 
-from reorient._validate import finite, real
+from reorient._validate import finite, instance, label, real
 from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.scenarios.registry import OPTION_TABLES, SCENARIOS, Scenario, scenario
 
@@ -115,6 +115,8 @@ def option_path(sc: Scenario[Any], path: str) -> tuple[str, Any]:
     scenario file's key path (its table one of ``task``, ``controller``, ``simulation``) through
     the scenario's keys (:func:`reorient.scenarios.files.option_path`: ``task.pitch_deg`` is
     ``initial_attitude.1``, its value in degrees), any other path as it is."""
+    instance("sc", sc, Scenario)
+    label("path", path)
     if "." in path and path.split(".")[0] in OPTION_TABLES:
         from reorient.scenarios.files import option_path as file_option
 
