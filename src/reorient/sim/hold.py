@@ -194,7 +194,8 @@ class RecordedInput:
         cols = [integer(f"columns[{i}]", c) for i, c in enumerate(sequence_items("columns", columns))]
         for i, c in enumerate(cols):
             if not 0 <= c < recorded.shape[1]:
-                raise InvalidParameterError(f"columns[{i}]", c, f"an input column in [0, {recorded.shape[1]})")
+                raise InvalidParameterError(f"columns[{i}]", c,
+                                            f"an input column in [0, {recorded.shape[1]})")
         self.inputs = recorded[:, cols]
 
     def __call__(self, t: float, x: np.ndarray) -> np.ndarray:
