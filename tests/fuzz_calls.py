@@ -690,3 +690,21 @@ def _():
 def _():
     return {"times": arr([0.0, 0.1, 0.2]), "inputs": arr([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]),
             "columns": kind((1, 0), "object")}
+
+
+@call("scenarios.files.unknown_key")
+def _():
+    return {"path": kind("task.heigth", "name"), "known": kind(("height", "duration"), "names",
+                                                              frozenset({"choice"}))}
+
+
+@call("sweep.runner.metrics_of")
+def _():
+    return {"result": obj(_scenario_run()[1])}
+
+
+@call("explore.session.toml_text")
+def _():
+    # any text is a header, an empty one too
+    return {"data": kind({"name": "x", "task": {"height": 1.0}}, "object"),
+            "header": kind("a note", "name", frozenset({"choice"}))}

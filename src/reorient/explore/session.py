@@ -34,8 +34,8 @@ from typing import Any
 
 import numpy as np
 
-from reorient._validate import finite, positive, typed_fields
-from reorient.errors import InvalidParameterError, NotApplicableError, ReorientError
+from reorient._validate import finite, mapping, positive, typed_fields
+from reorient.errors import InvalidParameterError, InvalidTypeError, NotApplicableError, ReorientError
 from reorient.files import atomic_path
 
 #: the README's robot ("Your own robot"; examples/tailed_robot.toml): what ``reorient explore``
@@ -172,6 +172,9 @@ def toml_text(data: Mapping[str, Any], header: str = "") -> str:
     values as :func:`reorient.scenarios.files.written` writes them)."""
     from reorient.scenarios.files import written
 
+    mapping("data", data)
+    if not isinstance(header, str):
+        raise InvalidTypeError("header", header, f"a string, not {type(header).__name__}")
     lines = [f"# {line}" for line in header.splitlines()]
 
     def table(node: Mapping[str, Any], path: str) -> None:

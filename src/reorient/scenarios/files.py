@@ -146,6 +146,7 @@ class _Table:
 def unknown_key(path: str, known: Sequence[str]) -> ScenarioFileError:
     """The error of an unknown key ``path`` (``task.heigth``) in a table that takes ``known``,
     naming the nearest known key when one is close (``did you mean height?``)."""
+    path, known = label("path", path), sequence_of("known", known, str)
     names = ", ".join(known) or "no keys"
     near = difflib.get_close_matches(path.rsplit(".", 1)[-1], list(known), n=1)
     hint = f"; did you mean {near[0]}?" if near else ""

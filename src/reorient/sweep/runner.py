@@ -49,6 +49,9 @@ def package_version() -> str:
 def metrics_of(result: Any) -> dict[str, float]:
     """A result's numbers: its scalar numeric fields, and each numeric cell of its ``table``
     (a method or property giving a DataFrame, if it has one) as ``"row: column"``."""
+    from reorient.results import Result
+
+    instance("result", result, Result)
     out: dict[str, float] = {}
     if dataclasses.is_dataclass(result):
         for f in dataclasses.fields(result):
