@@ -132,7 +132,8 @@ def _():
 
 @call("verdict.attitude_verdict")
 def _():
-    return {"touchdown_error": arr([0.01, 0.02, 0.0]), "tolerance": 0.1}
+    return {"touchdown_error": arr([0.01, 0.02, 0.0]), "tolerance": 0.1,
+            "task": kind("land level", "name", frozenset({"choice"}))}
 
 
 @call("verdict.planar_verdict")
@@ -566,16 +567,11 @@ def _compile_report():
     return CompileReport((("planar", 0.5),), 1.0, 1.5, 1, 0, _folder())
 
 
-@call("results.PrimaryError")
-def _():
-    return {"name": kind("final attitude error", "name"), "values": (0.1, 0.2),
-            "axes": ("roll", "pitch")}
-
-
 @call("sweep.runner.SweepReport")
 def _():
     return {"out": _folder(), "n_points": 4, "n_chunks": 2, "computed": (0, 1), "skipped": (),
-            "corrupted": (), "seconds": 0.5, "points_per_second": 8.0}
+            "corrupted": (), "seconds": 0.5, "points_per_second": 8.0,
+            "first_failure": kind("", "name", frozenset({"choice"}))}
 
 
 @call("scenarios.warm.CompileReport")
@@ -591,7 +587,9 @@ def _():
 
 @call("scenarios.registry.step_count")
 def _():
-    return {"option": kind("duration", "name"), "value": 1.0, "seconds": 1.0, "dt": 0.01}
+    # value is only quoted in the error (the option as given, a NaN too)
+    return {"option": kind("duration", "name"), "value": kind(1.0, "scalar", frozenset({"nan"})),
+            "seconds": 1.0, "dt": 0.01}
 
 
 @call("sweep.executors.check_executor")
@@ -676,7 +674,9 @@ def _():
 
 @call("trajectory.EventRecord")
 def _():
-    return {"name": kind("touchdown", "name"), "t": 0.1, "x": arr([0.1, 0.2])}
+    # a state of any length is one
+    return {"name": kind("touchdown", "name"), "t": 0.1,
+            "x": kind(arr([0.1, 0.2]).value, "arr(2,)", frozenset({"shape"}))}
 
 
 @call("scenarios.studies.StudySpec")

@@ -196,7 +196,7 @@ class EventRecord:
     def __post_init__(self) -> None:
         label("name", self.name)
         object.__setattr__(self, "t", finite("t", self.t))
-        object.__setattr__(self, "x", real_array("x", self.x))
+        object.__setattr__(self, "x", real_array("x", self.x, (None,)))
 
 
 @dataclass(frozen=True)

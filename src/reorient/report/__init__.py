@@ -29,7 +29,8 @@ import shutil
 import tempfile
 from pathlib import Path
 
-from reorient.errors import InvalidParameterError
+from reorient._validate import flag, instance
+from reorient.errors import InvalidParameterError, InvalidTypeError
 from reorient.files import file_stem
 from reorient.report.html import REPLAY
 from reorient.report.record import RunRecord, header, unit
@@ -104,6 +105,10 @@ def write_report(record: RunRecord, out: str | Path, csv: bool = False,
     """Write ``record``'s report folder ``out`` (module docstring); returns the path of
     ``report.html``. ``csv`` adds ``trajectory.csv``, ``animation`` the GIF of the maneuver
     (when the result has one)."""
+    instance("record", record, RunRecord)
+    csv, animation = flag("csv", csv), flag("animation", animation)
+    if not isinstance(out, str | Path):
+        raise InvalidTypeError("out", out, f"a folder path, not {type(out).__name__}")
     from reorient.report.html import render
 
     name = file_stem(record.name)  # before any work: a name no file can carry is refused
