@@ -132,7 +132,8 @@ def _():
 
 @call("verdict.attitude_verdict")
 def _():
-    return {"touchdown_error": arr([0.01, 0.02]), "tolerance": 0.1}
+    return {"touchdown_error": arr([0.01, 0.02, 0.0]), "tolerance": 0.1,
+            "task": kind("land level", "name", frozenset({"choice"}))}
 
 
 @call("verdict.planar_verdict")
@@ -550,3 +551,160 @@ def _():
     return {"model": obj(_quadruped()), "controller": kind(lambda t, X: 0.01, "callable"),
             "x0": arr([[0.0, 0.0, 0.0, 0.0]]), "t_final": 0.02,
             "control_period": kind(None, "optional", frozenset({"none"}))}
+
+
+# -- records and small reports ---------------------------------------------------------------------
+
+def _folder():
+    from pathlib import Path
+
+    import fuzz_walk
+    return Path(fuzz_walk._scratch())
+
+
+def _compile_report():
+    from reorient.scenarios.warm import CompileReport
+    return CompileReport((("planar", 0.5),), 1.0, 1.5, 1, 0, _folder())
+
+
+@call("sweep.runner.SweepReport")
+def _():
+    return {"out": _folder(), "n_points": 4, "n_chunks": 2, "computed": (0, 1), "skipped": (),
+            "corrupted": (), "seconds": 0.5, "points_per_second": 8.0,
+            "first_failure": kind("", "name", frozenset({"choice"}))}
+
+
+@call("scenarios.warm.CompileReport")
+def _():
+    return {"jobs": (("planar", 0.5),), "wall": 1.0, "cpu": 1.5, "processes": 1, "new_files": 0,
+            "folder": _folder()}
+
+
+@call("scenarios.warm.describe")
+def _():
+    return {"report": obj(_compile_report())}
+
+
+@call("scenarios.registry.step_count")
+def _():
+    # value is only quoted in the error (the option as given, a NaN too)
+    return {"option": kind("duration", "name"), "value": kind(1.0, "scalar", frozenset({"nan"})),
+            "seconds": 1.0, "dt": 0.01}
+
+
+@call("sweep.executors.check_executor")
+def _():
+    return {"field": kind("executor", "name"), "name": kind("inprocess", "choice")}
+
+
+@call("trajectory.velocity_columns")
+def _():
+    return {"state_names": kind(("theta", "phi", "theta_dot", "phi_dot"), "names")}
+
+
+@call("control.qp.solve_qp2")
+def _():
+    rows = [[1.0, 0.0, -1.0, 1.0], [0.0, 1.0, -1.0, 1.0], [0.6, 0.8, -1.0, 1.0],
+            [0.8, -0.6, -1.0, 1.0]]
+    return {"h11": 2.0, "h12": 0.1, "h22": 1.0, "f1": 0.3, "f2": -0.2, "rows": arr(rows)}
+
+
+_RUN: list[object] = []
+
+
+def _scenario_run() -> tuple[object, object]:
+    """The built-in quadruped-tail scenario file and its result (run once, 1.3 s)."""
+    if not _RUN:
+        from reorient.scenarios.files import BUILTIN_DIR, loads
+        sf = loads((BUILTIN_DIR / "quadruped-tail.toml").read_text())
+        _RUN.extend([sf, sf.scenario.runner(sf.options)])
+    return _RUN[0], _RUN[1]
+
+
+def _record():
+    from reorient.report.record import RunRecord
+    sf, result = _scenario_run()
+    return RunRecord(sf, result, "reorient run quadruped-tail", "0.0", "2026-01-01T00:00:00Z", 1.5)
+
+
+#: an empty string is a valid command, version or date (a record made only to compare runs)
+_EMPTY = frozenset({"choice"})
+
+
+@call("report.record.RunRecord")
+def _():
+    sf, result = _scenario_run()
+    return {"scenario": obj(sf), "result": obj(result), "command": kind("reorient run x", "name", _EMPTY),
+            "version": kind("0.0", "name", _EMPTY), "date": kind("2026-01-01T00:00:00Z", "name", _EMPTY),
+            "elapsed": 1.5}
+
+
+@call("report.html.render")
+def _():
+    return {"record": obj(_record()), "figures": {}, "files": ()}
+
+
+@call("report.write_report")
+def _():
+    return {"record": obj(_record()), "out": kind(f"{_folder()}/out", "path")}
+
+
+def _scenario():
+    from reorient.scenarios.files import BUILTIN_DIR, loads
+    return loads((BUILTIN_DIR / "quadruped-tail.toml").read_text()).scenario
+
+
+FACTORIES["Scenario"] = _scenario
+
+
+@call("scenarios.files.defaults_text")
+def _():
+    return {"sc": obj(_scenario())}
+
+
+@call("scenarios.files.option_path")
+def _():
+    return {"sc": obj(_scenario()), "key": kind("task.duration", "name")}
+
+
+@call("sweep.spec.option_path")
+def _():
+    return {"sc": obj(_scenario()), "path": kind("task.duration", "name")}
+
+
+@call("trajectory.EventRecord")
+def _():
+    # a state of any length is one
+    return {"name": kind("touchdown", "name"), "t": 0.1,
+            "x": kind(arr([0.1, 0.2]).value, "arr(2,)", frozenset({"shape"}))}
+
+
+@call("scenarios.studies.StudySpec")
+def _():
+    return {"number": 1, "parameter": kind("appendage_mass", "name"), "values": (0.5, 1.0),
+            "delta_theta": 0.05, "maneuver_time": 0.15, "caption": kind("Fig. 1", "name"),
+            "unit": kind("kg", "name")}
+
+
+@call("sim.hold.RecordedInput")
+def _():
+    return {"times": arr([0.0, 0.1, 0.2]), "inputs": arr([[1.0, 2.0], [3.0, 4.0], [5.0, 6.0]]),
+            "columns": kind((1, 0), "object")}
+
+
+@call("scenarios.files.unknown_key")
+def _():
+    return {"path": kind("task.heigth", "name"), "known": kind(("height", "duration"), "names",
+                                                              frozenset({"choice"}))}
+
+
+@call("sweep.runner.metrics_of")
+def _():
+    return {"result": obj(_scenario_run()[1])}
+
+
+@call("explore.session.toml_text")
+def _():
+    # any text is a header, an empty one too
+    return {"data": kind({"name": "x", "task": {"height": 1.0}}, "object"),
+            "header": kind("a note", "name", frozenset({"choice"}))}

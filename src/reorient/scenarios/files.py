@@ -48,7 +48,7 @@ from typing import Any
 import numpy as np
 
 from reorient import plausible
-from reorient._validate import instance, integer
+from reorient._validate import instance, integer, label, sequence_of
 from reorient.errors import InfeasibleError, InvalidParameterError, InvalidTypeError, UnknownNameError
 from reorient.files import file_stem
 from reorient.motor import Motor
@@ -146,6 +146,7 @@ class _Table:
 def unknown_key(path: str, known: Sequence[str]) -> ScenarioFileError:
     """The error of an unknown key ``path`` (``task.heigth``) in a table that takes ``known``,
     naming the nearest known key when one is close (``did you mean height?``)."""
+    path, known = label("path", path), sequence_of("known", known, str)
     names = ", ".join(known) or "no keys"
     near = difflib.get_close_matches(path.rsplit(".", 1)[-1], list(known), n=1)
     hint = f"; did you mean {near[0]}?" if near else ""
@@ -493,7 +494,8 @@ def option_path(sc: Scenario[Any], key: str) -> tuple[str, Callable[[Any], Any]]
     ``flight_time``; ``task.pitch_deg`` -> ``initial_attitude.1``, degrees to radians;
     ``controller.kind`` -> ``controller``. An unknown key is a :class:`ScenarioFileError`
     naming the table's keys (and the nearest one)."""
-    section, _, name = key.partition(".")
+    instance("sc", sc, Scenario)
+    section, _, name = label("key", key).partition(".")
     keys = sc.keys()
     if section not in OPTION_TABLES:
         raise unknown_key(section, list(OPTION_TABLES))
@@ -515,6 +517,8 @@ def defaults_text(sc: Scenario[Any], omit: Sequence[str] = ()) -> str:
     options without a default to write (a robot, ``None``) are left out, and so are the key
     paths ``omit`` and every other key of the options they set (``task.stroke_deg`` omits
     ``task.stroke``)."""
+    instance("sc", sc, Scenario)
+    omit = sequence_of("omit", omit, str)
     options = sc.options()
     keys = sc.keys()
     omitted = {keys[k.partition(".")[0]][k.partition(".")[2]][0] for k in omit
