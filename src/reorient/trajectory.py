@@ -120,6 +120,9 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
             a[:, j] = x[rows, j]
         return a
 
+    def norm_at(state: np.ndarray) -> float:
+        return float(np.linalg.norm(np.asarray(momentum(state), dtype=float)))
+
     parts = []
     for start in range(0, len(x), SCALE_CHUNK):  # a chunk of rows at a time: memory bounded
         part = _norms_at_once(momentum, alone, columns or [None],
@@ -133,15 +136,14 @@ def momentum_scale(momentum: Callable[[np.ndarray], Any], x: np.ndarray,
         total = np.zeros(len(picks))
         for j in columns or [None]:
             a = alone(j, picks)
-            total += [float(np.linalg.norm(np.asarray(momentum(row), dtype=float))) for row in a]
+            total += [norm_at(row) for row in a]
     if not np.all(np.isfinite(total)):
         return math.nan
     unit = 0.0  # what each velocity carries alone at RATE_FLOOR, at the first sample
     for j in columns:
-        a = x[:1].copy()
-        a[:, columns] = 0.0
-        a[:, j] = RATE_FLOOR
-        unit += float(np.linalg.norm(np.asarray(momentum(a[0]), dtype=float)))
+        a = alone(j, np.zeros(1, dtype=int))
+        a[0, j] = RATE_FLOOR
+        unit += norm_at(a[0])
     return max(float(total.max()), unit) if math.isfinite(unit) else math.nan
 
 
