@@ -86,6 +86,17 @@ def positive(field: str, value: object) -> float:
     return v
 
 
+def whole_multiple(field: str, value: object, base: float, what: str) -> float:
+    """``value`` as float if it is :func:`positive` and a whole number (>= 1) of ``base``
+    (within 1e-9 of the ratio), else :class:`InvalidParameterError` naming ``field`` and
+    asking for "a whole multiple of ``what``" (e.g. ``"dt = 0.001 s"``)."""
+    v = positive(field, value)
+    ratio = v / base
+    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
+        raise InvalidParameterError(field, value, f"a whole multiple of {what}")
+    return v
+
+
 def nonnegative(field: str, value: object) -> float:
     """Return ``value`` as float, raising unless it is finite and >= 0."""
     v = finite(field, value)

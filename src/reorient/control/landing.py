@@ -35,7 +35,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import flag, integer, nonnegative, positive, real, typed_fields
+from reorient._validate import flag, integer, nonnegative, positive, real, typed_fields, whole_multiple
 from reorient.constants import G_EARTH
 from reorient.control.attitude import _BODY_MODE, CLIP_TOL, COUNTERS, control_step
 from reorient.control.qp import BODY, STATUS_OK, GroupServo, ReorientationQP
@@ -211,12 +211,8 @@ class PlanController:
 def check_replan_period(replan_period: object, control_period: float) -> float:
     """``replan_period`` (s) if it is > 0 and a whole multiple of ``control_period`` (s), else
     :class:`InvalidParameterError` naming ``replan_period``."""
-    p = positive("replan_period", replan_period)
-    ratio = p / control_period
-    if abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-        raise InvalidParameterError("replan_period", replan_period,
-                                    f"a whole multiple of the control period {control_period:g} s")
-    return p
+    return whole_multiple("replan_period", replan_period, control_period,
+                          f"the control period {control_period:g} s")
 
 
 __all__ = ["LandingReport", "PlanController", "check_replan_period"]

@@ -74,6 +74,7 @@ from reorient._validate import (
     sequence_items,
     typed_args,
     typed_fields,
+    whole_multiple,
 )
 from reorient.constants import G_EARTH
 from reorient.control.attitude import AttitudeReference, QPController
@@ -291,10 +292,7 @@ def _kit(robot: RobotSpec | HybridParams | None) -> _Kit:
 
 def _check_period(control_period: float, dt: float) -> None:
     """``control_period`` a whole multiple of the step ``dt`` (s), or the typed error naming it."""
-    ratio = control_period / dt
-    if not math.isfinite(ratio) or abs(ratio - round(ratio)) > 1e-9 * ratio or round(ratio) < 1:
-        raise InvalidParameterError("control_period", control_period,
-                                    f"a whole multiple of dt = {dt:g} s")
+    whole_multiple("control_period", control_period, dt, f"dt = {dt:g} s")
 
 
 def fall_step(options: FallOptions) -> float:

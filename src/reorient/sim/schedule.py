@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from reorient._validate import positive, real_array
+from reorient._validate import positive, real_array, whole_multiple
 from reorient.errors import InvalidParameterError
 
 #: default fixed step (s)
@@ -84,9 +84,4 @@ def hold_period(control_period: float | None, dt: float) -> float | None:
     dt = positive("dt", dt)
     if control_period is None:
         return None
-    period = positive("control_period", control_period)
-    steps = period / dt
-    if not math.isfinite(steps) or abs(steps - round(steps)) > STEP_MATCH * steps or round(steps) < 1:
-        raise InvalidParameterError("control_period", control_period,
-                                    f"a whole multiple of dt = {dt:g} s")
-    return period
+    return whole_multiple("control_period", control_period, dt, f"dt = {dt:g} s")
